@@ -1,0 +1,65 @@
+cmake_minimum_required(VERSION 3.18)
+project(VolumeFlies VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+# Debian's OpenVDB ships only a Find module.
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+
+find_package(OpenVDB REQUIRED)
+find_package(Boost REQUIRED COMPONENTS iostreams)
+find_package(OpenCL REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(GTest REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(pugixml REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo cairo-svg cairo-pdf cairo-png)
+
+# OpenCL kernels are compiled into the binary so the tool runs from anywhere.
+file(GLOB VF_KERNELS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/kernels/*.cl)
+set(VF_EMBEDDED ${CMAKE_BINARY_DIR}/generated/embedded_kernels.cpp)
+add_custom_command(
+  OUTPUT ${VF_EMBEDDED}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${VF_EMBEDDED} "-DKERNELS=${VF_KERNELS}"
+          -P ${CMAKE_SOURCE_DIR}/cmake/EmbedKernels.cmake
+  DEPENDS ${VF_KERNELS} ${CMAKE_SOURCE_DIR}/cmake/EmbedKernels.cmake
+  COMMENT "Embedding OpenCL kernels")
+
+file(GLOB_RECURSE VF_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lib/*.cpp)
+# An object library keeps the self-registering plugins: a static archive
+# would let the linker drop their registration objects.
+add_library(vfcore OBJECT ${VF_LIB_SOURCES} ${VF_EMBEDDED})
+target_include_directories(vfcore PUBLIC ${CMAKE_SOURCE_DIR}/lib)
+target_compile_definitions(vfcore PUBLIC CL_TARGET_OPENCL_VERSION=120)
+target_compile_options(vfcore PRIVATE -Wall -Wextra -Wno-unused-parameter)
+target_link_libraries(vfcore PUBLIC
+  OpenVDB::openvdb Boost::iostreams OpenCL::OpenCL embree CLI11::CLI11
+  tomlplusplus::tomlplusplus pugixml::pugixml ZLIB::ZLIB PkgConfig::CAIRO
+  Threads::Threads)
+
+file(GLOB VF_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/*.cpp)
+add_executable(volumeflies ${VF_TOOL_SOURCES})
+target_link_libraries(volumeflies PRIVATE vfcore)
+set_target_properties(volumeflies PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+enable_testing()
+file(GLOB VF_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.cpp)
+add_executable(vf_tests ${VF_TEST_SOURCES})
+target_link_libraries(vf_tests PRIVATE vfcore GTest::gtest_main)
+target_compile_definitions(vf_tests PRIVATE
+  VF_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  VF_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data"
+  VF_BINARY="$<TARGET_FILE:volumeflies>")
+add_dependencies(vf_tests volumeflies)
+include(GoogleTest)
+gtest_discover_tests(vf_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache")

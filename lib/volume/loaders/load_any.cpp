@@ -1,0 +1,36 @@
+#include <algorithm>
+#include <cctype>
+
+#include "core/error.h"
+#include "volume/loaders/loaders.h"
+
+namespace vf {
+
+namespace {
+bool endsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+}  // namespace
+
+VoxelData loadVoxelData(const std::string& path, const std::string& gridName) {
+  std::string lower = path;
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  VoxelData v;
+  if (endsWith(lower, ".nrrd") || endsWith(lower, ".nhdr")) v = loadNrrd(path);
+  else if (endsWith(lower, ".mha") || endsWith(lower, ".mhd")) v = loadMetaImage(path);
+  else if (endsWith(lower, ".vti")) v = loadVti(path);
+  else if (endsWith(lower, ".nii") || endsWith(lower, ".nii.gz")) v = loadNifti(path);
+  else if (endsWith(lower, ".desc")) v = loadDesc(path);
+  else if (endsWith(lower, ".vdb")) v = loadVdb(path, gridName);
+  else
+    badInput(path, "unknown volume format (expected .vdb, .nrrd, .nhdr, .mha, .mhd, .vti, "
+                   ".nii, .nii.gz or .desc)");
+  if (!gridName.empty() && !endsWith(lower, ".vdb"))
+    badInput(path, "a grid name is only meaningful for .vdb files");
+  v.source = path;
+  finaliseRanges(v);
+  return v;
+}
+
+}  // namespace vf

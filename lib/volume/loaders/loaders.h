@@ -1,0 +1,22 @@
+// One entry point per file format. Each reads the whole format as its
+// specification defines it and throws BadInput ("FILE: problem") on anything
+// it cannot read faithfully; none of them include OpenVDB except loadVdb.
+#pragma once
+#include <string>
+
+#include "volume/voxel_data.h"
+
+namespace vf {
+
+VoxelData loadNrrd(const std::string& path);       // .nrrd, .nhdr (+ detached data)
+VoxelData loadMetaImage(const std::string& path);  // .mha, .mhd (+ data file)
+VoxelData loadVti(const std::string& path);        // VTK XML ImageData
+VoxelData loadNifti(const std::string& path);      // .nii, .nii.gz
+VoxelData loadDesc(const std::string& path);       // .desc + headerless raw
+// First float grid, or the grid named `gridName` when not empty.
+VoxelData loadVdb(const std::string& path, const std::string& gridName);
+
+// Chooses the loader from the file name's extension.
+VoxelData loadVoxelData(const std::string& path, const std::string& gridName = "");
+
+}  // namespace vf

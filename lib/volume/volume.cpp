@@ -1,0 +1,182 @@
+#include "volume/volume.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <sstream>
+
+#include <openvdb/tools/Dense.h>
+
+#include "core/error.h"
+#include "volume/volume_grid.h"
+
+namespace vf {
+
+IsoValue IsoValue::parse(const std::string& text) {
+  IsoValue iso;
+  std::string s = text;
+  auto trim = [](std::string& t) {
+    while (!t.empty() && std::isspace(static_cast<unsigned char>(t.back()))) t.pop_back();
+    size_t i = 0;
+    while (i < t.size() && std::isspace(static_cast<unsigned char>(t[i]))) ++i;
+    t.erase(0, i);
+  };
+  trim(s);
+  auto strip = [&](const std::string& suffix) {
+    if (s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0) {
+      s.erase(s.size() - suffix.size());
+      trim(s);
+      return true;
+    }
+    return false;
+  };
+  if (strip("%")) iso.unit = Unit::Percent;
+  else if (strip("normalised") || strip("normalized") || strip("norm")) iso.unit = Unit::Normalised;
+  else if (strip("raw")) iso.unit = Unit::Raw;
+  char* end = nullptr;
+  iso.value = std::strtod(s.c_str(), &end);
+  if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(iso.value))
+    badInput("iso-value \"" + text + "\" is not a number with an optional unit "
+             "(e.g. 50, \"50 raw\", \"19.6%\", \"0.196 normalised\")");
+  return iso;
+}
+
+std::string IsoValue::describe() const {
+  std::ostringstream o;
+  o << value << (unit == Unit::Percent ? "%" : unit == Unit::Normalised ? " normalised" : " raw");
+  return o.str();
+}
+
+openvdb::FloatGrid::Ptr makeGrid(const VoxelData& data, const std::vector<float>& normalised) {
+  openvdb::initialize();
+  auto grid = openvdb::FloatGrid::create(0.0f);
+  openvdb::math::Mat4d m = openvdb::math::Mat4d::identity();
+  // OpenVDB multiplies row vectors: world = ijk * M.
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) m[r][c] = data.direction[c][r] * data.spacing[r];
+  for (int c = 0; c < 3; ++c) m[3][c] = data.origin[c];
+  grid->setTransform(openvdb::math::Transform::createLinearTransform(m));
+  openvdb::CoordBBox box(openvdb::Coord(0, 0, 0),
+                         openvdb::Coord(int(data.dims[0]) - 1, int(data.dims[1]) - 1,
+                                        int(data.dims[2]) - 1));
+  openvdb::tools::Dense<const float, openvdb::tools::LayoutXYZ> dense(box, normalised.data());
+  openvdb::tools::copyFromDense(dense, *grid, 0.0f);
+  grid->setGridClass(openvdb::GRID_FOG_VOLUME);
+  grid->setName("density");
+  return grid;
+}
+
+Volume::Volume(VoxelData data) {
+  finaliseRanges(data);
+  dims_ = data.dims;
+  spacing_ = data.spacing;
+  origin_ = data.origin;
+  direction_ = data.direction;
+  type_ = data.type;
+  source_ = data.source;
+  formatRange_ = data.formatRange;
+  float lo = std::numeric_limits<float>::max(), hi = -lo;
+  for (float x : data.values) { lo = std::min(lo, x); hi = std::max(hi, x); }
+  rawRange_ = {lo, hi};
+
+  const double scale = 1.0 / (formatRange_[1] - formatRange_[0]);
+  dense_.resize(data.values.size());
+  for (size_t i = 0; i < data.values.size(); ++i)
+    dense_[i] = static_cast<float>((data.values[i] - formatRange_[0]) * scale);
+  data.values.clear();
+  data.values.shrink_to_fit();
+  grid_ = makeGrid(data, dense_);
+
+  Vec3d extent;
+  for (int a = 0; a < 3; ++a)
+    extent[a] = double(std::max<size_t>(dims_[a], 2) - 1) * spacing_[a];
+  windowLength_ = std::max({extent[0], extent[1], extent[2]});
+  for (int a = 0; a < 3; ++a) {
+    windowExtent_[a] = double(dims_[a] - 1) * spacing_[a] / windowLength_;
+    voxelWindow_[a] = spacing_[a] / windowLength_;
+    indexPerWindow_[a] = windowLength_ / spacing_[a];
+  }
+}
+
+Volume::~Volume() = default;
+Volume::Volume(Volume&&) noexcept = default;
+Volume& Volume::operator=(Volume&&) noexcept = default;
+
+double Volume::toNormalised(double raw) const {
+  return (raw - formatRange_[0]) / (formatRange_[1] - formatRange_[0]);
+}
+double Volume::toRaw(double n) const {
+  return formatRange_[0] + n * (formatRange_[1] - formatRange_[0]);
+}
+double Volume::isoNormalised(const IsoValue& iso) const {
+  switch (iso.unit) {
+    case IsoValue::Unit::Raw: return toNormalised(iso.value);
+    case IsoValue::Unit::Normalised: return iso.value;
+    case IsoValue::Unit::Percent: return iso.value / 100.0;
+  }
+  return iso.value;
+}
+double Volume::checkedIso(const IsoValue& iso, const std::string& where) const {
+  double n = isoNormalised(iso);
+  double lo = toNormalised(rawRange_[0]), hi = toNormalised(rawRange_[1]);
+  if (!(n > lo && n < hi)) {
+    std::ostringstream o;
+    o << where << ": iso-value " << iso.describe() << " (raw " << toRaw(n)
+      << ") lies outside the data range " << rawRange_[0] << ".." << rawRange_[1]
+      << " of " << source_ << ", so there is no surface";
+    badInput(o.str());
+  }
+  return n;
+}
+
+double Volume::meanVoxelInWindow() const {
+  return (voxelWindow_[0] + voxelWindow_[1] + voxelWindow_[2]) / 3.0;
+}
+Vec3d Volume::windowToIndex(const Vec3d& w) const {
+  return Vec3d(w[0] * indexPerWindow_[0], w[1] * indexPerWindow_[1], w[2] * indexPerWindow_[2]);
+}
+Vec3d Volume::indexToWindow(const Vec3d& ijk) const {
+  return Vec3d(ijk[0] * voxelWindow_[0], ijk[1] * voxelWindow_[1], ijk[2] * voxelWindow_[2]);
+}
+Vec3d Volume::windowToWorld(const Vec3d& w) const {
+  return volumeGrid(*this)->indexToWorld(windowToIndex(w));
+}
+
+float Volume::valueIndex(double x, double y, double z) const {
+  const double mx = double(dims_[0] - 1), my = double(dims_[1] - 1), mz = double(dims_[2] - 1);
+  x = std::clamp(x, 0.0, mx);
+  y = std::clamp(y, 0.0, my);
+  z = std::clamp(z, 0.0, mz);
+  size_t i = std::min(size_t(x), dims_[0] > 1 ? dims_[0] - 2 : 0);
+  size_t j = std::min(size_t(y), dims_[1] > 1 ? dims_[1] - 2 : 0);
+  size_t k = std::min(size_t(z), dims_[2] > 1 ? dims_[2] - 2 : 0);
+  const double fx = x - double(i), fy = y - double(j), fz = z - double(k);
+  const size_t sx = dims_[0] > 1 ? 1 : 0;
+  const size_t sy = dims_[1] > 1 ? dims_[0] : 0;
+  const size_t sz = dims_[2] > 1 ? dims_[0] * dims_[1] : 0;
+  const float* p = dense_.data() + i + dims_[0] * (j + dims_[1] * k);
+  const double c00 = p[0] + fx * (p[sx] - p[0]);
+  const double c10 = p[sy] + fx * (p[sy + sx] - p[sy]);
+  const double c01 = p[sz] + fx * (p[sz + sx] - p[sz]);
+  const double c11 = p[sz + sy] + fx * (p[sz + sy + sx] - p[sz + sy]);
+  const double c0 = c00 + fy * (c10 - c00);
+  const double c1 = c01 + fy * (c11 - c01);
+  return static_cast<float>(c0 + fz * (c1 - c0));
+}
+
+float Volume::value(const Vec3d& w) const {
+  Vec3d i = windowToIndex(w);
+  return valueIndex(i[0], i[1], i[2]);
+}
+
+Vec3d Volume::gradient(const Vec3d& w) const {
+  Vec3d i = windowToIndex(w);
+  Vec3d g;
+  g[0] = (valueIndex(i[0] + 1, i[1], i[2]) - valueIndex(i[0] - 1, i[1], i[2])) * 0.5 * indexPerWindow_[0];
+  g[1] = (valueIndex(i[0], i[1] + 1, i[2]) - valueIndex(i[0], i[1] - 1, i[2])) * 0.5 * indexPerWindow_[1];
+  g[2] = (valueIndex(i[0], i[1], i[2] + 1) - valueIndex(i[0], i[1], i[2] - 1)) * 0.5 * indexPerWindow_[2];
+  return g;
+}
+
+}  // namespace vf

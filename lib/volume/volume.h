@@ -1,0 +1,98 @@
+// The one volume type every stage reads. The authoritative store is an
+// openvdb::FloatGrid of values normalised to 0..1 over the format's range
+// (thesis A.1, VolumeManager), carrying the file's index-to-world transform.
+// A dense x-fastest copy of the same values backs the per-particle hot paths
+// and the OpenCL kernels, which need one flat buffer; tests check the two
+// agree.
+//
+// Positions are given in the thesis's unit-cube *window*: index i along axis a
+// maps to i * spacing[a] / L, where L is the largest physical extent, so the
+// longest axis spans 0..1 and non-isotropic voxels are scaled uniformly. Δx and
+// step sizes are fractions of this window.
+#pragma once
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <openvdb/math/Vec3.h>
+
+#include "volume/voxel_data.h"
+
+
+namespace vf {
+
+using Vec3d = openvdb::math::Vec3d;
+using Vec3f = openvdb::math::Vec3s;
+
+// An iso-value as the user wrote it: raw file units, normalised 0..1, or a
+// percentage of the format's range (thesis B.1.1).
+struct IsoValue {
+  enum class Unit { Raw, Normalised, Percent } unit = Unit::Raw;
+  double value = 0.0;
+  // Parses "50", "50 raw", "19.6%", "0.196 normalised". Throws BadInput.
+  static IsoValue parse(const std::string& text);
+  std::string describe() const;
+};
+
+class Volume {
+ public:
+  explicit Volume(VoxelData data);
+  ~Volume();
+  Volume(Volume&&) noexcept;
+  Volume& operator=(Volume&&) noexcept;
+
+  // The grid type is opaque here so that including volume.h stays cheap;
+  // volume_grid.h gives the full type.
+  const std::shared_ptr<const void>& gridHandle() const { return grid_; }
+
+  const std::array<size_t, 3>& dims() const { return dims_; }
+  const Vec3d& spacing() const { return spacing_; }
+  const Vec3d& origin() const { return origin_; }
+  const openvdb::math::Mat3d& direction() const { return direction_; }
+  ScalarType type() const { return type_; }
+  const std::string& source() const { return source_; }
+  // Data range in raw units, and the range used for normalisation.
+  std::array<double, 2> rawRange() const { return rawRange_; }
+  std::array<double, 2> formatRange() const { return formatRange_; }
+
+  double toNormalised(double raw) const;
+  double toRaw(double normalised) const;
+  double isoNormalised(const IsoValue& iso) const;
+  // Normalised iso-value outside the data range → BadInput naming `where`.
+  double checkedIso(const IsoValue& iso, const std::string& where) const;
+
+  // Window geometry: extent of the data in window units (largest axis = 1)
+  // and the window length of one voxel along each axis.
+  const Vec3d& windowExtent() const { return windowExtent_; }
+  const Vec3d& voxelInWindow() const { return voxelWindow_; }
+  double windowLength() const { return windowLength_; }  // world units per window unit
+  double meanVoxelInWindow() const;
+  Vec3d windowToIndex(const Vec3d& w) const;
+  Vec3d indexToWindow(const Vec3d& ijk) const;
+  Vec3d windowToWorld(const Vec3d& w) const;
+
+  // Trilinear sampling in window coordinates, clamped to the grid so any
+  // position is safe. gradient() is d(value)/d(window) by central differences
+  // of the interpolant, one voxel apart.
+  float value(const Vec3d& w) const;
+  Vec3d gradient(const Vec3d& w) const;
+  // Sampling in continuous index coordinates (the hot-path primitive).
+  float valueIndex(double x, double y, double z) const;
+
+  const std::vector<float>& dense() const { return dense_; }
+
+ private:
+  std::shared_ptr<const void> grid_;
+  std::vector<float> dense_;
+  std::array<size_t, 3> dims_{};
+  Vec3d spacing_, origin_;
+  openvdb::math::Mat3d direction_;
+  ScalarType type_ = ScalarType::Float32;
+  std::string source_;
+  std::array<double, 2> rawRange_{}, formatRange_{};
+  Vec3d windowExtent_, voxelWindow_, indexPerWindow_;
+  double windowLength_ = 1.0;
+};
+
+}  // namespace vf

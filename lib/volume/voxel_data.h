@@ -1,0 +1,67 @@
+// The format-neutral result of every volume loader, and the helpers loaders
+// share: decoding typed samples, refusing absurd sizes before allocating, and
+// inflating zlib/gzip streams. Nothing here includes OpenVDB, so loaders stay
+// cheap to compile; volume.cpp turns a VoxelData into the OpenVDB grid.
+#pragma once
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <openvdb/math/Mat3.h>
+#include <openvdb/math/Vec3.h>
+
+namespace vf {
+
+enum class ScalarType { UInt8, Int8, UInt16, Int16, UInt32, Int32, UInt64, Int64, Float32, Float64 };
+enum class Endian { Little, Big };
+
+size_t scalarSize(ScalarType t);
+const char* scalarName(ScalarType t);  // "uint8", "int16", "float32", ...
+bool isInteger(ScalarType t);
+// The representable range of an integer type (used for normalisation, as the
+// thesis's VolumeManager does); for floating types returns {0,0}.
+std::array<double, 2> integerRange(ScalarType t);
+Endian hostEndian();
+
+struct VoxelData {
+  std::array<size_t, 3> dims{0, 0, 0};                 // x fastest in `values`
+  openvdb::math::Vec3d spacing{1.0, 1.0, 1.0};         // world units per voxel, > 0
+  openvdb::math::Vec3d origin{0.0, 0.0, 0.0};          // world position of voxel (0,0,0)
+  openvdb::math::Mat3d direction = openvdb::math::Mat3d::identity();  // column i: unit world direction of index axis i
+  ScalarType type = ScalarType::Float32;               // type stored in the file
+  // Values after any rescale the format defines (NIfTI scl_slope/inter).
+  std::vector<float> values;
+  // Range used for normalising to 0..1: the type's range (through the
+  // rescale) for integer files, the data range for floating-point files.
+  // Loaders may leave this {0,0}; finaliseRanges() fills it in.
+  std::array<double, 2> formatRange{0.0, 0.0};
+  std::string source;  // file the data came from, for messages
+
+  size_t voxelCount() const { return dims[0] * dims[1] * dims[2]; }
+};
+
+// Limit on voxels a loader may allocate: 2^31 (8 GiB as floats) by default.
+constexpr uint64_t kMaxVoxels = uint64_t(1) << 31;
+
+// Throws BadInput naming the file when dims are zero or the volume would not
+// fit in memory, stating how much it would need. Call before allocating.
+void checkDimensions(const std::string& file, const std::array<uint64_t, 3>& dims);
+
+// Decodes `count` samples of `type` in byte order `endian` from `bytes` into
+// floats, multiplying by slope and adding intercept.
+void decodeSamples(const uint8_t* bytes, size_t count, ScalarType type, Endian endian,
+                   float* out, double slope = 1.0, double intercept = 0.0);
+
+// Inflates a zlib (or, with gzip=true, a gzip) stream. When expectedSize is
+// non-zero, a stream that inflates to a different size is an error.
+std::vector<uint8_t> inflateStream(const std::string& file, const uint8_t* data, size_t size,
+                                   size_t expectedSize, bool gzip);
+// True when the bytes start with the gzip magic number.
+bool looksGzipped(const uint8_t* data, size_t size);
+
+// Fills formatRange when unset and checks values for NaN/Inf.
+void finaliseRanges(VoxelData& v);
+
+}  // namespace vf

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages VolumeFlies builds and runs with, skipping
+# the ones already present so a prepared machine costs no network access.
+set -euo pipefail
+packages=(cmake ninja-build pkg-config g++ pocl-opencl-icd ocl-icd-opencl-dev
+  opencl-headers libembree-dev libopenvdb-dev libboost-iostreams-dev
+  libcairo2-dev libcli11-dev libgtest-dev libtomlplusplus-dev zlib1g-dev
+  libpugixml-dev)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]} == 0)); then
+  exit 0
+fi
+echo "installing: ${missing[*]}" >&2
+if [[ $(id -u) -ne 0 ]]; then
+  SUDO=sudo
+else
+  SUDO=
+fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
