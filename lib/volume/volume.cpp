@@ -180,3 +180,17 @@ Vec3d Volume::gradient(const Vec3d& w) const {
 }
 
 }  // namespace vf
+
+#include "core/params.h"
+
+namespace vf {
+double parseIso(Params& p, const std::string& key, const std::string& text, const Volume& v) {
+  IsoValue iso;
+  try {
+    iso = IsoValue::parse(text);
+  } catch (const Error& e) {
+    p.fail(key, e.what());
+  }
+  return v.checkedIso(iso, p.location(key) + ": " + p.where());
+}
+}  // namespace vf

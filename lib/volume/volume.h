@@ -96,3 +96,10 @@ class Volume {
 };
 
 }  // namespace vf
+
+namespace vf {
+class Params;
+// Reads an iso-value parameter already fetched as text and checks it against
+// the volume's data range; errors carry the parameter's file:line.
+double parseIso(Params& p, const std::string& key, const std::string& text, const Volume& v);
+}  // namespace vf

@@ -1,0 +1,16 @@
+// OpenCL sources from kernels/*.cl, compiled into the binary by
+// cmake/EmbedKernels.cmake so the tool does not depend on where it runs.
+#pragma once
+#include <string>
+#include <vector>
+
+namespace vf {
+
+struct EmbeddedKernel {
+  const char* file;    // e.g. "redistribute.cl"
+  const char* source;
+};
+
+const std::vector<EmbeddedKernel>& embeddedKernels();
+
+}  // namespace vf

@@ -1,0 +1,54 @@
+// A plugin's parameter table, read the pbrt-v4 way: each plugin asks for what
+// it needs with its default right there, and afterwards any key nobody asked
+// for is an error naming the key, the table, its file:line and the known keys.
+// Typos in scene files are caught, never silently ignored. The same queries,
+// made against an empty table, document each plugin's parameters.
+#pragma once
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <toml++/toml.h>
+
+
+namespace vf {
+
+struct ParamInfo {
+  std::string key, type, defaultValue, help;
+};
+
+class Params {
+ public:
+  // `table` may be null (an empty table). `where` names the table for
+  // messages, e.g. "swarm \"skin\" script step 2 (DistributeFloaters)".
+  Params(const toml::table* table, std::string file, std::string where);
+
+  double getDouble(const std::string& key, double def, const std::string& help = "");
+  int64_t getInt(const std::string& key, int64_t def, const std::string& help = "");
+  bool getBool(const std::string& key, bool def, const std::string& help = "");
+  std::string getString(const std::string& key, const std::string& def, const std::string& help = "");
+  // A number (raw units) or a string with a unit; see IsoValue::parse.
+  std::string getIsoText(const std::string& key, const std::string& def, const std::string& help = "");
+  bool has(const std::string& key) const;
+  // Marks a key as known (documented) when the caller reads it itself.
+  void declare(const std::string& key, const std::string& type, const std::string& help);
+
+  // BadInput "file:line: <where>: <message>" pointing at key (or the table).
+  [[noreturn]] void fail(const std::string& key, const std::string& message) const;
+  // Throws for any key of the table that no get*() asked for.
+  void checkAllUsed() const;
+
+  const std::vector<ParamInfo>& queried() const { return queried_; }
+  const std::string& where() const { return where_; }
+  std::string location(const std::string& key) const;  // "file:line"
+
+ private:
+  const toml::node* node(const std::string& key, const std::string& type, const std::string& def,
+                         const std::string& help);
+  const toml::table* table_;
+  std::string file_, where_;
+  std::vector<ParamInfo> queried_;
+};
+
+}  // namespace vf

@@ -1,0 +1,31 @@
+#include "core/progress.h"
+
+#include <cstdio>
+#include <unistd.h>
+
+namespace vf {
+
+Progress::Progress(bool quiet) : quiet_(quiet), tty_(::isatty(2) != 0) {}
+
+void Progress::begin(const std::string& label) {
+  label_ = label;
+  start_ = lastDraw_ = std::chrono::steady_clock::now();
+  if (!quiet_ && tty_) std::fprintf(stderr, "\r\033[K%s ...", label_.c_str());
+}
+
+void Progress::update(double fraction) {
+  if (quiet_ || !tty_) return;
+  auto now = std::chrono::steady_clock::now();
+  if (now - lastDraw_ < std::chrono::milliseconds(200)) return;
+  lastDraw_ = now;
+  std::fprintf(stderr, "\r\033[K%s %3.0f%%", label_.c_str(), 100.0 * fraction);
+}
+
+void Progress::end(const std::string& summary) {
+  last_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  if (quiet_) return;
+  if (tty_) std::fprintf(stderr, "\r\033[K");
+  std::fprintf(stderr, "%s: %s (%.2f s)\n", label_.c_str(), summary.c_str(), last_);
+}
+
+}  // namespace vf

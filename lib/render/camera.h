@@ -1,0 +1,43 @@
+// The view: an orbit camera around the centre of the data's window, with
+// azimuth about the superior (z) axis, elevation above the axial plane, zoom,
+// and an orthographic or perspective projection onto a page of width × height
+// points. Azimuth 0, elevation 0 looks at the anterior face (from −y).
+#pragma once
+#include <string>
+
+#include <openvdb/math/Vec3.h>
+
+namespace vf {
+
+using Vec3d = openvdb::math::Vec3d;
+
+struct CameraSettings {
+  bool perspective = false;
+  double azimuthDeg = 0.0, elevationDeg = 0.0, zoom = 1.0;
+  double fovDeg = 30.0;  // perspective only
+};
+
+class Camera {
+ public:
+  // `extent` is the data's window extent (the box the camera frames).
+  Camera(const CameraSettings& s, const Vec3d& extent, double pageWidth, double pageHeight);
+
+  // Page coordinates (points, x right, y down) and depth along the view
+  // direction (larger = farther).
+  struct Projected { double x, y, depth; bool inFront; };
+  Projected project(const Vec3d& p) const;
+  // Unit vector from p towards the eye (thesis ~e_i).
+  Vec3d toEye(const Vec3d& p) const;
+  // Page points per window unit at the target's depth.
+  double scale() const { return scale_; }
+  const Vec3d& forward() const { return forward_; }
+  double pageWidth() const { return width_; }
+  double pageHeight() const { return height_; }
+
+ private:
+  CameraSettings s_;
+  Vec3d target_, eye_, forward_, right_, up_;
+  double width_, height_, scale_, distance_;
+};
+
+}  // namespace vf

@@ -1,0 +1,98 @@
+#include "scene/runner.h"
+
+#include <algorithm>
+#include <numeric>
+
+#include "core/error.h"
+#include "core/file_io.h"
+#include "core/parallel.h"
+#include "render/camera.h"
+#include "volume/loaders/loaders.h"
+#include "volume/phantom.h"
+#include "writers/cairo_writer.h"
+
+namespace vf {
+
+Volume loadSceneVolume(const Scene& scene, Progress& progress) {
+  progress.begin("load volume");
+  VoxelData data;
+  if (!scene.volume.phantom.empty()) {
+    PhantomShape shape;
+    try {
+      shape = parsePhantomShape(scene.volume.phantom);
+      data = makePhantom(shape, scene.volume.phantomSize, 1);
+    } catch (const Error& e) {
+      badInput(scene.volume.location + ": [volume]: " + e.what());
+    }
+  } else {
+    data = loadVoxelData(scene.volume.file, scene.volume.grid);
+  }
+  Volume v(std::move(data));
+  progress.end(v.source() + " " + std::to_string(v.dims()[0]) + "x" + std::to_string(v.dims()[1]) + "x" +
+               std::to_string(v.dims()[2]));
+  return v;
+}
+
+void runScripts(Scene& scene, const Volume& volume, const RunOptions& opt, Progress& progress) {
+  progress.begin("build scene");
+  buildScene(scene, volume);
+  progress.end(std::to_string(scene.swarms.size()) + " swarm(s)");
+  RunContext ctx{volume};
+  ctx.seed = opt.seed ? *opt.seed : scene.seed;
+  ctx.threads = resolveThreads(opt.threads);
+  ctx.compute = opt.compute;
+  for (size_t i = 0; i < scene.swarms.size(); ++i) {
+    auto& spec = scene.swarms[i];
+    ctx.swarmIndex = i;
+    for (auto& step : spec.script) {
+      progress.begin(spec.swarm.name + ": " + step.type);
+      step.behaviour->init(spec.swarm, ctx);
+      while (!step.behaviour->done()) step.behaviour->step(spec.swarm, ctx);
+      std::string r = step.behaviour->report();
+      progress.end(r.empty() ? std::to_string(spec.swarm.size()) + " flies" : r);
+    }
+  }
+}
+
+Drawing visualise(const Scene& scene, const Volume& volume) {
+  Drawing d;
+  const double mm = 72.0 / 25.4;
+  d.width = scene.output.widthMm * mm;
+  d.height = scene.output.heightMm * mm;
+  d.background = scene.output.background;
+  Camera cam(scene.camera, volume.windowExtent(), d.width, d.height);
+  std::vector<size_t> order(scene.swarms.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return scene.swarms[a].swarm.drawOrder < scene.swarms[b].swarm.drawOrder;
+  });
+  for (size_t i : order) {
+    const auto& spec = scene.swarms[i];
+    Layer layer;
+    layer.name = spec.swarm.name;
+    spec.visualiser->draw(spec.swarm, volume, cam, layer);
+    d.layers.push_back(std::move(layer));
+  }
+  return d;
+}
+
+std::string outputPath(const Scene& scene, const std::string& file, const RunOptions& opt) {
+  if (!opt.outDir.empty()) return resolveRelative(opt.outDir, file);
+  if (scene.dir.empty() && scene.file.front() == '<')
+    badInput(scene.file + ": has no folder of its own: give --out DIR");
+  return resolveRelative(scene.dir, file);
+}
+
+std::vector<std::string> writeOutputs(const Scene& scene, const Drawing& d, const RunOptions& opt) {
+  std::vector<std::string> written;
+  WriteOptions wo;
+  wo.pngDpi = scene.output.dpi;
+  for (const auto& f : scene.output.files) {
+    std::string path = outputPath(scene, f, opt);
+    writeDrawing(d, path, wo);
+    written.push_back(path);
+  }
+  return written;
+}
+
+}  // namespace vf

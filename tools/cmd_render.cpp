@@ -1,0 +1,86 @@
+// Scene subcommands: render (run a scene file), demo (the embedded default
+// scene) and list (every behaviour and visualiser with its parameters).
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "commands.h"
+#include "core/error.h"
+#include "scene/runner.h"
+
+namespace vf::cli {
+
+namespace {
+
+struct RenderArgs {
+  std::string scene, out;
+  int threads = 0;
+  int64_t seed = -1;
+};
+
+void renderScene(Scene scene, const RenderArgs& a, const Common& common) {
+  Progress progress(common.quiet);
+  RunOptions opt;
+  opt.outDir = a.out;
+  opt.threads = a.threads;
+  if (a.seed >= 0) opt.seed = uint64_t(a.seed);
+  // Resolve output paths first so a bad destination fails before the work.
+  for (const auto& f : scene.output.files) outputPath(scene, f, opt);
+  Volume volume = loadSceneVolume(scene, progress);
+  runScripts(scene, volume, opt, progress);
+  progress.begin("visualise");
+  Drawing d = visualise(scene, volume);
+  progress.end(std::to_string(d.dotCount()) + " dots");
+  progress.begin("write");
+  auto written = writeOutputs(scene, d, opt);
+  progress.end(std::to_string(written.size()) + " file(s)");
+  for (const auto& w : written) std::printf("%s\n", w.c_str());
+}
+
+void addRenderOptions(CLI::App* c, RenderArgs& a) {
+  c->add_option("--threads", a.threads, "worker threads (0 = all cores)")->check(CLI::Range(0, 256));
+  c->add_option("--seed", a.seed, "override the scene's random seed")->check(CLI::Range(int64_t(0), INT64_MAX));
+}
+
+}  // namespace
+
+void addRender(CLI::App& app, Common& common) {
+  auto a = std::make_shared<RenderArgs>();
+  auto* c = app.add_subcommand("render", "run a scene file's scripts and write its pictures (SVG, PDF, PNG)");
+  c->add_option("SCENE", a->scene, "scene file (.toml); see docs/scene-format.md")->required();
+  c->add_option("--out", a->out, "write the outputs into this folder instead of beside the scene");
+  addRenderOptions(c, *a);
+  c->callback([a, &common] { renderScene(parseSceneFile(a->scene), *a, common); });
+
+  auto d = std::make_shared<RenderArgs>();
+  auto* demo = app.add_subcommand("demo", "render the embedded default scene (phantom head) to SVG, PDF and PNG");
+  demo->add_option("--out", d->out, "output folder")->capture_default_str();
+  d->out = "out/demo";
+  demo->add_flag("--print-scene", [](int64_t) { std::fputs(defaultSceneText().c_str(), stdout); throw CLI::Success(); },
+                 "print the default scene file and exit");
+  addRenderOptions(demo, *d);
+  demo->callback([d, &common] { renderScene(parseSceneText(defaultSceneText(), "<default scene>", ""), *d, common); });
+}
+
+void addList(CLI::App& app, Common&) {
+  auto* c = app.add_subcommand("list", "behaviours and visualisers with their parameters and defaults");
+  c->callback([] {
+    auto show = [](const char* kind, const auto& entries, auto build) {
+      std::printf("%s:\n", kind);
+      for (const auto& [name, e] : entries) {
+        std::printf("  %s — %s\n", name.c_str(), e.description.c_str());
+        Params p(nullptr, "", name);
+        build(name, p);
+        for (const auto& q : p.queried())
+          std::printf("      %-18s %-10s default %-10s %s\n", q.key.c_str(), q.type.c_str(),
+                      q.defaultValue.c_str(), q.help.c_str());
+      }
+    };
+    show("behaviours", BehaviourRegistry::instance().entries(),
+         [](const std::string& n, Params& p) { BehaviourRegistry::instance().find(n)->create(p, {}); });
+    show("visualisers", VisualiserRegistry::instance().entries(),
+         [](const std::string& n, Params& p) { VisualiserRegistry::instance().find(n)->create(p, {}); });
+  });
+}
+
+}  // namespace vf::cli
