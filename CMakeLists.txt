@@ -29,7 +29,7 @@ file(GLOB VF_KERNELS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/kernels/*.cl)
 set(VF_EMBEDDED ${CMAKE_BINARY_DIR}/generated/embedded_kernels.cpp)
 add_custom_command(
   OUTPUT ${VF_EMBEDDED}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${VF_EMBEDDED} "-DKERNELS=${VF_KERNELS}"
+  COMMAND ${CMAKE_COMMAND} -DOUT=${VF_EMBEDDED} -DKERNEL_DIR=${CMAKE_SOURCE_DIR}/kernels
           -P ${CMAKE_SOURCE_DIR}/cmake/EmbedKernels.cmake
   DEPENDS ${VF_KERNELS} ${CMAKE_SOURCE_DIR}/cmake/EmbedKernels.cmake
   COMMENT "Embedding OpenCL kernels")

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   CLI::App app{"VolumeFlies: pen-and-ink illustrations (stipples, hatches, contours) of CT/MRI volumes,\n"
                "made by particles that find and cover iso-surfaces directly in the volume."};
   app.require_subcommand(1);
+  app.fallthrough();  // --quiet may follow the subcommand
   vf::cli::Common common;
   app.add_flag("-q,--quiet", common.quiet, "no progress or summary lines on stderr");
   vf::cli::addInfo(app, common);

@@ -17,7 +17,7 @@ size = 128
 projection = "orthographic"
 azimuth = 35
 elevation = 15
-zoom = 1.1
+zoom = 1.45
 
 [output]
 files = ["head.svg", "head.pdf", "head.png"]

@@ -40,7 +40,8 @@ void runScripts(Scene& scene, const Volume& volume, const RunOptions& opt, Progr
   RunContext ctx{volume};
   ctx.seed = opt.seed ? *opt.seed : scene.seed;
   ctx.threads = resolveThreads(opt.threads);
-  ctx.compute = opt.compute;
+  ctx.backend = opt.backend;
+  ctx.device = opt.device;
   for (size_t i = 0; i < scene.swarms.size(); ++i) {
     auto& spec = scene.swarms[i];
     ctx.swarmIndex = i;

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "compute/opencl.h"
 #include "core/progress.h"
 #include "drawing/drawing.h"
 #include "scene/scene.h"
@@ -17,7 +18,8 @@ struct RunOptions {
   std::string outDir;              // redirects the scene's outputs when set
   int threads = 0;                 // 0: all cores
   std::optional<uint64_t> seed;    // overrides the scene's seed
-  ComputeDevice* compute = nullptr;
+  Backend backend = Backend::Auto;  // where per-particle kernels run
+  std::string device;               // OpenCL device spec (docs/opencl.md)
 };
 
 Volume loadSceneVolume(const Scene& scene, Progress& progress);

@@ -18,6 +18,7 @@ namespace vf {
 class Volume;
 class Camera;
 class ComputeDevice;
+enum class Backend;
 
 // What a plugin is built with. `volume` is null when the registry is only
 // documenting parameters (volumeflies list).
@@ -32,7 +33,10 @@ struct RunContext {
   uint64_t seed = 1;
   int threads = 1;
   uint64_t swarmIndex = 0;
-  ComputeDevice* compute = nullptr;  // null: use the C++ reference path
+  // Where per-particle kernels run unless a behaviour says otherwise: the
+  // command's --backend and --device.
+  Backend backend{};  // value 0: Backend::Auto
+  std::string device{};
 };
 
 class Behaviour {
@@ -43,6 +47,8 @@ class Behaviour {
   virtual bool done() const = 0;
   // One line for the run summary ("58367 flies", "25 steps, energy ...").
   virtual std::string report() const { return ""; }
+  // Named per-step series for quality reports (e.g. "energy").
+  virtual std::map<std::string, std::vector<double>> series() const { return {}; }
 };
 
 class Visualiser {

@@ -1,6 +1,7 @@
 #include "volume/volume.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -68,6 +69,8 @@ openvdb::FloatGrid::Ptr makeGrid(const VoxelData& data, const std::vector<float>
 }
 
 Volume::Volume(VoxelData data) {
+  static std::atomic<uint64_t> nextId{1};
+  id_ = nextId++;
   finaliseRanges(data);
   dims_ = data.dims;
   spacing_ = data.spacing;

@@ -81,8 +81,11 @@ class Volume {
   float valueIndex(double x, double y, double z) const;
 
   const std::vector<float>& dense() const { return dense_; }
+  // Unique per constructed volume, so device-side copies know when to refresh.
+  uint64_t id() const { return id_; }
 
  private:
+  uint64_t id_ = 0;
   std::shared_ptr<const void> grid_;
   std::vector<float> dense_;
   std::array<size_t, 3> dims_{};

@@ -132,7 +132,19 @@ std::vector<uint8_t> inflateStream(const std::string& file, const uint8_t* data,
       consumed += chunk;
     }
     if (zs.total_out >= out.size()) {
-      if (expectedSize) break;  // more data than the header promised
+      if (expectedSize) {
+        // Full: the stream must end here, else it holds more than promised.
+        uint8_t probe;
+        zs.next_out = &probe;
+        zs.avail_out = 1;
+        ret = inflate(&zs, Z_NO_FLUSH);
+        if (ret == Z_STREAM_END && zs.avail_out == 1) break;
+        inflateEnd(&zs);
+        if (ret == Z_OK || ret == Z_STREAM_END || ret == Z_BUF_ERROR)
+          badInput(file, "compressed data inflates to more than the " + std::to_string(expectedSize) +
+                             " bytes the header says");
+        badInput(file, std::string("corrupt compressed data (") + (gzip ? "gzip" : "zlib") + ")");
+      }
       out.resize(out.size() * 2);
     }
     size_t room = out.size() - zs.total_out;

@@ -1,0 +1,73 @@
+// One Jacobi step of the floater redistribution (thesis 4.2.1); the twin of
+// floatersStepReference (lib/redistribution/floaters.cpp). One work-item per
+// fly, in cell order for locality; reads only the previous positions.
+// Requires volume_sampling.cl before it.
+
+ulong vf_mix64(ulong z) {
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9UL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebUL;
+  return z ^ (z >> 31);
+}
+
+ulong vf_random_bits(ulong seed, ulong stream, ulong counter) {
+  return vf_mix64(vf_mix64(seed + 0x9e3779b97f4a7c15UL * (stream + 1)) ^ (counter * 0xd6e8feb86659fd93UL));
+}
+
+__kernel void floaters_step(__global const float4* sortedPos, __global const uint* sortedIndex,
+                            __global const uint* cellStart, int4 gridDims, float4 gridOrigin, float cell,
+                            __global const float* vol, int4 volDims, float4 ipw,
+                            float sigma, float rate, float maxStep, float iso, float damping, int reprojections,
+                            __global float4* outPos, __global float4* outNormal,
+                            __global float* outEnergy, __global float* outMotion, uint count) {
+  uint s = get_global_id(0);
+  if (s >= count) return;
+  const uint i = sortedIndex[s];
+  const float3 p = sortedPos[s].xyz;
+  const float tiny = 1e-6f * sigma;
+  const float halfPi = M_PI_F * 0.5f;
+  int3 c;
+  c.x = clamp((int)floor((p.x - gridOrigin.x) / cell), 0, gridDims.x - 1);
+  c.y = clamp((int)floor((p.y - gridOrigin.y) / cell), 0, gridDims.y - 1);
+  c.z = clamp((int)floor((p.z - gridOrigin.z) / cell), 0, gridDims.z - 1);
+  float3 v = (float3)(0.0f);
+  float energy = 0.0f;
+  for (int z = max(c.z - 1, 0); z <= min(c.z + 1, gridDims.z - 1); ++z)
+    for (int y = max(c.y - 1, 0); y <= min(c.y + 1, gridDims.y - 1); ++y) {
+      size_t row = (size_t)gridDims.x * ((size_t)y + (size_t)gridDims.y * (size_t)z);
+      uint b = cellStart[row + max(c.x - 1, 0)], e = cellStart[row + min(c.x + 1, gridDims.x - 1) + 1];
+      for (uint t = b; t < e; ++t) {
+        uint j = sortedIndex[t];
+        if (j == i) continue;
+        float3 r = p - sortedPos[t].xyz;
+        float d = length(r);
+        if (d >= sigma) continue;
+        if (d < tiny) {
+          ulong h = vf_random_bits(0, min(i, j), max(i, j));
+          r = (float3)((float)(h & 0xffff) - 32767.5f, (float)((h >> 16) & 0xffff) - 32767.5f,
+                       (float)((h >> 32) & 0xffff) - 32767.5f);
+          r *= (i < j ? 1.0f : -1.0f) / length(r);
+          d = tiny;
+        } else {
+          r /= d;
+        }
+        float a = d / sigma * halfPi;
+        float sn = sin(a);
+        energy += cos(a) / sn + a - halfPi;
+        v -= r * (halfPi / sigma * (1.0f - 1.0f / (sn * sn)));
+      }
+    }
+  float3 g = vf_gradient(vol, volDims, ipw, p);
+  float gg = dot(g, g);
+  float3 tangent = gg > 0.0f ? v - g * (dot(v, g) / gg) : v;
+  float3 move = tangent * (rate * sigma * sigma);
+  float len = length(move);
+  if (len > maxStep) move *= maxStep / len;
+  float3 q = p + move;
+  float3 gq = vf_reproject(vol, volDims, ipw, &q, iso, damping, reprojections, maxStep);
+  float glen = length(g);
+  float3 fallback = glen > 0.0f ? -g / glen : (float3)(0.0f, 0.0f, 1.0f);
+  outPos[i] = (float4)(q, 0.0f);
+  outNormal[i] = (float4)(vf_normal_from_gradient(gq, fallback), 0.0f);
+  outEnergy[i] = energy;
+  outMotion[i] = length(q - p);
+}

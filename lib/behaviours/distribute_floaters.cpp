@@ -1,0 +1,113 @@
+// DistributeFloaters (thesis 4.2.1, A.1.2): spreads the flies evenly over the
+// iso-surface by Meyer et al.'s cotangent repulsion. Runs a fixed number of
+// steps, or until the mean motion per step falls below a tolerance, or (steps
+// negative) until max_steps. Each step rebuilds the shared neighbour grid and
+// runs as an OpenCL kernel when a device is available, else the C++
+// reference (they agree to float precision; see tests).
+#include <cmath>
+#include <sstream>
+
+#include "compute/opencl.h"
+#include "core/error.h"
+#include "neighbours/cell_grid.h"
+#include "redistribution/floaters.h"
+#include "swarm/plugin.h"
+#include "volume/volume.h"
+
+namespace vf {
+namespace {
+
+class DistributeFloaters : public Behaviour {
+ public:
+  DistributeFloaters(Params& p, const BuildContext& c) {
+    iso_ = p.getIsoText("iso", "", "iso-value (default: the one that located the swarm)");
+    sigma_ = p.getDouble("sigma", 0.0, "radius of influence σ; 0 = √3·Δx of the locating step (figure 4.4)");
+    steps_ = p.getInt("steps", 25, "steps to run; negative = until max_steps or tolerance");
+    maxSteps_ = p.getInt("max_steps", 1000, "step limit when steps is negative");
+    tolerance_ = p.getDouble("tolerance", 0.0, "stop when the mean motion per step falls below this fraction of σ (0 = off)");
+    s_.rate = p.getDouble("rate", 0.25, "gradient-descent gain: move = rate·σ²·(tangent repulsion)");
+    maxStepFraction_ = p.getDouble("max_step", 0.0, "longest move per step, fraction of the window; 0 = 0.25·σ");
+    s_.damping = p.getDouble("damping", 0.5, "reprojection scale (eq. 4.6); 1 = full Newton step, which oscillates");
+    s_.reprojections = int(p.getInt("reprojections", 2, "reprojection iterations per step"));
+    backendName_ = p.getString("backend", "", "auto, opencl or reference (default: the command's --backend)");
+    if (c.documenting()) return;
+    volume_ = c.volume;
+    if (!iso_.empty()) isoValue_ = parseIso(p, "iso", iso_, *c.volume);
+    if (sigma_ < 0) p.fail("sigma", "'sigma' must be positive (or 0 for the default), got " + std::to_string(sigma_));
+    if (steps_ == 0) p.fail("steps", "'steps' must not be 0 (positive = that many, negative = until max_steps)");
+    if (maxSteps_ <= 0) p.fail("max_steps", "'max_steps' must be positive");
+    if (tolerance_ < 0) p.fail("tolerance", "'tolerance' must not be negative");
+    if (!(s_.rate > 0)) p.fail("rate", "'rate' must be positive");
+    if (maxStepFraction_ < 0) p.fail("max_step", "'max_step' must not be negative");
+    if (!(s_.damping > 0 && s_.damping <= 1)) p.fail("damping", "'damping' must be in (0, 1]");
+    if (s_.reprojections < 0 || s_.reprojections > 20) p.fail("reprojections", "'reprojections' must be 0..20");
+    if (!backendName_.empty()) {
+      try { backend_ = parseBackend(backendName_); } catch (const Error& e) { p.fail("backend", e.what()); }
+    }
+    where_ = p.location("") + ": " + p.where();
+  }
+
+  void init(Swarm& swarm, RunContext& ctx) override {
+    if (iso_.empty()) {
+      if (swarm.isoNormalised < 0)
+        badInput(where_ + ": no iso-value: give 'iso' (the swarm was not located by InitIsoBruteforce)");
+      isoValue_ = swarm.isoNormalised;
+    }
+    s_.iso = isoValue_;
+    double sigma = sigma_;
+    if (sigma == 0.0) {
+      const double dx = swarm.locationStep > 0 ? swarm.locationStep : 2.0 * volume_->meanVoxelInWindow();
+      sigma = std::sqrt(3.0) * dx;
+    }
+    s_.sigma = sigma;
+    s_.maxStep = maxStepFraction_ > 0 ? maxStepFraction_ : 0.25 * sigma;
+    device_ = acquireDevice(backendName_.empty() ? ctx.backend : backend_, ctx.device);
+    energies_.clear();
+  }
+
+  void step(Swarm& swarm, RunContext& ctx) override {
+    grid_.build(swarm.position, float(s_.sigma), ctx.threads);
+    FloaterStepResult r = device_
+        ? floatersStepOpenCL(*device_, s_, ctx.volume, grid_, swarm.position, next_, nextNormal_)
+        : floatersStepReference(s_, ctx.volume, grid_, swarm.position, next_, nextNormal_, ctx.threads);
+    swarm.position.swap(next_);
+    swarm.normal.swap(nextNormal_);
+    energies_.push_back(r.energy);
+    lastMotion_ = r.meanMotion;
+    ++done_steps_;
+  }
+
+  bool done() const override {
+    if (steps_ > 0 && done_steps_ >= steps_) return true;
+    if (steps_ < 0 && done_steps_ >= maxSteps_) return true;
+    return tolerance_ > 0 && done_steps_ > 0 && lastMotion_ < tolerance_ * s_.sigma;
+  }
+
+  std::string report() const override {
+    std::ostringstream o;
+    o << done_steps_ << " steps on " << (device_ ? "OpenCL" : "C++ reference") << ", σ=" << s_.sigma;
+    if (!energies_.empty()) o << ", energy " << energies_.front() << " -> " << energies_.back();
+    return o.str();
+  }
+
+  std::map<std::string, std::vector<double>> series() const override { return {{"energy", energies_}}; }
+
+ private:
+  std::string iso_, backendName_, where_;
+  double isoValue_ = -1, sigma_ = 0, tolerance_ = 0, maxStepFraction_ = 0, lastMotion_ = 0;
+  int64_t steps_ = 25, maxSteps_ = 1000, done_steps_ = 0;
+  FloaterSettings s_;
+  Backend backend_ = Backend::Auto;
+  ComputeDevice* device_ = nullptr;
+  const Volume* volume_ = nullptr;
+  CellGrid grid_;
+  std::vector<Vec3f> next_, nextNormal_;
+  std::vector<double> energies_;
+};
+
+}  // namespace
+
+VF_REGISTER_BEHAVIOUR(DistributeFloaters, "DistributeFloaters",
+                      "even redistribution by Meyer et al.'s cotangent repulsion on the iso-surface (4.2.1)");
+
+}  // namespace vf

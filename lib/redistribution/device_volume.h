@@ -1,0 +1,18 @@
+// The volume as the kernels see it: the dense normalised values in a device
+// buffer plus the scalars that map window positions to voxels. Uploaded once
+// per (device, volume) and reused by every step and behaviour.
+#pragma once
+#include "compute/opencl.h"
+#include "volume/volume.h"
+
+namespace vf {
+
+struct DeviceVolume {
+  const DeviceBuffer* values;
+  cl_int4 dims;
+  cl_float4 indexPerWindow;
+};
+
+DeviceVolume deviceVolume(ComputeDevice& dev, const Volume& vol);
+
+}  // namespace vf

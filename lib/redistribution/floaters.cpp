@@ -1,0 +1,78 @@
+#include "redistribution/floaters.h"
+
+#include <cmath>
+
+#include "core/parallel.h"
+#include "core/random.h"
+#include "redistribution/surface.h"
+
+namespace vf {
+
+double cotEnergy(double r, double sigma) {
+  const double a = r / sigma * M_PI_2;
+  return 1.0 / std::tan(a) + a - M_PI_2;
+}
+
+double cotEnergyDerivative(double r, double sigma) {
+  const double s = std::sin(r / sigma * M_PI_2);
+  return M_PI_2 / sigma * (1.0 - 1.0 / (s * s));
+}
+
+FloaterStepResult floatersStepReference(const FloaterSettings& s, const Volume& vol, const CellGrid& grid,
+                                        const std::vector<Vec3f>& pos, std::vector<Vec3f>& newPos,
+                                        std::vector<Vec3f>& newNormal, int threads) {
+  const size_t n = pos.size();
+  newPos.resize(n);
+  newNormal.resize(n);
+  // Flies closer than this are treated as coincident: their direction is
+  // undefined, so they part along a fixed pseudo-random axis instead.
+  const double tiny = 1e-6 * s.sigma;
+  const double sigma2 = s.sigma * s.sigma;
+  // A fixed chunk count keeps the sums identical for any thread count.
+  const size_t chunks = 64;
+  std::vector<double> energy(chunks, 0.0), motion(chunks, 0.0);
+  parallelChunks(n, threads, chunks, [&](size_t c, size_t b, size_t e) {
+    double ec = 0.0, mc = 0.0;
+    for (size_t i = b; i < e; ++i) {
+      const Vec3d p(pos[i]);
+      Vec3d v(0.0);
+      double ei = 0.0;
+      grid.forEachNear(pos[i], [&](uint32_t j, const Vec3f& qf) {
+        if (j == i) return;
+        Vec3d r = p - Vec3d(qf);
+        double d = r.length();
+        if (d >= s.sigma) return;
+        if (d < tiny) {
+          const uint64_t h = randomBits(0, std::min<uint64_t>(i, j), std::max<uint64_t>(i, j));
+          r = Vec3d(double(h & 0xffff) - 32767.5, double((h >> 16) & 0xffff) - 32767.5,
+                    double((h >> 32) & 0xffff) - 32767.5);
+          r *= (i < j ? 1.0 : -1.0) / r.length();
+          d = tiny;
+        } else {
+          r /= d;
+        }
+        ei += cotEnergy(d, s.sigma);
+        v -= r * cotEnergyDerivative(d, s.sigma);
+      });
+      const Vec3d g = vol.gradient(p);
+      Vec3d move = tangentPart(v, g) * (s.rate * sigma2);
+      const double len = move.length();
+      if (len > s.maxStep) move *= s.maxStep / len;
+      Vec3d q = p + move;
+      const Vec3d gq = reproject(vol, q, s.iso, s.damping, s.reprojections, s.maxStep);
+      newPos[i] = Vec3f(q);
+      newNormal[i] = Vec3f(normalFromGradient(gq, g.length() > 0 ? -g / g.length() : Vec3d(0, 0, 1)));
+      ec += ei;
+      mc += (q - p).length();
+    }
+    energy[c] = ec;
+    motion[c] = mc;
+  });
+  FloaterStepResult r;
+  for (size_t c = 0; c < chunks; ++c) { r.energy += energy[c]; r.meanMotion += motion[c]; }
+  r.energy *= 0.5;  // each pair was counted from both ends
+  r.meanMotion = n ? r.meanMotion / double(n) : 0.0;
+  return r;
+}
+
+}  // namespace vf

@@ -1,0 +1,42 @@
+// Moves shared by every behaviour that keeps flies on an iso-surface: the
+// tangent-plane projection (thesis eq. 4.5) and the damped Newton
+// reprojection onto F = D − iso = 0 (eq. 4.6, scaled down as the thesis found
+// necessary against oscillation).
+#pragma once
+#include <openvdb/math/Vec3.h>
+
+#include "volume/volume.h"
+
+namespace vf {
+
+// (I − g⊗g/|g|²) v
+inline Vec3d tangentPart(const Vec3d& v, const Vec3d& g) {
+  const double gg = g.lengthSqr();
+  return gg > 0.0 ? v - g * (v.dot(g) / gg) : v;
+}
+
+// `iterations` steps of p ← p − damping · F(p) g/|g|²; returns the gradient
+// at the last position visited, whose −g/|g| is the fly's new normal. A step
+// is limited to `maxMove` so a fly in a flat region cannot be thrown away.
+inline Vec3d reproject(const Volume& vol, Vec3d& p, double iso, double damping, int iterations,
+                       double maxMove) {
+  Vec3d g = vol.gradient(p);
+  for (int k = 0; k < iterations; ++k) {
+    const double gg = g.lengthSqr();
+    if (gg <= 0.0) break;
+    const double f = double(vol.value(p)) - iso;
+    Vec3d d = g * (damping * f / gg);
+    const double len = d.length();
+    if (len > maxMove) d *= maxMove / len;
+    p -= d;
+    g = vol.gradient(p);
+  }
+  return g;
+}
+
+inline Vec3d normalFromGradient(const Vec3d& g, const Vec3d& fallback) {
+  const double len = g.length();
+  return len > 0.0 ? -g / len : fallback;
+}
+
+}  // namespace vf

@@ -1,0 +1,24 @@
+// Quality figures for a swarm (thesis figure 4.3's claim made measurable):
+// distance to the surface |F(p)|/|∇F(p)| in voxels, and the nearest-neighbour
+// distance's mean and coefficient of variation (std/mean) as the uniformity
+// figure — 0 for a perfect hexagonal packing, about 0.5 for random points.
+#pragma once
+#include <cstddef>
+
+#include "swarm/swarm.h"
+#include "volume/volume.h"
+
+namespace vf {
+
+struct SwarmQuality {
+  size_t particles = 0;
+  double surfaceErrorMean = 0, surfaceErrorMax = 0;  // voxels
+  double nnMean = 0, nnCv = 0;                       // window units, ratio
+  size_t isolated = 0;  // flies with no neighbour within the search radius
+};
+
+// `iso` normalised. `searchRadius` bounds the nearest-neighbour search
+// (window units; 0 = 8 × the mean voxel).
+SwarmQuality measureSwarm(const Swarm& s, const Volume& vol, double iso, int threads, double searchRadius = 0);
+
+}  // namespace vf

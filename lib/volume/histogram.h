@@ -1,0 +1,60 @@
+// Value histograms of a volume and the iso-values they suggest: multi-level
+// Otsu thresholds, valleys between tissue peaks, and a terminal rendering so
+// a user can pick iso-values for an unfamiliar scan. All values are raw file
+// units (before normalisation).
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "volume/voxel_data.h"
+
+namespace vf {
+
+struct Histogram {
+  std::vector<uint64_t> counts;  // bin i covers [lo + i*w, lo + (i+1)*w), w = binWidth()
+  double lo = 0.0, hi = 1.0;
+
+  int bins() const { return int(counts.size()); }
+  double binWidth() const { return (hi - lo) / double(counts.size()); }
+  double binCentre(int i) const { return lo + (i + 0.5) * binWidth(); }
+  // Upper edge of bin i: the threshold separating bins i and i+1.
+  double binEdge(int i) const { return lo + (i + 1) * binWidth(); }
+  uint64_t total() const;
+};
+
+// Histogram of values over [lo, hi] with `bins` equal bins. Values outside the
+// range are counted in the end bins so every voxel is represented; NaNs are
+// skipped. BadInput when bins < 1 or hi <= lo.
+Histogram makeHistogram(const std::vector<float>& values, double lo, double hi, int bins);
+// Histogram over the data range. For integer types the bins are centred on
+// integer values and an integral number of values wide, so no bin collects
+// more distinct values than its neighbours (which would fake peaks) and every
+// bin edge falls half-way between two representable values.
+Histogram histogramOf(const VoxelData& data, int bins = 256);
+
+// Multi-level Otsu: the `count` thresholds (1 <= count < bins) that maximise
+// the between-class variance, as bin edges in raw units, ascending. Exact
+// global optimum by dynamic programming, O(count * bins^2). A threshold that
+// falls in a run of empty bins (any position there scores the same) is put
+// in the middle of the run.
+std::vector<double> otsuThresholds(const Histogram& h, int count);
+
+// Up to maxCount minima of the (log-scaled, smoothed) histogram that separate
+// significant peaks, deepest first when there are more, returned ascending in
+// raw units. Single-bin spikes (padding, a constant background) are flattened
+// first so they neither count as peaks nor smear into their neighbours.
+std::vector<double> histogramValleys(const Histogram& h, int maxCount);
+
+// Valleys plus the three-level Otsu thresholds, sorted; an Otsu threshold
+// within 5% of the range of a valley is dropped in favour of the valley,
+// which sits where the fewest voxels are and so gives the cleanest surface.
+std::vector<double> suggestIsoValues(const Histogram& h);
+
+// Text rendering: a header line, then at most `rows` lines, each an equal
+// group of bins with its lower value, a bar of '#' log-scaled to the count
+// (over the top four decades) and the count. No line is longer than `width`
+// (clamped to at least 40).
+std::string renderHistogram(const Histogram& h, int width = 80, int rows = 24);
+
+}  // namespace vf

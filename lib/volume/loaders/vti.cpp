@@ -1,0 +1,649 @@
+// VTK XML ImageData (.vti) loader.
+//
+// The XML part is parsed with pugixml. Appended data is raw binary that need
+// not be valid XML, so the file is split at <AppendedData>'s '_' marker: only
+// the text before it goes to pugixml (with the open tags closed for it), and
+// arrays are then read from the blob by their offsets.
+//
+// Supported: byte_order Little/BigEndian, header_type UInt32/UInt64,
+// vtkZLibDataCompressor or no compression; DataArray format appended (raw or
+// base64 encoding), binary (inline base64) and ascii; all ten numeric types;
+// Origin, Spacing, Direction and non-zero extents; several Pieces assembled
+// into WholeExtent. The volume is the PointData's active Scalars array, else
+// its first single-component array. Not supported (clear errors): other
+// compressors (LZ4, LZMA), multi-component arrays, CellData-only files.
+#include <zlib.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <pugixml.hpp>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "core/file_io.h"
+#include "volume/loaders/loaders.h"
+#include "volume/voxel_data.h"
+
+namespace vf {
+
+namespace {
+
+using Extent = std::array<int64_t, 6>;  // x0 x1 y0 y1 z0 z1, inclusive
+
+// Everything an array read needs: file-wide encoding settings, the appended
+// blob, and the XML text for turning node offsets into line numbers.
+struct Context {
+  std::string path;
+  std::string xml;
+  Endian endian = Endian::Little;
+  bool header64 = false;
+  bool zlib = false;
+  bool hasAppended = false;  // an <AppendedData> element exists
+  bool appendedBase64 = false;
+  const uint8_t* blob = nullptr;  // first byte after the '_' marker
+  size_t blobSize = 0;
+};
+
+int lineAt(const std::string& text, ptrdiff_t offset) {
+  if (offset < 0) return 0;
+  const size_t end = std::min(static_cast<size_t>(offset), text.size());
+  return 1 + static_cast<int>(
+                 std::count(text.begin(), text.begin() + static_cast<ptrdiff_t>(end), '\n'));
+}
+
+// "<DataArray Name="x"> (line 5)": names the element a problem is in.
+std::string where(const Context& c, const pugi::xml_node& n) {
+  std::string s = std::string("<") + n.name();
+  if (const char* name = n.attribute("Name").as_string(nullptr))
+    s += std::string(" Name=\"") + name + "\"";
+  s += ">";
+  const int line = lineAt(c.xml, n.offset_debug());
+  if (line > 0) s += " (line " + std::to_string(line) + ")";
+  return s;
+}
+
+[[noreturn]] void bad(const Context& c, const pugi::xml_node& n, const std::string& problem) {
+  badInput(c.path, where(c, n) + ": " + problem);
+}
+
+std::string quoted(const std::string& s) {
+  std::string out;
+  for (char ch : s.substr(0, 60)) out += std::isprint(static_cast<unsigned char>(ch)) ? ch : '?';
+  return "'" + out + (s.size() > 60 ? "...'" : "'");
+}
+
+std::vector<std::string> words(const char* s) {
+  std::vector<std::string> out;
+  while (*s) {
+    while (std::isspace(static_cast<unsigned char>(*s))) ++s;
+    const char* b = s;
+    while (*s && !std::isspace(static_cast<unsigned char>(*s))) ++s;
+    if (s > b) out.emplace_back(b, s);
+  }
+  return out;
+}
+
+std::vector<double> numberAttr(const Context& c, const pugi::xml_node& n, const char* name,
+                               size_t count) {
+  const std::string text = n.attribute(name).as_string();
+  std::vector<double> out;
+  for (const std::string& w : words(text.c_str())) {
+    char* end = nullptr;
+    errno = 0;
+    const double d = std::strtod(w.c_str(), &end);
+    if (end != w.c_str() + w.size() || errno == ERANGE || !std::isfinite(d))
+      bad(c, n, std::string(name) + " has a value that is not a number: " + quoted(w));
+    out.push_back(d);
+  }
+  if (out.size() != count)
+    bad(c, n,
+        std::string(name) + " needs " + std::to_string(count) + " numbers, got " + quoted(text));
+  return out;
+}
+
+int64_t integerOf(const Context& c, const pugi::xml_node& n, const char* name,
+                  const std::string& w) {
+  char* end = nullptr;
+  errno = 0;
+  const long long v = std::strtoll(w.c_str(), &end, 10);
+  if (w.empty() || end != w.c_str() + w.size() || errno == ERANGE)
+    bad(c, n, std::string(name) + " must hold integers, got " + quoted(w));
+  return v;
+}
+
+Extent extentAttr(const Context& c, const pugi::xml_node& n, const char* name) {
+  if (!n.attribute(name)) bad(c, n, std::string("has no ") + name + " attribute");
+  const std::vector<std::string> w = words(n.attribute(name).as_string());
+  if (w.size() != 6)
+    bad(c, n,
+        std::string(name) + " needs 6 integers, got " + quoted(n.attribute(name).as_string()));
+  Extent e{};
+  for (int i = 0; i < 6; ++i) e[i] = integerOf(c, n, name, w[i]);
+  return e;
+}
+
+uint64_t extentSize(const Extent& e, int axis) {
+  // Unsigned difference: cannot overflow for any pair of 64-bit bounds.
+  if (e[2 * axis + 1] < e[2 * axis]) return 0;
+  return static_cast<uint64_t>(e[2 * axis + 1]) - static_cast<uint64_t>(e[2 * axis]) + 1;
+}
+
+// ---- file splitting and file-wide settings --------------------------------
+
+// Returns the XML prefix (closed so pugixml accepts it) and records where the
+// appended blob starts.
+std::string splitAppended(const std::vector<uint8_t>& bytes, Context& c) {
+  static const std::string tag = "<AppendedData";
+  const auto it = std::search(bytes.begin(), bytes.end(), tag.begin(), tag.end());
+  if (it == bytes.end()) return std::string(bytes.begin(), bytes.end());
+  c.hasAppended = true;
+  const auto close = std::find(it, bytes.end(), static_cast<uint8_t>('>'));
+  if (close == bytes.end()) badInput(c.path, "the <AppendedData> tag is never closed");
+  const bool selfClosing = *(close - 1) == '/';
+  std::string xml(bytes.begin(), close + 1);
+  xml += selfClosing ? "</VTKFile>" : "</AppendedData></VTKFile>";
+  if (!selfClosing) {
+    auto p = close + 1;
+    while (p != bytes.end() && std::isspace(*p)) ++p;
+    if (p != bytes.end() && *p == '_') {
+      c.blob = &*p + 1;
+      c.blobSize = static_cast<size_t>(bytes.end() - p) - 1;
+    }
+  }
+  return xml;
+}
+
+void readFileSettings(Context& c, const pugi::xml_node& root) {
+  const std::string type = root.attribute("type").as_string();
+  if (type != "ImageData")
+    bad(c, root, "type is " + quoted(type) + "; only ImageData (.vti) files are supported");
+  const std::string order = root.attribute("byte_order").as_string("LittleEndian");
+  if (order == "BigEndian")
+    c.endian = Endian::Big;
+  else if (order != "LittleEndian")
+    bad(c, root, "byte_order must be LittleEndian or BigEndian, got " + quoted(order));
+  const std::string header = root.attribute("header_type").as_string("UInt32");
+  if (header == "UInt64")
+    c.header64 = true;
+  else if (header != "UInt32")
+    bad(c, root, "header_type must be UInt32 or UInt64, got " + quoted(header));
+  const std::string compressor = root.attribute("compressor").as_string();
+  if (compressor == "vtkZLibDataCompressor")
+    c.zlib = true;
+  else if (!compressor.empty())
+    bad(c, root,
+        "compressor " + quoted(compressor) +
+            " is not supported (only vtkZLibDataCompressor or none)");
+}
+
+void readAppendedSettings(Context& c, const pugi::xml_node& root) {
+  const pugi::xml_node app = root.child("AppendedData");
+  if (!app) return;
+  const std::string enc = app.attribute("encoding").as_string("raw");
+  if (enc == "base64")
+    c.appendedBase64 = true;
+  else if (enc != "raw")
+    bad(c, app, "encoding must be raw or base64, got " + quoted(enc));
+}
+
+// ---- base64 ----------------------------------------------------------------
+
+// Decodes base64, skipping whitespace. A '=' pad ends one encoded stream and
+// a new one may follow: VTK encodes a compressed array's header and its
+// blocks as two separately padded streams, while other writers use one.
+// With stopAtForeign (appended base64), decoding ends at the first
+// character that is not base64 instead of failing.
+std::vector<uint8_t> decodeBase64(const Context& c, const pugi::xml_node& n, const char* s,
+                                  size_t size, bool stopAtForeign) {
+  static const auto table = [] {
+    std::array<int8_t, 256> t{};
+    t.fill(-1);
+    const char* alphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    for (int i = 0; i < 64; ++i) t[static_cast<uint8_t>(alphabet[i])] = static_cast<int8_t>(i);
+    for (char ws : {' ', '\t', '\n', '\r', '\f', '\v'}) t[static_cast<uint8_t>(ws)] = -2;
+    t[static_cast<uint8_t>('=')] = -3;
+    return t;
+  }();
+  std::vector<uint8_t> out;
+  out.reserve(size / 4 * 3 + 3);
+  uint32_t acc = 0;
+  int have = 0;      // sextets in the current quantum
+  int padsLeft = 0;  // '=' still expected after "xx="
+  for (size_t i = 0; i < size; ++i) {
+    const int v = table[static_cast<uint8_t>(s[i])];
+    if (v >= 0) {
+      padsLeft = 0;
+      acc = (acc << 6) | static_cast<uint32_t>(v);
+      if (++have == 4) {
+        out.push_back(static_cast<uint8_t>(acc >> 16));
+        out.push_back(static_cast<uint8_t>(acc >> 8));
+        out.push_back(static_cast<uint8_t>(acc));
+        have = 0;
+        acc = 0;
+      }
+    } else if (v == -2) {
+      continue;
+    } else if (v == -3) {
+      if (have == 2) {
+        out.push_back(static_cast<uint8_t>(acc >> 4));
+        padsLeft = 1;
+      } else if (have == 3) {
+        out.push_back(static_cast<uint8_t>(acc >> 10));
+        out.push_back(static_cast<uint8_t>(acc >> 2));
+      } else if (have == 0 && padsLeft > 0) {
+        --padsLeft;
+      } else {
+        bad(c, n, "invalid base64: misplaced '=' at character " + std::to_string(i));
+      }
+      have = 0;
+      acc = 0;
+    } else if (stopAtForeign) {
+      break;
+    } else {
+      const unsigned char ch = static_cast<unsigned char>(s[i]);
+      bad(c, n,
+          "invalid base64 character " +
+              (std::isprint(ch) ? quoted(std::string(1, static_cast<char>(ch)))
+                                : "code " + std::to_string(ch)) +
+              " at character " + std::to_string(i) + " of the data");
+    }
+  }
+  // Tolerate missing final padding, but one lone sextet cannot be a byte.
+  if (have == 1) bad(c, n, "invalid base64: the data ends in the middle of a byte");
+  if (have == 2) out.push_back(static_cast<uint8_t>(acc >> 4));
+  if (have == 3) {
+    out.push_back(static_cast<uint8_t>(acc >> 10));
+    out.push_back(static_cast<uint8_t>(acc >> 2));
+  }
+  return out;
+}
+
+// ---- binary array layout ---------------------------------------------------
+
+uint64_t headerWord(const Context& c, const uint8_t* p) {
+  uint64_t v = 0;
+  const int n = c.header64 ? 8 : 4;
+  for (int i = 0; i < n; ++i) {
+    const int shift = 8 * (c.endian == Endian::Little ? i : n - 1 - i);
+    v |= static_cast<uint64_t>(p[i]) << shift;
+  }
+  return v;
+}
+
+std::string bytesText(uint64_t n) { return std::to_string(n) + " bytes"; }
+
+// Uncompressed layout: [nbytes] then the bytes.
+const uint8_t* unpackPlain(const Context& c, const pugi::xml_node& n, const uint8_t* p,
+                           size_t avail, uint64_t need) {
+  const size_t ws = c.header64 ? 8 : 4;
+  if (avail < ws) bad(c, n, "data truncated: the file ends inside the array's header");
+  const uint64_t size = headerWord(c, p);
+  if (size != need)
+    bad(c, n,
+        "header says the array holds " + bytesText(size) + " but its Extent and type need " +
+            bytesText(need));
+  if (size > avail - ws)
+    bad(c, n,
+        "data truncated: the array needs " + bytesText(size) + " but only " +
+            bytesText(avail - ws) + " remain in the file");
+  return p + ws;
+}
+
+// Compressed layout: [nblocks, blocksize, lastblocksize, compsize_1..n] then
+// the zlib blocks back to back; lastblocksize 0 means the last block is full.
+struct Blocks {
+  uint64_t blockSize = 0, last = 0;
+  std::vector<uint64_t> sizes;     // compressed size of each block
+  const uint8_t* first = nullptr;  // first compressed block
+};
+
+Blocks readBlockHeader(const Context& c, const pugi::xml_node& n, const uint8_t* p, size_t avail,
+                       uint64_t need) {
+  const size_t ws = c.header64 ? 8 : 4;
+  if (avail < 3 * ws) bad(c, n, "data truncated: the file ends inside the compression header");
+  Blocks h;
+  const uint64_t blocks = headerWord(c, p);
+  h.blockSize = headerWord(c, p + ws);
+  const uint64_t lastField = headerWord(c, p + 2 * ws);
+  if (blocks > (avail - 3 * ws) / ws)
+    bad(c, n,
+        "compression header lists " + std::to_string(blocks) +
+            " blocks, more than the file has room for (truncated or corrupt header)");
+  h.last = lastField ? lastField : h.blockSize;
+  if (h.last > h.blockSize)
+    bad(c, n,
+        "compression header's last block (" + bytesText(h.last) +
+            ") is larger than its block size (" + bytesText(h.blockSize) + ")");
+  const bool fits = blocks == 0 || (h.blockSize > 0 && blocks - 1 <= need / h.blockSize);
+  const uint64_t total = blocks == 0 ? 0 : fits ? (blocks - 1) * h.blockSize + h.last : 0;
+  if (!fits || total != need)
+    bad(c, n,
+        "compressed blocks (" + std::to_string(blocks) + " x " + bytesText(h.blockSize) +
+            ", last " + bytesText(h.last) + ": " +
+            (fits ? bytesText(total) : std::string("far too many bytes")) +
+            ") do not add up to the " + bytesText(need) + " its Extent and type need");
+  const size_t headerBytes = (3 + static_cast<size_t>(blocks)) * ws;
+  h.sizes.resize(static_cast<size_t>(blocks));
+  uint64_t sum = 0;
+  for (size_t b = 0; b < h.sizes.size(); ++b) {
+    h.sizes[b] = headerWord(c, p + (3 + b) * ws);
+    sum += std::min<uint64_t>(h.sizes[b], avail);  // clamped so the sum cannot overflow
+  }
+  if (sum > avail - headerBytes)
+    bad(c, n,
+        "data truncated: compressed block sizes add up to " + bytesText(sum) + " but only " +
+            bytesText(avail - headerBytes) + " remain in the file");
+  h.first = p + headerBytes;
+  return h;
+}
+
+// True when a zlib stream yields more than `limit` bytes. Only used to word
+// an error (inflateStream stops at the expected size), so output is dropped.
+bool inflatesPast(const uint8_t* p, size_t size, size_t limit) {
+  z_stream zs{};
+  if (inflateInit(&zs) != Z_OK) return false;
+  std::vector<uint8_t> sink(1 << 16);
+  zs.next_in = const_cast<Bytef*>(p);
+  zs.avail_in = static_cast<uInt>(std::min<size_t>(size, 1u << 30));
+  size_t produced = 0;
+  int ret = Z_OK;
+  while (ret == Z_OK && produced <= limit) {
+    zs.next_out = sink.data();
+    zs.avail_out = static_cast<uInt>(sink.size());
+    ret = inflate(&zs, Z_NO_FLUSH);
+    produced += sink.size() - zs.avail_out;
+  }
+  inflateEnd(&zs);
+  return produced > limit;
+}
+
+std::vector<uint8_t> inflateBlock(const Context& c, const pugi::xml_node& n, const Blocks& h,
+                                  size_t b, const uint8_t* src) {
+  const size_t expect = static_cast<size_t>(b + 1 == h.sizes.size() ? h.last : h.blockSize);
+  const size_t size = static_cast<size_t>(h.sizes[b]);
+  const std::string which =
+      "block " + std::to_string(b + 1) + " of " + std::to_string(h.sizes.size());
+  try {
+    return inflateStream(c.path, src, size, expect, false);
+  } catch (const Error& e) {
+    if (inflatesPast(src, size, expect))
+      bad(c, n,
+          which + " inflates to more than the " + bytesText(expect) +
+              " its compression header states");
+    throw Error(e.kind(), std::string(e.what()) + " (" + which + " in " + where(c, n) + ")");
+  }
+}
+
+// Blocks are decoded straight into floats when they hold whole samples (as
+// VTK's always do); otherwise they are joined first.
+void decodeZlib(const Context& c, const pugi::xml_node& n, ScalarType type, const uint8_t* p,
+                size_t avail, size_t count, float* out) {
+  const size_t es = scalarSize(type);
+  const Blocks h = readBlockHeader(c, n, p, avail, static_cast<uint64_t>(count) * es);
+  const bool whole = h.blockSize % es == 0;
+  std::vector<uint8_t> joined(whole ? 0 : count * es);
+  const uint8_t* src = h.first;
+  for (size_t b = 0; b < h.sizes.size(); ++b) {
+    const std::vector<uint8_t> block = inflateBlock(c, n, h, b, src);
+    const size_t at = b * static_cast<size_t>(h.blockSize);
+    if (whole)
+      decodeSamples(block.data(), block.size() / es, type, c.endian, out + at / es);
+    else
+      std::memcpy(joined.data() + at, block.data(), block.size());
+    src += h.sizes[b];
+  }
+  if (!whole) decodeSamples(joined.data(), count, type, c.endian, out);
+}
+
+// Decodes one binary-layout array (header + payload at p) into floats.
+void decodeBinary(const Context& c, const pugi::xml_node& n, ScalarType type, const uint8_t* p,
+                  size_t avail, size_t count, float* out) {
+  if (c.zlib) return decodeZlib(c, n, type, p, avail, count, out);
+  const uint64_t need = static_cast<uint64_t>(count) * scalarSize(type);
+  decodeSamples(unpackPlain(c, n, p, avail, need), count, type, c.endian, out);
+}
+
+void decodeAscii(const Context& c, const pugi::xml_node& n, size_t count, float* out) {
+  const char* s = n.child_value();
+  size_t got = 0;
+  while (true) {
+    while (std::isspace(static_cast<unsigned char>(*s))) ++s;
+    if (!*s) break;
+    char* end = nullptr;
+    const double d = std::strtod(s, &end);
+    if (end == s)
+      bad(c, n,
+          "ascii value " + std::to_string(got) +
+              " is not a number: " + quoted(std::string(s, std::min<size_t>(std::strlen(s), 20))));
+    if (got == count)
+      bad(c, n, "ascii data has more values than its Extent holds (" + std::to_string(count) + ")");
+    out[got++] = static_cast<float>(d);
+    s = end;
+  }
+  if (got != count)
+    bad(c, n,
+        "ascii data truncated: " + std::to_string(got) + " values, its Extent needs " +
+            std::to_string(count));
+}
+
+void decodeAppended(const Context& c, const pugi::xml_node& n, ScalarType type, size_t count,
+                    float* out) {
+  if (!c.hasAppended) bad(c, n, "format is appended but the file has no <AppendedData>");
+  if (!c.blob) badInput(c.path, "<AppendedData> has no '_' marker before its data");
+  if (!n.attribute("offset")) bad(c, n, "format is appended but the offset attribute is missing");
+  const int64_t offset = integerOf(c, n, "offset", n.attribute("offset").as_string());
+  if (offset < 0 || static_cast<uint64_t>(offset) >= c.blobSize)
+    bad(c, n,
+        "offset " + std::to_string(offset) + " is past the end of the appended data (" +
+            bytesText(c.blobSize) + ")");
+  const uint8_t* p = c.blob + offset;
+  const size_t avail = c.blobSize - static_cast<size_t>(offset);
+  if (!c.appendedBase64) return decodeBinary(c, n, type, p, avail, count, out);
+  const std::vector<uint8_t> bytes =
+      decodeBase64(c, n, reinterpret_cast<const char*>(p), avail, true);
+  decodeBinary(c, n, type, bytes.data(), bytes.size(), count, out);
+}
+
+ScalarType arrayType(const Context& c, const pugi::xml_node& n) {
+  struct Name {
+    const char* name;
+    ScalarType type;
+  };
+  static const Name kTypes[] = {{"Int8", ScalarType::Int8},       {"UInt8", ScalarType::UInt8},
+                                {"Int16", ScalarType::Int16},     {"UInt16", ScalarType::UInt16},
+                                {"Int32", ScalarType::Int32},     {"UInt32", ScalarType::UInt32},
+                                {"Int64", ScalarType::Int64},     {"UInt64", ScalarType::UInt64},
+                                {"Float32", ScalarType::Float32}, {"Float64", ScalarType::Float64}};
+  const std::string type = n.attribute("type").as_string();
+  for (const Name& t : kTypes)
+    if (type == t.name) return t.type;
+  bad(c, n,
+      "type " + quoted(type) + " is not a supported numeric type (Int8..UInt64, Float32, Float64)");
+}
+
+void decodeArray(const Context& c, const pugi::xml_node& n, ScalarType type, size_t count,
+                 float* out) {
+  const std::string format = n.attribute("format").as_string();
+  if (format == "appended") return decodeAppended(c, n, type, count, out);
+  if (format == "binary") {
+    const char* text = n.child_value();
+    const std::vector<uint8_t> bytes = decodeBase64(c, n, text, std::strlen(text), false);
+    return decodeBinary(c, n, type, bytes.data(), bytes.size(), count, out);
+  }
+  if (format == "ascii") return decodeAscii(c, n, count, out);
+  bad(c, n, "format must be appended, binary or ascii, got " + quoted(format));
+}
+
+// ---- array choice and pieces -----------------------------------------------
+
+int components(const pugi::xml_node& n) { return n.attribute("NumberOfComponents").as_int(1); }
+
+// The active Scalars array, else the first single-component one.
+pugi::xml_node chooseArray(const Context& c, const pugi::xml_node& piece) {
+  const pugi::xml_node pd = piece.child("PointData");
+  if (!pd || !pd.child("DataArray")) {
+    const bool cells = piece.child("CellData").child("DataArray");
+    bad(c, piece,
+        cells ? "has only CellData arrays; point data is needed (CellData is not "
+                "supported)"
+              : "has no PointData arrays");
+  }
+  const std::string active = pd.attribute("Scalars").as_string();
+  if (!active.empty()) {
+    const pugi::xml_node n = pd.find_child_by_attribute("DataArray", "Name", active.c_str());
+    if (!n) bad(c, pd, "Scalars names " + quoted(active) + " but no DataArray has that Name");
+    if (components(n) != 1)
+      bad(c, n,
+          "the active Scalars array has " + std::to_string(components(n)) +
+              " components; only single-component arrays are supported");
+    return n;
+  }
+  for (pugi::xml_node n : pd.children("DataArray"))
+    if (components(n) == 1) return n;
+  bad(c, pd, "has only multi-component arrays; only single-component arrays are supported");
+}
+
+// The matching array of a later piece: same name as the first piece's.
+pugi::xml_node arrayLike(const Context& c, const pugi::xml_node& piece,
+                         const pugi::xml_node& first) {
+  const char* name = first.attribute("Name").as_string(nullptr);
+  if (!name) return chooseArray(c, piece);
+  const pugi::xml_node n =
+      piece.child("PointData").find_child_by_attribute("DataArray", "Name", name);
+  if (!n) bad(c, piece, std::string("has no DataArray named '") + name + "' like the first Piece");
+  return n;
+}
+
+void checkInside(const Context& c, const pugi::xml_node& piece, const Extent& e,
+                 const Extent& whole) {
+  for (int a = 0; a < 3; ++a)
+    if (e[2 * a] < whole[2 * a] || e[2 * a + 1] > whole[2 * a + 1])
+      bad(c, piece,
+          "Extent reaches outside the ImageData's WholeExtent along axis " + std::to_string(a));
+}
+
+// Pieces that do not span WholeExtent are decoded apart and copied into
+// place row by row; together they must cover every voxel exactly once.
+void readPieces(const Context& c, const pugi::xml_node& image, const Extent& whole, VoxelData& v) {
+  std::vector<pugi::xml_node> pieces;
+  for (pugi::xml_node p : image.children("Piece")) pieces.push_back(p);
+  if (pieces.empty()) bad(c, image, "has no <Piece>");
+  const pugi::xml_node first = chooseArray(c, pieces[0]);
+  v.type = arrayType(c, first);
+  if (pieces.size() == 1 && extentAttr(c, pieces[0], "Extent") == whole)
+    return decodeArray(c, first, v.type, v.voxelCount(), v.values.data());
+  std::vector<uint8_t> covered(v.voxelCount(), 0);
+  size_t filled = 0;
+  for (const pugi::xml_node& piece : pieces) {
+    const Extent e = extentAttr(c, piece, "Extent");
+    const size_t nx = extentSize(e, 0), ny = extentSize(e, 1), nz = extentSize(e, 2);
+    if (nx * ny * nz == 0) continue;  // VTK writes empty pieces for idle processes
+    checkInside(c, piece, e, whole);
+    const pugi::xml_node arr = piece == pieces[0] ? first : arrayLike(c, piece, first);
+    if (arrayType(c, arr) != v.type) bad(c, arr, "type differs from the first Piece's array");
+    std::vector<float> part(nx * ny * nz);
+    decodeArray(c, arr, v.type, part.size(), part.data());
+    for (size_t z = 0; z < nz; ++z)
+      for (size_t y = 0; y < ny; ++y) {
+        const size_t dst = static_cast<size_t>(e[0] - whole[0]) +
+                           v.dims[0] * (static_cast<size_t>(e[2] - whole[2]) + y +
+                                        v.dims[1] * (static_cast<size_t>(e[4] - whole[4]) + z));
+        std::copy_n(part.data() + (z * ny + y) * nx, nx, v.values.data() + dst);
+        for (size_t x = 0; x < nx; ++x)
+          if (covered[dst + x]++) bad(c, piece, "overlaps another Piece");
+      }
+    filled += part.size();
+  }
+  if (filled != v.voxelCount())
+    bad(c, image,
+        "its Pieces leave " + std::to_string(v.voxelCount() - filled) +
+            " voxels of WholeExtent without data");
+}
+
+// VTK maps index (i,j,k) to Origin + Direction * (i*sx, j*sy, k*sz), with
+// Direction stored row-major, so its columns are the index-axis directions.
+// Column lengths other than 1 are folded into the spacing to keep the
+// mapping exact while `direction` stays unit.
+void readGeometry(const Context& c, const pugi::xml_node& image, const Extent& whole,
+                  VoxelData& v) {
+  if (image.attribute("Spacing")) {
+    const std::vector<double> s = numberAttr(c, image, "Spacing", 3);
+    for (int i = 0; i < 3; ++i) {
+      if (!(s[i] > 0.0))
+        bad(c, image,
+            "Spacing must be positive, got " + quoted(image.attribute("Spacing").as_string()));
+      v.spacing[i] = s[i];
+    }
+  }
+  openvdb::math::Vec3d origin(0.0);
+  if (image.attribute("Origin")) {
+    const std::vector<double> o = numberAttr(c, image, "Origin", 3);
+    origin = openvdb::math::Vec3d(o[0], o[1], o[2]);
+  }
+  openvdb::math::Mat3d d = openvdb::math::Mat3d::identity();
+  if (image.attribute("Direction")) {
+    const std::vector<double> m = numberAttr(c, image, "Direction", 9);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) d(i, j) = m[3 * i + j];
+    for (int i = 0; i < 3; ++i) {
+      const double len = d.col(i).length();
+      if (!(len > 1e-12)) bad(c, image, "Direction has a zero column " + std::to_string(i));
+      d.setCol(i, d.col(i) / len);
+      v.spacing[i] *= len;
+    }
+    if (std::abs(d.det()) < 1e-6) bad(c, image, "Direction is singular");
+  }
+  v.direction = d;
+  // Our voxel (0,0,0) is the extent's first point, not index (0,0,0).
+  const openvdb::math::Vec3d first(whole[0] * v.spacing[0], whole[2] * v.spacing[1],
+                                   whole[4] * v.spacing[2]);
+  v.origin = origin + d * first;
+}
+
+pugi::xml_node parseXml(Context& c, pugi::xml_document& doc) {
+  const pugi::xml_parse_result r = doc.load_buffer(c.xml.data(), c.xml.size());
+  if (!r)
+    badInput(c.path, "invalid XML at line " + std::to_string(lineAt(c.xml, r.offset)) + ": " +
+                         r.description());
+  const pugi::xml_node root = doc.child("VTKFile");
+  if (!root) badInput(c.path, "not a VTK XML file (no <VTKFile> root element)");
+  return root;
+}
+
+}  // namespace
+
+VoxelData loadVti(const std::string& path) {
+  const std::vector<uint8_t> bytes = readFileBytes(path);
+  Context c;
+  c.path = path;
+  c.xml = splitAppended(bytes, c);
+  pugi::xml_document doc;
+  const pugi::xml_node root = parseXml(c, doc);
+  readFileSettings(c, root);
+  readAppendedSettings(c, root);
+  const pugi::xml_node image = root.child("ImageData");
+  if (!image) bad(c, root, "has no <ImageData> element");
+  const Extent whole = extentAttr(c, image, "WholeExtent");
+  for (int a = 0; a < 3; ++a)
+    if (extentSize(whole, a) == 0)
+      bad(c, image,
+          "WholeExtent is empty along axis " + std::to_string(a) + ": " +
+              quoted(image.attribute("WholeExtent").as_string()));
+  VoxelData v;
+  v.source = path;
+  const std::array<uint64_t, 3> dims{extentSize(whole, 0), extentSize(whole, 1),
+                                     extentSize(whole, 2)};
+  checkDimensions(path, dims);
+  for (int i = 0; i < 3; ++i) v.dims[i] = static_cast<size_t>(dims[i]);
+  readGeometry(c, image, whole, v);
+  v.values.resize(v.voxelCount());
+  readPieces(c, image, whole, v);
+  return v;
+}
+
+}  // namespace vf

@@ -1,0 +1,73 @@
+// OpenVDB writer; see vdb_writer.h. The grid comes from makeGrid so the
+// transform convention is exactly the one Volume uses.
+//
+// Every voxel of the index box is made active: copyFromDense leaves voxels
+// equal to the background (0) inactive, and a reader densifying over the
+// active bounding box (as loadVdb does) would otherwise crop zero borders and
+// change the dimensions.
+//
+// Output bytes are not reproducible between runs: OpenVDB stamps each file
+// header with a fresh random UUID (16 bytes near the start). Everything else
+// is the same for the same input.
+#include "volume/vdb_writer.h"
+
+#include <climits>
+
+#include "core/error.h"
+#include "core/file_io.h"
+#include "volume/volume_grid.h"
+
+namespace vf {
+
+namespace {
+
+void checkWritable(const VoxelData& data, const std::string& path) {
+  if (data.values.size() != data.voxelCount() || data.voxelCount() == 0)
+    internalError(path + ": writeVdb given " + std::to_string(data.values.size()) +
+                  " values for " + std::to_string(data.dims[0]) + " x " +
+                  std::to_string(data.dims[1]) + " x " + std::to_string(data.dims[2]) + " voxels");
+  for (size_t d : data.dims)
+    if (d > size_t(INT_MAX))
+      badInput(path, "dimension " + std::to_string(d) + " exceeds OpenVDB's index range");
+}
+
+void activateWholeBox(openvdb::FloatGrid& grid, const VoxelData& data) {
+  const openvdb::CoordBBox box(openvdb::Coord(0, 0, 0),
+                               openvdb::Coord(int(data.dims[0]) - 1, int(data.dims[1]) - 1,
+                                              int(data.dims[2]) - 1));
+  openvdb::MaskTree mask;
+  mask.sparseFill(box, true, true);
+  grid.tree().topologyUnion(mask);
+}
+
+void addVfMetadata(openvdb::FloatGrid& grid, const VoxelData& data) {
+  grid.insertMeta("vf_type", openvdb::StringMetadata(scalarName(data.type)));
+  // An unset range ({0,0}) is left out: the reader then derives it exactly as
+  // finaliseRanges would have here.
+  if (data.formatRange[0] != 0.0 || data.formatRange[1] != 0.0) {
+    grid.insertMeta("vf_format_min", openvdb::DoubleMetadata(data.formatRange[0]));
+    grid.insertMeta("vf_format_max", openvdb::DoubleMetadata(data.formatRange[1]));
+  }
+}
+
+}  // namespace
+
+void writeVdb(const VoxelData& data, const std::string& path) {
+  checkWritable(data, path);
+  openvdb::FloatGrid::Ptr grid = makeGrid(data, data.values);
+  // Raw file units, not a 0..1 density, so do not claim to be a fog volume.
+  grid->setGridClass(openvdb::GRID_UNKNOWN);
+  activateWholeBox(*grid, data);
+  addVfMetadata(*grid, data);
+  writeAtomically(path, [&](const std::string& temp) {
+    try {
+      openvdb::io::File file(temp);
+      file.write(openvdb::GridCPtrVec{grid});
+      file.close();
+    } catch (const openvdb::Exception& e) {
+      badInput(path, std::string("cannot write VDB file: ") + e.what());
+    }
+  });
+}
+
+}  // namespace vf
