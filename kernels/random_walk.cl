@@ -17,7 +17,7 @@ __kernel void random_walk_step(__global const float4* pos, __global const float4
   float3 t2 = cross(n, t1);
   float2 d = draws[i];
   float3 p = pos[i].xyz;
-  float3 q = p + (t1 * cos(d.x) + t2 * sin(d.x)) * (d.y * maxStep);
+  float3 q = vf_clamp_to_window(volDims, ipw, p + (t1 * cos(d.x) + t2 * sin(d.x)) * (d.y * maxStep));
   float3 g = vf_reproject(vol, volDims, ipw, &q, iso, damping, reprojections, maxStep);
   outPos[i] = (float4)(q, 0.0f);
   outNormal[i] = (float4)(vf_normal_from_gradient(g, n), 0.0f);

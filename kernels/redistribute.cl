@@ -16,7 +16,7 @@ ulong vf_random_bits(ulong seed, ulong stream, ulong counter) {
 __kernel void floaters_step(__global const float4* sortedPos, __global const uint* sortedIndex,
                             __global const uint* cellStart, int4 gridDims, float4 gridOrigin, float cell,
                             __global const float* vol, int4 volDims, float4 ipw,
-                            float sigma, float rate, float maxStep, float iso, float damping, int reprojections,
+                            float sigma, float rate, float maxStep, float stiffnessFloor, float iso, float damping, int reprojections,
                             __global float4* outPos, __global float4* outNormal,
                             __global float* outEnergy, __global float* outMotion, uint count) {
   uint s = get_global_id(0);
@@ -30,7 +30,7 @@ __kernel void floaters_step(__global const float4* sortedPos, __global const uin
   c.y = clamp((int)floor((p.y - gridOrigin.y) / cell), 0, gridDims.y - 1);
   c.z = clamp((int)floor((p.z - gridOrigin.z) / cell), 0, gridDims.z - 1);
   float3 v = (float3)(0.0f);
-  float energy = 0.0f;
+  float energy = 0.0f, stiffness = 0.0f;
   for (int z = max(c.z - 1, 0); z <= min(c.z + 1, gridDims.z - 1); ++z)
     for (int y = max(c.y - 1, 0); y <= min(c.y + 1, gridDims.y - 1); ++y) {
       size_t row = (size_t)gridDims.x * ((size_t)y + (size_t)gridDims.y * (size_t)z);
@@ -51,18 +51,21 @@ __kernel void floaters_step(__global const float4* sortedPos, __global const uin
           r /= d;
         }
         float a = d / sigma * halfPi;
-        float sn = sin(a);
-        energy += cos(a) / sn + a - halfPi;
-        v -= r * (halfPi / sigma * (1.0f - 1.0f / (sn * sn)));
+        float sn = sin(a), cs = cos(a), k = halfPi / sigma;
+        energy += cs / sn + a - halfPi;
+        v -= r * (k * (1.0f - 1.0f / (sn * sn)));
+        float as = fmax(d, stiffnessFloor * sigma) / sigma * halfPi;
+        float ss = sin(as);
+        stiffness += k * k * 2.0f * cos(as) / (ss * ss * ss);
       }
     }
   float3 g = vf_gradient(vol, volDims, ipw, p);
   float gg = dot(g, g);
   float3 tangent = gg > 0.0f ? v - g * (dot(v, g) / gg) : v;
-  float3 move = tangent * (rate * sigma * sigma);
+  float3 move = stiffness > 0.0f ? tangent * (rate / stiffness) : (float3)(0.0f);
   float len = length(move);
   if (len > maxStep) move *= maxStep / len;
-  float3 q = p + move;
+  float3 q = vf_clamp_to_window(volDims, ipw, p + move);
   float3 gq = vf_reproject(vol, volDims, ipw, &q, iso, damping, reprojections, maxStep);
   float glen = length(g);
   float3 fallback = glen > 0.0f ? -g / glen : (float3)(0.0f, 0.0f, 1.0f);

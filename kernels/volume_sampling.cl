@@ -37,6 +37,12 @@ float3 vf_gradient(__global const float* vol, int4 dims, float4 ipw, float3 w) {
   return g;
 }
 
+// Twin of clampToWindow (surface.h): the window box is (dims - 1) / ipw.
+float3 vf_clamp_to_window(int4 dims, float4 ipw, float3 p) {
+  float3 ext = (float3)((float)(dims.x - 1) / ipw.x, (float)(dims.y - 1) / ipw.y, (float)(dims.z - 1) / ipw.z);
+  return clamp(p, (float3)(0.0f), ext);
+}
+
 // Damped reprojection onto F = 0 (thesis eq. 4.6); twin of reproject() in
 // lib/redistribution/surface.h. Returns the gradient at the last position.
 float3 vf_reproject(__global const float* vol, int4 dims, float4 ipw, float3* p, float iso, float damping,
@@ -49,7 +55,7 @@ float3 vf_reproject(__global const float* vol, int4 dims, float4 ipw, float3* p,
     float3 d = g * (damping * f / gg);
     float len = length(d);
     if (len > maxMove) d *= maxMove / len;
-    *p -= d;
+    *p = vf_clamp_to_window(dims, ipw, *p - d);
     g = vf_gradient(vol, dims, ipw, *p);
   }
   return g;

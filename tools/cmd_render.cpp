@@ -12,18 +12,9 @@ namespace vf::cli {
 
 namespace {
 
-struct RenderArgs {
-  std::string scene, out;
-  int threads = 0;
-  int64_t seed = -1;
-};
-
 void renderScene(Scene scene, const RenderArgs& a, const Common& common) {
   Progress progress(common.quiet);
-  RunOptions opt;
-  opt.outDir = a.out;
-  opt.threads = a.threads;
-  if (a.seed >= 0) opt.seed = uint64_t(a.seed);
+  RunOptions opt = toRunOptions(a);
   // Resolve output paths first so a bad destination fails before the work.
   for (const auto& f : scene.output.files) outputPath(scene, f, opt);
   Volume volume = loadSceneVolume(scene, progress);
@@ -37,19 +28,33 @@ void renderScene(Scene scene, const RenderArgs& a, const Common& common) {
   for (const auto& w : written) std::printf("%s\n", w.c_str());
 }
 
-void addRenderOptions(CLI::App* c, RenderArgs& a) {
-  c->add_option("--threads", a.threads, "worker threads (0 = all cores)")->check(CLI::Range(0, 256));
-  c->add_option("--seed", a.seed, "override the scene's random seed")->check(CLI::Range(int64_t(0), INT64_MAX));
+}  // namespace
+
+RunOptions toRunOptions(const RenderArgs& a) {
+  RunOptions opt;
+  opt.outDir = a.out;
+  opt.threads = a.threads;
+  if (a.seed >= 0) opt.seed = uint64_t(a.seed);
+  opt.backend = parseBackend(a.backend);
+  opt.device = a.device;
+  return opt;
 }
 
-}  // namespace
+void addComputeOptions(CLI::App* c, RenderArgs& a) {
+  c->add_option("--threads", a.threads, "worker threads (0 = all cores)")->check(CLI::Range(0, 256));
+  c->add_option("--seed", a.seed, "override the scene's random seed")->check(CLI::Range(int64_t(0), INT64_MAX));
+  c->add_option("--backend", a.backend, "per-particle kernels: auto (OpenCL if a device opens), opencl, reference")
+      ->capture_default_str();
+  c->add_option("--device", a.device, "OpenCL device: cpu, gpu, P:D or a name substring (docs/opencl.md)");
+}
+
 
 void addRender(CLI::App& app, Common& common) {
   auto a = std::make_shared<RenderArgs>();
   auto* c = app.add_subcommand("render", "run a scene file's scripts and write its pictures (SVG, PDF, PNG)");
   c->add_option("SCENE", a->scene, "scene file (.toml); see docs/scene-format.md")->required();
   c->add_option("--out", a->out, "write the outputs into this folder instead of beside the scene");
-  addRenderOptions(c, *a);
+  addComputeOptions(c, *a);
   c->callback([a, &common] { renderScene(parseSceneFile(a->scene), *a, common); });
 
   auto d = std::make_shared<RenderArgs>();
@@ -58,7 +63,7 @@ void addRender(CLI::App& app, Common& common) {
   d->out = "out/demo";
   demo->add_flag("--print-scene", [](int64_t) { std::fputs(defaultSceneText().c_str(), stdout); throw CLI::Success(); },
                  "print the default scene file and exit");
-  addRenderOptions(demo, *d);
+  addComputeOptions(demo, *d);
   demo->callback([d, &common] { renderScene(parseSceneText(defaultSceneText(), "<default scene>", ""), *d, common); });
 }
 

@@ -20,7 +20,7 @@ namespace {
 struct InfoArgs {
   std::string file, grid;
   bool json = false;
-  int bins = 64;
+  int bins = 32;
 };
 
 void runInfo(const InfoArgs& a, const Common& common) {
@@ -30,7 +30,7 @@ void runInfo(const InfoArgs& a, const Common& common) {
   progress.end("done");
   float lo = v.values.empty() ? 0.f : v.values[0], hi = lo;
   for (float x : v.values) { lo = std::min(lo, x); hi = std::max(hi, x); }
-  Histogram fine = makeHistogram(v.values, lo, hi, 256);
+  Histogram fine = histogramOf(v, 256);
   std::vector<double> iso = suggestIsoValues(fine);
   const double f0 = v.formatRange[0], fspan = v.formatRange[1] - v.formatRange[0];
   auto norm = [&](double raw) { return (raw - f0) / fspan; };
@@ -60,7 +60,7 @@ void runInfo(const InfoArgs& a, const Common& common) {
   std::printf("origin:    %g %g %g\n", v.origin[0], v.origin[1], v.origin[2]);
   std::printf("type:      %s (normalised over %g..%g)\n", scalarName(v.type), v.formatRange[0], v.formatRange[1]);
   std::printf("range:     %g .. %g\n\n", lo, hi);
-  std::printf("histogram (log counts):\n%s\n", renderHistogram(makeHistogram(v.values, lo, hi, a.bins), 78, a.bins).c_str());
+  std::printf("histogram (log counts):\n%s\n", renderHistogram(histogramOf(v, a.bins), 78, a.bins).c_str());
   std::printf("suggested iso-values:      raw   normalised        %%\n");
   for (double x : iso) std::printf("                   %10.4g   %10.4f  %7.2f%%\n", x, norm(x), 100 * norm(x));
 }

@@ -3,16 +3,29 @@
 #pragma once
 #include <CLI/CLI.hpp>
 
+#include "scene/runner.h"
+
 namespace vf::cli {
 
 struct Common {
   bool quiet = false;
 };
 
+// Options shared by the commands that run scenes.
+struct RenderArgs {
+  std::string scene, out, backend = "auto", device;
+  int threads = 0;
+  int64_t seed = -1;
+};
+void addComputeOptions(CLI::App* c, RenderArgs& a);
+RunOptions toRunOptions(const RenderArgs& a);
+
 void addInfo(CLI::App& app, Common& common);
 void addConvert(CLI::App& app, Common& common);
 void addPhantom(CLI::App& app, Common& common);
 void addRender(CLI::App& app, Common& common);
 void addList(CLI::App& app, Common& common);
+void addStats(CLI::App& app, Common& common);
+void addBench(CLI::App& app, Common& common);
 
 }  // namespace vf::cli

@@ -32,6 +32,8 @@ int main(int argc, char** argv) {
   vf::cli::addPhantom(app, common);
   vf::cli::addRender(app, common);
   vf::cli::addList(app, common);
+  vf::cli::addStats(app, common);
+  vf::cli::addBench(app, common);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

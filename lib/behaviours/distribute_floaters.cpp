@@ -25,7 +25,8 @@ class DistributeFloaters : public Behaviour {
     steps_ = p.getInt("steps", 25, "steps to run; negative = until max_steps or tolerance");
     maxSteps_ = p.getInt("max_steps", 1000, "step limit when steps is negative");
     tolerance_ = p.getDouble("tolerance", 0.0, "stop when the mean motion per step falls below this fraction of σ (0 = off)");
-    s_.rate = p.getDouble("rate", 0.25, "gradient-descent gain: move = rate·σ²·(tangent repulsion)");
+    s_.rate = p.getDouble("rate", 0.5, "gain on the diagonal Newton step (repulsion / summed pair stiffness)");
+    s_.stiffnessFloor = p.getDouble("stiffness_floor", 0.1, "pair distance (fraction of σ) below which the Newton step stops shrinking");
     maxStepFraction_ = p.getDouble("max_step", 0.0, "longest move per step, fraction of the window; 0 = 0.25·σ");
     s_.damping = p.getDouble("damping", 0.5, "reprojection scale (eq. 4.6); 1 = full Newton step, which oscillates");
     s_.reprojections = int(p.getInt("reprojections", 2, "reprojection iterations per step"));
@@ -38,6 +39,7 @@ class DistributeFloaters : public Behaviour {
     if (maxSteps_ <= 0) p.fail("max_steps", "'max_steps' must be positive");
     if (tolerance_ < 0) p.fail("tolerance", "'tolerance' must not be negative");
     if (!(s_.rate > 0)) p.fail("rate", "'rate' must be positive");
+    if (!(s_.stiffnessFloor > 0 && s_.stiffnessFloor < 1)) p.fail("stiffness_floor", "'stiffness_floor' must be in (0, 1)");
     if (maxStepFraction_ < 0) p.fail("max_step", "'max_step' must not be negative");
     if (!(s_.damping > 0 && s_.damping <= 1)) p.fail("damping", "'damping' must be in (0, 1]");
     if (s_.reprojections < 0 || s_.reprojections > 20) p.fail("reprojections", "'reprojections' must be 0..20");

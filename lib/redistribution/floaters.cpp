@@ -13,6 +13,11 @@ double cotEnergy(double r, double sigma) {
   return 1.0 / std::tan(a) + a - M_PI_2;
 }
 
+double cotEnergySecondDerivative(double r, double sigma) {
+  const double a = r / sigma * M_PI_2, s = std::sin(a), k = M_PI_2 / sigma;
+  return k * k * 2.0 * std::cos(a) / (s * s * s);
+}
+
 double cotEnergyDerivative(double r, double sigma) {
   const double s = std::sin(r / sigma * M_PI_2);
   return M_PI_2 / sigma * (1.0 - 1.0 / (s * s));
@@ -27,7 +32,6 @@ FloaterStepResult floatersStepReference(const FloaterSettings& s, const Volume& 
   // Flies closer than this are treated as coincident: their direction is
   // undefined, so they part along a fixed pseudo-random axis instead.
   const double tiny = 1e-6 * s.sigma;
-  const double sigma2 = s.sigma * s.sigma;
   // A fixed chunk count keeps the sums identical for any thread count.
   const size_t chunks = 64;
   std::vector<double> energy(chunks, 0.0), motion(chunks, 0.0);
@@ -36,7 +40,7 @@ FloaterStepResult floatersStepReference(const FloaterSettings& s, const Volume& 
     for (size_t i = b; i < e; ++i) {
       const Vec3d p(pos[i]);
       Vec3d v(0.0);
-      double ei = 0.0;
+      double ei = 0.0, stiffness = 0.0;
       grid.forEachNear(pos[i], [&](uint32_t j, const Vec3f& qf) {
         if (j == i) return;
         Vec3d r = p - Vec3d(qf);
@@ -53,12 +57,19 @@ FloaterStepResult floatersStepReference(const FloaterSettings& s, const Volume& 
         }
         ei += cotEnergy(d, s.sigma);
         v -= r * cotEnergyDerivative(d, s.sigma);
+        stiffness += cotEnergySecondDerivative(std::max(d, s.stiffnessFloor * s.sigma), s.sigma);
       });
       const Vec3d g = vol.gradient(p);
-      Vec3d move = tangentPart(v, g) * (s.rate * sigma2);
+      // A diagonal Newton step: the repulsion divided by the summed
+      // stiffness of the pairs, so close pairs part by a fraction of their
+      // distance instead of overshooting into their other neighbours. The
+      // stiffness of a pair is taken no closer than stiffnessFloor·σ, else
+      // near-coincident flies (where the surface grazes a lattice point)
+      // would part by only half their tiny distance per step.
+      Vec3d move = stiffness > 0.0 ? tangentPart(v, g) * (s.rate / stiffness) : Vec3d(0.0);
       const double len = move.length();
       if (len > s.maxStep) move *= s.maxStep / len;
-      Vec3d q = p + move;
+      Vec3d q = clampToWindow(p + move, vol.windowExtent());
       const Vec3d gq = reproject(vol, q, s.iso, s.damping, s.reprojections, s.maxStep);
       newPos[i] = Vec3f(q);
       newNormal[i] = Vec3f(normalFromGradient(gq, g.length() > 0 ? -g / g.length() : Vec3d(0, 0, 1)));

@@ -17,8 +17,9 @@ class ComputeDevice;
 
 struct FloaterSettings {
   double sigma = 0.0;        // radius of influence (window units)
-  double rate = 0.1;         // gradient-descent gain: move = rate · σ² · tangent velocity
+  double rate = 0.5;         // gain on the diagonal Newton step: move = rate · v_t / Σ E''(r_ij)
   double maxStep = 0.0;      // longest move per step (window units)
+  double stiffnessFloor = 0.1;  // pair distance (in σ) below which stiffness stops growing
   double iso = 0.5;          // normalised iso-value
   double damping = 0.5;      // reprojection scale (thesis: 1 oscillates)
   int reprojections = 2;     // reprojection iterations per step
@@ -32,6 +33,7 @@ struct FloaterStepResult {
 // Cotangent energy and its derivative (eqs. 4.1, 4.4) for r in (0, σ].
 double cotEnergy(double r, double sigma);
 double cotEnergyDerivative(double r, double sigma);
+double cotEnergySecondDerivative(double r, double sigma);
 
 FloaterStepResult floatersStepReference(const FloaterSettings& s, const Volume& vol, const CellGrid& grid,
                                         const std::vector<Vec3f>& pos, std::vector<Vec3f>& newPos,

@@ -25,7 +25,7 @@ FloaterStepResult floatersStepOpenCL(ComputeDevice& dev, const FloaterSettings& 
   const cl_float4 gorigin{{grid.origin()[0], grid.origin()[1], grid.origin()[2], 0.0f}};
   cl_kernel k = dev.kernel("volume_sampling.cl+redistribute.cl", "floaters_step");
   setKernelArgs(k, sortedPos, sortedIndex, cellStart, gdims, gorigin, cl_float(grid.cell()), *dv.values, dv.dims,
-                dv.indexPerWindow, cl_float(s.sigma), cl_float(s.rate), cl_float(s.maxStep), cl_float(s.iso),
+                dv.indexPerWindow, cl_float(s.sigma), cl_float(s.rate), cl_float(s.maxStep), cl_float(s.stiffnessFloor), cl_float(s.iso),
                 cl_float(s.damping), cl_int(s.reprojections), outPos, outNormal, outEnergy, outMotion, cl_uint(n));
   dev.run(k, n);
   std::vector<cl_float4> p4(n), n4(n);

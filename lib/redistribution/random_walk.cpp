@@ -38,7 +38,8 @@ double randomStepReference(const RandomWalkSettings& s, const Volume& vol, const
       if (nrm.lengthSqr() == 0.0) nrm = Vec3d(0, 0, 1);
       tangentBasis(nrm, t1, t2);
       const Vec3d p(pos[i]);
-      Vec3d q = p + (t1 * std::cos(angle) + t2 * std::sin(angle)) * (fraction * s.maxStep);
+      Vec3d q = clampToWindow(p + (t1 * std::cos(angle) + t2 * std::sin(angle)) * (fraction * s.maxStep),
+                              vol.windowExtent());
       const Vec3d g = reproject(vol, q, s.iso, s.damping, s.reprojections, s.maxStep);
       newPos[i] = Vec3f(q);
       newNormal[i] = Vec3f(normalFromGradient(g, nrm));

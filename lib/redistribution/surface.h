@@ -3,6 +3,8 @@
 // reprojection onto F = D − iso = 0 (eq. 4.6, scaled down as the thesis found
 // necessary against oscillation).
 #pragma once
+#include <algorithm>
+
 #include <openvdb/math/Vec3.h>
 
 #include "volume/volume.h"
@@ -13,6 +15,13 @@ namespace vf {
 inline Vec3d tangentPart(const Vec3d& v, const Vec3d& g) {
   const double gg = g.lengthSqr();
   return gg > 0.0 ? v - g * (v.dot(g) / gg) : v;
+}
+
+// Keeps a fly inside the data's window box: outside it, clamped sampling
+// extends every surface that meets the border as a prism, and flies pushed
+// along it would drift away from the data for ever.
+inline Vec3d clampToWindow(const Vec3d& p, const Vec3d& extent) {
+  return Vec3d(std::clamp(p[0], 0.0, extent[0]), std::clamp(p[1], 0.0, extent[1]), std::clamp(p[2], 0.0, extent[2]));
 }
 
 // `iterations` steps of p ← p − damping · F(p) g/|g|²; returns the gradient
@@ -28,7 +37,7 @@ inline Vec3d reproject(const Volume& vol, Vec3d& p, double iso, double damping, 
     Vec3d d = g * (damping * f / gg);
     const double len = d.length();
     if (len > maxMove) d *= maxMove / len;
-    p -= d;
+    p = clampToWindow(p - d, vol.windowExtent());
     g = vol.gradient(p);
   }
   return g;

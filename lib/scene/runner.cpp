@@ -45,12 +45,14 @@ void runScripts(Scene& scene, const Volume& volume, const RunOptions& opt, Progr
   for (size_t i = 0; i < scene.swarms.size(); ++i) {
     auto& spec = scene.swarms[i];
     ctx.swarmIndex = i;
-    for (auto& step : spec.script) {
+    for (size_t k = 0; k < spec.script.size(); ++k) {
+      auto& step = spec.script[k];
       progress.begin(spec.swarm.name + ": " + step.type);
       step.behaviour->init(spec.swarm, ctx);
       while (!step.behaviour->done()) step.behaviour->step(spec.swarm, ctx);
       std::string r = step.behaviour->report();
       progress.end(r.empty() ? std::to_string(spec.swarm.size()) + " flies" : r);
+      if (opt.afterStep) opt.afterStep(spec, k);
     }
   }
 }

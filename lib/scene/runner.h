@@ -2,6 +2,7 @@
 // swarm's script, visualises the swarms in draw order and writes the outputs.
 // The stages are separate functions so `stats` and the tests can stop early.
 #pragma once
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -20,6 +21,8 @@ struct RunOptions {
   std::optional<uint64_t> seed;    // overrides the scene's seed
   Backend backend = Backend::Auto;  // where per-particle kernels run
   std::string device;               // OpenCL device spec (docs/opencl.md)
+  // Called after each script step of each swarm (stats --each-step).
+  std::function<void(const SwarmSpec&, size_t step)> afterStep;
 };
 
 Volume loadSceneVolume(const Scene& scene, Progress& progress);

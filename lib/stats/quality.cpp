@@ -37,7 +37,10 @@ SwarmQuality measureSwarm(const Swarm& s, const Volume& vol, double iso, int thr
   // Fixed-order sums: identical for any thread count.
   double se = 0, sum = 0, sum2 = 0;
   size_t counted = 0;
+  const Vec3d ext = vol.windowExtent();
   for (size_t i = 0; i < n; ++i) {
+    const Vec3f& p = s.position[i];
+    q.outside += p[0] < 0 || p[1] < 0 || p[2] < 0 || p[0] > ext[0] || p[1] > ext[1] || p[2] > ext[2];
     se += err[i];
     q.surfaceErrorMax = std::max(q.surfaceErrorMax, err[i]);
     if (nn[i] < 0) { ++q.isolated; continue; }

@@ -15,6 +15,7 @@ struct SwarmQuality {
   double surfaceErrorMean = 0, surfaceErrorMax = 0;  // voxels
   double nnMean = 0, nnCv = 0;                       // window units, ratio
   size_t isolated = 0;  // flies with no neighbour within the search radius
+  size_t outside = 0;   // flies outside the data's window box
 };
 
 // `iso` normalised. `searchRadius` bounds the nearest-neighbour search

@@ -1,0 +1,163 @@
+// bench particles: reproduces the thesis's Table 6.1 on a 256³ scan — for
+// each Δx the particle count, the feature-location time, 25 DistributeFloaters
+// and 25 DistributeRandom steps, each on OpenCL and on the C++ reference in
+// the same run (speed ratio reference/OpenCL), medians of several runs, and
+// the peak memory. A command, not a test: the machines are shared and noisy.
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include <toml++/toml.h>
+
+#include "commands.h"
+#include "core/error.h"
+#include "core/parallel.h"
+#include "json.h"
+#include "swarm/plugin.h"
+#include "volume/loaders/loaders.h"
+
+namespace vf::cli {
+
+namespace {
+
+struct BenchArgs {
+  std::string volume, iso = "50", device;
+  std::vector<double> dx{0.02, 0.01, 0.005, 0.0025};
+  int runs = 3, threads = 0;
+  bool json = false, skipReference = false;
+};
+
+std::string defaultBenchVolume() {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> candidates;
+  if (const char* env = std::getenv("VF_SHARED_DATA")) candidates.push_back(fs::path(env) / "bonsai.vti");
+  std::error_code ec;
+  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  // build/volumeflies → <project>/../shared/data
+  if (!ec) candidates.push_back(exe.parent_path().parent_path().parent_path() / "shared/data/bonsai.vti");
+  candidates.push_back(fs::path("../shared/data/bonsai.vti"));
+  for (const auto& c : candidates)
+    if (fs::exists(c)) return c.lexically_normal().string();
+  badInput("bench: the default scan ../shared/data/bonsai.vti was not found; give --volume FILE");
+}
+
+double peakMb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_maxrss) / 1024.0;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+using Clock = std::chrono::steady_clock;
+
+// Runs one behaviour to completion on `swarm`, returning seconds.
+double runBehaviour(const std::string& type, toml::table t, Swarm& swarm, const Volume& vol, RunContext& ctx) {
+  Params p(&t, "bench", type);
+  auto b = makeBehaviour(type, p, BuildContext{&vol});
+  const auto start = Clock::now();
+  b->init(swarm, ctx);
+  while (!b->done()) b->step(swarm, ctx);
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+struct Row {
+  double dx = 0, particles = 0, locate = 0, floaters = 0, floatersRef = 0, random = 0, randomRef = 0, peak = 0;
+};
+
+void runBench(const BenchArgs& a, const Common& common) {
+  const std::string file = a.volume.empty() ? defaultBenchVolume() : a.volume;
+  Progress progress(common.quiet);
+  progress.begin("load " + file);
+  Volume vol(loadVoxelData(file));
+  progress.end("done");
+  RunContext ctx{vol};
+  ctx.threads = resolveThreads(a.threads);
+  ctx.device = a.device;
+  ctx.backend = Backend::OpenCL;
+  ComputeDevice* dev = acquireDevice(Backend::OpenCL, a.device);
+  std::vector<Row> rows;
+  for (double dx : a.dx) {
+    Row r;
+    r.dx = dx;
+    std::vector<double> tl, tf, tfr, tr, trr;
+    Swarm located;
+    for (int run = 0; run < a.runs; ++run) {
+      progress.begin("dx " + std::to_string(dx) + " run " + std::to_string(run + 1));
+      Swarm s;
+      tl.push_back(runBehaviour("InitIsoBruteforce", toml::table{{"iso", a.iso}, {"step", dx}}, s, vol, ctx));
+      if (run == 0) located = s;
+      Swarm f = located, fr = located, w = located, wr = located;
+      tf.push_back(runBehaviour("DistributeFloaters", toml::table{{"steps", 25}, {"backend", "opencl"}}, f, vol, ctx));
+      tr.push_back(runBehaviour("DistributeRandom", toml::table{{"steps", 25}, {"backend", "opencl"}}, w, vol, ctx));
+      if (!a.skipReference) {
+        tfr.push_back(runBehaviour("DistributeFloaters", toml::table{{"steps", 25}, {"backend", "reference"}}, fr, vol, ctx));
+        trr.push_back(runBehaviour("DistributeRandom", toml::table{{"steps", 25}, {"backend", "reference"}}, wr, vol, ctx));
+      }
+      progress.end(std::to_string(located.size()) + " flies");
+    }
+    r.particles = double(located.size());
+    r.locate = median(tl);
+    r.floaters = median(tf);
+    r.random = median(tr);
+    r.floatersRef = median(tfr);
+    r.randomRef = median(trr);
+    r.peak = peakMb();
+    rows.push_back(r);
+  }
+  auto ratio = [](double ref, double ocl) { return ocl > 0 && ref > 0 ? ref / ocl : 0.0; };
+  if (a.json) {
+    std::printf("{\"volume\": %s, \"iso\": %s, \"runs\": %d, \"threads\": %d, \"device\": %s, \"rows\": [\n",
+                jsonString(file).c_str(), jsonString(a.iso).c_str(), a.runs, ctx.threads,
+                jsonString(dev->description()).c_str());
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const Row& r = rows[i];
+      std::printf("  {\"dx\": %s, \"particles\": %.0f, \"locate_s\": %s, \"floaters25_s\": %s, \"random25_s\": %s, "
+                  "\"floaters25_ref_s\": %s, \"random25_ref_s\": %s, \"ref_ratio\": %s, \"ref_ratio_random\": %s, "
+                  "\"peak_mb\": %s}%s\n",
+                  jsonNumber(r.dx).c_str(), r.particles, jsonNumber(r.locate).c_str(), jsonNumber(r.floaters).c_str(),
+                  jsonNumber(r.random).c_str(), jsonNumber(r.floatersRef).c_str(), jsonNumber(r.randomRef).c_str(),
+                  jsonNumber(ratio(r.floatersRef, r.floaters)).c_str(), jsonNumber(ratio(r.randomRef, r.random)).c_str(),
+                  jsonNumber(r.peak).c_str(), i + 1 < rows.size() ? "," : "");
+    }
+    std::printf("]}\n");
+    return;
+  }
+  std::printf("volume %s, iso %s, median of %d runs, %d threads, OpenCL device %s\n", file.c_str(), a.iso.c_str(),
+              a.runs, ctx.threads, dev->description().c_str());
+  std::printf("%8s %10s %9s %13s %9s %12s %9s %9s\n", "dx", "particles", "locate_s", "floaters25_s", "(ref x)",
+              "random25_s", "(ref x)", "peak_mb");
+  for (const Row& r : rows)
+    std::printf("%8g %10.0f %9.3f %13.3f %8.2fx %12.3f %8.2fx %9.0f\n", r.dx, r.particles, r.locate, r.floaters,
+                ratio(r.floatersRef, r.floaters), r.random, ratio(r.randomRef, r.random), r.peak);
+  std::printf("(ref x = C++ reference time / OpenCL time, measured in the same run; peak_mb = peak resident memory so far)\n");
+}
+
+}  // namespace
+
+void addBench(CLI::App& app, Common& common) {
+  auto* bench = app.add_subcommand("bench", "benchmarks (commands, not tests)");
+  bench->require_subcommand(1);
+  auto a = std::make_shared<BenchArgs>();
+  auto* c = bench->add_subcommand("particles", "thesis Table 6.1: location and redistribution times per Δx");
+  c->add_option("--volume", a->volume, "256³ scan (default ../shared/data/bonsai.vti)");
+  c->add_option("--iso", a->iso, "iso-value (raw, \"N%\" or \"N normalised\")")->capture_default_str();
+  c->add_option("--dx", a->dx, "location steps Δx")->capture_default_str();
+  c->add_option("--runs", a->runs, "runs per figure; the median is reported")->check(CLI::Range(1, 50))->capture_default_str();
+  c->add_option("--threads", a->threads, "worker threads for the reference path (0 = all cores)");
+  c->add_option("--seed", [](const CLI::results_t&) { return true; }, "accepted; the benchmark uses seed 1");
+  c->add_option("--device", a->device, "OpenCL device spec");
+  c->add_flag("--skip-reference", a->skipReference, "time the OpenCL path only");
+  c->add_flag("--json", a->json, "machine-readable output");
+  c->callback([a, &common] { runBench(*a, common); });
+}
+
+}  // namespace vf::cli

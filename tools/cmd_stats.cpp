@@ -1,0 +1,83 @@
+// stats: runs a scene's scripts and reports each swarm's quality — particle
+// count, distance to the surface, nearest-neighbour uniformity, and the
+// energy per step of DistributeFloaters — optionally after every step.
+#include <cstdio>
+#include <memory>
+
+#include "commands.h"
+#include "core/error.h"
+#include "core/parallel.h"
+#include "json.h"
+#include "stats/quality.h"
+
+namespace vf::cli {
+
+namespace {
+
+struct Row {
+  std::string swarm, after;
+  SwarmQuality q;
+  std::vector<double> energy;
+};
+
+void printRows(const std::vector<Row>& rows, bool json) {
+  if (json) {
+    std::printf("[\n");
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const auto& r = rows[i];
+      std::printf("  {\"swarm\": %s, \"after\": %s, \"particles\": %zu, \"surface_error_mean\": %s, "
+                  "\"surface_error_max\": %s, \"nn_mean\": %s, \"nn_cv\": %s, \"isolated\": %zu, \"outside\": %zu, \"energy\": %s}%s\n",
+                  jsonString(r.swarm).c_str(), jsonString(r.after).c_str(), r.q.particles,
+                  jsonNumber(r.q.surfaceErrorMean).c_str(), jsonNumber(r.q.surfaceErrorMax).c_str(),
+                  jsonNumber(r.q.nnMean).c_str(), jsonNumber(r.q.nnCv).c_str(), r.q.isolated, r.q.outside,
+                  jsonArray(r.energy).c_str(), i + 1 < rows.size() ? "," : "");
+    }
+    std::printf("]\n");
+    return;
+  }
+  std::printf("%-12s %-22s %10s %12s %12s %10s %7s\n", "swarm", "after", "particles", "surf_err_mean",
+              "surf_err_max", "nn_mean", "nn_cv");
+  for (const auto& r : rows) {
+    std::printf("%-12s %-22s %10zu %12.4f %12.4f %10.6f %7.4f\n", r.swarm.c_str(), r.after.c_str(), r.q.particles,
+                r.q.surfaceErrorMean, r.q.surfaceErrorMax, r.q.nnMean, r.q.nnCv);
+    if (!r.energy.empty())
+      std::printf("%12s energy per step: %g -> %g (%zu steps)\n", "", r.energy.front(), r.energy.back(),
+                  r.energy.size());
+  }
+  std::printf("(surface error in voxels, nn_mean in window units, nn_cv = std/mean of nearest-neighbour distance)\n");
+}
+
+}  // namespace
+
+void addStats(CLI::App& app, Common& common) {
+  auto a = std::make_shared<RenderArgs>();
+  auto json = std::make_shared<bool>(false), each = std::make_shared<bool>(false);
+  auto* c = app.add_subcommand("stats", "run a scene's scripts and report each swarm's surface error and uniformity");
+  c->add_option("SCENE", a->scene, "scene file (.toml)")->required();
+  c->add_flag("--json", *json, "machine-readable output");
+  c->add_flag("--each-step", *each, "report after every script step, not only at the end");
+  addComputeOptions(c, *a);
+  c->callback([a, json, each, &common] {
+    Scene scene = parseSceneFile(a->scene);
+    Progress progress(common.quiet || *json);
+    RunOptions opt = toRunOptions(*a);
+    Volume volume = loadSceneVolume(scene, progress);
+    const int threads = resolveThreads(a->threads);
+    std::vector<Row> rows;
+    auto measure = [&](const SwarmSpec& s, size_t k) {
+      Row r{s.swarm.name, std::to_string(k + 1) + ":" + s.script[k].type, {}, {}};
+      double iso = s.swarm.isoNormalised >= 0 ? s.swarm.isoNormalised : 0.5;
+      r.q = measureSwarm(s.swarm, volume, iso, threads);
+      auto series = s.script[k].behaviour->series();
+      if (series.count("energy")) r.energy = series["energy"];
+      rows.push_back(std::move(r));
+    };
+    if (*each) opt.afterStep = measure;
+    runScripts(scene, volume, opt, progress);
+    if (!*each)
+      for (const auto& s : scene.swarms) measure(s, s.script.size() - 1);
+    printRows(rows, *json);
+  });
+}
+
+}  // namespace vf::cli
