@@ -14,7 +14,8 @@ ulong vf_random_bits(ulong seed, ulong stream, ulong counter) {
 }
 
 __kernel void floaters_step(__global const float4* sortedPos, __global const uint* sortedIndex,
-                            __global const uint* cellStart, int4 gridDims, float4 gridOrigin, float cell,
+                            __global const uint* cellStart, __global const float4* normals, int sameSideOnly,
+                            int4 gridDims, float4 gridOrigin, float cell,
                             __global const float* vol, int4 volDims, float4 ipw,
                             float sigma, float rate, float maxStep, float stiffnessFloor, float iso, float damping, int reprojections,
                             __global float4* outPos, __global float4* outNormal,
@@ -23,6 +24,7 @@ __kernel void floaters_step(__global const float4* sortedPos, __global const uin
   if (s >= count) return;
   const uint i = sortedIndex[s];
   const float3 p = sortedPos[s].xyz;
+  const float3 ni = normals[i].xyz;
   const float tiny = 1e-6f * sigma;
   const float halfPi = M_PI_F * 0.5f;
   int3 c;
@@ -38,6 +40,7 @@ __kernel void floaters_step(__global const float4* sortedPos, __global const uin
       for (uint t = b; t < e; ++t) {
         uint j = sortedIndex[t];
         if (j == i) continue;
+        if (sameSideOnly && dot(ni, normals[j].xyz) < 0.0f) continue;
         float3 r = p - sortedPos[t].xyz;
         float d = length(r);
         if (d >= sigma) continue;

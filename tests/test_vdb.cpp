@@ -248,15 +248,34 @@ TEST(Vdb, MissingFileIsBadInput) {
   expectBadInput([&] { loadVdb(dir + "/nothing.vdb", ""); }, {"nothing.vdb"});
 }
 
+// Every cut must fail quickly with a short message: OpenVDB's own file
+// reader took minutes and gigabytes on some of these.
 TEST(Vdb, TruncatedFileIsBadInput) {
   auto dir = scratchDir();
   writeVdb(sample(), dir + "/full.vdb");
   auto bytes = readFileBytes(dir + "/full.vdb");
-  for (size_t keep : {size_t(8), size_t(100), bytes.size() / 2, bytes.size() - 10}) {
+  for (size_t keep = 0; keep < bytes.size(); keep += keep < 600 ? 7 : 101) {
     SCOPED_TRACE(keep);
     test::writeBytes(dir + "/cut.vdb", bytes.data(), keep);
-    expectBadInput([&] { loadVdb(dir + "/cut.vdb", ""); }, {"cut.vdb"});
+    expectBadInput([&] { loadVdb(dir + "/cut.vdb", ""); }, {"cut.vdb", "cannot read VDB"});
   }
+  test::writeBytes(dir + "/cut.vdb", bytes.data(), bytes.size() - 1);
+  expectBadInput([&] { loadVdb(dir + "/cut.vdb", ""); }, {"cut.vdb", "truncated"});
+}
+
+TEST(Vdb, CorruptFileIsBadInput) {
+  auto dir = scratchDir();
+  writeVdb(sample(), dir + "/ok.vdb");
+  auto bytes = readFileBytes(dir + "/ok.vdb");
+  for (size_t i = bytes.size() / 2; i < bytes.size(); ++i) bytes[i] ^= 0xA5;
+  test::writeBytes(dir + "/bad.vdb", bytes.data(), bytes.size());
+  expectBadInput([&] { loadVdb(dir + "/bad.vdb", ""); }, {"bad.vdb", "cannot read VDB"});
+}
+
+TEST(Vdb, DirectoryIsBadInput) {
+  auto dir = scratchDir();
+  fs::create_directories(dir + "/dir.vdb");
+  expectBadInput([&] { loadVdb(dir + "/dir.vdb", ""); }, {"dir.vdb", "directory"});
 }
 
 std::vector<std::string> listDir(const std::string& dir) {

@@ -25,11 +25,13 @@ class DistributeFloaters : public Behaviour {
     steps_ = p.getInt("steps", 25, "steps to run; negative = until max_steps or tolerance");
     maxSteps_ = p.getInt("max_steps", 1000, "step limit when steps is negative");
     tolerance_ = p.getDouble("tolerance", 0.0, "stop when the mean motion per step falls below this fraction of σ (0 = off)");
-    s_.rate = p.getDouble("rate", 0.5, "gain on the diagonal Newton step (repulsion / summed pair stiffness)");
-    s_.stiffnessFloor = p.getDouble("stiffness_floor", 0.1, "pair distance (fraction of σ) below which the Newton step stops shrinking");
+    rate_ = p.getDouble("rate", 0.5, "gain on the diagonal Newton step (repulsion / summed pair stiffness)");
+    rateDecay_ = p.getDouble("rate_decay", 0.95, "rate is multiplied by this after every step (annealing; 1 = constant)");
+    s_.stiffnessFloor = p.getDouble("stiffness_floor", 0.5, "pair distance (fraction of σ) below which the Newton step stops shrinking");
     maxStepFraction_ = p.getDouble("max_step", 0.0, "longest move per step, fraction of the window; 0 = 0.25·σ");
     s_.damping = p.getDouble("damping", 0.5, "reprojection scale (eq. 4.6); 1 = full Newton step, which oscillates");
     s_.reprojections = int(p.getInt("reprojections", 2, "reprojection iterations per step"));
+    s_.sameSideOnly = p.getBool("same_side_only", false, "ignore neighbours whose normal faces away (other side of a thin sheet)");
     backendName_ = p.getString("backend", "", "auto, opencl or reference (default: the command's --backend)");
     if (c.documenting()) return;
     volume_ = c.volume;
@@ -38,7 +40,8 @@ class DistributeFloaters : public Behaviour {
     if (steps_ == 0) p.fail("steps", "'steps' must not be 0 (positive = that many, negative = until max_steps)");
     if (maxSteps_ <= 0) p.fail("max_steps", "'max_steps' must be positive");
     if (tolerance_ < 0) p.fail("tolerance", "'tolerance' must not be negative");
-    if (!(s_.rate > 0)) p.fail("rate", "'rate' must be positive");
+    if (!(rate_ > 0)) p.fail("rate", "'rate' must be positive");
+    if (!(rateDecay_ > 0 && rateDecay_ <= 1)) p.fail("rate_decay", "'rate_decay' must be in (0, 1]");
     if (!(s_.stiffnessFloor > 0 && s_.stiffnessFloor < 1)) p.fail("stiffness_floor", "'stiffness_floor' must be in (0, 1)");
     if (maxStepFraction_ < 0) p.fail("max_step", "'max_step' must not be negative");
     if (!(s_.damping > 0 && s_.damping <= 1)) p.fail("damping", "'damping' must be in (0, 1]");
@@ -56,6 +59,7 @@ class DistributeFloaters : public Behaviour {
       isoValue_ = swarm.isoNormalised;
     }
     s_.iso = isoValue_;
+    s_.rate = rate_;
     double sigma = sigma_;
     if (sigma == 0.0) {
       const double dx = swarm.locationStep > 0 ? swarm.locationStep : 2.0 * volume_->meanVoxelInWindow();
@@ -70,11 +74,12 @@ class DistributeFloaters : public Behaviour {
   void step(Swarm& swarm, RunContext& ctx) override {
     grid_.build(swarm.position, float(s_.sigma), ctx.threads);
     FloaterStepResult r = device_
-        ? floatersStepOpenCL(*device_, s_, ctx.volume, grid_, swarm.position, next_, nextNormal_)
-        : floatersStepReference(s_, ctx.volume, grid_, swarm.position, next_, nextNormal_, ctx.threads);
+        ? floatersStepOpenCL(*device_, s_, ctx.volume, grid_, swarm.position, swarm.normal, next_, nextNormal_)
+        : floatersStepReference(s_, ctx.volume, grid_, swarm.position, swarm.normal, next_, nextNormal_, ctx.threads);
     swarm.position.swap(next_);
     swarm.normal.swap(nextNormal_);
     energies_.push_back(r.energy);
+    s_.rate *= rateDecay_;
     lastMotion_ = r.meanMotion;
     ++done_steps_;
   }
@@ -96,6 +101,7 @@ class DistributeFloaters : public Behaviour {
 
  private:
   std::string iso_, backendName_, where_;
+  double rateDecay_ = 0.95, rate_ = 0.5;
   double isoValue_ = -1, sigma_ = 0, tolerance_ = 0, maxStepFraction_ = 0, lastMotion_ = 0;
   int64_t steps_ = 25, maxSteps_ = 1000, done_steps_ = 0;
   FloaterSettings s_;

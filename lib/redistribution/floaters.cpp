@@ -24,8 +24,8 @@ double cotEnergyDerivative(double r, double sigma) {
 }
 
 FloaterStepResult floatersStepReference(const FloaterSettings& s, const Volume& vol, const CellGrid& grid,
-                                        const std::vector<Vec3f>& pos, std::vector<Vec3f>& newPos,
-                                        std::vector<Vec3f>& newNormal, int threads) {
+                                        const std::vector<Vec3f>& pos, const std::vector<Vec3f>& normal,
+                                        std::vector<Vec3f>& newPos, std::vector<Vec3f>& newNormal, int threads) {
   const size_t n = pos.size();
   newPos.resize(n);
   newNormal.resize(n);
@@ -43,6 +43,7 @@ FloaterStepResult floatersStepReference(const FloaterSettings& s, const Volume& 
       double ei = 0.0, stiffness = 0.0;
       grid.forEachNear(pos[i], [&](uint32_t j, const Vec3f& qf) {
         if (j == i) return;
+        if (s.sameSideOnly && normal[i].dot(normal[j]) < 0.0f) return;
         Vec3d r = p - Vec3d(qf);
         double d = r.length();
         if (d >= s.sigma) return;

@@ -19,10 +19,13 @@ struct FloaterSettings {
   double sigma = 0.0;        // radius of influence (window units)
   double rate = 0.5;         // gain on the diagonal Newton step: move = rate · v_t / Σ E''(r_ij)
   double maxStep = 0.0;      // longest move per step (window units)
-  double stiffnessFloor = 0.1;  // pair distance (in σ) below which stiffness stops growing
+  double stiffnessFloor = 0.5;  // pair distance (in σ) below which stiffness stops growing
   double iso = 0.5;          // normalised iso-value
   double damping = 0.5;      // reprojection scale (thesis: 1 oscillates)
   int reprojections = 2;     // reprojection iterations per step
+  // Ignore neighbours whose normal faces away (n_i·n_j < 0): across a sheet
+  // thinner than σ (a rib's cortex, a leaf) they are on the other surface.
+  bool sameSideOnly = false;
 };
 
 struct FloaterStepResult {
@@ -36,10 +39,11 @@ double cotEnergyDerivative(double r, double sigma);
 double cotEnergySecondDerivative(double r, double sigma);
 
 FloaterStepResult floatersStepReference(const FloaterSettings& s, const Volume& vol, const CellGrid& grid,
-                                        const std::vector<Vec3f>& pos, std::vector<Vec3f>& newPos,
-                                        std::vector<Vec3f>& newNormal, int threads);
+                                        const std::vector<Vec3f>& pos, const std::vector<Vec3f>& normal,
+                                        std::vector<Vec3f>& newPos, std::vector<Vec3f>& newNormal, int threads);
 FloaterStepResult floatersStepOpenCL(ComputeDevice& dev, const FloaterSettings& s, const Volume& vol,
                                      const CellGrid& grid, const std::vector<Vec3f>& pos,
-                                     std::vector<Vec3f>& newPos, std::vector<Vec3f>& newNormal);
+                                     const std::vector<Vec3f>& normal, std::vector<Vec3f>& newPos,
+                                     std::vector<Vec3f>& newNormal);
 
 }  // namespace vf

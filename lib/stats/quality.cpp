@@ -40,7 +40,9 @@ SwarmQuality measureSwarm(const Swarm& s, const Volume& vol, double iso, int thr
   const Vec3d ext = vol.windowExtent();
   for (size_t i = 0; i < n; ++i) {
     const Vec3f& p = s.position[i];
-    q.outside += p[0] < 0 || p[1] < 0 || p[2] < 0 || p[0] > ext[0] || p[1] > ext[1] || p[2] > ext[2];
+    const double tol = 1e-6;  // flies clamped to the border are inside
+    q.outside += p[0] < -tol || p[1] < -tol || p[2] < -tol || p[0] > ext[0] + tol || p[1] > ext[1] + tol ||
+                 p[2] > ext[2] + tol;
     se += err[i];
     q.surfaceErrorMax = std::max(q.surfaceErrorMax, err[i]);
     if (nn[i] < 0) { ++q.isolated; continue; }

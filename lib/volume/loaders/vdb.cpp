@@ -4,9 +4,14 @@
 // vf_type / vf_format_min / vf_format_max metadata, which restore the
 // original file type and normalisation range; other grids read as float32
 // with the data range.
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 
 #include <openvdb/openvdb.h>
+#include <openvdb/io/Stream.h>
 #include <openvdb/tools/Dense.h>
 
 #include "core/error.h"
@@ -38,22 +43,33 @@ std::string describeGrids(const openvdb::GridPtrVec& grids) {
 }
 
 // Picks the grid by name, or the first float/double grid in file order.
-// Reads only metadata, so unrelated large grids are never loaded.
-std::string chooseGridName(const std::string& path, openvdb::io::File& file,
-                           const std::string& gridName) {
-  const openvdb::GridPtrVecPtr grids = file.readAllGridMetadata();
-  // OpenVDB accepts a file cut right after its header as holding no grids.
-  if (grids->empty()) badInput(path, "contains no grids (empty or truncated file?)");
-  for (const auto& g : *grids) {
+openvdb::GridBase::Ptr chooseGrid(const std::string& path, const openvdb::GridPtrVec& grids,
+                                  const std::string& gridName) {
+  for (const auto& g : grids) {
     if (gridName.empty() ? !isScalarFloat(*g) : g->getName() != gridName) continue;
     if (!isScalarFloat(*g))
       badInput(path, "grid \"" + clip(gridName) + "\" holds " + clip(g->valueType()) +
                          " values; only float and double grids can be loaded");
-    return g->getName();
+    return g;
   }
-  if (gridName.empty())
-    badInput(path, "no float or double grid in the file (grids: " + describeGrids(*grids) + ")");
-  badInput(path, "no grid named \"" + clip(gridName) + "\" (grids: " + describeGrids(*grids) + ")");
+  const std::string list = grids.empty() ? "none" : describeGrids(grids);
+  if (gridName.empty()) badInput(path, "no float or double grid in the file (grids: " + list + ")");
+  badInput(path, "no grid named \"" + clip(gridName) + "\" (grids: " + list + ")");
+}
+
+// Reads every grid through a stream that throws on a short read. io::File
+// reads through its own non-throwing stream, and on a truncated file OpenVDB
+// then takes uninitialised lengths as string sizes: minutes and gigabytes
+// before it fails, or a silently accepted file. The price is that all grids
+// in the file are loaded, not just the chosen one.
+openvdb::GridPtrVecPtr readAllGrids(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) badInput(path, "is a directory, expected a file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) badInput(path, std::string("cannot open: ") + std::strerror(errno));
+  in.exceptions(std::ios::failbit | std::ios::badbit);
+  openvdb::io::Stream stream(in, false);
+  return stream.getGrids();
 }
 
 template <typename GridT>
@@ -121,12 +137,7 @@ void readVfMetadata(const std::string& path, const openvdb::GridBase& grid, Voxe
 
 VoxelData readGrid(const std::string& path, const std::string& gridName) {
   openvdb::initialize();
-  openvdb::io::File file(path);
-  // Delayed loading memory-maps the file, and a truncated file would then
-  // fault later instead of failing here.
-  file.open(false);
-  const openvdb::GridBase::Ptr grid = file.readGrid(chooseGridName(path, file, gridName));
-  file.close();
+  const openvdb::GridBase::Ptr grid = chooseGrid(path, *readAllGrids(path), gridName);
   VoxelData v;
   v.source = path;
   const openvdb::CoordBBox box = activeBox(path, *grid, v);
@@ -144,6 +155,8 @@ VoxelData loadVdb(const std::string& path, const std::string& gridName) {
     return readGrid(path, gridName);
   } catch (const Error&) {
     throw;
+  } catch (const std::ios_base::failure&) {
+    badInput(path, "cannot read VDB file: truncated or corrupt (read past the end of the file)");
   } catch (const openvdb::Exception& e) {
     badInput(path, "cannot read VDB file: " + clip(e.what()));
   } catch (const std::exception& e) {

@@ -1,0 +1,201 @@
+// Redistribution (thesis 4.2): the OpenCL kernels agree with their C++
+// references; DistributeFloaters lowers the energy, keeps flies on the
+// surface and makes them even; results never depend on thread count.
+#include <toml++/toml.h>
+
+#include "compute/opencl.h"
+#include "neighbours/cell_grid.h"
+#include "redistribution/floaters.h"
+#include "redistribution/random_walk.h"
+#include "stats/quality.h"
+#include "swarm/plugin.h"
+#include "test_support.h"
+#include "volume/loaders/loaders.h"
+#include "volume/phantom.h"
+
+using namespace vf;
+
+namespace {
+
+struct BehaviourRun {
+  Swarm swarm;
+  std::map<std::string, std::vector<double>> series;
+};
+
+void apply(const std::string& type, toml::table t, const Volume& vol, Swarm& s, int threads = 2,
+           BehaviourRun* out = nullptr) {
+  Params p(&t, "test", type);
+  auto b = makeBehaviour(type, p, BuildContext{&vol});
+  RunContext ctx{vol};
+  ctx.threads = threads;
+  b->init(s, ctx);
+  while (!b->done()) b->step(s, ctx);
+  if (out) out->series = b->series();
+}
+
+Swarm located(const Volume& vol, double step, const std::string& iso = "127.5") {
+  Swarm s;
+  apply("InitIsoBruteforce", toml::table{{"iso", iso}, {"step", step}}, vol, s);
+  return s;
+}
+
+ComputeDevice* deviceOrSkip() {
+  std::string why;
+  ComputeDevice* d = nullptr;
+  try {
+    d = acquireDevice(Backend::Auto);
+  } catch (const Error&) {
+  }
+  return d;
+}
+
+const Volume& sphere() {
+  static Volume v(makePhantom(PhantomShape::Sphere, 64));
+  return v;
+}
+
+}  // namespace
+
+TEST(Redistribution, FloaterKernelAgreesWithReference) {
+  ComputeDevice* dev = deviceOrSkip();
+  if (!dev) GTEST_SKIP() << "no OpenCL device here";
+  const Volume& vol = sphere();
+  Swarm s = located(vol, 0.015);
+  FloaterSettings fs;
+  fs.sigma = std::sqrt(3.0) * 0.015;
+  fs.maxStep = 0.25 * fs.sigma;
+  fs.iso = 0.5;
+  CellGrid grid;
+  grid.build(s.position, float(fs.sigma), 2);
+  std::vector<Vec3f> pr, nr, pc, nc;
+  auto ref = floatersStepReference(fs, vol, grid, s.position, s.normal, pr, nr, 2);
+  auto ocl = floatersStepOpenCL(*dev, fs, vol, grid, s.position, s.normal, pc, nc);
+  ASSERT_EQ(pr.size(), pc.size());
+  double worst = 0;
+  for (size_t i = 0; i < pr.size(); ++i) worst = std::max(worst, double((pr[i] - pc[i]).length()));
+  // Float kernel vs double reference: agree to a thousandth of a voxel.
+  EXPECT_LT(worst, 1e-3 * vol.meanVoxelInWindow());
+  EXPECT_NEAR(ocl.energy, ref.energy, 1e-4 * ref.energy);
+  EXPECT_NEAR(ocl.meanMotion, ref.meanMotion, 1e-3 * ref.meanMotion);
+}
+
+TEST(Redistribution, RandomWalkKernelAgreesWithReference) {
+  ComputeDevice* dev = deviceOrSkip();
+  if (!dev) GTEST_SKIP() << "no OpenCL device here";
+  const Volume& vol = sphere();
+  Swarm s = located(vol, 0.02);
+  RandomWalkSettings rs;
+  rs.maxStep = 0.01;
+  rs.iso = 0.5;
+  rs.seed = 3;
+  rs.stream = 11;
+  std::vector<Vec3f> pr, nr, pc, nc;
+  double mr = randomStepReference(rs, vol, s.position, s.normal, pr, nr, 2);
+  double mc = randomStepOpenCL(*dev, rs, vol, s.position, s.normal, pc, nc);
+  ASSERT_EQ(pr.size(), pc.size());
+  double worst = 0;
+  for (size_t i = 0; i < pr.size(); ++i) worst = std::max(worst, double((pr[i] - pc[i]).length()));
+  EXPECT_LT(worst, 1e-3 * vol.meanVoxelInWindow());
+  EXPECT_NEAR(mc, mr, 1e-3 * mr);
+}
+
+TEST(Redistribution, FloatersLowerEnergyStayOnTheSphereAndEvenOut) {
+  const Volume& vol = sphere();
+  AnalyticShape shape = analyticShape(PhantomShape::Sphere, 64);
+  for (const char* backend : {"reference", "auto"}) {
+    Swarm s = located(vol, 0.015);
+    SwarmQuality before = measureSwarm(s, vol, 0.5, 2);
+    BehaviourRun r;
+    apply("DistributeFloaters", toml::table{{"steps", 25}, {"backend", backend}}, vol, s, 2, &r);
+    const auto& e = r.series["energy"];
+    ASSERT_EQ(e.size(), 25u);
+    EXPECT_LT(e.back(), 0.2 * e.front()) << backend;
+    for (size_t k = 1; k < e.size(); ++k) EXPECT_LT(e[k], e[0]) << backend << " step " << k;
+    SwarmQuality after = measureSwarm(s, vol, 0.5, 2);
+    double worst = 0;
+    for (const auto& p : s.position)
+      worst = std::max(worst, std::abs(analyticSignedDistance(PhantomShape::Sphere, shape, Vec3d(p))));
+    EXPECT_LT(worst / vol.meanVoxelInWindow(), 0.1) << backend << ": |r - R| in voxels";
+    EXPECT_GT(before.nnCv, 0.4) << "brute force leaves clusters";
+    EXPECT_LT(after.nnCv, 0.15) << backend;
+    EXPECT_LT(after.surfaceErrorMean, 0.1);
+  }
+}
+
+TEST(Redistribution, DeterministicAndIndependentOfThreads) {
+  const Volume& vol = sphere();
+  for (const char* backend : {"reference", "auto"})
+    for (const char* type : {"DistributeFloaters", "DistributeRandom"}) {
+      Swarm a = located(vol, 0.02), b = a, c = a;
+      apply(type, toml::table{{"steps", 5}, {"backend", backend}}, vol, a, 1);
+      apply(type, toml::table{{"steps", 5}, {"backend", backend}}, vol, b, 2);
+      apply(type, toml::table{{"steps", 5}, {"backend", backend}}, vol, c, 2);
+      ASSERT_EQ(a.size(), b.size());
+      for (size_t i = 0; i < a.size(); ++i) {
+        ASSERT_EQ(a.position[i], b.position[i]) << type << " " << backend << " fly " << i;
+        ASSERT_EQ(b.position[i], c.position[i]) << type << " " << backend << " fly " << i;
+      }
+    }
+}
+
+TEST(Redistribution, RandomWalkBreaksTheLatticeButStaysOnTheSurface) {
+  const Volume& vol = sphere();
+  AnalyticShape shape = analyticShape(PhantomShape::Sphere, 64);
+  Swarm s = located(vol, 0.02), start = s;
+  apply("DistributeRandom", toml::table{{"steps", 10}}, vol, s);
+  double moved = 0, worst = 0;
+  for (size_t i = 0; i < s.size(); ++i) {
+    moved += (s.position[i] - start.position[i]).length();
+    worst = std::max(worst, std::abs(analyticSignedDistance(PhantomShape::Sphere, shape, Vec3d(s.position[i]))));
+  }
+  EXPECT_GT(moved / double(s.size()), 0.005);
+  EXPECT_LT(worst / vol.meanVoxelInWindow(), 0.1);
+}
+
+TEST(Redistribution, HillclimberFindsTheSphereFromRandomStarts) {
+  const Volume& vol = sphere();
+  AnalyticShape shape = analyticShape(PhantomShape::Sphere, 64);
+  Swarm s;
+  apply("InitRandomPositions", toml::table{{"count", 2000}}, vol, s);
+  apply("FindIsoHillclimber", toml::table{{"iso", 127.5}, {"max_steps", 100}}, vol, s);
+  // Starts in the flat inside or outside of the shape cannot find it; the
+  // rest converge onto the surface.
+  EXPECT_GT(s.size(), 100u);
+  EXPECT_LT(s.size(), 2000u);
+  for (const auto& p : s.position)
+    EXPECT_LT(std::abs(analyticSignedDistance(PhantomShape::Sphere, shape, Vec3d(p))) / vol.meanVoxelInWindow(), 0.1);
+  Swarm kept;
+  apply("InitRandomPositions", toml::table{{"count", 2000}}, vol, kept);
+  apply("FindIsoHillclimber", toml::table{{"iso", 127.5}, {"max_steps", 100}, {"remove_stuck", false}}, vol, kept);
+  EXPECT_EQ(kept.size(), 2000u);
+}
+
+TEST(Redistribution, BadParametersAreClearErrors) {
+  const Volume& vol = sphere();
+  auto build = [&](const std::string& type, toml::table t) {
+    Params p(&t, "scene.toml", "swarm \"s\" script step 2");
+    makeBehaviour(type, p, BuildContext{&vol});
+  };
+  test::expectBadInput([&] { build("DistributeFloaters", toml::table{{"sigma", -0.1}}); }, {"scene.toml", "'sigma' must be positive"});
+  test::expectBadInput([&] { build("DistributeFloaters", toml::table{{"steps", 0}}); }, {"'steps' must not be 0"});
+  test::expectBadInput([&] { build("DistributeFloaters", toml::table{{"iso", 400}}); }, {"outside the data range"});
+  test::expectBadInput([&] { build("DistributeFloaters", toml::table{{"backend", "cuda"}}); }, {"backend", "cuda"});
+  test::expectBadInput([&] { build("DistributeRandom", toml::table{{"steps", 0}}); }, {"'steps' must be positive"});
+  test::expectBadInput([&] { build("FindIsoHillclimber", toml::table{{"step", 1}}); }, {"missing required key 'iso'"});
+  // A swarm with no iso-value of its own needs one given.
+  Swarm s;
+  apply("InitRandomPositions", toml::table{{"count", 10}}, vol, s);
+  test::expectBadInput([&] { apply("DistributeFloaters", toml::table{{"steps", 1}}, vol, s); }, {"no iso-value"});
+}
+
+TEST(Redistribution, EvensOutTheBonsai) {
+  VF_REQUIRE_SHARED(path, "bonsai.vti");
+  Volume vol(loadVoxelData(path));
+  Swarm s = located(vol, 0.01, "50");
+  SwarmQuality before = measureSwarm(s, vol, s.isoNormalised, 2);
+  apply("DistributeFloaters", toml::table{{"steps", 25}}, vol, s);
+  SwarmQuality after = measureSwarm(s, vol, s.isoNormalised, 2);
+  EXPECT_GT(before.nnCv, 0.5);
+  EXPECT_LT(after.nnCv, 0.15);
+  EXPECT_LT(after.surfaceErrorMean, 0.1);
+}
