@@ -62,7 +62,8 @@ __kernel void floaters_step(__global const float4* sortedPos, __global const uin
         stiffness += k * k * 2.0f * cos(as) / (ss * ss * ss);
       }
     }
-  float3 g = vf_gradient(vol, volDims, ipw, p);
+  // The fly's normal is the gradient direction from its last step.
+  float3 g = dot(ni, ni) > 0.0f ? -ni : vf_gradient(vol, volDims, ipw, p);
   float gg = dot(g, g);
   float3 tangent = gg > 0.0f ? v - g * (dot(v, g) / gg) : v;
   float3 move = stiffness > 0.0f ? tangent * (rate / stiffness) : (float3)(0.0f);

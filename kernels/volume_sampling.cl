@@ -44,11 +44,12 @@ float3 vf_clamp_to_window(int4 dims, float4 ipw, float3 p) {
 }
 
 // Damped reprojection onto F = 0 (thesis eq. 4.6); twin of reproject() in
-// lib/redistribution/surface.h. Returns the gradient at the last position.
+// lib/redistribution/surface.h. Returns the gradient of the last iteration.
 float3 vf_reproject(__global const float* vol, int4 dims, float4 ipw, float3* p, float iso, float damping,
                     int iterations, float maxMove) {
-  float3 g = vf_gradient(vol, dims, ipw, *p);
+  float3 g = (float3)(0.0f);
   for (int k = 0; k < iterations; ++k) {
+    g = vf_gradient(vol, dims, ipw, *p);
     float gg = dot(g, g);
     if (gg <= 0.0f) break;
     float f = vf_value(vol, dims, ipw, *p) - iso;
@@ -56,7 +57,6 @@ float3 vf_reproject(__global const float* vol, int4 dims, float4 ipw, float3* p,
     float len = length(d);
     if (len > maxMove) d *= maxMove / len;
     *p = vf_clamp_to_window(dims, ipw, *p - d);
-    g = vf_gradient(vol, dims, ipw, *p);
   }
   return g;
 }

@@ -30,7 +30,7 @@ class DistributeFloaters : public Behaviour {
     s_.stiffnessFloor = p.getDouble("stiffness_floor", 0.5, "pair distance (fraction of σ) below which the Newton step stops shrinking");
     maxStepFraction_ = p.getDouble("max_step", 0.0, "longest move per step, fraction of the window; 0 = 0.25·σ");
     s_.damping = p.getDouble("damping", 0.5, "reprojection scale (eq. 4.6); 1 = full Newton step, which oscillates");
-    s_.reprojections = int(p.getInt("reprojections", 2, "reprojection iterations per step"));
+    s_.reprojections = int(p.getInt("reprojections", 1, "reprojection iterations per step"));
     s_.sameSideOnly = p.getBool("same_side_only", false, "ignore neighbours whose normal faces away (other side of a thin sheet)");
     backendName_ = p.getString("backend", "", "auto, opencl or reference (default: the command's --backend)");
     if (c.documenting()) return;

@@ -22,7 +22,7 @@ class DistributeRandom : public Behaviour {
     steps_ = p.getInt("steps", 25, "number of steps");
     maxStepFraction_ = p.getDouble("max_step", 0.0, "longest move per step, fraction of the window; 0 = 0.5·Δx");
     s_.damping = p.getDouble("damping", 0.5, "reprojection scale (eq. 4.6)");
-    s_.reprojections = int(p.getInt("reprojections", 2, "reprojection iterations per step"));
+    s_.reprojections = int(p.getInt("reprojections", 1, "reprojection iterations per step"));
     backendName_ = p.getString("backend", "", "auto, opencl or reference (default: the command's --backend)");
     if (c.documenting()) return;
     if (!iso_.empty()) isoValue_ = parseIso(p, "iso", iso_, *c.volume);

@@ -60,7 +60,10 @@ FloaterStepResult floatersStepReference(const FloaterSettings& s, const Volume& 
         v -= r * cotEnergyDerivative(d, s.sigma);
         stiffness += cotEnergySecondDerivative(std::max(d, s.stiffnessFloor * s.sigma), s.sigma);
       });
-      const Vec3d g = vol.gradient(p);
+      // The fly's normal is the gradient direction from its last step, so
+      // the tangent plane needs no new samples.
+      const Vec3d ni(normal[i]);
+      const Vec3d g = ni.lengthSqr() > 0.0 ? -ni : vol.gradient(p);
       // A diagonal Newton step: the repulsion divided by the summed
       // stiffness of the pairs, so close pairs part by a fraction of their
       // distance instead of overshooting into their other neighbours. The

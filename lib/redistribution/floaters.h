@@ -22,7 +22,7 @@ struct FloaterSettings {
   double stiffnessFloor = 0.5;  // pair distance (in σ) below which stiffness stops growing
   double iso = 0.5;          // normalised iso-value
   double damping = 0.5;      // reprojection scale (thesis: 1 oscillates)
-  int reprojections = 2;     // reprojection iterations per step
+  int reprojections = 1;     // reprojection iterations per step
   // Ignore neighbours whose normal faces away (n_i·n_j < 0): across a sheet
   // thinner than σ (a rib's cortex, a leaf) they are on the other surface.
   bool sameSideOnly = false;

@@ -17,7 +17,7 @@ struct RandomWalkSettings {
   double maxStep = 0.0;  // window units
   double iso = 0.5;      // normalised
   double damping = 0.5;
-  int reprojections = 2;
+  int reprojections = 1;
   uint64_t seed = 1, stream = 0;  // stream already includes the step number
 };
 

@@ -25,12 +25,15 @@ inline Vec3d clampToWindow(const Vec3d& p, const Vec3d& extent) {
 }
 
 // `iterations` steps of p ← p − damping · F(p) g/|g|²; returns the gradient
-// at the last position visited, whose −g/|g| is the fly's new normal. A step
-// is limited to `maxMove` so a fly in a flat region cannot be thrown away.
+// of the last iteration, whose −g/|g| is the fly's new normal (it was taken
+// a fraction of a voxel from the final position, which is why each step's
+// normal costs no extra samples). A move is limited to `maxMove` so a fly in
+// a flat region cannot be thrown away.
 inline Vec3d reproject(const Volume& vol, Vec3d& p, double iso, double damping, int iterations,
                        double maxMove) {
-  Vec3d g = vol.gradient(p);
+  Vec3d g(0.0);
   for (int k = 0; k < iterations; ++k) {
+    g = vol.gradient(p);
     const double gg = g.lengthSqr();
     if (gg <= 0.0) break;
     const double f = double(vol.value(p)) - iso;
@@ -38,7 +41,6 @@ inline Vec3d reproject(const Volume& vol, Vec3d& p, double iso, double damping, 
     const double len = d.length();
     if (len > maxMove) d *= maxMove / len;
     p = clampToWindow(p - d, vol.windowExtent());
-    g = vol.gradient(p);
   }
   return g;
 }
