@@ -13,11 +13,25 @@ ulong vf_random_bits(ulong seed, ulong stream, ulong counter) {
   return vf_mix64(vf_mix64(seed + 0x9e3779b97f4a7c15UL * (stream + 1)) ^ (counter * 0xd6e8feb86659fd93UL));
 }
 
+// sin and cos on [0, π/2] by their Taylor series to x^13 and x^12 (error
+// below 6e-8 there): the pair angle never leaves that range, and PoCL's
+// general sincos spends most of its time on argument reduction. Twin of
+// sinCosQuarter in lib/redistribution/floaters.cpp.
+float vf_sin_cos_quarter(float x, float* c) {
+  float x2 = x * x;
+  float s = x * (1.0f + x2 * (-1.0f / 6.0f + x2 * (1.0f / 120.0f + x2 * (-1.0f / 5040.0f + x2 * (1.0f / 362880.0f +
+            x2 * (-1.0f / 39916800.0f + x2 * (1.0f / 6227020800.0f)))))));
+  *c = 1.0f + x2 * (-0.5f + x2 * (1.0f / 24.0f + x2 * (-1.0f / 720.0f + x2 * (1.0f / 40320.0f +
+       x2 * (-1.0f / 3628800.0f + x2 * (1.0f / 479001600.0f))))));
+  return s;
+}
+
 __kernel void floaters_step(__global const float4* sortedPos, __global const uint* sortedIndex,
-                            __global const uint* cellStart, __global const float4* normals, int sameSideOnly,
+                            __global const uint* rowStart, __global const float4* normals, int sameSideOnly,
                             int4 gridDims, float4 gridOrigin, float cell,
                             __global const float* vol, int4 volDims, float4 ipw,
-                            float sigma, float rate, float maxStep, float stiffnessFloor, float iso, float damping, int reprojections,
+                            float sigma, float rate, float maxStep, float floorStiffness, float floorDistance,
+                            float iso, float damping, int reprojections,
                             __global float4* outPos, __global float4* outNormal,
                             __global float* outEnergy, __global float* outMotion, uint count) {
   uint s = get_global_id(0);
@@ -27,21 +41,30 @@ __kernel void floaters_step(__global const float4* sortedPos, __global const uin
   const float3 ni = normals[i].xyz;
   const float tiny = 1e-6f * sigma;
   const float halfPi = M_PI_F * 0.5f;
+  const float k = halfPi / sigma;
   int3 c;
   c.x = clamp((int)floor((p.x - gridOrigin.x) / cell), 0, gridDims.x - 1);
   c.y = clamp((int)floor((p.y - gridOrigin.y) / cell), 0, gridDims.y - 1);
   c.z = clamp((int)floor((p.z - gridOrigin.z) / cell), 0, gridDims.z - 1);
+  const float xlo = (float)(c.x - 1), xhi = (float)(c.x + 1);
   float3 v = (float3)(0.0f);
   float energy = 0.0f, stiffness = 0.0f;
   for (int z = max(c.z - 1, 0); z <= min(c.z + 1, gridDims.z - 1); ++z)
     for (int y = max(c.y - 1, 0); y <= min(c.y + 1, gridDims.y - 1); ++y) {
-      size_t row = (size_t)gridDims.x * ((size_t)y + (size_t)gridDims.y * (size_t)z);
-      uint b = cellStart[row + max(c.x - 1, 0)], e = cellStart[row + min(c.x + 1, gridDims.x - 1) + 1];
-      for (uint t = b; t < e; ++t) {
+      size_t row = (size_t)y + (size_t)gridDims.y * (size_t)z;
+      uint b = rowStart[row], e = rowStart[row + 1];
+      const uint end = e;
+      while (b < e) {
+        uint m = (b + e) / 2;
+        if (sortedPos[m].w < xlo) b = m + 1; else e = m;
+      }
+      for (uint t = b; t < end; ++t) {
+        const float4 q = sortedPos[t];
+        if (q.w > xhi) break;
         uint j = sortedIndex[t];
         if (j == i) continue;
         if (sameSideOnly && dot(ni, normals[j].xyz) < 0.0f) continue;
-        float3 r = p - sortedPos[t].xyz;
+        float3 r = p - q.xyz;
         float d = length(r);
         if (d >= sigma) continue;
         if (d < tiny) {
@@ -54,12 +77,11 @@ __kernel void floaters_step(__global const float4* sortedPos, __global const uin
           r /= d;
         }
         float a = d / sigma * halfPi;
-        float sn = sin(a), cs = cos(a), k = halfPi / sigma;
+        float cs;
+        float sn = vf_sin_cos_quarter(a, &cs);
         energy += cs / sn + a - halfPi;
         v -= r * (k * (1.0f - 1.0f / (sn * sn)));
-        float as = fmax(d, stiffnessFloor * sigma) / sigma * halfPi;
-        float ss = sin(as);
-        stiffness += k * k * 2.0f * cos(as) / (ss * ss * ss);
+        stiffness += d < floorDistance ? floorStiffness : k * k * 2.0f * cs / (sn * sn * sn);
       }
     }
   // The fly's normal is the gradient direction from its last step.
@@ -69,12 +91,12 @@ __kernel void floaters_step(__global const float4* sortedPos, __global const uin
   float3 move = stiffness > 0.0f ? tangent * (rate / stiffness) : (float3)(0.0f);
   float len = length(move);
   if (len > maxStep) move *= maxStep / len;
-  float3 q = vf_clamp_to_window(volDims, ipw, p + move);
-  float3 gq = vf_reproject(vol, volDims, ipw, &q, iso, damping, reprojections, maxStep);
+  float3 qn = vf_clamp_to_window(volDims, ipw, p + move);
+  float3 gq = vf_reproject(vol, volDims, ipw, &qn, iso, damping, reprojections, maxStep);
   float glen = length(g);
   float3 fallback = glen > 0.0f ? -g / glen : (float3)(0.0f, 0.0f, 1.0f);
-  outPos[i] = (float4)(q, 0.0f);
+  outPos[i] = (float4)(qn, 0.0f);
   outNormal[i] = (float4)(vf_normal_from_gradient(gq, fallback), 0.0f);
   outEnergy[i] = energy;
-  outMotion[i] = length(q - p);
+  outMotion[i] = length(qn - p);
 }

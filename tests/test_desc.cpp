@@ -265,15 +265,45 @@ TEST(Desc, RawFileOfWrongSizeIsBadInput) {
 
 TEST(Desc, CompressedRawOfWrongSizeIsBadInput) {
   auto dir = scratchDir();
-  writeText(dir + "/z.desc", "file: z.gz\ndims: 3 2 2\ntype: uint8\ncompression: gzip\n");
-  writeVec(dir + "/z.gz", deflateBytes(std::vector<uint8_t>(10), true));
-  expectBadInput([&] { loadDesc(dir + "/z.desc"); }, {"z.gz", "10", "12"});
+  for (bool gzip : {true, false}) {
+    for (size_t size : {size_t(10), size_t(14)}) {
+      SCOPED_TRACE(std::string(gzip ? "gzip " : "zlib ") + std::to_string(size));
+      writeText(dir + "/z.desc", std::string("file: z.bin\ndims: 3 2 2\ntype: uint8\n"
+                                             "compression: ") + (gzip ? "gzip" : "zlib") + "\n");
+      writeVec(dir + "/z.bin", deflateBytes(std::vector<uint8_t>(size), gzip));
+      expectBadInput([&] { loadDesc(dir + "/z.desc"); },
+                     {"z.bin", "expected 12 bytes", std::to_string(size)});
+    }
+  }
+}
+
+TEST(Desc, TruncatedCompressedRawIsBadInput) {
+  auto dir = scratchDir();
+  std::vector<uint8_t> plain(4000);
+  for (size_t i = 0; i < plain.size(); ++i) plain[i] = uint8_t(i * 7919 % 251);
+  for (bool gzip : {true, false}) {
+    SCOPED_TRACE(gzip ? "gzip" : "zlib");
+    auto packed = deflateBytes(plain, gzip);
+    packed.resize(packed.size() / 2);
+    writeVec(dir + "/t.bin", packed);
+    writeText(dir + "/t.desc", std::string("file: t.bin\ndims: 10 20 20\ntype: uint8\n"
+                                           "compression: ") + (gzip ? "gzip" : "zlib") + "\n");
+    expectBadInput([&] { loadDesc(dir + "/t.desc"); }, {"t.bin", "truncated"});
+  }
 }
 
 TEST(Desc, CorruptCompressedRawIsBadInput) {
   auto dir = scratchDir();
   writeText(dir + "/z.desc", "file: z.gz\ndims: 3 2 2\ntype: uint8\ncompression: gzip\n");
   writeText(dir + "/z.gz", "definitely not gzip data");
+  expectBadInput([&] { loadDesc(dir + "/z.desc"); }, {"z.gz", "corrupt"});
+  // A damaged body behind an intact gzip header and trailer.
+  auto gz = deflateBytes(std::vector<uint8_t>(12, 9), true);
+  for (size_t i = 10; i + 8 < gz.size(); ++i) gz[i] ^= 0x5A;
+  writeVec(dir + "/z.gz", gz);
+  expectBadInput([&] { loadDesc(dir + "/z.desc"); }, {"z.gz", "corrupt"});
+  writeText(dir + "/z.desc", "file: z.gz\ndims: 3 2 2\ntype: uint8\ncompression: zlib\n");
+  writeText(dir + "/z.gz", "definitely not zlib data");
   expectBadInput([&] { loadDesc(dir + "/z.desc"); }, {"z.gz", "corrupt"});
 }
 

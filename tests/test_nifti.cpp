@@ -481,6 +481,16 @@ TEST(Nifti, TruncatedGzipIsBadInput) {
   expectBadInput([&] { loadNifti(dir + "/cut.nii.gz"); }, {"cut.nii.gz", "truncated"});
 }
 
+TEST(Nifti, GzipWithLyingHeaderIsRefusedBeforeInflating) {
+  auto dir = scratchDir();
+  NiftiSpec s;
+  s.dim[1] = s.dim[2] = s.dim[3] = 1000;  // 1 GB promised, 24 bytes present
+  auto gz = gzip(concat(header(s), encode<uint8_t>(ramp(0), false)));
+  writeBytes(dir + "/lie.nii.gz", gz.data(), gz.size());
+  expectBadInput([&] { loadNifti(dir + "/lie.nii.gz"); },
+                 {"lie.nii.gz", "needs 1000000352 bytes", "gzip trailer records 376"});
+}
+
 TEST(Nifti, MissingFileIsBadInput) {
   auto dir = scratchDir();
   expectBadInput([&] { loadNifti(dir + "/none.nii"); }, {"none.nii", "cannot open"});

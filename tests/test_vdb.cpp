@@ -100,10 +100,12 @@ TEST(Vdb, OutputDiffersBetweenRunsOnlyByTheFileUuid) {
   auto a = readFileBytes(dir + "/a.vdb");
   auto b = readFileBytes(dir + "/b.vdb");
   ASSERT_EQ(a.size(), b.size());
-  size_t differing = 0;
-  for (size_t i = 0; i < a.size(); ++i) differing += a[i] != b[i];
-  // OpenVDB writes a random UUID (36 ASCII characters) into every header.
-  EXPECT_LE(differing, 36u);
+  // OpenVDB writes a random UUID (36 ASCII characters) into every file
+  // header, at bytes 21..56; nothing else may differ.
+  for (size_t i = 0; i < a.size(); ++i)
+    if (a[i] != b[i]) {
+      EXPECT_TRUE(i >= 21 && i < 57) << "byte " << i << " differs";
+    }
 }
 
 // ---- grids written directly with OpenVDB -----------------------------------

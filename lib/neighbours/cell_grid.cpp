@@ -1,6 +1,5 @@
 #include "neighbours/cell_grid.h"
 
-#include <algorithm>
 #include <cmath>
 
 #include "core/error.h"
@@ -26,31 +25,43 @@ void CellGrid::build(const std::vector<Vec3f>& positions, float cell, int thread
       for (int a = 0; a < 3; ++a) { lo[a] = std::min(lo[a], p[a]); hi[a] = std::max(hi[a], p[a]); }
   }
   origin_ = lo;
-  size_t cells = 1;
   for (int a = 0; a < 3; ++a) {
-    double d = std::floor(double(hi[a] - lo[a]) / cell) + 1;
-    // A runaway fly must not make the grid explode: cap each axis.
-    dims_[a] = int32_t(std::clamp(d, 1.0, 2048.0));
-    cells *= size_t(dims_[a]);
+    const double d = std::floor(double(hi[a] - lo[a]) / cell) + 1;
+    // A runaway fly must not make the row table explode: cap each axis.
+    dims_[a] = int32_t(std::clamp(d, 1.0, 4096.0));
   }
-  cellOfFly_.resize(n);
+  const size_t rows = size_t(dims_[1]) * size_t(dims_[2]);
+  rowOfFly_.resize(n);
+  cellXOfFly_.resize(n);
   parallelFor(n, threads, [&](size_t b, size_t e) {
     for (size_t i = b; i < e; ++i) {
-      auto c = cellOf(positions[i]);
-      cellOfFly_[i] = uint32_t(size_t(c[0]) + size_t(dims_[0]) * (size_t(c[1]) + size_t(dims_[1]) * size_t(c[2])));
+      const auto c = cellOf(positions[i]);
+      rowOfFly_[i] = uint32_t(size_t(c[1]) + size_t(dims_[1]) * size_t(c[2]));
+      cellXOfFly_[i] = c[0];
     }
   });
-  cellStart_.assign(cells + 1, 0);
-  for (size_t i = 0; i < n; ++i) ++cellStart_[cellOfFly_[i] + 1];
-  for (size_t c = 0; c < cells; ++c) cellStart_[c + 1] += cellStart_[c];
+  // Counting sort by row (stable: fly order within a row)...
+  rowStart_.assign(rows + 1, 0);
+  for (size_t i = 0; i < n; ++i) ++rowStart_[rowOfFly_[i] + 1];
+  for (size_t r = 0; r < rows; ++r) rowStart_[r + 1] += rowStart_[r];
   sortedIndex_.resize(n);
-  sortedPos_.resize(n);
-  std::vector<uint32_t> fill(cellStart_.begin(), cellStart_.end() - 1);
-  for (size_t i = 0; i < n; ++i) {
-    const uint32_t s = fill[cellOfFly_[i]]++;
-    sortedIndex_[s] = uint32_t(i);
-    sortedPos_[s] = {positions[i][0], positions[i][1], positions[i][2], 0.0f};
+  {
+    std::vector<uint32_t> fill(rowStart_.begin(), rowStart_.end() - 1);
+    for (size_t i = 0; i < n; ++i) sortedIndex_[fill[rowOfFly_[i]]++] = uint32_t(i);
   }
+  // ...then each short row by x cell, keeping fly order among equals.
+  parallelFor(rows, threads, [&](size_t b, size_t e) {
+    for (size_t r = b; r < e; ++r)
+      std::stable_sort(sortedIndex_.begin() + rowStart_[r], sortedIndex_.begin() + rowStart_[r + 1],
+                       [&](uint32_t a, uint32_t c) { return cellXOfFly_[a] < cellXOfFly_[c]; });
+  });
+  sortedPos_.resize(n);
+  parallelFor(n, threads, [&](size_t b, size_t e) {
+    for (size_t s = b; s < e; ++s) {
+      const uint32_t i = sortedIndex_[s];
+      sortedPos_[s] = {positions[i][0], positions[i][1], positions[i][2], float(cellXOfFly_[i])};
+    }
+  });
 }
 
 }  // namespace vf

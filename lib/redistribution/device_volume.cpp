@@ -8,7 +8,8 @@ DeviceVolume deviceVolume(ComputeDevice& dev, const Volume& vol) {
   // One cached upload: a scene works on one volume, and holding more would
   // double device memory for nothing.
   static std::mutex mutex;
-  static DeviceBuffer buffer;
+  // Never destroyed: releasing OpenCL objects during exit can crash drivers.
+  static DeviceBuffer& buffer = *new DeviceBuffer;
   static uint64_t volumeId = 0;
   static ComputeDevice* device = nullptr;
   std::lock_guard<std::mutex> lock(mutex);

@@ -23,6 +23,19 @@ double cotEnergyDerivative(double r, double sigma) {
   return M_PI_2 / sigma * (1.0 - 1.0 / (s * s));
 }
 
+namespace {
+// sin and cos on [0, π/2] by their Taylor series (error below 6e-8 there);
+// the pair angle never leaves that range. Twin of vf_sin_cos_quarter in
+// kernels/redistribute.cl, so both paths use one formula.
+inline double sinCosQuarter(double x, double& c) {
+  const double x2 = x * x;
+  c = 1.0 + x2 * (-0.5 + x2 * (1.0 / 24.0 + x2 * (-1.0 / 720.0 + x2 * (1.0 / 40320.0 +
+      x2 * (-1.0 / 3628800.0 + x2 * (1.0 / 479001600.0))))));
+  return x * (1.0 + x2 * (-1.0 / 6.0 + x2 * (1.0 / 120.0 + x2 * (-1.0 / 5040.0 + x2 * (1.0 / 362880.0 +
+         x2 * (-1.0 / 39916800.0 + x2 * (1.0 / 6227020800.0)))))));
+}
+}  // namespace
+
 FloaterStepResult floatersStepReference(const FloaterSettings& s, const Volume& vol, const CellGrid& grid,
                                         const std::vector<Vec3f>& pos, const std::vector<Vec3f>& normal,
                                         std::vector<Vec3f>& newPos, std::vector<Vec3f>& newNormal, int threads) {
@@ -32,6 +45,9 @@ FloaterStepResult floatersStepReference(const FloaterSettings& s, const Volume& 
   // Flies closer than this are treated as coincident: their direction is
   // undefined, so they part along a fixed pseudo-random axis instead.
   const double tiny = 1e-6 * s.sigma;
+  const double floorDistance = s.stiffnessFloor * s.sigma;
+  const double floorStiffness = cotEnergySecondDerivative(floorDistance, s.sigma);
+  const double k = M_PI_2 / s.sigma;
   // A fixed chunk count keeps the sums identical for any thread count.
   const size_t chunks = 64;
   std::vector<double> energy(chunks, 0.0), motion(chunks, 0.0);
@@ -56,9 +72,12 @@ FloaterStepResult floatersStepReference(const FloaterSettings& s, const Volume& 
         } else {
           r /= d;
         }
-        ei += cotEnergy(d, s.sigma);
-        v -= r * cotEnergyDerivative(d, s.sigma);
-        stiffness += cotEnergySecondDerivative(std::max(d, s.stiffnessFloor * s.sigma), s.sigma);
+        // Eqs. 4.1 and 4.4 and the second derivative, sharing one sin/cos.
+        double cs;
+        const double a = d * k, sn = sinCosQuarter(a, cs);
+        ei += cs / sn + a - M_PI_2;
+        v -= r * (k * (1.0 - 1.0 / (sn * sn)));
+        stiffness += d < floorDistance ? floorStiffness : k * k * 2.0 * cs / (sn * sn * sn);
       });
       // The fly's normal is the gradient direction from its last step, so
       // the tangent plane needs no new samples.

@@ -1,49 +1,87 @@
 // floatersStepOpenCL: uploads the neighbour grid as built on the host and
-// runs kernels/redistribute.cl, one work-item per fly in cell order.
-#include <numeric>
+// runs kernels/redistribute.cl, one work-item per fly in cell order. Device
+// buffers and host staging persist between steps (they only grow), since
+// allocating ~50 MB per step costs more than the copies themselves.
+#include <mutex>
 
 #include "redistribution/device_volume.h"
 #include "redistribution/floaters.h"
 
 namespace vf {
 
+namespace {
+
+struct Workspace {
+  DeviceBuffer sortedPos, sortedIndex, rowStart, normals, outPos, outNormal, outEnergy, outMotion;
+  std::vector<cl_float4> hostNormals, hostPos, hostOutNormal;
+  std::vector<float> energy, motion;
+  ComputeDevice* device = nullptr;
+};
+
+// Makes buf hold at least `bytes`, reallocating only to grow.
+void reserve(DeviceBuffer& buf, ComputeDevice& dev, size_t bytes, cl_mem_flags flags) {
+  if (buf.get() && buf.size() >= bytes) return;
+  buf = DeviceBuffer(dev, bytes + bytes / 4, flags);
+}
+
+template <class T>
+void upload(DeviceBuffer& buf, ComputeDevice& dev, const std::vector<T>& v) {
+  reserve(buf, dev, v.size() * sizeof(T), CL_MEM_READ_ONLY);
+  buf.write(v);
+}
+
+}  // namespace
+
 FloaterStepResult floatersStepOpenCL(ComputeDevice& dev, const FloaterSettings& s, const Volume& vol,
                                      const CellGrid& grid, const std::vector<Vec3f>& pos,
                                      const std::vector<Vec3f>& normal, std::vector<Vec3f>& newPos,
                                      std::vector<Vec3f>& newNormal) {
+  static std::mutex mutex;
+  // Never destroyed: releasing OpenCL objects during exit can crash drivers.
+  static Workspace& ws = *new Workspace;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (ws.device != &dev) ws = Workspace{}, ws.device = &dev;
   const size_t n = pos.size();
   newPos.resize(n);
   newNormal.resize(n);
   FloaterStepResult r;
   if (n == 0) return r;
   DeviceVolume dv = deviceVolume(dev, vol);
-  auto sortedPos = DeviceBuffer::copyOf(dev, grid.sortedPosition(), CL_MEM_READ_ONLY);
-  auto sortedIndex = DeviceBuffer::copyOf(dev, grid.sortedIndex(), CL_MEM_READ_ONLY);
-  auto cellStart = DeviceBuffer::copyOf(dev, grid.cellStart(), CL_MEM_READ_ONLY);
-  std::vector<cl_float4> n4(n);
-  for (size_t i = 0; i < n; ++i) n4[i] = {{normal[i][0], normal[i][1], normal[i][2], 0.0f}};
-  auto inNormal = DeviceBuffer::copyOf(dev, n4, CL_MEM_READ_ONLY);
-  DeviceBuffer outPos(dev, n * sizeof(cl_float4)), outNormal(dev, n * sizeof(cl_float4));
-  DeviceBuffer outEnergy(dev, n * sizeof(float)), outMotion(dev, n * sizeof(float));
+  ws.hostNormals.resize(n);
+  for (size_t i = 0; i < n; ++i) ws.hostNormals[i] = {{normal[i][0], normal[i][1], normal[i][2], 0.0f}};
+  upload(ws.sortedPos, dev, grid.sortedPosition());
+  upload(ws.sortedIndex, dev, grid.sortedIndex());
+  upload(ws.rowStart, dev, grid.rowStart());
+  upload(ws.normals, dev, ws.hostNormals);
+  reserve(ws.outPos, dev, n * sizeof(cl_float4), CL_MEM_WRITE_ONLY);
+  reserve(ws.outNormal, dev, n * sizeof(cl_float4), CL_MEM_WRITE_ONLY);
+  reserve(ws.outEnergy, dev, n * sizeof(float), CL_MEM_WRITE_ONLY);
+  reserve(ws.outMotion, dev, n * sizeof(float), CL_MEM_WRITE_ONLY);
+
   const cl_int4 gdims{{grid.dims()[0], grid.dims()[1], grid.dims()[2], 0}};
   const cl_float4 gorigin{{grid.origin()[0], grid.origin()[1], grid.origin()[2], 0.0f}};
+  const double floorDistance = s.stiffnessFloor * s.sigma;
   cl_kernel k = dev.kernel("volume_sampling.cl+redistribute.cl", "floaters_step");
-  setKernelArgs(k, sortedPos, sortedIndex, cellStart, inNormal, cl_int(s.sameSideOnly ? 1 : 0), gdims, gorigin, cl_float(grid.cell()), *dv.values, dv.dims,
-                dv.indexPerWindow, cl_float(s.sigma), cl_float(s.rate), cl_float(s.maxStep), cl_float(s.stiffnessFloor), cl_float(s.iso),
-                cl_float(s.damping), cl_int(s.reprojections), outPos, outNormal, outEnergy, outMotion, cl_uint(n));
+  setKernelArgs(k, ws.sortedPos, ws.sortedIndex, ws.rowStart, ws.normals, cl_int(s.sameSideOnly ? 1 : 0), gdims,
+                gorigin, cl_float(grid.cell()), *dv.values, dv.dims, dv.indexPerWindow, cl_float(s.sigma),
+                cl_float(s.rate), cl_float(s.maxStep), cl_float(cotEnergySecondDerivative(floorDistance, s.sigma)),
+                cl_float(floorDistance), cl_float(s.iso), cl_float(s.damping), cl_int(s.reprojections), ws.outPos,
+                ws.outNormal, ws.outEnergy, ws.outMotion, cl_uint(n));
   dev.run(k, n);
-  std::vector<cl_float4> p4(n);
-  std::vector<float> energy(n), motion(n);
-  outPos.read(p4);
-  outNormal.read(n4);
-  outEnergy.read(energy);
-  outMotion.read(motion);
+  ws.hostPos.resize(n);
+  ws.hostOutNormal.resize(n);
+  ws.energy.resize(n);
+  ws.motion.resize(n);
+  ws.outPos.read(ws.hostPos);
+  ws.outNormal.read(ws.hostOutNormal);
+  ws.outEnergy.read(ws.energy);
+  ws.outMotion.read(ws.motion);
   for (size_t i = 0; i < n; ++i) {
-    newPos[i] = Vec3f(p4[i].s[0], p4[i].s[1], p4[i].s[2]);
-    newNormal[i] = Vec3f(n4[i].s[0], n4[i].s[1], n4[i].s[2]);
+    newPos[i] = Vec3f(ws.hostPos[i].s[0], ws.hostPos[i].s[1], ws.hostPos[i].s[2]);
+    newNormal[i] = Vec3f(ws.hostOutNormal[i].s[0], ws.hostOutNormal[i].s[1], ws.hostOutNormal[i].s[2]);
   }
   // Host-side sums in fly order: the same total for any device.
-  for (size_t i = 0; i < n; ++i) { r.energy += energy[i]; r.meanMotion += motion[i]; }
+  for (size_t i = 0; i < n; ++i) { r.energy += ws.energy[i]; r.meanMotion += ws.motion[i]; }
   r.energy *= 0.5;
   r.meanMotion /= double(n);
   return r;

@@ -224,6 +224,40 @@ void checkRawSize(const std::string& descFile, const std::string& raw, const Des
   badInput(descFile, o.str());
 }
 
+std::string sizeMismatch(const Desc& d, const std::string& found) {
+  std::ostringstream o;
+  o << "expected " << d.header + payloadBytes(d) << " bytes (";
+  if (d.header) o << d.header << " header + ";
+  o << d.dims[0] << " x " << d.dims[1] << " x " << d.dims[2] << " " << scalarName(d.type)
+    << ") after decompression, " << found;
+  return o.str();
+}
+
+// The gzip trailer records the inflated size (mod 2^32): checking it first
+// stops a wrong dims line from allocating gigabytes for a small file. A zlib
+// stream records no size, so it is inflated as it comes and then compared.
+std::vector<uint8_t> inflatePayload(const std::string& raw, const std::vector<uint8_t>& bytes,
+                                    const Desc& d) {
+  const size_t need = size_t(d.header + payloadBytes(d));
+  if (d.compression == Compression::Gzip) {
+    if (!looksGzipped(bytes.data(), bytes.size()))
+      badInput(raw, "corrupt compressed data: \"compression: gzip\" but the file does not "
+                    "start with the gzip signature");
+    if (bytes.size() < 18) badInput(raw, "gzip stream is truncated");
+    const uint8_t* t = bytes.data() + bytes.size() - 4;
+    const uint32_t recorded = uint32_t(t[0]) | uint32_t(t[1]) << 8 | uint32_t(t[2]) << 16 |
+                              uint32_t(t[3]) << 24;
+    if (recorded != uint32_t(need))
+      badInput(raw, sizeMismatch(d, "the gzip trailer records " + std::to_string(recorded) +
+                                        " (wrong dims/type/header, or a truncated or corrupt file)"));
+    return inflateStream(raw, bytes.data(), bytes.size(), need, true);
+  }
+  std::vector<uint8_t> out = inflateStream(raw, bytes.data(), bytes.size(), 0, false);
+  if (out.size() != need)
+    badInput(raw, sizeMismatch(d, "found " + std::to_string(out.size())));
+  return out;
+}
+
 std::vector<uint8_t> readPayload(const std::string& descFile, const Desc& d) {
   namespace fs = std::filesystem;
   const std::string raw = resolveRelative(directoryOf(descFile), d.rawFile);
@@ -232,10 +266,7 @@ std::vector<uint8_t> readPayload(const std::string& descFile, const Desc& d) {
     badInput(descFile, "raw file " + raw + " (from \"file: " + d.rawFile + "\") not found");
   if (d.compression == Compression::None) checkRawSize(descFile, raw, d);
   std::vector<uint8_t> bytes = readFileBytes(raw);
-  if (d.compression != Compression::None)
-    bytes = inflateStream(raw, bytes.data(), bytes.size(), size_t(d.header + payloadBytes(d)),
-                          d.compression == Compression::Gzip);
-  return bytes;
+  return d.compression == Compression::None ? bytes : inflatePayload(raw, bytes, d);
 }
 
 }  // namespace

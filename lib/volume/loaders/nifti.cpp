@@ -135,12 +135,33 @@ std::vector<uint8_t> inflatePrefix(const std::string& file, const std::vector<ui
   return out;
 }
 
-// The file's bytes, inflated when gzipped; `expected` (when non-zero) is the
-// inflated size the header promises.
+// The gzip trailer records the inflated size (mod 2^32). Checking it before
+// inflating means a corrupt header or a cut file cannot make us allocate
+// gigabytes for a small file.
+void checkGzipTrailer(const std::string& file, const std::vector<uint8_t>& gz, size_t expected) {
+  if (gz.size() < 18) badInput(file, "gzip stream is truncated (" + std::to_string(gz.size()) +
+                                         " bytes)");
+  const uint8_t* t = gz.data() + gz.size() - 4;
+  const uint32_t recorded = uint32_t(t[0]) | uint32_t(t[1]) << 8 | uint32_t(t[2]) << 16 |
+                            uint32_t(t[3]) << 24;
+  if (recorded != uint32_t(expected))
+    badInput(file, "the header needs " + std::to_string(expected) + " bytes but the gzip "
+                   "trailer records " + std::to_string(recorded) +
+                   " (truncated or corrupt file, or wrong dims/datatype/vox_offset)");
+}
+
+std::vector<uint8_t> inflateWhole(const std::string& file, const std::vector<uint8_t>& gz,
+                                  size_t expected) {
+  checkGzipTrailer(file, gz, expected);
+  return inflateStream(file, gz.data(), gz.size(), expected, true);
+}
+
+// The file's bytes, inflated when gzipped; `expected` is the inflated size
+// the header promises.
 std::vector<uint8_t> readPossiblyGzipped(const std::string& path, size_t expected) {
   std::vector<uint8_t> bytes = readFileBytes(path);
   if (!looksGzipped(bytes.data(), bytes.size())) return bytes;
-  return inflateStream(path, bytes.data(), bytes.size(), expected, true);
+  return inflateWhole(path, bytes, expected);
 }
 
 struct Header {
@@ -402,8 +423,7 @@ void readSources(const std::string& path, Header& h, std::vector<uint8_t>& data,
   h = parseHeader(path, gz ? inflatePrefix(path, raw, kHeaderSize) : raw);
   if (!h.pair) {
     dataFile = path;
-    data = gz ? inflateStream(path, raw.data(), raw.size(), h.voxOffset + dataBytes(h), true)
-              : std::move(raw);
+    data = gz ? inflateWhole(path, raw, h.voxOffset + dataBytes(h)) : std::move(raw);
     return;
   }
   dataFile = pairedImagePath(path);
