@@ -1,17 +1,7 @@
 // One Jacobi step of the floater redistribution (thesis 4.2.1); the twin of
 // floatersStepReference (lib/redistribution/floaters.cpp). One work-item per
 // fly, in cell order for locality; reads only the previous positions.
-// Requires volume_sampling.cl before it.
-
-ulong vf_mix64(ulong z) {
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9UL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebUL;
-  return z ^ (z >> 31);
-}
-
-ulong vf_random_bits(ulong seed, ulong stream, ulong counter) {
-  return vf_mix64(vf_mix64(seed + 0x9e3779b97f4a7c15UL * (stream + 1)) ^ (counter * 0xd6e8feb86659fd93UL));
-}
+// Requires volume_sampling.cl and random.cl before it.
 
 // sin and cos on [0, π/2] by their Taylor series to x^13 and x^12 (error
 // below 6e-8 there): the pair angle never leaves that range, and PoCL's
@@ -40,6 +30,7 @@ __kernel void floaters_step(__global const float4* sortedPos, __global const uin
   const float3 p = sortedPos[s].xyz;
   const float3 ni = normals[i].xyz;
   const float tiny = 1e-6f * sigma;
+  const float sigma2 = sigma * sigma;
   const float halfPi = M_PI_F * 0.5f;
   const float k = halfPi / sigma;
   int3 c;
@@ -61,20 +52,23 @@ __kernel void floaters_step(__global const float4* sortedPos, __global const uin
       for (uint t = b; t < end; ++t) {
         const float4 q = sortedPos[t];
         if (q.w > xhi) break;
-        uint j = sortedIndex[t];
-        if (j == i) continue;
-        if (sameSideOnly && dot(ni, normals[j].xyz) < 0.0f) continue;
+        if (t == s) continue;  // the fly itself
         float3 r = p - q.xyz;
-        float d = length(r);
-        if (d >= sigma) continue;
-        if (d < tiny) {
+        const float d2 = dot(r, r);
+        if (d2 >= sigma2) continue;
+        if (sameSideOnly && dot(ni, normals[sortedIndex[t]].xyz) < 0.0f) continue;
+        float d;
+        if (d2 < tiny * tiny) {
+          const uint j = sortedIndex[t];
           ulong h = vf_random_bits(0, min(i, j), max(i, j));
           r = (float3)((float)(h & 0xffff) - 32767.5f, (float)((h >> 16) & 0xffff) - 32767.5f,
                        (float)((h >> 32) & 0xffff) - 32767.5f);
           r *= (i < j ? 1.0f : -1.0f) / length(r);
           d = tiny;
         } else {
-          r /= d;
+          const float inv = rsqrt(d2);
+          d = d2 * inv;
+          r *= inv;
         }
         float a = d / sigma * halfPi;
         float cs;

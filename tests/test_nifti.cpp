@@ -159,7 +159,8 @@ TEST(Nifti, AppliesSclSlopeAndInterAndMapsFormatRange) {
   s.inter = -10;
   auto values = ramp();
   VoxelData v = loadNifti(writeNii(dir, "s.nii", s, encode<int16_t>(values, false)));
-  for (size_t i = 0; i < values.size(); ++i) EXPECT_FLOAT_EQ(v.values[i], float(values[i] * 2 - 10));
+  for (size_t i = 0; i < values.size(); ++i)
+    EXPECT_FLOAT_EQ(v.values[i], float(values[i] * 2 - 10));
   EXPECT_DOUBLE_EQ(v.formatRange[0], -32768.0 * 2 - 10);
   EXPECT_DOUBLE_EQ(v.formatRange[1], 32767.0 * 2 - 10);
 }
@@ -338,7 +339,8 @@ TEST(Nifti, MissingImgOfPairIsBadInput) {
   s.voxOffset = 0;
   auto hdr = header(s);
   writeBytes(dir + "/lonely.hdr", hdr.data(), hdr.size());
-  expectBadInput([&] { loadNifti(dir + "/lonely.hdr"); }, {"lonely.hdr", "lonely.img", "not found"});
+  expectBadInput([&] { loadNifti(dir + "/lonely.hdr"); },
+                 {"lonely.hdr", "lonely.img", "not found"});
 }
 
 // ---- malformed files -------------------------------------------------------
@@ -359,7 +361,8 @@ TEST(Nifti, TruncatedDataStatesExpectedAndFoundBytes) {
   auto data = encode<int16_t>(ramp(), false);
   data.resize(40);
   auto path = writeNii(dir, "cut.nii", s, data);
-  expectBadInput([&] { loadNifti(path); }, {"cut.nii", "truncated data", "expected 48", "found 40"});
+  expectBadInput([&] { loadNifti(path); },
+                 {"cut.nii", "truncated data", "expected 48", "found 40"});
 }
 
 TEST(Nifti, TrailingBytesAreBadInput) {

@@ -23,6 +23,12 @@ inline double uniform01(uint64_t seed, uint64_t stream, uint64_t counter) {
   return double(randomBits(seed, stream, counter) >> 11) * (1.0 / 9007199254740992.0);
 }
 
+// Uniform in [0, 1) with 24 bits: exact in float, so OpenCL kernels
+// (kernels/random.cl) draw bit-identical numbers.
+inline float uniform01f(uint64_t seed, uint64_t stream, uint64_t counter) {
+  return float(randomBits(seed, stream, counter) >> 40) * (1.0f / 16777216.0f);
+}
+
 // Stable stream ids from names, so adding a behaviour never shifts another's numbers.
 constexpr uint64_t streamId(const char* name, uint64_t salt = 0) {
   uint64_t h = 1469598103934665603ULL ^ salt;

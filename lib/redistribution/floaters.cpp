@@ -47,7 +47,7 @@ FloaterStepResult floatersStepReference(const FloaterSettings& s, const Volume& 
   const double tiny = 1e-6 * s.sigma;
   const double floorDistance = s.stiffnessFloor * s.sigma;
   const double floorStiffness = cotEnergySecondDerivative(floorDistance, s.sigma);
-  const double k = M_PI_2 / s.sigma;
+  const double k = M_PI_2 / s.sigma, sigma2 = s.sigma * s.sigma;
   // A fixed chunk count keeps the sums identical for any thread count.
   const size_t chunks = 64;
   std::vector<double> energy(chunks, 0.0), motion(chunks, 0.0);
@@ -61,15 +61,17 @@ FloaterStepResult floatersStepReference(const FloaterSettings& s, const Volume& 
         if (j == i) return;
         if (s.sameSideOnly && normal[i].dot(normal[j]) < 0.0f) return;
         Vec3d r = p - Vec3d(qf);
-        double d = r.length();
-        if (d >= s.sigma) return;
-        if (d < tiny) {
+        const double d2 = r.lengthSqr();
+        if (d2 >= sigma2) return;
+        double d;
+        if (d2 < tiny * tiny) {
           const uint64_t h = randomBits(0, std::min<uint64_t>(i, j), std::max<uint64_t>(i, j));
           r = Vec3d(double(h & 0xffff) - 32767.5, double((h >> 16) & 0xffff) - 32767.5,
                     double((h >> 32) & 0xffff) - 32767.5);
           r *= (i < j ? 1.0 : -1.0) / r.length();
           d = tiny;
         } else {
+          d = std::sqrt(d2);
           r /= d;
         }
         // Eqs. 4.1 and 4.4 and the second derivative, sharing one sin/cos.

@@ -61,7 +61,7 @@ FloaterStepResult floatersStepOpenCL(ComputeDevice& dev, const FloaterSettings& 
   const cl_int4 gdims{{grid.dims()[0], grid.dims()[1], grid.dims()[2], 0}};
   const cl_float4 gorigin{{grid.origin()[0], grid.origin()[1], grid.origin()[2], 0.0f}};
   const double floorDistance = s.stiffnessFloor * s.sigma;
-  cl_kernel k = dev.kernel("volume_sampling.cl+redistribute.cl", "floaters_step");
+  cl_kernel k = dev.kernel("volume_sampling.cl+random.cl+redistribute.cl", "floaters_step");
   setKernelArgs(k, ws.sortedPos, ws.sortedIndex, ws.rowStart, ws.normals, cl_int(s.sameSideOnly ? 1 : 0), gdims,
                 gorigin, cl_float(grid.cell()), *dv.values, dv.dims, dv.indexPerWindow, cl_float(s.sigma),
                 cl_float(s.rate), cl_float(s.maxStep), cl_float(cotEnergySecondDerivative(floorDistance, s.sigma)),

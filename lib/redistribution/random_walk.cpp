@@ -9,8 +9,9 @@
 namespace vf {
 
 void randomWalkDraw(const RandomWalkSettings& s, uint64_t i, double& angle, double& fraction) {
-  angle = 2.0 * M_PI * uniform01(s.seed, s.stream, 2 * i);
-  fraction = uniform01(s.seed, s.stream, 2 * i + 1);
+  // Float arithmetic as in kernels/random_walk.cl, so both draw the same.
+  angle = double(2.0f * float(M_PI) * uniform01f(s.seed, s.stream, 2 * i));
+  fraction = double(uniform01f(s.seed, s.stream, 2 * i + 1));
 }
 
 // A tangent basis that depends only on the normal, so both paths agree.

@@ -249,7 +249,8 @@ std::vector<uint8_t> inflatePayload(const std::string& raw, const std::vector<ui
                               uint32_t(t[3]) << 24;
     if (recorded != uint32_t(need))
       badInput(raw, sizeMismatch(d, "the gzip trailer records " + std::to_string(recorded) +
-                                        " (wrong dims/type/header, or a truncated or corrupt file)"));
+                                        " (wrong dims/type/header, or a truncated or "
+                                        "corrupt file)"));
     return inflateStream(raw, bytes.data(), bytes.size(), need, true);
   }
   std::vector<uint8_t> out = inflateStream(raw, bytes.data(), bytes.size(), 0, false);

@@ -111,7 +111,8 @@ std::string printable(const uint8_t* bytes, size_t n) {
 }
 
 bool endsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 // Inflates only the first `want` bytes of a gzip stream, so the header can be
@@ -139,15 +140,15 @@ std::vector<uint8_t> inflatePrefix(const std::string& file, const std::vector<ui
 // inflating means a corrupt header or a cut file cannot make us allocate
 // gigabytes for a small file.
 void checkGzipTrailer(const std::string& file, const std::vector<uint8_t>& gz, size_t expected) {
-  if (gz.size() < 18) badInput(file, "gzip stream is truncated (" + std::to_string(gz.size()) +
-                                         " bytes)");
+  if (gz.size() < 18)
+    badInput(file, "gzip stream is truncated (" + std::to_string(gz.size()) + " bytes)");
   const uint8_t* t = gz.data() + gz.size() - 4;
   const uint32_t recorded = uint32_t(t[0]) | uint32_t(t[1]) << 8 | uint32_t(t[2]) << 16 |
                             uint32_t(t[3]) << 24;
   if (recorded != uint32_t(expected))
-    badInput(file, "the header needs " + std::to_string(expected) + " bytes but the gzip "
-                   "trailer records " + std::to_string(recorded) +
-                   " (truncated or corrupt file, or wrong dims/datatype/vox_offset)");
+    badInput(file, "the header needs " + std::to_string(expected) +
+                       " bytes but the gzip trailer records " + std::to_string(recorded) +
+                       " (truncated or corrupt file, or wrong dims/datatype/vox_offset)");
 }
 
 std::vector<uint8_t> inflateWhole(const std::string& file, const std::vector<uint8_t>& gz,
@@ -400,8 +401,9 @@ void decodeInto(const std::string& file, const Header& h, const std::vector<uint
   const size_t need = count * scalarSize(h.dataType.type);
   const size_t have = bytes.size() > h.voxOffset ? bytes.size() - h.voxOffset : 0;
   if (have < need)
-    badInput(file, "truncated data: expected " + std::to_string(need) + " bytes of voxels from "
-                   "vox_offset " + std::to_string(h.voxOffset) + ", found " + std::to_string(have));
+    badInput(file, "truncated data: expected " + std::to_string(need) +
+                       " bytes of voxels from vox_offset " + std::to_string(h.voxOffset) +
+                       ", found " + std::to_string(have));
   if (have > need)
     badInput(file, "file is longer than the header says: expected " + std::to_string(need) +
                        " bytes of voxels from vox_offset " + std::to_string(h.voxOffset) +

@@ -38,7 +38,8 @@ std::string clip(const std::string& text) {
 std::string describeGrids(const openvdb::GridPtrVec& grids) {
   std::string out;
   for (const auto& g : grids)
-    out += (out.empty() ? "" : ", ") + ("\"" + clip(g->getName()) + "\" (" + clip(g->valueType()) + ")");
+    out += (out.empty() ? "" : ", ") +
+           ("\"" + clip(g->getName()) + "\" (" + clip(g->valueType()) + ")");
   return out;
 }
 
@@ -73,8 +74,7 @@ openvdb::GridPtrVecPtr readAllGrids(const std::string& path) {
 }
 
 template <typename GridT>
-void densify(const GridT& grid, const openvdb::CoordBBox& box,
-             VoxelData& v) {
+void densify(const GridT& grid, const openvdb::CoordBBox& box, VoxelData& v) {
   v.values.resize(v.voxelCount());
   openvdb::tools::Dense<float, openvdb::tools::LayoutXYZ> dense(box, v.values.data());
   openvdb::tools::copyToDense(grid, dense);
@@ -127,8 +127,8 @@ void readVfMetadata(const std::string& path, const openvdb::GridBase& grid, Voxe
   v.type = ScalarType::Float32;
   if (auto type = grid.getMetadata<openvdb::StringMetadata>("vf_type")) {
     if (!parseScalarName(type->value(), v.type))
-      badInput(path, "grid \"" + clip(grid.getName()) + "\" metadata vf_type \"" + clip(type->value()) +
-                         "\" is not a known sample type");
+      badInput(path, "grid \"" + clip(grid.getName()) + "\" metadata vf_type \"" +
+                         clip(type->value()) + "\" is not a known sample type");
   }
   auto lo = grid.getMetadata<openvdb::DoubleMetadata>("vf_format_min");
   auto hi = grid.getMetadata<openvdb::DoubleMetadata>("vf_format_max");
