@@ -16,8 +16,30 @@ float vf_sin_cos_quarter(float x, float* c) {
   return s;
 }
 
-__kernel void floaters_step(__global const float4* sortedPos, __global const uint* sortedIndex,
-                            __global const uint* rowStart, __global const float4* normals, int sameSideOnly,
+float8 vf_sin_cos_quarter8(float8 x, float8* c) {
+  float8 x2 = x * x;
+  float8 s = x * (1.0f + x2 * (-1.0f / 6.0f + x2 * (1.0f / 120.0f + x2 * (-1.0f / 5040.0f + x2 * (1.0f / 362880.0f +
+             x2 * (-1.0f / 39916800.0f + x2 * (1.0f / 6227020800.0f)))))));
+  *c = 1.0f + x2 * (-0.5f + x2 * (1.0f / 24.0f + x2 * (-1.0f / 720.0f + x2 * (1.0f / 40320.0f +
+       x2 * (-1.0f / 3628800.0f + x2 * (1.0f / 479001600.0f))))));
+  return s;
+}
+
+float vf_sum8(float8 v) {
+  float4 h = v.lo + v.hi;
+  float2 q = h.lo + h.hi;
+  return q.x + q.y;
+}
+
+// One work-item per fly, in sorted order. Candidates are read eight at a time
+// from structure-of-arrays copies of the sorted flies (x, y, z, x cell and
+// normal), padded by eight entries at the end, so the distance tests and the
+// pair terms run as 8-wide vector code; that is where PoCL turns OpenCL into
+// SIMD on a CPU. Coincident pairs take the scalar path of the reference.
+__kernel void floaters_step(__global const float* X, __global const float* Y, __global const float* Z,
+                            __global const float* CX, __global const float* NX, __global const float* NY,
+                            __global const float* NZ, __global const uint* sortedIndex,
+                            __global const uint* rowStart, int sameSideOnly,
                             int4 gridDims, float4 gridOrigin, float cell,
                             __global const float* vol, int4 volDims, float4 ipw,
                             float sigma, float rate, float maxStep, float floorStiffness, float floorDistance,
@@ -27,9 +49,10 @@ __kernel void floaters_step(__global const float4* sortedPos, __global const uin
   uint s = get_global_id(0);
   if (s >= count) return;
   const uint i = sortedIndex[s];
-  const float3 p = sortedPos[s].xyz;
-  const float3 ni = normals[i].xyz;
+  const float3 p = (float3)(X[s], Y[s], Z[s]);
+  const float3 ni = (float3)(NX[s], NY[s], NZ[s]);
   const float tiny = 1e-6f * sigma;
+  const float tiny2 = tiny * tiny;
   const float sigma2 = sigma * sigma;
   const float halfPi = M_PI_F * 0.5f;
   const float k = halfPi / sigma;
@@ -38,8 +61,10 @@ __kernel void floaters_step(__global const float4* sortedPos, __global const uin
   c.y = clamp((int)floor((p.y - gridOrigin.y) / cell), 0, gridDims.y - 1);
   c.z = clamp((int)floor((p.z - gridOrigin.z) / cell), 0, gridDims.z - 1);
   const float xlo = (float)(c.x - 1), xhi = (float)(c.x + 1);
-  float3 v = (float3)(0.0f);
-  float energy = 0.0f, stiffness = 0.0f;
+  const int8 lane = (int8)(0, 1, 2, 3, 4, 5, 6, 7);
+  float8 vx = (float8)(0.0f), vy = (float8)(0.0f), vz = (float8)(0.0f), en = (float8)(0.0f), st = (float8)(0.0f);
+  float3 vs = (float3)(0.0f);
+  float es = 0.0f, ss = 0.0f;
   for (int z = max(c.z - 1, 0); z <= min(c.z + 1, gridDims.z - 1); ++z)
     for (int y = max(c.y - 1, 0); y <= min(c.y + 1, gridDims.y - 1); ++y) {
       size_t row = (size_t)y + (size_t)gridDims.y * (size_t)z;
@@ -47,37 +72,54 @@ __kernel void floaters_step(__global const float4* sortedPos, __global const uin
       const uint end = e;
       while (b < e) {
         uint m = (b + e) / 2;
-        if (sortedPos[m].w < xlo) b = m + 1; else e = m;
+        if (CX[m] < xlo) b = m + 1; else e = m;
       }
-      for (uint t = b; t < end; ++t) {
-        const float4 q = sortedPos[t];
-        if (q.w > xhi) break;
-        if (t == s) continue;  // the fly itself
-        float3 r = p - q.xyz;
-        const float d2 = dot(r, r);
-        if (d2 >= sigma2) continue;
-        if (sameSideOnly && dot(ni, normals[sortedIndex[t]].xyz) < 0.0f) continue;
-        float d;
-        if (d2 < tiny * tiny) {
-          const uint j = sortedIndex[t];
-          ulong h = vf_random_bits(0, min(i, j), max(i, j));
-          r = (float3)((float)(h & 0xffff) - 32767.5f, (float)((h >> 16) & 0xffff) - 32767.5f,
-                       (float)((h >> 32) & 0xffff) - 32767.5f);
-          r *= (i < j ? 1.0f : -1.0f) / length(r);
-          d = tiny;
-        } else {
-          const float inv = rsqrt(d2);
-          d = d2 * inv;
-          r *= inv;
+      for (uint t = b; t < end && CX[t] <= xhi; t += 8) {
+        const float8 rx = p.x - vload8(0, X + t), ry = p.y - vload8(0, Y + t), rz = p.z - vload8(0, Z + t);
+        const float8 d2 = rx * rx + ry * ry + rz * rz;
+        const int8 idx = (int8)((int)t) + lane;
+        int8 ok = (idx < (int)end) & (vload8(0, CX + t) <= xhi) & (idx != (int)s) & (d2 < sigma2);
+        if (sameSideOnly)
+          ok &= (ni.x * vload8(0, NX + t) + ni.y * vload8(0, NY + t) + ni.z * vload8(0, NZ + t)) >= 0.0f;
+        const int8 coincident = ok & (d2 < tiny2);
+        if (any(coincident)) {
+          for (uint l = 0; l < 8; ++l) {
+            const uint tt = t + l;
+            if (tt >= end || tt == s || CX[tt] > xhi) continue;
+            float3 r = p - (float3)(X[tt], Y[tt], Z[tt]);
+            if (dot(r, r) >= tiny2) continue;
+            if (sameSideOnly && dot(ni, (float3)(NX[tt], NY[tt], NZ[tt])) < 0.0f) continue;
+            const uint j = sortedIndex[tt];
+            ulong h = vf_random_bits(0, min(i, j), max(i, j));
+            r = (float3)((float)(h & 0xffff) - 32767.5f, (float)((h >> 16) & 0xffff) - 32767.5f,
+                         (float)((h >> 32) & 0xffff) - 32767.5f);
+            r *= (i < j ? 1.0f : -1.0f) / length(r);
+            const float a = tiny * k;
+            float cs;
+            const float sn = vf_sin_cos_quarter(a, &cs);
+            es += cs / sn + a - halfPi;
+            vs -= r * (k * (1.0f - 1.0f / (sn * sn)));
+            ss += floorStiffness;
+          }
+          ok &= ~coincident;
         }
-        float a = d / sigma * halfPi;
-        float cs;
-        float sn = vf_sin_cos_quarter(a, &cs);
-        energy += cs / sn + a - halfPi;
-        v -= r * (k * (1.0f - 1.0f / (sn * sn)));
-        stiffness += d < floorDistance ? floorStiffness : k * k * 2.0f * cs / (sn * sn * sn);
+        if (!any(ok)) continue;
+        const float8 inv = rsqrt(fmax(d2, tiny2));
+        const float8 d = d2 * inv;
+        const float8 a = d * k;
+        float8 cs;
+        const float8 sn = vf_sin_cos_quarter8(a, &cs);
+        const float8 f = k * (1.0f - 1.0f / (sn * sn)) * inv;  // includes r's normalisation
+        const float8 zero = (float8)(0.0f);
+        en += select(zero, cs / sn + a - halfPi, ok);
+        vx -= select(zero, rx * f, ok);
+        vy -= select(zero, ry * f, ok);
+        vz -= select(zero, rz * f, ok);
+        st += select(zero, select(k * k * 2.0f * cs / (sn * sn * sn), (float8)(floorStiffness), d < floorDistance), ok);
       }
     }
+  const float3 v = vs + (float3)(vf_sum8(vx), vf_sum8(vy), vf_sum8(vz));
+  const float energy = es + vf_sum8(en), stiffness = ss + vf_sum8(st);
   // The fly's normal is the gradient direction from its last step.
   float3 g = dot(ni, ni) > 0.0f ? -ni : vf_gradient(vol, volDims, ipw, p);
   float gg = dot(g, g);

@@ -11,9 +11,14 @@ namespace vf {
 
 namespace {
 
+// Eight padding entries far away let the kernel read candidates eight at a
+// time past the end of the last row.
+constexpr size_t kPad = 8;
+
 struct Workspace {
-  DeviceBuffer sortedPos, sortedIndex, rowStart, normals, outPos, outNormal, outEnergy, outMotion;
-  std::vector<cl_float4> hostNormals, hostPos, hostOutNormal;
+  DeviceBuffer soa[7], sortedIndex, rowStart, outPos, outNormal, outEnergy, outMotion;
+  std::vector<float> hostSoa[7];
+  std::vector<cl_float4> hostPos, hostOutNormal;
   std::vector<float> energy, motion;
   ComputeDevice* device = nullptr;
 };
@@ -47,12 +52,18 @@ FloaterStepResult floatersStepOpenCL(ComputeDevice& dev, const FloaterSettings& 
   FloaterStepResult r;
   if (n == 0) return r;
   DeviceVolume dv = deviceVolume(dev, vol);
-  ws.hostNormals.resize(n);
-  for (size_t i = 0; i < n; ++i) ws.hostNormals[i] = {{normal[i][0], normal[i][1], normal[i][2], 0.0f}};
-  upload(ws.sortedPos, dev, grid.sortedPosition());
-  upload(ws.sortedIndex, dev, grid.sortedIndex());
+  // Structure of arrays in sorted order: x, y, z, x cell, normal x, y, z.
+  const auto& sorted = grid.sortedPosition();
+  const auto& order = grid.sortedIndex();
+  for (auto& a : ws.hostSoa) a.assign(n + kPad, 1e30f);
+  for (size_t t = 0; t < n; ++t) {
+    for (int c = 0; c < 4; ++c) ws.hostSoa[c][t] = sorted[t][c];
+    const Vec3f& nn = normal[order[t]];
+    for (int c = 0; c < 3; ++c) ws.hostSoa[4 + c][t] = nn[c];
+  }
+  for (int c = 0; c < 7; ++c) upload(ws.soa[c], dev, ws.hostSoa[c]);
+  upload(ws.sortedIndex, dev, order);
   upload(ws.rowStart, dev, grid.rowStart());
-  upload(ws.normals, dev, ws.hostNormals);
   reserve(ws.outPos, dev, n * sizeof(cl_float4), CL_MEM_WRITE_ONLY);
   reserve(ws.outNormal, dev, n * sizeof(cl_float4), CL_MEM_WRITE_ONLY);
   reserve(ws.outEnergy, dev, n * sizeof(float), CL_MEM_WRITE_ONLY);
@@ -62,7 +73,8 @@ FloaterStepResult floatersStepOpenCL(ComputeDevice& dev, const FloaterSettings& 
   const cl_float4 gorigin{{grid.origin()[0], grid.origin()[1], grid.origin()[2], 0.0f}};
   const double floorDistance = s.stiffnessFloor * s.sigma;
   cl_kernel k = dev.kernel("volume_sampling.cl+random.cl+redistribute.cl", "floaters_step");
-  setKernelArgs(k, ws.sortedPos, ws.sortedIndex, ws.rowStart, ws.normals, cl_int(s.sameSideOnly ? 1 : 0), gdims,
+  setKernelArgs(k, ws.soa[0], ws.soa[1], ws.soa[2], ws.soa[3], ws.soa[4], ws.soa[5], ws.soa[6], ws.sortedIndex,
+                ws.rowStart, cl_int(s.sameSideOnly ? 1 : 0), gdims,
                 gorigin, cl_float(grid.cell()), *dv.values, dv.dims, dv.indexPerWindow, cl_float(s.sigma),
                 cl_float(s.rate), cl_float(s.maxStep), cl_float(cotEnergySecondDerivative(floorDistance, s.sigma)),
                 cl_float(floorDistance), cl_float(s.iso), cl_float(s.damping), cl_int(s.reprojections), ws.outPos,
