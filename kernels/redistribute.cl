@@ -39,7 +39,7 @@ float vf_sum8(float8 v) {
 __kernel void floaters_step(__global const float* X, __global const float* Y, __global const float* Z,
                             __global const float* CX, __global const float* NX, __global const float* NY,
                             __global const float* NZ, __global const uint* sortedIndex,
-                            __global const uint* rowStart, int sameSideOnly,
+                            __global const uint* blockStart, int blocksPerRow, int blockSize, int sameSideOnly,
                             int4 gridDims, float4 gridOrigin, float cell,
                             __global const float* vol, int4 volDims, float4 ipw,
                             float sigma, float rate, float maxStep, float floorStiffness, float floorDistance,
@@ -67,25 +67,22 @@ __kernel void floaters_step(__global const float* X, __global const float* Y, __
   float es = 0.0f, ss = 0.0f;
   for (int z = max(c.z - 1, 0); z <= min(c.z + 1, gridDims.z - 1); ++z)
     for (int y = max(c.y - 1, 0); y <= min(c.y + 1, gridDims.y - 1); ++y) {
-      size_t row = (size_t)y + (size_t)gridDims.y * (size_t)z;
-      uint b = rowStart[row], e = rowStart[row + 1];
-      const uint end = e;
-      while (b < e) {
-        uint m = (b + e) / 2;
-        if (CX[m] < xlo) b = m + 1; else e = m;
-      }
+      const size_t first = ((size_t)y + (size_t)gridDims.y * (size_t)z) * (size_t)blocksPerRow;
+      const uint end = blockStart[first + blocksPerRow];
+      const uint b = blockStart[first + max(c.x - 1, 0) / blockSize];
       for (uint t = b; t < end && CX[t] <= xhi; t += 8) {
         const float8 rx = p.x - vload8(0, X + t), ry = p.y - vload8(0, Y + t), rz = p.z - vload8(0, Z + t);
         const float8 d2 = rx * rx + ry * ry + rz * rz;
         const int8 idx = (int8)((int)t) + lane;
-        int8 ok = (idx < (int)end) & (vload8(0, CX + t) <= xhi) & (idx != (int)s) & (d2 < sigma2);
+        const float8 cx8 = vload8(0, CX + t);
+        int8 ok = (idx < (int)end) & (cx8 <= xhi) & (cx8 >= xlo) & (idx != (int)s) & (d2 < sigma2);
         if (sameSideOnly)
           ok &= (ni.x * vload8(0, NX + t) + ni.y * vload8(0, NY + t) + ni.z * vload8(0, NZ + t)) >= 0.0f;
         const int8 coincident = ok & (d2 < tiny2);
         if (any(coincident)) {
           for (uint l = 0; l < 8; ++l) {
             const uint tt = t + l;
-            if (tt >= end || tt == s || CX[tt] > xhi) continue;
+            if (tt >= end || tt == s || CX[tt] > xhi || CX[tt] < xlo) continue;
             float3 r = p - (float3)(X[tt], Y[tt], Z[tt]);
             if (dot(r, r) >= tiny2) continue;
             if (sameSideOnly && dot(ni, (float3)(NX[tt], NY[tt], NZ[tt])) < 0.0f) continue;

@@ -2,7 +2,7 @@
 // its central-difference gradient: the OpenCL twin of Volume::valueIndex and
 // Volume::gradient (lib/volume/volume.cpp). Prepended to kernels that sample.
 
-float vf_value_index(__global const float* vol, int4 dims, float x, float y, float z) {
+inline __attribute__((always_inline)) float vf_value_index(__global const float* vol, int4 dims, float x, float y, float z) {
   x = clamp(x, 0.0f, (float)(dims.x - 1));
   y = clamp(y, 0.0f, (float)(dims.y - 1));
   z = clamp(z, 0.0f, (float)(dims.z - 1));
@@ -24,11 +24,11 @@ float vf_value_index(__global const float* vol, int4 dims, float x, float y, flo
 }
 
 // w: window position; ipw: index units per window unit, per axis.
-float vf_value(__global const float* vol, int4 dims, float4 ipw, float3 w) {
+inline __attribute__((always_inline)) float vf_value(__global const float* vol, int4 dims, float4 ipw, float3 w) {
   return vf_value_index(vol, dims, w.x * ipw.x, w.y * ipw.y, w.z * ipw.z);
 }
 
-float3 vf_gradient(__global const float* vol, int4 dims, float4 ipw, float3 w) {
+inline __attribute__((always_inline)) float3 vf_gradient(__global const float* vol, int4 dims, float4 ipw, float3 w) {
   float x = w.x * ipw.x, y = w.y * ipw.y, z = w.z * ipw.z;
   float3 g;
   g.x = (vf_value_index(vol, dims, x + 1.0f, y, z) - vf_value_index(vol, dims, x - 1.0f, y, z)) * 0.5f * ipw.x;
@@ -38,14 +38,14 @@ float3 vf_gradient(__global const float* vol, int4 dims, float4 ipw, float3 w) {
 }
 
 // Twin of clampToWindow (surface.h): the window box is (dims - 1) / ipw.
-float3 vf_clamp_to_window(int4 dims, float4 ipw, float3 p) {
+inline __attribute__((always_inline)) float3 vf_clamp_to_window(int4 dims, float4 ipw, float3 p) {
   float3 ext = (float3)((float)(dims.x - 1) / ipw.x, (float)(dims.y - 1) / ipw.y, (float)(dims.z - 1) / ipw.z);
   return clamp(p, (float3)(0.0f), ext);
 }
 
 // Damped reprojection onto F = 0 (thesis eq. 4.6); twin of reproject() in
 // lib/redistribution/surface.h. Returns the gradient of the last iteration.
-float3 vf_reproject(__global const float* vol, int4 dims, float4 ipw, float3* p, float iso, float damping,
+inline __attribute__((always_inline)) float3 vf_reproject(__global const float* vol, int4 dims, float4 ipw, float3* p, float iso, float damping,
                     int iterations, float maxMove) {
   float3 g = (float3)(0.0f);
   for (int k = 0; k < iterations; ++k) {

@@ -55,6 +55,19 @@ void CellGrid::build(const std::vector<Vec3f>& positions, float cell, int thread
       std::stable_sort(sortedIndex_.begin() + rowStart_[r], sortedIndex_.begin() + rowStart_[r + 1],
                        [&](uint32_t a, uint32_t c) { return cellXOfFly_[a] < cellXOfFly_[c]; });
   });
+  // Block offsets: per row, the first fly at or past each block's x cell.
+  blocksPerRow_ = (dims_[0] + kBlock - 1) / kBlock;
+  blockStart_.resize(rows * size_t(blocksPerRow_) + 1);
+  parallelFor(rows, threads, [&](size_t b, size_t e) {
+    for (size_t r = b; r < e; ++r) {
+      uint32_t s = rowStart_[r];
+      for (int32_t blk = 0; blk < blocksPerRow_; ++blk) {
+        while (s < rowStart_[r + 1] && cellXOfFly_[sortedIndex_[s]] < blk * kBlock) ++s;
+        blockStart_[r * size_t(blocksPerRow_) + size_t(blk)] = s;
+      }
+    }
+  });
+  blockStart_.back() = uint32_t(n);
   sortedPos_.resize(n);
   parallelFor(n, threads, [&](size_t b, size_t e) {
     for (size_t s = b; s < e; ++s) {

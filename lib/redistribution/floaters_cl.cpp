@@ -16,7 +16,8 @@ namespace {
 constexpr size_t kPad = 8;
 
 struct Workspace {
-  DeviceBuffer soa[7], sortedIndex, rowStart, outPos, outNormal, outEnergy, outMotion;
+  DeviceBuffer soa[7], sortedIndex, blockStart,
+               outPos, outNormal, outEnergy, outMotion;
   std::vector<float> hostSoa[7];
   std::vector<cl_float4> hostPos, hostOutNormal;
   std::vector<float> energy, motion;
@@ -63,7 +64,7 @@ FloaterStepResult floatersStepOpenCL(ComputeDevice& dev, const FloaterSettings& 
   }
   for (int c = 0; c < 7; ++c) upload(ws.soa[c], dev, ws.hostSoa[c]);
   upload(ws.sortedIndex, dev, order);
-  upload(ws.rowStart, dev, grid.rowStart());
+  upload(ws.blockStart, dev, grid.blockStart());
   reserve(ws.outPos, dev, n * sizeof(cl_float4), CL_MEM_WRITE_ONLY);
   reserve(ws.outNormal, dev, n * sizeof(cl_float4), CL_MEM_WRITE_ONLY);
   reserve(ws.outEnergy, dev, n * sizeof(float), CL_MEM_WRITE_ONLY);
@@ -74,7 +75,7 @@ FloaterStepResult floatersStepOpenCL(ComputeDevice& dev, const FloaterSettings& 
   const double floorDistance = s.stiffnessFloor * s.sigma;
   cl_kernel k = dev.kernel("volume_sampling.cl+random.cl+redistribute.cl", "floaters_step");
   setKernelArgs(k, ws.soa[0], ws.soa[1], ws.soa[2], ws.soa[3], ws.soa[4], ws.soa[5], ws.soa[6], ws.sortedIndex,
-                ws.rowStart, cl_int(s.sameSideOnly ? 1 : 0), gdims,
+                ws.blockStart, cl_int(grid.blocksPerRow()), cl_int(CellGrid::kBlock), cl_int(s.sameSideOnly ? 1 : 0), gdims,
                 gorigin, cl_float(grid.cell()), *dv.values, dv.dims, dv.indexPerWindow, cl_float(s.sigma),
                 cl_float(s.rate), cl_float(s.maxStep), cl_float(cotEnergySecondDerivative(floorDistance, s.sigma)),
                 cl_float(floorDistance), cl_float(s.iso), cl_float(s.damping), cl_int(s.reprojections), ws.outPos,
