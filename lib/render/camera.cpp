@@ -5,7 +5,8 @@
 
 namespace vf {
 
-Camera::Camera(const CameraSettings& s, const Vec3d& extent, double w, double h)
+Camera::Camera(const CameraSettings& s, const Vec3d& extent, double w, double h,
+               const openvdb::math::Mat3d& patient)
     : s_(s), width_(w), height_(h) {
   const double az = s.azimuthDeg * M_PI / 180.0, el = s.elevationDeg * M_PI / 180.0;
   target_ = extent * 0.5;
@@ -28,6 +29,14 @@ Camera::Camera(const CameraSettings& s, const Vec3d& extent, double w, double h)
     distance_ = 4.0 * radius + 1.0;
     scale_ = fit * s.zoom / radius;
   }
+  // The view was set up in the patient frame; bring it into window axes
+  // (the rotation's inverse is its transpose).
+  const openvdb::math::Mat3d back = patient.transpose();
+  auto toWindow = [&](const Vec3d& v) { return back * v; };
+  forward_ = toWindow(forward_);
+  right_ = toWindow(right_);
+  up_ = toWindow(up_);
+  toEyeDir = toWindow(toEyeDir);
   eye_ = target_ + toEyeDir * distance_;
 }
 

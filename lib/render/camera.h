@@ -1,10 +1,12 @@
 // The view: an orbit camera around the centre of the data's window, with
 // azimuth about the superior (z) axis, elevation above the axial plane, zoom,
 // and an orthographic or perspective projection onto a page of width × height
-// points. Azimuth 0, elevation 0 looks at the anterior face (from −y).
+// points. Azimuth 0, elevation 0 looks at the anterior face (from −y) with
+// +z (superior) up, in the LPS patient frame.
 #pragma once
 #include <string>
 
+#include <openvdb/math/Mat3.h>
 #include <openvdb/math/Vec3.h>
 
 namespace vf {
@@ -19,8 +21,11 @@ struct CameraSettings {
 
 class Camera {
  public:
-  // `extent` is the data's window extent (the box the camera frames).
-  Camera(const CameraSettings& s, const Vec3d& extent, double pageWidth, double pageHeight);
+  // `extent` is the data's window extent (the box the camera frames);
+  // `patient` rotates window axes into the patient frame the view angles
+  // are given in (Volume::patientRotation), about the box's centre.
+  Camera(const CameraSettings& s, const Vec3d& extent, double pageWidth, double pageHeight,
+         const openvdb::math::Mat3d& patient = openvdb::math::Mat3d::identity());
 
   // Page coordinates (points, x right, y down) and depth along the view
   // direction (larger = farther).

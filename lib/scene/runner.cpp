@@ -63,7 +63,7 @@ Drawing visualise(const Scene& scene, const Volume& volume) {
   d.width = scene.output.widthMm * mm;
   d.height = scene.output.heightMm * mm;
   d.background = scene.output.background;
-  Camera cam(scene.camera, volume.windowExtent(), d.width, d.height);
+  Camera cam(scene.camera, volume.windowExtent(), d.width, d.height, volume.patientRotation());
   std::vector<size_t> order(scene.swarms.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {

@@ -76,6 +76,10 @@ Volume::Volume(VoxelData data) {
   spacing_ = data.spacing;
   origin_ = data.origin;
   direction_ = data.direction;
+  openvdb::math::Mat3d toLps = openvdb::math::Mat3d::identity();
+  if (data.space == "RAS") toLps[0][0] = toLps[1][1] = -1.0;
+  if (data.space == "LAS") toLps[1][1] = -1.0;
+  patient_ = toLps * direction_;
   type_ = data.type;
   source_ = data.source;
   formatRange_ = data.formatRange;

@@ -50,6 +50,10 @@ class Volume {
   const Vec3d& spacing() const { return spacing_; }
   const Vec3d& origin() const { return origin_; }
   const openvdb::math::Mat3d& direction() const { return direction_; }
+  // Rotation from window axes to the LPS patient frame (the direction matrix
+  // with the file's space converted to LPS): the camera views data in this
+  // frame, so anatomy is upright whatever the file's axis order.
+  const openvdb::math::Mat3d& patientRotation() const { return patient_; }
   ScalarType type() const { return type_; }
   const std::string& source() const { return source_; }
   // Data range in raw units, and the range used for normalisation.
@@ -90,7 +94,7 @@ class Volume {
   std::vector<float> dense_;
   std::array<size_t, 3> dims_{};
   Vec3d spacing_, origin_;
-  openvdb::math::Mat3d direction_;
+  openvdb::math::Mat3d direction_, patient_;
   ScalarType type_ = ScalarType::Float32;
   std::string source_;
   std::array<double, 2> rawRange_{}, formatRange_{};

@@ -38,6 +38,10 @@ struct VoxelData {
   // Loaders may leave this {0,0}; finaliseRanges() fills it in.
   std::array<double, 2> formatRange{0.0, 0.0};
   std::string source;  // file the data came from, for messages
+  // The world frame the file states: "LPS" (DICOM, ITK, MetaImage, and the
+  // default when a format says nothing), "RAS" (NIfTI) or "LAS". Pictures
+  // are oriented in LPS, so +z is superior and -y anterior for every format.
+  std::string space = "LPS";
 
   size_t voxelCount() const { return dims[0] * dims[1] * dims[2]; }
 };

@@ -444,6 +444,7 @@ VoxelData loadNifti(const std::string& path) {
   v.source = path;
   v.dims = {size_t(h.dims[0]), size_t(h.dims[1]), size_t(h.dims[2])};
   v.type = h.dataType.type;
+  v.space = "RAS";
   applyGeometry(headerPath, chooseAffine(headerPath, h), v);
   decodeInto(dataFile, h, data, v);
   applyScalingRange(h, v);

@@ -942,6 +942,11 @@ VoxelData loadNrrd(const std::string& path) {
   v.spacing = geometry.spacing;
   v.origin = geometry.origin;
   v.direction = geometry.direction;
+  if (const Field* space = findField(header, "space")) {
+    const std::string name = lowercase(space->value);
+    if (name.rfind("right-anterior-superior", 0) == 0 || name.rfind("ras", 0) == 0) v.space = "RAS";
+    if (name.rfind("left-anterior-superior", 0) == 0 || name.rfind("las", 0) == 0) v.space = "LAS";
+  }
   v.type = layout.type;
   v.source = path;
   readSamples(header, layout, files, v.values, v.voxelCount());
