@@ -17,6 +17,12 @@ Camera::Camera(const CameraSettings& s, const Vec3d& extent, double w, double h,
   right_ = forward_.cross(worldUp);
   right_.normalize();
   up_ = right_.cross(forward_);
+  if (s.rollDeg != 0.0) {
+    const double roll = s.rollDeg * M_PI / 180.0;
+    const Vec3d r = right_ * std::cos(roll) + up_ * std::sin(roll);
+    up_ = up_ * std::cos(roll) - right_ * std::sin(roll);
+    right_ = r;
+  }
   // Frame the bounding sphere of the data so any rotation stays on the page.
   const double radius = 0.5 * extent.length();
   const double fit = 0.5 * std::min(w, h) * 0.95;

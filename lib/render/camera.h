@@ -16,6 +16,7 @@ using Vec3d = openvdb::math::Vec3d;
 struct CameraSettings {
   bool perspective = false;
   double azimuthDeg = 0.0, elevationDeg = 0.0, zoom = 1.0;
+  double rollDeg = 0.0;  // turns the picture about the view axis, counter-clockwise
   double fovDeg = 30.0;  // perspective only
 };
 

@@ -42,6 +42,7 @@ void parseCamera(Scene& s, const toml::table* t) {
   s.camera.azimuthDeg = p.getDouble("azimuth", 0.0, "degrees about the superior (z) axis; 0 = anterior view");
   s.camera.elevationDeg = p.getDouble("elevation", 0.0, "degrees above the axial plane");
   s.camera.zoom = p.getDouble("zoom", 1.0, "magnification; 1 frames the whole volume");
+  s.camera.rollDeg = p.getDouble("roll", 0.0, "degrees the picture turns counter-clockwise about the view axis");
   s.camera.fovDeg = p.getDouble("fov", 30.0, "perspective field of view in degrees");
   p.checkAllUsed();
   if (proj != "orthographic" && proj != "perspective")
