@@ -2,6 +2,7 @@
 // one path per dot, outputs are reproducible, and bad input exits 2 with one
 // line naming the file and writes nothing.
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <regex>
 
@@ -109,4 +110,56 @@ TEST(Cli, PhantomConvertInfoRoundTrip) {
   EXPECT_NE(r.out.find("\"dims\": [32, 32, 32]"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"type\": \"uint8\""), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"suggested_iso\": [{"), std::string::npos) << r.out;
+}
+
+TEST(Cli, EveryFormatsBadInputExitsTwoAndConvertWritesNothing) {
+  std::string dir = test::scratchDir();
+  struct Case { std::string name, content, problem; };
+  std::string nii(348, '\0');
+  const int32_t hdr = 348;
+  std::memcpy(&nii[0], &hdr, 4);
+  std::vector<Case> cases = {
+      {"short.nrrd", "NRRD0004\ntype: uint16\ndimension: 3\nsizes: 8 8 8\nendian: little\nencoding: raw\n\nxx", ""},
+      {"huge.nrrd", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 100000 100000 100000\nencoding: raw\n\nx", "GiB"},
+      {"lying.mha", "ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementType = MET_UCHAR\nElementDataFile = LOCAL\nabc", ""},
+      {"corrupt.mha", "ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementType = MET_UCHAR\nCompressedData = True\n"
+                      "ElementDataFile = LOCAL\n\x78\x9c garbage", ""},
+      {"bad.vti", "<VTKFile type=\"ImageData\"><ImageData WholeExtent=\"0 3 0 3 0 3\">", ""},
+      {"trunc.nii", nii.substr(0, 200), ""},
+      {"bad.desc", "file: missing.raw\ndims: 4 4 4\ntype: uint8\n", ""},
+      {"unknown.desc", "file: x.raw\ndims: 4 4 4\ntype: uint8\nspacnig: 1 1 1\n", "spacnig"},
+      {"broken.vdb", "not a vdb file at all", ""},
+      {"scan.xyz", "whatever", "unknown volume format"},
+  };
+  for (const auto& c : cases) {
+    test::writeText(dir + "/" + c.name, c.content);
+    Result r = run("convert " + dir + "/" + c.name + " " + dir + "/out.vdb");
+    EXPECT_EQ(r.code, 2) << c.name << ": " << r.err;
+    EXPECT_EQ(countOf(r.err, "\n"), 1u) << c.name << ": " << r.err;
+    EXPECT_NE(r.err.find(c.name), std::string::npos) << c.name << ": " << r.err;
+    if (!c.problem.empty()) EXPECT_NE(r.err.find(c.problem), std::string::npos) << c.name << ": " << r.err;
+    EXPECT_FALSE(fs::exists(dir + "/out.vdb")) << c.name;
+    EXPECT_EQ(run("info " + dir + "/" + c.name).code, 2) << c.name;
+  }
+  for (auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << "temporary file left behind";
+}
+
+TEST(Cli, StatsAndBenchReportTheirFields) {
+  std::string dir = test::scratchDir();
+  Result st = run("stats --json --each-step " + std::string(VF_SOURCE_DIR) + "/samples/sphere-floaters.toml");
+  ASSERT_EQ(st.code, 0) << st.err;
+  for (const char* key : {"\"particles\"", "\"surface_error_mean\"", "\"surface_error_max\"", "\"nn_mean\"",
+                          "\"nn_cv\"", "\"energy\""})
+    EXPECT_NE(st.out.find(key), std::string::npos) << key << " in " << st.out;
+  EXPECT_NE(st.out.find("1:InitIsoBruteforce"), std::string::npos);
+  EXPECT_NE(st.out.find("2:DistributeFloaters"), std::string::npos);
+
+  ASSERT_EQ(run("phantom -q --shape sphere --size 40 -o " + dir + "/s.vdb").code, 0);
+  Result b = run("bench particles -q --json --runs 1 --dx 0.05 --iso 127.5 --volume " + dir + "/s.vdb");
+  ASSERT_EQ(b.code, 0) << b.err;
+  for (const char* key : {"\"dx\"", "\"particles\"", "\"locate_s\"", "\"floaters25_s\"", "\"random25_s\"",
+                          "\"ref_ratio\"", "\"peak_mb\""})
+    EXPECT_NE(b.out.find(key), std::string::npos) << key << " in " << b.out;
+  EXPECT_EQ(run("bench particles -q --volume " + dir + "/missing.vti").code, 2);
 }

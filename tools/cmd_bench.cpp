@@ -29,6 +29,7 @@ struct BenchArgs {
   std::string volume, iso = "50", device;
   std::vector<double> dx{0.02, 0.01, 0.005, 0.0025};
   int runs = 3, threads = 0;
+  uint64_t seed = 1;
   bool json = false, skipReference = false;
 };
 
@@ -81,6 +82,7 @@ void runBench(const BenchArgs& a, const Common& common) {
   progress.end("done");
   RunContext ctx{vol};
   ctx.threads = resolveThreads(a.threads);
+  ctx.seed = a.seed;
   ctx.device = a.device;
   ctx.backend = Backend::OpenCL;
   ComputeDevice* dev = acquireDevice(Backend::OpenCL, a.device);
@@ -153,7 +155,7 @@ void addBench(CLI::App& app, Common& common) {
   c->add_option("--dx", a->dx, "location steps Δx")->capture_default_str();
   c->add_option("--runs", a->runs, "runs per figure; the median is reported")->check(CLI::Range(1, 50))->capture_default_str();
   c->add_option("--threads", a->threads, "worker threads for the reference path (0 = all cores)");
-  c->add_option("--seed", [](const CLI::results_t&) { return true; }, "accepted; the benchmark uses seed 1");
+  c->add_option("--seed", a->seed, "random seed for the behaviours")->capture_default_str();
   c->add_option("--device", a->device, "OpenCL device spec");
   c->add_flag("--skip-reference", a->skipReference, "time the OpenCL path only");
   c->add_flag("--json", a->json, "machine-readable output");

@@ -94,19 +94,19 @@ void addConvert(CLI::App& app, Common& common) {
 }
 
 void addPhantom(CLI::App& app, Common& common) {
-  struct Args { std::string shape = "head", out; int size = 128; uint64_t seed = 1; };
+  struct Args { std::string shape = "head", out; int size = 128, threads = 0; uint64_t seed = 1; };
   auto a = std::make_shared<Args>();
   auto* c = app.add_subcommand("phantom", "write a synthetic volume: CT-like head, or a shape of known curvature");
   c->add_option("--shape", a->shape, "head, sphere, cylinder or torus")->capture_default_str();
   c->add_option("--size", a->size, "voxels per side (16..1024)")->capture_default_str();
   c->add_option("--seed", a->seed, "noise seed")->capture_default_str();
-  c->add_option("--threads", [](const CLI::results_t&) { return true; }, "accepted for symmetry; generation is fast");
+  c->add_option("--threads", a->threads, "worker threads (0 = all cores); the volume does not depend on it");
   c->add_option("-o,--output", a->out, "output .vdb")->required();
   c->callback([a, &common] {
     if (a->out.size() < 4 || a->out.substr(a->out.size() - 4) != ".vdb") badInput(a->out, "output must end in .vdb");
     Progress progress(common.quiet);
     progress.begin("phantom " + a->shape);
-    VoxelData v = makePhantom(parsePhantomShape(a->shape), a->size, a->seed);
+    VoxelData v = makePhantom(parsePhantomShape(a->shape), a->size, a->seed, a->threads);
     writeVdb(v, a->out);
     progress.end("wrote " + a->out);
   });

@@ -7,10 +7,10 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <thread>
 #include <vector>
 
 #include "core/error.h"
+#include "core/parallel.h"
 
 namespace vf {
 
@@ -357,26 +357,19 @@ void checkSize(int size) {
 
 // Fills slices k = first, first + stride, ... Each voxel depends only on its
 // own index, so how slices are shared out cannot change the result.
+// Slices are independent, so any split over threads gives the same bytes.
 template <typename ValueFn>
-void fillSlices(std::vector<float>& out, int n, int first, int stride, const ValueFn& fn) {
-  for (int k = first; k < n; k += stride)
-    for (int j = 0; j < n; ++j) {
-      float* row = out.data() + (size_t(k) * n + size_t(j)) * n;
-      for (int i = 0; i < n; ++i) {
-        const double v = std::floor(fn(i, j, k) + 0.5);
-        row[i] = float(v < 0.0 ? 0.0 : (v > 255.0 ? 255.0 : v));
+void fillParallel(std::vector<float>& out, int n, int threads, const ValueFn& fn) {
+  parallelFor(size_t(n), resolveThreads(threads), [&](size_t kb, size_t ke) {
+    for (int k = int(kb); k < int(ke); ++k)
+      for (int j = 0; j < n; ++j) {
+        float* row = out.data() + (size_t(k) * n + size_t(j)) * n;
+        for (int i = 0; i < n; ++i) {
+          const double v = std::floor(fn(i, j, k) + 0.5);
+          row[i] = float(v < 0.0 ? 0.0 : (v > 255.0 ? 255.0 : v));
+        }
       }
-    }
-}
-
-template <typename ValueFn>
-void fillParallel(std::vector<float>& out, int n, const ValueFn& fn) {
-  const int threads = std::max(1, std::min<int>({int(std::thread::hardware_concurrency()), 16, n}));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t)
-    pool.emplace_back([&, t] { fillSlices(out, n, t, threads, fn); });
-  fillSlices(out, n, 0, threads, fn);
-  for (auto& th : pool) th.join();
+  });
 }
 
 }  // namespace
@@ -402,7 +395,7 @@ const char* phantomShapeName(PhantomShape shape) {
 
 std::string phantomShapeNames() { return "head, sphere, cylinder, torus"; }
 
-VoxelData makePhantom(PhantomShape shape, int size, uint64_t seed) {
+VoxelData makePhantom(PhantomShape shape, int size, uint64_t seed, int threads) {
   checkSize(size);
   VoxelData data;
   const size_t n = size_t(size);
@@ -413,11 +406,11 @@ VoxelData makePhantom(PhantomShape shape, int size, uint64_t seed) {
   data.values.assign(n * n * n, 0.0f);
   if (shape == PhantomShape::Head) {
     const HeadModel head(size, seed);
-    fillParallel(data.values, size, [&](int i, int j, int k) { return head.value(i, j, k); });
+    fillParallel(data.values, size, threads, [&](int i, int j, int k) { return head.value(i, j, k); });
   } else {
     const AnalyticShape g = analyticShape(shape, size);
     const double inv = 1.0 / double(size - 1);
-    fillParallel(data.values, size, [&](int i, int j, int k) {
+    fillParallel(data.values, size, threads, [&](int i, int j, int k) {
       return analyticValue(shape, g, Vec3d(i * inv, j * inv, k * inv), size);
     });
   }

@@ -54,7 +54,8 @@ constexpr int kMaxPhantomSize = 1024;
 
 // A size^3 uint8 volume, source "phantom:<shape>". BadInput for sizes outside
 // kMinPhantomSize..kMaxPhantomSize.
-VoxelData makePhantom(PhantomShape shape, int size, uint64_t seed = 1);
+// threads: 0 = all cores; the result does not depend on it.
+VoxelData makePhantom(PhantomShape shape, int size, uint64_t seed = 1, int threads = 0);
 
 // Geometry of an analytic shape in window coordinates.
 struct AnalyticShape {
