@@ -6,7 +6,7 @@
 namespace vf {
 
 const std::string& defaultSceneText() {
-  static const std::string text = R"TOML(# VolumeFlies default scene: the phantom head's skin as dots.
+  static const std::string text = R"TOML(# VolumeFlies default scene: the phantom head's skin as evenly spread dots.
 seed = 1
 
 [volume]
@@ -33,6 +33,10 @@ colour = "#202020"
 type = "InitIsoBruteforce"
 iso = 40
 step = 0.008
+
+[[swarm.script]]
+type = "DistributeFloaters"
+steps = 25
 
 [swarm.visualiser]
 type = "Dots"

@@ -14,7 +14,9 @@ SwarmQuality measureSwarm(const Swarm& s, const Volume& vol, double iso, int thr
   q.particles = s.size();
   if (s.size() == 0) return q;
   const double voxel = vol.meanVoxelInWindow();
-  if (searchRadius <= 0) searchRadius = 8.0 * voxel;
+  // Neighbours sit about Δx apart; four times that finds every fly's nearest
+  // one except on isolated specks, which are counted as isolated instead.
+  if (searchRadius <= 0) searchRadius = s.locationStep > 0 ? 4.0 * s.locationStep : 8.0 * voxel;
   CellGrid grid;
   grid.build(s.position, float(searchRadius), threads);
   const size_t n = s.size();

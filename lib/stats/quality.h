@@ -19,7 +19,7 @@ struct SwarmQuality {
 };
 
 // `iso` normalised. `searchRadius` bounds the nearest-neighbour search
-// (window units; 0 = 8 × the mean voxel).
+// (window units; 0 = 4·Δx of the locating step, else 8 voxels).
 SwarmQuality measureSwarm(const Swarm& s, const Volume& vol, double iso, int threads, double searchRadius = 0);
 
 }  // namespace vf
