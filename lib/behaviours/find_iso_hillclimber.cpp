@@ -18,7 +18,7 @@ namespace {
 class FindIsoHillclimber : public Behaviour {
  public:
   FindIsoHillclimber(Params& p, const BuildContext& c) {
-    iso_ = p.getIsoText("iso", "", "iso-value to seek");
+    iso_ = p.getIsoText("iso", "", "required: iso-value to seek");
     stepVoxels_ = p.getDouble("step", 0.5, "longest move per step, in voxels");
     tolerance_ = p.getDouble("tolerance", 0.05, "converged when |F|/|∇F| is below this many voxels");
     maxSteps_ = p.getInt("max_steps", 200, "steps before the unconverged flies count as stuck");

@@ -19,7 +19,7 @@ namespace {
 class InitIsoBruteforce : public Behaviour {
  public:
   InitIsoBruteforce(Params& p, const BuildContext& c) {
-    std::string iso = p.getIsoText("iso", "", "iso-value: raw number, \"N%\" of the format range, or \"N normalised\"");
+    std::string iso = p.getIsoText("iso", "", "required: raw number, \"N%\" of the format range, or \"N normalised\"");
     step_ = p.getDouble("step", 0.01, "lattice step Δx as a fraction of the window");
     append_ = p.getBool("append", false, "keep existing flies instead of replacing them");
     if (c.documenting()) return;

@@ -84,7 +84,7 @@ std::string Params::getString(const std::string& key, const std::string& def, co
 }
 
 std::string Params::getIsoText(const std::string& key, const std::string& def, const std::string& help) {
-  const toml::node* n = node(key, "iso-value", def.empty() ? "(required)" : def, help);
+  const toml::node* n = node(key, "iso-value", def.empty() ? "-" : def, help);
   if (!n) return def;
   if (n->is_string()) return *n->value<std::string>();
   if (n->is_number()) return fmt(*n->value<double>());
