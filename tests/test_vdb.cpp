@@ -93,19 +93,19 @@ TEST(Vdb, UnsetFormatRangeIsLeftForTheReader) {
   EXPECT_EQ(out.formatRange[1], 255.0);
 }
 
-TEST(Vdb, OutputDiffersBetweenRunsOnlyByTheFileUuid) {
+TEST(Vdb, SameInputGivesIdenticalBytes) {
   auto dir = scratchDir();
   writeVdb(sample(), dir + "/a.vdb");
   writeVdb(sample(), dir + "/b.vdb");
-  auto a = readFileBytes(dir + "/a.vdb");
-  auto b = readFileBytes(dir + "/b.vdb");
-  ASSERT_EQ(a.size(), b.size());
-  // OpenVDB writes a random UUID (36 ASCII characters) into every file
-  // header, at bytes 21..56; nothing else may differ.
-  for (size_t i = 0; i < a.size(); ++i)
-    if (a[i] != b[i]) {
-      EXPECT_TRUE(i >= 21 && i < 57) << "byte " << i << " differs";
-    }
+  // OpenVDB's random header UUID is replaced by a content hash.
+  EXPECT_EQ(readFileBytes(dir + "/a.vdb"), readFileBytes(dir + "/b.vdb"));
+  VoxelData other = sample();
+  other.values[0] += 1.0f;
+  writeVdb(other, dir + "/c.vdb");
+  auto a = readFileBytes(dir + "/a.vdb"), c = readFileBytes(dir + "/c.vdb");
+  EXPECT_NE(std::vector<uint8_t>(a.begin() + 21, a.begin() + 57), std::vector<uint8_t>(c.begin() + 21, c.begin() + 57));
+  // And the file still reads.
+  EXPECT_EQ(loadVdb(dir + "/a.vdb", "").values, sample().values);
 }
 
 // ---- grids written directly with OpenVDB -----------------------------------

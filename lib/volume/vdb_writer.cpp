@@ -6,15 +6,19 @@
 // active bounding box (as loadVdb does) would otherwise crop zero borders and
 // change the dimensions.
 //
-// Output bytes are not reproducible between runs: OpenVDB stamps each file
-// header with a fresh random UUID (16 bytes near the start). Everything else
-// is the same for the same input.
+// OpenVDB stamps each file header with a fresh random UUID (36 characters at
+// bytes 21..56), which would make the same input give different files. We
+// replace it with one derived from a hash of the rest of the file, so output
+// is byte-identical for the same input and still differs between contents.
 #include "volume/vdb_writer.h"
 
 #include <climits>
+#include <cstdio>
+#include <fstream>
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/random.h"
 #include "volume/volume_grid.h"
 
 namespace vf {
@@ -64,6 +68,7 @@ void writeVdb(const VoxelData& data, const std::string& path) {
       openvdb::io::File file(temp);
       file.write(openvdb::GridCPtrVec{grid});
       file.close();
+      replaceUuidWithContentHash(temp, path);
     } catch (const openvdb::Exception& e) {
       badInput(path, std::string("cannot write VDB file: ") + e.what());
     }
