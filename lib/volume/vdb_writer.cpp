@@ -54,6 +54,28 @@ void addVfMetadata(openvdb::FloatGrid& grid, const VoxelData& data) {
   }
 }
 
+constexpr size_t kUuidAt = 21, kUuidLength = 36;
+
+void replaceUuidWithContentHash(const std::string& temp, const std::string& path) {
+  std::vector<uint8_t> bytes = readFileBytes(temp);
+  if (bytes.size() < kUuidAt + kUuidLength) return;
+  const char* u = reinterpret_cast<const char*>(bytes.data() + kUuidAt);
+  if (u[8] != '-' || u[13] != '-' || u[18] != '-' || u[23] != '-') return;  // not the layout we know
+  uint64_t h1 = 0x6a09e667f3bcc908ULL, h2 = 0xbb67ae8584caa73bULL;
+  for (size_t i = 0; i < bytes.size(); ++i) {
+    if (i >= kUuidAt && i < kUuidAt + kUuidLength) continue;
+    h1 = mix64(h1 ^ bytes[i]);
+    h2 = mix64(h2 + bytes[i] + i);
+  }
+  char uuid[40];
+  std::snprintf(uuid, sizeof uuid, "%08x-%04x-%04x-%04x-%012llx", unsigned(h1 >> 32), unsigned((h1 >> 16) & 0xffff),
+                unsigned(h1 & 0xffff), unsigned(h2 >> 48), static_cast<unsigned long long>(h2 & 0xffffffffffffULL));
+  std::fstream f(temp, std::ios::in | std::ios::out | std::ios::binary);
+  f.seekp(std::streamoff(kUuidAt));
+  f.write(uuid, std::streamsize(kUuidLength));
+  if (!f) badInput(path, "cannot write VDB file header");
+}
+
 }  // namespace
 
 void writeVdb(const VoxelData& data, const std::string& path) {
