@@ -298,7 +298,7 @@ TEST(MetaImage, RejectsDataThatDisagreesWithTheHeader) {
   const std::vector<uint8_t> bigger = zlibOf(std::vector<uint8_t>(18, 7));
   writeMha(dir + "/lying.mha", header("MET_UCHAR", "CompressedData = True\n"), bigger);
   expectBadInput([&] { vf::loadMetaImage(dir + "/lying.mha"); },
-                 {"lying.mha", "mismatch", "more bytes", "12 bytes"});
+                 {"lying.mha", "inflates to more than", "12 bytes"});
   writeMha(dir + "/ascii.mha", header("MET_UCHAR", "BinaryData = False\n"),
            std::vector<uint8_t>{'1', ' ', '2'});
   expectBadInput([&] { vf::loadMetaImage(dir + "/ascii.mha"); }, {"ascii.mha", "truncated"});

@@ -355,27 +355,6 @@ void decodeAscii(const std::string& file, const uint8_t* p, size_t size, size_t 
                        std::to_string(count));
 }
 
-// True when a zlib/gzip stream yields more than `limit` bytes. Only used to
-// word an error (inflateStream stops at the expected size), so output is
-// dropped.
-bool inflatesPast(const uint8_t* p, size_t size, size_t limit, bool gzip) {
-  z_stream zs{};
-  if (inflateInit2(&zs, gzip ? 15 + 16 : 15) != Z_OK) return false;
-  std::vector<uint8_t> sink(1 << 16);
-  zs.next_in = const_cast<Bytef*>(p);
-  zs.avail_in = static_cast<uInt>(std::min<size_t>(size, 1u << 30));
-  size_t produced = 0;
-  int ret = Z_OK;
-  while (ret == Z_OK && produced <= limit) {
-    zs.next_out = sink.data();
-    zs.avail_out = static_cast<uInt>(sink.size());
-    ret = inflate(&zs, Z_NO_FLUSH);
-    produced += sink.size() - zs.avail_out;
-  }
-  inflateEnd(&zs);
-  return produced > limit;
-}
-
 std::vector<uint8_t> inflateData(const std::string& file, const uint8_t* p, size_t size,
                                  size_t need, const Encoding& e) {
   const bool gzip = looksGzipped(p, size);
@@ -384,12 +363,7 @@ std::vector<uint8_t> inflateData(const std::string& file, const uint8_t* p, size
   try {
     return inflateStream(file, p, size, need, gzip);
   } catch (const Error& err) {
-    // A lying DimSize shows up here: say which side disagrees.
-    if (inflatesPast(p, size, need, gzip))
-      badInput(file,
-               "data size mismatch: the compressed data inflates to more bytes than the "
-               "header allows (" +
-                   needs + ")");
+    // A lying DimSize shows up here (inflateStream says which way it is off).
     throw Error(err.kind(), std::string(err.what()) + " (" + needs + ")");
   }
 }

@@ -342,26 +342,6 @@ Blocks readBlockHeader(const Context& c, const pugi::xml_node& n, const uint8_t*
   return h;
 }
 
-// True when a zlib stream yields more than `limit` bytes. Only used to word
-// an error (inflateStream stops at the expected size), so output is dropped.
-bool inflatesPast(const uint8_t* p, size_t size, size_t limit) {
-  z_stream zs{};
-  if (inflateInit(&zs) != Z_OK) return false;
-  std::vector<uint8_t> sink(1 << 16);
-  zs.next_in = const_cast<Bytef*>(p);
-  zs.avail_in = static_cast<uInt>(std::min<size_t>(size, 1u << 30));
-  size_t produced = 0;
-  int ret = Z_OK;
-  while (ret == Z_OK && produced <= limit) {
-    zs.next_out = sink.data();
-    zs.avail_out = static_cast<uInt>(sink.size());
-    ret = inflate(&zs, Z_NO_FLUSH);
-    produced += sink.size() - zs.avail_out;
-  }
-  inflateEnd(&zs);
-  return produced > limit;
-}
-
 std::vector<uint8_t> inflateBlock(const Context& c, const pugi::xml_node& n, const Blocks& h,
                                   size_t b, const uint8_t* src) {
   const size_t expect = static_cast<size_t>(b + 1 == h.sizes.size() ? h.last : h.blockSize);
@@ -371,10 +351,6 @@ std::vector<uint8_t> inflateBlock(const Context& c, const pugi::xml_node& n, con
   try {
     return inflateStream(c.path, src, size, expect, false);
   } catch (const Error& e) {
-    if (inflatesPast(src, size, expect))
-      bad(c, n,
-          which + " inflates to more than the " + bytesText(expect) +
-              " its compression header states");
     throw Error(e.kind(), std::string(e.what()) + " (" + which + " in " + where(c, n) + ")");
   }
 }
