@@ -7,10 +7,9 @@
 #include <cmath>
 #include <sstream>
 
-#include "compute/opencl.h"
-#include "core/error.h"
 #include "neighbours/cell_grid.h"
 #include "redistribution/floaters.h"
+#include "redistribution/surface_params.h"
 #include "swarm/plugin.h"
 #include "volume/volume.h"
 
@@ -20,7 +19,7 @@ namespace {
 class DistributeFloaters : public Behaviour {
  public:
   DistributeFloaters(Params& p, const BuildContext& c) {
-    iso_ = p.getIsoText("iso", "", "iso-value (default: the one that located the swarm)");
+    common_.read(p, c);
     sigma_ = p.getDouble("sigma", 0.0, "radius of influence σ; 0 = √3·Δx of the locating step (figure 4.4)");
     steps_ = p.getInt("steps", 25, "steps to run; negative = until max_steps or tolerance");
     maxSteps_ = p.getInt("max_steps", 1000, "step limit when steps is negative");
@@ -29,13 +28,9 @@ class DistributeFloaters : public Behaviour {
     rateDecay_ = p.getDouble("rate_decay", 0.95, "rate is multiplied by this after every step (annealing; 1 = constant)");
     s_.stiffnessFloor = p.getDouble("stiffness_floor", 0.5, "pair distance (fraction of σ) below which the Newton step stops shrinking");
     maxStepFraction_ = p.getDouble("max_step", 0.0, "longest move per step, fraction of the window; 0 = 0.25·σ");
-    s_.damping = p.getDouble("damping", 0.5, "reprojection scale (eq. 4.6); 1 = full Newton step, which oscillates");
-    s_.reprojections = int(p.getInt("reprojections", 1, "reprojection iterations per step"));
     s_.sameSideOnly = p.getBool("same_side_only", false, "ignore neighbours whose normal faces away (other side of a thin sheet)");
-    backendName_ = p.getString("backend", "", "auto, opencl or reference (default: the command's --backend)");
     if (c.documenting()) return;
     volume_ = c.volume;
-    if (!iso_.empty()) isoValue_ = parseIso(p, "iso", iso_, *c.volume);
     if (sigma_ < 0) p.fail("sigma", "'sigma' must be positive (or 0 for the default), got " + std::to_string(sigma_));
     if (steps_ == 0) p.fail("steps", "'steps' must not be 0 (positive = that many, negative = until max_steps)");
     if (maxSteps_ <= 0) p.fail("max_steps", "'max_steps' must be positive");
@@ -44,21 +39,12 @@ class DistributeFloaters : public Behaviour {
     if (!(rateDecay_ > 0 && rateDecay_ <= 1)) p.fail("rate_decay", "'rate_decay' must be in (0, 1]");
     if (!(s_.stiffnessFloor > 0 && s_.stiffnessFloor < 1)) p.fail("stiffness_floor", "'stiffness_floor' must be in (0, 1)");
     if (maxStepFraction_ < 0) p.fail("max_step", "'max_step' must not be negative");
-    if (!(s_.damping > 0 && s_.damping <= 1)) p.fail("damping", "'damping' must be in (0, 1]");
-    if (s_.reprojections < 0 || s_.reprojections > 20) p.fail("reprojections", "'reprojections' must be 0..20");
-    if (!backendName_.empty()) {
-      try { backend_ = parseBackend(backendName_); } catch (const Error& e) { p.fail("backend", e.what()); }
-    }
-    where_ = p.location("") + ": " + p.where();
   }
 
   void init(Swarm& swarm, RunContext& ctx) override {
-    if (iso_.empty()) {
-      if (swarm.isoNormalised < 0)
-        badInput(where_ + ": no iso-value: give 'iso' (the swarm was not located by InitIsoBruteforce)");
-      isoValue_ = swarm.isoNormalised;
-    }
-    s_.iso = isoValue_;
+    s_.iso = common_.isoFor(swarm);
+    s_.damping = common_.damping;
+    s_.reprojections = common_.reprojections;
     s_.rate = rate_;
     double sigma = sigma_;
     if (sigma == 0.0) {
@@ -67,7 +53,7 @@ class DistributeFloaters : public Behaviour {
     }
     s_.sigma = sigma;
     s_.maxStep = maxStepFraction_ > 0 ? maxStepFraction_ : 0.25 * sigma;
-    device_ = acquireDevice(backendName_.empty() ? ctx.backend : backend_, ctx.device);
+    device_ = common_.device(ctx);
     energies_.clear();
   }
 
@@ -100,12 +86,11 @@ class DistributeFloaters : public Behaviour {
   std::map<std::string, std::vector<double>> series() const override { return {{"energy", energies_}}; }
 
  private:
-  std::string iso_, backendName_, where_;
+  SurfaceFollowing common_;
   double rateDecay_ = 0.95, rate_ = 0.5;
-  double isoValue_ = -1, sigma_ = 0, tolerance_ = 0, maxStepFraction_ = 0, lastMotion_ = 0;
+  double sigma_ = 0, tolerance_ = 0, maxStepFraction_ = 0, lastMotion_ = 0;
   int64_t steps_ = 25, maxSteps_ = 1000, done_steps_ = 0;
   FloaterSettings s_;
-  Backend backend_ = Backend::Auto;
   ComputeDevice* device_ = nullptr;
   const Volume* volume_ = nullptr;
   CellGrid grid_;

@@ -15,4 +15,11 @@ struct DeviceVolume {
 
 DeviceVolume deviceVolume(ComputeDevice& dev, const Volume& vol);
 
+// Makes buf hold at least `bytes`, reallocating (with room to spare) only to
+// grow: per-step buffers then cost no allocation after the first step.
+inline void reserveBuffer(DeviceBuffer& buf, ComputeDevice& dev, size_t bytes, cl_mem_flags flags) {
+  if (buf.get() && buf.size() >= bytes) return;
+  buf = DeviceBuffer(dev, bytes + bytes / 4, flags);
+}
+
 }  // namespace vf

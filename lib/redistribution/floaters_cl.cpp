@@ -24,15 +24,10 @@ struct Workspace {
   ComputeDevice* device = nullptr;
 };
 
-// Makes buf hold at least `bytes`, reallocating only to grow.
-void reserve(DeviceBuffer& buf, ComputeDevice& dev, size_t bytes, cl_mem_flags flags) {
-  if (buf.get() && buf.size() >= bytes) return;
-  buf = DeviceBuffer(dev, bytes + bytes / 4, flags);
-}
 
 template <class T>
 void upload(DeviceBuffer& buf, ComputeDevice& dev, const std::vector<T>& v) {
-  reserve(buf, dev, v.size() * sizeof(T), CL_MEM_READ_ONLY);
+  reserveBuffer(buf, dev, v.size() * sizeof(T), CL_MEM_READ_ONLY);
   buf.write(v);
 }
 
@@ -65,10 +60,10 @@ FloaterStepResult floatersStepOpenCL(ComputeDevice& dev, const FloaterSettings& 
   for (int c = 0; c < 7; ++c) upload(ws.soa[c], dev, ws.hostSoa[c]);
   upload(ws.sortedIndex, dev, order);
   upload(ws.blockStart, dev, grid.blockStart());
-  reserve(ws.outPos, dev, n * sizeof(cl_float4), CL_MEM_WRITE_ONLY);
-  reserve(ws.outNormal, dev, n * sizeof(cl_float4), CL_MEM_WRITE_ONLY);
-  reserve(ws.outEnergy, dev, n * sizeof(float), CL_MEM_WRITE_ONLY);
-  reserve(ws.outMotion, dev, n * sizeof(float), CL_MEM_WRITE_ONLY);
+  reserveBuffer(ws.outPos, dev, n * sizeof(cl_float4), CL_MEM_WRITE_ONLY);
+  reserveBuffer(ws.outNormal, dev, n * sizeof(cl_float4), CL_MEM_WRITE_ONLY);
+  reserveBuffer(ws.outEnergy, dev, n * sizeof(float), CL_MEM_WRITE_ONLY);
+  reserveBuffer(ws.outMotion, dev, n * sizeof(float), CL_MEM_WRITE_ONLY);
 
   const cl_int4 gdims{{grid.dims()[0], grid.dims()[1], grid.dims()[2], 0}};
   const cl_float4 gorigin{{grid.origin()[0], grid.origin()[1], grid.origin()[2], 0.0f}};

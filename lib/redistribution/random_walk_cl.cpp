@@ -15,10 +15,6 @@ struct Workspace {
   ComputeDevice* device = nullptr;
 };
 
-void reserve(DeviceBuffer& buf, ComputeDevice& dev, size_t bytes, cl_mem_flags flags) {
-  if (buf.get() && buf.size() >= bytes) return;
-  buf = DeviceBuffer(dev, bytes + bytes / 4, flags);
-}
 
 void pack(const std::vector<Vec3f>& v, std::vector<cl_float4>& out) {
   out.resize(v.size());
@@ -42,11 +38,11 @@ double randomStepOpenCL(ComputeDevice& dev, const RandomWalkSettings& s, const V
   pack(pos, ws.hostPos);
   pack(normal, ws.hostNormal);
   const size_t bytes4 = n * sizeof(cl_float4);
-  reserve(ws.pos, dev, bytes4, CL_MEM_READ_ONLY);
-  reserve(ws.normal, dev, bytes4, CL_MEM_READ_ONLY);
-  reserve(ws.outPos, dev, bytes4, CL_MEM_WRITE_ONLY);
-  reserve(ws.outNormal, dev, bytes4, CL_MEM_WRITE_ONLY);
-  reserve(ws.outMotion, dev, n * sizeof(float), CL_MEM_WRITE_ONLY);
+  reserveBuffer(ws.pos, dev, bytes4, CL_MEM_READ_ONLY);
+  reserveBuffer(ws.normal, dev, bytes4, CL_MEM_READ_ONLY);
+  reserveBuffer(ws.outPos, dev, bytes4, CL_MEM_WRITE_ONLY);
+  reserveBuffer(ws.outNormal, dev, bytes4, CL_MEM_WRITE_ONLY);
+  reserveBuffer(ws.outMotion, dev, n * sizeof(float), CL_MEM_WRITE_ONLY);
   ws.pos.write(ws.hostPos);
   ws.normal.write(ws.hostNormal);
   cl_kernel k = dev.kernel("volume_sampling.cl+random.cl+random_walk.cl", "random_walk_step");
