@@ -76,6 +76,10 @@ class DistributeFloaters : public Behaviour {
     return tolerance_ > 0 && done_steps_ > 0 && lastMotion_ < tolerance_ * s_.sigma;
   }
 
+  double fractionDone() const override {
+    return double(done_steps_) / double(steps_ > 0 ? steps_ : maxSteps_);
+  }
+
   std::string report() const override {
     std::ostringstream o;
     o << done_steps_ << " steps on " << (device_ ? "OpenCL" : "C++ reference") << ", σ=" << s_.sigma;

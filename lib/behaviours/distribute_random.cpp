@@ -46,6 +46,7 @@ class DistributeRandom : public Behaviour {
   }
 
   bool done() const override { return done_ >= steps_; }
+  double fractionDone() const override { return double(done_) / double(steps_); }
   std::string report() const override {
     std::ostringstream o;
     o << done_ << " steps on " << (device_ ? "OpenCL" : "C++ reference") << ", last mean move " << motion_;

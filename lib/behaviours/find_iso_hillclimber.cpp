@@ -66,6 +66,7 @@ class FindIsoHillclimber : public Behaviour {
   }
 
   bool done() const override { return finished_; }
+  double fractionDone() const override { return double(steps_) / double(maxSteps_); }
 
   std::string report() const override {
     std::ostringstream o;

@@ -49,7 +49,10 @@ void runScripts(Scene& scene, const Volume& volume, const RunOptions& opt, Progr
       auto& step = spec.script[k];
       progress.begin(spec.swarm.name + ": " + step.type);
       step.behaviour->init(spec.swarm, ctx);
-      while (!step.behaviour->done()) step.behaviour->step(spec.swarm, ctx);
+      while (!step.behaviour->done()) {
+        step.behaviour->step(spec.swarm, ctx);
+        progress.update(step.behaviour->fractionDone());
+      }
       std::string r = step.behaviour->report();
       progress.end(r.empty() ? std::to_string(spec.swarm.size()) + " flies" : r);
       if (opt.afterStep) opt.afterStep(spec, k);

@@ -47,6 +47,8 @@ class Behaviour {
   virtual bool done() const = 0;
   // One line for the run summary ("58367 flies", "25 steps, energy ...").
   virtual std::string report() const { return ""; }
+  // 0..1 for progress displays; behaviours that finish in one step keep 0.
+  virtual double fractionDone() const { return 0.0; }
   // Named per-step series for quality reports (e.g. "energy").
   virtual std::map<std::string, std::vector<double>> series() const { return {}; }
 };
