@@ -84,3 +84,14 @@ TEST(Volume, IsoOutsideTheDataRangeIsRejected) {
                        {"scene.toml:3", "outside the data range"});
   test::expectBadInput([] { IsoValue::parse("fifty"); }, {"fifty", "not a number"});
 }
+
+TEST(Volume, WorldPositionsGoThroughTheFileTransform) {
+  VoxelData d = ramp(6, 5, 4, Vec3d(2.0, 1.0, 3.0));
+  d.origin = Vec3d(10, 20, 30);
+  d.direction = openvdb::math::Mat3d(1, 0, 0, 0, -1, 0, 0, 0, -1);  // y and z flipped, as LIDC2.mha
+  Volume vol(std::move(d));
+  const Vec3d ijk(2.5, 1.25, 2.0);
+  const Vec3d world(10 + 2.5 * 2.0, 20 - 1.25 * 1.0, 30 - 2.0 * 3.0);
+  EXPECT_NEAR((vol.windowToWorld(vol.indexToWindow(ijk)) - world).length(), 0.0, 1e-9);
+  EXPECT_FLOAT_EQ(vol.valueAtWorld(world), vol.valueIndex(ijk[0], ijk[1], ijk[2]));
+}

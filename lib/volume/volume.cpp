@@ -150,6 +150,10 @@ Vec3d Volume::windowToWorld(const Vec3d& w) const {
   return volumeGrid(*this)->indexToWorld(windowToIndex(w));
 }
 
+Vec3d Volume::worldToWindow(const Vec3d& world) const {
+  return indexToWindow(volumeGrid(*this)->worldToIndex(world));
+}
+
 float Volume::valueIndex(double x, double y, double z) const {
   const double mx = double(dims_[0] - 1), my = double(dims_[1] - 1), mz = double(dims_[2] - 1);
   x = std::clamp(x, 0.0, mx);

@@ -75,11 +75,14 @@ class Volume {
   Vec3d windowToIndex(const Vec3d& w) const;
   Vec3d indexToWindow(const Vec3d& ijk) const;
   Vec3d windowToWorld(const Vec3d& w) const;
+  // Through the grid's index-to-world transform (spacing, origin, orientation).
+  Vec3d worldToWindow(const Vec3d& world) const;
 
   // Trilinear sampling in window coordinates, clamped to the grid so any
   // position is safe. gradient() is d(value)/d(window) by central differences
   // of the interpolant, one voxel apart.
   float value(const Vec3d& w) const;
+  float valueAtWorld(const Vec3d& world) const { return value(worldToWindow(world)); }
   Vec3d gradient(const Vec3d& w) const;
   // Sampling in continuous index coordinates (the hot-path primitive).
   float valueIndex(double x, double y, double z) const;
