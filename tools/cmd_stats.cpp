@@ -26,20 +26,21 @@ void printRows(const std::vector<Row>& rows, bool json) {
     for (size_t i = 0; i < rows.size(); ++i) {
       const auto& r = rows[i];
       std::printf("  {\"swarm\": %s, \"after\": %s, \"particles\": %zu, \"surface_error_mean\": %s, "
-                  "\"surface_error_max\": %s, \"nn_mean\": %s, \"nn_cv\": %s, \"isolated\": %zu, \"outside\": %zu, \"energy\": %s}%s\n",
+                  "\"surface_error_max\": %s, \"surface_error_p99\": %s, \"nn_mean\": %s, \"nn_cv\": %s, \"isolated\": %zu, \"outside\": %zu, \"energy\": %s}%s\n",
                   jsonString(r.swarm).c_str(), jsonString(r.after).c_str(), r.q.particles,
                   jsonNumber(r.q.surfaceErrorMean).c_str(), jsonNumber(r.q.surfaceErrorMax).c_str(),
+                  jsonNumber(r.q.surfaceErrorP99).c_str(),
                   jsonNumber(r.q.nnMean).c_str(), jsonNumber(r.q.nnCv).c_str(), r.q.isolated, r.q.outside,
                   jsonArray(r.energy).c_str(), i + 1 < rows.size() ? "," : "");
     }
     std::printf("]\n");
     return;
   }
-  std::printf("%-12s %-22s %10s %12s %12s %10s %7s\n", "swarm", "after", "particles", "surf_err_mean",
-              "surf_err_max", "nn_mean", "nn_cv");
+  std::printf("%-12s %-22s %10s %13s %12s %12s %10s %7s\n", "swarm", "after", "particles", "surf_err_mean",
+              "surf_err_p99", "surf_err_max", "nn_mean", "nn_cv");
   for (const auto& r : rows) {
-    std::printf("%-12s %-22s %10zu %12.4f %12.4f %10.6f %7.4f\n", r.swarm.c_str(), r.after.c_str(), r.q.particles,
-                r.q.surfaceErrorMean, r.q.surfaceErrorMax, r.q.nnMean, r.q.nnCv);
+    std::printf("%-12s %-22s %10zu %13.4f %12.4f %12.4f %10.6f %7.4f\n", r.swarm.c_str(), r.after.c_str(),
+                r.q.particles, r.q.surfaceErrorMean, r.q.surfaceErrorP99, r.q.surfaceErrorMax, r.q.nnMean, r.q.nnCv);
     if (!r.energy.empty())
       std::printf("%12s energy per step: %g -> %g (%zu steps)\n", "", r.energy.front(), r.energy.back(),
                   r.energy.size());

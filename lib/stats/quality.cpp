@@ -1,5 +1,6 @@
 #include "stats/quality.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -53,6 +54,10 @@ SwarmQuality measureSwarm(const Swarm& s, const Volume& vol, double iso, int thr
     ++counted;
   }
   q.surfaceErrorMean = se / double(n);
+  std::vector<double> sorted(err);
+  const size_t k = std::min(n - 1, size_t(0.99 * double(n)));
+  std::nth_element(sorted.begin(), sorted.begin() + long(k), sorted.end());
+  q.surfaceErrorP99 = sorted[k];
   if (counted) {
     q.nnMean = sum / double(counted);
     const double var = std::max(0.0, sum2 / double(counted) - q.nnMean * q.nnMean);

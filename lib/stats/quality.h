@@ -13,6 +13,9 @@ namespace vf {
 struct SwarmQuality {
   size_t particles = 0;
   double surfaceErrorMean = 0, surfaceErrorMax = 0;  // voxels
+  // The max is a first-order estimate that explodes where ∇F nearly
+  // vanishes; the 99th percentile is the robust figure.
+  double surfaceErrorP99 = 0;
   double nnMean = 0, nnCv = 0;                       // window units, ratio
   size_t isolated = 0;  // flies with no neighbour within the search radius
   size_t outside = 0;   // flies outside the data's window box
