@@ -49,11 +49,20 @@ void CellGrid::build(const std::vector<Vec3f>& positions, float cell, int thread
     std::vector<uint32_t> fill(rowStart_.begin(), rowStart_.end() - 1);
     for (size_t i = 0; i < n; ++i) sortedIndex_[fill[rowOfFly_[i]]++] = uint32_t(i);
   }
-  // ...then each short row by x cell, keeping fly order among equals.
+  // ...then each row by x cell, keeping fly order among equals. Rows on a
+  // surface are short, and an insertion sort needs no scratch allocation.
   parallelFor(rows, threads, [&](size_t b, size_t e) {
-    for (size_t r = b; r < e; ++r)
-      std::stable_sort(sortedIndex_.begin() + rowStart_[r], sortedIndex_.begin() + rowStart_[r + 1],
-                       [&](uint32_t a, uint32_t c) { return cellXOfFly_[a] < cellXOfFly_[c]; });
+    for (size_t r = b; r < e; ++r) {
+      uint32_t* row = sortedIndex_.data() + rowStart_[r];
+      const size_t len = rowStart_[r + 1] - rowStart_[r];
+      for (size_t x = 1; x < len; ++x) {
+        const uint32_t fly = row[x];
+        const int32_t key = cellXOfFly_[fly];
+        size_t y = x;
+        for (; y > 0 && cellXOfFly_[row[y - 1]] > key; --y) row[y] = row[y - 1];
+        row[y] = fly;
+      }
+    }
   });
   // Block offsets: per row, the first fly at or past each block's x cell.
   blocksPerRow_ = (dims_[0] + kBlock - 1) / kBlock;
