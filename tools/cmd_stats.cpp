@@ -69,8 +69,15 @@ void addStats(CLI::App& app, Common& common) {
       Row r{s.swarm.name, std::to_string(k + 1) + ":" + s.script[k].type, {}, {}};
       double iso = s.swarm.isoNormalised >= 0 ? s.swarm.isoNormalised : 0.5;
       r.q = measureSwarm(s.swarm, volume, iso, threads);
-      auto series = s.script[k].behaviour->series();
-      if (series.count("energy")) r.energy = series["energy"];
+      // The energy of the latest step up to k that has one (a Freeze after
+      // DistributeFloaters keeps its series visible).
+      for (size_t j = k + 1; j-- > 0;) {
+        auto series = s.script[j].behaviour->series();
+        if (series.count("energy")) {
+          r.energy = series["energy"];
+          break;
+        }
+      }
       rows.push_back(std::move(r));
     };
     if (*each) opt.afterStep = measure;
