@@ -163,3 +163,15 @@ TEST(Cli, StatsAndBenchReportTheirFields) {
     EXPECT_NE(b.out.find(key), std::string::npos) << key << " in " << b.out;
   EXPECT_EQ(run("bench particles -q --volume " + dir + "/missing.vti").code, 2);
 }
+
+TEST(Cli, BackendChoiceAndMissingDevice) {
+  std::string dir = test::scratchDir();
+  std::string scene = std::string(VF_SOURCE_DIR) + "/samples/sphere-floaters.toml";
+  Result ref = run("render -q --backend reference " + scene + " --out " + dir + "/ref");
+  ASSERT_EQ(ref.code, 0) << ref.err;
+  Result bad = run("render -q --backend opencl --device nosuchdevice " + scene + " --out " + dir + "/bad");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("nosuchdevice"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir + "/bad"));
+  EXPECT_EQ(run("render -q --backend cuda " + scene).code, 2);
+}
