@@ -91,6 +91,12 @@ TEST(Scene, MissingAndInvalidFields) {
   test::expectBadInput([&] { buildScene(s, vol); }, {"s.toml:17", "outside the data range"});
 }
 
+TEST(Scene, MissingVolumeFileNamesTheSceneLineAndTheFile) {
+  Scene s = parseSceneText(replace(kValid, "phantom = \"sphere\"\nsize = 32", "file = \"no/such.nrrd\""), "s.toml", "/tmp");
+  Progress quiet(true);
+  test::expectBadInput([&] { loadSceneVolume(s, quiet); }, {"s.toml:3", "/tmp/no/such.nrrd", "cannot open"});
+}
+
 TEST(Scene, DefaultSceneParses) {
   Scene s = parseSceneText(defaultSceneText(), "<default scene>", "");
   EXPECT_EQ(s.volume.phantom, "head");

@@ -25,7 +25,13 @@ Volume loadSceneVolume(const Scene& scene, Progress& progress) {
       badInput(scene.volume.location + ": [volume]: " + e.what());
     }
   } else {
-    data = loadVoxelData(scene.volume.file, scene.volume.grid);
+    try {
+      data = loadVoxelData(scene.volume.file, scene.volume.grid);
+    } catch (const Error& e) {
+      // Say which scene line asked for the file, then what is wrong with it.
+      if (e.kind() != ErrorKind::BadInput) throw;
+      badInput(scene.volume.location + ": [volume]: " + e.what());
+    }
   }
   Volume v(std::move(data));
   progress.end(v.source() + " " + std::to_string(v.dims()[0]) + "x" + std::to_string(v.dims()[1]) + "x" +

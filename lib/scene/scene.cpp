@@ -29,7 +29,7 @@ void parseVolume(Scene& s, const toml::table* t) {
   s.volume.grid = p.getString("grid", "", "grid name inside a .vdb file");
   s.volume.phantom = p.getString("phantom", "", "synthetic volume: head, sphere, cylinder, torus");
   s.volume.phantomSize = int(p.getInt("size", 128, "phantom resolution (voxels per side)"));
-  s.volume.location = p.location("");
+  s.volume.location = p.location(t && t->contains("file") ? "file" : "phantom");
   p.checkAllUsed();
   if (file.empty() == s.volume.phantom.empty())
     p.fail(file.empty() ? "" : "phantom", "give exactly one of 'file' or 'phantom'");
