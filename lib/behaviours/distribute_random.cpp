@@ -3,6 +3,7 @@
 // random tangent direction for a number of steps, reprojecting each time. No
 // even distribution is promised. OpenCL kernel when a device is available,
 // else the C++ reference; the random numbers depend only on (seed, step, fly).
+#include <memory>
 #include <sstream>
 
 #include "core/random.h"
@@ -38,11 +39,21 @@ class DistributeRandom : public Behaviour {
 
   void step(Swarm& swarm, RunContext& ctx) override {
     s_.stream = streamId("DistributeRandom", ctx.swarmIndex * 1000003ULL + uint64_t(done_));
-    motion_ = device_ ? randomStepOpenCL(*device_, s_, ctx.volume, swarm.position, swarm.normal, next_, nextNormal_)
-                      : randomStepReference(s_, ctx.volume, swarm.position, swarm.normal, next_, nextNormal_, ctx.threads);
+    ++done_;
+    if (device_) {
+      // The flies stay on the device between steps; the swarm is written
+      // back after the last one.
+      if (!onDevice_) onDevice_ = std::make_unique<RandomWalkOnDevice>(*device_, ctx.volume, swarm.position, swarm.normal);
+      onDevice_->step(s_);
+      if (done()) {
+        motion_ = onDevice_->download(swarm.position, swarm.normal);
+        onDevice_.reset();
+      }
+      return;
+    }
+    motion_ = randomStepReference(s_, ctx.volume, swarm.position, swarm.normal, next_, nextNormal_, ctx.threads);
     swarm.position.swap(next_);
     swarm.normal.swap(nextNormal_);
-    ++done_;
   }
 
   bool done() const override { return done_ >= steps_; }
@@ -60,6 +71,7 @@ class DistributeRandom : public Behaviour {
   RandomWalkSettings s_;
   ComputeDevice* device_ = nullptr;
   std::vector<Vec3f> next_, nextNormal_;
+  std::unique_ptr<RandomWalkOnDevice> onDevice_;
 };
 
 }  // namespace

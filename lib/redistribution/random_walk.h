@@ -5,6 +5,7 @@
 // randomStepOpenCL runs kernels/random_walk.cl and must agree with it.
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "volume/volume.h"
@@ -31,5 +32,22 @@ double randomStepReference(const RandomWalkSettings& s, const Volume& vol, const
 double randomStepOpenCL(ComputeDevice& dev, const RandomWalkSettings& s, const Volume& vol,
                         const std::vector<Vec3f>& pos, const std::vector<Vec3f>& normal,
                         std::vector<Vec3f>& newPos, std::vector<Vec3f>& newNormal);
+
+// Several steps with the flies kept on the device in between: the random
+// walk needs no host work per step, and the copies would otherwise cost as
+// much as the kernel. upload, step as often as needed, download.
+class RandomWalkOnDevice {
+ public:
+  RandomWalkOnDevice(ComputeDevice& dev, const Volume& vol, const std::vector<Vec3f>& pos,
+                     const std::vector<Vec3f>& normal);
+  ~RandomWalkOnDevice();
+  void step(const RandomWalkSettings& s);
+  // Copies the flies back; returns the last step's mean motion.
+  double download(std::vector<Vec3f>& pos, std::vector<Vec3f>& normal);
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 }  // namespace vf

@@ -1,66 +1,78 @@
-// randomStepOpenCL: runs kernels/random_walk.cl, which draws the same
-// counter-based numbers as the reference. Buffers persist between steps.
-#include <mutex>
-
+// The OpenCL random walk: kernels/random_walk.cl draws the same
+// counter-based numbers as the reference. RandomWalkOnDevice keeps the flies
+// in device buffers across steps (ping-pong), so a behaviour pays for one
+// upload and one download, not two copies per step.
 #include "redistribution/device_volume.h"
 #include "redistribution/random_walk.h"
 
 namespace vf {
 
-namespace {
-struct Workspace {
-  DeviceBuffer pos, normal, outPos, outNormal, outMotion;
-  std::vector<cl_float4> hostPos, hostNormal;
-  std::vector<float> motion;
-  ComputeDevice* device = nullptr;
+struct RandomWalkOnDevice::State {
+  ComputeDevice* dev;
+  DeviceVolume volume;
+  DeviceBuffer pos[2], normal[2], motion;
+  int current = 0;
+  size_t n = 0;
 };
 
-
-void pack(const std::vector<Vec3f>& v, std::vector<cl_float4>& out) {
-  out.resize(v.size());
-  for (size_t i = 0; i < v.size(); ++i) out[i] = {{v[i][0], v[i][1], v[i][2], 0.0f}};
+RandomWalkOnDevice::RandomWalkOnDevice(ComputeDevice& dev, const Volume& vol, const std::vector<Vec3f>& pos,
+                                       const std::vector<Vec3f>& normal)
+    : state_(new State) {
+  State& st = *state_;
+  st.dev = &dev;
+  st.volume = deviceVolume(dev, vol);
+  st.n = pos.size();
+  std::vector<cl_float4> p4(st.n), n4(st.n);
+  for (size_t i = 0; i < st.n; ++i) {
+    p4[i] = {{pos[i][0], pos[i][1], pos[i][2], 0.0f}};
+    n4[i] = {{normal[i][0], normal[i][1], normal[i][2], 0.0f}};
+  }
+  st.pos[0] = DeviceBuffer::copyOf(dev, p4);
+  st.normal[0] = DeviceBuffer::copyOf(dev, n4);
+  st.pos[1] = DeviceBuffer(dev, st.n * sizeof(cl_float4));
+  st.normal[1] = DeviceBuffer(dev, st.n * sizeof(cl_float4));
+  st.motion = DeviceBuffer(dev, st.n * sizeof(float));
 }
-}  // namespace
+
+RandomWalkOnDevice::~RandomWalkOnDevice() = default;
+
+void RandomWalkOnDevice::step(const RandomWalkSettings& s) {
+  State& st = *state_;
+  if (st.n == 0) return;
+  const int in = st.current, out = 1 - in;
+  cl_kernel k = st.dev->kernel("volume_sampling.cl+random.cl+random_walk.cl", "random_walk_step");
+  setKernelArgs(k, st.pos[in], st.normal[in], cl_ulong(s.seed), cl_ulong(s.stream), *st.volume.values, st.volume.dims,
+                st.volume.indexPerWindow, cl_float(s.maxStep), cl_float(s.iso), cl_float(s.damping),
+                cl_int(s.reprojections), st.pos[out], st.normal[out], st.motion, cl_uint(st.n));
+  st.dev->run(k, st.n);
+  st.current = out;
+}
+
+double RandomWalkOnDevice::download(std::vector<Vec3f>& pos, std::vector<Vec3f>& normal) {
+  State& st = *state_;
+  pos.resize(st.n);
+  normal.resize(st.n);
+  if (st.n == 0) return 0.0;
+  std::vector<cl_float4> p4(st.n), n4(st.n);
+  std::vector<float> motion(st.n);
+  st.pos[st.current].read(p4);
+  st.normal[st.current].read(n4);
+  st.motion.read(motion);
+  double total = 0.0;
+  for (size_t i = 0; i < st.n; ++i) {
+    pos[i] = Vec3f(p4[i].s[0], p4[i].s[1], p4[i].s[2]);
+    normal[i] = Vec3f(n4[i].s[0], n4[i].s[1], n4[i].s[2]);
+    total += motion[i];
+  }
+  return total / double(st.n);
+}
 
 double randomStepOpenCL(ComputeDevice& dev, const RandomWalkSettings& s, const Volume& vol,
                         const std::vector<Vec3f>& pos, const std::vector<Vec3f>& normal,
                         std::vector<Vec3f>& newPos, std::vector<Vec3f>& newNormal) {
-  static std::mutex mutex;
-  // Never destroyed: releasing OpenCL objects during exit can crash drivers.
-  static Workspace& ws = *new Workspace;
-  std::lock_guard<std::mutex> lock(mutex);
-  if (ws.device != &dev) ws = Workspace{}, ws.device = &dev;
-  const size_t n = pos.size();
-  newPos.resize(n);
-  newNormal.resize(n);
-  if (n == 0) return 0.0;
-  DeviceVolume dv = deviceVolume(dev, vol);
-  pack(pos, ws.hostPos);
-  pack(normal, ws.hostNormal);
-  const size_t bytes4 = n * sizeof(cl_float4);
-  reserveBuffer(ws.pos, dev, bytes4, CL_MEM_READ_ONLY);
-  reserveBuffer(ws.normal, dev, bytes4, CL_MEM_READ_ONLY);
-  reserveBuffer(ws.outPos, dev, bytes4, CL_MEM_WRITE_ONLY);
-  reserveBuffer(ws.outNormal, dev, bytes4, CL_MEM_WRITE_ONLY);
-  reserveBuffer(ws.outMotion, dev, n * sizeof(float), CL_MEM_WRITE_ONLY);
-  ws.pos.write(ws.hostPos);
-  ws.normal.write(ws.hostNormal);
-  cl_kernel k = dev.kernel("volume_sampling.cl+random.cl+random_walk.cl", "random_walk_step");
-  setKernelArgs(k, ws.pos, ws.normal, cl_ulong(s.seed), cl_ulong(s.stream), *dv.values, dv.dims, dv.indexPerWindow,
-                cl_float(s.maxStep), cl_float(s.iso), cl_float(s.damping), cl_int(s.reprojections), ws.outPos,
-                ws.outNormal, ws.outMotion, cl_uint(n));
-  dev.run(k, n);
-  ws.motion.resize(n);
-  ws.outPos.read(ws.hostPos);
-  ws.outNormal.read(ws.hostNormal);
-  ws.outMotion.read(ws.motion);
-  double total = 0.0;
-  for (size_t i = 0; i < n; ++i) {
-    newPos[i] = Vec3f(ws.hostPos[i].s[0], ws.hostPos[i].s[1], ws.hostPos[i].s[2]);
-    newNormal[i] = Vec3f(ws.hostNormal[i].s[0], ws.hostNormal[i].s[1], ws.hostNormal[i].s[2]);
-    total += ws.motion[i];
-  }
-  return total / double(n);
+  RandomWalkOnDevice walk(dev, vol, pos, normal);
+  walk.step(s);
+  return walk.download(newPos, newNormal);
 }
 
 }  // namespace vf
