@@ -106,13 +106,15 @@ __kernel void floaters_step(__global const float* X, __global const float* Y, __
         const float8 a = d * k;
         float8 cs;
         const float8 sn = vf_sin_cos_quarter8(a, &cs);
-        const float8 f = k * (1.0f - 1.0f / (sn * sn)) * inv;  // includes r's normalisation
+        // One division serves the three terms.
+        const float8 is = 1.0f / sn, is2 = is * is, cot = cs * is;
+        const float8 f = k * (1.0f - is2) * inv;  // includes r's normalisation
         const float8 zero = (float8)(0.0f);
-        en += select(zero, cs / sn + a - halfPi, ok);
+        en += select(zero, cot + a - halfPi, ok);
         vx -= select(zero, rx * f, ok);
         vy -= select(zero, ry * f, ok);
         vz -= select(zero, rz * f, ok);
-        st += select(zero, select(k * k * 2.0f * cs / (sn * sn * sn), (float8)(floorStiffness), d < floorDistance), ok);
+        st += select(zero, select(k * k * 2.0f * cot * is2, (float8)(floorStiffness), d < floorDistance), ok);
       }
     }
   const float3 v = vs + (float3)(vf_sum8(vx), vf_sum8(vy), vf_sum8(vz));
