@@ -172,6 +172,18 @@ std::vector<uint8_t> inflateStream(const std::string& file, const uint8_t* data,
   return out;
 }
 
+std::string applyDirectionColumns(VoxelData& v, openvdb::math::Mat3d m) {
+  for (int i = 0; i < 3; ++i) {
+    const double len = m.col(i).length();
+    if (!(len > 1e-12) || !std::isfinite(len)) return "axis " + std::to_string(i) + " has zero or non-finite length";
+    m.setCol(i, m.col(i) / len);
+    v.spacing[i] *= len;
+  }
+  if (std::abs(m.det()) < 1e-6) return "is singular (axis directions are parallel)";
+  v.direction = m;
+  return "";
+}
+
 void finaliseRanges(VoxelData& v) {
   if (v.values.size() != v.voxelCount())
     internalError(v.source + ": loader produced " + std::to_string(v.values.size()) +

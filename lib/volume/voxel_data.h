@@ -65,6 +65,12 @@ std::vector<uint8_t> inflateStream(const std::string& file, const uint8_t* data,
 // True when the bytes start with the gzip magic number.
 bool looksGzipped(const uint8_t* data, size_t size);
 
+// Sets v.direction to the unit columns of m and multiplies v.spacing by the
+// column lengths, so index-to-world stays exact while `direction` is a
+// rotation. Returns "" or the problem ("axis 1 has zero length", "axes are
+// parallel") for the caller to report with its own location.
+std::string applyDirectionColumns(VoxelData& v, openvdb::math::Mat3d m);
+
 // Fills formatRange when unset and checks values for NaN/Inf.
 void finaliseRanges(VoxelData& v);
 

@@ -239,15 +239,9 @@ void checkChannels(const Header& h) {
 
 // Column lengths of a non-unit direction matrix are folded into the spacing,
 // so the index-to-world mapping is kept exactly while `direction` stays unit.
-void setDirection(const Header& h, const Field& f, openvdb::math::Mat3d m, VoxelData& v) {
-  for (int i = 0; i < 3; ++i) {
-    const double len = m.col(i).length();
-    if (!(len > 1e-12)) badField(h, f, "has a zero direction for axis " + std::to_string(i));
-    m.setCol(i, m.col(i) / len);
-    v.spacing[i] *= len;
-  }
-  if (std::abs(m.det()) < 1e-6) badField(h, f, "is singular (axis directions are parallel)");
-  v.direction = m;
+void setDirection(const Header& h, const Field& f, const openvdb::math::Mat3d& m, VoxelData& v) {
+  const std::string problem = applyDirectionColumns(v, m);
+  if (!problem.empty()) badField(h, f, problem);
 }
 
 void readGeometry(const Header& h, VoxelData& v) {

@@ -566,15 +566,9 @@ void readGeometry(const Context& c, const pugi::xml_node& image, const Extent& w
     const std::vector<double> m = numberAttr(c, image, "Direction", 9);
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) d(i, j) = m[3 * i + j];
-    for (int i = 0; i < 3; ++i) {
-      const double len = d.col(i).length();
-      if (!(len > 1e-12)) bad(c, image, "Direction has a zero column " + std::to_string(i));
-      d.setCol(i, d.col(i) / len);
-      v.spacing[i] *= len;
-    }
-    if (std::abs(d.det()) < 1e-6) bad(c, image, "Direction is singular");
+    const std::string problem = applyDirectionColumns(v, d);
+    if (!problem.empty()) bad(c, image, "Direction: " + problem);
   }
-  v.direction = d;
   // Our voxel (0,0,0) is the extent's first point, not index (0,0,0).
   const openvdb::math::Vec3d first(whole[0] * v.spacing[0], whole[2] * v.spacing[1],
                                    whole[4] * v.spacing[2]);
