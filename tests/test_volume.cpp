@@ -95,3 +95,17 @@ TEST(Volume, WorldPositionsGoThroughTheFileTransform) {
   EXPECT_NEAR((vol.windowToWorld(vol.indexToWindow(ijk)) - world).length(), 0.0, 1e-9);
   EXPECT_FLOAT_EQ(vol.valueAtWorld(world), vol.valueIndex(ijk[0], ijk[1], ijk[2]));
 }
+
+TEST(Volume, PatientRotationConvertsTheFileSpaceToLps) {
+  VoxelData d = ramp(4, 4, 4, Vec3d(1.0));
+  d.space = "RAS";  // NIfTI: +x right, +y anterior
+  Volume ras(std::move(d));
+  // Index +x points to the subject's right in RAS, which is -x in LPS.
+  const Vec3d x = ras.patientRotation() * Vec3d(1, 0, 0);
+  const Vec3d y = ras.patientRotation() * Vec3d(0, 1, 0);
+  EXPECT_NEAR(x[0], -1.0, 1e-12);
+  EXPECT_NEAR(y[1], -1.0, 1e-12);
+  EXPECT_NEAR((ras.patientRotation() * Vec3d(0, 0, 1))[2], 1.0, 1e-12);
+  Volume lps(ramp(4, 4, 4, Vec3d(1.0)));
+  EXPECT_NEAR((lps.patientRotation() * Vec3d(1, 0, 0))[0], 1.0, 1e-12);
+}
