@@ -1,6 +1,8 @@
 #include "volume/voxel_data.h"
 
+#include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <sstream>
@@ -181,6 +183,25 @@ std::string applyDirectionColumns(VoxelData& v, openvdb::math::Mat3d m) {
   }
   if (std::abs(m.det()) < 1e-6) return "is singular (axis directions are parallel)";
   v.direction = m;
+  return "";
+}
+
+std::string parseAsciiSamples(const char* s, size_t count, float* out, const std::string& holder) {
+  size_t n = 0;
+  while (true) {
+    while (std::isspace(static_cast<unsigned char>(*s))) ++s;
+    if (!*s) break;
+    char* end = nullptr;
+    const double d = std::strtod(s, &end);
+    if (end == s)
+      return "ASCII data value " + std::to_string(n) + " is not a number: \"" +
+             std::string(s, std::min<size_t>(std::strlen(s), 20)) + "\"";
+    if (n == count) return "ASCII data has more values than " + holder + " holds (" + std::to_string(count) + ")";
+    out[n++] = static_cast<float>(d);
+    s = end;
+  }
+  if (n != count)
+    return "ASCII data truncated: " + std::to_string(n) + " values, " + holder + " needs " + std::to_string(count);
   return "";
 }
 

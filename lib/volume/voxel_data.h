@@ -71,6 +71,12 @@ bool looksGzipped(const uint8_t* data, size_t size);
 // parallel") for the caller to report with its own location.
 std::string applyDirectionColumns(VoxelData& v, openvdb::math::Mat3d m);
 
+// Reads exactly `count` whitespace-separated numbers from NUL-terminated
+// `text` into out. Returns "" or the problem (a value that is not a number,
+// too many or too few values, counted against `holder`, e.g. "DimSize") for
+// the caller to report with its own location.
+std::string parseAsciiSamples(const char* text, size_t count, float* out, const std::string& holder);
+
 // Fills formatRange when unset and checks values for NaN/Inf.
 void finaliseRanges(VoxelData& v);
 

@@ -328,25 +328,8 @@ size_t dataBegin(const Header& h, const std::string& file, size_t fileSize, size
 
 void decodeAscii(const std::string& file, const uint8_t* p, size_t size, size_t count, float* out) {
   const std::string text(reinterpret_cast<const char*>(p), size);
-  const char* s = text.c_str();
-  size_t n = 0;
-  while (true) {
-    while (std::isspace(static_cast<unsigned char>(*s))) ++s;
-    if (!*s) break;
-    char* end = nullptr;
-    const double d = std::strtod(s, &end);
-    if (end == s)
-      badInput(file, "ASCII data value " + std::to_string(n) + " is not a number: " +
-                         quoted(std::string(s, std::min<size_t>(std::strlen(s), 20))));
-    if (n == count)
-      badInput(file,
-               "ASCII data has more values than DimSize holds (" + std::to_string(count) + ")");
-    out[n++] = static_cast<float>(d);
-    s = end;
-  }
-  if (n != count)
-    badInput(file, "ASCII data truncated: " + std::to_string(n) + " values, DimSize needs " +
-                       std::to_string(count));
+  const std::string problem = parseAsciiSamples(text.c_str(), count, out, "DimSize");
+  if (!problem.empty()) badInput(file, problem);
 }
 
 std::vector<uint8_t> inflateData(const std::string& file, const uint8_t* p, size_t size,

@@ -385,26 +385,8 @@ void decodeBinary(const Context& c, const pugi::xml_node& n, ScalarType type, co
 }
 
 void decodeAscii(const Context& c, const pugi::xml_node& n, size_t count, float* out) {
-  const char* s = n.child_value();
-  size_t got = 0;
-  while (true) {
-    while (std::isspace(static_cast<unsigned char>(*s))) ++s;
-    if (!*s) break;
-    char* end = nullptr;
-    const double d = std::strtod(s, &end);
-    if (end == s)
-      bad(c, n,
-          "ascii value " + std::to_string(got) +
-              " is not a number: " + quoted(std::string(s, std::min<size_t>(std::strlen(s), 20))));
-    if (got == count)
-      bad(c, n, "ascii data has more values than its Extent holds (" + std::to_string(count) + ")");
-    out[got++] = static_cast<float>(d);
-    s = end;
-  }
-  if (got != count)
-    bad(c, n,
-        "ascii data truncated: " + std::to_string(got) + " values, its Extent needs " +
-            std::to_string(count));
+  const std::string problem = parseAsciiSamples(n.child_value(), count, out, "its Extent");
+  if (!problem.empty()) bad(c, n, problem);
 }
 
 void decodeAppended(const Context& c, const pugi::xml_node& n, ScalarType type, size_t count,
