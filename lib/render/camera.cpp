@@ -28,8 +28,8 @@ Camera::Camera(const CameraSettings& s, const Vec3d& extent, double w, double h,
   const double fit = 0.5 * std::min(w, h) * 0.95;
   if (s.perspective) {
     const double half = 0.5 * s.fovDeg * M_PI / 180.0;
-    distance_ = radius / std::sin(half);
-    // At the target's depth the sphere's radius maps to `fit` points.
+    distance_ = s.distance > 0 ? s.distance : radius / std::sin(half);
+    // At the target's depth the framing radius maps to `fit` points.
     scale_ = fit * s.zoom / (distance_ * std::tan(half));
   } else {
     distance_ = 4.0 * radius + 1.0;

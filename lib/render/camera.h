@@ -18,6 +18,10 @@ struct CameraSettings {
   double azimuthDeg = 0.0, elevationDeg = 0.0, zoom = 1.0;
   double rollDeg = 0.0;  // turns the picture about the view axis, counter-clockwise
   double fovDeg = 30.0;  // perspective only
+  // Eye distance from the window centre in window units; 0 frames the
+  // data's bounding sphere. Perspective only: an orthographic eye sits far
+  // outside the data whatever this says.
+  double distance = 0.0;
 };
 
 class Camera {
@@ -37,6 +41,12 @@ class Camera {
   // Page points per window unit at the target's depth.
   double scale() const { return scale_; }
   const Vec3d& forward() const { return forward_; }
+  const Vec3d& right() const { return right_; }
+  const Vec3d& up() const { return up_; }
+  const Vec3d& eye() const { return eye_; }
+  const Vec3d& target() const { return target_; }
+  bool perspective() const { return s_.perspective; }
+  const CameraSettings& settings() const { return s_; }
   double pageWidth() const { return width_; }
   double pageHeight() const { return height_; }
 
