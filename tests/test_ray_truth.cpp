@@ -1,0 +1,546 @@
+// The ray-cast visibility truth: the mesh lies on the trilinear iso-surface
+// (probed with rays, since the mesh is only reachable through them), stops at
+// the data's box without caps, and hides exactly what a closed surface hides
+// on the sphere, on nested spheres and on a shell, orthographic and
+// perspective, whatever the thread count. On the real scans: the tolerance
+// experiment behind defaultTruthTolerance, and timings.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <vector>
+
+#include "core/random.h"
+#include "render/camera.h"
+#include "test_support.h"
+#include "visibility/ray_truth.h"
+#include "volume/loaders/loaders.h"
+#include "volume/phantom.h"
+#include "volume/volume.h"
+
+namespace vf {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// A camera whose eye lies in direction `toEye` (window axes, unit) from the
+// window centre; `distance` 0 frames the data (perspective) or puts the eye
+// at infinity (orthographic).
+Camera cameraTowards(const Volume& v, const Vec3d& toEye, bool perspective, double distance = 0.0) {
+  // Camera angles are given in the patient frame.
+  const Vec3d d = v.patientRotation() * toEye;
+  CameraSettings s;
+  s.perspective = perspective;
+  s.distance = distance;
+  s.elevationDeg = std::asin(std::clamp(d[2], -1.0, 1.0)) * 180.0 / kPi;
+  s.azimuthDeg = std::atan2(d[0], -d[1]) * 180.0 / kPi;
+  return Camera(s, v.windowExtent(), 500, 500, v.patientRotation());
+}
+
+// A perspective camera with its eye at `eye` (window coordinates).
+Camera eyeAt(const Volume& v, const Vec3d& eye) {
+  const Vec3d offset = eye - v.windowExtent() * 0.5;
+  const double distance = offset.length();
+  EXPECT_GT(distance, 1e-6);
+  return cameraTowards(v, offset / distance, true, distance);
+}
+
+Vec3d randomUnit(uint64_t seed, uint64_t i) {
+  const double z = 2.0 * uniform01(seed, 1, i) - 1.0, phi = 2.0 * kPi * uniform01(seed, 2, i);
+  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+  return Vec3d(r * std::cos(phi), r * std::sin(phi), z);
+}
+
+// Distance from `from` along unit `dir` to the first mesh crossing within
+// `length`, by bisection on the ray's start (a ray starting beyond the last
+// crossing sees the eye placed at the segment's end); NaN when the segment
+// crosses nothing. Assumes at most one crossing on the segment.
+double firstCrossing(const IsoSurfaceTruth& truth, const Volume& v, const Vec3d& from, const Vec3d& dir,
+                     double length) {
+  const Camera cam = eyeAt(v, from + dir * length);
+  const std::vector<Vec3f> pos{Vec3f(from)};
+  const std::vector<uint8_t> one{1};
+  auto seen = [&](double start) { return truth.visible(pos, one, cam, start, 1)[0] != 0; };
+  if (seen(0.0)) return std::numeric_limits<double>::quiet_NaN();
+  double lo = 0.0, hi = length;
+  for (int k = 0; k < 24; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (seen(mid) ? hi : lo) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+struct SurfacePoints {
+  std::vector<Vec3f> position;
+  std::vector<Vec3d> normal;  // outward: towards lower values, as flies carry it
+};
+
+// Points on the trilinear iso-surface, as FindIsoHillclimber leaves flies but
+// tighter: random points in random surface-crossing cells, moved by Newton
+// steps until |F|/|∇F| < 0.01 voxel. Deterministic.
+SurfacePoints surfacePoints(const Volume& v, double iso, size_t count, uint64_t seed) {
+  const auto& d = v.dims();
+  const auto& dense = v.dense();
+  std::vector<size_t> cells;
+  auto at = [&](size_t i, size_t j, size_t k) { return dense[i + d[0] * (j + d[1] * k)]; };
+  for (size_t k = 0; k + 1 < d[2]; ++k)
+    for (size_t j = 0; j + 1 < d[1]; ++j)
+      for (size_t i = 0; i + 1 < d[0]; ++i) {
+        float lo = at(i, j, k), hi = lo;
+        for (int c = 1; c < 8; ++c) {
+          const float x = at(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1));
+          lo = std::min(lo, x);
+          hi = std::max(hi, x);
+        }
+        if (lo < iso && hi >= iso) cells.push_back(i + d[0] * (j + d[1] * k));
+      }
+  SurfacePoints out;
+  if (cells.empty()) return out;
+  const double voxel = v.meanVoxelInWindow();
+  for (size_t n = 0; n < count; ++n) {
+    const size_t c = cells[size_t(uniform01(seed, 3, n) * double(cells.size()))];
+    Vec3d ijk(double(c % d[0]), double((c / d[0]) % d[1]), double(c / (d[0] * d[1])));
+    for (int a = 0; a < 3; ++a) ijk[a] += uniform01(seed, 4 + uint64_t(a), n);
+    Vec3d p = v.indexToWindow(ijk);
+    bool converged = false;
+    Vec3d g;
+    for (int it = 0; it < 30 && !converged; ++it) {
+      g = v.gradient(p);
+      const double gg = g.lengthSqr();
+      if (!(gg > 0.0)) break;
+      const double f = double(v.value(p)) - iso;
+      if (std::abs(f) / std::sqrt(gg) < 0.01 * voxel) {
+        converged = true;
+        break;
+      }
+      Vec3d step = g * (f / gg);
+      if (step.length() > voxel) step *= voxel / step.length();
+      p -= step;
+      for (int a = 0; a < 3; ++a) p[a] = std::clamp(p[a], 0.0, v.windowExtent()[a]);
+    }
+    if (!converged) continue;
+    out.position.push_back(Vec3f(p));
+    out.normal.push_back(-g / g.length());
+  }
+  return out;
+}
+
+const Volume& spherePhantom() {
+  static const Volume v(makePhantom(PhantomShape::Sphere, 64));
+  return v;
+}
+
+size_t count(const std::vector<uint8_t>& x) { return size_t(std::count(x.begin(), x.end(), uint8_t(1))); }
+
+// ---------------------------------------------------------------------------
+
+TEST(RayTruthMesh, SphereLiesOnTheAnalyticSurface) {
+  const Volume& v = spherePhantom();
+  const IsoSurfaceTruth truth(v, {0.5}, 2);
+  ASSERT_GT(truth.triangleCount(), 1000u);
+  const AnalyticShape s = analyticShape(PhantomShape::Sphere, 64);
+  const double voxel = v.meanVoxelInWindow(), a = 2.0 * voxel;
+  double worst = 0.0;
+  for (uint64_t i = 0; i < 300; ++i) {
+    const Vec3d u = randomUnit(7, i);
+    const double t = firstCrossing(truth, v, s.centre + u * (s.radius - a), u, 2.0 * a);
+    ASSERT_FALSE(std::isnan(t)) << "hole in the mesh towards " << u;
+    worst = std::max(worst, std::abs(t - a) / voxel);
+  }
+  std::printf("sphere: mesh radius within %.4f voxel of the analytic radius\n", worst);
+  EXPECT_LT(worst, 0.1);
+}
+
+TEST(RayTruthMesh, HeadFollowsTheTrilinearSurface) {
+  // The head's noise and thin bone make a rougher surface than the sphere.
+  const Volume v(makePhantom(PhantomShape::Head, 96));
+  for (double raw : {40.0, 150.0}) {
+    const double iso = v.toNormalised(raw);
+    const IsoSurfaceTruth truth(v, {iso}, 2);
+    const SurfacePoints sp = surfacePoints(v, iso, 400, 11);
+    ASSERT_GT(sp.position.size(), 350u);
+    const double voxel = v.meanVoxelInWindow(), a = voxel;
+    std::vector<double> err;
+    size_t holes = 0;
+    for (size_t i = 0; i < sp.position.size(); ++i) {
+      const Vec3d n = sp.normal[i];
+      const double t = firstCrossing(truth, v, Vec3d(sp.position[i]) - n * a, n, 2.0 * a);
+      if (std::isnan(t)) ++holes;
+      else err.push_back(std::abs(t - a) / voxel);
+    }
+    std::sort(err.begin(), err.end());
+    const double median = err[err.size() / 2], p95 = err[err.size() * 95 / 100], worst = err.back();
+    std::printf("head iso %.0f: |mesh - trilinear| along the normal: median %.3f, 95%% %.3f, max %.3f voxel; "
+                "%zu of %zu probes found no crossing within ±1 voxel\n",
+                raw, median, p95, worst, holes, sp.position.size());
+    EXPECT_LT(median, 0.05);
+    EXPECT_LT(p95, 0.25);
+    EXPECT_LE(holes, sp.position.size() / 100);
+  }
+}
+
+TEST(RayTruthMesh, StopsAtTheBorderWithoutCaps) {
+  // The cylinder runs through the volume along z: clamped sampling has no
+  // surface across its ends, so a ray along the axis leaves the data.
+  const Volume v(makePhantom(PhantomShape::Cylinder, 48));
+  const IsoSurfaceTruth truth(v, {0.5}, 1);
+  const double voxel = v.meanVoxelInWindow();
+  std::vector<Vec3f> onAxis;
+  for (double z : {0.1, 0.5, 0.9}) onAxis.push_back(Vec3f(0.5f, 0.5f, float(z)));
+  const std::vector<uint8_t> all(onAxis.size(), 1);
+  for (double zdir : {1.0, -1.0}) {
+    EXPECT_EQ(count(truth.visible(onAxis, all, cameraTowards(v, Vec3d(0, 0, zdir), false), 0.0, 1)), 3u);
+    EXPECT_EQ(count(truth.visible(onAxis, all, cameraTowards(v, Vec3d(0, 0, zdir), true), 0.0, 1)), 3u);
+  }
+  // ...while the wall reaches the end faces themselves, not half a voxel short.
+  std::vector<Vec3f> nearEnds;
+  for (double z : {0.2 * voxel, 1.0 - 0.2 * voxel}) nearEnds.push_back(Vec3f(0.5f, 0.5f, float(z)));
+  const std::vector<uint8_t> all4(nearEnds.size(), 1);
+  for (const Vec3d& side : {Vec3d(1, 0, 0), Vec3d(0, -1, 0), Vec3d(0.6, 0.8, 0)})
+    EXPECT_EQ(count(truth.visible(nearEnds, all4, cameraTowards(v, side, false), 0.0, 1)), 0u) << side;
+}
+
+// ---------------------------------------------------------------------------
+
+// Points on the analytic sphere with their normals, n·e for each, and the
+// truth's answer.
+struct SphereCase {
+  std::vector<Vec3f> position;
+  std::vector<double> facing;  // n·e
+  std::vector<uint8_t> seen;
+};
+SphereCase sphereCase(const IsoSurfaceTruth& truth, const Volume& v, double radius, const Camera& cam,
+                      size_t n, uint64_t seed, int threads = 1) {
+  SphereCase c;
+  const Vec3d centre(0.5, 0.5, 0.5);
+  for (size_t i = 0; i < n; ++i) {
+    const Vec3d u = randomUnit(seed, i);
+    const Vec3d p = centre + u * radius;
+    c.position.push_back(Vec3f(p));
+    c.facing.push_back(u.dot(cam.toEye(p)));
+  }
+  c.seen = truth.visible(c.position, std::vector<uint8_t>(n, 1), cam, defaultTruthTolerance(v), threads);
+  return c;
+}
+
+TEST(RayTruthSphere, FrontVisibleBackHidden) {
+  const Volume& v = spherePhantom();
+  const IsoSurfaceTruth truth(v, {0.5}, 2);
+  const double radius = analyticShape(PhantomShape::Sphere, 64).radius;
+  for (bool perspective : {false, true})
+    for (int view = 0; view < 6; ++view) {
+      const Camera cam = cameraTowards(v, randomUnit(99, uint64_t(view)), perspective);
+      const SphereCase c = sphereCase(truth, v, radius, cam, 4000, 5 + uint64_t(view));
+      size_t front = 0, frontSeen = 0, back = 0, backSeen = 0, rimSeen = 0, rim = 0;
+      for (size_t i = 0; i < c.seen.size(); ++i) {
+        if (c.facing[i] > 0.05) { ++front; frontSeen += c.seen[i]; }
+        else if (c.facing[i] < -0.05) { ++back; backSeen += c.seen[i]; }
+        else { ++rim; rimSeen += c.seen[i]; }
+      }
+      EXPECT_EQ(frontSeen, front) << (perspective ? "perspective" : "orthographic") << " view " << view;
+      EXPECT_EQ(backSeen, 0u) << (perspective ? "perspective" : "orthographic") << " view " << view;
+      if (view == 0)
+        std::printf("sphere, %s: front %zu/%zu seen, back %zu/%zu seen, rim |n.e|<=0.05 %zu/%zu seen\n",
+                    perspective ? "perspective" : "orthographic", frontSeen, front, backSeen, back, rimSeen,
+                    rim);
+    }
+}
+
+TEST(RayTruthSphere, SameAnswerForAnyThreadCount) {
+  const Volume& v = spherePhantom();
+  const double radius = analyticShape(PhantomShape::Sphere, 64).radius;
+  const IsoSurfaceTruth one(v, {0.5}, 1), two(v, {0.5}, 2);
+  EXPECT_EQ(one.triangleCount(), two.triangleCount());
+  // Points a quarter voxel either side of the surface, including the rim,
+  // so that answers hinge on single triangles.
+  std::vector<Vec3f> pos;
+  for (size_t i = 0; i < 20000; ++i)
+    pos.push_back(Vec3f(Vec3d(0.5) + randomUnit(3, i) * (radius + (i % 2 ? 0.25 : -0.25) / 63.0)));
+  const std::vector<uint8_t> all(pos.size(), 1);
+  for (bool perspective : {false, true}) {
+    const Camera cam = cameraTowards(v, Vec3d(0.3, -0.8, 0.52).unit(), perspective);
+    const auto ref = one.visible(pos, all, cam, 0.0, 1);
+    EXPECT_GT(count(ref), 0u);
+    EXPECT_LT(count(ref), pos.size());
+    for (int t : {2, 3, 7}) EXPECT_EQ(one.visible(pos, all, cam, 0.0, t), ref) << t << " threads";
+    EXPECT_EQ(two.visible(pos, all, cam, 0.0, 2), ref) << "BVH built on 2 threads";
+  }
+}
+
+// A volume of `size`^3 whose value falls linearly from 1 at the centre to 0
+// at radius 0.5 (window units), so iso-value x is the sphere of radius
+// 0.5 (1 - x).
+Volume radialRamp(size_t size) {
+  VoxelData d;
+  d.dims = {size, size, size};
+  d.type = ScalarType::Float32;
+  d.source = "radial ramp";
+  d.values.resize(size * size * size);
+  const double h = 1.0 / double(size - 1);
+  for (size_t k = 0; k < size; ++k)
+    for (size_t j = 0; j < size; ++j)
+      for (size_t i = 0; i < size; ++i) {
+        const Vec3d p(double(i) * h - 0.5, double(j) * h - 0.5, double(k) * h - 0.5);
+        d.values[i + size * (j + size * k)] = float(std::clamp(1.0 - 2.0 * p.length(), 0.0, 1.0));
+      }
+  return Volume(std::move(d));
+}
+
+TEST(RayTruthNested, InnerSphereNeverSeenThroughTheOuter) {
+  const Volume v = radialRamp(64);
+  // Float data is normalised over its own range, whose top (the voxel
+  // nearest the centre) is a little below 1.
+  const double innerIso = v.toNormalised(0.6), outerIso = v.toNormalised(0.3);  // radii 0.2 and 0.35
+  const IsoSurfaceTruth inner(v, {innerIso}, 1), outer(v, {outerIso}, 1), both(v, {innerIso, outerIso}, 2);
+  EXPECT_GT(inner.triangleCount(), 0u);
+  EXPECT_EQ(both.triangleCount(), inner.triangleCount() + outer.triangleCount());
+  for (bool perspective : {false, true})
+    for (int view = 0; view < 4; ++view) {
+      const Camera cam = cameraTowards(v, randomUnit(41, uint64_t(view)), perspective);
+      const SphereCase in = sphereCase(both, v, 0.2, cam, 3000, 17);
+      EXPECT_EQ(count(in.seen), 0u) << "inner sphere seen, view " << view;
+      // Alone, the inner sphere's front is seen: the outer one hides it.
+      const SphereCase alone = sphereCase(inner, v, 0.2, cam, 3000, 17);
+      size_t front = 0, frontSeen = 0;
+      for (size_t i = 0; i < alone.seen.size(); ++i)
+        if (alone.facing[i] > 0.05) { ++front; frontSeen += alone.seen[i]; }
+      EXPECT_EQ(frontSeen, front);
+      // And the outer sphere's front is seen with the inner one inside it.
+      const SphereCase out = sphereCase(both, v, 0.35, cam, 3000, 19);
+      for (size_t i = 0; i < out.seen.size(); ++i) {
+        if (out.facing[i] > 0.05) EXPECT_EQ(out.seen[i], 1) << i;
+        if (out.facing[i] < -0.05) EXPECT_EQ(out.seen[i], 0) << i;
+      }
+    }
+}
+
+TEST(RayTruthNested, ShellHidesItsInnerWallFromEveryView) {
+  // Material between radius 0.2 and 0.35, one iso-value: the cavity's wall
+  // faces inwards and is never seen from outside.
+  const size_t size = 64;
+  VoxelData d;
+  d.dims = {size, size, size};
+  d.type = ScalarType::UInt8;
+  d.source = "shell";
+  d.values.resize(size * size * size);
+  const double h = 1.0 / double(size - 1);
+  for (size_t k = 0; k < size; ++k)
+    for (size_t j = 0; j < size; ++j)
+      for (size_t i = 0; i < size; ++i) {
+        const double r = (Vec3d(double(i), double(j), double(k)) * h - Vec3d(0.5)).length();
+        const double dist = std::max(r - 0.35, 0.2 - r) / h;  // voxels, negative in the material
+        d.values[i + size * (j + size * k)] = float(255.0 * std::clamp(0.5 - dist / 4.0, 0.0, 1.0));
+      }
+  const Volume v(std::move(d));
+  const IsoSurfaceTruth truth(v, {0.5}, 2);
+  for (bool perspective : {false, true})
+    for (int view = 0; view < 6; ++view) {
+      const Camera cam = cameraTowards(v, randomUnit(43, uint64_t(view)), perspective);
+      EXPECT_EQ(count(sphereCase(truth, v, 0.2, cam, 3000, 23).seen), 0u) << view;
+      const SphereCase out = sphereCase(truth, v, 0.35, cam, 3000, 29);
+      for (size_t i = 0; i < out.seen.size(); ++i)
+        if (out.facing[i] > 0.05) EXPECT_EQ(out.seen[i], 1) << i;
+    }
+}
+
+// ---------------------------------------------------------------------------
+
+TEST(RayTruthInput, NoSurfaceMeansNothingHidden) {
+  const Volume& v = spherePhantom();
+  for (const std::vector<double>& isos : {std::vector<double>{1.5}, std::vector<double>{}}) {
+    const IsoSurfaceTruth truth(v, isos, 1);
+    EXPECT_EQ(truth.triangleCount(), 0u);
+    const std::vector<Vec3f> pos{Vec3f(0.5f, 0.5f, 0.5f), Vec3f(0.1f, 0.2f, 0.3f), Vec3f(0.9f, 0.5f, 0.5f)};
+    const std::vector<uint8_t> cand{1, 0, 1};
+    for (bool perspective : {false, true})
+      EXPECT_EQ(truth.visible(pos, cand, cameraTowards(v, Vec3d(0, -1, 0), perspective), 0.01, 2),
+                (std::vector<uint8_t>{1, 0, 1}));
+  }
+}
+
+TEST(RayTruthInput, NonCandidatesAndBadArguments) {
+  const Volume& v = spherePhantom();
+  const IsoSurfaceTruth truth(v, {0.5}, 1);
+  const Camera cam = cameraTowards(v, Vec3d(0, -1, 0), false);
+  // Outside the sphere in front of it: seen when asked, 0 when not a candidate.
+  const std::vector<Vec3f> pos{Vec3f(0.5f, 0.1f, 0.5f), Vec3f(0.5f, 0.1f, 0.5f)};
+  EXPECT_EQ(truth.visible(pos, {1, 0}, cam, 0.0, 1), (std::vector<uint8_t>{1, 0}));
+  EXPECT_TRUE(truth.visible({}, {}, cam, 0.0, 2).empty());
+  test::expectBadInput([&] { truth.visible(pos, {1, 1}, cam, -0.1, 1); }, {"tolerance"});
+  test::expectBadInput([&] { truth.visible(pos, {1, 1}, cam, std::nan(""), 1); }, {"tolerance"});
+  test::expectBadInput([&] { IsoSurfaceTruth bad(v, {std::nan("")}, 1); }, {"iso-value"});
+  try {
+    truth.visible(pos, {1}, cam, 0.0, 1);
+    ADD_FAILURE() << "mismatched sizes accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::Internal);
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Real scans.
+
+struct Scan {
+  const char* file;
+  double isoRaw;
+};
+
+// The reference for the tolerance experiment. Within `near` window units of
+// the particle the trilinear field itself decides, sampled every 0.05 voxel
+// along the ray: hidden when the ray, having left the particle's surface
+// (F < 0), enters the material again (F > 0) before leaving the data's box;
+// beyond that the mesh decides (a ray starting at `near`), as mesh errors of
+// a few hundredths of a voxel no longer matter there. Returns 1 seen,
+// 0 hidden, 2 undecided: the ray never left the surface within a voxel (its
+// gradient normal disagrees with the field along the ray).
+std::vector<uint8_t> referenceVisible(const IsoSurfaceTruth& truth, const Volume& v, double iso,
+                                      const SurfacePoints& sp, const std::vector<uint8_t>& candidate,
+                                      const Camera& cam, double near) {
+  const double voxel = v.meanVoxelInWindow(), step = 0.05 * voxel;
+  std::vector<uint8_t> far = truth.visible(sp.position, candidate, cam, near, 2);
+  std::vector<uint8_t> out(sp.position.size(), 0);
+  const Vec3d box = v.windowExtent();
+  for (size_t i = 0; i < out.size(); ++i) {
+    if (!candidate[i]) continue;
+    const Vec3d p(sp.position[i]), e = cam.toEye(p);
+    bool left = false, entered = false;
+    for (double t = step; t <= near && !entered; t += step) {
+      const Vec3d q = p + e * t;
+      if (q[0] < 0 || q[1] < 0 || q[2] < 0 || q[0] > box[0] || q[1] > box[1] || q[2] > box[2]) break;
+      const double f = double(v.value(q)) - iso;
+      if (f < 0) left = true;
+      else if (left && f > 0) entered = true;
+      if (!left && t > voxel) break;
+    }
+    out[i] = !left ? 2 : entered ? 0 : far[i];
+  }
+  return out;
+}
+
+// The experiment behind kTruthToleranceVoxels: for front-facing points on
+// the surface (n·e > 0, the candidates the cone splatting hands over), how
+// often the mesh truth with a given start offset disagrees with the
+// reference. Too short an offset lets a point's own mesh hide it (falsely
+// hidden, mostly at grazing angles); too long a one steps over occluders
+// just in front of it (falsely seen).
+// Returns the total disagreement (%) per offset.
+std::vector<double> toleranceSweep(const char* name, const Volume& v, double iso,
+                                   const std::vector<double>& offsets) {
+  const IsoSurfaceTruth truth(v, {iso}, 2);
+  const SurfacePoints sp = surfacePoints(v, iso, 40000, 31);
+  const double voxel = v.meanVoxelInWindow();
+  struct Tally { size_t hidden = 0, falseHidden = 0, falseSeen = 0, gFalseHidden = 0, gFalseSeen = 0; };
+  std::vector<Tally> tally(offsets.size());
+  size_t decided = 0, undecided = 0, grazing = 0, refHidden = 0;
+  for (int view = 0; view < 6; ++view) {
+    const Camera cam = cameraTowards(v, randomUnit(77, uint64_t(view)), view % 2 == 1);
+    std::vector<uint8_t> front(sp.position.size());
+    std::vector<double> facing(sp.position.size());
+    for (size_t i = 0; i < front.size(); ++i) {
+      facing[i] = sp.normal[i].dot(cam.toEye(Vec3d(sp.position[i])));
+      front[i] = facing[i] > 0;
+    }
+    const auto ref = referenceVisible(truth, v, iso, sp, front, cam, 6.0 * voxel);
+    for (size_t i = 0; i < ref.size(); ++i)
+      if (front[i]) {
+        if (ref[i] == 2) { ++undecided; continue; }
+        ++decided;
+        refHidden += ref[i] == 0;
+        grazing += facing[i] < 0.1;
+      }
+    for (size_t o = 0; o < offsets.size(); ++o) {
+      const auto seen = truth.visible(sp.position, front, cam, offsets[o] * voxel, 2);
+      for (size_t i = 0; i < seen.size(); ++i) {
+        if (!front[i] || ref[i] == 2) continue;
+        Tally& t = tally[o];
+        t.hidden += !seen[i];
+        const bool fh = !seen[i] && ref[i] == 1, fs = seen[i] && ref[i] == 0;
+        t.falseHidden += fh;
+        t.falseSeen += fs;
+        if (facing[i] < 0.1) { t.gFalseHidden += fh; t.gFalseSeen += fs; }
+      }
+    }
+  }
+  auto pc = [](size_t a, size_t b) { return b ? 100.0 * double(a) / double(b) : 0.0; };
+  std::printf("%s: %zu points x 6 views (3 orthographic, 3 perspective), %zu front-facing decided "
+              "(%.1f%% hidden by the reference), %zu undecided; %% of them:\n",
+              name, sp.position.size(), decided, pc(refHidden, decided), undecided);
+  std::printf("  offset(vox)  hidden  falsely-hidden  falsely-seen   total | grazing n.e<0.1 (%zu): f-hidden f-seen\n",
+              grazing);
+  std::vector<double> total;
+  for (size_t o = 0; o < offsets.size(); ++o) {
+    const Tally& t = tally[o];
+    total.push_back(pc(t.falseHidden + t.falseSeen, decided));
+    std::printf("  %10.2f  %6.2f  %14.3f  %12.3f  %6.3f | %8.3f %7.3f\n", offsets[o], pc(t.hidden, decided),
+                pc(t.falseHidden, decided), pc(t.falseSeen, decided), pc(t.falseHidden + t.falseSeen, decided),
+                pc(t.gFalseHidden, grazing), pc(t.gFalseSeen, grazing));
+  }
+  return total;
+}
+
+TEST(RayTruthTolerance, Sweep) {
+  const std::vector<double> offsets{0.0, 0.05, 0.1, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 4.0};
+  const size_t chosen = size_t(std::find(offsets.begin(), offsets.end(), kTruthToleranceVoxels) - offsets.begin());
+  ASSERT_LT(chosen, offsets.size());
+  // The default stays near the best offset on every surface, and far better
+  // than starting rays at the particle.
+  auto check = [&](const char* name, const Volume& v, double iso) {
+    const std::vector<double> total = toleranceSweep(name, v, iso, offsets);
+    const double best = *std::min_element(total.begin(), total.end());
+    EXPECT_LE(total[chosen], best + 0.25) << name;
+    EXPECT_LT(total[chosen], 0.5 * total[0]) << name;
+  };
+  const Volume head(makePhantom(PhantomShape::Head, 128));
+  check("head phantom 128, skin (raw 40)", head, head.toNormalised(40));
+  check("head phantom 128, bone (raw 150)", head, head.toNormalised(150));
+  for (const Scan& s : {Scan{"bonsai.vti", 50}, Scan{"LIDC2.mha", 180}}) {
+    const std::string path = test::sharedData(s.file);
+    if (path.empty()) {
+      std::printf("%s absent from %s: its sweep is skipped\n", s.file, VF_SHARED_DATA);
+      continue;
+    }
+    const Volume v(loadVoxelData(path, ""));
+    check(s.file, v, v.toNormalised(s.isoRaw));
+  }
+}
+
+void timeScan(const std::string& path, double isoRaw) {
+  const Volume v(loadVoxelData(path, ""));
+  const double iso = v.toNormalised(isoRaw);
+  SurfacePoints sp = surfacePoints(v, iso, 320000, 13);
+  ASSERT_GE(sp.position.size(), 250000u);
+  sp.position.resize(250000);
+  sp.normal.resize(250000);
+  const std::vector<uint8_t> all(sp.position.size(), 1);
+  for (int threads : {1, 2}) {
+    const IsoSurfaceTruth truth(v, {iso}, threads);
+    ASSERT_GT(truth.triangleCount(), 0u);
+    for (bool perspective : {false, true}) {
+      const Camera cam = cameraTowards(v, Vec3d(0.3, -0.8, 0.52).unit(), perspective);
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto seen = truth.visible(sp.position, all, cam, defaultTruthTolerance(v), threads);
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::printf("%s iso %.0f, %d thread(s): %zu triangles, mesh %.2f s, BVH %.2f s; %s %zu rays %.3f s = "
+                  "%.2f M rays/s, %.1f%% seen\n",
+                  path.c_str(), isoRaw, threads, truth.triangleCount(), truth.meshSeconds(), truth.bvhSeconds(),
+                  perspective ? "perspective" : "orthographic", seen.size(), s, double(seen.size()) / s / 1e6,
+                  100.0 * double(count(seen)) / double(seen.size()));
+    }
+  }
+}
+
+TEST(RayTruthTiming, Bonsai) {
+  VF_REQUIRE_SHARED(path, "bonsai.vti");
+  timeScan(path, 50);
+}
+
+TEST(RayTruthTiming, Lidc2) {
+  VF_REQUIRE_SHARED(path, "LIDC2.mha");
+  timeScan(path, 180);
+}
+
+}  // namespace
+}  // namespace vf
