@@ -3,7 +3,7 @@
 // the same for any thread count.
 #include <toml++/toml.h>
 
-#include "swarm/plugin.h"
+#include "behaviours/behaviour.h"
 #include "test_support.h"
 #include "volume/phantom.h"
 #include "volume/volume.h"
@@ -14,7 +14,8 @@ namespace {
 Swarm locate(const Volume& vol, const std::string& iso, double step, int threads, uint64_t seed = 1) {
   toml::table t{{"iso", iso}, {"step", step}};
   Params p(&t, "test", "bruteforce");
-  auto b = makeBehaviour("InitIsoBruteforce", p, BuildContext{&vol});
+  auto b = makeBehaviour("InitIsoBruteforce", p);
+  b->prepare(vol);
   Swarm s;
   RunContext ctx{vol};
   ctx.threads = threads;
@@ -64,7 +65,7 @@ TEST(InitIsoBruteforce, RejectsBadParameters) {
   Volume vol(makePhantom(PhantomShape::Sphere, 16));
   auto build = [&](toml::table t) {
     Params p(&t, "scene.toml", "swarm \"s\" script step 1");
-    makeBehaviour("InitIsoBruteforce", p, BuildContext{&vol});
+    makeBehaviour("InitIsoBruteforce", p)->prepare(vol);
   };
   test::expectBadInput([&] { build(toml::table{{"step", 0.01}}); }, {"scene.toml", "missing required key 'iso'"});
   test::expectBadInput([&] { build(toml::table{{"iso", 100}, {"step", -0.01}}); }, {"'step' must be positive"});

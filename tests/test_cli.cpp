@@ -61,7 +61,7 @@ TEST(Cli, DemoRendersTheHeadWithOneSvgPathPerDot) {
   Progress quiet(true);
   Volume vol = loadSceneVolume(s, quiet);
   runScripts(s, vol, RunOptions{}, quiet);
-  Drawing d = visualise(s, vol);
+  Drawing d = renderView(s, vol, sceneViews(s, vol).front(), 2);
   ASSERT_GT(d.dotCount(), 5000u);
   std::string svg = readFileText(dir + "/head.svg");
   EXPECT_EQ(countOf(svg, "<path "), d.dotCount());

@@ -8,7 +8,7 @@
 #include "redistribution/floaters.h"
 #include "redistribution/random_walk.h"
 #include "stats/quality.h"
-#include "swarm/plugin.h"
+#include "behaviours/behaviour.h"
 #include "test_support.h"
 #include "volume/loaders/loaders.h"
 #include "volume/phantom.h"
@@ -25,7 +25,8 @@ struct BehaviourRun {
 void apply(const std::string& type, toml::table t, const Volume& vol, Swarm& s, int threads = 2,
            BehaviourRun* out = nullptr) {
   Params p(&t, "test", type);
-  auto b = makeBehaviour(type, p, BuildContext{&vol});
+  auto b = makeBehaviour(type, p);
+  b->prepare(vol);
   RunContext ctx{vol};
   ctx.threads = threads;
   b->init(s, ctx);
@@ -174,7 +175,7 @@ TEST(Redistribution, BadParametersAreClearErrors) {
   const Volume& vol = sphere();
   auto build = [&](const std::string& type, toml::table t) {
     Params p(&t, "scene.toml", "swarm \"s\" script step 2");
-    makeBehaviour(type, p, BuildContext{&vol});
+    makeBehaviour(type, p)->prepare(vol);
   };
   test::expectBadInput([&] { build("DistributeFloaters", toml::table{{"sigma", -0.1}}); }, {"scene.toml", "'sigma' must be positive"});
   test::expectBadInput([&] { build("DistributeFloaters", toml::table{{"steps", 0}}); }, {"'steps' must not be 0"});

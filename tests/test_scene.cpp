@@ -44,8 +44,8 @@ TEST(Scene, ValidSceneParsesAndRuns) {
   EXPECT_EQ(s.volume.phantom, "sphere");
   EXPECT_DOUBLE_EQ(s.camera.azimuthDeg, 20.0);
   ASSERT_EQ(s.swarms.size(), 1u);
-  EXPECT_EQ(s.swarms[0].swarm.name, "ball");
-  EXPECT_NEAR(s.swarms[0].swarm.colour.r, 128 / 255.0, 1e-9);
+  EXPECT_EQ(s.swarms[0].style.name, "ball");
+  EXPECT_NEAR(s.swarms[0].style.colour.r, 128 / 255.0, 1e-9);
   ASSERT_EQ(s.swarms[0].script.size(), 2u);
   EXPECT_EQ(s.swarms[0].script[1].type, "Freeze");
   EXPECT_EQ(s.output.files.size(), 2u);
@@ -53,7 +53,7 @@ TEST(Scene, ValidSceneParsesAndRuns) {
   Volume vol = loadSceneVolume(s, quiet);
   runScripts(s, vol, RunOptions{}, quiet);
   EXPECT_GT(s.swarms[0].swarm.size(), 500u);
-  Drawing d = visualise(s, vol);
+  Drawing d = renderView(s, vol, sceneViews(s, vol).front(), 2);
   // Roughly half the sphere faces the eye.
   EXPECT_GT(d.dotCount(), s.swarms[0].swarm.size() / 3);
   EXPECT_LT(d.dotCount(), s.swarms[0].swarm.size() * 2 / 3);
@@ -66,11 +66,11 @@ TEST(Scene, MisspeltKeysNameTheKeyTheTableAndTheLine) {
                        {"s.toml:14", "swarm \"ball\"", "unknown key 'color'", "colour"});
   test::expectBadInput([] { parseSceneText(replace(kValid, "type = \"Freeze\"", "type = \"Freez\""), "s.toml", ""); },
                        {"s.toml:20", "unknown behaviour 'Freez'", "Freeze"});
-  // Plugin keys are checked once the plugin is built against the volume.
-  Scene s = parseSceneText(replace(kValid, "step = 0.04", "setp = 0.04"), "s.toml", "");
-  Progress quiet(true);
-  Volume vol = loadSceneVolume(s, quiet);
-  test::expectBadInput([&] { buildScene(s, vol); }, {"s.toml:18", "InitIsoBruteforce", "unknown key 'setp'"});
+  // Plugin keys are checked when the scene is parsed, before any volume loads.
+  test::expectBadInput([] { parseSceneText(replace(kValid, "step = 0.04", "setp = 0.04"), "s.toml", ""); },
+                       {"s.toml:18", "InitIsoBruteforce", "unknown key 'setp'"});
+  test::expectBadInput([] { parseSceneText(replace(kValid, "radius = 1.0", "raduis = 1.0"), "s.toml", ""); },
+                       {"s.toml:23", "visualiser (Dots)", "unknown key 'raduis'"});
 }
 
 TEST(Scene, MissingAndInvalidFields) {
@@ -88,7 +88,7 @@ TEST(Scene, MissingAndInvalidFields) {
   Scene s = parseSceneText(replace(kValid, "iso = \"50%\"", "iso = \"150%\""), "s.toml", "");
   Progress quiet(true);
   Volume vol = loadSceneVolume(s, quiet);
-  test::expectBadInput([&] { buildScene(s, vol); }, {"s.toml:17", "outside the data range"});
+  test::expectBadInput([&] { prepareScene(s, vol); }, {"s.toml:17", "outside the data range"});
 }
 
 TEST(Scene, MissingVolumeFileNamesTheSceneLineAndTheFile) {

@@ -17,8 +17,9 @@
 #include "commands.h"
 #include "core/error.h"
 #include "core/parallel.h"
+#include "bench_support.h"
 #include "json.h"
-#include "swarm/plugin.h"
+#include "behaviours/behaviour.h"
 #include "volume/loaders/loaders.h"
 
 namespace vf::cli {
@@ -32,43 +33,6 @@ struct BenchArgs {
   uint64_t seed = 1;
   bool json = false, skipReference = false;
 };
-
-std::string defaultBenchVolume() {
-  namespace fs = std::filesystem;
-  std::vector<fs::path> candidates;
-  if (const char* env = std::getenv("VF_SHARED_DATA")) candidates.push_back(fs::path(env) / "bonsai.vti");
-  std::error_code ec;
-  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  // build/volumeflies → <project>/../shared/data
-  if (!ec) candidates.push_back(exe.parent_path().parent_path().parent_path() / "shared/data/bonsai.vti");
-  candidates.push_back(fs::path("../shared/data/bonsai.vti"));
-  for (const auto& c : candidates)
-    if (fs::exists(c)) return c.lexically_normal().string();
-  badInput("bench: the default scan ../shared/data/bonsai.vti was not found; give --volume FILE");
-}
-
-double peakMb() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return double(u.ru_maxrss) / 1024.0;
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
-
-using Clock = std::chrono::steady_clock;
-
-// Runs one behaviour to completion on `swarm`, returning seconds.
-double runBehaviour(const std::string& type, toml::table t, Swarm& swarm, const Volume& vol, RunContext& ctx) {
-  Params p(&t, "bench", type);
-  auto b = makeBehaviour(type, p, BuildContext{&vol});
-  const auto start = Clock::now();
-  b->init(swarm, ctx);
-  while (!b->done()) b->step(swarm, ctx);
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 struct Row {
   double dx = 0, particles = 0, locate = 0, floaters = 0, floatersRef = 0, random = 0, randomRef = 0, peak = 0;
@@ -160,6 +124,7 @@ void addBench(CLI::App& app, Common& common) {
   c->add_flag("--skip-reference", a->skipReference, "time the OpenCL path only");
   c->add_flag("--json", a->json, "machine-readable output");
   c->callback([a, &common] { runBench(*a, common); });
+  addVisibilityBench(bench, common);
 }
 
 }  // namespace vf::cli

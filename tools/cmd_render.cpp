@@ -12,6 +12,20 @@ namespace vf::cli {
 
 namespace {
 
+// "skin 20311 of 58367 seen, bone 4410 of 30112 seen, 1181x1181 buffer" or "no filtering".
+std::string describeVisibility(const Scene& scene, const ViewVisibility& seen) {
+  std::string out;
+  for (size_t i = 0; i < scene.swarms.size(); ++i) {
+    if (!scene.swarms[i].filter.enabled) continue;
+    size_t n = 0;
+    for (uint8_t l : seen.labels[i]) n += l == 1;
+    out += (out.empty() ? "" : ", ") + scene.swarms[i].style.name + " " + std::to_string(n) + " of " +
+           std::to_string(seen.labels[i].size()) + " seen";
+  }
+  if (out.empty()) return "no swarm filters";
+  return out + ", " + std::to_string(seen.width) + "x" + std::to_string(seen.height) + " ID buffer";
+}
+
 void renderScene(Scene scene, const RenderArgs& a, const Common& common) {
   Progress progress(common.quiet);
   RunOptions opt = toRunOptions(a);
@@ -19,8 +33,12 @@ void renderScene(Scene scene, const RenderArgs& a, const Common& common) {
   for (const auto& f : scene.output.files) outputPath(scene, f, opt);
   Volume volume = loadSceneVolume(scene, progress);
   runScripts(scene, volume, opt, progress);
+  const View view = sceneViews(scene, volume).front();
+  progress.begin("visibility");
+  const ViewVisibility seen = sceneVisibility(scene, view, opt.threads);
+  progress.end(describeVisibility(scene, seen));
   progress.begin("visualise");
-  Drawing d = visualise(scene, volume);
+  Drawing d = visualise(scene, volume, view, seen);
   progress.end(std::to_string(d.dotCount()) + " dots");
   progress.begin("write");
   auto written = writeOutputs(scene, d, opt);
@@ -70,21 +88,17 @@ void addRender(CLI::App& app, Common& common) {
 void addList(CLI::App& app, Common&) {
   auto* c = app.add_subcommand("list", "behaviours and visualisers with their parameters and defaults");
   c->callback([] {
-    auto show = [](const char* kind, const auto& entries, auto build) {
+    auto show = [](const char* kind, const auto& registry) {
       std::printf("%s:\n", kind);
-      for (const auto& [name, e] : entries) {
+      for (const auto& [name, e] : registry.entries()) {
         std::printf("  %s — %s\n", name.c_str(), e.description.c_str());
-        Params p(nullptr, "", name);
-        build(name, p);
-        for (const auto& q : p.queried())
+        for (const auto& q : registry.parameters(name))
           std::printf("      %-18s %-10s default %-10s %s\n", q.key.c_str(), q.type.c_str(),
                       q.defaultValue.c_str(), q.help.c_str());
       }
     };
-    show("behaviours", BehaviourRegistry::instance().entries(),
-         [](const std::string& n, Params& p) { BehaviourRegistry::instance().find(n)->create(p, {}); });
-    show("visualisers", VisualiserRegistry::instance().entries(),
-         [](const std::string& n, Params& p) { VisualiserRegistry::instance().find(n)->create(p, {}); });
+    show("behaviours", behaviourRegistry());
+    show("visualisers", visualiserRegistry());
   });
 }
 

@@ -66,7 +66,7 @@ void addStats(CLI::App& app, Common& common) {
     const int threads = resolveThreads(a->threads);
     std::vector<Row> rows;
     auto measure = [&](const SwarmSpec& s, size_t k) {
-      Row r{s.swarm.name, std::to_string(k + 1) + ":" + s.script[k].type, {}, {}};
+      Row r{s.style.name, std::to_string(k + 1) + ":" + s.script[k].type, {}, {}};
       double iso = s.swarm.isoNormalised >= 0 ? s.swarm.isoNormalised : 0.5;
       r.q = measureSwarm(s.swarm, volume, iso, threads);
       // The energy of the latest step up to k that has one (a Freeze after

@@ -3,9 +3,13 @@
 #pragma once
 #include <CLI/CLI.hpp>
 
+#include <chrono>
+
 #include "scene/runner.h"
 
 namespace vf::cli {
+
+using Clock = std::chrono::steady_clock;
 
 struct Common {
   bool quiet = false;
@@ -27,5 +31,6 @@ void addRender(CLI::App& app, Common& common);
 void addList(CLI::App& app, Common& common);
 void addStats(CLI::App& app, Common& common);
 void addBench(CLI::App& app, Common& common);
+void addCheckVisibility(CLI::App& app, Common& common);
 
 }  // namespace vf::cli

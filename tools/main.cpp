@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   vf::cli::addList(app, common);
   vf::cli::addStats(app, common);
   vf::cli::addBench(app, common);
+  vf::cli::addCheckVisibility(app, common);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

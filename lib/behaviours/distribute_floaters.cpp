@@ -9,8 +9,8 @@
 
 #include "neighbours/cell_grid.h"
 #include "redistribution/floaters.h"
-#include "redistribution/surface_params.h"
-#include "swarm/plugin.h"
+#include "behaviours/surface_following.h"
+#include "behaviours/behaviour.h"
 #include "volume/volume.h"
 
 namespace vf {
@@ -29,8 +29,7 @@ class DistributeFloaters : public Behaviour {
     s_.stiffnessFloor = p.getDouble("stiffness_floor", 0.5, "pair distance (fraction of σ) below which the Newton step stops shrinking");
     maxStepFraction_ = p.getDouble("max_step", 0.0, "longest move per step, fraction of the window; 0 = 0.25·σ");
     s_.sameSideOnly = p.getBool("same_side_only", false, "ignore neighbours whose normal faces away (other side of a thin sheet)");
-    if (c.documenting()) return;
-    volume_ = c.volume;
+    if (c.documenting) return;
     if (sigma_ < 0) p.fail("sigma", "'sigma' must be positive (or 0 for the default), got " + std::to_string(sigma_));
     if (steps_ == 0) p.fail("steps", "'steps' must not be 0 (positive = that many, negative = until max_steps)");
     if (maxSteps_ <= 0) p.fail("max_steps", "'max_steps' must be positive");
@@ -41,6 +40,8 @@ class DistributeFloaters : public Behaviour {
     if (maxStepFraction_ < 0) p.fail("max_step", "'max_step' must not be negative");
   }
 
+  void prepare(const Volume& v) override { common_.prepare(v); }
+
   void init(Swarm& swarm, RunContext& ctx) override {
     s_.iso = common_.isoFor(swarm);
     s_.damping = common_.damping;
@@ -48,7 +49,7 @@ class DistributeFloaters : public Behaviour {
     s_.rate = rate_;
     double sigma = sigma_;
     if (sigma == 0.0) {
-      const double dx = swarm.locationStep > 0 ? swarm.locationStep : 2.0 * volume_->meanVoxelInWindow();
+      const double dx = swarm.locationStep > 0 ? swarm.locationStep : 2.0 * ctx.volume.meanVoxelInWindow();
       sigma = std::sqrt(3.0) * dx;
     }
     s_.sigma = sigma;
@@ -96,7 +97,6 @@ class DistributeFloaters : public Behaviour {
   int64_t steps_ = 25, maxSteps_ = 1000, done_steps_ = 0;
   FloaterSettings s_;
   ComputeDevice* device_ = nullptr;
-  const Volume* volume_ = nullptr;
   CellGrid grid_;
   std::vector<Vec3f> next_, nextNormal_;
   std::vector<double> energies_;

@@ -8,8 +8,8 @@
 
 #include "core/random.h"
 #include "redistribution/random_walk.h"
-#include "redistribution/surface_params.h"
-#include "swarm/plugin.h"
+#include "behaviours/surface_following.h"
+#include "behaviours/behaviour.h"
 #include "volume/volume.h"
 
 namespace vf {
@@ -21,10 +21,14 @@ class DistributeRandom : public Behaviour {
     common_.read(p, c);
     steps_ = p.getInt("steps", 25, "number of steps");
     maxStepFraction_ = p.getDouble("max_step", 0.0, "longest move per step, fraction of the window; 0 = 0.5·Δx");
-    if (c.documenting()) return;
+    if (c.documenting) return;
     if (steps_ <= 0) p.fail("steps", "'steps' must be positive, got " + std::to_string(steps_));
     if (maxStepFraction_ < 0) p.fail("max_step", "'max_step' must not be negative");
-    voxel_ = c.volume->meanVoxelInWindow();
+  }
+
+  void prepare(const Volume& v) override {
+    common_.prepare(v);
+    voxel_ = v.meanVoxelInWindow();
   }
 
   void init(Swarm& swarm, RunContext& ctx) override {

@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "core/parallel.h"
-#include "swarm/plugin.h"
+#include "behaviours/behaviour.h"
 #include "volume/volume.h"
 
 namespace vf {
@@ -18,18 +18,19 @@ namespace {
 class FindIsoHillclimber : public Behaviour {
  public:
   FindIsoHillclimber(Params& p, const BuildContext& c) {
-    iso_ = p.getIsoText("iso", "", "required: iso-value to seek");
+    iso_ = IsoParam::read(p, "iso", "required: iso-value to seek");
     stepVoxels_ = p.getDouble("step", 0.5, "longest move per step, in voxels");
     tolerance_ = p.getDouble("tolerance", 0.05, "converged when |F|/|∇F| is below this many voxels");
     maxSteps_ = p.getInt("max_steps", 200, "steps before the unconverged flies count as stuck");
     removeStuck_ = p.getBool("remove_stuck", true, "remove flies that are stuck (flat regions, local extrema)");
-    if (c.documenting()) return;
-    if (iso_.empty()) p.fail("iso", "missing required key 'iso'");
-    isoValue_ = parseIso(p, "iso", iso_, *c.volume);
+    if (c.documenting) return;
+    if (!iso_.given) p.fail("iso", "missing required key 'iso'");
     if (!(stepVoxels_ > 0)) p.fail("step", "'step' must be positive");
     if (!(tolerance_ > 0)) p.fail("tolerance", "'tolerance' must be positive");
     if (maxSteps_ <= 0) p.fail("max_steps", "'max_steps' must be positive");
   }
+
+  void prepare(const Volume& v) override { isoValue_ = iso_.resolve(v); }
 
   void init(Swarm& swarm, RunContext& ctx) override {
     voxel_ = ctx.volume.meanVoxelInWindow();
@@ -91,7 +92,7 @@ class FindIsoHillclimber : public Behaviour {
     finished_ = true;
   }
 
-  std::string iso_;
+  IsoParam iso_;
   double isoValue_ = 0.5, stepVoxels_ = 0.5, tolerance_ = 0.05, voxel_ = 0.01;
   int64_t maxSteps_ = 200, steps_ = 0;
   bool removeStuck_ = true, finished_ = false;

@@ -1,6 +1,6 @@
 // Freeze (thesis A.1.2): the do-nothing behaviour that ends a swarm's script
 // while keeping its flies as they are.
-#include "swarm/plugin.h"
+#include "behaviours/behaviour.h"
 
 namespace vf {
 namespace {

@@ -8,9 +8,10 @@
 #include <cmath>
 #include <vector>
 
+#include "core/error.h"
 #include "core/parallel.h"
 #include "core/random.h"
-#include "swarm/plugin.h"
+#include "behaviours/behaviour.h"
 #include "volume/volume.h"
 
 namespace vf {
@@ -19,16 +20,20 @@ namespace {
 class InitIsoBruteforce : public Behaviour {
  public:
   InitIsoBruteforce(Params& p, const BuildContext& c) {
-    std::string iso = p.getIsoText("iso", "", "required: raw number, \"N%\" of the format range, or \"N normalised\"");
+    isoParam_ = IsoParam::read(p, "iso", "required: raw number, \"N%\" of the format range, or \"N normalised\"");
     step_ = p.getDouble("step", 0.01, "lattice step Δx as a fraction of the window");
     append_ = p.getBool("append", false, "keep existing flies instead of replacing them");
-    if (c.documenting()) return;
-    if (iso.empty()) p.fail("iso", "missing required key 'iso'");
-    iso_ = parseIso(p, "iso", iso, *c.volume);
+    if (c.documenting) return;
+    if (!isoParam_.given) p.fail("iso", "missing required key 'iso'");
     if (!(step_ > 0.0)) p.fail("step", "'step' must be positive, got " + std::to_string(step_));
-    Vec3d n = c.volume->windowExtent() / step_ + Vec3d(1.0);
+    stepSite_ = p.site("step");
+  }
+
+  void prepare(const Volume& v) override {
+    iso_ = isoParam_.resolve(v);
+    Vec3d n = v.windowExtent() / step_ + Vec3d(1.0);
     if (n[0] * n[1] * n[2] > 4.0e9)
-      p.fail("step", "'step' " + std::to_string(step_) + " would sample more than 4e9 lattice points");
+      badInput(stepSite_ + ": 'step' " + std::to_string(step_) + " would sample more than 4e9 lattice points");
   }
 
   void step(Swarm& swarm, RunContext& ctx) override {
@@ -95,6 +100,8 @@ class InitIsoBruteforce : public Behaviour {
   std::string report() const override { return std::to_string(created_) + " flies"; }
 
  private:
+  IsoParam isoParam_;
+  std::string stepSite_;
   double iso_ = 0.5, step_ = 0.01;
   bool append_ = false, done_ = false;
   size_t created_ = 0;

@@ -3,7 +3,7 @@
 // come from counter-based streams keyed by fly index, so they are the same
 // for any thread count.
 #include "core/random.h"
-#include "swarm/plugin.h"
+#include "behaviours/behaviour.h"
 #include "volume/volume.h"
 
 namespace vf {
@@ -14,7 +14,7 @@ class InitRandomPositions : public Behaviour {
   InitRandomPositions(Params& p, const BuildContext& c) {
     count_ = p.getInt("count", 10000, "number of flies to create");
     append_ = p.getBool("append", false, "keep existing flies instead of replacing them");
-    if (!c.documenting() && (count_ <= 0 || count_ > 100000000))
+    if (!c.documenting && (count_ <= 0 || count_ > 100000000))
       p.fail("count", "'count' must be between 1 and 100000000, got " + std::to_string(count_));
   }
 

@@ -42,6 +42,9 @@ class Params {
   const std::vector<ParamInfo>& queried() const { return queried_; }
   const std::string& where() const { return where_; }
   std::string location(const std::string& key) const;  // "file:line"
+  // "file:line: where", the prefix of this table's messages, for checks made
+  // after the table is gone.
+  std::string site(const std::string& key) const { return location(key) + ": " + where_; }
 
  private:
   const toml::node* node(const std::string& key, const std::string& type, const std::string& def,

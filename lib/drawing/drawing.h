@@ -2,10 +2,11 @@
 // consume. Units are page points (1/72 inch), y down. Layers keep each
 // swarm's primitives together in draw order.
 #pragma once
+#include <array>
 #include <string>
 #include <vector>
 
-#include "swarm/swarm.h"
+#include "drawing/colour.h"
 
 namespace vf {
 
@@ -20,8 +21,16 @@ struct Stroke {
   Colour colour;
 };
 
+// A filled closed polygon (the SplatCones inspection view).
+struct Fill {
+  std::vector<std::array<float, 2>> points;
+  Colour colour;
+};
+
+// Within a layer, fills are painted first, then dots, then strokes.
 struct Layer {
   std::string name;
+  std::vector<Fill> fills;
   std::vector<Dot> dots;
   std::vector<Stroke> strokes;
 };

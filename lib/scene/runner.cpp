@@ -6,7 +6,6 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/parallel.h"
-#include "render/camera.h"
 #include "volume/loaders/loaders.h"
 #include "volume/phantom.h"
 #include "writers/cairo_writer.h"
@@ -40,8 +39,8 @@ Volume loadSceneVolume(const Scene& scene, Progress& progress) {
 }
 
 void runScripts(Scene& scene, const Volume& volume, const RunOptions& opt, Progress& progress) {
-  progress.begin("build scene");
-  buildScene(scene, volume);
+  progress.begin("prepare scene");
+  prepareScene(scene, volume);
   progress.end(std::to_string(scene.swarms.size()) + " swarm(s)");
   RunContext ctx{volume};
   ctx.seed = opt.seed ? *opt.seed : scene.seed;
@@ -53,7 +52,7 @@ void runScripts(Scene& scene, const Volume& volume, const RunOptions& opt, Progr
     ctx.swarmIndex = i;
     for (size_t k = 0; k < spec.script.size(); ++k) {
       auto& step = spec.script[k];
-      progress.begin(spec.swarm.name + ": " + step.type);
+      progress.begin(spec.style.name + ": " + step.type);
       step.behaviour->init(spec.swarm, ctx);
       while (!step.behaviour->done()) {
         step.behaviour->step(spec.swarm, ctx);
@@ -66,26 +65,44 @@ void runScripts(Scene& scene, const Volume& volume, const RunOptions& opt, Progr
   }
 }
 
-Drawing visualise(const Scene& scene, const Volume& volume) {
+std::vector<View> sceneViews(const Scene& scene, const Volume& volume) {
+  return {makeView("main", scene.camera, scene.output.page(), volume)};
+}
+
+ViewVisibility sceneVisibility(const Scene& scene, const View& view, int threads) {
+  std::vector<const Swarm*> swarms;
+  std::vector<FilterSettings> filters;
+  for (const auto& spec : scene.swarms) {
+    swarms.push_back(&spec.swarm);
+    filters.push_back(spec.filter);
+  }
+  return computeVisibility(swarms, filters, view, scene.visibility, resolveThreads(threads));
+}
+
+Drawing visualise(const Scene& scene, const Volume& volume, const View& view, const ViewVisibility& seen) {
   Drawing d;
-  const double mm = 72.0 / 25.4;
-  d.width = scene.output.widthMm * mm;
-  d.height = scene.output.heightMm * mm;
-  d.background = scene.output.background;
-  Camera cam(scene.camera, volume.windowExtent(), d.width, d.height, volume.patientRotation());
+  d.width = view.page.width;
+  d.height = view.page.height;
+  d.background = view.page.background;
   std::vector<size_t> order(scene.swarms.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-    return scene.swarms[a].swarm.drawOrder < scene.swarms[b].swarm.drawOrder;
+    return scene.swarms[a].style.drawOrder < scene.swarms[b].style.drawOrder;
   });
   for (size_t i : order) {
     const auto& spec = scene.swarms[i];
     Layer layer;
-    layer.name = spec.swarm.name;
-    spec.visualiser->draw(spec.swarm, volume, cam, layer);
+    layer.name = spec.style.name;
+    const std::vector<uint8_t>* labels = spec.filter.enabled ? &seen.labels[i] : nullptr;
+    SwarmInView in{spec.swarm, spec.style, view, volume, labels, seen.cones[i]};
+    spec.visualiser->draw(in, layer);
     d.layers.push_back(std::move(layer));
   }
   return d;
+}
+
+Drawing renderView(const Scene& scene, const Volume& volume, const View& view, int threads) {
+  return visualise(scene, volume, view, sceneVisibility(scene, view, threads));
 }
 
 std::string outputPath(const Scene& scene, const std::string& file, const RunOptions& opt) {

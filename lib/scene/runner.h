@@ -1,6 +1,8 @@
-// Runs a parsed scene: loads its volume, builds its plugins, runs each
-// swarm's script, visualises the swarms in draw order and writes the outputs.
-// The stages are separate functions so `stats` and the tests can stop early.
+// Runs a parsed scene along the one-way flow: load the volume, prepare the
+// plugins against it, run each swarm's script, then per view compute the
+// visibility, visualise the swarms in draw order and write the outputs. The
+// stages are separate functions so `stats`, `check-visibility` and the tests
+// can stop early or look in between.
 #pragma once
 #include <functional>
 #include <optional>
@@ -11,6 +13,8 @@
 #include "core/progress.h"
 #include "drawing/drawing.h"
 #include "scene/scene.h"
+#include "view/view.h"
+#include "visibility/visibility.h"
 #include "volume/volume.h"
 
 namespace vf {
@@ -26,8 +30,16 @@ struct RunOptions {
 };
 
 Volume loadSceneVolume(const Scene& scene, Progress& progress);
+// Prepares the plugins against the volume, then runs every script.
 void runScripts(Scene& scene, const Volume& volume, const RunOptions& opt, Progress& progress);
-Drawing visualise(const Scene& scene, const Volume& volume);
+// The scene's views (one, from [camera], for now).
+std::vector<View> sceneViews(const Scene& scene, const Volume& volume);
+// Which flies of the filtering swarms this view sees, in scene swarm order.
+ViewVisibility sceneVisibility(const Scene& scene, const View& view, int threads);
+// The scene's swarms as this view shows them.
+Drawing visualise(const Scene& scene, const Volume& volume, const View& view, const ViewVisibility& seen);
+// Visibility then visualisation of one view: what `render` draws.
+Drawing renderView(const Scene& scene, const Volume& volume, const View& view, int threads);
 // Returns the paths written.
 std::vector<std::string> writeOutputs(const Scene& scene, const Drawing& d, const RunOptions& opt);
 // Where an output named `file` in the scene goes.

@@ -44,12 +44,14 @@ void parseCamera(Scene& s, const toml::table* t) {
   s.camera.zoom = p.getDouble("zoom", 1.0, "magnification; 1 frames the whole volume");
   s.camera.rollDeg = p.getDouble("roll", 0.0, "degrees the picture turns counter-clockwise about the view axis");
   s.camera.fovDeg = p.getDouble("fov", 30.0, "perspective field of view in degrees");
+  s.camera.distance = p.getDouble("distance", 0.0, "perspective eye distance from the centre, window units; 0 = frame the data");
   p.checkAllUsed();
   if (proj != "orthographic" && proj != "perspective")
     p.fail("projection", "'projection' must be \"orthographic\" or \"perspective\", got \"" + proj + "\"");
   s.camera.perspective = proj == "perspective";
   if (!(s.camera.zoom > 0)) p.fail("zoom", "'zoom' must be positive");
   if (!(s.camera.fovDeg > 1 && s.camera.fovDeg < 170)) p.fail("fov", "'fov' must be between 1 and 170 degrees");
+  if (s.camera.distance < 0) p.fail("distance", "'distance' must not be negative");
   if (s.camera.elevationDeg < -90 || s.camera.elevationDeg > 90)
     p.fail("elevation", "'elevation' must be between -90 and 90 degrees");
 }
@@ -88,23 +90,40 @@ void parseOutput(Scene& s, const toml::table* t) {
   if (!(s.output.dpi >= 10 && s.output.dpi <= 2400)) p.fail("dpi", "'dpi' must be between 10 and 2400");
 }
 
+void parseFilter(SwarmSpec& spec, const toml::table& swarm, const std::string& file, const std::string& where) {
+  const toml::node* n = swarm.get("visibility");
+  if (n && !n->is_table()) badInput(lineOf(file, *n) + ": " + where + ": 'visibility' must be a table ([swarm.visibility])");
+  Params p(n ? n->as_table() : nullptr, file, where + " visibility");
+  FilterSettings& f = spec.filter;
+  f.radius = p.getDouble("radius", kDefaultConeRadius, "cone radius r in particle spacings (eqs 5.1-5.4)");
+  f.length = p.getDouble("length", kDefaultConeLength, "cone length l in particle spacings");
+  f.triangles = int(p.getInt("triangles", 8, "triangles per cone fan"));
+  f.layers = int(p.getInt("layers", 1, "peeling passes: 2 or more also labels the surfaces behind the first"));
+  p.checkAllUsed();
+  if (!(f.radius > 0)) p.fail("radius", "'radius' must be positive");
+  if (!(f.length >= 0)) p.fail("length", "'length' must not be negative");
+  if (f.triangles < 3 || f.triangles > 64) p.fail("triangles", "'triangles' must be 3..64");
+  if (f.layers < 1 || f.layers > 254) p.fail("layers", "'layers' must be 1..254");
+}
+
 void parseSwarm(Scene& s, const toml::table& t, size_t index) {
   SwarmSpec spec;
   std::string where = "swarm " + std::to_string(index + 1);
   Params p(&t, s.file, where);
-  spec.swarm.name = p.getString("name", "swarm" + std::to_string(index + 1), "label for messages and layers");
-  where = "swarm \"" + spec.swarm.name + "\"";
+  spec.style.name = p.getString("name", "swarm" + std::to_string(index + 1), "label for messages and layers");
+  spec.swarm.name = spec.style.name;
+  where = "swarm \"" + spec.style.name + "\"";
   Params named(&t, s.file, where);
   named.getString("name", "");
-  spec.swarm.colour = parseColour(named, "colour", "#000000", "ink colour");
-  spec.swarm.drawOrder = int(named.getInt("order", int64_t(index), "draw order; higher draws on top"));
-  spec.swarm.filterHidden = named.getBool("filter", false, "cone-splat hidden-surface removal (thesis 5.1)");
-  spec.swarm.depthTest = named.getBool("depth_test", true, "draw far to near so nearer marks cover farther ones");
+  spec.style.colour = parseColour(named, "colour", "#000000", "ink colour");
+  spec.style.drawOrder = int(named.getInt("order", int64_t(index), "draw order; higher draws on top"));
+  spec.filter.enabled = named.getBool("filter", false, "cone-splat hidden-surface removal (thesis 5.1)");
+  spec.style.depthTest = named.getBool("depth_test", true, "draw far to near so nearer marks cover farther ones");
+  named.declare("visibility", "table", "[swarm.visibility]: the filter's cone radius, length, triangles, layers");
   named.declare("script", "array of tables", "[[swarm.script]]: the behaviours, in order");
   named.declare("visualiser", "table", "[swarm.visualiser]");
   named.checkAllUsed();
-  if (spec.swarm.filterHidden)
-    named.fail("filter", "hidden-surface filtering (cone splats) is not available yet; set filter = false");
+  parseFilter(spec, t, s.file, where);
 
   const toml::node* script = t.get("script");
   if (!script || !script->is_array_of_tables() || script->as_array()->empty())
@@ -116,8 +135,9 @@ void parseSwarm(Scene& s, const toml::table& t, size_t index) {
     Params sp(&st, s.file, where + " script step " + std::to_string(n));
     std::string type = sp.getString("type", "", "behaviour name");
     if (type.empty()) sp.fail("type", "missing 'type' (a behaviour name; see `volumeflies list`)");
-    if (!BehaviourRegistry::instance().find(type)) makeBehaviour(type, sp, {});  // reports known names
-    spec.script.push_back({type, nullptr});
+    Params bp(&st, s.file, where + " script step " + std::to_string(n) + " (" + type + ")");
+    bp.getString("type", "");
+    spec.script.push_back({type, makeBehaviour(type, bp)});
   }
   const toml::node* vis = t.get("visualiser");
   if (!vis || !vis->is_table())
@@ -125,33 +145,48 @@ void parseSwarm(Scene& s, const toml::table& t, size_t index) {
   Params vp(vis->as_table(), s.file, where + " visualiser");
   spec.visualiserType = vp.getString("type", "", "visualiser name");
   if (spec.visualiserType.empty()) vp.fail("type", "missing 'type' (a visualiser name; see `volumeflies list`)");
-  if (!VisualiserRegistry::instance().find(spec.visualiserType)) makeVisualiser(spec.visualiserType, vp, {});
+  Params tp(vis->as_table(), s.file, where + " visualiser (" + spec.visualiserType + ")");
+  tp.getString("type", "");
+  spec.visualiser = makeVisualiser(spec.visualiserType, tp);
   s.swarms.push_back(std::move(spec));
+}
+
+void parseVisibility(Scene& s, const toml::table* t) {
+  Params p(t, s.file, "[visibility]");
+  s.visibility.resolution = int(p.getInt("resolution", 0, "ID-buffer pixels along the page's longer side; 0 = oversample x the PNG's"));
+  s.visibility.oversample = p.getDouble("oversample", s.visibility.oversample, "auto resolution as a multiple of the PNG's pixels");
+  p.checkAllUsed();
+  if (s.visibility.resolution != 0 && (s.visibility.resolution < 16 || s.visibility.resolution > 16384))
+    p.fail("resolution", "'resolution' must be 0 (auto) or 16..16384 pixels");
+  if (!(s.visibility.oversample >= 0.05 && s.visibility.oversample <= 8))
+    p.fail("oversample", "'oversample' must be between 0.05 and 8");
 }
 
 }  // namespace
 
 Scene parseSceneText(const std::string& text, const std::string& name, const std::string& dir) {
   Scene s;
+  toml::table root;
   s.file = name;
   s.dir = dir;
   try {
-    s.root = std::make_shared<toml::table>(toml::parse(text, name));
+    root = toml::parse(text, name);
   } catch (const toml::parse_error& e) {
     std::string d(e.description());
     badInput(name + ":" + std::to_string(e.source().begin.line) + ": " + d);
   }
-  const toml::table& root = *s.root;
   Params top(&root, s.file, "scene");
   s.seed = uint64_t(top.getInt("seed", 1, "random seed for every behaviour"));
   top.declare("volume", "table", "[volume]");
   top.declare("camera", "table", "[camera]");
   top.declare("output", "table", "[output]");
+  top.declare("visibility", "table", "[visibility]: the ID buffer of hidden-surface removal");
   top.declare("swarm", "array of tables", "[[swarm]]");
   top.checkAllUsed();
   parseVolume(s, subTable(top, root, "volume", s.file));
   parseCamera(s, subTable(top, root, "camera", s.file));
   parseOutput(s, subTable(top, root, "output", s.file));
+  parseVisibility(s, subTable(top, root, "visibility", s.file));
   const toml::node* swarms = root.get("swarm");
   if (!swarms || !swarms->is_array_of_tables() || swarms->as_array()->empty())
     badInput(s.file + ": no swarms: add at least one [[swarm]] table");
@@ -164,24 +199,16 @@ Scene parseSceneFile(const std::string& path) {
   return parseSceneText(readFileText(path), path, directoryOf(path));
 }
 
-void buildScene(Scene& scene, const Volume& volume) {
-  BuildContext ctx{&volume};
-  const auto& swarms = *(*scene.root)["swarm"].as_array();
-  for (size_t i = 0; i < scene.swarms.size(); ++i) {
-    auto& spec = scene.swarms[i];
-    const toml::table& t = *swarms[i].as_table();
-    std::string where = "swarm \"" + spec.swarm.name + "\"";
-    const auto& script = *t["script"].as_array();
-    for (size_t k = 0; k < spec.script.size(); ++k) {
-      Params sp(script[k].as_table(), scene.file,
-                where + " script step " + std::to_string(k + 1) + " (" + spec.script[k].type + ")");
-      sp.getString("type", "");
-      spec.script[k].behaviour = makeBehaviour(spec.script[k].type, sp, ctx);
-    }
-    Params vp(t["visualiser"].as_table(), scene.file, where + " visualiser (" + spec.visualiserType + ")");
-    vp.getString("type", "");
-    spec.visualiser = makeVisualiser(spec.visualiserType, vp, ctx);
+void prepareScene(Scene& scene, const Volume& volume) {
+  for (auto& spec : scene.swarms) {
+    for (auto& step : spec.script) step.behaviour->prepare(volume);
+    spec.visualiser->prepare(volume);
   }
+}
+
+Page OutputSpec::page() const {
+  const double mm = 72.0 / 25.4;
+  return Page{widthMm * mm, heightMm * mm, dpi, background};
 }
 
 }  // namespace vf

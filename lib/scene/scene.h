@@ -1,18 +1,22 @@
-// Scene files (TOML): the volume, camera, output and a list of swarms, each
-// with its script (an ordered list of behaviours) and its visualiser. Parsing
-// is two-phase because plugins validate against the volume (iso-values must
-// lie in its range): parseScene reads and checks the structure, buildScene
-// constructs the plugins once the volume is loaded. Every error carries the
-// scene file and line. docs/scene-format.md is the reference.
+// Scene files (TOML): the volume, camera, output, visibility buffer and a list
+// of swarms, each with its style, its filter settings, its script (an ordered
+// list of behaviours) and its visualiser. Parsing builds every plugin from its
+// table, so a misspelt key fails before any volume is loaded; prepareScene
+// then checks what depends on the volume (iso-values against its range).
+// Every error carries the scene file and line. docs/scene-format.md is the
+// reference.
 #pragma once
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "drawing/drawing.h"
+#include "behaviours/behaviour.h"
+#include "drawing/colour.h"
 #include "render/camera.h"
-#include "swarm/plugin.h"
 #include "swarm/swarm.h"
+#include "view/view.h"
+#include "visibility/visibility.h"
+#include "visualisers/visualiser.h"
 
 namespace vf {
 
@@ -30,6 +34,7 @@ struct OutputSpec {
   std::vector<std::string> files;  // as written in the scene
   double widthMm = 150, heightMm = 150, dpi = 200;
   Colour background{1, 1, 1, 1};
+  Page page() const;
 };
 
 struct ScriptStep {
@@ -38,7 +43,9 @@ struct ScriptStep {
 };
 
 struct SwarmSpec {
-  Swarm swarm;  // settings (name, colour, order, toggles); flies come from the script
+  SwarmStyle style;
+  FilterSettings filter;
+  Swarm swarm;  // the flies, made by the script
   std::vector<ScriptStep> script;
   std::string visualiserType;
   std::unique_ptr<Visualiser> visualiser;
@@ -51,14 +58,14 @@ struct Scene {
   VolumeSpec volume;
   CameraSettings camera;
   OutputSpec output;
+  BufferSettings visibility;
   std::vector<SwarmSpec> swarms;
-  std::shared_ptr<toml::table> root;  // keeps plugin tables alive until buildScene
 };
 
 Scene parseSceneFile(const std::string& path);
 Scene parseSceneText(const std::string& text, const std::string& name, const std::string& dir);
-// Builds every behaviour and visualiser against the loaded volume.
-void buildScene(Scene& scene, const Volume& volume);
+// Checks every plugin against the loaded volume (Behaviour::prepare).
+void prepareScene(Scene& scene, const Volume& volume);
 
 // The embedded default scene (the phantom head), used by `volumeflies demo`.
 const std::string& defaultSceneText();

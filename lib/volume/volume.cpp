@@ -195,13 +195,19 @@ Vec3d Volume::gradient(const Vec3d& w) const {
 #include "core/params.h"
 
 namespace vf {
-double parseIso(Params& p, const std::string& key, const std::string& text, const Volume& v) {
-  IsoValue iso;
+IsoParam IsoParam::read(Params& p, const std::string& key, const std::string& help) {
+  IsoParam iso;
+  const std::string text = p.getIsoText(key, "", help);
+  iso.site = p.site(key);
+  if (text.empty()) return iso;
   try {
-    iso = IsoValue::parse(text);
+    iso.value = IsoValue::parse(text);
   } catch (const Error& e) {
     p.fail(key, e.what());
   }
-  return v.checkedIso(iso, p.location(key) + ": " + p.where());
+  iso.given = true;
+  return iso;
 }
+
+double IsoParam::resolve(const Volume& v) const { return v.checkedIso(value, site); }
 }  // namespace vf

@@ -109,7 +109,16 @@ class Volume {
 
 namespace vf {
 class Params;
-// Reads an iso-value parameter already fetched as text and checks it against
-// the volume's data range; errors carry the parameter's file:line.
-double parseIso(Params& p, const std::string& key, const std::string& text, const Volume& v);
+// An iso-value parameter: read and syntax-checked when the scene is parsed
+// (before any volume exists), checked against the volume's data range once
+// it is loaded. Errors carry the parameter's file:line.
+struct IsoParam {
+  IsoValue value;
+  std::string site;  // "file:line: table" for messages
+  bool given = false;
+  // Reads `key`; an absent key leaves given false.
+  static IsoParam read(Params& p, const std::string& key, const std::string& help);
+  // The normalised iso-value on `v`; BadInput when outside its data range.
+  double resolve(const Volume& v) const;
+};
 }  // namespace vf

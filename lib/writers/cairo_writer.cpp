@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <fstream>
+#include <map>
 
 #include "core/error.h"
 #include "core/file_io.h"
@@ -27,6 +29,15 @@ void paint(cairo_t* cr, const Drawing& d) {
   cairo_set_source_rgba(cr, d.background.r, d.background.g, d.background.b, d.background.a);
   cairo_paint(cr);
   for (const auto& layer : d.layers) {
+    for (const auto& f : layer.fills) {
+      if (f.points.size() < 3) continue;
+      cairo_set_source_rgba(cr, f.colour.r, f.colour.g, f.colour.b, f.colour.a);
+      cairo_new_path(cr);
+      cairo_move_to(cr, f.points[0][0], f.points[0][1]);
+      for (size_t i = 1; i < f.points.size(); ++i) cairo_line_to(cr, f.points[i][0], f.points[i][1]);
+      cairo_close_path(cr);
+      cairo_fill(cr);
+    }
     for (const auto& dot : layer.dots) {
       cairo_set_source_rgba(cr, dot.colour.r, dot.colour.g, dot.colour.b, dot.colour.a);
       cairo_new_path(cr);
@@ -45,6 +56,30 @@ void paint(cairo_t* cr, const Drawing& d) {
       cairo_stroke(cr);
     }
   }
+}
+
+// Cairo numbers SVG surfaces from a process-wide counter, so the second
+// drawing a process writes would say id="surface13" where the first said
+// "surface7". Renumbering by first appearance makes the bytes depend on the
+// drawing alone, as they must for reproducible turntables and tests.
+std::string renumberSvgSurfaces(const std::string& svg) {
+  static const std::string key = "surface";
+  std::map<std::string, int> number;
+  std::string out;
+  out.reserve(svg.size());
+  size_t last = 0;
+  for (size_t at = svg.find(key); at != std::string::npos; at = svg.find(key, last)) {
+    size_t digits = at + key.size(), end = digits;
+    while (end < svg.size() && std::isdigit(static_cast<unsigned char>(svg[end]))) ++end;
+    out.append(svg, last, digits - last);
+    if (end > digits) {
+      auto [pos, added] = number.emplace(svg.substr(digits, end - digits), int(number.size()) + 1);
+      out += std::to_string(pos->second);
+    }
+    last = end;
+  }
+  out.append(svg, last, std::string::npos);
+  return out;
 }
 
 void check(cairo_status_t st, const std::string& path) {
@@ -95,6 +130,12 @@ void writeDrawing(const Drawing& d, const std::string& path, const WriteOptions&
     cairo_status_t st = cairo_surface_status(s);
     cairo_surface_destroy(s);
     check(st, path);
+    if (ext == "svg") {
+      const std::string svg = renumberSvgSurfaces(readFileText(temp));
+      std::ofstream f(temp, std::ios::binary | std::ios::trunc);
+      f << svg;
+      if (!f.flush()) badInput(path, "cannot write output");
+    }
   });
 }
 

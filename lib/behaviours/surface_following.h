@@ -7,25 +7,25 @@
 
 #include "compute/opencl.h"
 #include "core/error.h"
-#include "swarm/plugin.h"
+#include "behaviours/behaviour.h"
 #include "volume/volume.h"
 
 namespace vf {
 
 struct SurfaceFollowing {
-  std::string isoText, backendName, where;
+  IsoParam isoParam;
+  std::string backendName, where;
   double iso = -1.0;
   double damping = 0.5;
   int reprojections = 1;
   Backend backend = Backend::Auto;
 
   void read(Params& p, const BuildContext& c) {
-    isoText = p.getIsoText("iso", "", "iso-value (default: the one that located the swarm)");
+    isoParam = IsoParam::read(p, "iso", "iso-value (default: the one that located the swarm)");
     damping = p.getDouble("damping", 0.5, "reprojection scale (eq. 4.6); 1 = full Newton step, which oscillates");
     reprojections = int(p.getInt("reprojections", 1, "reprojection iterations per step"));
     backendName = p.getString("backend", "", "auto, opencl or reference (default: the command's --backend)");
-    if (c.documenting()) return;
-    if (!isoText.empty()) iso = parseIso(p, "iso", isoText, *c.volume);
+    if (c.documenting) return;
     if (!(damping > 0 && damping <= 1)) p.fail("damping", "'damping' must be in (0, 1]");
     if (reprojections < 0 || reprojections > 20) p.fail("reprojections", "'reprojections' must be 0..20");
     if (!backendName.empty()) {
@@ -35,12 +35,16 @@ struct SurfaceFollowing {
         p.fail("backend", e.what());
       }
     }
-    where = p.location("") + ": " + p.where();
+    where = p.site("");
+  }
+
+  void prepare(const Volume& v) {
+    if (isoParam.given) iso = isoParam.resolve(v);
   }
 
   // The normalised iso-value to follow on this swarm.
   double isoFor(const Swarm& swarm) const {
-    if (!isoText.empty()) return iso;
+    if (isoParam.given) return iso;
     if (swarm.isoNormalised < 0)
       badInput(where + ": no iso-value: give 'iso' (the swarm was not located by InitIsoBruteforce)");
     return swarm.isoNormalised;

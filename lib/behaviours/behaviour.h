@@ -1,0 +1,65 @@
+// Behaviours change a swarm's flies (thesis 3.2: init / step / done). Each is
+// a plugin in lib/behaviours/<name>.cpp, registered by name with
+// VF_REGISTER_BEHAVIOUR and built from its [[swarm.script]] table when the
+// scene is parsed, so a misspelt key fails before any volume loads.
+#pragma once
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/registry.h"
+#include "swarm/swarm.h"
+
+namespace vf {
+
+class Volume;
+enum class Backend;
+
+// What a behaviour runs with.
+struct RunContext {
+  const Volume& volume;
+  uint64_t seed = 1;
+  int threads = 1;
+  uint64_t swarmIndex = 0;
+  // Where per-particle kernels run unless a behaviour says otherwise: the
+  // command's --backend and --device.
+  Backend backend{};  // value 0: Backend::Auto
+  std::string device{};
+};
+
+class Behaviour {
+ public:
+  virtual ~Behaviour() = default;
+  // Checks and resolves what depends on the volume (iso-values against its
+  // range, lattice sizes). Called for every plugin of a scene once the volume
+  // is loaded and before any script runs, so a bad value in the last swarm
+  // fails before the first one spends minutes.
+  virtual void prepare(const Volume&) {}
+  virtual void init(Swarm&, RunContext&) {}
+  virtual void step(Swarm&, RunContext&) = 0;
+  virtual bool done() const = 0;
+  // One line for the run summary ("58367 flies", "25 steps, energy ...").
+  virtual std::string report() const { return ""; }
+  // 0..1 for progress displays; behaviours that finish in one step keep 0.
+  virtual double fractionDone() const { return 0.0; }
+  // Named per-step series for quality reports (e.g. "energy").
+  virtual std::map<std::string, std::vector<double>> series() const { return {}; }
+};
+
+using BehaviourRegistry = Registry<Behaviour>;
+BehaviourRegistry& behaviourRegistry();
+
+inline std::unique_ptr<Behaviour> makeBehaviour(const std::string& type, Params& p, const BuildContext& c = {}) {
+  return behaviourRegistry().make(type, p, c);
+}
+
+}  // namespace vf
+
+// Registers Class (constructible from (Params&, const BuildContext&)).
+#define VF_REGISTER_BEHAVIOUR(Class, name, description)                                          \
+  static const bool VF_CONCAT(vfRegistered_, __LINE__) = ::vf::behaviourRegistry().add(          \
+      name, description, [](::vf::Params& p, const ::vf::BuildContext& c) {                      \
+        return std::unique_ptr<::vf::Behaviour>(new Class(p, c));                                \
+      })

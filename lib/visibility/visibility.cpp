@@ -1,0 +1,106 @@
+#include "visibility/visibility.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "core/error.h"
+#include "core/parallel.h"
+#include "neighbours/cell_grid.h"
+
+namespace vf {
+
+double particleSpacing(const Swarm& swarm, int threads) {
+  const size_t n = swarm.size();
+  if (n < 2) return 0.0;
+  // Flies cover a surface, so n flies over an area A sit about sqrt(A / n)
+  // apart; the bounding box's largest face bounds A from below well enough to
+  // size the first search cell, which doubles until most samples find a
+  // neighbour.
+  Vec3f lo = swarm.position[0], hi = lo;
+  for (const auto& p : swarm.position) {
+    lo = minComponent(lo, p);
+    hi = maxComponent(hi, p);
+  }
+  const Vec3f ext = hi - lo;
+  const double face = std::max({double(ext[0]) * ext[1], double(ext[1]) * ext[2], double(ext[0]) * ext[2], 1e-12});
+  double cell = 2.0 * std::sqrt(face / double(n));
+  const size_t samples = std::min<size_t>(n, 4096), stride = n / samples;
+  for (int attempt = 0; attempt < 12; ++attempt, cell *= 2.0) {
+    CellGrid grid;
+    grid.build(swarm.position, float(cell), threads);
+    std::vector<double> nearest(samples, -1.0);
+    parallelFor(samples, threads, [&](size_t b, size_t e) {
+      for (size_t s = b; s < e; ++s) {
+        const size_t i = s * stride;
+        const Vec3f p = swarm.position[i];
+        double best = cell * cell;
+        bool found = false;
+        grid.forEachNear(p, [&](uint32_t j, const Vec3f& q) {
+          if (j == i) return;
+          const double d = double((q - p).lengthSqr());
+          if (d < best && d > 0.0) { best = d; found = true; }
+        });
+        if (found) nearest[s] = std::sqrt(best);
+      }
+    });
+    std::vector<double> got;
+    for (double d : nearest)
+      if (d >= 0) got.push_back(d);
+    if (got.size() * 10 < samples * 9) continue;
+    std::nth_element(got.begin(), got.begin() + long(got.size() / 2), got.end());
+    return got[got.size() / 2];
+  }
+  return 0.0;
+}
+
+ConeShape coneFor(const FilterSettings& f, double spacing) {
+  ConeShape c;
+  c.radius = (f.radius > 0 ? f.radius : kDefaultConeRadius) * spacing;
+  c.length = (f.length > 0 ? f.length : kDefaultConeLength) * spacing;
+  c.triangles = f.triangles;
+  return c;
+}
+
+std::array<int, 2> bufferSize(const BufferSettings& b, const Page& page) {
+  const double across = b.resolution > 0 ? double(b.resolution) : page.pixelsAcross() * b.oversample;
+  const double longer = std::max(page.width, page.height);
+  return {int(std::lround(across * page.width / longer)), int(std::lround(across * page.height / longer))};
+}
+
+ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const std::vector<FilterSettings>& filters,
+                                 const View& view, const BufferSettings& buffer, int threads) {
+  const auto start = std::chrono::steady_clock::now();
+  ViewVisibility out;
+  out.labels.resize(swarms.size());
+  out.cones.resize(swarms.size());
+  std::vector<SplatSet> sets;
+  std::vector<size_t> setOf;
+  int layers = 1;
+  for (size_t i = 0; i < swarms.size(); ++i) {
+    if (!filters[i].enabled) continue;
+    double spacing = particleSpacing(*swarms[i], threads);
+    // A lone fly has no spacing; any small cone still tells whether it faces the eye.
+    if (spacing <= 0.0) spacing = 1e-3;
+    out.cones[i] = coneFor(filters[i], spacing);
+    sets.push_back({&swarms[i]->position, &swarms[i]->normal, out.cones[i]});
+    setOf.push_back(i);
+    layers = std::max(layers, filters[i].layers);
+  }
+  const auto size = bufferSize(buffer, view.page);
+  out.width = size[0];
+  out.height = size[1];
+  if (!sets.empty()) {
+    SplatOptions opt;
+    opt.width = size[0];
+    opt.height = size[1];
+    opt.layers = layers;
+    opt.threads = threads;
+    auto labels = splatVisibility(sets, view.camera, opt);
+    for (size_t s = 0; s < sets.size(); ++s) out.labels[setOf[s]] = std::move(labels[s]);
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+}  // namespace vf

@@ -1,0 +1,65 @@
+// The visibility stage (thesis 5.1, A.1.1 "Swarm filtering"): for one view,
+// which flies of the filtering swarms are seen. All swarms with filtering on
+// are splatted as cones into one shared ID buffer (lib/visibility/cone_splat.h)
+// so they occlude each other; a swarm with filtering off neither is hidden
+// nor hides (the thesis's transparent surfaces, figure 5.11). The result is a
+// label per fly per view: 1 on the first surface seen from the eye, k on the
+// k-th when peeling is asked for, kOccludedDeeper beyond, kNotDrawn for back
+// faces and flies off the page.
+//
+// Cost: one spacing estimate per swarm (a few thousand nearest-neighbour
+// queries), then per peeling pass k triangles per front-facing fly
+// rasterised on all cores.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "swarm/swarm.h"
+#include "view/view.h"
+#include "visibility/cone_splat.h"
+
+namespace vf {
+
+// Per swarm, from its [swarm.visibility] table. Radius and length are in
+// units of the swarm's particle spacing, so one setting suits any Δx.
+struct FilterSettings {
+  bool enabled = false;
+  double radius = 0.0;  // 0 = kDefaultConeRadius
+  double length = 0.0;  // 0 = kDefaultConeLength
+  int triangles = 8;
+  int layers = 1;  // peeling passes; >1 labels the 2nd, 3rd... surfaces
+};
+// Defaults chosen by the sweep in docs/visibility.md (best F1 against the
+// Embree ray-cast truth on bonsai and LIDC2).
+constexpr double kDefaultConeRadius = 1.0;
+constexpr double kDefaultConeLength = 2.0;
+
+// Per scene, from [visibility]: the ID buffer all filtering swarms share.
+struct BufferSettings {
+  int resolution = 0;       // pixels along the page's longer side; 0 = from the page and oversample
+  double oversample = 1.0;  // auto resolution = oversample × the page's PNG pixels
+};
+
+// Median nearest-neighbour distance of the flies, in window units, from an
+// evenly strided sample (deterministic); 0 for fewer than two flies.
+double particleSpacing(const Swarm& swarm, int threads = 1);
+
+// The cone a filtering swarm is splatted with (window units).
+ConeShape coneFor(const FilterSettings& f, double spacing);
+
+struct ViewVisibility {
+  // One per swarm passed in; empty for swarms that do not filter.
+  std::vector<std::vector<uint8_t>> labels;
+  std::vector<ConeShape> cones;  // zero radius for swarms that do not filter
+  int width = 0, height = 0;     // ID buffer pixels
+  double seconds = 0.0;
+};
+
+// The ID-buffer size for a page (width, height in pixels).
+std::array<int, 2> bufferSize(const BufferSettings& b, const Page& page);
+
+ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const std::vector<FilterSettings>& filters,
+                                 const View& view, const BufferSettings& buffer, int threads);
+
+}  // namespace vf

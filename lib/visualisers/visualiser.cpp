@@ -1,0 +1,11 @@
+#include "visualisers/visualiser.h"
+
+namespace vf {
+
+// Function-local static: see behaviourRegistry().
+VisualiserRegistry& visualiserRegistry() {
+  static VisualiserRegistry r("visualiser");
+  return r;
+}
+
+}  // namespace vf

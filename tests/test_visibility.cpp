@@ -1,0 +1,187 @@
+// The visibility stage in scenes: filtering swarms hide each other and
+// themselves, unfiltered ones neither hide nor are hidden, the result agrees
+// with the Embree truth, is the same for any thread count, and bad settings
+// are clear errors.
+#include <toml++/toml.h>
+
+#include "core/file_io.h"
+#include "scene/runner.h"
+#include "test_support.h"
+#include "visibility/agreement.h"
+#include "visibility/ray_truth.h"
+
+using namespace vf;
+
+namespace {
+
+// The phantom head with its skin (iso 40) and bone (iso 200) as two swarms.
+std::string headScene(bool skinFilters, bool boneFilters, const std::string& extra = "") {
+  return std::string(R"(seed = 3
+[volume]
+phantom = "head"
+size = 64
+[camera]
+azimuth = 30
+elevation = 10
+[output]
+files = ["head.svg", "head.png"]
+width_mm = 60
+height_mm = 60
+dpi = 150
+)") + extra + R"(
+[[swarm]]
+name = "skin"
+filter = )" + (skinFilters ? "true" : "false") + R"(
+[[swarm.script]]
+type = "InitIsoBruteforce"
+iso = 40
+step = 0.012
+[[swarm.script]]
+type = "DistributeFloaters"
+steps = 8
+backend = "reference"
+[swarm.visualiser]
+type = "Dots"
+[[swarm]]
+name = "bone"
+colour = "#a02020"
+filter = )" + (boneFilters ? "true" : "false") + R"(
+[[swarm.script]]
+type = "InitIsoBruteforce"
+iso = 200
+step = 0.012
+[swarm.visualiser]
+type = "Dots"
+)";
+}
+
+struct Ran {
+  Scene scene;
+  Volume volume;
+};
+
+Ran runScene(const std::string& text, int threads = 2) {
+  Scene s = parseSceneText(text, "head.toml", "");
+  Progress quiet(true);
+  Volume v = loadSceneVolume(s, quiet);
+  RunOptions opt;
+  opt.threads = threads;
+  runScripts(s, v, opt, quiet);
+  return {std::move(s), std::move(v)};
+}
+
+double seenFraction(const std::vector<uint8_t>& labels) {
+  size_t front = 0, seen = 0;
+  for (uint8_t l : labels) {
+    front += l != kNotDrawn;
+    seen += l == 1;
+  }
+  return front ? double(seen) / double(front) : 0.0;
+}
+
+}  // namespace
+
+TEST(Visibility, SkullIsHiddenBehindSkinWhenBothFilter) {
+  Ran r = runScene(headScene(true, true));
+  const View view = sceneViews(r.scene, r.volume).front();
+  const ViewVisibility seen = sceneVisibility(r.scene, view, 2);
+  ASSERT_EQ(seen.labels.size(), 2u);
+  EXPECT_GT(seenFraction(seen.labels[0]), 0.8) << "most front-facing skin is seen";
+  EXPECT_LT(seenFraction(seen.labels[1]), 0.03) << "the skull lies inside the skin";
+  // Drawn: the bone swarm contributes (almost) no dots.
+  Drawing d = visualise(r.scene, r.volume, view, seen);
+  ASSERT_EQ(d.layers.size(), 2u);
+  EXPECT_LT(d.layers[1].dots.size(), r.scene.swarms[1].swarm.size() / 50);
+}
+
+TEST(Visibility, SkullShowsThroughSkinThatDoesNotFilter) {
+  Ran r = runScene(headScene(false, true));
+  const View view = sceneViews(r.scene, r.volume).front();
+  const ViewVisibility seen = sceneVisibility(r.scene, view, 2);
+  EXPECT_TRUE(seen.labels[0].empty()) << "an unfiltered swarm gets no labels";
+  EXPECT_GT(seenFraction(seen.labels[1]), 0.5) << "the skull only hides itself now";
+  Drawing d = visualise(r.scene, r.volume, view, seen);
+  EXPECT_GT(d.layers[1].dots.size(), r.scene.swarms[1].swarm.size() / 5);
+}
+
+TEST(Visibility, PeelingLabelsTheSkullAsTheSecondSurface) {
+  Ran r = runScene(headScene(true, true, "[visibility]\nresolution = 512\n"));
+  r.scene.swarms[0].filter.layers = 3;
+  const View view = sceneViews(r.scene, r.volume).front();
+  const ViewVisibility seen = sceneVisibility(r.scene, view, 2);
+  size_t second = 0, front = 0;
+  for (uint8_t l : seen.labels[1]) {
+    front += l != kNotDrawn;
+    second += l == 2;
+  }
+  EXPECT_GT(double(second) / double(front), 0.5) << "behind the skin, the skull's front is the next layer";
+}
+
+TEST(Visibility, AgreesWithTheEmbreeTruthOnThePhantom) {
+  Ran r = runScene(headScene(true, true));
+  std::vector<double> isos{r.scene.swarms[0].swarm.isoNormalised, r.scene.swarms[1].swarm.isoNormalised};
+  IsoSurfaceTruth truth(r.volume, isos, 2);
+  for (double az : {0.0, 120.0, 250.0}) {
+    CameraSettings cs = r.scene.camera;
+    cs.azimuthDeg = az;
+    const View view = makeView("v", cs, r.scene.output.page(), r.volume);
+    const ViewVisibility seen = sceneVisibility(r.scene, view, 2);
+    const auto& skin = r.scene.swarms[0].swarm;
+    const auto t = truth.visible(skin.position, truthCandidates(seen.labels[0]), view.camera,
+                                 defaultTruthTolerance(r.volume), 2);
+    const Agreement a = compareVisibility(seen.labels[0], t);
+    EXPECT_GT(a.frontFacing, 1000u);
+    EXPECT_GE(a.precision(), 0.95) << "azimuth " << az;
+    EXPECT_GE(a.recall(), 0.90) << "azimuth " << az;
+  }
+}
+
+TEST(Visibility, RendersAreByteIdenticalAcrossRunsAndThreads) {
+  const std::string text = headScene(true, true);
+  std::vector<std::string> svgs;
+  for (int threads : {1, 2, 2}) {
+    Ran r = runScene(text, threads);
+    const View view = sceneViews(r.scene, r.volume).front();
+    const std::string dir = test::scratchDir();
+    RunOptions opt;
+    opt.outDir = dir;
+    writeOutputs(r.scene, renderView(r.scene, r.volume, view, threads), opt);
+    svgs.push_back(readFileText(dir + "/head.svg"));
+  }
+  EXPECT_GT(svgs[0].size(), 10000u);
+  EXPECT_TRUE(svgs[0] == svgs[1]) << "1 and 2 threads differ";
+  EXPECT_TRUE(svgs[1] == svgs[2]) << "two runs differ";
+}
+
+TEST(Visibility, LabelsDoNotDependOnThreads) {
+  Ran a = runScene(headScene(true, true), 1), b = runScene(headScene(true, true), 2);
+  for (size_t i = 0; i < 2; ++i) {
+    ASSERT_TRUE(a.scene.swarms[i].swarm.position == b.scene.swarms[i].swarm.position) << "flies differ, swarm " << i;
+  }
+  const View va = sceneViews(a.scene, a.volume).front();
+  const auto la = sceneVisibility(a.scene, va, 1), lb = sceneVisibility(a.scene, va, 2), lc = sceneVisibility(a.scene, va, 3);
+  EXPECT_TRUE(la.labels == lb.labels);
+  EXPECT_TRUE(la.labels == lc.labels);
+}
+
+TEST(Visibility, BadSettingsAreClearErrors) {
+  test::expectBadInput([] { parseSceneText(headScene(true, true, "[visibility]\nresolution = 4\n"), "h.toml", ""); },
+                       {"h.toml:14", "[visibility]", "'resolution'"});
+  test::expectBadInput([] { parseSceneText(headScene(true, true, "[visibility]\nresoluton = 512\n"), "h.toml", ""); },
+                       {"h.toml:14", "unknown key 'resoluton'", "resolution"});
+  std::string text = headScene(true, true);
+  text.replace(text.find("filter = true"), 13, "filter = true\n[swarm.visibility]\nraduis = 1.5");
+  test::expectBadInput([&] { parseSceneText(text, "h.toml", ""); }, {"swarm \"skin\" visibility", "unknown key 'raduis'"});
+  text = headScene(true, true);
+  text.replace(text.find("filter = true"), 13, "filter = true\n[swarm.visibility]\ntriangles = 2");
+  test::expectBadInput([&] { parseSceneText(text, "h.toml", ""); }, {"'triangles' must be 3..64"});
+}
+
+TEST(Visibility, EyeInsideTheDataIsAClearError) {
+  Ran r = runScene(headScene(true, true));
+  CameraSettings cs = r.scene.camera;
+  cs.perspective = true;
+  cs.distance = 0.1;  // the eye sits inside the head
+  const View view = makeView("inside", cs, r.scene.output.page(), r.volume);
+  test::expectBadInput([&] { sceneVisibility(r.scene, view, 2); }, {"eye"});
+}

@@ -1,0 +1,61 @@
+// What the benchmark commands share: the default scan, the peak memory, the
+// median of repeated runs, and running one behaviour to completion.
+#pragma once
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <toml++/toml.h>
+
+#include "behaviours/behaviour.h"
+#include "commands.h"
+#include "core/error.h"
+#include "volume/volume.h"
+
+namespace vf::cli {
+
+inline std::string defaultBenchVolume() {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> candidates;
+  if (const char* env = std::getenv("VF_SHARED_DATA")) candidates.push_back(fs::path(env) / "bonsai.vti");
+  std::error_code ec;
+  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  // build/volumeflies → <project>/../shared/data
+  if (!ec) candidates.push_back(exe.parent_path().parent_path().parent_path() / "shared/data/bonsai.vti");
+  candidates.push_back(fs::path("../shared/data/bonsai.vti"));
+  for (const auto& c : candidates)
+    if (fs::exists(c)) return c.lexically_normal().string();
+  badInput("bench: the default scan ../shared/data/bonsai.vti was not found; give --volume FILE");
+}
+
+inline double peakMb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_maxrss) / 1024.0;
+}
+
+inline double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+// Runs one behaviour to completion on `swarm`, returning seconds.
+inline double runBehaviour(const std::string& type, toml::table t, Swarm& swarm, const Volume& vol, RunContext& ctx) {
+  Params p(&t, "bench", type);
+  auto b = makeBehaviour(type, p);
+  b->prepare(vol);
+  const auto start = Clock::now();
+  b->init(swarm, ctx);
+  while (!b->done()) b->step(swarm, ctx);
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// bench visibility (tools/cmd_bench_visibility.cpp), a subcommand of bench.
+void addVisibilityBench(CLI::App* bench, Common& common);
+
+}  // namespace vf::cli

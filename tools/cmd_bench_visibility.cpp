@@ -1,0 +1,126 @@
+// bench visibility: the cone-splatting row of the thesis's Table 6.2 and its
+// ground truth. For each Δx of the Table 6.1 sets on a 256³ scan: particles,
+// one view's cone splatting into a 1024×1024 ID buffer (`splat_s`, median of
+// several runs), the Embree truth (`embree_s` = mesh + BVH + one ray per
+// front-facing fly) and the peak memory. A command, not a test.
+#include <cstdio>
+#include <memory>
+
+#include "bench_support.h"
+#include "core/parallel.h"
+#include "json.h"
+#include "visibility/agreement.h"
+#include "visibility/ray_truth.h"
+#include "visibility/visibility.h"
+#include "volume/loaders/loaders.h"
+
+namespace vf::cli {
+
+namespace {
+
+struct VisibilityBenchArgs {
+  std::string volume, iso = "50";
+  std::vector<double> dx{0.02, 0.01, 0.005, 0.0025};
+  int runs = 3, threads = 0, resolution = 1024, floaters = 0;
+  bool json = false;
+};
+
+struct Row {
+  double dx = 0;
+  size_t particles = 0, frontFacing = 0;
+  double spacing = 0, splat = 0, mesh = 0, bvh = 0, rays = 0, embree = 0, f1 = 0, peak = 0;
+};
+
+void runVisibilityBench(const VisibilityBenchArgs& a, const Common& common) {
+  const std::string file = a.volume.empty() ? defaultBenchVolume() : a.volume;
+  Progress progress(common.quiet);
+  progress.begin("load " + file);
+  Volume vol(loadVoxelData(file));
+  progress.end("done");
+  RunContext ctx{vol};
+  ctx.threads = resolveThreads(a.threads);
+  // A square page, so the 1024-pixel side is the whole buffer.
+  Page page;
+  page.width = page.height = 425.2;
+  CameraSettings cs;
+  cs.azimuthDeg = 30;
+  cs.elevationDeg = 15;
+  const View view = makeView("bench", cs, page, vol);
+  BufferSettings buffer;
+  buffer.resolution = a.resolution;
+  FilterSettings filter;
+  filter.enabled = true;
+  std::vector<Row> rows;
+  for (double dx : a.dx) {
+    progress.begin("dx " + std::to_string(dx));
+    Row r;
+    r.dx = dx;
+    Swarm s;
+    runBehaviour("InitIsoBruteforce", toml::table{{"iso", a.iso}, {"step", dx}}, s, vol, ctx);
+    if (a.floaters > 0) runBehaviour("DistributeFloaters", toml::table{{"steps", a.floaters}}, s, vol, ctx);
+    r.particles = s.size();
+    std::vector<double> times;
+    ViewVisibility seen;
+    for (int run = 0; run < a.runs; ++run) {
+      seen = computeVisibility({&s}, {filter}, view, buffer, ctx.threads);
+      times.push_back(seen.seconds);
+    }
+    r.splat = median(times);
+    const auto start = Clock::now();
+    IsoSurfaceTruth truth(vol, {s.isoNormalised}, ctx.threads);
+    const auto raysStart = Clock::now();
+    const auto candidates = truthCandidates(seen.labels[0]);
+    const auto visible = truth.visible(s.position, candidates, view.camera, defaultTruthTolerance(vol), ctx.threads);
+    r.rays = std::chrono::duration<double>(Clock::now() - raysStart).count();
+    r.embree = std::chrono::duration<double>(Clock::now() - start).count();
+    r.mesh = truth.meshSeconds();
+    r.bvh = truth.bvhSeconds();
+    const Agreement ag = compareVisibility(seen.labels[0], visible);
+    r.frontFacing = ag.frontFacing;
+    r.f1 = ag.f1();
+    r.peak = peakMb();
+    rows.push_back(r);
+    progress.end(std::to_string(r.particles) + " flies");
+  }
+  if (a.json) {
+    std::printf("{\"volume\": %s, \"iso\": %s, \"runs\": %d, \"threads\": %d, \"buffer\": %d, \"rows\": [\n",
+                jsonString(file).c_str(), jsonString(a.iso).c_str(), a.runs, ctx.threads, a.resolution);
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const Row& r = rows[i];
+      std::printf("  {\"dx\": %s, \"particles\": %zu, \"front_facing\": %zu, \"splat_s\": %s, \"embree_s\": %s, "
+                  "\"mesh_s\": %s, \"bvh_s\": %s, \"rays_s\": %s, \"f1\": %s, \"peak_mb\": %s}%s\n",
+                  jsonNumber(r.dx).c_str(), r.particles, r.frontFacing, jsonNumber(r.splat).c_str(),
+                  jsonNumber(r.embree).c_str(), jsonNumber(r.mesh).c_str(), jsonNumber(r.bvh).c_str(),
+                  jsonNumber(r.rays).c_str(), jsonNumber(r.f1).c_str(), jsonNumber(r.peak).c_str(),
+                  i + 1 < rows.size() ? "," : "");
+    }
+    std::printf("]}\n");
+    return;
+  }
+  std::printf("volume %s, iso %s, one view at %dx%d, splat median of %d runs, %d threads\n", file.c_str(),
+              a.iso.c_str(), a.resolution, a.resolution, a.runs, ctx.threads);
+  std::printf("%8s %10s %12s %9s %9s %8s %8s %8s %7s %8s\n", "dx", "particles", "front_facing", "splat_s", "embree_s",
+              "mesh_s", "bvh_s", "rays_s", "f1", "peak_mb");
+  for (const Row& r : rows)
+    std::printf("%8g %10zu %12zu %9.3f %9.3f %8.3f %8.3f %8.3f %7.4f %8.0f\n", r.dx, r.particles, r.frontFacing,
+                r.splat, r.embree, r.mesh, r.bvh, r.rays, r.f1, r.peak);
+  std::printf("(splat_s includes the spacing estimate; embree_s = mesh + BVH + rays; peak_mb = peak resident memory so far)\n");
+}
+
+}  // namespace
+
+void addVisibilityBench(CLI::App* bench, Common& common) {
+  auto a = std::make_shared<VisibilityBenchArgs>();
+  auto* c = bench->add_subcommand("visibility", "thesis Table 6.2 cone-splatting row, with the Embree truth per Δx");
+  c->add_option("--volume", a->volume, "256³ scan (default ../shared/data/bonsai.vti)");
+  c->add_option("--iso", a->iso, "iso-value (raw, \"N%\" or \"N normalised\")")->capture_default_str();
+  c->add_option("--dx", a->dx, "location steps Δx")->capture_default_str();
+  c->add_option("--runs", a->runs, "splatting runs per figure; the median is reported")->check(CLI::Range(1, 50))->capture_default_str();
+  c->add_option("--resolution", a->resolution, "ID buffer side in pixels")->check(CLI::Range(16, 16384))->capture_default_str();
+  c->add_option("--floaters", a->floaters, "DistributeFloaters steps before splatting (0 = the brute-force set)")->capture_default_str();
+  c->add_option("--threads", a->threads, "worker threads (0 = all cores)");
+  c->add_flag("--json", a->json, "machine-readable output");
+  c->callback([a, &common] { runVisibilityBench(*a, common); });
+}
+
+}  // namespace vf::cli

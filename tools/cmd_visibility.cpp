@@ -1,0 +1,230 @@
+// check-visibility: runs a scene, then for every filtering swarm and view
+// compares cone splatting with the ray-cast truth on the meshed iso-surface
+// (Embree), printing counts, precision, recall and F1, and optionally a
+// picture that colours agreements and both kinds of disagreement.
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+
+#include "commands.h"
+#include "core/error.h"
+#include "core/parallel.h"
+#include "json.h"
+#include "visibility/agreement.h"
+#include "visibility/ray_truth.h"
+#include "writers/cairo_writer.h"
+
+namespace vf::cli {
+
+namespace {
+
+struct CheckArgs {
+  RenderArgs run;
+  bool json = false;
+  std::string png;
+  std::vector<std::string> views;
+  double toleranceVoxels = kTruthToleranceVoxels;
+  // Sweep: every combination overrides the filtering swarms' settings.
+  std::vector<double> radii, lengths;
+  std::vector<int> resolutions;
+};
+
+struct Row {
+  std::string swarm, view;
+  Agreement a;
+  double splatSeconds = 0, truthSeconds = 0;
+  double radius = 0, length = 0;
+  int width = 0, height = 0;
+};
+
+struct Setting {
+  double radius = 0, length = 0;
+  int resolution = 0;
+};
+
+// "35:15" → azimuth 35, elevation 15 on top of the scene's camera.
+CameraSettings parseViewSpec(const std::string& spec, CameraSettings base) {
+  const auto colon = spec.find(':');
+  try {
+    size_t used = 0;
+    base.azimuthDeg = std::stod(spec.substr(0, colon), &used);
+    if (used != (colon == std::string::npos ? spec.size() : colon)) throw std::invalid_argument("");
+    if (colon != std::string::npos) {
+      base.elevationDeg = std::stod(spec.substr(colon + 1), &used);
+      if (used != spec.size() - colon - 1) throw std::invalid_argument("");
+    }
+  } catch (const std::exception&) {
+    badInput("--views: '" + spec + "' is not AZIMUTH[:ELEVATION] in degrees, e.g. 35:15");
+  }
+  if (!std::isfinite(base.azimuthDeg) || !(base.elevationDeg >= -90 && base.elevationDeg <= 90))
+    badInput("--views: '" + spec + "': elevation must be between -90 and 90 degrees");
+  return base;
+}
+
+std::string viewName(const CameraSettings& c) {
+  std::ostringstream o;
+  o << "az" << c.azimuthDeg << "_el" << c.elevationDeg;
+  return o.str();
+}
+
+std::string pngFor(const std::string& png, const std::string& view, bool several) {
+  if (!several) return png;
+  const auto dot = png.find_last_of('.');
+  return png.substr(0, dot) + "-" + view + png.substr(dot);
+}
+
+// Agreement as ink: both visible dark grey, splat-only (shown but truly
+// hidden) red, truth-only (truly visible but dropped) blue.
+void addAgreementLayer(Drawing& d, const Swarm& s, const std::vector<uint8_t>& labels,
+                       const std::vector<uint8_t>& truth, const Camera& cam) {
+  const Colour both{0.25, 0.25, 0.25, 1}, extra{0.85, 0.1, 0.1, 1}, missed{0.1, 0.3, 0.95, 1};
+  struct Item { double depth; Dot dot; };
+  std::vector<Item> items;
+  for (size_t i = 0; i < s.size(); ++i) {
+    if (labels[i] == kNotDrawn) continue;
+    const bool sv = labels[i] == 1, tv = truth[i] != 0;
+    if (!sv && !tv) continue;
+    const auto q = cam.project(Vec3d(s.position[i]));
+    const bool wrong = sv != tv;
+    items.push_back({wrong ? -1e30 : q.depth, {float(q.x), float(q.y), wrong ? 0.9f : 0.45f, sv && tv ? both : sv ? extra : missed}});
+  }
+  // Disagreements on top, so a few stand out among many agreements.
+  std::stable_sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.depth > b.depth; });
+  Layer layer;
+  layer.name = s.name;
+  for (const auto& it : items) layer.dots.push_back(it.dot);
+  d.layers.push_back(std::move(layer));
+}
+
+void checkVisibility(const CheckArgs& a, const Common& common) {
+  if (!a.png.empty() && !isDrawingFormat(a.png)) badInput(a.png, "--png must name a .png, .svg or .pdf file");
+  if (!(a.toleranceVoxels >= 0)) badInput("--tolerance must not be negative");
+  for (double r : a.radii)
+    if (!(r > 0)) badInput("--radius: cone radii must be positive");
+  for (double l : a.lengths)
+    if (!(l > 0)) badInput("--length: cone lengths must be positive");
+  for (int res : a.resolutions)
+    if (res < 16 || res > 16384) badInput("--resolution: ID-buffer sizes must be 16..16384 pixels");
+  Scene scene = parseSceneFile(a.run.scene);
+  std::vector<size_t> filtering;
+  for (size_t i = 0; i < scene.swarms.size(); ++i)
+    if (scene.swarms[i].filter.enabled) filtering.push_back(i);
+  if (filtering.empty())
+    badInput(scene.file + ": no swarm filters: check-visibility compares filter = true swarms with the truth");
+  Progress progress(common.quiet);
+  RunOptions opt = toRunOptions(a.run);
+  const int threads = resolveThreads(opt.threads);
+  Volume volume = loadSceneVolume(scene, progress);
+  runScripts(scene, volume, opt, progress);
+
+  std::vector<double> isos;
+  for (size_t i : filtering) {
+    const double iso = scene.swarms[i].swarm.isoNormalised;
+    if (iso < 0)
+      badInput(scene.file + ": swarm \"" + scene.swarms[i].style.name +
+               "\" has no iso-value to mesh (it was not located by InitIsoBruteforce or FindIsoHillclimber)");
+    if (std::find(isos.begin(), isos.end(), iso) == isos.end()) isos.push_back(iso);
+  }
+  progress.begin("mesh + BVH");
+  IsoSurfaceTruth truth(volume, isos, threads);
+  progress.end(std::to_string(truth.triangleCount()) + " triangles");
+  const double tolerance = a.toleranceVoxels * volume.meanVoxelInWindow();
+
+  std::vector<CameraSettings> cams;
+  for (const auto& v : a.views) cams.push_back(parseViewSpec(v, scene.camera));
+  if (cams.empty()) cams.push_back(scene.camera);
+  // The sweep's combinations; zero keeps the scene's own value.
+  std::vector<Setting> settings;
+  for (double r : a.radii.empty() ? std::vector<double>{0} : a.radii)
+    for (double l : a.lengths.empty() ? std::vector<double>{0} : a.lengths)
+      for (int res : a.resolutions.empty() ? std::vector<int>{0} : a.resolutions) settings.push_back({r, l, res});
+  const bool sweeping = settings.size() > 1;
+  std::vector<Row> rows;
+  for (const auto& cs : cams) {
+    const View view = makeView(viewName(cs), cs, scene.output.page(), volume);
+    progress.begin("view " + view.name);
+    std::vector<std::vector<uint8_t>> truthVisible(scene.swarms.size());
+    for (const Setting& set : settings) {
+      const auto saved = scene.visibility;
+      std::vector<FilterSettings> kept;
+      for (auto& spec : scene.swarms) {
+        kept.push_back(spec.filter);
+        if (set.radius > 0) spec.filter.radius = set.radius;
+        if (set.length > 0) spec.filter.length = set.length;
+      }
+      if (set.resolution > 0) scene.visibility.resolution = set.resolution;
+      const ViewVisibility seen = sceneVisibility(scene, view, threads);
+      Drawing picture;
+      picture.width = view.page.width;
+      picture.height = view.page.height;
+      for (size_t i : filtering) {
+        const auto& spec = scene.swarms[i];
+        const auto start = Clock::now();
+        // Front-facing flies on the page do not depend on the cones, so the
+        // truth is cast once per view.
+        if (truthVisible[i].empty())
+          truthVisible[i] = truth.visible(spec.swarm.position, truthCandidates(seen.labels[i]), view.camera,
+                                          tolerance, threads);
+        Row r{spec.style.name, view.name, compareVisibility(seen.labels[i], truthVisible[i]), seen.seconds,
+              std::chrono::duration<double>(Clock::now() - start).count(), spec.filter.radius, spec.filter.length,
+              seen.width, seen.height};
+        rows.push_back(r);
+        if (!a.png.empty() && !sweeping)
+          addAgreementLayer(picture, spec.swarm, seen.labels[i], truthVisible[i], view.camera);
+      }
+      if (!a.png.empty() && !sweeping) writeDrawing(picture, pngFor(a.png, view.name, cams.size() > 1), {view.page.dpi});
+      scene.visibility = saved;
+      for (size_t i = 0; i < scene.swarms.size(); ++i) scene.swarms[i].filter = kept[i];
+    }
+    progress.end("done");
+  }
+
+  if (a.json) {
+    std::printf("{\"scene\": %s, \"tolerance_voxels\": %s, \"triangles\": %zu, \"rows\": [\n",
+                jsonString(scene.file).c_str(), jsonNumber(a.toleranceVoxels).c_str(), truth.triangleCount());
+    for (size_t k = 0; k < rows.size(); ++k) {
+      const Row& r = rows[k];
+      std::printf("  {\"swarm\": %s, \"view\": %s, \"front_facing\": %zu, \"visible_splat\": %zu, "
+                  "\"visible_truth\": %zu, \"agree_visible\": %zu, \"precision\": %s, \"recall\": %s, \"f1\": %s, "
+                  "\"radius\": %s, \"length\": %s, \"buffer_width\": %d, \"buffer_height\": %d, "
+                  "\"splat_s\": %s, \"truth_rays_s\": %s}%s\n",
+                  jsonString(r.swarm).c_str(), jsonString(r.view).c_str(), r.a.frontFacing, r.a.visibleSplat,
+                  r.a.visibleTruth, r.a.both, jsonNumber(r.a.precision()).c_str(), jsonNumber(r.a.recall()).c_str(),
+                  jsonNumber(r.a.f1()).c_str(), jsonNumber(r.radius).c_str(), jsonNumber(r.length).c_str(), r.width,
+                  r.height, jsonNumber(r.splatSeconds).c_str(), jsonNumber(r.truthSeconds).c_str(),
+                  k + 1 < rows.size() ? "," : "");
+    }
+    std::printf("]}\n");
+    return;
+  }
+  std::printf("%-12s %-16s %12s %13s %13s %9s %7s %7s %6s %6s %9s\n", "swarm", "view", "front_facing", "visible_splat",
+              "visible_truth", "precision", "recall", "f1", "radius", "length", "buffer");
+  for (const Row& r : rows)
+    std::printf("%-12s %-16s %12zu %13zu %13zu %9.4f %7.4f %7.4f %6g %6g %4dx%-4d\n", r.swarm.c_str(), r.view.c_str(),
+                r.a.frontFacing, r.a.visibleSplat, r.a.visibleTruth, r.a.precision(), r.a.recall(), r.a.f1(), r.radius,
+                r.length, r.width, r.height);
+  std::printf("(truth: Embree rays to the eye on the meshed iso-surfaces, starting %g voxels from each fly)\n",
+              a.toleranceVoxels);
+}
+
+}  // namespace
+
+void addCheckVisibility(CLI::App& app, Common& common) {
+  auto a = std::make_shared<CheckArgs>();
+  auto* c = app.add_subcommand("check-visibility",
+                               "compare cone-splat hidden-surface removal with Embree ray casts on the meshed surface");
+  c->add_option("SCENE", a->run.scene, "scene file (.toml) with at least one filter = true swarm")->required();
+  c->add_flag("--json", a->json, "machine-readable output");
+  c->add_option("--png", a->png, "also write a picture: agreements grey, splat-only red, truth-only blue "
+                                 "(one file per view, suffixed with the view)");
+  c->add_option("--views", a->views, "views AZIMUTH[:ELEVATION] replacing the scene camera's angles, e.g. 0:0 90:20");
+  c->add_option("--tolerance", a->toleranceVoxels, "truth rays start this many voxels from the fly")->capture_default_str();
+  c->add_option("--radius", a->radii, "sweep: cone radii (particle spacings) replacing the swarms' own");
+  c->add_option("--length", a->lengths, "sweep: cone lengths (particle spacings)");
+  c->add_option("--resolution", a->resolutions, "sweep: ID-buffer sizes (pixels along the page's longer side)");
+  addComputeOptions(c, a->run);
+  c->callback([a, &common] { checkVisibility(*a, common); });
+}
+
+}  // namespace vf::cli
