@@ -26,7 +26,7 @@ struct CheckArgs {
   std::vector<std::string> views;
   double toleranceVoxels = kTruthToleranceVoxels;
   // Sweep: every combination overrides the filtering swarms' settings.
-  std::vector<double> radii, lengths;
+  std::vector<double> radii, lengths, slacks;
   std::vector<int> resolutions;
 };
 
@@ -34,12 +34,12 @@ struct Row {
   std::string swarm, view;
   Agreement a;
   double splatSeconds = 0, truthSeconds = 0;
-  double radius = 0, length = 0;
+  double radius = 0, length = 0, slack = 0;
   int width = 0, height = 0;
 };
 
 struct Setting {
-  double radius = 0, length = 0;
+  double radius = 0, length = 0, slack = -1;
   int resolution = 0;
 };
 
@@ -104,6 +104,8 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
     if (!(r > 0)) badInput("--radius: cone radii must be positive");
   for (double l : a.lengths)
     if (!(l > 0)) badInput("--length: cone lengths must be positive");
+  for (double sl : a.slacks)
+    if (!(sl >= 0)) badInput("--slack: depth slacks must not be negative");
   for (int res : a.resolutions)
     if (res < 16 || res > 16384) badInput("--resolution: ID-buffer sizes must be 16..16384 pixels");
   Scene scene = parseSceneFile(a.run.scene);
@@ -138,7 +140,8 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
   std::vector<Setting> settings;
   for (double r : a.radii.empty() ? std::vector<double>{0} : a.radii)
     for (double l : a.lengths.empty() ? std::vector<double>{0} : a.lengths)
-      for (int res : a.resolutions.empty() ? std::vector<int>{0} : a.resolutions) settings.push_back({r, l, res});
+      for (double sl : a.slacks.empty() ? std::vector<double>{-1} : a.slacks)
+        for (int res : a.resolutions.empty() ? std::vector<int>{0} : a.resolutions) settings.push_back({r, l, sl, res});
   const bool sweeping = settings.size() > 1;
   std::vector<Row> rows;
   for (const auto& cs : cams) {
@@ -152,6 +155,7 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
         kept.push_back(spec.filter);
         if (set.radius > 0) spec.filter.radius = set.radius;
         if (set.length > 0) spec.filter.length = set.length;
+        if (set.slack >= 0) spec.filter.slack = set.slack;
       }
       if (set.resolution > 0) scene.visibility.resolution = set.resolution;
       const ViewVisibility seen = sceneVisibility(scene, view, threads);
@@ -168,7 +172,7 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
                                           tolerance, threads);
         Row r{spec.style.name, view.name, compareVisibility(seen.labels[i], truthVisible[i]), seen.seconds,
               std::chrono::duration<double>(Clock::now() - start).count(), spec.filter.radius, spec.filter.length,
-              seen.width, seen.height};
+              spec.filter.slack, seen.width, seen.height};
         rows.push_back(r);
         if (!a.png.empty() && !sweeping)
           addAgreementLayer(picture, spec.swarm, seen.labels[i], truthVisible[i], view.camera);
@@ -187,11 +191,11 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
       const Row& r = rows[k];
       std::printf("  {\"swarm\": %s, \"view\": %s, \"front_facing\": %zu, \"visible_splat\": %zu, "
                   "\"visible_truth\": %zu, \"agree_visible\": %zu, \"precision\": %s, \"recall\": %s, \"f1\": %s, "
-                  "\"radius\": %s, \"length\": %s, \"buffer_width\": %d, \"buffer_height\": %d, "
+                  "\"radius\": %s, \"length\": %s, \"slack\": %s, \"buffer_width\": %d, \"buffer_height\": %d, "
                   "\"splat_s\": %s, \"truth_rays_s\": %s}%s\n",
                   jsonString(r.swarm).c_str(), jsonString(r.view).c_str(), r.a.frontFacing, r.a.visibleSplat,
                   r.a.visibleTruth, r.a.both, jsonNumber(r.a.precision()).c_str(), jsonNumber(r.a.recall()).c_str(),
-                  jsonNumber(r.a.f1()).c_str(), jsonNumber(r.radius).c_str(), jsonNumber(r.length).c_str(), r.width,
+                  jsonNumber(r.a.f1()).c_str(), jsonNumber(r.radius).c_str(), jsonNumber(r.length).c_str(), jsonNumber(r.slack).c_str(), r.width,
                   r.height, jsonNumber(r.splatSeconds).c_str(), jsonNumber(r.truthSeconds).c_str(),
                   k + 1 < rows.size() ? "," : "");
     }
@@ -222,6 +226,7 @@ void addCheckVisibility(CLI::App& app, Common& common) {
   c->add_option("--tolerance", a->toleranceVoxels, "truth rays start this many voxels from the fly")->capture_default_str();
   c->add_option("--radius", a->radii, "sweep: cone radii (particle spacings) replacing the swarms' own");
   c->add_option("--length", a->lengths, "sweep: cone lengths (particle spacings)");
+  c->add_option("--slack", a->slacks, "sweep: depth slacks (particle spacings)");
   c->add_option("--resolution", a->resolutions, "sweep: ID-buffer sizes (pixels along the page's longer side)");
   addComputeOptions(c, a->run);
   c->callback([a, &common] { checkVisibility(*a, common); });

@@ -1,5 +1,6 @@
 // The embedded default scene: the synthetic CT head, its skin located by
-// brute force and drawn as dots in a three-quarter view. It needs no files,
+// brute force, spread evenly and drawn as the dots the view sees (cone-splat
+// hidden-surface removal) in a three-quarter view. It needs no files,
 // so `volumeflies demo` works on a fresh machine.
 #include "scene/scene.h"
 
@@ -28,6 +29,7 @@ dpi = 200
 [[swarm]]
 name = "skin"
 colour = "#202020"
+filter = true
 
 [[swarm.script]]
 type = "InitIsoBruteforce"

@@ -193,6 +193,8 @@ void validate(const std::vector<SplatSet>& sets, const SplatOptions& opt) {
       badInput(which + ": cone radius must be > 0, got " + fmt(set.cone.radius));
     if (!(set.cone.length >= 0.0) || !std::isfinite(set.cone.length))
       badInput(which + ": cone length must be >= 0, got " + fmt(set.cone.length));
+    if (!(set.cone.slack >= 0.0) || !std::isfinite(set.cone.slack))
+      badInput(which + ": cone depth slack must be >= 0, got " + fmt(set.cone.slack));
     if (set.cone.triangles < 3 || set.cone.triangles > kMaxTriangles)
       badInput(which + ": cone triangles must be 3.." + std::to_string(kMaxTriangles) + ", got " +
                std::to_string(set.cone.triangles));
@@ -207,6 +209,9 @@ struct Prepared {
   std::vector<size_t> offset;          // first global id per set, then the total
   std::vector<uint8_t> drawable;       // front-facing, in front of the eye, apex on the buffer
   std::vector<std::array<uint16_t, 2>> rows;  // rows the cone may touch (drawable only)
+  std::vector<uint32_t> apexPixel;     // buffer index of the apex (drawable only)
+  std::vector<float> apexDepth;
+  std::vector<float> slack;            // per set
 };
 
 Prepared prepare(const std::vector<SplatSet>& sets, const Camera& cam, const Projector& P, int threads) {
@@ -216,6 +221,8 @@ Prepared prepare(const std::vector<SplatSet>& sets, const Camera& cam, const Pro
   const size_t total = out.offset.back();
   out.drawable.assign(total, 0);
   out.rows.resize(total);
+  out.apexPixel.resize(total);
+  out.apexDepth.resize(total);
   const double camDist = (cam.eye() - cam.target()).length();
   for (const auto& s : sets) {
     SetGeometry g;
@@ -230,6 +237,7 @@ Prepared prepare(const std::vector<SplatSet>& sets, const Camera& cam, const Pro
       g.cosT[size_t(j)] = float(std::cos(t));
     }
     out.geom.push_back(g);
+    out.slack.push_back(float(s.cone.slack));
   }
 
   const float w = float(P.width), h = float(P.height);
@@ -263,6 +271,8 @@ Prepared prepare(const std::vector<SplatSet>& sets, const Camera& cam, const Pro
         if (P.perspective) reach *= P.dist * (1.0f + std::abs(y / z)) / (z - g.reach);
         const float lo = std::max(0.0f, py - reach - 1.0f), hi = std::min(h - 1.0f, py + reach + 1.0f);
         out.rows[off + i] = {uint16_t(lo), uint16_t(hi)};
+        out.apexPixel[off + i] = uint32_t(int(py)) * uint32_t(P.width) + uint32_t(int(px));
+        out.apexDepth[off + i] = z;
         out.drawable[off + i] = 1;
       }
     });
@@ -407,12 +417,24 @@ std::vector<std::vector<uint8_t>> splatVisibility(const std::vector<SplatSet>& s
   std::vector<uint64_t> buf;
   for (int pass = 1; pass <= opt.layers && waiting > 0; ++pass) {
     drawPass(sets, pr, P, label.data(), kOccludedDeeper, threads, buf);
-    for (uint64_t key : buf) {
-      if (key == kEmpty) continue;
-      uint8_t& l = label[size_t(uint32_t(key))];
-      if (l == kOccludedDeeper) {
-        l = uint8_t(pass);
-        --waiting;
+    std::vector<uint8_t> seen(label.size(), 0);
+    for (uint64_t key : buf)
+      if (key != kEmpty) seen[size_t(uint32_t(key))] = 1;
+    for (size_t set = 0; set < sets.size(); ++set) {
+      const float slack = pr.slack[set];
+      for (size_t g = pr.offset[set]; g < pr.offset[set + 1]; ++g) {
+        if (label[g] != kOccludedDeeper) continue;
+        bool visible = seen[g] != 0;
+        if (!visible && slack > 0.0f) {
+          const uint32_t bits = uint32_t(buf[pr.apexPixel[g]] >> 32);
+          float nearest;
+          std::memcpy(&nearest, &bits, 4);
+          visible = pr.apexDepth[g] <= nearest + slack;
+        }
+        if (visible) {
+          label[g] = uint8_t(pass);
+          --waiting;
+        }
       }
     }
   }

@@ -35,6 +35,14 @@ struct ConeShape {
   double radius = 0.0;  // disc radius r in window units (> 0)
   double length = 0.0;  // cone length l in window units (≥ 0), base pushed away from the eye
   int triangles = 8;    // fan triangle count k (3..64)
+  // Depth slack in window units (≥ 0): a particle whose apex lies at most
+  // this far behind the nearest cone at its own apex pixel counts as visible
+  // even when another id holds the pixel. 0 is the thesis's pure ID scan.
+  // Where a surface turns away near a silhouette, many particles of the
+  // same surface project into one pixel and all but one would be lost; a
+  // slack below the gap between surfaces keeps them without letting a
+  // surface behind show through.
+  double slack = 0.0;
 };
 
 // One set of particles taking part in the shared ID buffer (one swarm).

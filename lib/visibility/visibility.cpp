@@ -58,6 +58,7 @@ ConeShape coneFor(const FilterSettings& f, double spacing) {
   ConeShape c;
   c.radius = (f.radius > 0 ? f.radius : kDefaultConeRadius) * spacing;
   c.length = (f.length > 0 ? f.length : kDefaultConeLength) * spacing;
+  c.slack = (f.slack >= 0 ? f.slack : kDefaultDepthSlack) * spacing;
   c.triangles = f.triangles;
   return c;
 }

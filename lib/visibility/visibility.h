@@ -27,6 +27,7 @@ struct FilterSettings {
   bool enabled = false;
   double radius = 0.0;  // 0 = kDefaultConeRadius
   double length = 0.0;  // 0 = kDefaultConeLength
+  double slack = -1.0;  // depth slack in spacings; negative = kDefaultDepthSlack
   int triangles = 8;
   int layers = 1;  // peeling passes; >1 labels the 2nd, 3rd... surfaces
 };
@@ -34,6 +35,7 @@ struct FilterSettings {
 // Embree ray-cast truth on bonsai and LIDC2).
 constexpr double kDefaultConeRadius = 1.0;
 constexpr double kDefaultConeLength = 2.0;
+constexpr double kDefaultDepthSlack = 0.0;
 
 // Per scene, from [visibility]: the ID buffer all filtering swarms share.
 struct BufferSettings {
