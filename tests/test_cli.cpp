@@ -1,6 +1,7 @@
 // The volumeflies command as users run it: the demo renders, its SVG holds
 // one path per dot, outputs are reproducible, and bad input exits 2 with one
 // line naming the file and writes nothing.
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -174,4 +175,42 @@ TEST(Cli, BackendChoiceAndMissingDevice) {
   EXPECT_NE(bad.err.find("nosuchdevice"), std::string::npos) << bad.err;
   EXPECT_FALSE(fs::exists(dir + "/bad"));
   EXPECT_EQ(run("render -q --backend cuda " + scene).code, 2);
+}
+
+TEST(Cli, CheckVisibilityReportsRowsAndAPicture) {
+  std::string dir = test::scratchDir();
+  std::string scene = readFileText(std::string(VF_SOURCE_DIR) + "/samples/sphere-floaters.toml");
+  const std::string marker = "[[swarm.script]]";
+  scene.insert(scene.find(marker), "filter = true\n\n");
+  writeFileAtomically(dir + "/s.toml", scene);
+  Result r = run("check-visibility -q --json --views 0:0 120:30 --png " + dir + "/agree.png " + dir + "/s.toml");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* key : {"\"swarm\"", "\"view\"", "\"front_facing\"", "\"visible_splat\"", "\"visible_truth\"",
+                          "\"precision\"", "\"recall\"", "\"f1\""})
+    EXPECT_EQ(countOf(r.out, key), 2u) << key << " in " << r.out;
+  EXPECT_TRUE(fs::exists(dir + "/agree-az0_el0.png"));
+  EXPECT_TRUE(fs::exists(dir + "/agree-az120_el30.png"));
+  // A sphere hides nothing of itself from the front: splatting and truth agree closely.
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.out, m, std::regex("\"f1\": ([0-9.]+)")));
+  EXPECT_GT(std::stod(m[1]), 0.95) << r.out;
+
+  Result bad = run("check-visibility -q --views 0:x " + dir + "/s.toml");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--views"), std::string::npos) << bad.err;
+  EXPECT_EQ(run("check-visibility -q --png " + dir + "/a.gif " + dir + "/s.toml").code, 2);
+  Result none = run("check-visibility -q " + std::string(VF_SOURCE_DIR) + "/samples/sphere-floaters.toml");
+  EXPECT_EQ(none.code, 2);
+  EXPECT_NE(none.err.find("no swarm filters"), std::string::npos) << none.err;
+  EXPECT_EQ(std::count(none.err.begin(), none.err.end(), '\n'), 1) << none.err;
+}
+
+TEST(Cli, BenchVisibilityReportsItsFields) {
+  std::string dir = test::scratchDir();
+  ASSERT_EQ(run("phantom -q --shape sphere --size 40 -o " + dir + "/s.vdb").code, 0);
+  Result b = run("bench visibility -q --json --runs 1 --dx 0.05 0.03 --iso 127.5 --volume " + dir + "/s.vdb");
+  ASSERT_EQ(b.code, 0) << b.err;
+  for (const char* key : {"\"dx\"", "\"particles\"", "\"splat_s\"", "\"embree_s\"", "\"peak_mb\""})
+    EXPECT_EQ(countOf(b.out, key), 2u) << key << " in " << b.out;
+  EXPECT_EQ(run("bench visibility -q --volume " + dir + "/missing.vti").code, 2);
 }

@@ -43,8 +43,10 @@ void runVisibilityBench(const VisibilityBenchArgs& a, const Common& common) {
   Page page;
   page.width = page.height = 425.2;
   CameraSettings cs;
-  cs.azimuthDeg = 30;
-  cs.elevationDeg = 15;
+  // From the side and a little above: the default scan's tree stands on a
+  // thin plate that a view from below would look through.
+  cs.azimuthDeg = 180;
+  cs.elevationDeg = 20;
   const View view = makeView("bench", cs, page, vol);
   BufferSettings buffer;
   buffer.resolution = a.resolution;
@@ -97,7 +99,7 @@ void runVisibilityBench(const VisibilityBenchArgs& a, const Common& common) {
     std::printf("]}\n");
     return;
   }
-  std::printf("volume %s, iso %s, one view at %dx%d, splat median of %d runs, %d threads\n", file.c_str(),
+  std::printf("volume %s, iso %s, one view (azimuth 180, elevation 20) at %dx%d, splat median of %d runs, %d threads\n", file.c_str(),
               a.iso.c_str(), a.resolution, a.resolution, a.runs, ctx.threads);
   std::printf("%8s %10s %12s %9s %9s %8s %8s %8s %7s %8s\n", "dx", "particles", "front_facing", "splat_s", "embree_s",
               "mesh_s", "bvh_s", "rays_s", "f1", "peak_mb");

@@ -202,14 +202,14 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
     std::printf("]}\n");
     return;
   }
-  std::printf("%-12s %-16s %12s %13s %13s %9s %7s %7s %6s %6s %9s\n", "swarm", "view", "front_facing", "visible_splat",
-              "visible_truth", "precision", "recall", "f1", "radius", "length", "buffer");
+  std::printf("%-12s %-16s %12s %13s %13s %9s %7s %7s %6s %6s %6s %9s\n", "swarm", "view", "front_facing",
+              "visible_splat", "visible_truth", "precision", "recall", "f1", "radius", "length", "slack", "buffer");
   for (const Row& r : rows)
-    std::printf("%-12s %-16s %12zu %13zu %13zu %9.4f %7.4f %7.4f %6g %6g %4dx%-4d\n", r.swarm.c_str(), r.view.c_str(),
-                r.a.frontFacing, r.a.visibleSplat, r.a.visibleTruth, r.a.precision(), r.a.recall(), r.a.f1(), r.radius,
-                r.length, r.width, r.height);
-  std::printf("(truth: Embree rays to the eye on the meshed iso-surfaces, starting %g voxels from each fly)\n",
-              a.toleranceVoxels);
+    std::printf("%-12s %-16s %12zu %13zu %13zu %9.4f %7.4f %7.4f %6g %6g %6g %4dx%-4d\n", r.swarm.c_str(),
+                r.view.c_str(), r.a.frontFacing, r.a.visibleSplat, r.a.visibleTruth, r.a.precision(), r.a.recall(),
+                r.a.f1(), r.radius, r.length, r.slack, r.width, r.height);
+  std::printf("(truth: rays to the eye through the iso-surfaces, starting %g voxels from each fly; radius, length "
+              "and slack in particle spacings)\n", a.toleranceVoxels);
 }
 
 }  // namespace
