@@ -15,6 +15,7 @@
 #include "behaviours/behaviour.h"
 #include "commands.h"
 #include "core/error.h"
+#include "volume/loaders/loaders.h"
 #include "volume/volume.h"
 
 namespace vf::cli {
@@ -31,6 +32,15 @@ inline std::string defaultBenchVolume() {
   for (const auto& c : candidates)
     if (fs::exists(c)) return c.lexically_normal().string();
   badInput("bench: the default scan ../shared/data/bonsai.vti was not found; give --volume FILE");
+}
+
+// The scan a benchmark runs on (`given`, or the default), loaded with a progress line.
+inline Volume loadBenchVolume(const std::string& given, Progress& progress, std::string& file) {
+  file = given.empty() ? defaultBenchVolume() : given;
+  progress.begin("load " + file);
+  Volume vol(loadVoxelData(file));
+  progress.end("done");
+  return vol;
 }
 
 inline double peakMb() {

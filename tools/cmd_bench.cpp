@@ -39,11 +39,9 @@ struct Row {
 };
 
 void runBench(const BenchArgs& a, const Common& common) {
-  const std::string file = a.volume.empty() ? defaultBenchVolume() : a.volume;
   Progress progress(common.quiet);
-  progress.begin("load " + file);
-  Volume vol(loadVoxelData(file));
-  progress.end("done");
+  std::string file;
+  const Volume vol = loadBenchVolume(a.volume, progress, file);
   RunContext ctx{vol};
   ctx.threads = resolveThreads(a.threads);
   ctx.seed = a.seed;

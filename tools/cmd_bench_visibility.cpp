@@ -28,15 +28,13 @@ struct VisibilityBenchArgs {
 struct Row {
   double dx = 0;
   size_t particles = 0, frontFacing = 0;
-  double spacing = 0, splat = 0, mesh = 0, bvh = 0, rays = 0, embree = 0, f1 = 0, peak = 0;
+  double splat = 0, mesh = 0, bvh = 0, rays = 0, embree = 0, f1 = 0, peak = 0;
 };
 
 void runVisibilityBench(const VisibilityBenchArgs& a, const Common& common) {
-  const std::string file = a.volume.empty() ? defaultBenchVolume() : a.volume;
   Progress progress(common.quiet);
-  progress.begin("load " + file);
-  Volume vol(loadVoxelData(file));
-  progress.end("done");
+  std::string file;
+  const Volume vol = loadBenchVolume(a.volume, progress, file);
   RunContext ctx{vol};
   ctx.threads = resolveThreads(a.threads);
   // A square page, so the 1024-pixel side is the whole buffer.
