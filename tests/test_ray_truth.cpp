@@ -1,9 +1,11 @@
 // The ray-cast visibility truth: the mesh lies on the trilinear iso-surface
-// (probed with rays, since the mesh is only reachable through them), stops at
-// the data's box without caps, and hides exactly what a closed surface hides
-// on the sphere, on nested spheres and on a shell, orthographic and
-// perspective, whatever the thread count. On the real scans: the tolerance
-// experiment behind defaultTruthTolerance, and timings.
+// (probed with mesh-only rays, since the mesh is only reachable through
+// them), it and the near field stop at the data's box without caps, and the
+// hybrid hides exactly what a closed surface hides on the sphere, on nested
+// spheres and on a shell, orthographic and perspective, whatever the thread
+// count and whether points sit a little inside or outside the surface. On
+// the real scans: the experiment behind the defaults in ray_truth.h, against
+// a finely sampled reference, and timings.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,6 +15,7 @@
 #include <limits>
 #include <vector>
 
+#include "core/parallel.h"
 #include "core/random.h"
 #include "render/camera.h"
 #include "test_support.h"
@@ -54,6 +57,9 @@ Vec3d randomUnit(uint64_t seed, uint64_t i) {
   return Vec3d(r * std::cos(phi), r * std::sin(phi), z);
 }
 
+// Mesh-only rays starting `start` from the particle.
+TruthRays meshRays(double start) { return TruthRays{start, 0.0, 0.0}; }
+
 // Distance from `from` along unit `dir` to the first mesh crossing within
 // `length`, by bisection on the ray's start (a ray starting beyond the last
 // crossing sees the eye placed at the segment's end); NaN when the segment
@@ -63,7 +69,7 @@ double firstCrossing(const IsoSurfaceTruth& truth, const Volume& v, const Vec3d&
   const Camera cam = eyeAt(v, from + dir * length);
   const std::vector<Vec3f> pos{Vec3f(from)};
   const std::vector<uint8_t> one{1};
-  auto seen = [&](double start) { return truth.visible(pos, one, cam, start, 1)[0] != 0; };
+  auto seen = [&](double start) { return truth.visible(pos, one, cam, meshRays(start), 1)[0] != 0; };
   if (seen(0.0)) return std::numeric_limits<double>::quiet_NaN();
   double lo = 0.0, hi = length;
   for (int k = 0; k < 24; ++k) {
@@ -184,41 +190,58 @@ TEST(RayTruthMesh, HeadFollowsTheTrilinearSurface) {
 
 TEST(RayTruthMesh, StopsAtTheBorderWithoutCaps) {
   // The cylinder runs through the volume along z: clamped sampling has no
-  // surface across its ends, so a ray along the axis leaves the data.
+  // surface across its ends, so a ray along the axis leaves the data; so it
+  // does for the near field, which marches through the cylinder's inside.
   const Volume v(makePhantom(PhantomShape::Cylinder, 48));
   const IsoSurfaceTruth truth(v, {0.5}, 1);
   const double voxel = v.meanVoxelInWindow();
   std::vector<Vec3f> onAxis;
   for (double z : {0.1, 0.5, 0.9}) onAxis.push_back(Vec3f(0.5f, 0.5f, float(z)));
-  const std::vector<uint8_t> all(onAxis.size(), 1);
-  for (double zdir : {1.0, -1.0}) {
-    EXPECT_EQ(count(truth.visible(onAxis, all, cameraTowards(v, Vec3d(0, 0, zdir), false), 0.0, 1)), 3u);
-    EXPECT_EQ(count(truth.visible(onAxis, all, cameraTowards(v, Vec3d(0, 0, zdir), true), 0.0, 1)), 3u);
-  }
   // ...while the wall reaches the end faces themselves, not half a voxel short.
   std::vector<Vec3f> nearEnds;
   for (double z : {0.2 * voxel, 1.0 - 0.2 * voxel}) nearEnds.push_back(Vec3f(0.5f, 0.5f, float(z)));
-  const std::vector<uint8_t> all4(nearEnds.size(), 1);
-  for (const Vec3d& side : {Vec3d(1, 0, 0), Vec3d(0, -1, 0), Vec3d(0.6, 0.8, 0)})
-    EXPECT_EQ(count(truth.visible(nearEnds, all4, cameraTowards(v, side, false), 0.0, 1)), 0u) << side;
+  // Points on the wall a fifth of a voxel from the end faces, looking out
+  // along the wall: nothing closes the ends, so they are seen.
+  std::vector<Vec3f> wallEnds;
+  const double radius = analyticShape(PhantomShape::Cylinder, 48).radius;
+  for (double z : {0.2 * voxel, 1.0 - 0.2 * voxel})
+    for (int k = 0; k < 8; ++k)
+      wallEnds.push_back(Vec3f(Vec3d(0.5 + radius * std::cos(k * kPi / 4), 0.5 + radius * std::sin(k * kPi / 4), z)));
+  for (const TruthRays& rays : {meshRays(0.0), defaultTruthRays(v)}) {
+    const char* what = rays.nearField > 0 ? "hybrid" : "mesh";
+    for (double zdir : {1.0, -1.0})
+      for (bool perspective : {false, true})
+        EXPECT_EQ(count(truth.visible(onAxis, std::vector<uint8_t>(3, 1), cameraTowards(v, Vec3d(0, 0, zdir), perspective),
+                                      rays, 1)),
+                  3u)
+            << what;
+    for (const Vec3d& side : {Vec3d(1, 0, 0), Vec3d(0, -1, 0), Vec3d(0.6, 0.8, 0)})
+      EXPECT_EQ(count(truth.visible(nearEnds, std::vector<uint8_t>(2, 1), cameraTowards(v, side, false), rays, 1)), 0u)
+          << what << " " << side;
+  }
+  const TruthRays rays = defaultTruthRays(v);
+  const std::vector<uint8_t> all(wallEnds.size(), 1);
+  const auto down = truth.visible(wallEnds, all, cameraTowards(v, Vec3d(0, 0, -1), false), rays, 1);
+  const auto up = truth.visible(wallEnds, all, cameraTowards(v, Vec3d(0, 0, 1), false), rays, 1);
+  for (size_t i = 0; i < wallEnds.size(); ++i) EXPECT_EQ(i < 8 ? down[i] : up[i], 1) << i;
 }
 
 // ---------------------------------------------------------------------------
 
-// Points on the analytic sphere with their normals, n·e for each, and the
-// truth's answer.
+// Points on the analytic sphere, optionally moved `offset` along the outward
+// normal, n·e for each, and the truth's answer.
 struct SphereCase {
   std::vector<Vec3f> position;
   std::vector<double> facing;  // n·e
   std::vector<uint8_t> seen;
 };
 SphereCase sphereCase(const IsoSurfaceTruth& truth, const Volume& v, double radius, const Camera& cam,
-                      size_t n, uint64_t seed, int threads = 1) {
+                      size_t n, uint64_t seed, int threads = 1, double offset = 0.0) {
   SphereCase c;
   const Vec3d centre(0.5, 0.5, 0.5);
   for (size_t i = 0; i < n; ++i) {
     const Vec3d u = randomUnit(seed, i);
-    const Vec3d p = centre + u * radius;
+    const Vec3d p = centre + u * (radius + offset);
     c.position.push_back(Vec3f(p));
     c.facing.push_back(u.dot(cam.toEye(p)));
   }
@@ -229,24 +252,76 @@ SphereCase sphereCase(const IsoSurfaceTruth& truth, const Volume& v, double radi
 TEST(RayTruthSphere, FrontVisibleBackHidden) {
   const Volume& v = spherePhantom();
   const IsoSurfaceTruth truth(v, {0.5}, 2);
-  const double radius = analyticShape(PhantomShape::Sphere, 64).radius;
-  for (bool perspective : {false, true})
-    for (int view = 0; view < 6; ++view) {
-      const Camera cam = cameraTowards(v, randomUnit(99, uint64_t(view)), perspective);
-      const SphereCase c = sphereCase(truth, v, radius, cam, 4000, 5 + uint64_t(view));
-      size_t front = 0, frontSeen = 0, back = 0, backSeen = 0, rimSeen = 0, rim = 0;
-      for (size_t i = 0; i < c.seen.size(); ++i) {
-        if (c.facing[i] > 0.05) { ++front; frontSeen += c.seen[i]; }
-        else if (c.facing[i] < -0.05) { ++back; backSeen += c.seen[i]; }
-        else { ++rim; rimSeen += c.seen[i]; }
+  const double radius = analyticShape(PhantomShape::Sphere, 64).radius, voxel = v.meanVoxelInWindow();
+  // On the surface, and a twentieth of a voxel inside or outside it: the
+  // answer belongs to the surface point, down to the rim.
+  for (double offset : {0.0, -0.05, 0.05})
+    for (bool perspective : {false, true})
+      for (int view = 0; view < 6; ++view) {
+        const Camera cam = cameraTowards(v, randomUnit(99, uint64_t(view)), perspective);
+        const SphereCase c = sphereCase(truth, v, radius, cam, 4000, 5 + uint64_t(view), 1, offset * voxel);
+        size_t front = 0, frontSeen = 0, back = 0, backSeen = 0, rimSeen = 0, rim = 0;
+        for (size_t i = 0; i < c.seen.size(); ++i) {
+          if (c.facing[i] > 0.02) { ++front; frontSeen += c.seen[i]; }
+          else if (c.facing[i] < -0.05) { ++back; backSeen += c.seen[i]; }
+          else { ++rim; rimSeen += c.seen[i]; }
+        }
+        const char* what = perspective ? "perspective" : "orthographic";
+        EXPECT_EQ(frontSeen, front) << what << " view " << view << " offset " << offset;
+        EXPECT_EQ(backSeen, 0u) << what << " view " << view << " offset " << offset;
+        if (view == 0)
+          std::printf("sphere, %s, %+.2f voxel: front %zu/%zu seen, back %zu/%zu seen, rim -0.05<=n.e<=0.02 %zu/%zu seen\n",
+                      what, offset, frontSeen, front, backSeen, back, rimSeen, rim);
       }
-      EXPECT_EQ(frontSeen, front) << (perspective ? "perspective" : "orthographic") << " view " << view;
-      EXPECT_EQ(backSeen, 0u) << (perspective ? "perspective" : "orthographic") << " view " << view;
-      if (view == 0)
-        std::printf("sphere, %s: front %zu/%zu seen, back %zu/%zu seen, rim |n.e|<=0.05 %zu/%zu seen\n",
-                    perspective ? "perspective" : "orthographic", frontSeen, front, backSeen, back, rimSeen,
-                    rim);
+}
+
+TEST(RayTruthSphere, ToleranceAtTheRim) {
+  // The experiment behind kTruthToleranceVoxels: on a convex surface a point
+  // is seen exactly when n·e > 0 (analytic normal). Near the rim the
+  // trilinear surface of the 8-bit phantom is not quite the sphere and its
+  // own wiggles meet the ray: too short a tolerance hides front-facing
+  // points by their own surface, too long a one shows back-facing ones.
+  const Volume& v = spherePhantom();
+  const IsoSurfaceTruth truth(v, {0.5}, 2);
+  const double radius = analyticShape(PhantomShape::Sphere, 64).radius, voxel = v.meanVoxelInWindow();
+  const double bins[] = {0.0, 0.01, 0.02, 0.05, 0.1, 1.01};
+  std::printf("sphere, points on it and 0.05 voxel either side, 12 views: front hidden / back seen, by |n.e|\n"
+              "  tolerance(vox)   [0,0.01)     [0.01,0.02)   [0.02,0.05)    [0.05,0.1)     [0.1,1]\n");
+  for (double tol : {0.0, 0.1, 0.25, 0.5, 1.0}) {
+    size_t frontHidden[5] = {}, nFront[5] = {}, backSeen[5] = {}, nBack[5] = {};
+    TruthRays rays = defaultTruthRays(v);
+    rays.tolerance = tol * voxel;
+    for (double offset : {0.0, -0.05, 0.05})
+      for (bool perspective : {false, true})
+        for (int view = 0; view < 6; ++view) {
+          const Camera cam = cameraTowards(v, randomUnit(99, uint64_t(view)), perspective);
+          std::vector<Vec3f> pos;
+          std::vector<double> facing;
+          for (size_t i = 0; i < 4000; ++i) {
+            const Vec3d u = randomUnit(5 + uint64_t(view), i), p = Vec3d(0.5) + u * (radius + offset * voxel);
+            pos.push_back(Vec3f(p));
+            facing.push_back(u.dot(cam.toEye(p)));
+          }
+          const auto seen = truth.visible(pos, std::vector<uint8_t>(pos.size(), 1), cam, rays, 2);
+          for (size_t i = 0; i < pos.size(); ++i) {
+            int b = 0;
+            while (std::abs(facing[i]) >= bins[b + 1]) ++b;
+            if (facing[i] > 0) { ++nFront[b]; frontHidden[b] += !seen[i]; }
+            else { ++nBack[b]; backSeen[b] += seen[i]; }
+          }
+        }
+    std::printf("  %14.2f", tol);
+    for (int b = 0; b < 5; ++b) std::printf("  %5zu/%-6zu", frontHidden[b] + backSeen[b], nFront[b] + nBack[b]);
+    std::printf("   (front hidden:");
+    for (int b = 0; b < 5; ++b) std::printf(" %zu", frontHidden[b]);
+    std::printf("; back seen:");
+    for (int b = 0; b < 5; ++b) std::printf(" %zu", backSeen[b]);
+    std::printf(")\n");
+    if (tol == kTruthToleranceVoxels) {
+      EXPECT_EQ(frontHidden[2] + frontHidden[3] + frontHidden[4], 0u);
+      EXPECT_EQ(backSeen[3] + backSeen[4], 0u);
     }
+  }
 }
 
 TEST(RayTruthSphere, SameAnswerForAnyThreadCount) {
@@ -255,19 +330,20 @@ TEST(RayTruthSphere, SameAnswerForAnyThreadCount) {
   const IsoSurfaceTruth one(v, {0.5}, 1), two(v, {0.5}, 2);
   EXPECT_EQ(one.triangleCount(), two.triangleCount());
   // Points a quarter voxel either side of the surface, including the rim,
-  // so that answers hinge on single triangles.
+  // so that answers hinge on single triangles and single cells.
   std::vector<Vec3f> pos;
   for (size_t i = 0; i < 20000; ++i)
     pos.push_back(Vec3f(Vec3d(0.5) + randomUnit(3, i) * (radius + (i % 2 ? 0.25 : -0.25) / 63.0)));
   const std::vector<uint8_t> all(pos.size(), 1);
-  for (bool perspective : {false, true}) {
-    const Camera cam = cameraTowards(v, Vec3d(0.3, -0.8, 0.52).unit(), perspective);
-    const auto ref = one.visible(pos, all, cam, 0.0, 1);
-    EXPECT_GT(count(ref), 0u);
-    EXPECT_LT(count(ref), pos.size());
-    for (int t : {2, 3, 7}) EXPECT_EQ(one.visible(pos, all, cam, 0.0, t), ref) << t << " threads";
-    EXPECT_EQ(two.visible(pos, all, cam, 0.0, 2), ref) << "BVH built on 2 threads";
-  }
+  for (bool perspective : {false, true})
+    for (const TruthRays& rays : {meshRays(0.0), defaultTruthRays(v)}) {
+      const Camera cam = cameraTowards(v, Vec3d(0.3, -0.8, 0.52).unit(), perspective);
+      const auto ref = one.visible(pos, all, cam, rays, 1);
+      EXPECT_GT(count(ref), 0u);
+      EXPECT_LT(count(ref), pos.size());
+      for (int t : {2, 3, 7}) EXPECT_EQ(one.visible(pos, all, cam, rays, t), ref) << t << " threads";
+      EXPECT_EQ(two.visible(pos, all, cam, rays, 2), ref) << "BVH built on 2 threads";
+    }
 }
 
 // A volume of `size`^3 whose value falls linearly from 1 at the centre to 0
@@ -346,6 +422,69 @@ TEST(RayTruthNested, ShellHidesItsInnerWallFromEveryView) {
     }
 }
 
+TEST(RayTruthNearField, SeesAThinSheetBetweenSamples) {
+  // A sheet a tenth of a voxel thick (one voxel row above the iso-value,
+  // reaching it only within 0.05 voxel of the row) in front of a point, off
+  // the sampling grid of any fixed step: the exact bound on each cell finds it.
+  const size_t size = 32;
+  VoxelData d;
+  d.dims = {size, size, size};
+  d.type = ScalarType::Float32;
+  d.source = "sheet";
+  d.values.assign(size * size * size, 0.0f);
+  for (size_t k = 0; k < size; ++k)
+    for (size_t i = 0; i < size; ++i) d.values[i + size * (20 + size * k)] = 1.0f;
+  d.values[0] = -1.0f;  // so that 0..1 is not the whole range and 0.95 stays 0.95 after normalisation
+  const Volume v(std::move(d));
+  const double iso = v.toNormalised(0.95), voxel = v.meanVoxelInWindow();
+  const IsoSurfaceTruth truth(v, {iso}, 1);
+  // Eye along +y; points in front of and behind the sheet, far from any
+  // surface (no own iso-value), with the sheet 2.4 or 10 voxels away: by
+  // default both in the near field, with a 4-voxel one the second behind it
+  // (the mesh).
+  std::vector<Vec3f> pos;
+  for (double dy : {-2.437, -10.0, 2.5}) pos.push_back(Vec3f(0.5f, float((20.0 + dy) * voxel), 0.5f));
+  const std::vector<uint8_t> all(pos.size(), 1);
+  const Camera cam = cameraTowards(v, Vec3d(0, 1, 0), false);
+  EXPECT_EQ(truth.visible(pos, all, cam, defaultTruthRays(v), 1), (std::vector<uint8_t>{0, 0, 1}));
+  EXPECT_EQ(truth.visible(pos, all, cam, TruthRays{0.25 * voxel, 4 * voxel, 0.5 * voxel}, 1),
+            (std::vector<uint8_t>{0, 0, 1}));
+  // The mesh has the sheet too, as two faces a tenth of a voxel apart.
+  EXPECT_EQ(truth.visible(pos, all, cam, meshRays(0.0), 1), (std::vector<uint8_t>{0, 0, 1}));
+}
+
+TEST(RayTruthNearField, SurfacePointsLieJustOutside) {
+  const Volume v(makePhantom(PhantomShape::Head, 96));
+  const double voxel = v.meanVoxelInWindow();
+  for (double raw : {40.0, 150.0}) {
+    const double iso = v.toNormalised(raw);
+    const IsoSurfaceTruth truth(v, {iso}, 1);
+    SurfacePoints sp = surfacePoints(v, iso, 2000, 19);
+    // ...and a tenth of a voxel inside and outside.
+    const size_t n = sp.position.size();
+    for (size_t i = 0; i < n; ++i)
+      for (double d : {-0.1, 0.1}) sp.position.push_back(Vec3f(Vec3d(sp.position[i]) + sp.normal[i] * (d * voxel)));
+    const std::vector<Vec3f> s = truth.rayOrigins(sp.position, 2);
+    EXPECT_EQ(truth.rayOrigins(sp.position, 1), s);
+    size_t unmoved = 0;
+    double worst = 0.0, farthest = 0.0;
+    for (size_t i = 0; i < s.size(); ++i) {
+      const Vec3d p(sp.position[i]), q(s[i]);
+      if (q == p) { ++unmoved; continue; }
+      farthest = std::max(farthest, (q - p).length() / voxel);
+      // On the surface, to the rounding of the returned floats (the library
+      // keeps them in double, just outside).
+      const double f = double(v.value(q)) - iso;
+      worst = std::max(worst, std::abs(f) / v.gradient(q).length() / voxel);
+    }
+    std::printf("head iso %.0f: %zu points; surface points %.2g voxel from the surface at worst, moved up to %.2f "
+                "voxel, %zu not moved\n", raw, s.size(), worst, farthest, unmoved);
+    EXPECT_LT(worst, 1e-3);
+    EXPECT_LE(farthest, 0.5 + 1e-6);
+    EXPECT_LE(unmoved, s.size() / 100);
+  }
+}
+
 // ---------------------------------------------------------------------------
 
 TEST(RayTruthInput, NoSurfaceMeansNothingHidden) {
@@ -368,9 +507,13 @@ TEST(RayTruthInput, NonCandidatesAndBadArguments) {
   // Outside the sphere in front of it: seen when asked, 0 when not a candidate.
   const std::vector<Vec3f> pos{Vec3f(0.5f, 0.1f, 0.5f), Vec3f(0.5f, 0.1f, 0.5f)};
   EXPECT_EQ(truth.visible(pos, {1, 0}, cam, 0.0, 1), (std::vector<uint8_t>{1, 0}));
+  EXPECT_EQ(truth.visible(pos, {1, 0}, cam, meshRays(0.0), 1), (std::vector<uint8_t>{1, 0}));
   EXPECT_TRUE(truth.visible({}, {}, cam, 0.0, 2).empty());
   test::expectBadInput([&] { truth.visible(pos, {1, 1}, cam, -0.1, 1); }, {"tolerance"});
   test::expectBadInput([&] { truth.visible(pos, {1, 1}, cam, std::nan(""), 1); }, {"tolerance"});
+  test::expectBadInput([&] { truth.visible(pos, {1, 1}, cam, TruthRays{0.0, -1.0, 0.0}, 1); }, {"near-field"});
+  test::expectBadInput([&] { truth.visible(pos, {1, 1}, cam, TruthRays{0.0, 0.1, std::nan("")}, 1); },
+                       {"overlap"});
   test::expectBadInput([&] { IsoSurfaceTruth bad(v, {std::nan("")}, 1); }, {"iso-value"});
   try {
     truth.visible(pos, {1}, cam, 0.0, 1);
@@ -388,76 +531,110 @@ struct Scan {
   double isoRaw;
 };
 
-// The reference for the tolerance experiment. Within `near` window units of
-// the particle the trilinear field itself decides, sampled every 0.05 voxel
-// along the ray: hidden when the ray, having left the particle's surface
-// (F < 0), enters the material again (F > 0) before leaving the data's box;
-// beyond that the mesh decides (a ray starting at `near`), as mesh errors of
-// a few hundredths of a voxel no longer matter there. Returns 1 seen,
-// 0 hidden, 2 undecided: the ray never left the surface within a voxel (its
-// gradient normal disagrees with the field along the ray).
-std::vector<uint8_t> referenceVisible(const IsoSurfaceTruth& truth, const Volume& v, double iso,
-                                      const SurfacePoints& sp, const std::vector<uint8_t>& candidate,
-                                      const Camera& cam, double near) {
-  const double voxel = v.meanVoxelInWindow(), step = 0.05 * voxel;
-  std::vector<uint8_t> far = truth.visible(sp.position, candidate, cam, near, 2);
-  std::vector<uint8_t> out(sp.position.size(), 0);
-  const Vec3d box = v.windowExtent();
-  for (size_t i = 0; i < out.size(); ++i) {
-    if (!candidate[i]) continue;
-    const Vec3d p(sp.position[i]), e = cam.toEye(p);
-    bool left = false, entered = false;
-    for (double t = step; t <= near && !entered; t += step) {
-      const Vec3d q = p + e * t;
-      if (q[0] < 0 || q[1] < 0 || q[2] < 0 || q[0] > box[0] || q[1] > box[1] || q[2] > box[2]) break;
-      const double f = double(v.value(q)) - iso;
-      if (f < 0) left = true;
-      else if (left && f > 0) entered = true;
-      if (!left && t > voxel) break;
-    }
-    out[i] = !left ? 2 : entered ? 0 : far[i];
+// Volume::value in double precision, as the library classifies: its float
+// result rounds away values within an ulp of the iso-value, where with
+// integer data and an integer iso-value voxels exactly at the iso-value lie
+// (a few 1e-9 above it after normalisation, so inside).
+double valueD(const Volume& v, const Vec3d& w) {
+  const auto& d = v.dims();
+  const Vec3d q = v.windowToIndex(w);
+  double f[3];
+  size_t c[3];
+  for (int a = 0; a < 3; ++a) {
+    const double x = std::clamp(q[a], 0.0, double(d[a] - 1));
+    c[a] = std::min(size_t(x), d[a] - 2);
+    f[a] = x - double(c[a]);
   }
+  double sum = 0.0;
+  for (int k = 0; k < 8; ++k) {
+    double wgt = 1.0;
+    size_t idx[3];
+    for (int a = 0; a < 3; ++a) {
+      const int bit = (k >> a) & 1;
+      wgt *= bit ? f[a] : 1.0 - f[a];
+      idx[a] = c[a] + size_t(bit);
+    }
+    sum += wgt * double(v.dense()[idx[0] + d[0] * (idx[1] + d[1] * idx[2])]);
+  }
+  return sum;
+}
+
+// The reference for the experiment behind the defaults, written apart from
+// the library's walk: from the library's surface points (rayOrigins), the
+// trilinear field sampled every 0.02 voxel along the whole line of sight
+// within the box (valueD): hidden when value >= iso at `tolerance` or
+// beyond; for a particle left where it was (no surface point), when
+// value - iso changes sign. Sampling misses slivers thinner than its step
+// that the library's exact bound finds, and never meets the sheets of zero
+// thickness that faces between voxels exactly at the iso-value make where
+// lower voxels border them on both sides (bonsai: 0.15% of its front-facing
+// points are hidden by those); such disagreements count against the library.
+std::vector<uint8_t> referenceVisible(const std::vector<Vec3f>& position, const std::vector<Vec3f>& origin,
+                                      const Volume& v, double iso, const std::vector<uint8_t>& candidate,
+                                      const Camera& cam, double tolerance) {
+  const double step = 0.02 * v.meanVoxelInWindow();
+  const Vec3d box = v.windowExtent();
+  std::vector<uint8_t> out(origin.size(), 0);
+  parallelFor(origin.size(), 2, [&](size_t b, size_t e) {
+    for (size_t i = b; i < e; ++i) {
+      if (!candidate[i]) continue;
+      const Vec3d s(origin[i]), dir = cam.toEye(s);
+      const double far = cam.perspective() ? (cam.eye() - s).length() : std::numeric_limits<double>::infinity();
+      const bool moved = origin[i] != position[i], startInside = valueD(v, s) >= iso;
+      bool hidden = false;
+      for (size_t k = 0; !hidden; ++k) {
+        const double t = (moved ? tolerance : 0.0) + double(k) * step;
+        const Vec3d q = s + dir * t;
+        if (t > far || q[0] < 0 || q[1] < 0 || q[2] < 0 || q[0] > box[0] || q[1] > box[1] || q[2] > box[2]) break;
+        hidden = (valueD(v, q) >= iso) != (moved ? false : startInside);
+      }
+      out[i] = !hidden;
+    }
+  });
   return out;
 }
 
-// The experiment behind kTruthToleranceVoxels: for front-facing points on
-// the surface (n·e > 0, the candidates the cone splatting hands over), how
-// often the mesh truth with a given start offset disagrees with the
-// reference. Too short an offset lets a point's own mesh hide it (falsely
-// hidden, mostly at grazing angles); too long a one steps over occluders
-// just in front of it (falsely seen).
-// Returns the total disagreement (%) per offset.
-std::vector<double> toleranceSweep(const char* name, const Volume& v, double iso,
-                                   const std::vector<double>& offsets) {
+struct Row {
+  const char* label;
+  TruthRays rays;
+  double offset = 0.0;  // points moved along the outward normal, voxels
+};
+
+// The experiment behind the defaults: for front-facing points on the surface
+// (n·e > 0, the candidates the cone splatting hands over), how often the
+// truth with given settings disagrees with the reference, whose own-surface
+// tolerance is the default (so the tolerance rows show how many answers the
+// tolerance changes). Returns the total disagreement (%) per row.
+std::vector<double> hybridSweep(const char* name, const Volume& v, double iso, const std::vector<Row>& rows) {
   const IsoSurfaceTruth truth(v, {iso}, 2);
-  const SurfacePoints sp = surfacePoints(v, iso, 40000, 31);
+  const SurfacePoints sp = surfacePoints(v, iso, 20000, 31);
+  const std::vector<Vec3f> origin = truth.rayOrigins(sp.position, 2);
   const double voxel = v.meanVoxelInWindow();
   struct Tally { size_t hidden = 0, falseHidden = 0, falseSeen = 0, gFalseHidden = 0, gFalseSeen = 0; };
-  std::vector<Tally> tally(offsets.size());
-  size_t decided = 0, undecided = 0, grazing = 0, refHidden = 0;
+  std::vector<Tally> tally(rows.size());
+  size_t front = 0, grazing = 0, refHidden = 0;
   for (int view = 0; view < 6; ++view) {
     const Camera cam = cameraTowards(v, randomUnit(77, uint64_t(view)), view % 2 == 1);
-    std::vector<uint8_t> front(sp.position.size());
+    std::vector<uint8_t> isFront(sp.position.size());
     std::vector<double> facing(sp.position.size());
-    for (size_t i = 0; i < front.size(); ++i) {
+    for (size_t i = 0; i < isFront.size(); ++i) {
       facing[i] = sp.normal[i].dot(cam.toEye(Vec3d(sp.position[i])));
-      front[i] = facing[i] > 0;
+      isFront[i] = facing[i] > 0;
+      front += isFront[i];
+      grazing += isFront[i] && facing[i] < 0.1;
     }
-    const auto ref = referenceVisible(truth, v, iso, sp, front, cam, 6.0 * voxel);
-    for (size_t i = 0; i < ref.size(); ++i)
-      if (front[i]) {
-        if (ref[i] == 2) { ++undecided; continue; }
-        ++decided;
-        refHidden += ref[i] == 0;
-        grazing += facing[i] < 0.1;
-      }
-    for (size_t o = 0; o < offsets.size(); ++o) {
-      const auto seen = truth.visible(sp.position, front, cam, offsets[o] * voxel, 2);
+    const auto ref = referenceVisible(sp.position, origin, v, iso, isFront, cam, defaultTruthTolerance(v));
+    for (size_t i = 0; i < ref.size(); ++i) refHidden += isFront[i] && !ref[i];
+    for (size_t r = 0; r < rows.size(); ++r) {
+      std::vector<Vec3f> pos = sp.position;
+      if (rows[r].offset != 0.0)
+        for (size_t i = 0; i < pos.size(); ++i) pos[i] = Vec3f(Vec3d(pos[i]) + sp.normal[i] * (rows[r].offset * voxel));
+      const auto seen = truth.visible(pos, isFront, cam, rows[r].rays, 2);
       for (size_t i = 0; i < seen.size(); ++i) {
-        if (!front[i] || ref[i] == 2) continue;
-        Tally& t = tally[o];
+        if (!isFront[i]) continue;
+        Tally& t = tally[r];
         t.hidden += !seen[i];
-        const bool fh = !seen[i] && ref[i] == 1, fs = seen[i] && ref[i] == 0;
+        const bool fh = !seen[i] && ref[i], fs = seen[i] && !ref[i];
         t.falseHidden += fh;
         t.falseSeen += fs;
         if (facing[i] < 0.1) { t.gFalseHidden += fh; t.gFalseSeen += fs; }
@@ -465,33 +642,57 @@ std::vector<double> toleranceSweep(const char* name, const Volume& v, double iso
     }
   }
   auto pc = [](size_t a, size_t b) { return b ? 100.0 * double(a) / double(b) : 0.0; };
-  std::printf("%s: %zu points x 6 views (3 orthographic, 3 perspective), %zu front-facing decided "
-              "(%.1f%% hidden by the reference), %zu undecided; %% of them:\n",
-              name, sp.position.size(), decided, pc(refHidden, decided), undecided);
-  std::printf("  offset(vox)  hidden  falsely-hidden  falsely-seen   total | grazing n.e<0.1 (%zu): f-hidden f-seen\n",
-              grazing);
+  std::printf("%s: %zu points x 6 views (3 orthographic, 3 perspective), %zu front-facing "
+              "(%.1f%% hidden by the reference); %% of them:\n",
+              name, sp.position.size(), front, pc(refHidden, front));
+  std::printf("  %-34s hidden  f-hidden  f-seen   total | grazing n.e<0.1 (%zu): f-hidden f-seen\n", "", grazing);
   std::vector<double> total;
-  for (size_t o = 0; o < offsets.size(); ++o) {
-    const Tally& t = tally[o];
-    total.push_back(pc(t.falseHidden + t.falseSeen, decided));
-    std::printf("  %10.2f  %6.2f  %14.3f  %12.3f  %6.3f | %8.3f %7.3f\n", offsets[o], pc(t.hidden, decided),
-                pc(t.falseHidden, decided), pc(t.falseSeen, decided), pc(t.falseHidden + t.falseSeen, decided),
-                pc(t.gFalseHidden, grazing), pc(t.gFalseSeen, grazing));
+  for (size_t r = 0; r < rows.size(); ++r) {
+    const Tally& t = tally[r];
+    total.push_back(pc(t.falseHidden + t.falseSeen, front));
+    std::printf("  %-34s %6.2f  %8.3f  %6.3f  %6.3f | %8.3f %7.3f\n", rows[r].label, pc(t.hidden, front),
+                pc(t.falseHidden, front), pc(t.falseSeen, front), total.back(), pc(t.gFalseHidden, grazing),
+                pc(t.gFalseSeen, grazing));
   }
   return total;
 }
 
-TEST(RayTruthTolerance, Sweep) {
-  const std::vector<double> offsets{0.0, 0.05, 0.1, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 4.0};
-  const size_t chosen = size_t(std::find(offsets.begin(), offsets.end(), kTruthToleranceVoxels) - offsets.begin());
-  ASSERT_LT(chosen, offsets.size());
-  // The default stays near the best offset on every surface, and far better
-  // than starting rays at the particle.
+TEST(RayTruthHybrid, Sweep) {
   auto check = [&](const char* name, const Volume& v, double iso) {
-    const std::vector<double> total = toleranceSweep(name, v, iso, offsets);
-    const double best = *std::min_element(total.begin(), total.end());
-    EXPECT_LE(total[chosen], best + 0.25) << name;
-    EXPECT_LT(total[chosen], 0.5 * total[0]) << name;
+    const double voxel = v.meanVoxelInWindow();
+    const TruthRays def = defaultTruthRays(v);
+    auto hybrid = [&](double tol, double nearField, double overlap) {
+      return TruthRays{tol * voxel, nearField * voxel, overlap * voxel};
+    };
+    const double T = kTruthToleranceVoxels, O = kTruthOverlapVoxels;
+    const TruthRays whole = hybrid(T, std::numeric_limits<double>::infinity(), O);
+    std::vector<Row> rows{
+        {"whole line of sight (--truth trilinear)", whole},
+        {"defaults (16 voxels, then mesh)", def},
+        {"mesh only from 1 voxel (before)", meshRays(voxel)},
+        {"near field 2 voxels, then mesh", hybrid(T, 2, O)},
+        {"near field 4 voxels, then mesh", hybrid(T, 4, O)},
+        {"near field 16 voxels, then mesh", hybrid(T, 16, O)},
+        {"near field 64 voxels, then mesh", hybrid(T, 64, O)},
+        {"near field 4, overlap 0", hybrid(T, 4, 0)},
+        {"near field 4, overlap 1 voxel", hybrid(T, 4, 1)},
+        {"tolerance 0.1 voxel", hybrid(0.1, std::numeric_limits<double>::infinity(), O)},
+        {"tolerance 0.5 voxel", hybrid(0.5, std::numeric_limits<double>::infinity(), O)},
+        {"whole line, points 0.05 voxel inside", whole, -0.05},
+        {"whole line, points 0.05 voxel outside", whole, 0.05},
+    };
+    const std::vector<double> total = hybridSweep(name, v, iso, rows);
+    // The whole-line march agrees with the reference to a quarter of a
+    // percent, and moving the points a twentieth of a voxel off their
+    // surface changes fewer than half a percent of the answers; the
+    // defaults, where Embree takes over after 16 voxels, to a percent and a
+    // quarter (the mesh's own misses near silhouettes and specks).
+    EXPECT_LT(total[0], 0.25) << name;
+    EXPECT_LT(total[1], 1.25) << name;
+    EXPECT_LT(total[rows.size() - 2], 0.5) << name;
+    EXPECT_LT(total[rows.size() - 1], 0.5) << name;
+    // The mesh alone (the truth before the near field) is far off.
+    EXPECT_GT(total[2], 4.0 * total[0]) << name;
   };
   const Volume head(makePhantom(PhantomShape::Head, 128));
   check("head phantom 128, skin (raw 40)", head, head.toNormalised(40));
@@ -518,17 +719,21 @@ void timeScan(const std::string& path, double isoRaw) {
   for (int threads : {1, 2}) {
     const IsoSurfaceTruth truth(v, {iso}, threads);
     ASSERT_GT(truth.triangleCount(), 0u);
-    for (bool perspective : {false, true}) {
-      const Camera cam = cameraTowards(v, Vec3d(0.3, -0.8, 0.52).unit(), perspective);
-      const auto t0 = std::chrono::steady_clock::now();
-      const auto seen = truth.visible(sp.position, all, cam, defaultTruthTolerance(v), threads);
-      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      std::printf("%s iso %.0f, %d thread(s): %zu triangles, mesh %.2f s, BVH %.2f s; %s %zu rays %.3f s = "
-                  "%.2f M rays/s, %.1f%% seen\n",
-                  path.c_str(), isoRaw, threads, truth.triangleCount(), truth.meshSeconds(), truth.bvhSeconds(),
-                  perspective ? "perspective" : "orthographic", seen.size(), s, double(seen.size()) / s / 1e6,
-                  100.0 * double(count(seen)) / double(seen.size()));
-    }
+    std::printf("%s iso %.0f, %d thread(s): %zu triangles, mesh %.2f s, BVH %.2f s\n", path.c_str(), isoRaw, threads,
+                truth.triangleCount(), truth.meshSeconds(), truth.bvhSeconds());
+    for (bool perspective : {false, true})
+      for (const TruthRays& rays :
+           {defaultTruthRays(v), TruthRays{defaultTruthTolerance(v), 4 * v.meanVoxelInWindow(), 0.5 * v.meanVoxelInWindow()},
+            meshRays(v.meanVoxelInWindow())}) {
+        const Camera cam = cameraTowards(v, Vec3d(0.3, -0.8, 0.52).unit(), perspective);
+        const auto t0 = std::chrono::steady_clock::now();
+        const auto seen = truth.visible(sp.position, all, cam, rays, threads);
+        const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::printf("  %s, %s: %zu rays %.3f s = %.2f M rays/s, %.1f%% seen\n",
+                    rays.nearField == 0 ? "mesh only         " : std::isinf(rays.nearField) ? "whole line of sight" : "near field 4 voxels",
+                    perspective ? "perspective " : "orthographic",
+                    seen.size(), s, double(seen.size()) / s / 1e6, 100.0 * double(count(seen)) / double(seen.size()));
+      }
   }
 }
 

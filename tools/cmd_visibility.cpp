@@ -3,6 +3,7 @@
 // (Embree), printing counts, precision, recall and F1, and optionally a
 // picture that colours agreements and both kinds of disagreement.
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <memory>
 #include <sstream>
@@ -25,6 +26,7 @@ struct CheckArgs {
   std::string png;
   std::vector<std::string> views;
   double toleranceVoxels = kTruthToleranceVoxels;
+  std::string truth = "embree";
   // Sweep: every combination overrides the filtering swarms' settings.
   std::vector<double> radii, lengths, slacks;
   std::vector<int> resolutions;
@@ -99,7 +101,9 @@ void addAgreementLayer(Drawing& d, const Swarm& s, const std::vector<uint8_t>& l
 
 void checkVisibility(const CheckArgs& a, const Common& common) {
   if (!a.png.empty() && !isDrawingFormat(a.png)) badInput(a.png, "--png must name a .png, .svg or .pdf file");
-  if (!(a.toleranceVoxels >= 0)) badInput("--tolerance must not be negative");
+  if (!(a.toleranceVoxels >= 0) || !std::isfinite(a.toleranceVoxels)) badInput("--tolerance must be a finite, non-negative number of voxels");
+  if (a.truth != "embree" && a.truth != "trilinear")
+    badInput("--truth must be \"embree\" or \"trilinear\", got \"" + a.truth + "\"");
   for (double r : a.radii)
     if (!(r > 0)) badInput("--radius: cone radii must be positive");
   for (double l : a.lengths)
@@ -131,7 +135,9 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
   progress.begin("mesh + BVH");
   IsoSurfaceTruth truth(volume, isos, threads);
   progress.end(std::to_string(truth.triangleCount()) + " triangles");
-  const double tolerance = a.toleranceVoxels * volume.meanVoxelInWindow();
+  TruthRays rays = defaultTruthRays(volume);
+  rays.tolerance = a.toleranceVoxels * volume.meanVoxelInWindow();
+  if (a.truth == "trilinear") rays.nearField = std::numeric_limits<double>::infinity();
 
   std::vector<CameraSettings> cams;
   for (const auto& v : a.views) cams.push_back(parseViewSpec(v, scene.camera));
@@ -169,7 +175,7 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
         // truth is cast once per view.
         if (truthVisible[i].empty())
           truthVisible[i] = truth.visible(spec.swarm.position, truthCandidates(seen.labels[i]), view.camera,
-                                          tolerance, threads);
+                                          rays, threads);
         Row r{spec.style.name, view.name, compareVisibility(seen.labels[i], truthVisible[i]), seen.seconds,
               std::chrono::duration<double>(Clock::now() - start).count(), spec.filter.radius, spec.filter.length,
               spec.filter.slack, seen.width, seen.height};
@@ -185,8 +191,9 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
   }
 
   if (a.json) {
-    std::printf("{\"scene\": %s, \"tolerance_voxels\": %s, \"triangles\": %zu, \"rows\": [\n",
-                jsonString(scene.file).c_str(), jsonNumber(a.toleranceVoxels).c_str(), truth.triangleCount());
+    std::printf("{\"scene\": %s, \"truth\": %s, \"tolerance_voxels\": %s, \"triangles\": %zu, \"rows\": [\n",
+                jsonString(scene.file).c_str(), jsonString(a.truth).c_str(), jsonNumber(a.toleranceVoxels).c_str(),
+                truth.triangleCount());
     for (size_t k = 0; k < rows.size(); ++k) {
       const Row& r = rows[k];
       std::printf("  {\"swarm\": %s, \"view\": %s, \"front_facing\": %zu, \"visible_splat\": %zu, "
@@ -208,8 +215,13 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
     std::printf("%-12s %-16s %12zu %13zu %13zu %9.4f %7.4f %7.4f %6g %6g %6g %4dx%-4d\n", r.swarm.c_str(),
                 r.view.c_str(), r.a.frontFacing, r.a.visibleSplat, r.a.visibleTruth, r.a.precision(), r.a.recall(),
                 r.a.f1(), r.radius, r.length, r.slack, r.width, r.height);
-  std::printf("(truth: rays to the eye through the iso-surfaces, starting %g voxels from each fly; radius, length "
-              "and slack in particle spacings)\n", a.toleranceVoxels);
+  if (a.truth == "embree")
+    std::printf("(truth: the trilinear field for %g voxels, then Embree rays on the meshed iso-surfaces;",
+                kTruthNearFieldVoxels);
+  else
+    std::printf("(truth: the trilinear field along the whole line of sight;");
+  std::printf(" own material ignored within %g voxels; radius, length and slack in particle spacings)\n",
+              a.toleranceVoxels);
 }
 
 }  // namespace
@@ -223,7 +235,11 @@ void addCheckVisibility(CLI::App& app, Common& common) {
   c->add_option("--png", a->png, "also write a picture: agreements grey, splat-only red, truth-only blue "
                                  "(one file per view, suffixed with the view)");
   c->add_option("--views", a->views, "views AZIMUTH[:ELEVATION] replacing the scene camera's angles, e.g. 0:0 90:20");
-  c->add_option("--tolerance", a->toleranceVoxels, "truth rays start this many voxels from the fly")->capture_default_str();
+  c->add_option("--tolerance", a->toleranceVoxels, "the fly's own material this close along its ray (voxels) does not hide it")
+      ->capture_default_str();
+  c->add_option("--truth", a->truth, "embree: trilinear near field, then Embree on the meshed surface; "
+                                     "trilinear: the trilinear field along the whole line of sight")
+      ->capture_default_str();
   c->add_option("--radius", a->radii, "sweep: cone radii (particle spacings) replacing the swarms' own");
   c->add_option("--length", a->lengths, "sweep: cone lengths (particle spacings)");
   c->add_option("--slack", a->slacks, "sweep: depth slacks (particle spacings)");
