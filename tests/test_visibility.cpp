@@ -2,6 +2,8 @@
 // themselves, unfiltered ones neither hide nor are hidden, the result agrees
 // with the Embree truth, is the same for any thread count, and bad settings
 // are clear errors.
+#include <cstdio>
+
 #include <toml++/toml.h>
 
 #include "core/file_io.h"
@@ -130,9 +132,10 @@ TEST(Visibility, AgreesWithTheEmbreeTruthOnThePhantom) {
     const auto t = truth.visible(skin.position, truthCandidates(seen.labels[0]), view.camera,
                                  defaultTruthTolerance(r.volume), 2);
     const Agreement a = compareVisibility(seen.labels[0], t);
+    std::printf("phantom skin, azimuth %.0f: precision %.4f recall %.4f (%zu front-facing)\n", az, a.precision(), a.recall(), a.frontFacing);
     EXPECT_GT(a.frontFacing, 1000u);
-    EXPECT_GE(a.precision(), 0.95) << "azimuth " << az;
-    EXPECT_GE(a.recall(), 0.90) << "azimuth " << az;
+    EXPECT_GE(a.precision(), 0.97) << "azimuth " << az;
+    EXPECT_GE(a.recall(), 0.95) << "azimuth " << az;
   }
 }
 

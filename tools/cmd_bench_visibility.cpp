@@ -28,7 +28,7 @@ struct VisibilityBenchArgs {
 struct Row {
   double dx = 0;
   size_t particles = 0, frontFacing = 0;
-  double splat = 0, mesh = 0, bvh = 0, rays = 0, embree = 0, f1 = 0, peak = 0;
+  double splat = 0, spacing = 0, mesh = 0, bvh = 0, rays = 0, embree = 0, f1 = 0, peak = 0;
 };
 
 void runVisibilityBench(const VisibilityBenchArgs& a, const Common& common) {
@@ -66,6 +66,13 @@ void runVisibilityBench(const VisibilityBenchArgs& a, const Common& common) {
       times.push_back(seen.seconds);
     }
     r.splat = median(times);
+    std::vector<double> spacingTimes;
+    for (int run = 0; run < a.runs; ++run) {
+      const auto t0 = Clock::now();
+      particleSpacing(s, ctx.threads);
+      spacingTimes.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+    }
+    r.spacing = median(spacingTimes);
     const auto start = Clock::now();
     IsoSurfaceTruth truth(vol, {s.isoNormalised}, ctx.threads);
     const auto raysStart = Clock::now();
@@ -87,10 +94,10 @@ void runVisibilityBench(const VisibilityBenchArgs& a, const Common& common) {
                 jsonString(file).c_str(), jsonString(a.iso).c_str(), a.runs, ctx.threads, a.resolution);
     for (size_t i = 0; i < rows.size(); ++i) {
       const Row& r = rows[i];
-      std::printf("  {\"dx\": %s, \"particles\": %zu, \"front_facing\": %zu, \"splat_s\": %s, \"embree_s\": %s, "
+      std::printf("  {\"dx\": %s, \"particles\": %zu, \"front_facing\": %zu, \"splat_s\": %s, \"spacing_s\": %s, \"embree_s\": %s, "
                   "\"mesh_s\": %s, \"bvh_s\": %s, \"rays_s\": %s, \"f1\": %s, \"peak_mb\": %s}%s\n",
                   jsonNumber(r.dx).c_str(), r.particles, r.frontFacing, jsonNumber(r.splat).c_str(),
-                  jsonNumber(r.embree).c_str(), jsonNumber(r.mesh).c_str(), jsonNumber(r.bvh).c_str(),
+                  jsonNumber(r.spacing).c_str(), jsonNumber(r.embree).c_str(), jsonNumber(r.mesh).c_str(), jsonNumber(r.bvh).c_str(),
                   jsonNumber(r.rays).c_str(), jsonNumber(r.f1).c_str(), jsonNumber(r.peak).c_str(),
                   i + 1 < rows.size() ? "," : "");
     }
@@ -99,12 +106,14 @@ void runVisibilityBench(const VisibilityBenchArgs& a, const Common& common) {
   }
   std::printf("volume %s, iso %s, one view (azimuth 180, elevation 20) at %dx%d, splat median of %d runs, %d threads\n", file.c_str(),
               a.iso.c_str(), a.resolution, a.resolution, a.runs, ctx.threads);
-  std::printf("%8s %10s %12s %9s %9s %8s %8s %8s %7s %8s\n", "dx", "particles", "front_facing", "splat_s", "embree_s",
-              "mesh_s", "bvh_s", "rays_s", "f1", "peak_mb");
+  std::printf("%8s %10s %12s %9s %10s %9s %8s %8s %8s %7s %8s\n", "dx", "particles", "front_facing", "splat_s",
+              "spacing_s", "embree_s", "mesh_s", "bvh_s", "rays_s", "f1", "peak_mb");
   for (const Row& r : rows)
-    std::printf("%8g %10zu %12zu %9.3f %9.3f %8.3f %8.3f %8.3f %7.4f %8.0f\n", r.dx, r.particles, r.frontFacing,
-                r.splat, r.embree, r.mesh, r.bvh, r.rays, r.f1, r.peak);
-  std::printf("(splat_s includes the spacing estimate; embree_s = mesh + BVH + rays; peak_mb = peak resident memory so far)\n");
+    std::printf("%8g %10zu %12zu %9.3f %10.3f %9.3f %8.3f %8.3f %8.3f %7.4f %8.0f\n", r.dx, r.particles, r.frontFacing,
+                r.splat, r.spacing, r.embree, r.mesh, r.bvh, r.rays, r.f1, r.peak);
+  std::printf("(splat_s: the whole visibility stage, spacing estimate included (spacing_s alone); embree_s = mesh + BVH "
+              "+ rays (16-voxel trilinear near field, then Embree); f1 against that truth at this fixed buffer; "
+              "peak_mb = peak resident memory so far)\n");
 }
 
 }  // namespace

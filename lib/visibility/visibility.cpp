@@ -14,9 +14,11 @@ double particleSpacing(const Swarm& swarm, int threads) {
   const size_t n = swarm.size();
   if (n < 2) return 0.0;
   // Flies cover a surface, so n flies over an area A sit about sqrt(A / n)
-  // apart; the bounding box's largest face bounds A from below well enough to
-  // size the first search cell, which doubles until most samples find a
-  // neighbour.
+  // apart; the bounding box's largest face stands in for A to size the search
+  // cell, which doubles until most samples find a neighbour. The cell is
+  // several spacings wide because only a few thousand flies are queried
+  // while the grid's row offsets grow with the cells: at a cell of one
+  // spacing they would cost more than the whole ID buffer.
   Vec3f lo = swarm.position[0], hi = lo;
   for (const auto& p : swarm.position) {
     lo = minComponent(lo, p);
@@ -24,7 +26,7 @@ double particleSpacing(const Swarm& swarm, int threads) {
   }
   const Vec3f ext = hi - lo;
   const double face = std::max({double(ext[0]) * ext[1], double(ext[1]) * ext[2], double(ext[0]) * ext[2], 1e-12});
-  double cell = 2.0 * std::sqrt(face / double(n));
+  double cell = 8.0 * std::sqrt(face / double(n));
   const size_t samples = std::min<size_t>(n, 4096), stride = n / samples;
   for (int attempt = 0; attempt < 12; ++attempt, cell *= 2.0) {
     CellGrid grid;
@@ -63,10 +65,18 @@ ConeShape coneFor(const FilterSettings& f, double spacing) {
   return c;
 }
 
-std::array<int, 2> bufferSize(const BufferSettings& b, const Page& page) {
-  const double across = b.resolution > 0 ? double(b.resolution) : page.pixelsAcross() * b.oversample;
+std::array<int, 2> bufferSize(const BufferSettings& b, const View& view, double spacing) {
+  const Page& page = view.page;
   const double longer = std::max(page.width, page.height);
-  return {int(std::lround(across * page.width / longer)), int(std::lround(across * page.height / longer))};
+  double across = b.resolution > 0 ? double(b.resolution) : page.pixelsAcross() * b.oversample;
+  if (b.resolution == 0 && spacing > 0) {
+    // Page points per window unit at the target's depth, so pixels per
+    // spacing = across / longer · scale · spacing.
+    const double need = kMinPixelsPerSpacing * longer / (view.camera.scale() * spacing);
+    across = std::max(across, std::min(need, double(kMaxAutoBuffer)));
+  }
+  return {std::max(1, int(std::lround(across * page.width / longer))),
+          std::max(1, int(std::lround(across * page.height / longer)))};
 }
 
 ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const std::vector<FilterSettings>& filters,
@@ -78,17 +88,19 @@ ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const 
   std::vector<SplatSet> sets;
   std::vector<size_t> setOf;
   int layers = 1;
+  double densest = 0.0;
   for (size_t i = 0; i < swarms.size(); ++i) {
     if (!filters[i].enabled) continue;
     double spacing = particleSpacing(*swarms[i], threads);
     // A lone fly has no spacing; any small cone still tells whether it faces the eye.
     if (spacing <= 0.0) spacing = 1e-3;
+    densest = densest > 0 ? std::min(densest, spacing) : spacing;
     out.cones[i] = coneFor(filters[i], spacing);
     sets.push_back({&swarms[i]->position, &swarms[i]->normal, out.cones[i]});
     setOf.push_back(i);
     layers = std::max(layers, filters[i].layers);
   }
-  const auto size = bufferSize(buffer, view.page);
+  const auto size = bufferSize(buffer, view, densest);
   out.width = size[0];
   out.height = size[1];
   if (!sets.empty()) {

@@ -33,15 +33,21 @@ struct FilterSettings {
 };
 // Defaults chosen by the sweep in docs/visibility.md (best F1 against the
 // Embree ray-cast truth on bonsai and LIDC2).
-constexpr double kDefaultConeRadius = 1.0;
-constexpr double kDefaultConeLength = 2.0;
+constexpr double kDefaultConeRadius = 1.25;
+constexpr double kDefaultConeLength = 4.0;
 constexpr double kDefaultDepthSlack = 0.0;
 
 // Per scene, from [visibility]: the ID buffer all filtering swarms share.
+// The automatic size is oversample × the PNG's pixels, raised where needed
+// so that neighbouring flies of the densest filtering swarm lie at least
+// kMinPixelsPerSpacing apart on the buffer (a pixel names one fly: below
+// that, flies near silhouettes crowd each other out), up to kMaxAutoBuffer.
 struct BufferSettings {
-  int resolution = 0;       // pixels along the page's longer side; 0 = from the page and oversample
-  double oversample = 1.0;  // auto resolution = oversample × the page's PNG pixels
+  int resolution = 0;       // pixels along the page's longer side; 0 = automatic
+  double oversample = 1.0;
 };
+constexpr double kMinPixelsPerSpacing = 3.0;
+constexpr int kMaxAutoBuffer = 4096;
 
 // Median nearest-neighbour distance of the flies, in window units, from an
 // evenly strided sample (deterministic); 0 for fewer than two flies.
@@ -58,8 +64,9 @@ struct ViewVisibility {
   double seconds = 0.0;
 };
 
-// The ID-buffer size for a page (width, height in pixels).
-std::array<int, 2> bufferSize(const BufferSettings& b, const Page& page);
+// The ID-buffer size (width, height in pixels) for a view whose densest
+// filtering swarm has flies `spacing` apart (window units; 0 = unknown).
+std::array<int, 2> bufferSize(const BufferSettings& b, const View& view, double spacing);
 
 ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const std::vector<FilterSettings>& filters,
                                  const View& view, const BufferSettings& buffer, int threads);
