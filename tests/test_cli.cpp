@@ -199,6 +199,11 @@ TEST(Cli, CheckVisibilityReportsRowsAndAPicture) {
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("--views"), std::string::npos) << bad.err;
   EXPECT_EQ(run("check-visibility -q --png " + dir + "/a.gif " + dir + "/s.toml").code, 2);
+  Result truth = run("check-visibility -q --truth mesh " + dir + "/s.toml");
+  EXPECT_EQ(truth.code, 2);
+  EXPECT_NE(truth.err.find("--truth"), std::string::npos) << truth.err;
+  EXPECT_EQ(run("check-visibility -q --tolerance -1 " + dir + "/s.toml").code, 2);
+  EXPECT_EQ(run("check-visibility -q --radius 0 " + dir + "/s.toml").code, 2);
   Result none = run("check-visibility -q " + std::string(VF_SOURCE_DIR) + "/samples/sphere-floaters.toml");
   EXPECT_EQ(none.code, 2);
   EXPECT_NE(none.err.find("no swarm filters"), std::string::npos) << none.err;
