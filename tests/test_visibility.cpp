@@ -119,6 +119,21 @@ TEST(Visibility, PeelingLabelsTheSkullAsTheSecondSurface) {
   EXPECT_GT(double(second) / double(front), 0.5) << "behind the skin, the skull's front is the next layer";
 }
 
+TEST(Visibility, DotsDrawPeeledSurfacesFaintlyWhenAsked) {
+  std::string text = headScene(true, true);
+  text.replace(text.find("filter = true"), 13, "filter = true\n[swarm.visibility]\nlayers = 2");
+  ASSERT_NE(text.rfind("type = \"Dots\""), std::string::npos);
+  text.insert(text.rfind("type = \"Dots\"") + 13, "\nbehind_opacity = 0.25");
+  Ran r = runScene(text);
+  const View view = sceneViews(r.scene, r.volume).front();
+  Drawing d = renderView(r.scene, r.volume, view, 2);
+  size_t faint = 0, full = 0;
+  for (const Dot& dot : d.layers[1].dots) (std::abs(dot.colour.a - 0.25) < 1e-9 ? faint : full) += 1;
+  EXPECT_GT(faint, r.scene.swarms[1].swarm.size() / 5) << "the skull behind the skin, faint";
+  EXPECT_LT(full, faint / 10) << "hardly any of it on the first surface";
+  for (const Dot& dot : d.layers[0].dots) EXPECT_DOUBLE_EQ(dot.colour.a, 1.0);
+}
+
 TEST(Visibility, AgreesWithTheEmbreeTruthOnThePhantom) {
   Ran r = runScene(headScene(true, true));
   std::vector<double> isos{r.scene.swarms[0].swarm.isoNormalised, r.scene.swarms[1].swarm.isoNormalised};
