@@ -204,6 +204,11 @@ TEST(Cli, CheckVisibilityReportsRowsAndAPicture) {
   EXPECT_NE(truth.err.find("--truth"), std::string::npos) << truth.err;
   EXPECT_EQ(run("check-visibility -q --tolerance -1 " + dir + "/s.toml").code, 2);
   EXPECT_EQ(run("check-visibility -q --radius 0 " + dir + "/s.toml").code, 2);
+  EXPECT_EQ(run("check-visibility -q --radius 1 2 --png " + dir + "/b.png " + dir + "/s.toml").code, 2);
+  // A sweep gives one row per combination and view.
+  Result sweep = run("check-visibility -q --json --views 0:0 --radius 1 1.5 --length 2 4 " + dir + "/s.toml");
+  ASSERT_EQ(sweep.code, 0) << sweep.err;
+  EXPECT_EQ(countOf(sweep.out, "\"f1\""), 4u) << sweep.out;
   Result none = run("check-visibility -q " + std::string(VF_SOURCE_DIR) + "/samples/sphere-floaters.toml");
   EXPECT_EQ(none.code, 2);
   EXPECT_NE(none.err.find("no swarm filters"), std::string::npos) << none.err;

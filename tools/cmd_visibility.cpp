@@ -104,6 +104,9 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
   if (!(a.toleranceVoxels >= 0) || !std::isfinite(a.toleranceVoxels)) badInput("--tolerance must be a finite, non-negative number of voxels");
   if (a.truth != "embree" && a.truth != "trilinear")
     badInput("--truth must be \"embree\" or \"trilinear\", got \"" + a.truth + "\"");
+  const bool sweeping = a.radii.size() > 1 || a.lengths.size() > 1 || a.slacks.size() > 1 || a.resolutions.size() > 1;
+  if (sweeping && !a.png.empty())
+    badInput("--png draws one setting: give at most one value each to --radius, --length, --slack, --resolution");
   for (double r : a.radii)
     if (!(r > 0)) badInput("--radius: cone radii must be positive");
   for (double l : a.lengths)
@@ -148,23 +151,27 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
     for (double l : a.lengths.empty() ? std::vector<double>{0} : a.lengths)
       for (double sl : a.slacks.empty() ? std::vector<double>{-1} : a.slacks)
         for (int res : a.resolutions.empty() ? std::vector<int>{0} : a.resolutions) settings.push_back({r, l, sl, res});
-  const bool sweeping = settings.size() > 1;
   std::vector<Row> rows;
   for (const auto& cs : cams) {
     const View view = makeView(viewName(cs), cs, scene.output.page(), volume);
     progress.begin("view " + view.name);
     std::vector<std::vector<uint8_t>> truthVisible(scene.swarms.size());
     for (const Setting& set : settings) {
-      const auto saved = scene.visibility;
-      std::vector<FilterSettings> kept;
-      for (auto& spec : scene.swarms) {
-        kept.push_back(spec.filter);
-        if (set.radius > 0) spec.filter.radius = set.radius;
-        if (set.length > 0) spec.filter.length = set.length;
-        if (set.slack >= 0) spec.filter.slack = set.slack;
+      // Each combination splats with its own copies of the settings; the
+      // scene stays as written.
+      std::vector<const Swarm*> swarms;
+      std::vector<FilterSettings> filters;
+      for (const auto& spec : scene.swarms) {
+        swarms.push_back(&spec.swarm);
+        FilterSettings f = spec.filter;
+        if (set.radius > 0) f.radius = set.radius;
+        if (set.length > 0) f.length = set.length;
+        if (set.slack >= 0) f.slack = set.slack;
+        filters.push_back(f);
       }
-      if (set.resolution > 0) scene.visibility.resolution = set.resolution;
-      const ViewVisibility seen = sceneVisibility(scene, view, threads);
+      BufferSettings buffer = scene.visibility;
+      if (set.resolution > 0) buffer.resolution = set.resolution;
+      const ViewVisibility seen = computeVisibility(swarms, filters, view, buffer, threads);
       Drawing picture;
       picture.width = view.page.width;
       picture.height = view.page.height;
@@ -177,15 +184,13 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
           truthVisible[i] = truth.visible(spec.swarm.position, truthCandidates(seen.labels[i]), view.camera,
                                           rays, threads);
         Row r{spec.style.name, view.name, compareVisibility(seen.labels[i], truthVisible[i]), seen.seconds,
-              std::chrono::duration<double>(Clock::now() - start).count(), spec.filter.radius, spec.filter.length,
-              spec.filter.slack, seen.width, seen.height};
+              std::chrono::duration<double>(Clock::now() - start).count(), filters[i].radius, filters[i].length,
+              filters[i].slack, seen.width, seen.height};
         rows.push_back(r);
-        if (!a.png.empty() && !sweeping)
+        if (!a.png.empty())
           addAgreementLayer(picture, spec.swarm, seen.labels[i], truthVisible[i], view.camera);
       }
-      if (!a.png.empty() && !sweeping) writeDrawing(picture, pngFor(a.png, view.name, cams.size() > 1), {view.page.dpi});
-      scene.visibility = saved;
-      for (size_t i = 0; i < scene.swarms.size(); ++i) scene.swarms[i].filter = kept[i];
+      if (!a.png.empty()) writeDrawing(picture, pngFor(a.png, view.name, cams.size() > 1), {view.page.dpi});
     }
     progress.end("done");
   }
