@@ -50,7 +50,7 @@ std::vector<std::string> filesIn(const std::string& dir) {
 }
 }  // namespace
 
-TEST(Cli, DemoRendersTheHeadWithOneSvgPathPerDot) {
+TEST(Cli, DemoRendersTheHeadWithOneSvgCirclePerDot) {
   std::string dir = test::scratchDir();
   Result r = run("demo --quiet --out " + dir);
   ASSERT_EQ(r.code, 0) << r.err;
@@ -65,7 +65,8 @@ TEST(Cli, DemoRendersTheHeadWithOneSvgPathPerDot) {
   Drawing d = renderView(s, vol, sceneViews(s, vol).front(), 2);
   ASSERT_GT(d.dotCount(), 5000u);
   std::string svg = readFileText(dir + "/head.svg");
-  EXPECT_EQ(countOf(svg, "<path "), d.dotCount());
+  EXPECT_EQ(countOf(svg, "<circle "), d.dotCount());
+  EXPECT_EQ(countOf(svg, "<path "), 0u) << "dots are circles, not paths";
   EXPECT_EQ(readFileBytes(dir + "/head.png").size() > 1000, true);
 }
 

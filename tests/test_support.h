@@ -11,10 +11,19 @@
 #include <vector>
 
 #include "core/error.h"
+#include "drawing/drawing.h"
 
 namespace vf::test {
 
 // A fresh, empty scratch folder per test, under the build tree's temp dir.
+// The marks of one layer (swarm) of a drawing, in paint order.
+inline std::vector<Mark> layerMarks(const Drawing& d, size_t layer) {
+  std::vector<Mark> out;
+  for (const auto& m : d.marks.marks)
+    if (m.layer == layer) out.push_back(m);
+  return out;
+}
+
 inline std::string scratchDir() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   std::string name = std::string(info->test_suite_name()) + "." + info->name();

@@ -93,7 +93,7 @@ TEST(Visibility, SkullIsHiddenBehindSkinWhenBothFilter) {
   // Drawn: the bone swarm contributes (almost) no dots.
   Drawing d = visualise(r.scene, r.volume, view, seen);
   ASSERT_EQ(d.layers.size(), 2u);
-  EXPECT_LT(d.layers[1].dots.size(), r.scene.swarms[1].swarm.size() / 50);
+  EXPECT_LT(test::layerMarks(d, 1).size(), r.scene.swarms[1].swarm.size() / 50);
 }
 
 TEST(Visibility, SkullShowsThroughSkinThatDoesNotFilter) {
@@ -103,7 +103,7 @@ TEST(Visibility, SkullShowsThroughSkinThatDoesNotFilter) {
   EXPECT_TRUE(seen.labels[0].empty()) << "an unfiltered swarm gets no labels";
   EXPECT_GT(seenFraction(seen.labels[1]), 0.5) << "the skull only hides itself now";
   Drawing d = visualise(r.scene, r.volume, view, seen);
-  EXPECT_GT(d.layers[1].dots.size(), r.scene.swarms[1].swarm.size() / 5);
+  EXPECT_GT(test::layerMarks(d, 1).size(), r.scene.swarms[1].swarm.size() / 5);
 }
 
 TEST(Visibility, PeelingLabelsTheSkullAsTheSecondSurface) {
@@ -128,10 +128,10 @@ TEST(Visibility, DotsDrawPeeledSurfacesFaintlyWhenAsked) {
   const View view = sceneViews(r.scene, r.volume).front();
   Drawing d = renderView(r.scene, r.volume, view, 2);
   size_t faint = 0, full = 0;
-  for (const Dot& dot : d.layers[1].dots) (std::abs(dot.colour.a - 0.25) < 1e-9 ? faint : full) += 1;
+  for (const Mark& dot : test::layerMarks(d, 1)) (std::abs(dot.colour.a - 0.25) < 1e-9 ? faint : full) += 1;
   EXPECT_GT(faint, r.scene.swarms[1].swarm.size() / 5) << "the skull behind the skin, faint";
   EXPECT_LT(full, faint / 10) << "hardly any of it on the first surface";
-  for (const Dot& dot : d.layers[0].dots) EXPECT_DOUBLE_EQ(dot.colour.a, 1.0);
+  for (const Mark& dot : test::layerMarks(d, 0)) EXPECT_DOUBLE_EQ(dot.colour.a, 1.0);
 }
 
 TEST(Visibility, AgreesWithTheEmbreeTruthOnThePhantom) {

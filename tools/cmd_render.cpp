@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "commands.h"
 #include "core/error.h"
@@ -26,6 +27,23 @@ std::string describeVisibility(const Scene& scene, const ViewVisibility& seen) {
   return out + ", " + std::to_string(seen.width) + "x" + std::to_string(seen.height) + " ID buffer";
 }
 
+// "skin 20311 dots, bone 3120 dots, 1 layer each" or "... in 14 depth-interleaved layers".
+std::string describeMarks(const Drawing& d) {
+  std::vector<size_t> count(d.layers.size(), 0), runs(d.layers.size(), 0);
+  for (const auto& m : d.marks.marks) ++count[m.layer];
+  for (const auto& r : d.runs()) ++runs[r.layer];
+  std::string out;
+  size_t split = 0;
+  for (size_t i = 0; i < d.layers.size(); ++i) {
+    out += (i ? ", " : "") + d.layers[i].name + " " + std::to_string(count[i]) + " marks";
+    split += runs[i] > 1;
+  }
+  if (split)
+    out += "; depth order interleaves the swarms in " + std::to_string(d.runs().size()) +
+           " layer groups ([output] interleave = false keeps one per swarm)";
+  return out;
+}
+
 void renderScene(Scene scene, const RenderArgs& a, const Common& common) {
   Progress progress(common.quiet);
   RunOptions opt = toRunOptions(a);
@@ -39,7 +57,7 @@ void renderScene(Scene scene, const RenderArgs& a, const Common& common) {
   progress.end(describeVisibility(scene, seen));
   progress.begin("visualise");
   Drawing d = visualise(scene, volume, view, seen);
-  progress.end(std::to_string(d.dotCount()) + " dots");
+  progress.end(describeMarks(d));
   progress.begin("write");
   auto written = writeOutputs(scene, d, opt);
   progress.end(std::to_string(written.size()) + " file(s)");

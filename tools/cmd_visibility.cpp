@@ -8,13 +8,14 @@
 #include <memory>
 #include <sstream>
 
+#include "drawing/compose.h"
 #include "commands.h"
 #include "core/error.h"
 #include "core/parallel.h"
 #include "json.h"
 #include "visibility/agreement.h"
 #include "visibility/ray_truth.h"
-#include "writers/cairo_writer.h"
+#include "writers/writer.h"
 
 namespace vf::cli {
 
@@ -78,25 +79,23 @@ std::string pngFor(const std::string& png, const std::string& view, bool several
 
 // Agreement as ink: both visible dark grey, splat-only (shown but truly
 // hidden) red, truth-only (truly visible but dropped) blue.
-void addAgreementLayer(Drawing& d, const Swarm& s, const std::vector<uint8_t>& labels,
-                       const std::vector<uint8_t>& truth, const Camera& cam) {
+SwarmMarks agreementMarks(const Swarm& s, const std::vector<uint8_t>& labels, const std::vector<uint8_t>& truth,
+                          const Camera& cam) {
   const Colour both{0.25, 0.25, 0.25, 1}, extra{0.85, 0.1, 0.1, 1}, missed{0.1, 0.3, 0.95, 1};
-  struct Item { double depth; Dot dot; };
-  std::vector<Item> items;
+  SwarmMarks out;
+  out.name = s.name;
   for (size_t i = 0; i < s.size(); ++i) {
     if (labels[i] == kNotDrawn) continue;
     const bool sv = labels[i] == 1, tv = truth[i] != 0;
     if (!sv && !tv) continue;
     const auto q = cam.project(Vec3d(s.position[i]));
     const bool wrong = sv != tv;
-    items.push_back({wrong ? -1e30 : q.depth, {float(q.x), float(q.y), wrong ? 0.9f : 0.45f, sv && tv ? both : sv ? extra : missed}});
+    // Disagreements are put nearest, so composition paints them on top and a
+    // few stand out among many agreements.
+    out.marks.dot(float(q.x), float(q.y), wrong ? 0.9f : 0.45f, sv && tv ? both : sv ? extra : missed,
+                  wrong ? -1e30f : float(q.depth));
   }
-  // Disagreements on top, so a few stand out among many agreements.
-  std::stable_sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.depth > b.depth; });
-  Layer layer;
-  layer.name = s.name;
-  for (const auto& it : items) layer.dots.push_back(it.dot);
-  d.layers.push_back(std::move(layer));
+  return out;
 }
 
 void checkVisibility(const CheckArgs& a, const Common& common) {
@@ -172,9 +171,7 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
       BufferSettings buffer = scene.visibility;
       if (set.resolution > 0) buffer.resolution = set.resolution;
       const ViewVisibility seen = computeVisibility(swarms, filters, view, buffer, threads);
-      Drawing picture;
-      picture.width = view.page.width;
-      picture.height = view.page.height;
+      std::vector<SwarmMarks> picture;
       for (size_t i : filtering) {
         const auto& spec = scene.swarms[i];
         const auto start = Clock::now();
@@ -188,9 +185,15 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
               filters[i].slack, seen.width, seen.height};
         rows.push_back(r);
         if (!a.png.empty())
-          addAgreementLayer(picture, spec.swarm, seen.labels[i], truthVisible[i], view.camera);
+          picture.push_back(agreementMarks(spec.swarm, seen.labels[i], truthVisible[i], view.camera));
       }
-      if (!a.png.empty()) writeDrawing(picture, pngFor(a.png, view.name, cams.size() > 1), {view.page.dpi});
+      if (!a.png.empty()) {
+        Composition c;
+        c.width = view.page.width;
+        c.height = view.page.height;
+        c.clip = view.page.printable();
+        writeDrawing(compose(picture, c), pngFor(a.png, view.name, cams.size() > 1), {view.page.dpi});
+      }
     }
     progress.end("done");
   }

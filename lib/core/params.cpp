@@ -92,6 +92,15 @@ std::string Params::getIsoText(const std::string& key, const std::string& def, c
             "\"0.2 normalised\", got " + describeType(*n));
 }
 
+std::string Params::getNumberOrText(const std::string& key, const std::string& def, const std::string& type,
+                                    const std::string& help) {
+  const toml::node* n = node(key, type, def, help);
+  if (!n) return def;
+  if (n->is_string()) return *n->value<std::string>();
+  if (n->is_number()) return fmt(*n->value<double>());
+  fail(key, "'" + key + "' must be a number or a string with a unit, got " + describeType(*n));
+}
+
 void Params::checkAllUsed() const {
   if (!table_) return;
   for (const auto& [k, v] : *table_) {

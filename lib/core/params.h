@@ -30,6 +30,10 @@ class Params {
   std::string getString(const std::string& key, const std::string& def, const std::string& help = "");
   // A number (raw units) or a string with a unit; see IsoValue::parse.
   std::string getIsoText(const std::string& key, const std::string& def, const std::string& help = "");
+  // A number, or a string such as "0.3 mm": the text either way. `type`
+  // documents it (`volumeflies list`).
+  std::string getNumberOrText(const std::string& key, const std::string& def, const std::string& type,
+                              const std::string& help = "");
   bool has(const std::string& key) const;
   // Marks a key as known (documented) when the caller reads it itself.
   void declare(const std::string& key, const std::string& type, const std::string& help);

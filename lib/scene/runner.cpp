@@ -1,14 +1,14 @@
 #include "scene/runner.h"
 
 #include <algorithm>
-#include <numeric>
 
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/parallel.h"
+#include "drawing/compose.h"
 #include "volume/loaders/loaders.h"
 #include "volume/phantom.h"
-#include "writers/cairo_writer.h"
+#include "writers/writer.h"
 
 namespace vf {
 
@@ -50,6 +50,13 @@ void runScripts(Scene& scene, const Volume& volume, const RunOptions& opt, Progr
   for (size_t i = 0; i < scene.swarms.size(); ++i) {
     auto& spec = scene.swarms[i];
     ctx.swarmIndex = i;
+    if (spec.copyOf >= 0) {
+      // Scripts run in scene order, so the source's flies are final here.
+      spec.swarm = scene.swarms[size_t(spec.copyOf)].swarm;
+      spec.swarm.name = spec.style.name;
+      progress.begin(spec.style.name + ": copy of " + scene.swarms[size_t(spec.copyOf)].style.name);
+      progress.end(std::to_string(spec.swarm.size()) + " flies");
+    }
     for (size_t k = 0; k < spec.script.size(); ++k) {
       auto& step = spec.script[k];
       progress.begin(spec.style.name + ": " + step.type);
@@ -66,7 +73,7 @@ void runScripts(Scene& scene, const Volume& volume, const RunOptions& opt, Progr
 }
 
 std::vector<View> sceneViews(const Scene& scene, const Volume& volume) {
-  return {makeView("main", scene.camera, scene.output.page(), volume)};
+  return {makeView("main", scene.camera, scene.output.page(), volume, scene.light)};
 }
 
 ViewVisibility sceneVisibility(const Scene& scene, const View& view, int threads) {
@@ -80,25 +87,24 @@ ViewVisibility sceneVisibility(const Scene& scene, const View& view, int threads
 }
 
 Drawing visualise(const Scene& scene, const Volume& volume, const View& view, const ViewVisibility& seen) {
-  Drawing d;
-  d.width = view.page.width;
-  d.height = view.page.height;
-  d.background = view.page.background;
-  std::vector<size_t> order(scene.swarms.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-    return scene.swarms[a].style.drawOrder < scene.swarms[b].style.drawOrder;
-  });
-  for (size_t i : order) {
+  std::vector<SwarmMarks> marks(scene.swarms.size());
+  for (size_t i = 0; i < scene.swarms.size(); ++i) {
     const auto& spec = scene.swarms[i];
-    Layer layer;
-    layer.name = spec.style.name;
     const std::vector<uint8_t>* labels = spec.filter.enabled ? &seen.labels[i] : nullptr;
     SwarmInView in{spec.swarm, spec.style, view, volume, labels, seen.cones[i]};
-    spec.visualiser->draw(in, layer);
-    d.layers.push_back(std::move(layer));
+    in.spacing = seen.spacings.size() > i && seen.spacings[i] > 0 ? seen.spacings[i] : particleSpacing(spec.swarm);
+    marks[i].name = spec.style.name;
+    marks[i].order = spec.style.drawOrder;
+    marks[i].depthTest = spec.style.depthTest;
+    spec.visualiser->draw(in, marks[i].marks);
   }
-  return d;
+  Composition c;
+  c.width = view.page.width;
+  c.height = view.page.height;
+  c.clip = view.page.printable();
+  c.background = view.page.background;
+  c.interleave = scene.output.interleave;
+  return compose(marks, c);
 }
 
 Drawing renderView(const Scene& scene, const Volume& volume, const View& view, int threads) {

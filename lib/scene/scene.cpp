@@ -2,6 +2,9 @@
 
 #include <toml++/toml.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "core/error.h"
 #include "core/file_io.h"
 #include "volume/volume.h"
@@ -64,13 +67,22 @@ Colour parseColour(Params& p, const std::string& key, const std::string& def, co
   return c;
 }
 
+struct PagePreset { const char* name; double w, h; };
+constexpr PagePreset kPages[] = {{"A3", 297, 420}, {"A4", 210, 297}, {"A5", 148, 210}, {"A6", 105, 148},
+                                 {"letter", 215.9, 279.4}, {"legal", 215.9, 355.6}};
+
 void parseOutput(Scene& s, const toml::table* t) {
   if (!t) badInput(s.file + ": missing [output] table (files = [\"picture.svg\", ...])");
   Params p(t, s.file, "[output]");
-  s.output.widthMm = p.getDouble("width_mm", 150.0, "page width in millimetres");
-  s.output.heightMm = p.getDouble("height_mm", 150.0, "page height in millimetres");
+  const std::string page = p.getString("page", "custom", "A3, A4, A5, A6, letter, legal, or custom (width_mm x height_mm)");
+  const std::string orient = p.getString("orientation", "portrait", "portrait or landscape (page presets)");
+  const bool sized = t->contains("width_mm") || t->contains("height_mm");
+  s.output.widthMm = p.getDouble("width_mm", 150.0, "page width in millimetres (custom page)");
+  s.output.heightMm = p.getDouble("height_mm", 150.0, "page height in millimetres (custom page)");
+  s.output.marginMm = p.getDouble("margin_mm", 0.0, "empty border on every side; the view is fitted inside it");
   s.output.dpi = p.getDouble("dpi", 200.0, "PNG resolution in pixels per inch");
-  s.output.background = parseColour(p, "background", "#ffffff", "page colour");
+  const std::string bg = p.getString("background", "#ffffff", "page colour, or \"transparent\"");
+  s.output.interleave = p.getBool("interleave", true, "depth-tested swarms interleave by depth (exact); false = one unbroken layer per swarm");
   p.declare("files", "array of strings", "output files; .svg, .pdf or .png each");
   const toml::node* files = t->get("files");
   if (!files || !files->is_array() || files->as_array()->empty())
@@ -85,9 +97,76 @@ void parseOutput(Scene& s, const toml::table* t) {
     s.output.files.push_back(name);
   }
   p.checkAllUsed();
+  if (bg == "transparent" || bg == "none") {
+    s.output.background = {1, 1, 1, 0};
+  } else if (!Colour::parse(bg, s.output.background)) {
+    p.fail("background", "'background' must be \"#rrggbb\", \"#rrggbbaa\", a colour name or \"transparent\", got \"" + bg + "\"");
+  }
+  if (orient != "portrait" && orient != "landscape")
+    p.fail("orientation", "'orientation' must be \"portrait\" or \"landscape\", got \"" + orient + "\"");
+  if (page != "custom") {
+    const PagePreset* found = nullptr;
+    for (const auto& pp : kPages)
+      if (page == pp.name) found = &pp;
+    if (!found) p.fail("page", "unknown page '" + page + "' (known: A3, A4, A5, A6, letter, legal, custom)");
+    if (sized) p.fail("page", "give either 'page' or 'width_mm'/'height_mm', not both");
+    s.output.widthMm = found->w;
+    s.output.heightMm = found->h;
+    if (orient == "landscape") std::swap(s.output.widthMm, s.output.heightMm);
+  } else if (p.has("orientation")) {
+    p.fail("orientation", "'orientation' applies to page presets; swap width_mm and height_mm instead");
+  }
   for (double v : {s.output.widthMm, s.output.heightMm})
     if (!(v >= 10 && v <= 2000)) p.fail("width_mm", "page size must be between 10 and 2000 mm");
+  const double smaller = std::min(s.output.widthMm, s.output.heightMm);
+  if (!(s.output.marginMm >= 0 && s.output.marginMm * 2 <= smaller - 5))
+    p.fail("margin_mm", "'margin_mm' must be at least 0 and leave 5 mm of page inside the margins");
   if (!(s.output.dpi >= 10 && s.output.dpi <= 2400)) p.fail("dpi", "'dpi' must be between 10 and 2400");
+}
+
+// [light]: where the light of every view comes from (docs/scene-format.md).
+void parseLight(Scene& s, const toml::table* t) {
+  Params p(t, s.file, "[light]");
+  LightSettings& l = s.light;
+  p.declare("directions", "array", "[x, y, z] or a list of them, each pointing towards a light; absent = one light at the eye");
+  p.declare("weights", "array of numbers", "per direction; default equal, summing to 1");
+  const std::string space = p.getString("space", "camera", "camera: x right, y up, z towards the viewer; world: patient axes (x left, y posterior, z superior)");
+  const std::string sided = p.getString("sided", "one", "one: L = max(n.l, 0); two: L = |n.l|");
+  p.checkAllUsed();
+  if (space != "camera" && space != "world") p.fail("space", "'space' must be \"camera\" or \"world\", got \"" + space + "\"");
+  if (sided != "one" && sided != "two") p.fail("sided", "'sided' must be \"one\" or \"two\", got \"" + sided + "\"");
+  l.inCamera = space == "camera";
+  l.twoSided = sided == "two";
+  if (!t) return;
+  auto vec = [&](const toml::node& n) {
+    const toml::array* a = n.as_array();
+    if (!a || a->size() != 3) p.fail("directions", "'directions' must be [x, y, z] or a list of [x, y, z]");
+    Vec3d v;
+    for (int k = 0; k < 3; ++k) {
+      if (!(*a)[k].is_number()) p.fail("directions", "'directions' entries must be numbers");
+      v[k] = *(*a)[k].value<double>();
+    }
+    if (!std::isfinite(v.length()) || v.length() < 1e-9)
+      p.fail("directions", "a light direction must be a non-zero finite vector");
+    return v / v.length();
+  };
+  if (const toml::node* d = t->get("directions")) {
+    const toml::array* a = d->as_array();
+    if (!a || a->empty()) p.fail("directions", "'directions' must be [x, y, z] or a list of [x, y, z]");
+    if ((*a)[0].is_number()) l.directions.push_back(vec(*d));
+    else for (const auto& e : *a) l.directions.push_back(vec(e));
+    if (l.directions.size() > 16) p.fail("directions", "at most 16 light directions");
+  }
+  if (const toml::node* w = t->get("weights")) {
+    const toml::array* a = w->as_array();
+    if (!a || a->size() != l.directions.size())
+      p.fail("weights", "'weights' must list one number per light direction");
+    for (const auto& e : *a) {
+      if (!e.is_number() || !(*e.value<double>() >= 0) || !(*e.value<double>() <= 16))
+        p.fail("weights", "'weights' must be numbers in 0..16");
+      l.weights.push_back(*e.value<double>());
+    }
+  }
 }
 
 void parseFilter(SwarmSpec& spec, const toml::table& swarm, const std::string& file, const std::string& where) {
@@ -120,18 +199,30 @@ void parseSwarm(Scene& s, const toml::table& t, size_t index) {
   spec.style.colour = parseColour(named, "colour", "#000000", "ink colour");
   spec.style.drawOrder = int(named.getInt("order", int64_t(index), "draw order; higher draws on top"));
   spec.filter.enabled = named.getBool("filter", false, "cone-splat hidden-surface removal (thesis 5.1)");
+  const std::string copyOf = named.getString("copy_of", "", "start from a copy of the named earlier swarm's flies (thesis B.1 \"x2\")");
   spec.style.depthTest = named.getBool("depth_test", true, "draw far to near so nearer marks cover farther ones");
   named.declare("visibility", "table", "[swarm.visibility]: the filter's cone radius, length, triangles, layers");
   named.declare("script", "array of tables", "[[swarm.script]]: the behaviours, in order");
   named.declare("visualiser", "table", "[swarm.visualiser]");
   named.checkAllUsed();
   parseFilter(spec, t, s.file, where);
+  if (!copyOf.empty()) {
+    for (size_t k = 0; k < s.swarms.size(); ++k)
+      if (s.swarms[k].style.name == copyOf) spec.copyOf = int(k);
+    if (spec.copyOf < 0)
+      named.fail("copy_of", "'copy_of' names no earlier swarm: \"" + copyOf + "\" (a copy must come after its source)");
+  }
+  for (const auto& other : s.swarms)
+    if (other.style.name == spec.style.name)
+      named.fail("name", "two swarms are named \"" + spec.style.name + "\": names must be unique (layers, copy_of)");
 
   const toml::node* script = t.get("script");
-  if (!script || !script->is_array_of_tables() || script->as_array()->empty())
-    named.fail("script", "missing 'script': add [[swarm.script]] tables, e.g. type = \"InitIsoBruteforce\"");
+  if (script && !script->is_array_of_tables())
+    named.fail("script", "'script' must be [[swarm.script]] tables");
+  if (spec.copyOf < 0 && (!script || script->as_array()->empty()))
+    named.fail("script", "missing 'script': add [[swarm.script]] tables, e.g. type = \"InitIsoBruteforce\" (or copy_of = \"another swarm\")");
   size_t n = 0;
-  for (const auto& step : *script->as_array()) {
+  if (script) for (const auto& step : *script->as_array()) {
     ++n;
     const toml::table& st = *step.as_table();
     Params sp(&st, s.file, where + " script step " + std::to_string(n));
@@ -182,12 +273,14 @@ Scene parseSceneText(const std::string& text, const std::string& name, const std
   top.declare("volume", "table", "[volume]");
   top.declare("camera", "table", "[camera]");
   top.declare("output", "table", "[output]");
+  top.declare("light", "table", "[light]: where the light comes from");
   top.declare("visibility", "table", "[visibility]: the ID buffer of hidden-surface removal");
   top.declare("swarm", "array of tables", "[[swarm]]");
   top.checkAllUsed();
   parseVolume(s, subTable(top, root, "volume", s.file));
   parseCamera(s, subTable(top, root, "camera", s.file));
   parseOutput(s, subTable(top, root, "output", s.file));
+  parseLight(s, subTable(top, root, "light", s.file));
   parseVisibility(s, subTable(top, root, "visibility", s.file));
   const toml::node* swarms = root.get("swarm");
   if (!swarms || !swarms->is_array_of_tables() || swarms->as_array()->empty())
@@ -210,7 +303,7 @@ void prepareScene(Scene& scene, const Volume& volume) {
 
 Page OutputSpec::page() const {
   const double mm = 72.0 / 25.4;
-  return Page{widthMm * mm, heightMm * mm, dpi, background};
+  return Page{widthMm * mm, heightMm * mm, marginMm * mm, dpi, background};
 }
 
 }  // namespace vf

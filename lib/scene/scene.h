@@ -32,8 +32,9 @@ struct VolumeSpec {
 
 struct OutputSpec {
   std::vector<std::string> files;  // as written in the scene
-  double widthMm = 150, heightMm = 150, dpi = 200;
-  Colour background{1, 1, 1, 1};
+  double widthMm = 150, heightMm = 150, marginMm = 0, dpi = 200;
+  Colour background{1, 1, 1, 1};  // alpha 0: transparent
+  bool interleave = true;         // drawing/compose.h
   Page page() const;
 };
 
@@ -43,6 +44,9 @@ struct ScriptStep {
 };
 
 struct SwarmSpec {
+  // A duplicate (thesis B.1 "x2") starts from a copy of another swarm's flies
+  // as that swarm's script left them; -1 when the swarm makes its own.
+  int copyOf = -1;
   SwarmStyle style;
   FilterSettings filter;
   Swarm swarm;  // the flies, made by the script
@@ -58,6 +62,7 @@ struct Scene {
   VolumeSpec volume;
   CameraSettings camera;
   OutputSpec output;
+  LightSettings light;
   BufferSettings visibility;
   std::vector<SwarmSpec> swarms;
 };

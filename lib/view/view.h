@@ -1,45 +1,75 @@
 // A view: the camera, the light and the page that every per-view stage takes
-// (visibility now; stipple shading, hatch visibility and contours later).
+// (visibility, stipple shading; hatch visibility and contours later).
 // Per-view results such as visibility labels are computed from a View and
 // the swarms, and never stored in the swarms, so one scene can render several
 // views (a turntable) from the same flies.
 #pragma once
 #include <algorithm>
 #include <string>
+#include <vector>
 
 #include "drawing/colour.h"
+#include "drawing/drawing.h"
 #include "render/camera.h"
 
 namespace vf {
 
 class Volume;
 
-// The page the view is drawn on, in points (1/72 inch), and the PNG
-// resolution that per-view raster stages tie their defaults to.
+// The page the view is drawn on, in points (1/72 inch). The camera frames
+// the data in the printable box inside the margins; per-view raster stages
+// tie their defaults to the PNG resolution.
 struct Page {
   double width = 425.2, height = 425.2;
+  double margin = 0.0;  // on every side
   double dpi = 200.0;
-  Colour background{1, 1, 1, 1};
-  double pixelsAcross() const { return std::max(width, height) * dpi / 72.0; }
+  Colour background{1, 1, 1, 1};  // alpha 0: transparent
+  PageBox printable() const { return {margin, margin, width - 2 * margin, height - 2 * margin}; }
+  double pixelsAcross() const { return std::max(width, height) * dpi / 72.0 - 2 * margin * dpi / 72.0; }
 };
 
-// Where the light comes from. The default is the thesis's: a light at the
-// eye, so the brightest surface faces the viewer. A fixed direction is given
-// in window axes, pointing towards the light.
-struct Light {
-  bool atEye = true;
-  Vec3d direction{0, 0, 1};
-  Vec3d towards(const Camera& cam, const Vec3d& p) const { return atEye ? cam.toEye(p) : direction; }
+// Where the light comes from, as the scene says it ([light]).
+struct LightSettings {
+  // Unit vectors towards the lights; empty = one light at the eye (thesis 5.2).
+  std::vector<Vec3d> directions;
+  bool inCamera = true;          // directions in camera axes (x right, y up, z to the viewer), else patient LPS
+  std::vector<double> weights;   // per direction; empty = equal, summing to 1
+  bool twoSided = false;         // |n·l| instead of max(n·l, 0)
+};
+
+// The lighting of one view, with directions resolved into window axes.
+// L = min(1, sum_k w_k g(n·l_k)), g(x) = max(x, 0), or |x| when two-sided
+// (thesis eq 5.5 for a single light at the eye).
+struct Lighting {
+  struct Source {
+    bool atEye = true;
+    Vec3d direction{0, 0, 1};  // window axes, towards the light
+    double weight = 1.0;
+  };
+  std::vector<Source> sources{Source{}};
+  bool twoSided = false;
+
+  double diffuse(const Vec3d& n, const Vec3d& p, const Camera& cam) const {
+    double sum = 0.0;
+    for (const auto& s : sources) {
+      const double c = n.dot(s.atEye ? cam.toEye(p) : s.direction);
+      sum += s.weight * (twoSided ? std::abs(c) : std::max(c, 0.0));
+    }
+    return std::min(sum, 1.0);
+  }
 };
 
 struct View {
   std::string name;
   Page page;
-  Camera camera;
-  Light light;
+  Camera camera;  // its page is the printable box, origin at the box's corner
+  Lighting light;
 };
 
 // The camera framed on the volume's window and oriented in its patient frame.
-View makeView(const std::string& name, const CameraSettings& camera, const Page& page, const Volume& volume);
+View makeView(const std::string& name, const CameraSettings& camera, const Page& page, const Volume& volume,
+              const LightSettings& light = {});
+// The lights of `s` for this camera (window axes).
+Lighting resolveLighting(const LightSettings& s, const Camera& cam, const Volume& volume);
 
 }  // namespace vf

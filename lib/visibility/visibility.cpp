@@ -66,9 +66,10 @@ ConeShape coneFor(const FilterSettings& f, double spacing) {
 }
 
 std::array<int, 2> bufferSize(const BufferSettings& b, const View& view, double spacing) {
-  const Page& page = view.page;
+  // The buffer covers the camera's page: the printable box inside the margins.
+  const PageBox page = view.page.printable();
   const double longer = std::max(page.width, page.height);
-  double across = b.resolution > 0 ? double(b.resolution) : page.pixelsAcross() * b.oversample;
+  double across = b.resolution > 0 ? double(b.resolution) : view.page.pixelsAcross() * b.oversample;
   if (b.resolution == 0 && spacing > 0) {
     // Page points per window unit at the target's depth, so pixels per
     // spacing = across / longer · scale · spacing.
@@ -85,6 +86,7 @@ ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const 
   ViewVisibility out;
   out.labels.resize(swarms.size());
   out.cones.resize(swarms.size());
+  out.spacings.assign(swarms.size(), 0.0);
   std::vector<SplatSet> sets;
   std::vector<size_t> setOf;
   int layers = 1;
@@ -92,6 +94,7 @@ ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const 
   for (size_t i = 0; i < swarms.size(); ++i) {
     if (!filters[i].enabled) continue;
     double spacing = particleSpacing(*swarms[i], threads);
+    out.spacings[i] = spacing;
     // A lone fly has no spacing; any small cone still tells whether it faces the eye.
     if (spacing <= 0.0) spacing = 1e-3;
     densest = densest > 0 ? std::min(densest, spacing) : spacing;

@@ -60,6 +60,7 @@ struct ViewVisibility {
   // One per swarm passed in; empty for swarms that do not filter.
   std::vector<std::vector<uint8_t>> labels;
   std::vector<ConeShape> cones;  // zero radius for swarms that do not filter
+  std::vector<double> spacings;  // particleSpacing of each filtering swarm, else 0
   int width = 0, height = 0;     // ID buffer pixels
   double seconds = 0.0;
 };

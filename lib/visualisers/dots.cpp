@@ -3,11 +3,9 @@
 // the swarm filters, only the flies the visibility stage saw are drawn;
 // otherwise back faces (n·e ≤ 0, thesis 5.1) are culled here. With the
 // swarm's depth test on, dots are drawn far to near so nearer ones cover
-// farther. With peeling ([swarm.visibility] layers >= 2), `behind_opacity`
+// farther (composition, drawing/compose.h). With peeling ([swarm.visibility] layers >= 2), `behind_opacity`
 // also draws the flies on the surfaces behind the first, faintly — the
 // thesis's suggestion of separating flies by how many surfaces occlude them.
-#include <algorithm>
-
 #include "visualisers/visualiser.h"
 #include "volume/volume.h"
 
@@ -25,34 +23,28 @@ class Dots : public Visualiser {
     if (!(behind_ >= 0.0 && behind_ <= 1.0)) p.fail("behind_opacity", "'behind_opacity' must be in 0..1");
   }
 
-  void draw(const SwarmInView& in, Layer& out) const override {
+  void draw(const SwarmInView& in, MarkList& out) const override {
+    Colour faint = in.style.colour;
+    faint.a *= behind_;
+    const float r = float(radius_);
+    if (!in.filtered() || behind_ == 0.0) {
+      forEachShownFly(in, cull_, radius_, [&](const ShownFly& f) {
+        out.dot(float(f.x), float(f.y), r, in.style.colour, float(f.depth));
+      });
+      return;
+    }
     const Swarm& s = in.swarm;
     const Camera& cam = in.view.camera;
-    struct Item { float x, y; double depth; bool behind; };
-    std::vector<Item> items;
-    items.reserve(s.size());
     for (size_t i = 0; i < s.size(); ++i) {
-      const Vec3d p(s.position[i]);
-      bool behind = false;
-      if (in.filtered()) {
-        const uint8_t layer = in.layer(i);
-        behind = layer >= 2 && layer != kOccludedDeeper;
-        if (layer != 1 && !(behind && behind_ > 0.0)) continue;
-      } else if (cull_ && Vec3d(s.normal[i]).dot(cam.toEye(p)) <= 0.0) {
-        continue;
-      }
-      const auto q = cam.project(p);
+      const uint8_t layer = in.layer(i);
+      const bool behind = layer >= 2 && layer != kOccludedDeeper;
+      if (layer != 1 && !behind) continue;
+      const auto q = cam.project(Vec3d(s.position[i]));
       if (!q.inFront || q.x < -radius_ || q.y < -radius_ || q.x > cam.pageWidth() + radius_ ||
           q.y > cam.pageHeight() + radius_)
         continue;
-      items.push_back({float(q.x), float(q.y), q.depth, behind});
+      out.dot(float(q.x), float(q.y), r, behind ? faint : in.style.colour, float(q.depth));
     }
-    if (in.style.depthTest)
-      std::stable_sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.depth > b.depth; });
-    out.dots.reserve(out.dots.size() + items.size());
-    Colour faint = in.style.colour;
-    faint.a *= behind_;
-    for (const auto& it : items) out.dots.push_back({it.x, it.y, float(radius_), it.behind ? faint : in.style.colour});
   }
 
  private:

@@ -6,7 +6,6 @@
 // what another setting would splat. Each cone is drawn as the outline of its
 // base fan: under an orthographic camera the apex projects inside the base,
 // so that outline is the cone's whole footprint.
-#include <algorithm>
 #include <cmath>
 
 #include "core/random.h"
@@ -31,7 +30,7 @@ class SplatCones : public Visualiser {
     if (!(alpha_ > 0 && alpha_ <= 1)) p.fail("opacity", "'opacity' must be in (0, 1]");
   }
 
-  void draw(const SwarmInView& in, Layer& out) const override {
+  void draw(const SwarmInView& in, MarkList& out) const override {
     const Swarm& s = in.swarm;
     const Camera& cam = in.view.camera;
     ConeShape cone = in.cone;
@@ -43,31 +42,25 @@ class SplatCones : public Visualiser {
       cone = coneFor(f, particleSpacing(s));
       if (cone.radius <= 0) return;
     }
-    struct Item { double depth; size_t fly; };
-    std::vector<Item> items;
+    const uint64_t stream = streamId("SplatCones", 0);
+    std::vector<Vec3d> base;
+    std::vector<PagePoint> outline;
     for (size_t i = 0; i < s.size(); ++i) {
       const Vec3d p(s.position[i]);
       if (Vec3d(s.normal[i]).dot(cam.toEye(p)) <= 0.0) continue;
-      const auto q = cam.project(p);
-      if (q.inFront) items.push_back({q.depth, i});
-    }
-    std::stable_sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.depth > b.depth; });
-    const uint64_t stream = streamId("SplatCones", 0);
-    std::vector<Vec3d> base;
-    out.fills.reserve(out.fills.size() + items.size());
-    for (const auto& it : items) {
-      const Vec3d p(s.position[it.fly]);
-      coneBase(p, Vec3d(s.normal[it.fly]), cam.toEye(p), cone, base);
-      Fill f;
+      const auto apex = cam.project(p);
+      if (!apex.inFront) continue;
+      coneBase(p, Vec3d(s.normal[i]), cam.toEye(p), cone, base);
+      outline.clear();
       for (const auto& b : base) {
         const auto q = cam.project(b);
-        f.points.push_back({float(q.x), float(q.y)});
+        outline.push_back({float(q.x), float(q.y)});
       }
       // Neighbouring ids get unrelated colours, so each cone stands out as
       // it would in the ID buffer.
-      f.colour = {0.15 + 0.8 * uniform01(1, stream, 3 * it.fly), 0.15 + 0.8 * uniform01(1, stream, 3 * it.fly + 1),
-                  0.15 + 0.8 * uniform01(1, stream, 3 * it.fly + 2), alpha_};
-      out.fills.push_back(std::move(f));
+      const Colour c{0.15 + 0.8 * uniform01(1, stream, 3 * i), 0.15 + 0.8 * uniform01(1, stream, 3 * i + 1),
+                     0.15 + 0.8 * uniform01(1, stream, 3 * i + 2), alpha_};
+      out.fill(outline, c, float(apex.depth));
     }
   }
 

@@ -40,6 +40,12 @@ struct SwarmInView {
   const std::vector<uint8_t>* labels = nullptr;
   // The cone the swarm was filtered with (zero radius when it does not filter).
   ConeShape cone{};
+  // The swarm's particle spacing σ′ (median nearest-neighbour distance),
+  // window units; 0 for fewer than two flies.
+  double spacing = 0.0;
+
+  // σ′ on the page, in points at the camera target's depth.
+  double pageSpacing() const { return spacing * view.camera.scale(); }
 
   bool filtered() const { return labels != nullptr; }
   // The fly's surface layer: 1 = seen, k = behind k-1 surfaces, 0 = not
@@ -54,8 +60,41 @@ class Visualiser {
   virtual ~Visualiser() = default;
   // Checks what depends on the volume, once it is loaded.
   virtual void prepare(const Volume&) {}
-  virtual void draw(const SwarmInView& in, Layer& out) const = 0;
+  // Appends this swarm's marks in this view to `out`, each with its depth;
+  // composition (drawing/compose.h) decides the paint order.
+  virtual void draw(const SwarmInView& in, MarkList& out) const = 0;
 };
+
+// A fly a visualiser may draw in this view, projected.
+struct ShownFly {
+  size_t index;
+  Vec3d position, normal;  // window units; unit normal
+  double x, y, depth;      // camera page coordinates (points) and depth
+};
+
+// Calls f(const ShownFly&) in fly order for every fly the view shows: when
+// the swarm filters, the flies the visibility stage saw; otherwise those
+// facing the eye (n·e > 0, thesis 5.1) unless cullBackFaces is false. Flies
+// behind the eye or more than `margin` points off the printable box are
+// skipped.
+template <class F>
+void forEachShownFly(const SwarmInView& in, bool cullBackFaces, double margin, F&& f) {
+  const Swarm& s = in.swarm;
+  const Camera& cam = in.view.camera;
+  for (size_t i = 0; i < s.size(); ++i) {
+    const Vec3d p(s.position[i]), n(s.normal[i]);
+    if (in.filtered()) {
+      if (!in.visible(i)) continue;
+    } else if (cullBackFaces && n.dot(cam.toEye(p)) <= 0.0) {
+      continue;
+    }
+    const auto q = cam.project(p);
+    if (!q.inFront || q.x < -margin || q.y < -margin || q.x > cam.pageWidth() + margin ||
+        q.y > cam.pageHeight() + margin)
+      continue;
+    f(ShownFly{i, p, n, q.x, q.y, q.depth});
+  }
+}
 
 using VisualiserRegistry = Registry<Visualiser>;
 VisualiserRegistry& visualiserRegistry();

@@ -1,85 +1,78 @@
-#include "writers/cairo_writer.h"
-
+// PDF and PNG through Cairo. In PDF each run of one swarm's marks is its own
+// group (a form XObject): Cairo 1.16 cannot write optional-content groups,
+// so a PDF editor sees one drawing group per run rather than named layers.
 #include <cairo-pdf.h>
-#include <cairo-svg.h>
 #include <cairo.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
-#include <fstream>
-#include <map>
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "writers/writer.h"
 
 namespace vf {
 
 namespace {
 
-std::string extensionOf(const std::string& path) {
-  auto dot = path.find_last_of('.');
-  if (dot == std::string::npos) return "";
-  std::string e = path.substr(dot + 1);
-  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  return e;
+void setColour(cairo_t* cr, const Colour& c) { cairo_set_source_rgba(cr, c.r, c.g, c.b, c.a); }
+
+bool sameColour(const Colour& a, const Colour& b) {
+  return a.r == b.r && a.g == b.g && a.b == b.b && a.a == b.a;
 }
 
-void paint(cairo_t* cr, const Drawing& d) {
-  cairo_set_source_rgba(cr, d.background.r, d.background.g, d.background.b, d.background.a);
-  cairo_paint(cr);
-  for (const auto& layer : d.layers) {
-    for (const auto& f : layer.fills) {
-      if (f.points.size() < 3) continue;
-      cairo_set_source_rgba(cr, f.colour.r, f.colour.g, f.colour.b, f.colour.a);
-      cairo_new_path(cr);
-      cairo_move_to(cr, f.points[0][0], f.points[0][1]);
-      for (size_t i = 1; i < f.points.size(); ++i) cairo_line_to(cr, f.points[i][0], f.points[i][1]);
+void paintMarks(cairo_t* cr, const Drawing& d, size_t begin, size_t end) {
+  const MarkList& ml = d.marks;
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+  for (size_t i = begin; i < end;) {
+    const Mark& m = ml.marks[i];
+    setColour(cr, m.colour);
+    cairo_new_path(cr);
+    if (m.kind == Mark::Kind::Dot) {
+      // Opaque dots of one colour in a row are filled as one path: the same
+      // picture (their union), far fewer operators in the PDF.
+      size_t j = i;
+      do {
+        const auto& p = ml.point(ml.marks[j]);
+        cairo_new_sub_path(cr);
+        cairo_arc(cr, p[0], p[1], ml.marks[j].size, 0.0, 2.0 * M_PI);
+        ++j;
+      } while (m.colour.a >= 1.0 && j < end && ml.marks[j].kind == Mark::Kind::Dot &&
+               sameColour(ml.marks[j].colour, m.colour));
+      cairo_fill(cr);
+      i = j;
+      continue;
+    }
+    const auto& p0 = ml.point(m);
+    cairo_move_to(cr, p0[0], p0[1]);
+    for (size_t k = 1; k < m.count; ++k) cairo_line_to(cr, ml.point(m, k)[0], ml.point(m, k)[1]);
+    if (m.kind == Mark::Kind::Fill) {
       cairo_close_path(cr);
       cairo_fill(cr);
-    }
-    for (const auto& dot : layer.dots) {
-      cairo_set_source_rgba(cr, dot.colour.r, dot.colour.g, dot.colour.b, dot.colour.a);
-      cairo_new_path(cr);
-      cairo_arc(cr, dot.x, dot.y, dot.radius, 0.0, 2.0 * M_PI);
-      cairo_fill(cr);
-    }
-    cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
-    cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
-    for (const auto& s : layer.strokes) {
-      if (s.points.size() < 2) continue;
-      cairo_set_source_rgba(cr, s.colour.r, s.colour.g, s.colour.b, s.colour.a);
-      cairo_set_line_width(cr, s.width);
-      cairo_new_path(cr);
-      cairo_move_to(cr, s.points[0][0], s.points[0][1]);
-      for (size_t i = 1; i < s.points.size(); ++i) cairo_line_to(cr, s.points[i][0], s.points[i][1]);
+    } else {
+      cairo_set_line_width(cr, m.size);
       cairo_stroke(cr);
     }
+    ++i;
   }
 }
 
-// Cairo numbers SVG surfaces from a process-wide counter, so the second
-// drawing a process writes would say id="surface13" where the first said
-// "surface7". Renumbering by first appearance makes the bytes depend on the
-// drawing alone, as they must for reproducible turntables and tests.
-std::string renumberSvgSurfaces(const std::string& svg) {
-  static const std::string key = "surface";
-  std::map<std::string, int> number;
-  std::string out;
-  out.reserve(svg.size());
-  size_t last = 0;
-  for (size_t at = svg.find(key); at != std::string::npos; at = svg.find(key, last)) {
-    size_t digits = at + key.size(), end = digits;
-    while (end < svg.size() && std::isdigit(static_cast<unsigned char>(svg[end]))) ++end;
-    out.append(svg, last, digits - last);
-    if (end > digits) {
-      auto [pos, added] = number.emplace(svg.substr(digits, end - digits), int(number.size()) + 1);
-      out += std::to_string(pos->second);
-    }
-    last = end;
+void paint(cairo_t* cr, const Drawing& d, bool groups) {
+  if (d.background.a > 0) {
+    setColour(cr, d.background);
+    cairo_paint(cr);
   }
-  out.append(svg, last, std::string::npos);
-  return out;
+  cairo_rectangle(cr, d.clip.x, d.clip.y, d.clip.width, d.clip.height);
+  cairo_clip(cr);
+  for (const auto& run : d.runs()) {
+    if (groups) cairo_push_group(cr);
+    paintMarks(cr, d, run.begin, run.end);
+    if (groups) {
+      cairo_pop_group_to_source(cr);
+      cairo_paint(cr);
+    }
+  }
 }
 
 void check(cairo_status_t st, const std::string& path) {
@@ -89,53 +82,37 @@ void check(cairo_status_t st, const std::string& path) {
 
 }  // namespace
 
-bool isDrawingFormat(const std::string& path) {
-  const std::string e = extensionOf(path);
-  return e == "svg" || e == "pdf" || e == "png";
-}
-
-void writeDrawing(const Drawing& d, const std::string& path, const WriteOptions& opt) {
-  const std::string ext = extensionOf(path);
-  if (!isDrawingFormat(path)) badInput(path, "unknown output format '" + ext + "' (expected .svg, .pdf or .png)");
+void writeCairo(const Drawing& d, const std::string& path, bool pdf, const WriteOptions& opt) {
   writeAtomically(path, [&](const std::string& temp) {
-    if (ext == "png") {
+    if (!pdf) {
       const double k = opt.pngDpi / 72.0;
+      const double side = std::max(d.width, d.height) * k;
+      if (!(side <= 30000)) badInput(path, "PNG would be " + std::to_string(long(side)) + " pixels wide (at most 30000): lower dpi");
       int w = std::max(1, int(std::lround(d.width * k))), h = std::max(1, int(std::lround(d.height * k)));
       cairo_surface_t* s = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, w, h);
+      check(cairo_surface_status(s), path);
       cairo_t* cr = cairo_create(s);
       cairo_scale(cr, k, k);
-      paint(cr, d);
+      paint(cr, d, false);
       cairo_destroy(cr);
       cairo_status_t st = cairo_surface_write_to_png(s, temp.c_str());
       cairo_surface_destroy(s);
       check(st, path);
       return;
     }
-    cairo_surface_t* s;
-    if (ext == "svg") {
-      s = cairo_svg_surface_create(temp.c_str(), d.width, d.height);
-      cairo_svg_surface_set_document_unit(s, CAIRO_SVG_UNIT_PT);
-    } else {
-      s = cairo_pdf_surface_create(temp.c_str(), d.width, d.height);
-      // Fixed dates: the same drawing must give the same bytes.
-      cairo_pdf_surface_set_metadata(s, CAIRO_PDF_METADATA_CREATE_DATE, "2000-01-01T00:00:00Z");
-      cairo_pdf_surface_set_metadata(s, CAIRO_PDF_METADATA_MOD_DATE, "2000-01-01T00:00:00Z");
-      cairo_pdf_surface_set_metadata(s, CAIRO_PDF_METADATA_CREATOR, "VolumeFlies");
-    }
+    cairo_surface_t* s = cairo_pdf_surface_create(temp.c_str(), d.width, d.height);
+    // Fixed dates: the same drawing must give the same bytes.
+    cairo_pdf_surface_set_metadata(s, CAIRO_PDF_METADATA_CREATE_DATE, "2000-01-01T00:00:00Z");
+    cairo_pdf_surface_set_metadata(s, CAIRO_PDF_METADATA_MOD_DATE, "2000-01-01T00:00:00Z");
+    cairo_pdf_surface_set_metadata(s, CAIRO_PDF_METADATA_CREATOR, "VolumeFlies");
     check(cairo_surface_status(s), path);
     cairo_t* cr = cairo_create(s);
-    paint(cr, d);
+    paint(cr, d, true);
     cairo_destroy(cr);
     cairo_surface_finish(s);
     cairo_status_t st = cairo_surface_status(s);
     cairo_surface_destroy(s);
     check(st, path);
-    if (ext == "svg") {
-      const std::string svg = renumberSvgSurfaces(readFileText(temp));
-      std::ofstream f(temp, std::ios::binary | std::ios::trunc);
-      f << svg;
-      if (!f.flush()) badInput(path, "cannot write output");
-    }
   });
 }
 

@@ -1,0 +1,47 @@
+// StippleDensity (thesis 5.2.2, eq 5.9, A.1.3 VStippleDensity): tone by the
+// number of dots. Every dot has one size; a fly is drawn only when its own
+// random value v (fixed per fly, so a picture does not flicker between
+// views) exceeds f(L) = L^c, and never when L is above the threshold t.
+// With the swarm's filter off this gives the transparent surfaces of
+// figure 5.11.
+#include "visualisers/mark_size.h"
+#include "visualisers/stipple_shading.h"
+#include "visualisers/visualiser.h"
+
+namespace vf {
+namespace {
+
+class StippleDensity : public Visualiser {
+ public:
+  StippleDensity(Params& p, const BuildContext& c) {
+    size_ = MarkSize::read(p, "size", "0.35 spacing", "dot radius: points, \"N mm\", \"N pt\" or \"N spacing\" (of σ′ on the page)");
+    power_ = p.getDouble("power", 1.0, "c in f(x) = x^c; higher = more dark areas");
+    threshold_ = p.getDouble("threshold", 1.0, "t: flies lit brighter than this get no dot");
+    cull_ = p.getBool("cull_back_faces", true, "drop flies facing away from the eye (unfiltered swarms)");
+    if (c.documenting) return;
+    if (!(power_ > 0 && power_ <= 64)) p.fail("power", "'power' must be in (0, 64]");
+    if (!(threshold_ >= 0 && threshold_ <= 1)) p.fail("threshold", "'threshold' must be in 0..1");
+  }
+
+  void draw(const SwarmInView& in, MarkList& out) const override {
+    const float r = float(size_.points(in));
+    if (r < kMinDotRadius) return;
+    const Swarm& s = in.swarm;
+    forEachShownFly(in, cull_, r, [&](const ShownFly& f) {
+      const double l = in.view.light.diffuse(f.normal, f.position, in.view.camera);
+      if (l > threshold_ || !densityStippleKeeps(s.random[f.index], l, power_)) return;
+      out.dot(float(f.x), float(f.y), r, in.style.colour, float(f.depth));
+    });
+  }
+
+ private:
+  MarkSize size_;
+  double power_ = 1.0, threshold_ = 1.0;
+  bool cull_ = true;
+};
+
+}  // namespace
+
+VF_REGISTER_VISUALISER(StippleDensity, "StippleDensity", "tone by dot density, drawn when v > L^c (5.2.2, eq 5.9)");
+
+}  // namespace vf
