@@ -225,3 +225,19 @@ TEST(Cli, BenchVisibilityReportsItsFields) {
     EXPECT_EQ(countOf(b.out, key), 2u) << key << " in " << b.out;
   EXPECT_EQ(run("bench visibility -q --volume " + dir + "/missing.vti").code, 2);
 }
+
+TEST(Cli, BenchStippleReportsItsFields) {
+  std::string dir = test::scratchDir();
+  ASSERT_EQ(run("phantom -q --shape sphere --size 40 -o " + dir + "/s.vdb").code, 0);
+  Result b = run("bench stipple -q --json --runs 1 --dx 0.05 0.03 --iso 127.5 --resolution 256 --volume " + dir + "/s.vdb");
+  ASSERT_EQ(b.code, 0) << b.err;
+  for (const char* key : {"\"dx\"", "\"particles\"", "\"dots\"", "\"visibility_s\"", "\"stipple_s\"",
+                          "\"write_svg_s\"", "\"write_pdf_s\"", "\"write_png_s\"", "\"svg_mb\"", "\"svg_bytes_per_dot\""})
+    EXPECT_EQ(countOf(b.out, key), 2u) << key << " in " << b.out;
+  // A lit sphere seen from outside gets dots where it turns away from the light.
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(b.out, m, std::regex("\"dots\": ([0-9]+)")));
+  EXPECT_GT(std::stoul(m[1]), 0u) << b.out;
+  EXPECT_EQ(run("bench stipple -q --volume " + dir + "/missing.vti").code, 2);
+  EXPECT_EQ(run("bench stipple -q --resolution 8 --volume " + dir + "/s.vdb").code, 2);
+}

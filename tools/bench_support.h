@@ -67,5 +67,7 @@ inline double runBehaviour(const std::string& type, toml::table t, Swarm& swarm,
 
 // bench visibility (tools/cmd_bench_visibility.cpp), a subcommand of bench.
 void addVisibilityBench(CLI::App* bench, Common& common);
+// bench stipple (tools/cmd_bench_stipple.cpp), a subcommand of bench.
+void addStippleBench(CLI::App* bench, Common& common);
 
 }  // namespace vf::cli

@@ -123,6 +123,7 @@ void addBench(CLI::App& app, Common& common) {
   c->add_flag("--json", a->json, "machine-readable output");
   c->callback([a, &common] { runBench(*a, common); });
   addVisibilityBench(bench, common);
+  addStippleBench(bench, common);
 }
 
 }  // namespace vf::cli

@@ -90,8 +90,9 @@ void addRender(CLI::App& app, Common& common) {
   auto* c = app.add_subcommand("render", "run a scene file's scripts and write its pictures (SVG, PDF, PNG)");
   c->add_option("SCENE", a->scene, "scene file (.toml); see docs/scene-format.md")->required();
   c->add_option("--out", a->out, "write the outputs into this folder instead of beside the scene");
+  c->add_option("--set", a->set, "override a scene key, KEY.PATH=VALUE (TOML value), e.g. swarm.1.visualiser.threshold=0.8; repeatable");
   addComputeOptions(c, *a);
-  c->callback([a, &common] { renderScene(parseSceneFile(a->scene), *a, common); });
+  c->callback([a, &common] { renderScene(parseSceneFile(a->scene, a->set), *a, common); });
 
   auto d = std::make_shared<RenderArgs>();
   auto* demo = app.add_subcommand("demo", "render the embedded default scene (phantom head) to SVG, PDF and PNG");
@@ -99,8 +100,9 @@ void addRender(CLI::App& app, Common& common) {
   d->out = "out/demo";
   demo->add_flag("--print-scene", [](int64_t) { std::fputs(defaultSceneText().c_str(), stdout); throw CLI::Success(); },
                  "print the default scene file and exit");
+  demo->add_option("--set", d->set, "override a key of the default scene, KEY.PATH=VALUE; repeatable");
   addComputeOptions(demo, *d);
-  demo->callback([d, &common] { renderScene(parseSceneText(defaultSceneText(), "<default scene>", ""), *d, common); });
+  demo->callback([d, &common] { renderScene(parseSceneText(defaultSceneText(), "<default scene>", "", d->set), *d, common); });
 }
 
 void addList(CLI::App& app, Common&) {

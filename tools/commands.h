@@ -20,6 +20,7 @@ struct RenderArgs {
   std::string scene, out, backend = "auto", device;
   int threads = 0;
   int64_t seed = -1;
+  std::vector<std::string> set;  // scene overrides, KEY.PATH=VALUE
 };
 void addComputeOptions(CLI::App* c, RenderArgs& a);
 RunOptions toRunOptions(const RenderArgs& a);

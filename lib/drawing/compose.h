@@ -7,6 +7,10 @@
 //     swarm covers a farther one of any other; equal depths keep draw order,
 //     then the order the visualiser wrote them. The block is painted at the
 //     place of the first depth-tested swarm in draw order.
+//     Marks that do not overlap on the page are then regrouped so each swarm's
+//     marks form as few unbroken runs as possible (a run is one layer in SVG
+//     and one group in PDF): only overlapping marks need the depth order,
+//     and they keep it, so the picture is exactly the strict depth order's.
 //  3. A swarm with depth test off is painted whole, in the order its
 //     visualiser wrote its marks, at its own place in draw order: under the
 //     block when it comes before the first depth-tested swarm, over it

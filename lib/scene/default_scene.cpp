@@ -1,13 +1,14 @@
-// The embedded default scene: the synthetic CT head, its skin located by
-// brute force, spread evenly and drawn as the dots the view sees (cone-splat
-// hidden-surface removal) in a three-quarter view. It needs no files,
-// so `volumeflies demo` works on a fresh machine.
+// The embedded default scene: the synthetic CT head drawn as a pen-and-ink
+// figure — the skull in scale-based stipples (thesis 5.2.1) seen through the
+// skin, which is density-stippled context without hidden-surface removal
+// (5.2.2, figure 5.10b). It needs no files, so `volumeflies demo` works on a
+// fresh machine.
 #include "scene/scene.h"
 
 namespace vf {
 
 const std::string& defaultSceneText() {
-  static const std::string text = R"TOML(# VolumeFlies default scene: the phantom head's skin as evenly spread dots.
+  static const std::string text = R"TOML(# VolumeFlies default scene: the phantom head, skull stippled under its skin.
 seed = 1
 
 [volume]
@@ -26,23 +27,48 @@ width_mm = 120
 height_mm = 120
 dpi = 200
 
+# The light is at the eye (the default): surfaces facing the viewer are
+# brightest, so contours come out dark by themselves.
+
 [[swarm]]
-name = "skin"
-colour = "#202020"
-filter = true
+name = "skull"
+colour = "#1a1a1a"
+filter = true                 # only the skull surface the eye sees
 
 [[swarm.script]]
 type = "InitIsoBruteforce"
-iso = 40
-step = 0.008
+iso = 200
+step = 0.005
 
 [[swarm.script]]
 type = "DistributeFloaters"
 steps = 25
 
 [swarm.visualiser]
-type = "Dots"
-radius = 0.45
+type = "StippleScaled"        # dot size by tone, S = S_max f(L)
+max_size = "1 spacing"
+power = 0.5
+threshold = 0.9               # the brightest parts stay paper-white
+
+[[swarm]]
+name = "skin"
+colour = "#8a5a44"
+filter = false                # transparent: neither hides nor is hidden
+
+[[swarm.script]]
+type = "InitIsoBruteforce"
+iso = 40
+step = 0.005
+
+[[swarm.script]]
+type = "DistributeFloaters"
+steps = 25
+
+[swarm.visualiser]
+type = "StippleDensity"       # dots only where the skin turns away: its outline
+size = "0.12 mm"
+power = 1.0
+threshold = 0.5
 )TOML";
   return text;
 }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 #include "core/error.h"
 #include "core/file_io.h"
@@ -255,9 +256,51 @@ void parseVisibility(Scene& s, const toml::table* t) {
     p.fail("oversample", "'oversample' must be between 0.05 and 8");
 }
 
+// One "a.b.2.c=VALUE" override, in place. Intermediate tables are created
+// as needed; an index must name an existing entry of an array of tables.
+void applyOverride(toml::table& root, const std::string& text, const std::string& file) {
+  const auto fail = [&](const std::string& why) { badInput(file + ": --set " + text + ": " + why); };
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) fail("expected KEY.PATH=VALUE");
+  std::vector<std::string> path;
+  for (size_t at = 0; at <= eq;) {
+    size_t dot = text.find('.', at);
+    if (dot == std::string::npos || dot > eq) dot = eq;
+    path.push_back(text.substr(at, dot - at));
+    if (path.back().empty()) fail("empty key in the path");
+    at = dot + 1;
+  }
+  toml::table value;
+  try {
+    value = toml::parse(std::string_view("v = " + text.substr(eq + 1)), std::string_view("--set"));
+  } catch (const toml::parse_error& e) {
+    fail("the value is not TOML (" + std::string(e.description()) + "); strings need quotes: key='\"A4\"'");
+  }
+  toml::table* t = &root;
+  for (size_t k = 0; k + 1 < path.size(); ++k) {
+    toml::node* n = t->get(path[k]);
+    if (n && n->is_array_of_tables()) {
+      toml::array& a = *n->as_array();
+      const std::string& idx = path.at(++k);
+      char* end = nullptr;
+      const long i = std::strtol(idx.c_str(), &end, 10);
+      if (*end || i < 1 || size_t(i) > a.size())
+        fail("'" + path[k - 1] + "' has " + std::to_string(a.size()) + " entries; '" + idx + "' is not 1.." + std::to_string(a.size()));
+      if (k + 1 == path.size()) fail("the path ends at an entry of '" + path[k - 1] + "', not a key");
+      t = a[size_t(i - 1)].as_table();
+      continue;
+    }
+    if (!n) n = t->insert(path[k], toml::table{}).first->second.as_table();
+    if (!n->is_table()) fail("'" + path[k] + "' is not a table");
+    t = n->as_table();
+  }
+  t->insert_or_assign(path.back(), *value.get("v"));
+}
+
 }  // namespace
 
-Scene parseSceneText(const std::string& text, const std::string& name, const std::string& dir) {
+Scene parseSceneText(const std::string& text, const std::string& name, const std::string& dir,
+                     const std::vector<std::string>& overrides) {
   Scene s;
   toml::table root;
   s.file = name;
@@ -268,6 +311,7 @@ Scene parseSceneText(const std::string& text, const std::string& name, const std
     std::string d(e.description());
     badInput(name + ":" + std::to_string(e.source().begin.line) + ": " + d);
   }
+  for (const auto& o : overrides) applyOverride(root, o, name);
   Params top(&root, s.file, "scene");
   s.seed = uint64_t(top.getInt("seed", 1, "random seed for every behaviour"));
   top.declare("volume", "table", "[volume]");
@@ -290,8 +334,8 @@ Scene parseSceneText(const std::string& text, const std::string& name, const std
   return s;
 }
 
-Scene parseSceneFile(const std::string& path) {
-  return parseSceneText(readFileText(path), path, directoryOf(path));
+Scene parseSceneFile(const std::string& path, const std::vector<std::string>& overrides) {
+  return parseSceneText(readFileText(path), path, directoryOf(path), overrides);
 }
 
 void prepareScene(Scene& scene, const Volume& volume) {

@@ -1,0 +1,218 @@
+// bench stipple: one view of a stipple drawing end to end, per Δx of the
+// Table 6.1 sets on a 256³ scan — the visibility stage (`visibility_s`), the
+// StippleScaled visualiser with composition into a Drawing (`stipple_s`, as
+// the runner's visualise() does it) and writing the drawing as SVG, PDF and
+// PNG (`write_*_s`), each the median of several runs, with the SVG's size.
+// The page is the default scene's (150 mm square, PNG at 200 dpi); the view
+// and particle sets are bench visibility's. A command, not a test.
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "bench_support.h"
+#include "core/parallel.h"
+#include "drawing/compose.h"
+#include "json.h"
+#include "scene/scene.h"
+#include "visibility/visibility.h"
+#include "visualisers/visualiser.h"
+#include "volume/loaders/loaders.h"
+#include "writers/writer.h"
+
+namespace vf::cli {
+
+namespace {
+
+struct StippleBenchArgs {
+  std::string volume, iso = "50";
+  std::vector<double> dx{0.02, 0.01, 0.005, 0.0025};
+  int runs = 3, threads = 0, resolution = 0, floaters = 0;
+  bool json = false;
+};
+
+struct Row {
+  double dx = 0;
+  size_t particles = 0, dots = 0;
+  int buffer = 0;
+  double visibility = 0, stipple = 0, svg = 0, pdf = 0, png = 0, svgMb = 0, svgBytesPerDot = 0, peak = 0;
+};
+
+double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// A fresh folder for the written files, removed with everything in it.
+class ScratchDir {
+ public:
+  ScratchDir() {
+    std::string pattern = (std::filesystem::temp_directory_path() / "volumeflies-bench-stipple-XXXXXX").string();
+    if (!mkdtemp(pattern.data())) badInput("bench stipple: cannot create a temporary folder under " + pattern);
+    path_ = pattern;
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  std::string file(const std::string& name) const { return path_ + "/" + name; }
+
+ private:
+  std::string path_;
+};
+
+// One swarm's marks in this view, composed as runner.cpp's visualise() does.
+Drawing drawStipples(const Visualiser& vis, const Swarm& s, const SwarmStyle& style, const View& view,
+                     const Volume& vol, const ViewVisibility& seen) {
+  std::vector<SwarmMarks> marks(1);
+  SwarmInView in{s, style, view, vol, &seen.labels[0], seen.cones[0]};
+  in.spacing = !seen.spacings.empty() && seen.spacings[0] > 0 ? seen.spacings[0] : particleSpacing(s);
+  marks[0].name = style.name;
+  marks[0].order = style.drawOrder;
+  marks[0].depthTest = style.depthTest;
+  vis.draw(in, marks[0].marks);
+  Composition c;
+  c.width = view.page.width;
+  c.height = view.page.height;
+  c.clip = view.page.printable();
+  c.background = view.page.background;
+  return compose(marks, c);
+}
+
+void runStippleBench(const StippleBenchArgs& a, const Common& common) {
+  Progress progress(common.quiet);
+  std::string file;
+  const Volume vol = loadBenchVolume(a.volume, progress, file);
+  RunContext ctx{vol};
+  ctx.threads = resolveThreads(a.threads);
+  // The default scene's page: 150 mm square, PNG at 200 dpi.
+  const OutputSpec output;
+  const Page page = output.page();
+  // bench visibility's view: from the side and a little above.
+  CameraSettings cs;
+  cs.azimuthDeg = 180;
+  cs.elevationDeg = 20;
+  const View view = makeView("bench", cs, page, vol);
+  BufferSettings buffer;
+  buffer.resolution = a.resolution;
+  FilterSettings filter;
+  filter.enabled = true;
+  // The default scene's skull stipples.
+  SwarmStyle style;
+  style.name = "stipples";
+  Colour::parse("#1a1a1a", style.colour);
+  toml::table visTable{{"max_size", "1 spacing"}, {"power", 0.5}, {"threshold", 0.9}};
+  Params visParams(&visTable, "bench", "StippleScaled");
+  const auto vis = makeVisualiser("StippleScaled", visParams);
+  vis->prepare(vol);
+  WriteOptions wo;
+  wo.pngDpi = page.dpi;
+  const ScratchDir scratch;
+  const std::string svgFile = scratch.file("bench.svg"), pdfFile = scratch.file("bench.pdf"),
+                    pngFile = scratch.file("bench.png");
+
+  std::vector<Row> rows;
+  for (double dx : a.dx) {
+    progress.begin("dx " + std::to_string(dx));
+    Row r;
+    r.dx = dx;
+    Swarm s;
+    runBehaviour("InitIsoBruteforce", toml::table{{"iso", a.iso}, {"step", dx}}, s, vol, ctx);
+    if (a.floaters > 0) runBehaviour("DistributeFloaters", toml::table{{"steps", a.floaters}}, s, vol, ctx);
+    r.particles = s.size();
+    std::vector<double> tVis, tStipple, tSvg, tPdf, tPng;
+    ViewVisibility seen;
+    for (int run = 0; run < a.runs; ++run) {
+      const auto t0 = Clock::now();
+      seen = computeVisibility({&s}, {filter}, view, buffer, ctx.threads);
+      tVis.push_back(secondsSince(t0));
+    }
+    r.buffer = seen.width;
+    Drawing d;
+    for (int run = 0; run < a.runs; ++run) {
+      const auto t0 = Clock::now();
+      d = drawStipples(*vis, s, style, view, vol, seen);
+      tStipple.push_back(secondsSince(t0));
+    }
+    r.dots = d.dotCount();
+    for (int run = 0; run < a.runs; ++run) {
+      auto t0 = Clock::now();
+      writeSvg(d, svgFile);
+      tSvg.push_back(secondsSince(t0));
+      t0 = Clock::now();
+      writeCairo(d, pdfFile, true, wo);
+      tPdf.push_back(secondsSince(t0));
+      t0 = Clock::now();
+      writeCairo(d, pngFile, false, wo);
+      tPng.push_back(secondsSince(t0));
+    }
+    const double svgBytes = double(std::filesystem::file_size(svgFile));
+    r.visibility = median(tVis);
+    r.stipple = median(tStipple);
+    r.svg = median(tSvg);
+    r.pdf = median(tPdf);
+    r.png = median(tPng);
+    r.svgMb = svgBytes / 1e6;
+    r.svgBytesPerDot = r.dots ? svgBytes / double(r.dots) : 0.0;
+    r.peak = peakMb();
+    rows.push_back(r);
+    progress.end(std::to_string(r.particles) + " flies, " + std::to_string(r.dots) + " dots");
+  }
+  if (a.json) {
+    std::printf("{\"volume\": %s, \"iso\": %s, \"runs\": %d, \"threads\": %d, \"resolution\": %d, \"page_mm\": %s, "
+                "\"dpi\": %s, \"rows\": [\n",
+                jsonString(file).c_str(), jsonString(a.iso).c_str(), a.runs, ctx.threads, a.resolution,
+                jsonNumber(output.widthMm).c_str(), jsonNumber(page.dpi).c_str());
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const Row& r = rows[i];
+      std::printf("  {\"dx\": %s, \"particles\": %zu, \"dots\": %zu, \"visibility_s\": %s, \"stipple_s\": %s, "
+                  "\"write_svg_s\": %s, \"write_pdf_s\": %s, \"write_png_s\": %s, \"svg_mb\": %s, "
+                  "\"svg_bytes_per_dot\": %s}%s\n",
+                  jsonNumber(r.dx).c_str(), r.particles, r.dots, jsonNumber(r.visibility).c_str(),
+                  jsonNumber(r.stipple).c_str(), jsonNumber(r.svg).c_str(), jsonNumber(r.pdf).c_str(),
+                  jsonNumber(r.png).c_str(), jsonNumber(r.svgMb).c_str(), jsonNumber(r.svgBytesPerDot).c_str(),
+                  i + 1 < rows.size() ? "," : "");
+    }
+    std::printf("]}\n");
+    return;
+  }
+  std::printf("volume %s, iso %s, one view (azimuth 180, elevation 20), %g mm page at %g dpi, StippleScaled "
+              "(threshold 0.9), median of %d runs, %d threads\n",
+              file.c_str(), a.iso.c_str(), output.widthMm, page.dpi, a.runs, ctx.threads);
+  std::printf("%8s %10s %9s %7s %13s %10s %12s %12s %12s %7s %9s %8s\n", "dx", "particles", "dots", "buffer",
+              "visibility_s", "stipple_s", "write_svg_s", "write_pdf_s", "write_png_s", "svg_mb", "B/dot",
+              "peak_mb");
+  for (const Row& r : rows)
+    std::printf("%8g %10zu %9zu %7d %13.3f %10.3f %12.3f %12.3f %12.3f %7.2f %9.1f %8.0f\n", r.dx, r.particles,
+                r.dots, r.buffer, r.visibility, r.stipple, r.svg, r.pdf, r.png, r.svgMb, r.svgBytesPerDot, r.peak);
+  std::printf("(visibility_s: the whole visibility stage at that ID buffer side; stipple_s: StippleScaled's marks "
+              "composed into the drawing; write_*_s: writing the drawing to a local temporary folder; "
+              "peak_mb = peak resident memory so far)\n");
+}
+
+}  // namespace
+
+void addStippleBench(CLI::App* bench, Common& common) {
+  auto a = std::make_shared<StippleBenchArgs>();
+  auto* c = bench->add_subcommand("stipple", "one view drawn end to end per Δx: visibility, StippleScaled, SVG/PDF/PNG");
+  c->add_option("--volume", a->volume, "256³ scan (default ../shared/data/bonsai.vti)");
+  c->add_option("--iso", a->iso, "iso-value (raw, \"N%\" or \"N normalised\")")->capture_default_str();
+  c->add_option("--dx", a->dx, "location steps Δx")->capture_default_str();
+  c->add_option("--runs", a->runs, "runs per figure; the median is reported")->check(CLI::Range(1, 50))->capture_default_str();
+  c->add_option("--resolution", a->resolution, "ID buffer side in pixels (0 = automatic, as scenes do)")
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            int n = 0;
+            return CLI::detail::lexical_cast(v, n) && (n == 0 || (n >= 16 && n <= 16384))
+                       ? std::string()
+                       : std::string("must be 0 (automatic) or 16..16384");
+          },
+          "0 or 16..16384"))
+      ->capture_default_str();
+  c->add_option("--floaters", a->floaters, "DistributeFloaters steps before drawing (0 = the brute-force set)")->capture_default_str();
+  c->add_option("--threads", a->threads, "worker threads (0 = all cores)");
+  c->add_flag("--json", a->json, "machine-readable output");
+  c->callback([a, &common] { runStippleBench(*a, common); });
+}
+
+}  // namespace vf::cli
