@@ -120,6 +120,11 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
     if (scene.swarms[i].filter.enabled) filtering.push_back(i);
   if (filtering.empty())
     badInput(scene.file + ": no swarm filters: check-visibility compares filter = true swarms with the truth");
+  for (size_t i : filtering)
+    if (scene.swarms[i].filter.group != scene.swarms[filtering.front()].filter.group)
+      badInput(scene.file + ": swarms \"" + scene.swarms[filtering.front()].style.name + "\" and \"" +
+               scene.swarms[i].style.name + "\" filter in different groups; check-visibility compares one "
+               "shared ID buffer with one ray-cast scene: set filter = false on the swarms of the other groups");
   Progress progress(common.quiet);
   RunOptions opt = toRunOptions(a.run);
   const int threads = resolveThreads(opt.threads);

@@ -78,12 +78,35 @@ std::vector<View> sceneViews(const Scene& scene, const Volume& volume) {
 
 ViewVisibility sceneVisibility(const Scene& scene, const View& view, int threads) {
   std::vector<const Swarm*> swarms;
-  std::vector<FilterSettings> filters;
+  std::vector<std::string> groups;
   for (const auto& spec : scene.swarms) {
     swarms.push_back(&spec.swarm);
-    filters.push_back(spec.filter);
+    if (spec.filter.enabled && std::find(groups.begin(), groups.end(), spec.filter.group) == groups.end())
+      groups.push_back(spec.filter.group);
   }
-  return computeVisibility(swarms, filters, view, scene.visibility, resolveThreads(threads));
+  // One ID buffer per filter group; swarms outside the group take no part.
+  ViewVisibility out;
+  out.labels.resize(swarms.size());
+  out.cones.resize(swarms.size());
+  out.spacings.assign(swarms.size(), 0.0);
+  for (const auto& g : groups) {
+    std::vector<FilterSettings> filters;
+    for (const auto& spec : scene.swarms) {
+      filters.push_back(spec.filter);
+      filters.back().enabled = spec.filter.enabled && spec.filter.group == g;
+    }
+    ViewVisibility part = computeVisibility(swarms, filters, view, scene.visibility, resolveThreads(threads));
+    for (size_t i = 0; i < swarms.size(); ++i) {
+      if (!filters[i].enabled) continue;
+      out.labels[i] = std::move(part.labels[i]);
+      out.cones[i] = part.cones[i];
+      out.spacings[i] = part.spacings[i];
+    }
+    out.width = std::max(out.width, part.width);
+    out.height = std::max(out.height, part.height);
+    out.seconds += part.seconds;
+  }
+  return out;
 }
 
 Drawing visualise(const Scene& scene, const Volume& volume, const View& view, const ViewVisibility& seen) {

@@ -180,6 +180,7 @@ void parseFilter(SwarmSpec& spec, const toml::table& swarm, const std::string& f
   f.slack = p.getDouble("slack", kDefaultDepthSlack, "depth slack in particle spacings: a fly this close behind its apex pixel's nearest cone is seen too (0 = pure ID scan)");
   f.triangles = int(p.getInt("triangles", 8, "triangles per cone fan"));
   f.layers = int(p.getInt("layers", 1, "peeling passes: 2 or more also labels the surfaces behind the first"));
+  f.group = p.getString("group", "", "filtering swarms of one group hide each other, not those of other groups; \"\" = the common group");
   p.checkAllUsed();
   if (!(f.radius > 0)) p.fail("radius", "'radius' must be positive");
   if (!(f.length >= 0)) p.fail("length", "'length' must not be negative");

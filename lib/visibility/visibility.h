@@ -30,6 +30,9 @@ struct FilterSettings {
   double slack = -1.0;  // depth slack in spacings; negative = kDefaultDepthSlack
   int triangles = 8;
   int layers = 1;  // peeling passes; >1 labels the 2nd, 3rd... surfaces
+  // Filtering swarms of one group share an ID buffer and hide each other;
+  // swarms of different groups do not. "" is the scene's common group.
+  std::string group;
 };
 // Defaults chosen by the sweep in docs/visibility.md (best F1 against the
 // Embree ray-cast truth on bonsai and LIDC2).
