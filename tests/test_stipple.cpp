@@ -73,7 +73,7 @@ Swarm swarmOf(const std::vector<FlySpec>& specs) {
 }
 
 std::unique_ptr<Visualiser> visualiser(const std::string& type, const std::string& tomlText = "") {
-  toml::table t = toml::parse(tomlText, "vis.toml");
+  toml::table t = toml::parse(tomlText, std::string("vis.toml"));
   Params p(&t, "vis.toml", "test visualiser");
   return makeVisualiser(type, p);
 }
@@ -450,7 +450,11 @@ TEST(Visualisers, StippleScaledThresholdAndSizes) {
                                                  "\npower = " + std::to_string(c));
       const MarkList ml = drawOf(*vis, s, v);
       const auto drawn = drawnFlies(ml, s, v.camera);
-      EXPECT_EQ(drawn, indicesWhere(specs, [&](const FlySpec& f) { return f.front && f.light <= t; }))
+      // Flies over the threshold get no dot, nor do those whose dot would be
+      // too small to print (3 pt · f(0.975)² is 1.4e-4 pt for c = 2).
+      EXPECT_EQ(drawn, indicesWhere(specs, [&](const FlySpec& f) {
+                  return f.front && f.light <= t && 3.0 * std::pow(kSqrt3Over2Pi * (1 - f.light), c) >= kMinDotRadius;
+                }))
           << "threshold " << t << " power " << c;
       for (size_t k = 0; k < ml.size(); ++k)
         EXPECT_NEAR(ml.marks[k].size, 3.0 * std::pow(kSqrt3Over2Pi * (1 - specs[drawn[k]].light), c), 1e-5)
@@ -677,7 +681,7 @@ TEST(MarkSize, TextAndPoints) {
 
 TEST(MarkSize, ReadRefusesBadUnitsAndValuesThatAreNotPositive) {
   auto read = [](const std::string& text) {
-    toml::table t = toml::parse(text, "m.toml");
+    toml::table t = toml::parse(text, std::string("m.toml"));
     Params p(&t, "m.toml", "[test]");
     return MarkSize::read(p, "size", "0.35 spacing", "");
   };

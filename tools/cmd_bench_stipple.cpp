@@ -3,8 +3,9 @@
 // StippleScaled visualiser with composition into a Drawing (`stipple_s`, as
 // the runner's visualise() does it) and writing the drawing as SVG, PDF and
 // PNG (`write_*_s`), each the median of several runs, with the SVG's size.
-// The page is the default scene's (150 mm square, PNG at 200 dpi); the view
-// and particle sets are bench visibility's. A command, not a test.
+// The page is the one a scene gets when [output] gives no size (150 mm
+// square, PNG at 200 dpi); the view and particle sets are bench
+// visibility's, the stipples the demo skull's. A command, not a test.
 #include <unistd.h>
 
 #include <cstdio>
@@ -85,7 +86,7 @@ void runStippleBench(const StippleBenchArgs& a, const Common& common) {
   const Volume vol = loadBenchVolume(a.volume, progress, file);
   RunContext ctx{vol};
   ctx.threads = resolveThreads(a.threads);
-  // The default scene's page: 150 mm square, PNG at 200 dpi.
+  // A scene's page when [output] gives no size: 150 mm square, PNG at 200 dpi.
   const OutputSpec output;
   const Page page = output.page();
   // bench visibility's view: from the side and a little above.
@@ -97,7 +98,7 @@ void runStippleBench(const StippleBenchArgs& a, const Common& common) {
   buffer.resolution = a.resolution;
   FilterSettings filter;
   filter.enabled = true;
-  // The default scene's skull stipples.
+  // The demo skull's stipples (lib/scene/default_scene.cpp).
   SwarmStyle style;
   style.name = "stipples";
   Colour::parse("#1a1a1a", style.colour);

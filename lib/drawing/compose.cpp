@@ -35,13 +35,13 @@ void moveToPage(Drawing& d) {
 
 // The page box a mark can paint into.
 struct Box { float x0, y0, x1, y1; };
-Box boundsOf(const Mark& m, const MarkList& ml) {
+Box boundsOf(const Mark& m, const MarkList& ml, float pixel) {
   Box b{1e30f, 1e30f, -1e30f, -1e30f};
   for (uint32_t k = 0; k < m.count; ++k) {
     const auto& p = ml.point(m, k);
     b = {std::min(b.x0, p[0]), std::min(b.y0, p[1]), std::max(b.x1, p[0]), std::max(b.y1, p[1])};
   }
-  const float grow = m.kind == Mark::Kind::Dot ? m.size : m.kind == Mark::Kind::Stroke ? 0.5f * m.size : 0.0f;
+  const float grow = pixel + (m.kind == Mark::Kind::Dot ? m.size : m.kind == Mark::Kind::Stroke ? 0.5f * m.size : 0.0f);
   return {b.x0 - grow, b.y0 - grow, b.x1 + grow, b.y1 + grow};
 }
 
@@ -54,15 +54,16 @@ Box boundsOf(const Mark& m, const MarkList& ml) {
 // Overlap is judged conservatively, by shared cells of a grid over the page,
 // so the picture is exactly that of the strict depth order.
 std::vector<Ref> fewestRuns(const std::vector<Ref>& sorted, const std::vector<SwarmMarks>& swarms, double width,
-                            double height) {
-  if (sorted.empty()) return {};
+                            double height, float pixel) {
+  if (std::all_of(sorted.begin(), sorted.end(), [&](const Ref& r) { return r.swarm == sorted.front().swarm; }))
+    return sorted;
   const size_t layers = swarms.size();
   // About two typical marks per cell side: coarse enough to stay cheap,
   // fine enough that far-apart marks do not look overlapping.
   double typical = 0;
   size_t sampled = 0;
   for (size_t i = 0; i < sorted.size(); i += std::max<size_t>(1, sorted.size() / 1024), ++sampled) {
-    const Box b = boundsOf(swarms[sorted[i].swarm].marks.marks[sorted[i].index], swarms[sorted[i].swarm].marks);
+    const Box b = boundsOf(swarms[sorted[i].swarm].marks.marks[sorted[i].index], swarms[sorted[i].swarm].marks, pixel);
     typical += std::max(b.x1 - b.x0, b.y1 - b.y0);
   }
   const double cell = std::max(0.25, 2.0 * typical / double(sampled));
@@ -75,7 +76,7 @@ std::vector<Ref> fewestRuns(const std::vector<Ref>& sorted, const std::vector<Sw
   std::vector<std::vector<int32_t>> runsOfLayer(layers);
   for (uint32_t i = 0; i < sorted.size(); ++i) {
     const Ref& r = sorted[i];
-    const Box b = boundsOf(swarms[r.swarm].marks.marks[r.index], swarms[r.swarm].marks);
+    const Box b = boundsOf(swarms[r.swarm].marks.marks[r.index], swarms[r.swarm].marks, pixel);
     const int x0 = std::clamp(int(b.x0 * kx), 0, nx - 1), x1 = std::clamp(int(b.x1 * kx), 0, nx - 1);
     const int y0 = std::clamp(int(b.y0 * ky), 0, ny - 1), y1 = std::clamp(int(b.y1 * ky), 0, ny - 1);
     int32_t after = -1;  // must be painted in a run later than this one
@@ -140,7 +141,7 @@ Drawing compose(const std::vector<SwarmMarks>& swarms, const Composition& c) {
   };
   auto paintSorted = [&](std::vector<Ref>& refs) {
     sortFarToNear(refs);
-    if (c.interleave) refs = fewestRuns(refs, swarms, c.clip.width, c.clip.height);
+    if (c.interleave) refs = fewestRuns(refs, swarms, c.clip.width, c.clip.height, float(std::max(c.pixel, 0.0)));
     for (const auto& r : refs) d.marks.append(swarms[r.swarm].marks.marks[r.index], swarms[r.swarm].marks, r.swarm);
   };
   auto refsOf = [&](uint32_t s, uint32_t rank, std::vector<Ref>& refs) {

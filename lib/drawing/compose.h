@@ -10,7 +10,9 @@
 //     Marks that do not overlap on the page are then regrouped so each swarm's
 //     marks form as few unbroken runs as possible (a run is one layer in SVG
 //     and one group in PDF): only overlapping marks need the depth order,
-//     and they keep it, so the picture is exactly the strict depth order's.
+//     and they keep it, so the picture is exactly the strict depth order's
+//     (marks count as overlapping within a PNG pixel of each other, where
+//     antialiasing blends them).
 //  3. A swarm with depth test off is painted whole, in the order its
 //     visualiser wrote its marks, at its own place in draw order: under the
 //     block when it comes before the first depth-tested swarm, over it
@@ -40,6 +42,9 @@ struct Composition {
   PageBox clip{0, 0, 425.2, 425.2};
   Colour background{1, 1, 1, 1};
   bool interleave = true;
+  // Overlap is judged with every mark grown by this much (points): one pixel
+  // of the PNG, where antialiasing spreads a mark into its neighbours.
+  double pixel = 72.0 / 200.0;
 };
 
 // `swarms` in scene order; each becomes a layer of the drawing in that order.

@@ -89,11 +89,18 @@ ViewVisibility sceneVisibility(const Scene& scene, const View& view, int threads
   out.labels.resize(swarms.size());
   out.cones.resize(swarms.size());
   out.spacings.assign(swarms.size(), 0.0);
+  // A copy that kept its source's flies unchanged and filters with it would
+  // only lose every depth tie to its source; it sees what its source sees.
+  auto ridesOnSource = [&](const SwarmSpec& spec) {
+    if (spec.copyOf < 0 || !spec.script.empty() || !spec.filter.enabled) return false;
+    const FilterSettings& src = scene.swarms[size_t(spec.copyOf)].filter;
+    return src.enabled && src.group == spec.filter.group;
+  };
   for (const auto& g : groups) {
     std::vector<FilterSettings> filters;
     for (const auto& spec : scene.swarms) {
       filters.push_back(spec.filter);
-      filters.back().enabled = spec.filter.enabled && spec.filter.group == g;
+      filters.back().enabled = spec.filter.enabled && spec.filter.group == g && !ridesOnSource(spec);
     }
     ViewVisibility part = computeVisibility(swarms, filters, view, scene.visibility, resolveThreads(threads));
     for (size_t i = 0; i < swarms.size(); ++i) {
@@ -105,6 +112,14 @@ ViewVisibility sceneVisibility(const Scene& scene, const View& view, int threads
     out.width = std::max(out.width, part.width);
     out.height = std::max(out.height, part.height);
     out.seconds += part.seconds;
+  }
+  for (size_t i = 0; i < scene.swarms.size(); ++i) {
+    if (!ridesOnSource(scene.swarms[i])) continue;
+    size_t src = size_t(scene.swarms[i].copyOf);
+    while (ridesOnSource(scene.swarms[src])) src = size_t(scene.swarms[src].copyOf);
+    out.labels[i] = out.labels[src];
+    out.cones[i] = out.cones[src];
+    out.spacings[i] = out.spacings[src];
   }
   return out;
 }
@@ -127,6 +142,7 @@ Drawing visualise(const Scene& scene, const Volume& volume, const View& view, co
   c.clip = view.page.printable();
   c.background = view.page.background;
   c.interleave = scene.output.interleave;
+  c.pixel = 72.0 / view.page.dpi;
   return compose(marks, c);
 }
 

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <set>
 
 #include "core/error.h"
 #include "core/file_io.h"
@@ -108,12 +109,15 @@ void writeMarks(pugi::xml_node layer, const Drawing& d, size_t begin, size_t end
 }
 
 // Layer ids must be XML names and unique: the swarm's name reduced to
-// letters, digits and '-', with the run number when a swarm has several.
-std::string layerId(const std::string& name, int run) {
+// letters, digits and '-', with the run number when a swarm has several, and
+// a further number when two names reduce to the same id ("a b", "a-b").
+std::string layerId(const std::string& name, int run, std::set<std::string>& used) {
   std::string id = "layer-";
   for (char ch : name) id += std::isalnum(static_cast<unsigned char>(ch)) ? ch : '-';
   if (run > 1) id += "-" + std::to_string(run);
-  return id;
+  std::string unique = id;
+  for (int k = 2; !used.insert(unique).second; ++k) unique = id + "_" + std::to_string(k);
+  return unique;
 }
 
 }  // namespace
@@ -144,11 +148,12 @@ void writeSvg(const Drawing& d, const std::string& path) {
     setPaint(bg, "fill", d.background);
   }
   std::map<uint16_t, int> runsOf;
+  std::set<std::string> ids{"printable"};
   for (const auto& run : d.runs()) {
     const int n = ++runsOf[run.layer];
     const std::string& name = d.layers.at(run.layer).name;
     pugi::xml_node g = svg.append_child("g");
-    g.append_attribute("id") = layerId(name, n).c_str();
+    g.append_attribute("id") = layerId(name, n, ids).c_str();
     g.append_attribute("inkscape:groupmode") = "layer";
     g.append_attribute("inkscape:label") = (n > 1 ? name + " " + std::to_string(n) : name).c_str();
     g.append_attribute("clip-path") = "url(#printable)";
