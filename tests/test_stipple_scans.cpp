@@ -1,0 +1,111 @@
+// Stippling on a real scan (bonsai.vti): the rules hold on flies made from
+// real data by the whole pipeline, not only on hand-built swarms. Skips when
+// ../shared/data is absent.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "core/file_io.h"
+#include "core/progress.h"
+#include "scene/runner.h"
+#include "test_support.h"
+#include "visualisers/stipple_shading.h"
+#include "writers/writer.h"
+
+using namespace vf;
+
+namespace {
+
+struct Ran {
+  Scene scene;
+  Volume volume;
+};
+
+std::string bonsaiScene(const std::string& file, const std::string& visualiser) {
+  return "seed = 4\n[volume]\nfile = \"" + file +
+         "\"\n[camera]\nazimuth = 120\nroll = -90\n[output]\nfiles = [\"b.svg\", \"b.pdf\", \"b.png\"]\n"
+         "width_mm = 80\nheight_mm = 80\ndpi = 100\n"
+         "[[swarm]]\nname = \"bonsai\"\nfilter = true\n"
+         "[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 50\nstep = 0.012\n"
+         "[swarm.visualiser]\n" + visualiser + "\n";
+}
+
+Ran run(const std::string& text) {
+  Scene s = parseSceneText(text, "bonsai.toml", "");
+  Progress quiet(true);
+  Volume v = loadSceneVolume(s, quiet);
+  RunOptions opt;
+  opt.threads = 2;
+  runScripts(s, v, opt, quiet);
+  return {std::move(s), std::move(v)};
+}
+
+// The light of every fly the view sees.
+std::vector<double> seenLight(const Ran& r, const View& view, const ViewVisibility& seen) {
+  std::vector<double> out;
+  const Swarm& s = r.scene.swarms[0].swarm;
+  for (size_t i = 0; i < s.size(); ++i) {
+    if (seen.labels[0][i] != 1) continue;
+    const Vec3d p(s.position[i]);
+    const auto q = view.camera.project(p);
+    if (q.x < 0 || q.y < 0 || q.x > view.camera.pageWidth() || q.y > view.camera.pageHeight()) continue;
+    out.push_back(view.light.diffuse(Vec3d(s.normal[i]), p, view.camera));
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(StippleScans, ScaledThresholdKeepsExactlyTheFliesNoBrighterThanIt) {
+  VF_REQUIRE_SHARED(bonsai, "bonsai.vti");
+  Ran r = run(bonsaiScene(bonsai, "type = \"StippleScaled\"\nthreshold = 0.6"));
+  const View view = sceneViews(r.scene, r.volume).front();
+  const ViewVisibility seen = sceneVisibility(r.scene, view, 2);
+  const std::vector<double> light = seenLight(r, view, seen);
+  ASSERT_GT(light.size(), 3000u);
+  size_t expected = 0;
+  for (double l : light) expected += l <= 0.6 && scaledStippleFactor(l, 0.5) * 1.0 > 0;
+  const Drawing d = visualise(r.scene, r.volume, view, seen);
+  // Dots of flies whose centre is just off the printable box but whose
+  // radius reaches in are kept too, so allow a handful more.
+  EXPECT_GE(d.dotCount(), expected);
+  EXPECT_LE(d.dotCount(), expected + expected / 100);
+  EXPECT_LT(double(d.dotCount()), 0.95 * double(light.size())) << "the threshold removed the bright flies";
+}
+
+TEST(StippleScans, DensityDrawsTheExpectedFractionOfTheSeenFlies) {
+  VF_REQUIRE_SHARED(bonsai, "bonsai.vti");
+  Ran r = run(bonsaiScene(bonsai, "type = \"StippleDensity\"\npower = 1.0"));
+  const View view = sceneViews(r.scene, r.volume).front();
+  const ViewVisibility seen = sceneVisibility(r.scene, view, 2);
+  const std::vector<double> light = seenLight(r, view, seen);
+  ASSERT_GT(light.size(), 3000u);
+  double expected = 0;
+  for (double l : light) expected += 1.0 - l;  // P(v > L) for v uniform in [0, 1)
+  const Drawing d = visualise(r.scene, r.volume, view, seen);
+  EXPECT_NEAR(double(d.dotCount()) / expected, 1.0, 0.05)
+      << d.dotCount() << " dots for " << expected << " expected: the fly random values are not uniform";
+}
+
+TEST(StippleScans, RendersAreByteIdenticalAcrossRunsAndThreads) {
+  VF_REQUIRE_SHARED(bonsai, "bonsai.vti");
+  const std::string text = bonsaiScene(bonsai, "type = \"StippleScaled\"\nthreshold = 0.9");
+  std::string first[3];
+  for (int threads : {1, 2}) {
+    Ran r = run(text);
+    const View view = sceneViews(r.scene, r.volume).front();
+    const Drawing d = renderView(r.scene, r.volume, view, threads);
+    const std::string dir = test::scratchDir() + "/t" + std::to_string(threads);
+    std::filesystem::create_directories(dir);
+    int k = 0;
+    for (const char* ext : {"svg", "pdf", "png"}) {
+      const std::string path = dir + "/b." + ext;
+      writeDrawing(d, path, {r.scene.output.dpi});
+      const std::string bytes = readFileText(path);
+      if (threads == 1) first[k] = bytes;
+      else EXPECT_TRUE(bytes == first[k]) << ext << " differs between 1 and 2 threads";
+      ++k;
+    }
+  }
+}
