@@ -61,7 +61,7 @@ TEST(StippleScans, ScaledThresholdKeepsExactlyTheFliesNoBrighterThanIt) {
   VF_REQUIRE_SHARED(bonsai, "bonsai.vti");
   Ran r = run(bonsaiScene(bonsai, "type = \"StippleScaled\"\nthreshold = 0.6"));
   const View view = sceneViews(r.scene, r.volume).front();
-  const ViewVisibility seen = sceneVisibility(r.scene, view, 2);
+  const ViewVisibility seen = sceneVisibility(r.scene, r.volume, view, 2);
   const std::vector<double> light = seenLight(r, view, seen);
   ASSERT_GT(light.size(), 3000u);
   size_t expected = 0;
@@ -78,7 +78,7 @@ TEST(StippleScans, DensityDrawsTheExpectedFractionOfTheSeenFlies) {
   VF_REQUIRE_SHARED(bonsai, "bonsai.vti");
   Ran r = run(bonsaiScene(bonsai, "type = \"StippleDensity\"\npower = 1.0"));
   const View view = sceneViews(r.scene, r.volume).front();
-  const ViewVisibility seen = sceneVisibility(r.scene, view, 2);
+  const ViewVisibility seen = sceneVisibility(r.scene, r.volume, view, 2);
   const std::vector<double> light = seenLight(r, view, seen);
   ASSERT_GT(light.size(), 3000u);
   double expected = 0;

@@ -86,7 +86,7 @@ double seenFraction(const std::vector<uint8_t>& labels) {
 TEST(Visibility, SkullIsHiddenBehindSkinWhenBothFilter) {
   Ran r = runScene(headScene(true, true));
   const View view = sceneViews(r.scene, r.volume).front();
-  const ViewVisibility seen = sceneVisibility(r.scene, view, 2);
+  const ViewVisibility seen = sceneVisibility(r.scene, r.volume, view, 2);
   ASSERT_EQ(seen.labels.size(), 2u);
   EXPECT_GT(seenFraction(seen.labels[0]), 0.8) << "most front-facing skin is seen";
   EXPECT_LT(seenFraction(seen.labels[1]), 0.03) << "the skull lies inside the skin";
@@ -99,7 +99,7 @@ TEST(Visibility, SkullIsHiddenBehindSkinWhenBothFilter) {
 TEST(Visibility, SkullShowsThroughSkinThatDoesNotFilter) {
   Ran r = runScene(headScene(false, true));
   const View view = sceneViews(r.scene, r.volume).front();
-  const ViewVisibility seen = sceneVisibility(r.scene, view, 2);
+  const ViewVisibility seen = sceneVisibility(r.scene, r.volume, view, 2);
   EXPECT_TRUE(seen.labels[0].empty()) << "an unfiltered swarm gets no labels";
   EXPECT_GT(seenFraction(seen.labels[1]), 0.5) << "the skull only hides itself now";
   Drawing d = visualise(r.scene, r.volume, view, seen);
@@ -110,7 +110,7 @@ TEST(Visibility, PeelingLabelsTheSkullAsTheSecondSurface) {
   Ran r = runScene(headScene(true, true, "[visibility]\nresolution = 512\n"));
   r.scene.swarms[0].filter.layers = 3;
   const View view = sceneViews(r.scene, r.volume).front();
-  const ViewVisibility seen = sceneVisibility(r.scene, view, 2);
+  const ViewVisibility seen = sceneVisibility(r.scene, r.volume, view, 2);
   size_t second = 0, front = 0;
   for (uint8_t l : seen.labels[1]) {
     front += l != kNotDrawn;
@@ -142,7 +142,7 @@ TEST(Visibility, AgreesWithTheEmbreeTruthOnThePhantom) {
     CameraSettings cs = r.scene.camera;
     cs.azimuthDeg = az;
     const View view = makeView("v", cs, r.scene.output.page(), r.volume);
-    const ViewVisibility seen = sceneVisibility(r.scene, view, 2);
+    const ViewVisibility seen = sceneVisibility(r.scene, r.volume, view, 2);
     const auto& skin = r.scene.swarms[0].swarm;
     const auto t = truth.visible(skin.position, truthCandidates(seen.labels[0]), view.camera,
                                  defaultTruthTolerance(r.volume), 2);
@@ -177,7 +177,7 @@ TEST(Visibility, LabelsDoNotDependOnThreads) {
     ASSERT_TRUE(a.scene.swarms[i].swarm.position == b.scene.swarms[i].swarm.position) << "flies differ, swarm " << i;
   }
   const View va = sceneViews(a.scene, a.volume).front();
-  const auto la = sceneVisibility(a.scene, va, 1), lb = sceneVisibility(a.scene, va, 2), lc = sceneVisibility(a.scene, va, 3);
+  const auto la = sceneVisibility(a.scene, a.volume, va, 1), lb = sceneVisibility(a.scene, a.volume, va, 2), lc = sceneVisibility(a.scene, a.volume, va, 3);
   EXPECT_TRUE(la.labels == lb.labels);
   EXPECT_TRUE(la.labels == lc.labels);
 }
@@ -201,5 +201,5 @@ TEST(Visibility, EyeInsideTheDataIsAClearError) {
   cs.perspective = true;
   cs.distance = 0.1;  // the eye sits inside the head
   const View view = makeView("inside", cs, r.scene.output.page(), r.volume);
-  test::expectBadInput([&] { sceneVisibility(r.scene, view, 2); }, {"eye"});
+  test::expectBadInput([&] { sceneVisibility(r.scene, r.volume, view, 2); }, {"eye"});
 }

@@ -125,7 +125,7 @@ void runStippleBench(const StippleBenchArgs& a, const Common& common) {
     ViewVisibility seen;
     for (int run = 0; run < a.runs; ++run) {
       const auto t0 = Clock::now();
-      seen = computeVisibility({&s}, {filter}, view, buffer, ctx.threads);
+      seen = computeVisibility({&s}, {filter}, view, buffer, ctx.threads, &vol);
       tVis.push_back(secondsSince(t0));
     }
     r.buffer = seen.width;

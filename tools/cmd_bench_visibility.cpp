@@ -62,7 +62,7 @@ void runVisibilityBench(const VisibilityBenchArgs& a, const Common& common) {
     std::vector<double> times;
     ViewVisibility seen;
     for (int run = 0; run < a.runs; ++run) {
-      seen = computeVisibility({&s}, {filter}, view, buffer, ctx.threads);
+      seen = computeVisibility({&s}, {filter}, view, buffer, ctx.threads, &vol);
       times.push_back(seen.seconds);
     }
     r.splat = median(times);

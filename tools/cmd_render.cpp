@@ -53,7 +53,7 @@ void renderScene(Scene scene, const RenderArgs& a, const Common& common) {
   runScripts(scene, volume, opt, progress);
   const View view = sceneViews(scene, volume).front();
   progress.begin("visibility");
-  const ViewVisibility seen = sceneVisibility(scene, view, opt.threads);
+  const ViewVisibility seen = sceneVisibility(scene, volume, view, opt.threads);
   progress.end(describeVisibility(scene, seen));
   progress.begin("visualise");
   Drawing d = visualise(scene, volume, view, seen);

@@ -175,7 +175,7 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
       }
       BufferSettings buffer = scene.visibility;
       if (set.resolution > 0) buffer.resolution = set.resolution;
-      const ViewVisibility seen = computeVisibility(swarms, filters, view, buffer, threads);
+      const ViewVisibility seen = computeVisibility(swarms, filters, view, buffer, threads, &volume);
       std::vector<SwarmMarks> picture;
       for (size_t i : filtering) {
         const auto& spec = scene.swarms[i];

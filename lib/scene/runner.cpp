@@ -76,7 +76,7 @@ std::vector<View> sceneViews(const Scene& scene, const Volume& volume) {
   return {makeView("main", scene.camera, scene.output.page(), volume, scene.light)};
 }
 
-ViewVisibility sceneVisibility(const Scene& scene, const View& view, int threads) {
+ViewVisibility sceneVisibility(const Scene& scene, const Volume& volume, const View& view, int threads) {
   std::vector<const Swarm*> swarms;
   std::vector<std::string> groups;
   for (const auto& spec : scene.swarms) {
@@ -102,7 +102,7 @@ ViewVisibility sceneVisibility(const Scene& scene, const View& view, int threads
       filters.push_back(spec.filter);
       filters.back().enabled = spec.filter.enabled && spec.filter.group == g && !ridesOnSource(spec);
     }
-    ViewVisibility part = computeVisibility(swarms, filters, view, scene.visibility, resolveThreads(threads));
+    ViewVisibility part = computeVisibility(swarms, filters, view, scene.visibility, resolveThreads(threads), &volume);
     for (size_t i = 0; i < swarms.size(); ++i) {
       if (!filters[i].enabled) continue;
       out.labels[i] = std::move(part.labels[i]);
@@ -147,7 +147,7 @@ Drawing visualise(const Scene& scene, const Volume& volume, const View& view, co
 }
 
 Drawing renderView(const Scene& scene, const Volume& volume, const View& view, int threads) {
-  return visualise(scene, volume, view, sceneVisibility(scene, view, threads));
+  return visualise(scene, volume, view, sceneVisibility(scene, volume, view, threads));
 }
 
 std::string outputPath(const Scene& scene, const std::string& file, const RunOptions& opt) {

@@ -35,7 +35,7 @@ void runScripts(Scene& scene, const Volume& volume, const RunOptions& opt, Progr
 // The scene's views (one, from [camera], for now).
 std::vector<View> sceneViews(const Scene& scene, const Volume& volume);
 // Which flies of the filtering swarms this view sees, in scene swarm order.
-ViewVisibility sceneVisibility(const Scene& scene, const View& view, int threads);
+ViewVisibility sceneVisibility(const Scene& scene, const Volume& volume, const View& view, int threads);
 // The scene's swarms as this view shows them.
 Drawing visualise(const Scene& scene, const Volume& volume, const View& view, const ViewVisibility& seen);
 // Visibility then visualisation of one view: what `render` draws.

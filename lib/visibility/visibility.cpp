@@ -1,5 +1,7 @@
 #include "visibility/visibility.h"
 
+#include "volume/volume.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -80,8 +82,28 @@ std::array<int, 2> bufferSize(const BufferSettings& b, const View& view, double 
           std::max(1, int(std::lround(across * page.height / longer)))};
 }
 
+std::vector<Vec3f> facingNormals(const Swarm& swarm, const Volume& volume, int threads) {
+  std::vector<Vec3f> out(swarm.size());
+  parallelFor(swarm.size(), threads, [&](size_t b, size_t e) {
+    for (size_t i = b; i < e; ++i) {
+      Vec3d g = volume.gradient(Vec3d(swarm.position[i]), kFacingHalfStep);
+      const double len = g.length();
+      // A flat spot (or a fly off the data) keeps its stored normal.
+      if (!(len > 0) || !std::isfinite(len)) {
+        out[i] = swarm.normal[i];
+        continue;
+      }
+      // Flies' normals are −g/|g| (behaviours/init_iso_bruteforce.cpp).
+      g /= -len;
+      out[i] = Vec3f(float(g.x()), float(g.y()), float(g.z()));
+    }
+  });
+  return out;
+}
+
 ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const std::vector<FilterSettings>& filters,
-                                 const View& view, const BufferSettings& buffer, int threads) {
+                                 const View& view, const BufferSettings& buffer, int threads,
+                                 const Volume* volume) {
   const auto start = std::chrono::steady_clock::now();
   ViewVisibility out;
   out.labels.resize(swarms.size());
@@ -89,6 +111,7 @@ ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const 
   out.spacings.assign(swarms.size(), 0.0);
   std::vector<SplatSet> sets;
   std::vector<size_t> setOf;
+  std::vector<std::vector<Vec3f>> facing(swarms.size());
   int layers = 1;
   double densest = 0.0;
   for (size_t i = 0; i < swarms.size(); ++i) {
@@ -99,7 +122,8 @@ ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const 
     if (spacing <= 0.0) spacing = 1e-3;
     densest = densest > 0 ? std::min(densest, spacing) : spacing;
     out.cones[i] = coneFor(filters[i], spacing);
-    sets.push_back({&swarms[i]->position, &swarms[i]->normal, out.cones[i]});
+    if (volume) facing[i] = facingNormals(*swarms[i], *volume, threads);
+    sets.push_back({&swarms[i]->position, volume ? &facing[i] : &swarms[i]->normal, out.cones[i]});
     setOf.push_back(i);
     layers = std::max(layers, filters[i].layers);
   }

@@ -21,6 +21,8 @@
 
 namespace vf {
 
+class Volume;
+
 // Per swarm, from its [swarm.visibility] table. Radius and length are in
 // units of the swarm's particle spacing, so one setting suits any Δx.
 struct FilterSettings {
@@ -72,7 +74,21 @@ struct ViewVisibility {
 // filtering swarm has flies `spacing` apart (window units; 0 = unknown).
 std::array<int, 2> bufferSize(const BufferSettings& b, const View& view, double spacing);
 
+// Given the volume, the back-face test and the cones' orientation use each
+// fly's facing normal (facingNormals) instead of its stored shading normal;
+// without it (synthetic tests), the stored normals.
 ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const std::vector<FilterSettings>& filters,
-                                 const View& view, const BufferSettings& buffer, int threads);
+                                 const View& view, const BufferSettings& buffer, int threads,
+                                 const Volume* volume = nullptr);
+
+// The normal a fly's surface has right where it lies: the gradient of the
+// interpolated field over ±kFacingHalfStep voxels, −g/|g| like the stored
+// normal. The stored normal (central differences over ±1 voxel)
+// shades smoothly but is a voxel-wide average: near silhouettes it can face
+// the eye where the surface itself has already turned away, and such flies
+// were the largest class of false "visible" calls against the ray-cast truth
+// (docs/visibility.md).
+constexpr double kFacingHalfStep = 0.25;
+std::vector<Vec3f> facingNormals(const Swarm& swarm, const Volume& volume, int threads);
 
 }  // namespace vf

@@ -181,12 +181,15 @@ float Volume::value(const Vec3d& w) const {
   return valueIndex(i[0], i[1], i[2]);
 }
 
-Vec3d Volume::gradient(const Vec3d& w) const {
+Vec3d Volume::gradient(const Vec3d& w) const { return gradient(w, 1.0); }
+
+Vec3d Volume::gradient(const Vec3d& w, double h) const {
   Vec3d i = windowToIndex(w);
   Vec3d g;
-  g[0] = (valueIndex(i[0] + 1, i[1], i[2]) - valueIndex(i[0] - 1, i[1], i[2])) * 0.5 * indexPerWindow_[0];
-  g[1] = (valueIndex(i[0], i[1] + 1, i[2]) - valueIndex(i[0], i[1] - 1, i[2])) * 0.5 * indexPerWindow_[1];
-  g[2] = (valueIndex(i[0], i[1], i[2] + 1) - valueIndex(i[0], i[1], i[2] - 1)) * 0.5 * indexPerWindow_[2];
+  const double k = 0.5 / h;
+  g[0] = (valueIndex(i[0] + h, i[1], i[2]) - valueIndex(i[0] - h, i[1], i[2])) * k * indexPerWindow_[0];
+  g[1] = (valueIndex(i[0], i[1] + h, i[2]) - valueIndex(i[0], i[1] - h, i[2])) * k * indexPerWindow_[1];
+  g[2] = (valueIndex(i[0], i[1], i[2] + h) - valueIndex(i[0], i[1], i[2] - h)) * k * indexPerWindow_[2];
   return g;
 }
 

@@ -84,6 +84,9 @@ class Volume {
   float value(const Vec3d& w) const;
   float valueAtWorld(const Vec3d& world) const { return value(worldToWindow(world)); }
   Vec3d gradient(const Vec3d& w) const;
+  // The same over ±halfStep voxels instead of ±1: the slope of the
+  // interpolated field right at w, the surface the flies lie on.
+  Vec3d gradient(const Vec3d& w, double halfStep) const;
   // Sampling in continuous index coordinates (the hot-path primitive).
   float valueIndex(double x, double y, double z) const;
 
