@@ -1,24 +1,8 @@
 #include "swarm/swarm.h"
 
+#include "core/error.h"
+
 namespace vf {
-
-void Swarm::clear() {
-  position.clear(); normal.clear(); random.clear();
-  direction.clear(); curvature.clear(); link.clear();
-}
-
-void Swarm::reserve(size_t n) {
-  position.reserve(n); normal.reserve(n); random.reserve(n);
-}
-
-void Swarm::add(const Vec3f& p, const Vec3f& n, float r) {
-  position.push_back(p);
-  normal.push_back(n);
-  random.push_back(r);
-  if (!direction.empty()) direction.push_back(Vec3f(0.0f));
-  if (!curvature.empty()) curvature.push_back({0.0f, 0.0f});
-  if (!link.empty()) link.push_back({-1, -1});
-}
 
 namespace {
 template <typename T>
@@ -31,11 +15,61 @@ void keepWhere(std::vector<T>& v, const std::vector<uint8_t>& keep) {
 }
 }  // namespace
 
+void Swarm::clear() {
+  position.clear();
+  normal.clear();
+  random.clear();
+  forEachField([](const char*, const char*, auto& f) { f.values.clear(); });
+}
+
+void Swarm::reserve(size_t n) {
+  position.reserve(n);
+  normal.reserve(n);
+  random.reserve(n);
+  forEachField([n](const char*, const char*, auto& f) {
+    if (f.filled()) f.values.reserve(n);
+  });
+}
+
+void Swarm::add(const Vec3f& p, const Vec3f& n, float r) {
+  position.push_back(p);
+  normal.push_back(n);
+  random.push_back(r);
+#define VF_ADD_DEFAULT(T, member, name, by, def) \
+  if (member.filled()) member.values.push_back(def);
+  VF_SWARM_FIELDS(VF_ADD_DEFAULT)
+#undef VF_ADD_DEFAULT
+}
+
 void Swarm::compact(const std::vector<uint8_t>& keep) {
-  keepWhere(position, keep); keepWhere(normal, keep); keepWhere(random, keep);
-  keepWhere(direction, keep); keepWhere(curvature, keep);
-  // Links index flies, so removing flies invalidates them.
-  link.clear();
+  keepWhere(position, keep);
+  keepWhere(normal, keep);
+  keepWhere(random, keep);
+  forEachField([&](const char*, const char*, auto& f) { keepWhere(f.values, keep); });
+  link.values.clear();
+}
+
+void Swarm::require(const std::string& fieldName, const std::string& neededBy) const {
+  bool known = false, filled = false;
+  std::string by;
+  forEachField([&](const char* n, const char* b, const auto& f) {
+    if (fieldName != n) return;
+    known = true;
+    filled = f.filled() && f.values.size() == size();
+    by = b;
+  });
+  if (!known) internalError("Swarm::require: no field named " + fieldName);
+  if (!filled)
+    badInput("swarm \"" + name + "\": " + neededBy + " needs " + fieldName + ", which " + by + " fills: add a " + by +
+             " step before it in the swarm's script");
+}
+
+std::vector<std::string> Swarm::filledFields() const {
+  std::vector<std::string> out;
+  forEachField([&](const char* n, const char*, const auto& f) {
+    if (f.filled()) out.push_back(n);
+  });
+  return out;
 }
 
 }  // namespace vf
