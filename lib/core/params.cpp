@@ -101,6 +101,22 @@ std::string Params::getNumberOrText(const std::string& key, const std::string& d
   fail(key, "'" + key + "' must be a number or a string with a unit, got " + describeType(*n));
 }
 
+std::string Params::getTextOrNumbers(const std::string& key, const std::string& def, size_t size,
+                                     std::vector<double>& numbers, const std::string& type, const std::string& help) {
+  numbers.clear();
+  const toml::node* n = node(key, type, "\"" + def + "\"", help);
+  if (!n) return def;
+  if (n->is_string()) return *n->value<std::string>();
+  if (const toml::array* a = n->as_array(); a && a->size() == size) {
+    for (const auto& e : *a) {
+      if (!e.is_number()) fail(key, "'" + key + "' must hold numbers, got " + describeType(e));
+      numbers.push_back(*e.value<double>());
+    }
+    return "";
+  }
+  fail(key, "'" + key + "' must be a string or an array of " + std::to_string(size) + " numbers, got " + describeType(*n));
+}
+
 void Params::checkAllUsed() const {
   if (!table_) return;
   for (const auto& [k, v] : *table_) {

@@ -34,6 +34,10 @@ class Params {
   // documents it (`volumeflies list`).
   std::string getNumberOrText(const std::string& key, const std::string& def, const std::string& type,
                               const std::string& help = "");
+  // `key` as a string, or as an array of `size` numbers (returned in
+  // `numbers`, the string then empty); absent: `def`.
+  std::string getTextOrNumbers(const std::string& key, const std::string& def, size_t size, std::vector<double>& numbers,
+                               const std::string& type, const std::string& help = "");
   bool has(const std::string& key) const;
   // Marks a key as known (documented) when the caller reads it itself.
   void declare(const std::string& key, const std::string& type, const std::string& help);
