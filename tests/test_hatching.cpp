@@ -1,0 +1,160 @@
+// Hatching (thesis 5.3): traced hatches stay on the surface, are cut where
+// their flies are hidden, shade by density with the two-threshold
+// cross-hatching rule, and refuse a field nobody filled.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/progress.h"
+#include "hatching/hatch_tracer.h"
+#include "scene/runner.h"
+#include "test_support.h"
+
+using namespace vf;
+
+namespace {
+
+struct Ran {
+  Scene scene;
+  Volume volume;
+};
+
+Ran run(const std::string& text) {
+  Scene s = parseSceneText(text, "hatch.toml", "");
+  Progress quiet(true);
+  Volume v = loadSceneVolume(s, quiet);
+  RunOptions opt;
+  opt.threads = 2;
+  opt.backend = Backend::Reference;
+  runScripts(s, v, opt, quiet);
+  return {std::move(s), std::move(v)};
+}
+
+std::string sphereScene(const std::string& visualiser, bool filter = true) {
+  return std::string("seed = 2\n[volume]\nphantom = \"sphere\"\nsize = 64\n[camera]\nazimuth = 20\nelevation = 10\n"
+                     "[output]\nfiles = [\"s.svg\"]\nwidth_mm = 60\nheight_mm = 60\ndpi = 100\n"
+                     "[[swarm]]\nname = \"ball\"\nfilter = ") +
+         (filter ? "true" : "false") +
+         "\n[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 128\nstep = 0.02\n"
+         "[swarm.visualiser]\n" + visualiser + "\n";
+}
+
+size_t strokes(const Drawing& d, size_t layer = 0) {
+  size_t n = 0;
+  for (const auto& m : d.marks.marks) n += m.layer == layer && m.kind == Mark::Kind::Stroke;
+  return n;
+}
+
+Drawing render(const Ran& r) {
+  const View view = sceneViews(r.scene, r.volume).front();
+  return renderView(r.scene, r.volume, view, 2);
+}
+
+}  // namespace
+
+TEST(Hatching, TracedHatchesStayOnTheSurface) {
+  Ran r = run(sphereScene("type = \"Hatch\"\ndirection = [0, 0, 1]"));
+  const Swarm& s = r.scene.swarms[0].swarm;
+  double worst[2] = {0, 0};
+  for (int reproject = 0; reproject < 2; ++reproject) {
+    HatchSettings hs;
+    hs.preferred = Vec3d(0, 0, 1);
+    hs.segments = 10;
+    hs.length = 0.01;
+    hs.reproject = reproject == 1;
+    const HatchTracer t(s, r.volume, s.isoNormalised, hs, 0.02, 2);
+    for (size_t i = 0; i < s.size(); i += 7)
+      for (const auto& p : t.trace(i, false).points) worst[reproject] = std::max(worst[reproject], t.surfaceDistanceVoxels(p));
+  }
+  std::printf("hatch points off the sphere (max |F - iso| / |grad F|): %.3f voxels without reprojection, %.3f with\n",
+              worst[0], worst[1]);
+  EXPECT_LT(worst[1], 0.1) << "reprojected hatches lie on the surface";
+  EXPECT_LT(worst[1], worst[0]) << "reprojection helps";
+  EXPECT_LT(worst[0], 2.0) << "even unprojected, 10 segments of 0.01 stay near a sphere of radius 0.35";
+}
+
+TEST(Hatching, HatchesFollowThePreferredDirectionInTheTangentPlane) {
+  Ran r = run(sphereScene("type = \"Hatch\"\ndirection = [0, 0, 1]"));
+  const Swarm& s = r.scene.swarms[0].swarm;
+  HatchSettings hs;
+  hs.preferred = Vec3d(0, 0, 1);
+  hs.length = 0.005;
+  const HatchTracer t(s, r.volume, s.isoNormalised, hs, 0.02, 2);
+  size_t checked = 0;
+  for (size_t i = 0; i < s.size(); i += 11) {
+    const Vec3d n(s.normal[i]);
+    if (std::abs(n.z()) > 0.8) continue;  // near the poles the direction is undefined
+    const auto h = t.trace(i, false);
+    ASSERT_GE(h.points.size(), 2u);
+    Vec3d seg = h.points[h.points.size() / 2] - h.points[h.points.size() / 2 - 1];
+    seg.normalize();
+    // Along the meridian: perpendicular to the normal, in the plane of z and n.
+    EXPECT_NEAR(seg.dot(n), 0.0, 0.15);
+    EXPECT_NEAR(std::abs(seg.dot(Vec3d(0, 0, 1).cross(n).unit())), 0.0, 0.15);
+    ++checked;
+  }
+  EXPECT_GT(checked, 50u);
+}
+
+TEST(Hatching, SegmentVisibilityCutsHatchesWhereTheirFliesAreHidden) {
+  // The head phantom: the skull's hatches vanish behind the skin when both
+  // filter, and come through when the skin does not.
+  auto scene = [](bool skinFilters) {
+    return std::string("seed = 3\n[volume]\nphantom = \"head\"\nsize = 64\n[camera]\nazimuth = 30\nelevation = 10\n"
+                       "[output]\nfiles = [\"h.svg\"]\nwidth_mm = 60\nheight_mm = 60\ndpi = 150\n"
+                       "[[swarm]]\nname = \"skin\"\nfilter = ") +
+           (skinFilters ? "true" : "false") +
+           "\n[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 40\nstep = 0.012\n"
+           "[[swarm.script]]\ntype = \"DistributeFloaters\"\nsteps = 8\nbackend = \"reference\"\n"
+           "[swarm.visualiser]\ntype = \"Hide\"\n"
+           "[[swarm]]\nname = \"bone\"\nfilter = true\n[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 200\n"
+           "step = 0.012\n[swarm.visualiser]\ntype = \"Hatch\"\ndirection = [0, 0, 1]\nlength = 0.004\n";
+  };
+  const Drawing hidden = render(run(scene(true))), seen = render(run(scene(false)));
+  EXPECT_GT(strokes(seen, 1), 300u);
+  EXPECT_LT(strokes(hidden, 1), strokes(seen, 1) / 20) << "segments whose fly is hidden are not drawn";
+}
+
+TEST(Hatching, DensityKeepsTheExpectedFractionAndCrossHatchesTheDark) {
+  // One short segment per hatch, so one stroke per drawn hatch.
+  const std::string base = "type = \"HatchDensity\"\ndirection = [0, 0, 1]\nsegments = 1\nlength = 0.002\n";
+  Ran all = run(sphereScene("type = \"Hatch\"\ndirection = [0, 0, 1]\nsegments = 1\nlength = 0.002\n"));
+  const View view = sceneViews(all.scene, all.volume).front();
+  const ViewVisibility seen = sceneVisibility(all.scene, all.volume, view, 2);
+  double expected = 0;
+  const Swarm& s = all.scene.swarms[0].swarm;
+  for (size_t i = 0; i < s.size(); ++i)
+    if (seen.labels[0][i] == 1)
+      expected += 1.0 - view.light.diffuse(Vec3d(s.normal[i]), Vec3d(s.position[i]), view.camera);
+  const size_t single = strokes(render(run(sphereScene(base + "power = 1.0\n"))));
+  EXPECT_NEAR(double(single) / expected, 1.0, 0.12) << single << " hatches for " << expected << " expected";
+  const size_t crossAll = strokes(render(run(sphereScene(base + "cross = true\nthreshold2 = 1.0\n"))));
+  const size_t crossNone = strokes(render(run(sphereScene(base + "cross = true\nthreshold2 = 0.0\n"))));
+  EXPECT_NEAR(double(crossAll), 2.0 * double(single), 0.1 * double(single)) << "every drawn fly lit below threshold2 gets both";
+  EXPECT_NEAR(double(crossNone), double(single), 0.05 * double(single)) << "none does at threshold2 = 0";
+}
+
+TEST(Hatching, RendersAreIdenticalRunToRun) {
+  const std::string text = sphereScene("type = \"HatchDensity\"\ndirection = [1, 0, 1]\ncross = true");
+  const Drawing a = render(run(text)), b = render(run(text));
+  ASSERT_EQ(a.marks.points.size(), b.marks.points.size());
+  EXPECT_TRUE(a.marks.points == b.marks.points);
+}
+
+TEST(Hatching, AFieldNobodyFilledNamesTheBehaviour) {
+  Ran r = run(sphereScene("type = \"Hatch\"\ndirection = \"field\""));
+  test::expectBadInput([&] { render(r); }, {"ball", "d1", "SmoothField"});
+}
+
+TEST(Hatching, BadParametersNameFileAndLine) {
+  test::expectBadInput([] { parseSceneText(sphereScene("type = \"Hatch\"\ndirection = \"sideways\""), "h.toml", ""); },
+                       {"h.toml:", "direction"});
+  test::expectBadInput([] { parseSceneText(sphereScene("type = \"Hatch\"\ndirection = [0, 0, 0]"), "h.toml", ""); },
+                       {"h.toml:", "non-zero"});
+  test::expectBadInput([] { parseSceneText(sphereScene("type = \"Hatch\"\ndirection = [0, 1]"), "h.toml", ""); },
+                       {"h.toml:", "3 numbers"});
+  test::expectBadInput([] { parseSceneText(sphereScene("type = \"Hatch\"\nsegments = 0"), "h.toml", ""); },
+                       {"h.toml:", "segments"});
+  test::expectBadInput([] { parseSceneText(sphereScene("type = \"HatchDensity\"\nthreshold2 = 2"), "h.toml", ""); },
+                       {"h.toml:", "threshold2"});
+}
