@@ -59,7 +59,8 @@ void renderScene(Scene scene, const RenderArgs& a, const Common& common) {
   Drawing d = visualise(scene, volume, view, seen);
   progress.end(describeMarks(d));
   progress.begin("write");
-  auto written = writeOutputs(scene, d, opt);
+  const ParticleSource particles{volume, view, seen};
+  auto written = writeOutputs(scene, d, opt, &particles);
   progress.end(std::to_string(written.size()) + " file(s)");
   for (const auto& w : written) std::printf("%s\n", w.c_str());
 }
@@ -87,7 +88,7 @@ void addComputeOptions(CLI::App* c, RenderArgs& a) {
 
 void addRender(CLI::App& app, Common& common) {
   auto a = std::make_shared<RenderArgs>();
-  auto* c = app.add_subcommand("render", "run a scene file's scripts and write its pictures (SVG, PDF, PNG)");
+  auto* c = app.add_subcommand("render", "run a scene file's scripts and write its pictures (SVG, PDF, PNG) and flies (PLY)");
   c->add_option("SCENE", a->scene, "scene file (.toml); see docs/scene-format.md")->required();
   c->add_option("--out", a->out, "write the outputs into this folder instead of beside the scene");
   c->add_option("--set", a->set, "override a scene key, KEY.PATH=VALUE (TOML value), e.g. swarm.1.visualiser.threshold=0.8; repeatable");

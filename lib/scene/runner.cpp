@@ -8,6 +8,7 @@
 #include "drawing/compose.h"
 #include "volume/loaders/loaders.h"
 #include "volume/phantom.h"
+#include "writers/ply_writer.h"
 #include "writers/writer.h"
 
 namespace vf {
@@ -157,13 +158,31 @@ std::string outputPath(const Scene& scene, const std::string& file, const RunOpt
   return resolveRelative(scene.dir, file);
 }
 
-std::vector<std::string> writeOutputs(const Scene& scene, const Drawing& d, const RunOptions& opt) {
+void writeSceneParticles(const Scene& scene, const ParticleSource& particles, const std::string& path,
+                         const RunOptions& opt) {
+  std::vector<PlySwarm> swarms;
+  for (size_t i = 0; i < scene.swarms.size(); ++i) {
+    const auto& spec = scene.swarms[i];
+    const bool filtered = spec.filter.enabled && i < particles.seen.labels.size();
+    swarms.push_back({&spec.swarm, spec.style.name, filtered ? &particles.seen.labels[i] : nullptr});
+  }
+  writeParticlesPly(path, swarms, particles.volume, particles.view,
+                    {"scene " + scene.file, "seed " + std::to_string(opt.seed ? *opt.seed : scene.seed)});
+}
+
+std::vector<std::string> writeOutputs(const Scene& scene, const Drawing& d, const RunOptions& opt,
+                                      const ParticleSource* particles) {
   std::vector<std::string> written;
   WriteOptions wo;
   wo.pngDpi = scene.output.dpi;
   for (const auto& f : scene.output.files) {
     std::string path = outputPath(scene, f, opt);
-    writeDrawing(d, path, wo);
+    if (isParticleFormat(path)) {
+      if (!particles) internalError("writeOutputs: " + path + " needs the volume and the view's visibility");
+      writeSceneParticles(scene, *particles, path, opt);
+    } else {
+      writeDrawing(d, path, wo);
+    }
     written.push_back(path);
   }
   return written;

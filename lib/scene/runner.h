@@ -40,8 +40,21 @@ ViewVisibility sceneVisibility(const Scene& scene, const Volume& volume, const V
 Drawing visualise(const Scene& scene, const Volume& volume, const View& view, const ViewVisibility& seen);
 // Visibility then visualisation of one view: what `render` draws.
 Drawing renderView(const Scene& scene, const Volume& volume, const View& view, int threads);
-// Returns the paths written.
-std::vector<std::string> writeOutputs(const Scene& scene, const Drawing& d, const RunOptions& opt);
+// What particle outputs (.ply, writers/ply_writer.h) are written from: the
+// volume, the first view and what it sees.
+struct ParticleSource {
+  const Volume& volume;
+  const View& view;
+  const ViewVisibility& seen;
+};
+// Writes the drawing to the .svg/.pdf/.png outputs and the swarms' flies to
+// the .ply ones (which need `particles`). Returns the paths written.
+std::vector<std::string> writeOutputs(const Scene& scene, const Drawing& d, const RunOptions& opt,
+                                      const ParticleSource* particles = nullptr);
+// The scene's flies as one PLY point cloud (every swarm, `visible` from
+// `seen`); opt.seed, when set, is the seed its header names.
+void writeSceneParticles(const Scene& scene, const ParticleSource& particles, const std::string& path,
+                         const RunOptions& opt = {});
 // Where an output named `file` in the scene goes.
 std::string outputPath(const Scene& scene, const std::string& file, const RunOptions& opt);
 

@@ -84,7 +84,7 @@ void parseOutput(Scene& s, const toml::table* t) {
   s.output.dpi = p.getDouble("dpi", 200.0, "PNG resolution in pixels per inch");
   const std::string bg = p.getString("background", "#ffffff", "page colour, or \"transparent\"");
   s.output.interleave = p.getBool("interleave", true, "depth-tested swarms interleave by depth (exact); false = one unbroken layer per swarm");
-  p.declare("files", "array of strings", "output files; .svg, .pdf or .png each");
+  p.declare("files", "array of strings", "output files; .svg, .pdf or .png each, or .ply for the flies");
   const toml::node* files = t->get("files");
   if (!files || !files->is_array() || files->as_array()->empty())
     p.fail("files", "'files' must be a non-empty array of file names, e.g. [\"out.svg\", \"out.png\"]");
@@ -93,8 +93,8 @@ void parseOutput(Scene& s, const toml::table* t) {
     std::string name = *f.value<std::string>();
     auto dot = name.find_last_of('.');
     std::string ext = dot == std::string::npos ? "" : name.substr(dot);
-    if (ext != ".svg" && ext != ".pdf" && ext != ".png")
-      p.fail("files", "output '" + name + "' must end in .svg, .pdf or .png");
+    if (ext != ".svg" && ext != ".pdf" && ext != ".png" && ext != ".ply")
+      p.fail("files", "output '" + name + "' must end in .svg, .pdf or .png (a drawing) or .ply (the flies)");
     s.output.files.push_back(name);
   }
   p.checkAllUsed();
