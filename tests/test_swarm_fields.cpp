@@ -57,3 +57,12 @@ TEST(SwarmFields, AMissingFieldNamesTheBehaviourThatFillsIt) {
   s.add(Vec3f(0), Vec3f(0, 0, 1), 0.f);
   EXPECT_NO_THROW(s.require("k1", "SmoothField"));
 }
+
+TEST(SwarmFields, AFieldFilledOnAnEmptySwarmCountsAsFilled) {
+  Swarm s;
+  s.name = "none";
+  s.fill(s.k1, Vec3f(1, 0, 0));
+  EXPECT_NO_THROW(s.require("k1", "SmoothField")) << "the behaviour that fills it ran";
+  s.add(Vec3f(0), Vec3f(0, 0, 1), 0.5f);
+  EXPECT_EQ(s.k1.values.size(), 1u);
+}

@@ -7,7 +7,7 @@ namespace vf {
 namespace {
 template <typename T>
 void keepWhere(std::vector<T>& v, const std::vector<uint8_t>& keep) {
-  if (v.empty()) return;
+  if (v.size() != keep.size()) return;
   size_t o = 0;
   for (size_t i = 0; i < v.size(); ++i)
     if (keep[i]) v[o++] = v[i];
@@ -19,7 +19,10 @@ void Swarm::clear() {
   position.clear();
   normal.clear();
   random.clear();
-  forEachField([](const char*, const char*, auto& f) { f.values.clear(); });
+  forEachField([](const char*, const char*, auto& f) {
+    f.values.clear();
+    f.on = false;
+  });
 }
 
 void Swarm::reserve(size_t n) {
@@ -47,6 +50,7 @@ void Swarm::compact(const std::vector<uint8_t>& keep) {
   keepWhere(random, keep);
   forEachField([&](const char*, const char*, auto& f) { keepWhere(f.values, keep); });
   link.values.clear();
+  link.on = false;
 }
 
 void Swarm::require(const std::string& fieldName, const std::string& neededBy) const {

@@ -33,11 +33,14 @@ using LinkPair = std::array<int32_t, 2>;
   X(Vec3f, d2, "d2", "SmoothField", Vec3f(0.0f))                                        \
   X(LinkPair, link, "link", "LinkHatches", (LinkPair{-1, -1}))  /* hatch neighbours */
 
-// One optional per-fly field: empty, or one value per fly.
+// One optional per-fly field: unfilled, or one value per fly (filled even
+// when the swarm has no flies, so a behaviour that ran on an empty swarm
+// still counts as having run).
 template <typename T>
 struct SwarmField {
   std::vector<T> values;
-  bool filled() const { return !values.empty(); }
+  bool on = false;
+  bool filled() const { return on; }
   T& operator[](size_t i) { return values[i]; }
   const T& operator[](size_t i) const { return values[i]; }
 };
@@ -68,7 +71,10 @@ struct Swarm {
 
   // Sets the field to `value` for every fly (how a behaviour starts filling it).
   template <typename T>
-  void fill(SwarmField<T>& f, const T& value) { f.values.assign(size(), value); }
+  void fill(SwarmField<T>& f, const T& value) {
+    f.values.assign(size(), value);
+    f.on = true;
+  }
   // Throws BadInput naming the behaviour that fills `fieldName` when the
   // field is empty: "swarm "bone": SmoothField needs k1, which Curvature
   // fills; add a Curvature step before it".
