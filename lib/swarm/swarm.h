@@ -40,7 +40,7 @@ template <typename T>
 struct SwarmField {
   std::vector<T> values;
   bool on = false;
-  bool filled() const { return on; }
+  bool filled() const { return on || !values.empty(); }
   T& operator[](size_t i) { return values[i]; }
   const T& operator[](size_t i) const { return values[i]; }
 };
