@@ -69,5 +69,9 @@ inline double runBehaviour(const std::string& type, toml::table t, Swarm& swarm,
 void addVisibilityBench(CLI::App* bench, Common& common);
 // bench stipple (tools/cmd_bench_stipple.cpp), a subcommand of bench.
 void addStippleBench(CLI::App* bench, Common& common);
+// bench smoothing (tools/cmd_bench_smoothing.cpp), a subcommand of bench.
+void addSmoothingBench(CLI::App* bench, Common& common);
+// bench hatching (tools/cmd_bench_hatching.cpp), a subcommand of bench.
+void addHatchingBench(CLI::App* bench, Common& common);
 
 }  // namespace vf::cli

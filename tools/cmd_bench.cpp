@@ -124,6 +124,8 @@ void addBench(CLI::App& app, Common& common) {
   c->callback([a, &common] { runBench(*a, common); });
   addVisibilityBench(bench, common);
   addStippleBench(bench, common);
+  addSmoothingBench(bench, common);
+  addHatchingBench(bench, common);
 }
 
 }  // namespace vf::cli

@@ -1,0 +1,161 @@
+// bench hatching: the hatching rows of the thesis's Tables 6.1 and 6.2 on a
+// 256³ scan, per Δx: the Gaussian blur (`blur_s`, cache cleared first),
+// curvature for every fly (`curvature_s`, blur cached), 25 SmoothField steps
+// on OpenCL (`smooth25_s`) and their threaded C++ reference in the same run
+// (`smooth_ref_ratio` = reference / OpenCL), and one view of hatches with
+// Table 6.2's settings — 10 segments of length 0.005 — traced and drawn:
+// `trace1_s` a single preferred direction, `trace2_s` the smoothed field
+// with cross-hatching. The view and sets are bench visibility's; the
+// visibility stage is not in the tracing times. A command, not a test.
+#include <cstdio>
+#include <memory>
+
+#include "bench_support.h"
+#include "core/parallel.h"
+#include "drawing/compose.h"
+#include "json.h"
+#include "scene/scene.h"
+#include "visibility/visibility.h"
+#include "visualisers/visualiser.h"
+#include "volume/blurred_volume.h"
+
+namespace vf::cli {
+
+namespace {
+
+struct HatchBenchArgs {
+  std::string volume, iso = "50";
+  std::vector<double> dx{0.02, 0.01, 0.005, 0.0025};
+  double scale = 1.5;
+  int runs = 3, threads = 0, floaters = 0;
+  bool json = false;
+};
+
+struct Row {
+  double dx = 0;
+  size_t particles = 0, visible = 0, strokes1 = 0, strokes2 = 0;
+  double blur = 0, curvature = 0, smooth = 0, smoothRef = 0, ratio = 0, trace1 = 0, trace2 = 0, peak = 0;
+};
+
+double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Draws one visualiser for the swarm in this view; returns the marks.
+size_t drawMarks(const Visualiser& vis, const Swarm& s, const View& view, const Volume& vol, const ViewVisibility& seen) {
+  SwarmStyle style;
+  style.name = "hatches";
+  SwarmInView in{s, style, view, vol, &seen.labels[0], seen.cones[0]};
+  in.spacing = seen.spacings[0];
+  MarkList marks;
+  vis.draw(in, marks);
+  return marks.size();
+}
+
+void runHatchBench(const HatchBenchArgs& a, const Common& common) {
+  Progress progress(common.quiet);
+  std::string file;
+  const Volume vol = loadBenchVolume(a.volume, progress, file);
+  RunContext ctx{vol};
+  ctx.threads = resolveThreads(a.threads);
+  const OutputSpec output;
+  CameraSettings cs;
+  cs.azimuthDeg = 180;
+  cs.elevationDeg = 20;
+  const View view = makeView("bench", cs, output.page(), vol);
+  FilterSettings filter;
+  filter.enabled = true;
+  toml::table one{{"direction", toml::array{0, 0, 1}}, {"segments", 10}, {"length", 0.005}};
+  toml::table two{{"direction", "field"}, {"cross", true}, {"segments", 10}, {"length", 0.005}};
+  Params p1(&one, "bench", "Hatch"), p2(&two, "bench", "Hatch");
+  const auto single = makeVisualiser("Hatch", p1), cross = makeVisualiser("Hatch", p2);
+
+  std::vector<Row> rows;
+  for (double dx : a.dx) {
+    progress.begin("dx " + std::to_string(dx));
+    Row r;
+    r.dx = dx;
+    Swarm s;
+    s.name = "bench";
+    runBehaviour("InitIsoBruteforce", toml::table{{"iso", a.iso}, {"step", dx}}, s, vol, ctx);
+    if (a.floaters > 0) runBehaviour("DistributeFloaters", toml::table{{"steps", a.floaters}}, s, vol, ctx);
+    r.particles = s.size();
+    std::vector<double> tBlur, tCurv, tSmooth, tRef, t1, t2;
+    for (int run = 0; run < a.runs; ++run) {
+      clearBlurCache();
+      auto t0 = Clock::now();
+      blurredVolume(vol, a.scale, ctx.threads);
+      tBlur.push_back(secondsSince(t0));
+      tCurv.push_back(runBehaviour("Curvature", toml::table{{"scale", a.scale}}, s, vol, ctx));
+    }
+    const Swarm curved = s;
+    for (int run = 0; run < a.runs; ++run) {
+      Swarm ref = curved;
+      tRef.push_back(runBehaviour("SmoothField", toml::table{{"steps", 25}, {"backend", "reference"}}, ref, vol, ctx));
+      s = curved;
+      tSmooth.push_back(runBehaviour("SmoothField", toml::table{{"steps", 25}, {"backend", "opencl"}}, s, vol, ctx));
+    }
+    const ViewVisibility seen = computeVisibility({&s}, {filter}, view, BufferSettings{}, ctx.threads, &vol);
+    for (uint8_t l : seen.labels[0]) r.visible += l == 1;
+    for (int run = 0; run < a.runs; ++run) {
+      auto t0 = Clock::now();
+      r.strokes1 = drawMarks(*single, s, view, vol, seen);
+      t1.push_back(secondsSince(t0));
+      t0 = Clock::now();
+      r.strokes2 = drawMarks(*cross, s, view, vol, seen);
+      t2.push_back(secondsSince(t0));
+    }
+    r.blur = median(tBlur);
+    r.curvature = median(tCurv);
+    r.smooth = median(tSmooth);
+    r.smoothRef = median(tRef);
+    r.ratio = r.smooth > 0 ? r.smoothRef / r.smooth : 0.0;
+    r.trace1 = median(t1);
+    r.trace2 = median(t2);
+    r.peak = peakMb();
+    rows.push_back(r);
+    progress.end(std::to_string(r.particles) + " flies, " + std::to_string(r.visible) + " seen");
+  }
+  if (a.json) {
+    std::printf("{\"volume\": %s, \"iso\": %s, \"scale\": %s, \"runs\": %d, \"threads\": %d, \"rows\": [\n",
+                jsonString(file).c_str(), jsonString(a.iso).c_str(), jsonNumber(a.scale).c_str(), a.runs, ctx.threads);
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const Row& r = rows[i];
+      std::printf("  {\"dx\": %s, \"particles\": %zu, \"visible\": %zu, \"blur_s\": %s, \"curvature_s\": %s, "
+                  "\"smooth25_s\": %s, \"smooth25_ref_s\": %s, \"smooth_ref_ratio\": %s, \"trace1_s\": %s, "
+                  "\"trace2_s\": %s, \"strokes1\": %zu, \"strokes2\": %zu, \"peak_mb\": %s}%s\n",
+                  jsonNumber(r.dx).c_str(), r.particles, r.visible, jsonNumber(r.blur).c_str(),
+                  jsonNumber(r.curvature).c_str(), jsonNumber(r.smooth).c_str(), jsonNumber(r.smoothRef).c_str(),
+                  jsonNumber(r.ratio).c_str(), jsonNumber(r.trace1).c_str(), jsonNumber(r.trace2).c_str(), r.strokes1,
+                  r.strokes2, jsonNumber(r.peak).c_str(), i + 1 < rows.size() ? "," : "");
+    }
+    std::printf("]}\n");
+    return;
+  }
+  std::printf("volume %s, iso %s, blur %g voxels, one view (azimuth 180, elevation 20), median of %d runs, %d threads\n",
+              file.c_str(), a.iso.c_str(), a.scale, a.runs, ctx.threads);
+  std::printf("%8s %10s %9s %7s %12s %11s %9s %7s %9s %9s %8s\n", "dx", "particles", "visible", "blur_s",
+              "curvature_s", "smooth25_s", "ref_s", "ratio", "trace1_s", "trace2_s", "peak_mb");
+  for (const Row& r : rows)
+    std::printf("%8g %10zu %9zu %7.3f %12.3f %11.3f %9.3f %7.2f %9.3f %9.3f %8.0f\n", r.dx, r.particles, r.visible,
+                r.blur, r.curvature, r.smooth, r.smoothRef, r.ratio, r.trace1, r.trace2, r.peak);
+  std::printf("(smooth25_s: 25 SmoothField steps on OpenCL, ref_s on the threaded C++ reference, ratio = ref/OpenCL; "
+              "trace1_s: single-direction hatches, trace2_s: field cross-hatches, 10 segments of 0.005, traced and "
+              "drawn for the flies this view sees)\n");
+}
+
+}  // namespace
+
+void addHatchingBench(CLI::App* bench, Common& common) {
+  auto a = std::make_shared<HatchBenchArgs>();
+  auto* c = bench->add_subcommand("hatching", "blur, curvature, 25 SmoothField steps (OpenCL vs reference), hatch tracing per Δx");
+  c->add_option("--volume", a->volume, "256³ scan (default ../shared/data/bonsai.vti)");
+  c->add_option("--iso", a->iso, "iso-value (raw, \"N%\" or \"N normalised\")")->capture_default_str();
+  c->add_option("--dx", a->dx, "location steps Δx")->capture_default_str();
+  c->add_option("--scale", a->scale, "curvature blur σ in voxels")->check(CLI::Range(0.0, 16.0))->capture_default_str();
+  c->add_option("--runs", a->runs, "runs per figure; the median is reported")->check(CLI::Range(1, 50))->capture_default_str();
+  c->add_option("--floaters", a->floaters, "DistributeFloaters steps first (0 = the brute-force set)")->capture_default_str();
+  c->add_option("--threads", a->threads, "worker threads (0 = all cores)");
+  c->add_flag("--json", a->json, "machine-readable output");
+  c->callback([a, &common] { runHatchBench(*a, common); });
+}
+
+}  // namespace vf::cli
