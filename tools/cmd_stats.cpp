@@ -18,6 +18,7 @@ struct Row {
   std::string swarm, after;
   SwarmQuality q;
   std::vector<double> energy;
+  std::vector<double> smoothness;  // SmoothField's mean field angle per step, degrees
 };
 
 void printRows(const std::vector<Row>& rows, bool json) {
@@ -26,12 +27,12 @@ void printRows(const std::vector<Row>& rows, bool json) {
     for (size_t i = 0; i < rows.size(); ++i) {
       const auto& r = rows[i];
       std::printf("  {\"swarm\": %s, \"after\": %s, \"particles\": %zu, \"surface_error_mean\": %s, "
-                  "\"surface_error_max\": %s, \"surface_error_p99\": %s, \"nn_mean\": %s, \"nn_cv\": %s, \"isolated\": %zu, \"outside\": %zu, \"energy\": %s}%s\n",
+                  "\"surface_error_max\": %s, \"surface_error_p99\": %s, \"nn_mean\": %s, \"nn_cv\": %s, \"isolated\": %zu, \"outside\": %zu, \"energy\": %s, \"smoothness\": %s}%s\n",
                   jsonString(r.swarm).c_str(), jsonString(r.after).c_str(), r.q.particles,
                   jsonNumber(r.q.surfaceErrorMean).c_str(), jsonNumber(r.q.surfaceErrorMax).c_str(),
                   jsonNumber(r.q.surfaceErrorP99).c_str(),
                   jsonNumber(r.q.nnMean).c_str(), jsonNumber(r.q.nnCv).c_str(), r.q.isolated, r.q.outside,
-                  jsonArray(r.energy).c_str(), i + 1 < rows.size() ? "," : "");
+                  jsonArray(r.energy).c_str(), jsonArray(r.smoothness).c_str(), i + 1 < rows.size() ? "," : "");
     }
     std::printf("]\n");
     return;
@@ -44,6 +45,11 @@ void printRows(const std::vector<Row>& rows, bool json) {
     if (!r.energy.empty())
       std::printf("%12s energy per step: %g -> %g (%zu steps)\n", "", r.energy.front(), r.energy.back(),
                   r.energy.size());
+    if (!r.smoothness.empty()) {
+      std::printf("%12s field smoothness per step (mean angle to neighbours, degrees):", "");
+      for (double v : r.smoothness) std::printf(" %.2f", v);
+      std::printf("\n");
+    }
   }
   std::printf("(surface error in voxels, nn_mean in window units, nn_cv = std/mean of nearest-neighbour distance)\n");
 }
@@ -66,24 +72,22 @@ void addStats(CLI::App& app, Common& common) {
     const int threads = resolveThreads(a->threads);
     std::vector<Row> rows;
     auto measure = [&](const SwarmSpec& s, size_t k) {
-      Row r{s.style.name, std::to_string(k + 1) + ":" + s.script[k].type, {}, {}};
+      Row r{s.style.name, s.script.empty() ? std::string("copy") : std::to_string(k + 1) + ":" + s.script[k].type, {}, {}, {}};
       double iso = s.swarm.isoNormalised >= 0 ? s.swarm.isoNormalised : 0.5;
       r.q = measureSwarm(s.swarm, volume, iso, threads);
       // The energy of the latest step up to k that has one (a Freeze after
       // DistributeFloaters keeps its series visible).
-      for (size_t j = k + 1; j-- > 0;) {
+      for (size_t j = std::min(k + 1, s.script.size()); j-- > 0;) {
         auto series = s.script[j].behaviour->series();
-        if (series.count("energy")) {
-          r.energy = series["energy"];
-          break;
-        }
+        if (series.count("energy") && r.energy.empty()) r.energy = series["energy"];
+        if (series.count("smoothness") && r.smoothness.empty()) r.smoothness = series["smoothness"];
       }
       rows.push_back(std::move(r));
     };
     if (*each) opt.afterStep = measure;
     runScripts(scene, volume, opt, progress);
     if (!*each)
-      for (const auto& s : scene.swarms) measure(s, s.script.size() - 1);
+      for (const auto& s : scene.swarms) measure(s, s.script.empty() ? 0 : s.script.size() - 1);
     printRows(rows, *json);
   });
 }
