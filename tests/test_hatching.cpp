@@ -96,6 +96,30 @@ TEST(Hatching, HatchesFollowThePreferredDirectionInTheTangentPlane) {
   EXPECT_GT(checked, 50u);
 }
 
+TEST(Hatching, TheCrossHatchOfAPreferredDirectionRunsAcrossIt) {
+  // Found by looking at figure 5.13's recreation: the second hatch once
+  // followed the first direction after its first step.
+  Ran r = run(sphereScene("type = \"Hatch\"\ndirection = [0, 0, 1]"));
+  const Swarm& s = r.scene.swarms[0].swarm;
+  HatchSettings hs;
+  hs.preferred = Vec3d(0, 0, 1);
+  hs.length = 0.005;
+  const HatchTracer t(s, r.volume, s.isoNormalised, hs, 0.02, 2);
+  size_t checked = 0;
+  for (size_t i = 0; i < s.size(); i += 11) {
+    if (std::abs(Vec3d(s.normal[i]).z()) > 0.8) continue;
+    const auto a = t.trace(i, false), b = t.trace(i, true);
+    ASSERT_EQ(b.points.size(), 11u) << "the cross hatch is traced in full";
+    for (size_t k = 0; k + 1 < b.points.size(); ++k) {
+      Vec3d sb = b.points[k + 1] - b.points[k];
+      sb.normalize();
+      EXPECT_LT(std::abs(sb.z()), 0.2) << "a latitude line, across the superior direction, at segment " << k;
+    }
+    ++checked;
+  }
+  EXPECT_GT(checked, 50u);
+}
+
 TEST(Hatching, SegmentVisibilityCutsHatchesWhereTheirFliesAreHidden) {
   // The head phantom: the skull's hatches vanish behind the skin when both
   // filter, and come through when the skin does not.

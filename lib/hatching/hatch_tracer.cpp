@@ -68,27 +68,33 @@ bool HatchTracer::fieldDirection(const Vec3d& p, const Vec3d& current, Vec3d& d)
 bool HatchTracer::startDirection(size_t fly, bool second, Vec3d& d) const {
   const Vec3d p(swarm_.position[fly]);
   if (s_.useField) return tangent(p, second ? Vec3d(swarm_.d2[fly]) : Vec3d(swarm_.d1[fly]), d);
+  return fixedDirection(p, second, d);
+}
+
+bool HatchTracer::fixedDirection(const Vec3d& p, bool second, Vec3d& d) const {
   Vec3d t;
   if (!tangent(p, s_.preferred, t)) return false;
   if (!second) {
     d = t;
     return true;
   }
-  const Vec3d n(swarm_.normal[fly]);
-  return tangent(p, n.cross(t), d);
+  // The cross direction at this point: the normal × the projected preferred
+  // direction (5.3.1), already in the tangent plane.
+  const Vec3d g = volume_.gradient(p);
+  return tangent(p, g.cross(t), d);
 }
 
-void HatchTracer::walk(Vec3d p, Vec3d d, int steps, std::vector<Vec3d>& out) const {
+void HatchTracer::walk(Vec3d p, Vec3d d, bool second, int steps, std::vector<Vec3d>& out) const {
   for (int k = 0; k < steps; ++k) {
     Vec3d t;
-    if (s_.useField ? !fieldDirection(p, d, t) : !tangent(p, d, t)) return;
-    // Keep heading the same way along an unoriented field.
+    if (s_.useField ? !fieldDirection(p, d, t) : !fixedDirection(p, second, t)) return;
+    // Keep heading the same way along an unoriented field or line.
     if (t.dot(d) < 0) t = -t;
     Vec3d q = p + t * s_.length;
     if (s_.reproject) q = pullToSurface(q);
     if (!std::isfinite(q.x() + q.y() + q.z())) return;
     out.push_back(q);
-    d = s_.useField ? t : s_.preferred * (s_.preferred.dot(t) >= 0 ? 1.0 : -1.0);
+    d = t;
     p = q;
   }
 }
@@ -114,11 +120,8 @@ HatchTracer::Hatch HatchTracer::trace(size_t fly, bool second) const {
   const Vec3d start(swarm_.position[fly]);
   const int back = s_.segments / 2, forward = s_.segments - back;
   std::vector<Vec3d> fwd, bwd;
-  // With a preferred direction the walk keeps following it; the start
-  // tangent only orients the two halves.
-  const Vec3d along = s_.useField ? d : s_.preferred * (s_.preferred.dot(d) >= 0 ? 1.0 : -1.0);
-  walk(start, along, forward, fwd);
-  walk(start, -along, back, bwd);
+  walk(start, d, second, forward, fwd);
+  walk(start, -d, second, back, bwd);
   h.points.reserve(fwd.size() + bwd.size() + 1);
   for (auto it = bwd.rbegin(); it != bwd.rend(); ++it) h.points.push_back(*it);
   h.points.push_back(start);

@@ -58,7 +58,8 @@ class HatchTracer {
   bool tangent(const Vec3d& p, const Vec3d& d, Vec3d& out) const;
   Vec3d pullToSurface(const Vec3d& p) const;
   int32_t nearestFly(const Vec3d& p) const;
-  void walk(Vec3d p, Vec3d d, int steps, std::vector<Vec3d>& out) const;
+  bool fixedDirection(const Vec3d& p, bool second, Vec3d& d) const;
+  void walk(Vec3d p, Vec3d d, bool second, int steps, std::vector<Vec3d>& out) const;
 
   const Swarm& swarm_;
   const Volume& volume_;
