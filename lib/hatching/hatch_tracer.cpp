@@ -5,12 +5,19 @@
 #include <limits>
 
 #include "core/error.h"
+#include "curvature/curvature.h"
 
 namespace vf {
 
 HatchTracer::HatchTracer(const Swarm& swarm, const Volume& volume, double iso, const HatchSettings& s,
                          double spacing, int threads)
     : swarm_(swarm), volume_(volume), iso_(iso), s_(s) {
+  if (s_.useField) s_.direction = HatchSettings::Direction::Field;
+  s_.useField = s_.direction == HatchSettings::Direction::Field;
+  const bool view = s_.direction == HatchSettings::Direction::Silhouette || s_.direction == HatchSettings::Direction::IsoDepth;
+  if (view && !s_.camera) internalError("HatchTracer: contours need the camera");
+  if (s_.direction == HatchSettings::Direction::Silhouette && !s_.curvature)
+    internalError("HatchTracer: silhouettes need the curvature field");
   if (s_.useField) {
     swarm.require("d1", "hatching along the field");
     swarm.require("d2", "hatching along the field");
@@ -68,6 +75,7 @@ bool HatchTracer::fieldDirection(const Vec3d& p, const Vec3d& current, Vec3d& d)
 bool HatchTracer::startDirection(size_t fly, bool second, Vec3d& d) const {
   const Vec3d p(swarm_.position[fly]);
   if (s_.useField) return tangent(p, second ? Vec3d(swarm_.d2[fly]) : Vec3d(swarm_.d1[fly]), d);
+  if (s_.direction != HatchSettings::Direction::Preferred) return viewDirection(p, d);
   return fixedDirection(p, second, d);
 }
 
@@ -84,10 +92,31 @@ bool HatchTracer::fixedDirection(const Vec3d& p, bool second, Vec3d& d) const {
   return tangent(p, g.cross(t), d);
 }
 
+bool HatchTracer::viewDirection(const Vec3d& p, Vec3d& d) const {
+  const Vec3d e = s_.camera->toEye(p);
+  Vec3d g = volume_.gradient(p);
+  const double gl = g.length();
+  if (!(gl > 0)) return false;
+  const Vec3d n = g / -gl;
+  if (s_.direction == HatchSettings::Direction::IsoDepth) return tangent(p, n.cross(e), d);
+  const CurvatureData c = s_.curvature->at(p, n, 1.0);
+  if (!c.valid) return false;
+  const Vec3d se = c.k1 * (c.kappa1 * c.k1.dot(e)) + c.k2 * (c.kappa2 * c.k2.dot(e));
+  return tangent(p, n.cross(se), d);
+}
+
+bool HatchTracer::direct(const Vec3d& p, bool second, const Vec3d& current, Vec3d& d) const {
+  switch (s_.direction) {
+    case HatchSettings::Direction::Field: return fieldDirection(p, current, d);
+    case HatchSettings::Direction::Preferred: return fixedDirection(p, second, d);
+    default: return viewDirection(p, d);
+  }
+}
+
 void HatchTracer::walk(Vec3d p, Vec3d d, bool second, int steps, std::vector<Vec3d>& out) const {
   for (int k = 0; k < steps; ++k) {
     Vec3d t;
-    if (s_.useField ? !fieldDirection(p, d, t) : !fixedDirection(p, second, t)) return;
+    if (!direct(p, second, d, t)) return;
     // Keep heading the same way along an unoriented field or line.
     if (t.dot(d) < 0) t = -t;
     Vec3d q = p + t * s_.length;
@@ -104,6 +133,7 @@ int32_t HatchTracer::nearestFly(const Vec3d& p) const {
   float bestD = float(radius_ * radius_);
   const Vec3f pf(float(p.x()), float(p.y()), float(p.z()));
   grid_.forEachNear(pf, [&](uint32_t j, const Vec3f& q) {
+    if (s_.linkable && !s_.linkable(j)) return;
     const float d = (pf - q).lengthSqr();
     if (d < bestD || (d == bestD && int32_t(j) < best)) {
       bestD = d;

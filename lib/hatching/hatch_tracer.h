@@ -20,19 +20,35 @@
 #include <cstdint>
 #include <vector>
 
+#include <functional>
+
 #include "neighbours/cell_grid.h"
+#include "render/camera.h"
 #include "swarm/swarm.h"
 #include "volume/volume.h"
 
 namespace vf {
 
+class CurvatureField;
+
+// Contours (5.3.4) are traced the same way, with a direction that depends on
+// the view: `Silhouette` keeps n·e constant using the curvature at every
+// point (eq 5.22, written as d = n × (κ1(k1·e)k1 + κ2(k2·e)k2), the same line
+// whatever the sign conventions of κ and the frame's handedness), `IsoDepth`
+// keeps the depth constant, d = n × e (eq 5.24).
 struct HatchSettings {
+  enum class Direction { Preferred, Field, Silhouette, IsoDepth };
   int segments = 10;
   double length = 0.005;        // per segment, window units (Table 6.2)
-  bool useField = false;        // d1/d2, else `preferred`
+  Direction direction = Direction::Preferred;
+  bool useField = false;        // d1/d2 (Direction::Field), kept for callers that set it
   Vec3d preferred{0, 0, 1};     // window axes, unit
   bool reproject = true;
   double fieldRadius = 0.0;     // window units; 0 = 1.5 particle spacings
+  const Camera* camera = nullptr;            // Silhouette, IsoDepth
+  const CurvatureField* curvature = nullptr;  // Silhouette
+  // Which flies a segment may be linked to (default: any).
+  std::function<bool(uint32_t)> linkable;
 };
 
 class HatchTracer {
@@ -59,6 +75,8 @@ class HatchTracer {
   Vec3d pullToSurface(const Vec3d& p) const;
   int32_t nearestFly(const Vec3d& p) const;
   bool fixedDirection(const Vec3d& p, bool second, Vec3d& d) const;
+  bool viewDirection(const Vec3d& p, Vec3d& d) const;
+  bool direct(const Vec3d& p, bool second, const Vec3d& current, Vec3d& d) const;
   void walk(Vec3d p, Vec3d d, bool second, int steps, std::vector<Vec3d>& out) const;
 
   const Swarm& swarm_;

@@ -1,0 +1,119 @@
+// Contours (thesis 5.3.4): SilhouetteFollow's traces keep n·e as it was at
+// their fly (eq 5.22); SilhouetteIsodepth's keep their depth (eq 5.24); both
+// start only from seen flies near the silhouette, and constant width needs
+// the Curvature step.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/progress.h"
+#include "curvature/curvature.h"
+#include "hatching/hatch_tracer.h"
+#include "scene/runner.h"
+#include "test_support.h"
+
+using namespace vf;
+
+namespace {
+
+struct Ran {
+  Scene scene;
+  Volume volume;
+};
+
+Ran run(const std::string& text) {
+  Scene s = parseSceneText(text, "contour.toml", "");
+  Progress quiet(true);
+  Volume v = loadSceneVolume(s, quiet);
+  RunOptions opt;
+  opt.threads = 2;
+  opt.backend = Backend::Reference;
+  runScripts(s, v, opt, quiet);
+  return {std::move(s), std::move(v)};
+}
+
+std::string torusScene(const std::string& visualiser) {
+  return "seed = 2\n[volume]\nphantom = \"torus\"\nsize = 80\n[camera]\nazimuth = 20\nelevation = 40\n"
+         "[output]\nfiles = [\"t.svg\"]\nwidth_mm = 60\nheight_mm = 60\ndpi = 100\n"
+         "[[swarm]]\nname = \"ring\"\nfilter = true\n"
+         "[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 128\nstep = 0.012\n"
+         "[[swarm.script]]\ntype = \"Curvature\"\n"
+         "[swarm.visualiser]\n" + visualiser + "\n";
+}
+
+// n·e and depth along traces from flies with n·e < 0.3, for one direction rule.
+struct Drift { double ne = 0, depth = 0; size_t traces = 0; };
+Drift drift(const Ran& r, HatchSettings::Direction dir) {
+  const Swarm& s = r.scene.swarms[0].swarm;
+  const View view = sceneViews(r.scene, r.volume).front();
+  const CurvatureField field(r.volume, 1.5, 2);
+  HatchSettings hs;
+  hs.direction = dir;
+  hs.camera = &view.camera;
+  hs.curvature = &field;
+  hs.length = 0.004;
+  hs.segments = 10;
+  const HatchTracer t(s, r.volume, s.isoNormalised, hs, 0.012, 2);
+  Drift d;
+  for (size_t i = 0; i < s.size(); i += 3) {
+    const Vec3d p(s.position[i]);
+    const double ne0 = Vec3d(s.normal[i]).dot(view.camera.toEye(p));
+    if (ne0 < 0.05 || ne0 > 0.3) continue;
+    const auto h = t.trace(i, false);
+    if (h.points.size() < 11) continue;
+    const double depth0 = view.camera.project(p).depth;
+    for (const auto& q : h.points) {
+      Vec3d g = r.volume.gradient(q);
+      g.normalize();
+      d.ne = std::max(d.ne, std::abs(-g.dot(view.camera.toEye(q)) - ne0));
+      d.depth = std::max(d.depth, std::abs(view.camera.project(q).depth - depth0) / view.camera.scale());
+    }
+    ++d.traces;
+  }
+  return d;
+}
+
+}  // namespace
+
+TEST(Contours, SilhouetteFollowKeepsNDotEAlongTheTrace) {
+  Ran r = run(torusScene("type = \"SilhouetteFollow\""));
+  const Drift follow = drift(r, HatchSettings::Direction::Silhouette);
+  const Drift iso = drift(r, HatchSettings::Direction::IsoDepth);
+  std::printf("torus, 10 segments of 0.004 from flies with n.e in 0.05..0.3: max n.e change %.3f (follow) vs %.3f "
+              "(iso-depth); max depth change %.4f vs %.4f window units (%zu traces)\n",
+              follow.ne, iso.ne, follow.depth, iso.depth, follow.traces);
+  ASSERT_GT(follow.traces, 30u);
+  EXPECT_LT(follow.ne, 0.12) << "eq 5.22 keeps the fly on its n.e level";
+  EXPECT_LT(follow.ne, iso.ne) << "better than iso-depth lines on a torus";
+  EXPECT_LT(iso.depth, 0.002) << "eq 5.24 keeps the depth";
+}
+
+TEST(Contours, OnlySeenFliesNearTheSilhouetteStartContours) {
+  Ran r = run(torusScene("type = \"SilhouetteIsodepth\"\nthreshold = 0.2\nsegments = 1\nlength = 0.001"));
+  const View view = sceneViews(r.scene, r.volume).front();
+  const ViewVisibility seen = sceneVisibility(r.scene, r.volume, view, 2);
+  const Swarm& s = r.scene.swarms[0].swarm;
+  size_t expected = 0;
+  for (size_t i = 0; i < s.size(); ++i) {
+    const Vec3d p(s.position[i]);
+    if (seen.labels[0][i] == 1 && Vec3d(s.normal[i]).dot(view.camera.toEye(p)) < 0.2) ++expected;
+  }
+  const Drawing d = visualise(r.scene, r.volume, view, seen);
+  ASSERT_GT(expected, 20u);
+  EXPECT_LE(d.markCount(), expected);
+  EXPECT_GT(double(d.markCount()), 0.6 * double(expected)) << "most short contour pieces survive segment visibility";
+}
+
+TEST(Contours, ConstantWidthNeedsTheCurvatureStep) {
+  std::string text = torusScene("type = \"SilhouetteFollow\"\nconstant_width = true\nthreshold = 1.5");
+  text.erase(text.find("[[swarm.script]]\ntype = \"Curvature\"\n"), std::string("[[swarm.script]]\ntype = \"Curvature\"\n").size());
+  Ran r = run(text);
+  const View view = sceneViews(r.scene, r.volume).front();
+  test::expectBadInput([&] { renderView(r.scene, r.volume, view, 2); }, {"ring", "Curvature"});
+}
+
+TEST(Contours, ConstantWidthDrawsContours) {
+  Ran r = run(torusScene("type = \"SilhouetteFollow\"\nconstant_width = true\nthreshold = 1.5"));
+  const View view = sceneViews(r.scene, r.volume).front();
+  EXPECT_GT(renderView(r.scene, r.volume, view, 2).markCount(), 20u);
+}
