@@ -241,3 +241,18 @@ TEST(Cli, BenchStippleReportsItsFields) {
   EXPECT_EQ(run("bench stipple -q --volume " + dir + "/missing.vti").code, 2);
   EXPECT_EQ(run("bench stipple -q --resolution 8 --volume " + dir + "/s.vdb").code, 2);
 }
+
+TEST(Cli, BenchHatchingAndContoursReportTheirFields) {
+  std::string dir = test::scratchDir();
+  ASSERT_EQ(run("phantom -q --shape sphere --size 40 -o " + dir + "/s.vdb").code, 0);
+  Result h = run("bench hatching -q --json --runs 1 --dx 0.05 --iso 127.5 --volume " + dir + "/s.vdb");
+  ASSERT_EQ(h.code, 0) << h.err;
+  for (const char* key : {"\"particles\"", "\"blur_s\"", "\"curvature_s\"", "\"smooth25_s\"", "\"smooth_ref_ratio\"",
+                          "\"trace1_s\"", "\"trace2_s\"", "\"peak_mb\""})
+    EXPECT_EQ(countOf(h.out, key), 1u) << key << " in " << h.out;
+  Result c = run("bench contours -q --json --runs 1 --dx 0.05 --iso 127.5 --volume " + dir + "/s.vdb");
+  ASSERT_EQ(c.code, 0) << c.err;
+  for (const char* key : {"\"particles\"", "\"contour_curvature_s\"", "\"contour_isodepth_s\""})
+    EXPECT_EQ(countOf(c.out, key), 1u) << key << " in " << c.out;
+  EXPECT_EQ(run("bench contours -q --volume " + dir + "/missing.vti").code, 2);
+}

@@ -73,5 +73,7 @@ void addStippleBench(CLI::App* bench, Common& common);
 void addSmoothingBench(CLI::App* bench, Common& common);
 // bench hatching (tools/cmd_bench_hatching.cpp), a subcommand of bench.
 void addHatchingBench(CLI::App* bench, Common& common);
+// bench contours (tools/cmd_bench_contours.cpp), a subcommand of bench.
+void addContourBench(CLI::App* bench, Common& common);
 
 }  // namespace vf::cli

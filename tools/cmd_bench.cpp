@@ -126,6 +126,7 @@ void addBench(CLI::App& app, Common& common) {
   addStippleBench(bench, common);
   addSmoothingBench(bench, common);
   addHatchingBench(bench, common);
+  addContourBench(bench, common);
 }
 
 }  // namespace vf::cli

@@ -1,0 +1,131 @@
+// bench contours: the contour rows of the thesis's Table 6.2 on a 256³ scan,
+// per Δx — one view of SilhouetteFollow (curvature along the trace,
+// `contour_curvature_s`, its blur cached) and SilhouetteIsodepth
+// (`contour_isodepth_s`), both at threshold 0.4 with 10 segments of 0.005,
+// traced and drawn for the flies the view sees. The view and sets are bench
+// visibility's; the visibility stage is not in the times. Link hatching
+// (`links_s`, `distribute_links25_s`) is not built yet. A command, not a test.
+#include <cstdio>
+#include <memory>
+
+#include "bench_support.h"
+#include "core/parallel.h"
+#include "json.h"
+#include "scene/scene.h"
+#include "visibility/visibility.h"
+#include "visualisers/visualiser.h"
+#include "volume/blurred_volume.h"
+
+namespace vf::cli {
+
+namespace {
+
+struct ContourBenchArgs {
+  std::string volume, iso = "50";
+  std::vector<double> dx{0.02, 0.01, 0.005, 0.0025};
+  int runs = 3, threads = 0, floaters = 0;
+  bool json = false;
+};
+
+struct Row {
+  double dx = 0;
+  size_t particles = 0, visible = 0, curvatureMarks = 0, isodepthMarks = 0;
+  double curvature = 0, isodepth = 0, peak = 0;
+};
+
+double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+size_t drawMarks(const Visualiser& vis, const Swarm& s, const View& view, const Volume& vol, const ViewVisibility& seen) {
+  SwarmStyle style;
+  style.name = "contours";
+  SwarmInView in{s, style, view, vol, &seen.labels[0], seen.cones[0]};
+  in.spacing = seen.spacings[0];
+  MarkList marks;
+  vis.draw(in, marks);
+  return marks.size();
+}
+
+void runContourBench(const ContourBenchArgs& a, const Common& common) {
+  Progress progress(common.quiet);
+  std::string file;
+  const Volume vol = loadBenchVolume(a.volume, progress, file);
+  RunContext ctx{vol};
+  ctx.threads = resolveThreads(a.threads);
+  const OutputSpec output;
+  CameraSettings cs;
+  cs.azimuthDeg = 180;
+  cs.elevationDeg = 20;
+  const View view = makeView("bench", cs, output.page(), vol);
+  FilterSettings filter;
+  filter.enabled = true;
+  toml::table settings{{"threshold", 0.4}, {"segments", 10}, {"length", 0.005}};
+  Params pf(&settings, "bench", "SilhouetteFollow"), pi(&settings, "bench", "SilhouetteIsodepth");
+  const auto follow = makeVisualiser("SilhouetteFollow", pf), isodepth = makeVisualiser("SilhouetteIsodepth", pi);
+  blurredVolume(vol, 1.5, ctx.threads);  // the blur is a per-volume cost, cached (bench hatching times it)
+
+  std::vector<Row> rows;
+  for (double dx : a.dx) {
+    progress.begin("dx " + std::to_string(dx));
+    Row r;
+    r.dx = dx;
+    Swarm s;
+    s.name = "bench";
+    runBehaviour("InitIsoBruteforce", toml::table{{"iso", a.iso}, {"step", dx}}, s, vol, ctx);
+    if (a.floaters > 0) runBehaviour("DistributeFloaters", toml::table{{"steps", a.floaters}}, s, vol, ctx);
+    r.particles = s.size();
+    const ViewVisibility seen = computeVisibility({&s}, {filter}, view, BufferSettings{}, ctx.threads, &vol);
+    for (uint8_t l : seen.labels[0]) r.visible += l == 1;
+    std::vector<double> tc, ti;
+    for (int run = 0; run < a.runs; ++run) {
+      auto t0 = Clock::now();
+      r.curvatureMarks = drawMarks(*follow, s, view, vol, seen);
+      tc.push_back(secondsSince(t0));
+      t0 = Clock::now();
+      r.isodepthMarks = drawMarks(*isodepth, s, view, vol, seen);
+      ti.push_back(secondsSince(t0));
+    }
+    r.curvature = median(tc);
+    r.isodepth = median(ti);
+    r.peak = peakMb();
+    rows.push_back(r);
+    progress.end(std::to_string(r.particles) + " flies, " + std::to_string(r.visible) + " seen");
+  }
+  if (a.json) {
+    std::printf("{\"volume\": %s, \"iso\": %s, \"runs\": %d, \"threads\": %d, \"rows\": [\n", jsonString(file).c_str(),
+                jsonString(a.iso).c_str(), a.runs, ctx.threads);
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const Row& r = rows[i];
+      std::printf("  {\"dx\": %s, \"particles\": %zu, \"visible\": %zu, \"contour_curvature_s\": %s, "
+                  "\"contour_isodepth_s\": %s, \"curvature_marks\": %zu, \"isodepth_marks\": %zu, \"peak_mb\": %s}%s\n",
+                  jsonNumber(r.dx).c_str(), r.particles, r.visible, jsonNumber(r.curvature).c_str(),
+                  jsonNumber(r.isodepth).c_str(), r.curvatureMarks, r.isodepthMarks, jsonNumber(r.peak).c_str(),
+                  i + 1 < rows.size() ? "," : "");
+    }
+    std::printf("]}\n");
+    return;
+  }
+  std::printf("volume %s, iso %s, one view (azimuth 180, elevation 20), threshold 0.4, 10 segments of 0.005, median of "
+              "%d runs, %d threads\n",
+              file.c_str(), a.iso.c_str(), a.runs, ctx.threads);
+  std::printf("%8s %10s %9s %20s %19s %8s\n", "dx", "particles", "visible", "contour_curvature_s", "contour_isodepth_s",
+              "peak_mb");
+  for (const Row& r : rows)
+    std::printf("%8g %10zu %9zu %20.3f %19.3f %8.0f\n", r.dx, r.particles, r.visible, r.curvature, r.isodepth, r.peak);
+}
+
+}  // namespace
+
+void addContourBench(CLI::App* bench, Common& common) {
+  auto a = std::make_shared<ContourBenchArgs>();
+  auto* c = bench->add_subcommand("contours", "SilhouetteFollow and SilhouetteIsodepth contours per Δx (Table 6.2)");
+  c->add_option("--volume", a->volume, "256³ scan (default ../shared/data/bonsai.vti)");
+  c->add_option("--iso", a->iso, "iso-value (raw, \"N%\" or \"N normalised\")")->capture_default_str();
+  c->add_option("--dx", a->dx, "location steps Δx")->capture_default_str();
+  c->add_option("--runs", a->runs, "runs per figure; the median is reported")->check(CLI::Range(1, 50))->capture_default_str();
+  c->add_option("--floaters", a->floaters, "DistributeFloaters steps first (0 = the brute-force set)")->capture_default_str();
+  c->add_option("--threads", a->threads, "worker threads (0 = all cores)");
+  c->add_flag("--json", a->json, "machine-readable output");
+  c->callback([a, &common] { runContourBench(*a, common); });
+}
+
+}  // namespace vf::cli
