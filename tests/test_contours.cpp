@@ -10,27 +10,16 @@
 #include "curvature/curvature.h"
 #include "hatching/hatch_tracer.h"
 #include "scene/runner.h"
+#include "scene_support.h"
 #include "test_support.h"
 
 using namespace vf;
 
 namespace {
 
-struct Ran {
-  Scene scene;
-  Volume volume;
-};
+using Ran = test::RanScene;
 
-Ran run(const std::string& text) {
-  Scene s = parseSceneText(text, "contour.toml", "");
-  Progress quiet(true);
-  Volume v = loadSceneVolume(s, quiet);
-  RunOptions opt;
-  opt.threads = 2;
-  opt.backend = Backend::Reference;
-  runScripts(s, v, opt, quiet);
-  return {std::move(s), std::move(v)};
-}
+Ran run(const std::string& text) { return test::runSceneText(text, 2, Backend::Reference, "contour.toml"); }
 
 std::string torusScene(const std::string& visualiser) {
   return "seed = 2\n[volume]\nphantom = \"torus\"\nsize = 80\n[camera]\nazimuth = 20\nelevation = 40\n"

@@ -8,27 +8,16 @@
 #include "core/progress.h"
 #include "hatching/hatch_tracer.h"
 #include "scene/runner.h"
+#include "scene_support.h"
 #include "test_support.h"
 
 using namespace vf;
 
 namespace {
 
-struct Ran {
-  Scene scene;
-  Volume volume;
-};
+using Ran = test::RanScene;
 
-Ran run(const std::string& text) {
-  Scene s = parseSceneText(text, "hatch.toml", "");
-  Progress quiet(true);
-  Volume v = loadSceneVolume(s, quiet);
-  RunOptions opt;
-  opt.threads = 2;
-  opt.backend = Backend::Reference;
-  runScripts(s, v, opt, quiet);
-  return {std::move(s), std::move(v)};
-}
+Ran run(const std::string& text) { return test::runSceneText(text, 2, Backend::Reference, "hatch.toml"); }
 
 std::string sphereScene(const std::string& visualiser, bool filter = true) {
   return std::string("seed = 2\n[volume]\nphantom = \"sphere\"\nsize = 64\n[camera]\nazimuth = 20\nelevation = 10\n"

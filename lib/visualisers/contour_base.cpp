@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/parallel.h"
+#include "visualisers/hatch_strokes.h"
 #include "curvature/curvature.h"
 #include "volume/volume.h"
 
@@ -64,25 +65,7 @@ void ContourBase::draw(const SwarmInView& in, MarkList& out) const {
   auto shown = [&](int32_t fly) { return fly >= 0 && (!in.filtered() || in.visible(size_t(fly))); };
   const float width = float(width_.points(in));
   std::vector<PagePoint> line;
-  for (const auto& hatch : traced) {
-    double depth = 0;
-    for (size_t seg = 0; seg <= hatch.segmentFly.size(); ++seg) {
-      const bool on = seg < hatch.segmentFly.size() && shown(hatch.segmentFly[seg]);
-      if (on) {
-        if (line.empty()) {
-          const auto q = cam.project(hatch.points[seg]);
-          line.push_back({float(q.x), float(q.y)});
-          depth = q.depth;
-        }
-        const auto q = cam.project(hatch.points[seg + 1]);
-        line.push_back({float(q.x), float(q.y)});
-        depth += q.depth;
-        continue;
-      }
-      if (line.size() >= 2) out.stroke(line, width, in.style.colour, float(depth / double(line.size())));
-      line.clear();
-    }
-  }
+  for (const auto& hatch : traced) drawShownSegments(hatch, cam, shown, width, in.style.colour, out, line);
 }
 
 }  // namespace vf

@@ -1,6 +1,7 @@
 #include "visualisers/hatch_base.h"
 
 #include "core/parallel.h"
+#include "visualisers/hatch_strokes.h"
 #include "visualisers/stipple_shading.h"
 #include "volume/volume.h"
 
@@ -71,27 +72,7 @@ void HatchBase::draw(const SwarmInView& in, MarkList& out) const {
   std::vector<PagePoint> line;
   for (size_t k = 0; k < jobs.size(); ++k) {
     const Colour ink = inkTone(in.style.colour, paper, jobs[k].light);
-    for (int h = 0; h < jobs[k].count; ++h) {
-      const auto& hatch = traced[k][size_t(h)];
-      double depth = 0;
-      // Split the hatch where a segment's fly is not seen.
-      for (size_t seg = 0; seg <= hatch.segmentFly.size(); ++seg) {
-        const bool on = seg < hatch.segmentFly.size() && shown(hatch.segmentFly[seg]);
-        if (on) {
-          if (line.empty()) {
-            const auto q = cam.project(hatch.points[seg]);
-            line.push_back({float(q.x), float(q.y)});
-            depth = q.depth;
-          }
-          const auto q = cam.project(hatch.points[seg + 1]);
-          line.push_back({float(q.x), float(q.y)});
-          depth += q.depth;
-          continue;
-        }
-        if (line.size() >= 2) out.stroke(line, width, ink, float(depth / double(line.size())));
-        line.clear();
-      }
-    }
+    for (int h = 0; h < jobs[k].count; ++h) drawShownSegments(traced[k][size_t(h)], cam, shown, width, ink, out, line);
   }
 }
 
