@@ -3,9 +3,11 @@
 // cross-hatching rule, and refuse a field nobody filled.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/progress.h"
+#include "hatching/even_spacing.h"
 #include "hatching/hatch_tracer.h"
 #include "scene/runner.h"
 #include "scene_support.h"
@@ -170,4 +172,37 @@ TEST(Hatching, BadParametersNameFileAndLine) {
                        {"h.toml:", "segments"});
   test::expectBadInput([] { parseSceneText(sphereScene("type = \"HatchDensity\"\nthreshold2 = 2"), "h.toml", ""); },
                        {"h.toml:", "threshold2"});
+}
+
+TEST(Hatching, EvenSpacingMakesTheGapsBetweenHatchesMoreUniform) {
+  Ran r = run(sphereScene("type = \"Hatch\"\ndirection = [0, 0, 1]"));
+  const Swarm& s = r.scene.swarms[0].swarm;
+  HatchSettings hs;
+  hs.preferred = Vec3d(0, 0, 1);
+  hs.length = 0.01;
+  const HatchTracer t(s, r.volume, s.isoNormalised, hs, 0.02, 2);
+  std::vector<HatchTracer::Hatch> plain, spaced;
+  std::vector<size_t> order(s.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return s.random[a] < s.random[b]; });
+  EvenSpacing even(0.04);
+  for (size_t i : order) {
+    if (std::abs(Vec3d(s.normal[i]).z()) > 0.9) continue;
+    auto h = t.trace(i, false);
+    plain.push_back(h);
+    if (even.accept(h)) spaced.push_back(h);
+  }
+  // As many plain hatches as the spaced set keeps, picked at random: what
+  // density thinning gives at the same tone.
+  const std::vector<HatchTracer::Hatch> thinned(plain.begin(), plain.begin() + long(spaced.size()));
+  const auto a = hatchSeparation(plain, 0.15), b = hatchSeparation(spaced, 0.15), c = hatchSeparation(thinned, 0.15);
+  std::printf("sphere, hatches of 10 x 0.01, gap from a hatch's fly to the nearest other hatch: plain tracing %zu "
+              "hatches mean %.4f CV %.3f; %zu random ones mean %.4f CV %.3f; evenly spaced (0.04) %zu hatches mean "
+              "%.4f CV %.3f\n",
+              plain.size(), a[0], a[1], thinned.size(), c[0], c[1], spaced.size(), b[0], b[1]);
+  EXPECT_LT(b[1], c[1]) << "more uniform than the same number of hatches picked at random";
+  ASSERT_GT(spaced.size(), 50u);
+  EXPECT_LT(spaced.size(), plain.size() / 2);
+  EXPECT_GT(b[0], 0.5 * 0.04) << "no hatch starts within half the spacing of another";
+  EXPECT_LT(b[1], a[1]) << "gaps between hatches are more uniform";
 }

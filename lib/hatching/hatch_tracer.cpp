@@ -154,6 +154,7 @@ HatchTracer::Hatch HatchTracer::trace(size_t fly, bool second) const {
   walk(start, -d, second, back, bwd);
   h.points.reserve(fwd.size() + bwd.size() + 1);
   for (auto it = bwd.rbegin(); it != bwd.rend(); ++it) h.points.push_back(*it);
+  h.start = h.points.size();
   h.points.push_back(start);
   h.points.insert(h.points.end(), fwd.begin(), fwd.end());
   for (size_t k = 0; k + 1 < h.points.size(); ++k)

@@ -60,6 +60,7 @@ class HatchTracer {
   struct Hatch {
     std::vector<Vec3d> points;       // segments + 1 points, window coordinates (fewer if the field ran out)
     std::vector<int32_t> segmentFly;  // per segment, the nearest fly; -1 if none within the field radius
+    size_t start = 0;                 // index of the fly's own position in points
   };
   // The hatch through fly i along its first (second = false) or second direction.
   Hatch trace(size_t fly, bool second) const;

@@ -1,6 +1,9 @@
 #include "visualisers/hatch_base.h"
 
+#include <algorithm>
+
 #include "core/parallel.h"
+#include "hatching/even_spacing.h"
 #include "visualisers/hatch_strokes.h"
 #include "visualisers/stipple_shading.h"
 #include "volume/volume.h"
@@ -17,7 +20,9 @@ HatchBase::HatchBase(Params& p, const BuildContext& c) {
   settings_.reproject = p.getBool("reproject", true, "pull every traced point back onto the iso-surface (one Newton step)");
   settings_.fieldRadius = p.getDouble("field_radius", 0.0, "flies averaged into the field and linked to segments within this, window units; 0 = 1.5 particle spacings");
   cull_ = p.getBool("cull_back_faces", true, "drop flies facing away from the eye (unfiltered swarms)");
+  spacing_ = p.getDouble("spacing", 0.0, "evenly spaced hatches: drop hatches whose fly is closer than this (window units) to a drawn one, cut them within half of it; 0 = every hatch");
   if (c.documenting) return;
+  if (!(spacing_ >= 0 && spacing_ < 1)) p.fail("spacing", "'spacing' must be in [0, 1) window units");
   if (dir.empty()) {
     const Vec3d v(worldDirection_[0], worldDirection_[1], worldDirection_[2]);
     if (!(v.length() > 1e-9) || !std::isfinite(v.length())) p.fail("direction", "'direction' must be a non-zero vector");
@@ -62,6 +67,19 @@ void HatchBase::draw(const SwarmInView& in, MarkList& out) const {
     for (size_t k = b; k < e; ++k)
       for (int h = 0; h < jobs[k].count; ++h) traced[k][size_t(h)] = tracer.trace(jobs[k].fly, h == 1);
   });
+  if (spacing_ > 0) {
+    // In the flies' random order, so which hatch survives does not depend
+    // on where the scan starts; one family per direction.
+    std::vector<size_t> order(jobs.size());
+    for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+      const float ra = s.random[jobs[a].fly], rb = s.random[jobs[b].fly];
+      return ra != rb ? ra < rb : jobs[a].fly < jobs[b].fly;
+    });
+    EvenSpacing family[2] = {EvenSpacing(spacing_), EvenSpacing(spacing_)};
+    for (size_t k : order)
+      for (int h = 0; h < jobs[k].count; ++h) family[h].accept(traced[k][size_t(h)]);
+  }
   auto shown = [&](int32_t fly) {
     if (fly < 0) return false;
     if (in.filtered()) return in.visible(size_t(fly));

@@ -25,6 +25,7 @@ class HatchBase : public Visualiser {
   std::vector<double> worldDirection_;  // empty: the field
   MarkSize width_;
   bool cull_ = true;
+  double spacing_ = 0.0;
 };
 
 }  // namespace vf
