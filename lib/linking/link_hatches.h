@@ -7,22 +7,29 @@
 // Linking: from a seed fly, a hatch grows one link at a time in both
 // directions. At the current fly p_i with (corrected) preferred direction
 // d_i, every unused neighbour p_j within `radius` is scored by the cosine
-// between d_i and (p_j − p_i)/|p_j − p_i|; the best wins if within
-// `maxAngle`. Eq. 5.15 records the error e_i = d_i − (p_j − p_i)/|p_j − p_i|
-// and eq. 5.16 subtracts it from the next fly's preferred direction,
-// d_j ← d_j − e_i (projected into p_j's tangent plane and normalised), so
-// the hatch's mean direction follows the field while its links jump
-// between the lattice directions — the zig-zag of figure 5.17. A fly joins at
-// most one hatch ("used"); a hatch stops at `maxLength` links or when no
-// neighbour qualifies, and one shorter than `minLength` is dissolved (its
-// flies become free again, its seed is not tried again).
+// between d_i and û = (p_j − p_i)/|p_j − p_i|; the best wins if within
+// `maxAngle`. Eq. 5.15 records the link's error e_i and eq. 5.16 subtracts
+// it from the next fly's preferred direction, d_j ← d_j − e_i (in p_j's
+// tangent plane, not normalised again, so the error accumulates along the
+// hatch). Printed as e_i = d_i − û that repeats the deviation (d − e = û);
+// the default takes e_i = û − d_i, so the next link leans the other way and
+// the hatch zig-zags about d — the pattern of figure 5.17 (see
+// ErrorCorrection). A fly joins at most one hatch ("used"); a hatch stops at
+// `maxLength` links or when no neighbour qualifies, and one shorter than
+// `minLength` is dissolved (its flies become free again, its seed is not
+// tried again).
 //
 // Everything is sequential in seed order and reads the neighbour grid, whose
 // order is a pure function of the positions: the links never depend on
 // threads.
 #pragma once
+#include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
+
+#include "core/params.h"
+#include "core/registry.h"
 
 #include "neighbours/cell_grid.h"
 #include "swarm/swarm.h"
@@ -36,13 +43,52 @@ struct DirectionSource {
   Vec3d preferred{0, 0, 1};  // window axes, unit (when !useField)
 };
 
+// The `direction` parameter of LinkHatches and DistributeLinks: "field",
+// "x"/"y"/"z" or [x, y, z] in patient axes.
+struct DirectionParam {
+  std::vector<double> vec;
+  bool field = false;
+
+  void read(Params& p, const BuildContext& c, const std::string& help) {
+    const std::string t = p.getTextOrNumbers("direction", "z", 3, vec, "\"field\", \"x\", \"y\", \"z\" or [x, y, z]", help);
+    if (c.documenting) return;
+    if (t == "field") {
+      field = true;
+    } else if (t == "x" || t == "y" || t == "z") {
+      vec = {t == "x" ? 1.0 : 0.0, t == "y" ? 1.0 : 0.0, t == "z" ? 1.0 : 0.0};
+    } else if (!t.empty()) {
+      p.fail("direction", "'direction' must be \"field\", \"x\", \"y\", \"z\" or [x, y, z], got \"" + t + "\"");
+    } else {
+      const double len = std::sqrt(vec[0] * vec[0] + vec[1] * vec[1] + vec[2] * vec[2]);
+      if (!(len > 1e-9) || !std::isfinite(len)) p.fail("direction", "'direction' must be a non-zero vector");
+    }
+  }
+
+  linking::DirectionSource resolve(const Volume& v) const {
+    linking::DirectionSource s;
+    s.useField = field;
+    if (!field) {
+      Vec3d d(vec[0], vec[1], vec[2]);
+      d = v.patientRotation().transpose() * d;  // patient axes into window axes, as Hatch
+      s.preferred = d / d.length();
+    }
+    return s;
+  }
+};
+
+// Eqs. 5.15–5.16 as printed (Literal: e = d − û, d' = d − e, which steers the
+// next link along this one's deviation), with the sign that compensates
+// (e = û − d: the next link leans the other way), or none.
+enum class ErrorCorrection { Off, Compensate, Literal };
+
 struct LinkSettings {
   DirectionSource direction;
   double radius = 0.0;       // neighbour radius, window units (> 0)
   int minLength = 3;         // links; shorter hatches are dissolved
   int maxLength = 20;        // links
   double maxAngle = 45.0;    // degrees between the (corrected) preferred direction and a link
-  bool errorCorrection = true;  // eqs. 5.15–5.16
+  ErrorCorrection errorCorrection = ErrorCorrection::Compensate;  // eqs. 5.15–5.16
+  double maxError = 1.0;     // the accumulated error is kept at most this long (unit directions)
   bool sameSideOnly = true;  // never link flies whose normals face apart (the two sides of a thin sheet)
 };
 
