@@ -252,7 +252,8 @@ TEST(Cli, BenchHatchingAndContoursReportTheirFields) {
     EXPECT_EQ(countOf(h.out, key), 1u) << key << " in " << h.out;
   Result c = run("bench contours -q --json --runs 1 --dx 0.05 --iso 127.5 --volume " + dir + "/s.vdb");
   ASSERT_EQ(c.code, 0) << c.err;
-  for (const char* key : {"\"particles\"", "\"contour_curvature_s\"", "\"contour_isodepth_s\""})
+  for (const char* key : {"\"particles\"", "\"contour_curvature_s\"", "\"contour_isodepth_s\"", "\"links_s\"",
+                          "\"distribute_links25_s\""})
     EXPECT_EQ(countOf(c.out, key), 1u) << key << " in " << c.out;
   EXPECT_EQ(run("bench contours -q --volume " + dir + "/missing.vti").code, 2);
 }

@@ -3,8 +3,10 @@
 // `contour_curvature_s`, its blur cached) and SilhouetteIsodepth
 // (`contour_isodepth_s`), both at threshold 0.4 with 10 segments of 0.005,
 // traced and drawn for the flies the view sees. The view and sets are bench
-// visibility's; the visibility stage is not in the times. Link hatching
-// (`links_s`, `distribute_links25_s`) is not built yet. A command, not a test.
+// visibility's; the visibility stage is not in the times. Then the link
+// hatching experiment on the same set: LinkHatches along the superior
+// direction (`links_s`) and 25 DistributeLinks steps (`distribute_links25_s`,
+// C++). A command, not a test.
 #include <cstdio>
 #include <memory>
 
@@ -30,7 +32,7 @@ struct ContourBenchArgs {
 struct Row {
   double dx = 0;
   size_t particles = 0, visible = 0, curvatureMarks = 0, isodepthMarks = 0;
-  double curvature = 0, isodepth = 0, peak = 0;
+  double curvature = 0, isodepth = 0, links = 0, distribute = 0, peak = 0;
 };
 
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
@@ -86,6 +88,14 @@ void runContourBench(const ContourBenchArgs& a, const Common& common) {
     }
     r.curvature = median(tc);
     r.isodepth = median(ti);
+    std::vector<double> tl, td;
+    for (int run = 0; run < a.runs; ++run) {
+      Swarm linked = s;
+      tl.push_back(runBehaviour("LinkHatches", toml::table{{"direction", toml::array{0, 0, 1}}}, linked, vol, ctx));
+      td.push_back(runBehaviour("DistributeLinks", toml::table{{"steps", 25}}, linked, vol, ctx));
+    }
+    r.links = median(tl);
+    r.distribute = median(td);
     r.peak = peakMb();
     rows.push_back(r);
     progress.end(std::to_string(r.particles) + " flies, " + std::to_string(r.visible) + " seen");
@@ -96,9 +106,11 @@ void runContourBench(const ContourBenchArgs& a, const Common& common) {
     for (size_t i = 0; i < rows.size(); ++i) {
       const Row& r = rows[i];
       std::printf("  {\"dx\": %s, \"particles\": %zu, \"visible\": %zu, \"contour_curvature_s\": %s, "
-                  "\"contour_isodepth_s\": %s, \"curvature_marks\": %zu, \"isodepth_marks\": %zu, \"peak_mb\": %s}%s\n",
+                  "\"contour_isodepth_s\": %s, \"curvature_marks\": %zu, \"isodepth_marks\": %zu, \"links_s\": %s, "
+                  "\"distribute_links25_s\": %s, \"peak_mb\": %s}%s\n",
                   jsonNumber(r.dx).c_str(), r.particles, r.visible, jsonNumber(r.curvature).c_str(),
-                  jsonNumber(r.isodepth).c_str(), r.curvatureMarks, r.isodepthMarks, jsonNumber(r.peak).c_str(),
+                  jsonNumber(r.isodepth).c_str(), r.curvatureMarks, r.isodepthMarks, jsonNumber(r.links).c_str(),
+                  jsonNumber(r.distribute).c_str(), jsonNumber(r.peak).c_str(),
                   i + 1 < rows.size() ? "," : "");
     }
     std::printf("]}\n");
@@ -107,10 +119,11 @@ void runContourBench(const ContourBenchArgs& a, const Common& common) {
   std::printf("volume %s, iso %s, one view (azimuth 180, elevation 20), threshold 0.4, 10 segments of 0.005, median of "
               "%d runs, %d threads\n",
               file.c_str(), a.iso.c_str(), a.runs, ctx.threads);
-  std::printf("%8s %10s %9s %20s %19s %8s\n", "dx", "particles", "visible", "contour_curvature_s", "contour_isodepth_s",
-              "peak_mb");
+  std::printf("%8s %10s %9s %20s %19s %8s %21s %8s\n", "dx", "particles", "visible", "contour_curvature_s",
+              "contour_isodepth_s", "links_s", "distribute_links25_s", "peak_mb");
   for (const Row& r : rows)
-    std::printf("%8g %10zu %9zu %20.3f %19.3f %8.0f\n", r.dx, r.particles, r.visible, r.curvature, r.isodepth, r.peak);
+    std::printf("%8g %10zu %9zu %20.3f %19.3f %8.3f %21.3f %8.0f\n", r.dx, r.particles, r.visible, r.curvature,
+                r.isodepth, r.links, r.distribute, r.peak);
 }
 
 }  // namespace
