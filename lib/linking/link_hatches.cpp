@@ -242,20 +242,9 @@ Vec3d separationForce(const DistributeLinksSettings& s, const CellGrid& grid, co
   grid.forEachNear(pos[i], [&](uint32_t j, const Vec3f& qf) {
     if (j == i) return;
     if (s.sameSideOnly && normal[i].dot(normal[j]) < 0.0f) return;
-    Vec3d r = p - Vec3d(qf);
-    const double d2 = r.lengthSqr();
-    if (d2 >= sigma2) return;
+    Vec3d r;
     double d;
-    if (d2 < tiny * tiny) {
-      const uint64_t h = randomBits(0, std::min<uint64_t>(i, j), std::max<uint64_t>(i, j));
-      r = Vec3d(double(h & 0xffff) - 32767.5, double((h >> 16) & 0xffff) - 32767.5,
-                double((h >> 32) & 0xffff) - 32767.5);
-      r *= (i < j ? 1.0 : -1.0) / r.length();
-      d = tiny;
-    } else {
-      d = std::sqrt(d2);
-      r /= d;
-    }
+    if (!pairSeparation(uint32_t(i), j, p, Vec3d(qf), sigma2, tiny, r, d)) return;
     v -= r * cotEnergyDerivative(d, sigma);
     stiffness += d < floorDistance ? floorStiffness : cotEnergySecondDerivative(d, sigma);
   });

@@ -1,5 +1,6 @@
 #include "redistribution/floaters.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/parallel.h"
@@ -7,6 +8,23 @@
 #include "redistribution/surface.h"
 
 namespace vf {
+
+bool pairSeparation(uint32_t i, uint32_t j, const Vec3d& p, const Vec3d& q, double sigma2, double tiny, Vec3d& r,
+                    double& d) {
+  r = p - q;
+  const double d2 = r.lengthSqr();
+  if (d2 >= sigma2) return false;
+  if (d2 < tiny * tiny) {
+    const uint64_t h = randomBits(0, std::min<uint64_t>(i, j), std::max<uint64_t>(i, j));
+    r = Vec3d(double(h & 0xffff) - 32767.5, double((h >> 16) & 0xffff) - 32767.5, double((h >> 32) & 0xffff) - 32767.5);
+    r *= (i < j ? 1.0 : -1.0) / r.length();
+    d = tiny;
+  } else {
+    d = std::sqrt(d2);
+    r /= d;
+  }
+  return true;
+}
 
 double cotEnergy(double r, double sigma) {
   const double a = r / sigma * M_PI_2;
@@ -60,20 +78,9 @@ FloaterStepResult floatersStepReference(const FloaterSettings& s, const Volume& 
       grid.forEachNear(pos[i], [&](uint32_t j, const Vec3f& qf) {
         if (j == i) return;
         if (s.sameSideOnly && normal[i].dot(normal[j]) < 0.0f) return;
-        Vec3d r = p - Vec3d(qf);
-        const double d2 = r.lengthSqr();
-        if (d2 >= sigma2) return;
+        Vec3d r;
         double d;
-        if (d2 < tiny * tiny) {
-          const uint64_t h = randomBits(0, std::min<uint64_t>(i, j), std::max<uint64_t>(i, j));
-          r = Vec3d(double(h & 0xffff) - 32767.5, double((h >> 16) & 0xffff) - 32767.5,
-                    double((h >> 32) & 0xffff) - 32767.5);
-          r *= (i < j ? 1.0 : -1.0) / r.length();
-          d = tiny;
-        } else {
-          d = std::sqrt(d2);
-          r /= d;
-        }
+        if (!pairSeparation(uint32_t(i), j, p, Vec3d(qf), sigma2, tiny, r, d)) return;
         // Eqs. 4.1 and 4.4 and the second derivative, sharing one sin/cos.
         double cs;
         const double a = d * k, sn = sinCosQuarter(a, cs);

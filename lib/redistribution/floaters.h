@@ -33,6 +33,12 @@ struct FloaterStepResult {
   double meanMotion = 0.0;   // mean distance moved (window units)
 };
 
+// The unit direction from fly j (at q) to fly i (at p) and their distance,
+// when j lies within sigma and is not i. Coincident flies (closer than
+// `tiny`) get a direction from a hash of the pair, opposite for i and j, so
+// they separate the same way whatever the thread count.
+bool pairSeparation(uint32_t i, uint32_t j, const Vec3d& p, const Vec3d& q, double sigma2, double tiny, Vec3d& r,
+                    double& d);
 // Cotangent energy and its derivative (eqs. 4.1, 4.4) for r in (0, σ].
 double cotEnergy(double r, double sigma);
 double cotEnergyDerivative(double r, double sigma);
