@@ -16,6 +16,8 @@
 #include "commands.h"
 #include "core/error.h"
 #include "volume/loaders/loaders.h"
+#include "visibility/visibility.h"
+#include "visualisers/visualiser.h"
 #include "volume/volume.h"
 
 namespace vf::cli {
@@ -63,6 +65,23 @@ inline double runBehaviour(const std::string& type, toml::table t, Swarm& swarm,
   b->init(swarm, ctx);
   while (!b->done()) b->step(swarm, ctx);
   return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+inline double secondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// One visualiser's marks for a filtering swarm in one view (no composition):
+// what the hatching and contour benches time.
+inline size_t drawSwarmMarks(const Visualiser& vis, const Swarm& s, const View& view, const Volume& vol,
+                             const ViewVisibility& seen) {
+  SwarmStyle style;
+  style.name = s.name;
+  SwarmInView in{s, style, view, vol, &seen.labels[0], seen.cones[0]};
+  in.spacing = seen.spacings[0];
+  MarkList marks;
+  vis.draw(in, marks);
+  return marks.size();
 }
 
 // bench visibility (tools/cmd_bench_visibility.cpp), a subcommand of bench.

@@ -35,18 +35,6 @@ struct Row {
   double curvature = 0, isodepth = 0, links = 0, distribute = 0, peak = 0;
 };
 
-double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-size_t drawMarks(const Visualiser& vis, const Swarm& s, const View& view, const Volume& vol, const ViewVisibility& seen) {
-  SwarmStyle style;
-  style.name = "contours";
-  SwarmInView in{s, style, view, vol, &seen.labels[0], seen.cones[0]};
-  in.spacing = seen.spacings[0];
-  MarkList marks;
-  vis.draw(in, marks);
-  return marks.size();
-}
-
 void runContourBench(const ContourBenchArgs& a, const Common& common) {
   Progress progress(common.quiet);
   std::string file;
@@ -80,10 +68,10 @@ void runContourBench(const ContourBenchArgs& a, const Common& common) {
     std::vector<double> tc, ti;
     for (int run = 0; run < a.runs; ++run) {
       auto t0 = Clock::now();
-      r.curvatureMarks = drawMarks(*follow, s, view, vol, seen);
+      r.curvatureMarks = drawSwarmMarks(*follow, s, view, vol, seen);
       tc.push_back(secondsSince(t0));
       t0 = Clock::now();
-      r.isodepthMarks = drawMarks(*isodepth, s, view, vol, seen);
+      r.isodepthMarks = drawSwarmMarks(*isodepth, s, view, vol, seen);
       ti.push_back(secondsSince(t0));
     }
     r.curvature = median(tc);

@@ -37,19 +37,6 @@ struct Row {
   double blur = 0, curvature = 0, smooth = 0, smoothRef = 0, ratio = 0, trace1 = 0, trace2 = 0, peak = 0;
 };
 
-double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-// Draws one visualiser for the swarm in this view; returns the marks.
-size_t drawMarks(const Visualiser& vis, const Swarm& s, const View& view, const Volume& vol, const ViewVisibility& seen) {
-  SwarmStyle style;
-  style.name = "hatches";
-  SwarmInView in{s, style, view, vol, &seen.labels[0], seen.cones[0]};
-  in.spacing = seen.spacings[0];
-  MarkList marks;
-  vis.draw(in, marks);
-  return marks.size();
-}
-
 void runHatchBench(const HatchBenchArgs& a, const Common& common) {
   Progress progress(common.quiet);
   std::string file;
@@ -97,10 +84,10 @@ void runHatchBench(const HatchBenchArgs& a, const Common& common) {
     for (uint8_t l : seen.labels[0]) r.visible += l == 1;
     for (int run = 0; run < a.runs; ++run) {
       auto t0 = Clock::now();
-      r.strokes1 = drawMarks(*single, s, view, vol, seen);
+      r.strokes1 = drawSwarmMarks(*single, s, view, vol, seen);
       t1.push_back(secondsSince(t0));
       t0 = Clock::now();
-      r.strokes2 = drawMarks(*cross, s, view, vol, seen);
+      r.strokes2 = drawSwarmMarks(*cross, s, view, vol, seen);
       t2.push_back(secondsSince(t0));
     }
     r.blur = median(tBlur);

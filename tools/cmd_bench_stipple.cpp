@@ -40,7 +40,6 @@ struct Row {
   double visibility = 0, stipple = 0, svg = 0, pdf = 0, png = 0, svgMb = 0, svgBytesPerDot = 0, peak = 0;
 };
 
-double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // A fresh folder for the written files, removed with everything in it.
 class ScratchDir {
