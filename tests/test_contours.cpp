@@ -107,35 +107,50 @@ TEST(Contours, ConstantWidthDrawsContours) {
   EXPECT_GT(renderView(r.scene, r.volume, view, 2).markCount(), 20u);
 }
 
-TEST(Contours, ASphereSeenOrthographicallyIsOutlinedByItsSilhouetteCircle) {
-  // The sphere phantom: centre (0.5, 0.5, 0.5), radius 0.35 window units.
+namespace {
+
+struct CircleFit { double worst; size_t arcs, marks; };
+
+// Contour points of the sphere phantom (centre 0.5, radius 0.35) seen
+// orthographically head-on, against the analytic silhouette circle.
+CircleFit sphereContour(const std::string& extra) {
   const std::string text =
       "seed = 2\n[volume]\nphantom = \"sphere\"\nsize = 64\n[camera]\nazimuth = 0\nelevation = 0\n"
       "[output]\nfiles = [\"s.svg\"]\nwidth_mm = 60\nheight_mm = 60\ndpi = 100\n"
       "[[swarm]]\nname = \"ball\"\nfilter = true\n[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 128\n"
       "step = 0.01\n[[swarm.script]]\ntype = \"DistributeFloaters\"\nsteps = 10\nbackend = \"reference\"\n"
-      "[swarm.visualiser]\ntype = \"SilhouetteFollow\"\nthreshold = 0.25\nsegments = 10\nlength = 0.004\n";
+      "[swarm.visualiser]\ntype = \"SilhouetteFollow\"\nthreshold = 0.25\nsegments = 10\nlength = 0.004\n" + extra;
   Ran r = run(text);
   const View view = sceneViews(r.scene, r.volume).front();
   const Drawing d = renderView(r.scene, r.volume, view, 2);
   const auto centre = view.camera.project(Vec3d(0.5, 0.5, 0.5));
   const double radius = 0.35 * view.camera.scale();  // points
-  double worst = 0;
+  CircleFit fit{0, 0, d.markCount()};
   std::vector<uint8_t> covered(72, 0);
   for (const auto& m : d.marks.marks)
     for (uint32_t k = 0; k < m.count; ++k) {
       const auto& p = d.marks.point(m, k);
       const double dx = p[0] - centre.x, dy = p[1] - centre.y, rr = std::hypot(dx, dy);
-      worst = std::max(worst, std::abs(rr - radius) / radius);
+      fit.worst = std::max(fit.worst, std::abs(rr - radius) / radius);
       covered[size_t(std::floor((std::atan2(dy, dx) + M_PI) / (2 * M_PI) * 72.0)) % 72] = 1;
     }
-  size_t n = 0;
-  for (uint8_t c : covered) n += c;
-  std::printf("sphere contour: worst distance from the silhouette circle %.1f%% of the radius, %zu of 72 5-degree arcs covered\n",
-              100 * worst, n);
-  ASSERT_GT(d.markCount(), 10u);
-  EXPECT_LT(worst, 0.06) << "every contour point near the silhouette circle";
-  EXPECT_GE(n, 68u) << "the circle is drawn nearly all round";
+  for (uint8_t c : covered) fit.arcs += c;
+  return fit;
+}
+
+}  // namespace
+
+TEST(Contours, ASphereSeenOrthographicallyIsOutlinedByItsSilhouetteCircle) {
+  const CircleFit all = sphereContour(""), spaced = sphereContour("spacing = 0.01\n");
+  std::printf("sphere contour: worst distance from the silhouette circle %.1f%% of the radius, %zu of 72 5-degree arcs "
+              "covered, %zu strokes; with spacing 0.01: %.1f%%, %zu arcs, %zu strokes\n",
+              100 * all.worst, all.arcs, all.marks, 100 * spaced.worst, spaced.arcs, spaced.marks);
+  ASSERT_GT(all.marks, 10u);
+  EXPECT_LT(all.worst, 0.06) << "every contour point near the silhouette circle";
+  EXPECT_GE(all.arcs, 68u) << "the circle is drawn nearly all round";
+  EXPECT_LT(spaced.marks, all.marks / 3) << "spacing drops the overlapping pieces";
+  EXPECT_GE(spaced.arcs, 68u) << "and keeps the circle";
+  EXPECT_LT(spaced.worst, 0.06);
 }
 
 namespace {

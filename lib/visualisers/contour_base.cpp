@@ -1,10 +1,12 @@
 #include "visualisers/contour_base.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/parallel.h"
 #include "visualisers/hatch_strokes.h"
 #include "curvature/curvature.h"
+#include "hatching/even_spacing.h"
 #include "volume/volume.h"
 
 namespace vf {
@@ -16,10 +18,12 @@ ContourBase::ContourBase(Params& p, const BuildContext& c, HatchSettings::Direct
   settings_.length = p.getDouble("length", 0.005, "segment length in window units (Table 6.2: 0.005)");
   width_ = MarkSize::read(p, "width", "0.5 pt", "line width: points, \"N mm\", \"N pt\" or \"N spacing\"");
   settings_.reproject = p.getBool("reproject", true, "pull every traced point back onto the iso-surface");
+  spacing_ = p.getDouble("spacing", 0.0, "drop contour pieces starting closer than this (window units) to a drawn one and cut them within half of it: fewer overlapping strokes; 0 = every piece");
   if (c.documenting) return;
   if (!(threshold_ > 0 && threshold_ <= 100)) p.fail("threshold", "'threshold' must be in (0, 100]");
   if (settings_.segments < 1 || settings_.segments > 1000) p.fail("segments", "'segments' must be 1..1000");
   if (!(settings_.length > 0 && settings_.length < 1)) p.fail("length", "'length' must be in (0, 1) window units");
+  if (!(spacing_ >= 0 && spacing_ < 1)) p.fail("spacing", "'spacing' must be in [0, 1) window units");
 }
 
 void ContourBase::draw(const SwarmInView& in, MarkList& out) const {
@@ -62,6 +66,19 @@ void ContourBase::draw(const SwarmInView& in, MarkList& out) const {
   parallelFor(starts.size(), threads, [&](size_t b, size_t e) {
     for (size_t k = b; k < e; ++k) traced[k] = tracer.trace(starts[k], false);
   });
+  if (spacing_ > 0) {
+    // Pieces nearest the silhouette first, so the ones kept lie on it.
+    std::vector<size_t> order(starts.size());
+    std::vector<double> ne(starts.size());
+    for (size_t k = 0; k < starts.size(); ++k) {
+      order[k] = k;
+      const Vec3d p(s.position[starts[k]]);
+      ne[k] = Vec3d(s.normal[starts[k]]).dot(cam.toEye(p));
+    }
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return ne[a] != ne[b] ? ne[a] < ne[b] : a < b; });
+    EvenSpacing even(spacing_);
+    for (size_t k : order) even.accept(traced[k]);
+  }
   auto shown = [&](int32_t fly) { return fly >= 0 && (!in.filtered() || in.visible(size_t(fly))); };
   const float width = float(width_.points(in));
   std::vector<PagePoint> line;

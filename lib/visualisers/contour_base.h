@@ -27,6 +27,7 @@ class ContourBase : public Visualiser {
   HatchSettings::Direction direction_;
   HatchSettings settings_;
   double threshold_ = 0.4;
+  double spacing_ = 0.0;
   MarkSize width_;
 };
 
