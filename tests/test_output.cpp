@@ -17,6 +17,7 @@
 
 #include "core/file_io.h"
 #include "scene/runner.h"
+#include "scene_support.h"
 #include "test_support.h"
 #include "writers/writer.h"
 
@@ -26,19 +27,10 @@ namespace {
 
 const double kPt = 72.0 / 25.4;  // points per millimetre
 
-struct Ran {
-  Scene scene;
-  Volume volume;
-};
+using Ran = test::RanScene;
 
 Ran runScene(const std::string& text, int threads = 2) {
-  Scene s = parseSceneText(text, "out.toml", "");
-  Progress quiet(true);
-  Volume v = loadSceneVolume(s, quiet);
-  RunOptions opt;
-  opt.threads = threads;
-  runScripts(s, v, opt, quiet);
-  return {std::move(s), std::move(v)};
+  return test::runSceneText(text, threads, Backend::Auto, "out.toml");
 }
 
 Drawing render(const Ran& r, int threads = 2) {

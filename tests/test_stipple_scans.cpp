@@ -9,6 +9,7 @@
 #include "core/file_io.h"
 #include "core/progress.h"
 #include "scene/runner.h"
+#include "scene_support.h"
 #include "test_support.h"
 #include "visualisers/stipple_shading.h"
 #include "writers/writer.h"
@@ -17,10 +18,7 @@ using namespace vf;
 
 namespace {
 
-struct Ran {
-  Scene scene;
-  Volume volume;
-};
+using Ran = test::RanScene;
 
 std::string bonsaiScene(const std::string& file, const std::string& visualiser) {
   return "seed = 4\n[volume]\nfile = \"" + file +
@@ -31,15 +29,7 @@ std::string bonsaiScene(const std::string& file, const std::string& visualiser) 
          "[swarm.visualiser]\n" + visualiser + "\n";
 }
 
-Ran run(const std::string& text) {
-  Scene s = parseSceneText(text, "bonsai.toml", "");
-  Progress quiet(true);
-  Volume v = loadSceneVolume(s, quiet);
-  RunOptions opt;
-  opt.threads = 2;
-  runScripts(s, v, opt, quiet);
-  return {std::move(s), std::move(v)};
-}
+Ran run(const std::string& text) { return test::runSceneText(text, 2, Backend::Auto, "bonsai.toml"); }
 
 // The light of every fly the view sees.
 std::vector<double> seenLight(const Ran& r, const View& view, const ViewVisibility& seen) {

@@ -8,6 +8,7 @@
 
 #include "core/file_io.h"
 #include "scene/runner.h"
+#include "scene_support.h"
 #include "test_support.h"
 #include "visibility/agreement.h"
 #include "visibility/ray_truth.h"
@@ -57,19 +58,10 @@ type = "Dots"
 )";
 }
 
-struct Ran {
-  Scene scene;
-  Volume volume;
-};
+using Ran = test::RanScene;
 
 Ran runScene(const std::string& text, int threads = 2) {
-  Scene s = parseSceneText(text, "head.toml", "");
-  Progress quiet(true);
-  Volume v = loadSceneVolume(s, quiet);
-  RunOptions opt;
-  opt.threads = threads;
-  runScripts(s, v, opt, quiet);
-  return {std::move(s), std::move(v)};
+  return test::runSceneText(text, threads, Backend::Auto, "head.toml");
 }
 
 double seenFraction(const std::vector<uint8_t>& labels) {
