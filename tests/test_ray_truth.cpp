@@ -703,13 +703,13 @@ TEST(RayTruthHybrid, Sweep) {
       std::printf("%s absent from %s: its sweep is skipped\n", s.file, VF_SHARED_DATA);
       continue;
     }
-    const Volume v(loadVoxelData(path, ""));
+    const Volume v(loadVoxelData(path));
     check(s.file, v, v.toNormalised(s.isoRaw));
   }
 }
 
 void timeScan(const std::string& path, double isoRaw) {
-  const Volume v(loadVoxelData(path, ""));
+  const Volume v(loadVoxelData(path));
   const double iso = v.toNormalised(isoRaw);
   SurfacePoints sp = surfacePoints(v, iso, 320000, 13);
   ASSERT_GE(sp.position.size(), 250000u);

@@ -26,7 +26,7 @@ struct InfoArgs {
 void runInfo(const InfoArgs& a, const Common& common) {
   Progress progress(common.quiet || a.json);
   progress.begin("load " + a.file);
-  VoxelData v = loadVoxelData(a.file, a.grid);
+  VoxelData v = loadVoxelData(a.file, LoadOptions{a.grid});
   progress.end("done");
   float lo = v.values.empty() ? 0.f : v.values[0], hi = lo;
   for (float x : v.values) { lo = std::min(lo, x); hi = std::max(hi, x); }
@@ -87,7 +87,7 @@ void addConvert(CLI::App& app, Common& common) {
     if (out->size() < 4 || out->substr(out->size() - 4) != ".vdb") badInput(*out, "output must end in .vdb");
     Progress progress(common.quiet);
     progress.begin("convert " + *in);
-    VoxelData v = loadVoxelData(*in, *grid);
+    VoxelData v = loadVoxelData(*in, LoadOptions{*grid});
     writeVdb(v, *out);
     progress.end("wrote " + *out);
   });

@@ -26,7 +26,7 @@ Volume loadSceneVolume(const Scene& scene, Progress& progress) {
     }
   } else {
     try {
-      data = loadVoxelData(scene.volume.file, scene.volume.grid);
+      data = loadVoxelData(scene.volume.file, scene.volume.loadOptions());
     } catch (const Error& e) {
       // Say which scene line asked for the file, then what is wrong with it.
       if (e.kind() != ErrorKind::BadInput) throw;

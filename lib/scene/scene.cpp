@@ -31,6 +31,9 @@ void parseVolume(Scene& s, const toml::table* t) {
   Params p(t, s.file, "[volume]");
   std::string file = p.getString("file", "", "volume file (.vdb .nrrd .nhdr .mha .mhd .vti .nii .nii.gz .desc)");
   s.volume.grid = p.getString("grid", "", "grid name inside a .vdb file");
+  s.volume.series = p.getString("series", "", "DICOM series: SeriesInstanceUID or 1-based index");
+  s.volume.allowOutsideData =
+      p.getBool("allow_outside_data", false, "let a header name a data file outside its own folder");
   s.volume.phantom = p.getString("phantom", "", "synthetic volume: head, sphere, cylinder, torus");
   s.volume.phantomSize = int(p.getInt("size", 128, "phantom resolution (voxels per side)"));
   s.volume.location = p.location(t && t->contains("file") ? "file" : "phantom");

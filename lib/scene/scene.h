@@ -17,6 +17,7 @@
 #include "view/view.h"
 #include "visibility/visibility.h"
 #include "visualisers/visualiser.h"
+#include "volume/loaders/loaders.h"
 
 namespace vf {
 
@@ -25,9 +26,12 @@ class Volume;
 struct VolumeSpec {
   std::string file;     // resolved against the scene's folder; empty for a phantom
   std::string grid;     // .vdb grid name
+  std::string series;   // DICOM series (UID or 1-based index)
+  bool allowOutsideData = false;  // header data files outside the header's folder
   std::string phantom;  // head, sphere, cylinder, torus
   int phantomSize = 128;
   std::string location;  // file:line of [volume]
+  LoadOptions loadOptions() const { return {grid, series, allowOutsideData}; }
 };
 
 struct OutputSpec {

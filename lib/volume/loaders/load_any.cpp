@@ -12,7 +12,8 @@ bool endsWith(const std::string& s, const std::string& suffix) {
 }
 }  // namespace
 
-VoxelData loadVoxelData(const std::string& path, const std::string& gridName) {
+VoxelData loadVoxelData(const std::string& path, const LoadOptions& options) {
+  const std::string& gridName = options.grid;
   std::string lower = path;
   std::transform(lower.begin(), lower.end(), lower.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
@@ -28,6 +29,7 @@ VoxelData loadVoxelData(const std::string& path, const std::string& gridName) {
                    ".nii, .nii.gz or .desc)");
   if (!gridName.empty() && !endsWith(lower, ".vdb"))
     badInput(path, "a grid name is only meaningful for .vdb files");
+  if (!options.series.empty()) badInput(path, "a series is only meaningful for DICOM input");
   v.source = path;
   finaliseRanges(v);
   return v;

@@ -16,7 +16,16 @@ VoxelData loadDesc(const std::string& path);       // .desc + headerless raw
 // First float grid, or the grid named `gridName` when not empty.
 VoxelData loadVdb(const std::string& path, const std::string& gridName);
 
+// What a caller can ask of a loader beyond the path; each field only matters
+// to the formats that have the notion (a grid name for .vdb, a series for a
+// DICOM folder) and is an error for the others.
+struct LoadOptions {
+  std::string grid;     // .vdb grid name; empty: the first float grid
+  std::string series;   // DICOM SeriesInstanceUID or 1-based index; empty: the only series
+  bool allowOutsideData = false;  // header-referenced data files outside the header's folder
+};
+
 // Chooses the loader from the file name's extension.
-VoxelData loadVoxelData(const std::string& path, const std::string& gridName = "");
+VoxelData loadVoxelData(const std::string& path, const LoadOptions& options = {});
 
 }  // namespace vf
