@@ -2,10 +2,13 @@
 // one path per dot, outputs are reproducible, and bad input exits 2 with one
 // line naming the file and writes nothing.
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <regex>
+
+#include <nlohmann/json.hpp>
 
 #include "core/file_io.h"
 #include "scene/runner.h"
@@ -109,9 +112,14 @@ TEST(Cli, PhantomConvertInfoRoundTrip) {
   ASSERT_EQ(run("phantom -q --shape torus --size 32 -o " + dir + "/t.vdb").code, 0);
   Result r = run("info --json " + dir + "/t.vdb");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.out.find("\"dims\": [32, 32, 32]"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("\"type\": \"uint8\""), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("\"suggested_iso\": [{"), std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["dims"], nlohmann::json({32, 32, 32})) << r.out;
+  EXPECT_EQ(j["type"], "uint8") << r.out;
+  EXPECT_EQ(j["space"], "LPS") << r.out;
+  ASSERT_FALSE(j["suggested_iso"].empty()) << r.out;
+  for (const char* key : {"raw", "normalised", "percent", "separates"})
+    EXPECT_TRUE(j["suggested_iso"][0].contains(key)) << key;
+  EXPECT_EQ(j["histogram"]["counts"].size(), 256u);
 }
 
 TEST(Cli, EveryFormatsBadInputExitsTwoAndConvertWritesNothing) {
@@ -152,7 +160,7 @@ TEST(Cli, StatsAndBenchReportTheirFields) {
   Result st = run("stats --json --each-step " + std::string(VF_SOURCE_DIR) + "/samples/sphere-floaters.toml");
   ASSERT_EQ(st.code, 0) << st.err;
   for (const char* key : {"\"particles\"", "\"surface_error_mean\"", "\"surface_error_max\"", "\"nn_mean\"",
-                          "\"nn_cv\"", "\"energy\""})
+                          "\"nn_cv\"", "\"nn_clumps\"", "\"nn_holes\"", "\"lattice\"", "\"energy\""})
     EXPECT_NE(st.out.find(key), std::string::npos) << key << " in " << st.out;
   EXPECT_NE(st.out.find("1:InitIsoBruteforce"), std::string::npos);
   EXPECT_NE(st.out.find("2:DistributeFloaters"), std::string::npos);
@@ -192,9 +200,9 @@ TEST(Cli, CheckVisibilityReportsRowsAndAPicture) {
   EXPECT_TRUE(fs::exists(dir + "/agree-az0_el0.png"));
   EXPECT_TRUE(fs::exists(dir + "/agree-az120_el30.png"));
   // A sphere hides nothing of itself from the front: splatting and truth agree closely.
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(r.out, m, std::regex("\"f1\": ([0-9.]+)")));
-  EXPECT_GT(std::stod(m[1]), 0.95) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["rows"].size(), 2u);
+  EXPECT_GT(j["rows"][0]["f1"].get<double>(), 0.95) << r.out;
 
   Result bad = run("check-visibility -q --views 0:x " + dir + "/s.toml");
   EXPECT_EQ(bad.code, 2);
@@ -235,9 +243,7 @@ TEST(Cli, BenchStippleReportsItsFields) {
                           "\"write_svg_s\"", "\"write_pdf_s\"", "\"write_png_s\"", "\"svg_mb\"", "\"svg_bytes_per_dot\""})
     EXPECT_EQ(countOf(b.out, key), 2u) << key << " in " << b.out;
   // A lit sphere seen from outside gets dots where it turns away from the light.
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(b.out, m, std::regex("\"dots\": ([0-9]+)")));
-  EXPECT_GT(std::stoul(m[1]), 0u) << b.out;
+  EXPECT_GT(nlohmann::json::parse(b.out)["rows"][0]["dots"].get<size_t>(), 0u) << b.out;
   EXPECT_EQ(run("bench stipple -q --volume " + dir + "/missing.vti").code, 2);
   EXPECT_EQ(run("bench stipple -q --resolution 8 --volume " + dir + "/s.vdb").code, 2);
 }
@@ -256,4 +262,160 @@ TEST(Cli, BenchHatchingAndContoursReportTheirFields) {
                           "\"distribute_links25_s\""})
     EXPECT_EQ(countOf(c.out, key), 1u) << key << " in " << c.out;
   EXPECT_EQ(run("bench contours -q --volume " + dir + "/missing.vti").code, 2);
+}
+
+// Section 4 of issue 10, as a new user meets it.
+TEST(Cli, MisspeltCommandIsNamedWithTheNearestOne) {
+  Result r = run("rendr x.toml");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("volumeflies: error: unknown command 'rendr' (did you mean render?)"), std::string::npos) << r.err;
+  EXPECT_EQ(countOf(r.err, "\n"), 1u) << r.err;
+  // CLI11's own errors carry the tool's prefix and stay one line.
+  Result missing = run("render");
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_EQ(missing.err.rfind("volumeflies: error: render: ", 0), 0u) << missing.err;
+  EXPECT_EQ(countOf(missing.err, "\n"), 1u) << missing.err;
+  Result option = run("render --no-such-option x.toml");
+  EXPECT_EQ(option.code, 2);
+  EXPECT_EQ(option.err.rfind("volumeflies: error:", 0), 0u) << option.err;
+}
+
+namespace {
+std::string sphereScene(const std::string& script, const std::string& swarmKeys = "") {
+  return "[volume]\nphantom = \"sphere\"\nsize = 32\n[output]\nfiles = [\"out.svg\"]\n[[swarm]]\nname = \"ball\"\n" +
+         swarmKeys + script + "[swarm.visualiser]\ntype = \"Dots\"\n";
+}
+}  // namespace
+
+TEST(Cli, ZeroFliesIsAnErrorUnlessTheSceneAllowsIt) {
+  std::string dir = test::scratchDir();
+  const std::string script = "[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 127.5\nstep = 2\n";
+  test::writeText(dir + "/empty.toml", sphereScene(script));
+  Result r = run("render -q " + dir + "/empty.toml --out " + dir + "/out");
+  EXPECT_EQ(r.code, 2) << r.err;
+  for (const char* f : {"empty.toml:7", "swarm \"ball\"", "no flies", "iso-value 127.5 raw", "data range 0..",
+                        "step 2", "allow_empty"})
+    EXPECT_NE(r.err.find(f), std::string::npos) << f << " in " << r.err;
+  EXPECT_EQ(countOf(r.err, "\n"), 1u) << r.err;
+  EXPECT_TRUE(filesIn(dir + "/out").empty());
+  test::writeText(dir + "/allowed.toml", sphereScene(script, "allow_empty = true\n"));
+  Result ok = run("render -q " + dir + "/allowed.toml --out " + dir + "/out");
+  EXPECT_EQ(ok.code, 0) << ok.err;
+  EXPECT_TRUE(fs::exists(dir + "/out/out.svg"));
+}
+
+TEST(Cli, IsoAtTheEndOfTheRangeSaysSoOnce) {
+  std::string dir = test::scratchDir();
+  // The sphere phantom spans 0..255 exactly.
+  test::writeText(dir + "/top.toml", sphereScene("[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 255\n"));
+  Result r = run("render -q " + dir + "/top.toml --out " + dir + "/out");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("iso-value 255 raw is the data's maximum"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("(raw 255)"), std::string::npos) << "repeats itself: " << r.err;
+  EXPECT_EQ(r.err.find("outside"), std::string::npos) << r.err;
+  test::writeText(dir + "/pct.toml", sphereScene("[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 46.67%\n"));
+  Result p = run("render -q " + dir + "/pct.toml --out " + dir + "/out");
+  EXPECT_EQ(p.code, 2);
+  EXPECT_NE(p.err.find("pct.toml:10"), std::string::npos) << p.err;
+  EXPECT_NE(p.err.find("iso = \"46.67%\""), std::string::npos) << p.err;
+}
+
+TEST(Cli, TinyStepIsRefusedWithTheStepThatFits) {
+  std::string dir = test::scratchDir();
+  test::writeText(dir + "/tiny.toml",
+                  sphereScene("[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 127.5\nstep = 0.0005\n"));
+  const auto start = std::chrono::steady_clock::now();
+  Result r = run("render -q --max-particles 100000 " + dir + "/tiny.toml --out " + dir + "/out");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(r.code, 2) << r.err;
+  for (const char* f : {"tiny.toml:11", "'step' 0.0005", "flies", "--max-particles", "or larger would fit"})
+    EXPECT_NE(r.err.find(f), std::string::npos) << f << " in " << r.err;
+  EXPECT_LT(seconds, 20.0) << "refused before the work, not after";
+  EXPECT_TRUE(filesIn(dir + "/out").empty());
+  // The suggested step does fit.
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.err, m, std::regex("step ([0-9.e-]+) or larger would fit"))) << r.err;
+  test::writeText(dir + "/fits.toml", sphereScene("[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 127.5\nstep = " +
+                                                  m[1].str() + "\n"));
+  Result fits = run("stats -q --json --max-particles 100000 " + dir + "/fits.toml");
+  ASSERT_EQ(fits.code, 0) << fits.err;
+  const size_t made = nlohmann::json::parse(fits.out)[0]["particles"].get<size_t>();
+  EXPECT_LE(made, 100000u);
+  EXPECT_GT(made, 50000u) << "the estimate is close, not wildly cautious";
+  // Memory is checked the same way.
+  Result mem = run("render -q --max-memory 20M " + dir + "/fits.toml --out " + dir + "/out");
+  EXPECT_EQ(mem.code, 2);
+  EXPECT_NE(mem.err.find("--max-memory limit of 20 MiB"), std::string::npos) << mem.err;
+  EXPECT_EQ(run("render -q --max-memory lots " + dir + "/fits.toml").code, 2);
+}
+
+TEST(Cli, CountParametersAreBoundedAndListed) {
+  std::string dir = test::scratchDir();
+  test::writeText(dir + "/forever.toml",
+                  sphereScene("[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 127.5\nstep = 0.05\n"
+                              "[[swarm.script]]\ntype = \"DistributeRandom\"\nsteps = 4294967295\n"));
+  Result r = run("render -q " + dir + "/forever.toml --out " + dir + "/out");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("'steps' must be 1..100000, got 4294967295"), std::string::npos) << r.err;
+  Result list = run("list");
+  ASSERT_EQ(list.code, 0);
+  std::smatch m;
+  EXPECT_TRUE(std::regex_search(list.out, m, std::regex("steps +integer +default 25 +range 1\\.\\.100000;")))
+      << list.out;
+}
+
+TEST(Cli, AnOutputNeverReplacesAnInput) {
+  std::string dir = test::scratchDir();
+  ASSERT_EQ(run("phantom -q --shape sphere --size 24 -o " + dir + "/a.vdb").code, 0);
+  const auto before = readFileBytes(dir + "/a.vdb");
+  Result r = run("convert " + dir + "/a.vdb " + dir + "/a.vdb");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("is the input"), std::string::npos) << r.err;
+  Result dots = run("convert " + dir + "/a.vdb " + dir + "/./a.vdb");
+  EXPECT_EQ(dots.code, 2) << "the same file by another spelling";
+  fs::create_symlink(dir + "/a.vdb", dir + "/link.vdb");
+  EXPECT_EQ(run("convert " + dir + "/a.vdb " + dir + "/link.vdb").code, 2) << "the same file through a link";
+  EXPECT_EQ(readFileBytes(dir + "/a.vdb"), before);
+  // A render whose output is (a link to) its own scene file.
+  test::writeText(dir + "/s.toml", sphereScene("[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 127.5\nstep = 0.05\n"));
+  const std::string sceneText = readFileText(dir + "/s.toml");
+  fs::create_directories(dir + "/out");
+  fs::create_symlink(dir + "/s.toml", dir + "/out/out.svg");
+  Result over = run("render -q " + dir + "/s.toml --out " + dir + "/out");
+  EXPECT_EQ(over.code, 2);
+  EXPECT_NE(over.err.find("is the input"), std::string::npos) << over.err;
+  EXPECT_EQ(readFileText(dir + "/s.toml"), sceneText);
+}
+
+TEST(Cli, WritingThroughASymbolicLinkKeepsTheLink) {
+  std::string dir = test::scratchDir();
+  test::writeText(dir + "/s.toml", sphereScene("[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 127.5\nstep = 0.05\n"));
+  fs::create_directories(dir + "/out");
+  fs::create_directories(dir + "/real");
+  test::writeText(dir + "/real/picture.svg", "old");
+  fs::create_symlink("../real/picture.svg", dir + "/out/out.svg");  // relative to the link's folder
+  Result r = run("render -q " + dir + "/s.toml --out " + dir + "/out");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::is_symlink(dir + "/out/out.svg"));
+  const std::string svg = readFileText(dir + "/real/picture.svg");
+  EXPECT_NE(svg.find("<svg"), std::string::npos);
+  for (const auto& name : filesIn(dir + "/real")) EXPECT_EQ(name, "picture.svg") << "no temporary file left";
+}
+
+TEST(Cli, TinyStepOnARealScanIsRefusedAtOnceAndInfoNamesItsFrame) {
+  VF_REQUIRE_SHARED(lidc, "LIDC2.mha");
+  const std::string dir = test::scratchDir();
+  const std::string scene = std::string(VF_SOURCE_DIR) + "/samples/lidc2-skin-bone.toml";
+  const auto start = std::chrono::steady_clock::now();
+  Result r = run("render -q --max-memory 4G " + scene + " --set swarm.1.script.1.step=0.0005 --out " + dir);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(r.code, 2) << r.err;
+  for (const char* f : {"swarm \"skin\"", "'step' 0.0005", "flies", "--max-memory limit of 4.0 GiB", "or larger would fit"})
+    EXPECT_NE(r.err.find(f), std::string::npos) << f << " in " << r.err;
+  EXPECT_LT(seconds, 10.0) << "estimated, not run (the run took 135 s and 3 GB)";
+  EXPECT_TRUE(filesIn(dir).empty());
+  Result info = run("info " + lidc);
+  ASSERT_EQ(info.code, 0) << info.err;
+  EXPECT_NE(info.out.find("frame:     LPS"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("LPS dir:   [1 0 0] [0 -1 0] [0 0 -1]"), std::string::npos) << info.out;
 }

@@ -188,6 +188,77 @@ TEST(Histogram, SuggestsHeadIsoValuesAtTissueBoundaries) {
   for (size_t i = 1; i < iso.size(); ++i) EXPECT_GT(iso[i] - iso[i - 1], 5.0) << join(iso);
 }
 
+// A T1-like MRI head: background exactly 0, then a bright scalp (fat),
+// dark skull and fluid, and the brain; partial volume at every boundary
+// and noise inside the head only (scanners mask the air to 0).
+VoxelData mriHead(int n) {
+  VoxelData v;
+  v.dims = {size_t(n), size_t(n), size_t(n)};
+  v.type = ScalarType::UInt8;
+  v.values.resize(v.voxelCount());
+  const double c = 0.5 * (n - 1), R = 0.45 * n;
+  // Shells from the outside in: (outer radius, value).
+  const std::vector<std::pair<double, double>> shells = {{R, 170}, {R - 3, 25}, {R - 6, 40}, {R - 8, 110}};
+  uint64_t state = 12345;
+  auto noise = [&] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return (double((state >> 11) & 0xffff) / 65535.0 - 0.5) * 12.0;
+  };
+  for (int z = 0; z < n; ++z)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        const double r = std::sqrt((x - c) * (x - c) + (y - c) * (y - c) + (z - c) * (z - c));
+        double value = 0;
+        // Each shell's value blended over one voxel at its outer edge.
+        for (const auto& [outer, inside] : shells) {
+          const double w = std::clamp(outer - r + 0.5, 0.0, 1.0);
+          value = value * (1 - w) + inside * w;
+        }
+        if (value > 0.5) value = std::clamp(value + noise(), 1.0, 255.0);
+        v.values[(size_t(z) * n + y) * n + x] = float(std::round(value));
+      }
+  return v;
+}
+
+TEST(Histogram, SuggestsTheSkinOfAnMriHeadWithAnExactZeroBackground) {
+  const VoxelData head = mriHead(96);
+  const Histogram h = histogramOf(head);
+  const double bg = backgroundThreshold(h);
+  // Below the darkest tissue (skull ~25, fluid ~40), above the background.
+  ASSERT_TRUE(std::isfinite(bg));
+  EXPECT_GT(bg, 0.5);
+  EXPECT_LT(bg, 19.0);
+  // It gives the scalp: every voxel of the head (skull and fluid too) lies
+  // above it, every background voxel below, so its surface is the outer one.
+  const int n = 96;
+  const double c = 0.5 * (n - 1), R = 0.45 * n;
+  size_t wrong = 0;
+  for (int z = 0; z < n; ++z)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        const double r = std::sqrt((x - c) * (x - c) + (y - c) * (y - c) + (z - c) * (z - c));
+        const float value = head.values[(size_t(z) * n + y) * n + x];
+        if ((r < R - 1 && value <= bg) || (r > R + 1 && value > bg)) ++wrong;
+      }
+  EXPECT_EQ(wrong, 0u);
+  const std::vector<IsoSuggestion> iso = describeIsoSuggestions(h);
+  ASSERT_FALSE(iso.empty());
+  EXPECT_EQ(iso.front().value, bg);
+  EXPECT_NE(iso.front().separates.find("background"), std::string::npos) << iso.front().separates;
+  for (const auto& s : iso) EXPECT_FALSE(s.separates.empty()) << s.value;
+  // The other suggestions say which tissues they split.
+  bool valleyOrOtsu = false;
+  for (size_t i = 1; i < iso.size(); ++i)
+    valleyOrOtsu = valleyOrOtsu || iso[i].separates.find("valley") == 0 || iso[i].separates.find("Otsu") == 0;
+  EXPECT_TRUE(valleyOrOtsu);
+}
+
+TEST(Histogram, NoBackgroundThresholdWithoutAConstantBackground) {
+  // The CT head phantom's air is noisy, not one value.
+  EXPECT_FALSE(std::isfinite(backgroundThreshold(histogramOf(makePhantom(PhantomShape::Head, 64)))));
+  EXPECT_FALSE(std::isfinite(backgroundThreshold(modes({{40, 6, 60000}, {120, 8, 30000}}, 20.0))));
+}
+
 // Every line fits `width`; returns the number of lines.
 size_t expectFits(const std::string& text, int width) {
   std::istringstream in(text);

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <set>
 #include <string>
 #include <vector>
@@ -19,6 +20,8 @@
 #include "scene/runner.h"
 #include "scene_support.h"
 #include "test_support.h"
+#include "volume/loaders/loaders.h"
+#include "volume/vdb_writer.h"
 #include "writers/writer.h"
 
 using namespace vf;
@@ -743,4 +746,106 @@ TEST(Output, ValidLightSettingsParse) {
   ASSERT_EQ(v.light.sources.size(), 1u);
   EXPECT_FALSE(v.light.sources[0].atEye);
   EXPECT_NEAR((v.light.sources[0].direction - v.camera.right()).length(), 0.0, 1e-12);
+}
+
+// ---------------------------------------------------------------- orientation
+// issue 10 §4: `convert` must keep the patient frame. A marker volume (an
+// asymmetric blob) in a RAS NIfTI and a RAS NRRD, read directly and after
+// conversion to .vdb, puts the marker at the same LPS position and renders
+// the same picture.
+namespace {
+
+constexpr int kMx = 12, kMy = 10, kMz = 8;
+
+std::vector<uint8_t> markerVoxels() {
+  std::vector<uint8_t> v(size_t(kMx * kMy * kMz), 0);
+  for (int z = 4; z <= 6; ++z)
+    for (int y = 6; y <= 8; ++y)
+      for (int x = 1; x <= 3; ++x) v[size_t((z * kMy + y) * kMx + x)] = 200;
+  return v;
+}
+
+std::string writeMarkerNifti(const std::string& dir) {
+  std::vector<uint8_t> b(352, 0);
+  auto put = [&](size_t at, auto value) { std::memcpy(&b[at], &value, sizeof value); };
+  put(0, int32_t(348));
+  const int16_t dim[8] = {3, kMx, kMy, kMz, 1, 1, 1, 1};
+  for (int i = 0; i < 8; ++i) put(40 + 2 * size_t(i), dim[i]);
+  put(70, int16_t(2));  // DT_UINT8
+  put(72, int16_t(8));
+  const float pixdim[8] = {1, 2, 2, 2, 1, 1, 1, 1};
+  for (int i = 0; i < 8; ++i) put(76 + 4 * size_t(i), pixdim[i]);
+  put(108, 352.0f);
+  put(254, int16_t(1));  // sform_code: scanner (RAS)
+  const float srow[3][4] = {{2, 0, 0, -10}, {0, 2, 0, 5}, {0, 0, 2, 3}};
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) put(280 + 16 * size_t(r) + 4 * size_t(c), srow[r][c]);
+  std::memcpy(&b[344], "n+1\0", 4);
+  const auto voxels = markerVoxels();
+  b.insert(b.end(), voxels.begin(), voxels.end());
+  const std::string path = dir + "/marker.nii";
+  test::writeBytes(path, b.data(), b.size());
+  return path;
+}
+
+std::string writeMarkerNrrd(const std::string& dir) {
+  const std::string header =
+      "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 12 10 8\nspace: right-anterior-superior\n"
+      "space directions: (2,0,0) (0,2,0) (0,0,2)\nspace origin: (-10,5,3)\nencoding: raw\n\n";
+  const auto voxels = markerVoxels();
+  const std::string path = dir + "/marker.nrrd";
+  test::writeText(path, header);
+  test::appendBytes(path, voxels.data(), voxels.size());
+  return path;
+}
+
+// LPS position of the marker's centre voxel (2, 7, 5).
+openvdb::math::Vec3d markerLps(const VoxelData& v) {
+  const openvdb::math::Vec3d ijk(2, 7, 5);
+  openvdb::math::Vec3d w = v.origin;
+  for (int a = 0; a < 3; ++a)
+    for (int r = 0; r < 3; ++r) w[r] += v.direction[r][a] * v.spacing[a] * ijk[a];
+  return spaceToLps(v.space) * w;
+}
+
+std::string markerScene(const std::string& file) {
+  return "[volume]\nfile = \"" + file + "\"\n[camera]\nazimuth = 30\nelevation = 10\n[output]\nfiles = [\"a.svg\"]\n"
+         "[[swarm]]\n[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 100\nstep = 0.02\n"
+         "[swarm.visualiser]\ntype = \"Dots\"\n";
+}
+
+}  // namespace
+
+TEST(Orientation, ConvertKeepsThePatientFrameOfRasFiles) {
+  const std::string dir = test::scratchDir();
+  for (const std::string& in : {writeMarkerNifti(dir), writeMarkerNrrd(dir)}) {
+    SCOPED_TRACE(in);
+    const VoxelData original = loadVoxelData(in);
+    ASSERT_EQ(original.space, "RAS");
+    // The marker sits at x = -10 + 2·2 = -6 mm RAS, i.e. 6 mm to the left.
+    const auto lps = markerLps(original);
+    EXPECT_NEAR(lps[0], 6.0, 1e-9);
+    EXPECT_NEAR(lps[1], -(5.0 + 14.0), 1e-9);
+    EXPECT_NEAR(lps[2], 13.0, 1e-9);
+    const std::string out = dir + "/converted.vdb";
+    writeVdb(original, out);
+    const VoxelData converted = loadVoxelData(out);
+    EXPECT_EQ(converted.space, "LPS");
+    const auto back = markerLps(converted);
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(back[a], lps[a], 1e-6) << "axis " << a;
+    const Volume va(loadVoxelData(in)), vb(loadVoxelData(out));
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(va.patientRotation()[r][c], vb.patientRotation()[r][c], 1e-9);
+    // The same picture from either file.
+    Ran a = test::runSceneText(markerScene(in));
+    Ran b = test::runSceneText(markerScene(out));
+    const Drawing da = renderView(a.scene, a.volume, sceneViews(a.scene, a.volume).front(), 2);
+    const Drawing db = renderView(b.scene, b.volume, sceneViews(b.scene, b.volume).front(), 2);
+    ASSERT_GT(da.dotCount(), 10u);
+    ASSERT_EQ(da.marks.points.size(), db.marks.points.size());
+    for (size_t i = 0; i < da.marks.points.size(); ++i) {
+      EXPECT_NEAR(da.marks.points[i][0], db.marks.points[i][0], 1e-4) << i;
+      EXPECT_NEAR(da.marks.points[i][1], db.marks.points[i][1], 1e-4) << i;
+    }
+  }
 }

@@ -1,7 +1,12 @@
 // The scene parser: a valid scene builds and runs; misspelt keys, missing
 // fields and bad values are errors that carry file:line.
+#include <algorithm>
+#include <cmath>
+
 #include "scene/runner.h"
+#include "scene_support.h"
 #include "test_support.h"
+#include "volume/off_surface.h"
 
 using namespace vf;
 
@@ -94,11 +99,69 @@ TEST(Scene, MissingAndInvalidFields) {
 TEST(Scene, MissingVolumeFileNamesTheSceneLineAndTheFile) {
   Scene s = parseSceneText(replace(kValid, "phantom = \"sphere\"\nsize = 32", "file = \"no/such.nrrd\""), "s.toml", "/tmp");
   Progress quiet(true);
-  test::expectBadInput([&] { loadSceneVolume(s, quiet); }, {"s.toml:3", "/tmp/no/such.nrrd", "cannot open"});
+  test::expectBadInput([&] { loadSceneVolume(s, quiet); }, {"s.toml:3", "/tmp/no/such.nrrd", "not found"});
 }
 
 TEST(Scene, DefaultSceneParses) {
   Scene s = parseSceneText(defaultSceneText(), "<default scene>", "");
   EXPECT_EQ(s.volume.phantom, "head");
   EXPECT_EQ(s.output.files.size(), 3u);
+}
+
+// issue 10 §4: on an MRI-like volume whose background is exactly 0, a
+// lattice step coarser than a voxel used to put flies inside the flat
+// background (linear interpolation along an edge that runs from the plateau
+// into tissue), where ∇F = 0 and no behaviour could move them: surface
+// errors of many voxels (inf here). Every fly must now be on the surface.
+TEST(Scene, LocationNextToAFlatZeroBackgroundStaysOnTheSurface) {
+  const std::string dir = test::scratchDir();
+  const int n = 40;
+  std::string voxels(size_t(n * n * n), '\0');
+  const double c = 0.5 * (n - 1), R = 12.0;
+  for (int z = 0; z < n; ++z)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        const double r = std::sqrt((x - c) * (x - c) + (y - c) * (y - c) + (z - c) * (z - c));
+        voxels[size_t((z * n + y) * n + x)] = char(uint8_t(std::lround(170.0 * std::clamp(R - r + 0.5, 0.0, 1.0))));
+      }
+  test::writeText(dir + "/ball.nrrd", "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 40 40 40\nencoding: raw\n\n" + voxels);
+  for (double step : {0.02, 0.06, 0.1}) {
+    SCOPED_TRACE(step);
+    test::RanScene ran = test::runSceneText("[volume]\nfile = \"" + dir + "/ball.nrrd\"\n[output]\nfiles = [\"a.svg\"]\n"
+                                            "[[swarm]]\n[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 9\nstep = " +
+                                            std::to_string(step) + "\n[swarm.visualiser]\ntype = \"Dots\"\n");
+    const Swarm& s = ran.scene.swarms[0].swarm;
+    ASSERT_GT(s.size(), 50u);
+    EXPECT_EQ(countOffSurface(s, ran.volume, s.isoNormalised, 0.25), 0u);
+    double worst = 0;
+    for (size_t i = 0; i < s.size(); ++i) {
+      const Vec3d p(s.position[i]);
+      const double g = ran.volume.gradient(p).length() * ran.volume.meanVoxelInWindow();
+      worst = std::max(worst, std::abs(ran.volume.value(p) - s.isoNormalised) / g);
+    }
+    EXPECT_LT(worst, 0.05) << "surface error in voxels";
+  }
+}
+
+TEST(Scene, OffSurfaceCountFindsFliesStrandedOnAPlateau) {
+  test::RanScene ran = test::runSceneText(
+      "[volume]\nphantom = \"sphere\"\nsize = 32\n[output]\nfiles = [\"a.svg\"]\n[[swarm]]\n[[swarm.script]]\n"
+      "type = \"InitIsoBruteforce\"\niso = 127.5\nstep = 0.05\n[swarm.visualiser]\ntype = \"Dots\"\n");
+  Swarm s = ran.scene.swarms[0].swarm;
+  EXPECT_EQ(countOffSurface(s, ran.volume, s.isoNormalised), 0u);
+  s.add(Vec3f(0.02f, 0.02f, 0.02f), Vec3f(1, 0, 0), 0.5f);  // a corner of the window, far from the sphere
+  s.add(Vec3f(0.5f, 0.5f, 0.5f), Vec3f(0, 0, 1), 0.5f);     // its centre
+  EXPECT_EQ(countOffSurface(s, ran.volume, s.isoNormalised), 2u);
+}
+
+// On the chest CT every located fly is on its surface (the sample's skin at
+// iso 12 borders air, and the scan's cut faces touch the window boundary).
+TEST(Scene, LocatedFliesOfARealScanAreAllOnTheSurface) {
+  VF_REQUIRE_SHARED(lidc, "LIDC2.mha");
+  test::RanScene ran = test::runSceneText("[volume]\nfile = \"" + lidc + "\"\n[output]\nfiles = [\"a.svg\"]\n"
+                                          "[[swarm]]\n[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 12\n"
+                                          "step = 0.005\n[swarm.visualiser]\ntype = \"Dots\"\n");
+  const Swarm& s = ran.scene.swarms[0].swarm;
+  ASSERT_GT(s.size(), 500000u);
+  EXPECT_EQ(countOffSurface(s, ran.volume, s.isoNormalised, 1.0), 0u);
 }

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -18,7 +19,7 @@
 #include "core/error.h"
 #include "core/parallel.h"
 #include "bench_support.h"
-#include "json.h"
+#include "json_output.h"
 #include "behaviours/behaviour.h"
 #include "volume/loaders/loaders.h"
 
@@ -79,20 +80,19 @@ void runBench(const BenchArgs& a, const Common& common) {
   }
   auto ratio = [](double ref, double ocl) { return ocl > 0 && ref > 0 ? ref / ocl : 0.0; };
   if (a.json) {
-    std::printf("{\"volume\": %s, \"iso\": %s, \"runs\": %d, \"threads\": %d, \"device\": %s, \"rows\": [\n",
-                jsonString(file).c_str(), jsonString(a.iso).c_str(), a.runs, ctx.threads,
-                jsonString(dev->description()).c_str());
-    for (size_t i = 0; i < rows.size(); ++i) {
-      const Row& r = rows[i];
-      std::printf("  {\"dx\": %s, \"particles\": %.0f, \"locate_s\": %s, \"floaters25_s\": %s, \"random25_s\": %s, "
-                  "\"floaters25_ref_s\": %s, \"random25_ref_s\": %s, \"ref_ratio\": %s, \"ref_ratio_random\": %s, "
-                  "\"peak_mb\": %s}%s\n",
-                  jsonNumber(r.dx).c_str(), r.particles, jsonNumber(r.locate).c_str(), jsonNumber(r.floaters).c_str(),
-                  jsonNumber(r.random).c_str(), jsonNumber(r.floatersRef).c_str(), jsonNumber(r.randomRef).c_str(),
-                  jsonNumber(ratio(r.floatersRef, r.floaters)).c_str(), jsonNumber(ratio(r.randomRef, r.random)).c_str(),
-                  jsonNumber(r.peak).c_str(), i + 1 < rows.size() ? "," : "");
-    }
-    std::printf("]}\n");
+    Json j;
+    j["volume"] = file;
+    j["iso"] = a.iso;
+    j["runs"] = a.runs;
+    j["threads"] = ctx.threads;
+    j["device"] = dev->description();
+    j["rows"] = Json::array();
+    for (const Row& r : rows)
+      j["rows"].push_back({{"dx", r.dx}, {"particles", std::llround(r.particles)}, {"locate_s", r.locate},
+                           {"floaters25_s", r.floaters}, {"random25_s", r.random}, {"floaters25_ref_s", r.floatersRef},
+                           {"random25_ref_s", r.randomRef}, {"ref_ratio", ratio(r.floatersRef, r.floaters)},
+                           {"ref_ratio_random", ratio(r.randomRef, r.random)}, {"peak_mb", r.peak}});
+    std::printf("%s\n", jsonText(j).c_str());
     return;
   }
   std::printf("volume %s, iso %s, median of %d runs, %d threads, OpenCL device %s\n", file.c_str(), a.iso.c_str(),
@@ -127,6 +127,7 @@ void addBench(CLI::App& app, Common& common) {
   addSmoothingBench(bench, common);
   addHatchingBench(bench, common);
   addContourBench(bench, common);
+  for (CLI::App* sub : bench->get_subcommands({})) addLimitOptions(sub);
 }
 
 }  // namespace vf::cli

@@ -12,7 +12,7 @@
 
 #include "bench_support.h"
 #include "core/parallel.h"
-#include "json.h"
+#include "json_output.h"
 #include "scene/scene.h"
 #include "visibility/visibility.h"
 #include "visualisers/visualiser.h"
@@ -89,19 +89,18 @@ void runContourBench(const ContourBenchArgs& a, const Common& common) {
     progress.end(std::to_string(r.particles) + " flies, " + std::to_string(r.visible) + " seen");
   }
   if (a.json) {
-    std::printf("{\"volume\": %s, \"iso\": %s, \"runs\": %d, \"threads\": %d, \"rows\": [\n", jsonString(file).c_str(),
-                jsonString(a.iso).c_str(), a.runs, ctx.threads);
-    for (size_t i = 0; i < rows.size(); ++i) {
-      const Row& r = rows[i];
-      std::printf("  {\"dx\": %s, \"particles\": %zu, \"visible\": %zu, \"contour_curvature_s\": %s, "
-                  "\"contour_isodepth_s\": %s, \"curvature_marks\": %zu, \"isodepth_marks\": %zu, \"links_s\": %s, "
-                  "\"distribute_links25_s\": %s, \"peak_mb\": %s}%s\n",
-                  jsonNumber(r.dx).c_str(), r.particles, r.visible, jsonNumber(r.curvature).c_str(),
-                  jsonNumber(r.isodepth).c_str(), r.curvatureMarks, r.isodepthMarks, jsonNumber(r.links).c_str(),
-                  jsonNumber(r.distribute).c_str(), jsonNumber(r.peak).c_str(),
-                  i + 1 < rows.size() ? "," : "");
-    }
-    std::printf("]}\n");
+    Json j;
+    j["volume"] = file;
+    j["iso"] = a.iso;
+    j["runs"] = a.runs;
+    j["threads"] = ctx.threads;
+    j["rows"] = Json::array();
+    for (const Row& r : rows)
+      j["rows"].push_back({{"dx", r.dx}, {"particles", r.particles}, {"visible", r.visible},
+                           {"contour_curvature_s", r.curvature}, {"contour_isodepth_s", r.isodepth},
+                           {"curvature_marks", r.curvatureMarks}, {"isodepth_marks", r.isodepthMarks},
+                           {"links_s", r.links}, {"distribute_links25_s", r.distribute}, {"peak_mb", r.peak}});
+    std::printf("%s\n", jsonText(j).c_str());
     return;
   }
   std::printf("volume %s, iso %s, one view (azimuth 180, elevation 20), threshold 0.4, 10 segments of 0.005, median of "

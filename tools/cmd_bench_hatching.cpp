@@ -13,7 +13,7 @@
 #include "bench_support.h"
 #include "core/parallel.h"
 #include "drawing/compose.h"
-#include "json.h"
+#include "json_output.h"
 #include "scene/scene.h"
 #include "visibility/visibility.h"
 #include "visualisers/visualiser.h"
@@ -102,19 +102,19 @@ void runHatchBench(const HatchBenchArgs& a, const Common& common) {
     progress.end(std::to_string(r.particles) + " flies, " + std::to_string(r.visible) + " seen");
   }
   if (a.json) {
-    std::printf("{\"volume\": %s, \"iso\": %s, \"scale\": %s, \"runs\": %d, \"threads\": %d, \"rows\": [\n",
-                jsonString(file).c_str(), jsonString(a.iso).c_str(), jsonNumber(a.scale).c_str(), a.runs, ctx.threads);
-    for (size_t i = 0; i < rows.size(); ++i) {
-      const Row& r = rows[i];
-      std::printf("  {\"dx\": %s, \"particles\": %zu, \"visible\": %zu, \"blur_s\": %s, \"curvature_s\": %s, "
-                  "\"smooth25_s\": %s, \"smooth25_ref_s\": %s, \"smooth_ref_ratio\": %s, \"trace1_s\": %s, "
-                  "\"trace2_s\": %s, \"strokes1\": %zu, \"strokes2\": %zu, \"peak_mb\": %s}%s\n",
-                  jsonNumber(r.dx).c_str(), r.particles, r.visible, jsonNumber(r.blur).c_str(),
-                  jsonNumber(r.curvature).c_str(), jsonNumber(r.smooth).c_str(), jsonNumber(r.smoothRef).c_str(),
-                  jsonNumber(r.ratio).c_str(), jsonNumber(r.trace1).c_str(), jsonNumber(r.trace2).c_str(), r.strokes1,
-                  r.strokes2, jsonNumber(r.peak).c_str(), i + 1 < rows.size() ? "," : "");
-    }
-    std::printf("]}\n");
+    Json j;
+    j["volume"] = file;
+    j["iso"] = a.iso;
+    j["scale"] = a.scale;
+    j["runs"] = a.runs;
+    j["threads"] = ctx.threads;
+    j["rows"] = Json::array();
+    for (const Row& r : rows)
+      j["rows"].push_back({{"dx", r.dx}, {"particles", r.particles}, {"visible", r.visible}, {"blur_s", r.blur},
+                           {"curvature_s", r.curvature}, {"smooth25_s", r.smooth}, {"smooth25_ref_s", r.smoothRef},
+                           {"smooth_ref_ratio", r.ratio}, {"trace1_s", r.trace1}, {"trace2_s", r.trace2},
+                           {"strokes1", r.strokes1}, {"strokes2", r.strokes2}, {"peak_mb", r.peak}});
+    std::printf("%s\n", jsonText(j).c_str());
     return;
   }
   std::printf("volume %s, iso %s, blur %g voxels, one view (azimuth 180, elevation 20), median of %d runs, %d threads\n",

@@ -20,7 +20,7 @@
 #include "compute/opencl.h"
 #include "core/parallel.h"
 #include "core/random.h"
-#include "json.h"
+#include "json_output.h"
 #include "smoothing/smooth_field.h"
 
 namespace vf::cli {
@@ -135,21 +135,21 @@ void runSmoothBench(const SmoothBenchArgs& a, const Common& common) {
   }
   auto ratio = [](double ref, double ocl) { return ocl > 0 && ref > 0 ? ref / ocl : 0.0; };
   if (a.json) {
-    std::printf("{\"volume\": %s, \"iso\": %s, \"field\": %s, \"floaters\": %d, \"runs\": %d, \"threads\": %d, "
-                "\"device\": %s, \"rows\": [\n",
-                jsonString(file).c_str(), jsonString(a.iso).c_str(), jsonString(field).c_str(), a.floaters, a.runs,
-                ctx.threads, jsonString(dev->description()).c_str());
-    for (size_t i = 0; i < rows.size(); ++i) {
-      const Row& r = rows[i];
-      std::printf("  {\"dx\": %s, \"particles\": %.0f, \"neighbours\": %s, \"curvature_s\": %s, \"smooth25_s\": %s, "
-                  "\"smooth25_ref_s\": %s, \"smooth_ref_ratio\": %s, \"agree_max_deg\": %s, \"smoothness\": %s, "
-                  "\"peak_mb\": %s}%s\n",
-                  jsonNumber(r.dx).c_str(), r.particles, jsonNumber(r.neighbours).c_str(),
-                  jsonNumber(r.curvature).c_str(), jsonNumber(r.smooth).c_str(), jsonNumber(r.smoothRef).c_str(),
-                  jsonNumber(ratio(r.smoothRef, r.smooth)).c_str(), jsonNumber(r.agreeMaxDeg).c_str(),
-                  jsonArray(r.figures).c_str(), jsonNumber(r.peak).c_str(), i + 1 < rows.size() ? "," : "");
-    }
-    std::printf("]}\n");
+    Json j;
+    j["volume"] = file;
+    j["iso"] = a.iso;
+    j["field"] = field;
+    j["floaters"] = a.floaters;
+    j["runs"] = a.runs;
+    j["threads"] = ctx.threads;
+    j["device"] = dev->description();
+    j["rows"] = Json::array();
+    for (const Row& r : rows)
+      j["rows"].push_back({{"dx", r.dx}, {"particles", std::llround(r.particles)}, {"neighbours", r.neighbours},
+                           {"curvature_s", r.curvature}, {"smooth25_s", r.smooth}, {"smooth25_ref_s", r.smoothRef},
+                           {"smooth_ref_ratio", ratio(r.smoothRef, r.smooth)}, {"agree_max_deg", r.agreeMaxDeg},
+                           {"smoothness", r.figures}, {"peak_mb", r.peak}});
+    std::printf("%s\n", jsonText(j).c_str());
     return;
   }
   std::printf("volume %s, iso %s, field %s, %d DistributeFloaters steps first, 25 SmoothField steps, median of %d runs, "

@@ -15,7 +15,7 @@
 #include "bench_support.h"
 #include "core/parallel.h"
 #include "drawing/compose.h"
-#include "json.h"
+#include "json_output.h"
 #include "scene/scene.h"
 #include "visibility/visibility.h"
 #include "visualisers/visualiser.h"
@@ -159,21 +159,20 @@ void runStippleBench(const StippleBenchArgs& a, const Common& common) {
     progress.end(std::to_string(r.particles) + " flies, " + std::to_string(r.dots) + " dots");
   }
   if (a.json) {
-    std::printf("{\"volume\": %s, \"iso\": %s, \"runs\": %d, \"threads\": %d, \"resolution\": %d, \"page_mm\": %s, "
-                "\"dpi\": %s, \"rows\": [\n",
-                jsonString(file).c_str(), jsonString(a.iso).c_str(), a.runs, ctx.threads, a.resolution,
-                jsonNumber(output.widthMm).c_str(), jsonNumber(page.dpi).c_str());
-    for (size_t i = 0; i < rows.size(); ++i) {
-      const Row& r = rows[i];
-      std::printf("  {\"dx\": %s, \"particles\": %zu, \"dots\": %zu, \"visibility_s\": %s, \"stipple_s\": %s, "
-                  "\"write_svg_s\": %s, \"write_pdf_s\": %s, \"write_png_s\": %s, \"svg_mb\": %s, "
-                  "\"svg_bytes_per_dot\": %s}%s\n",
-                  jsonNumber(r.dx).c_str(), r.particles, r.dots, jsonNumber(r.visibility).c_str(),
-                  jsonNumber(r.stipple).c_str(), jsonNumber(r.svg).c_str(), jsonNumber(r.pdf).c_str(),
-                  jsonNumber(r.png).c_str(), jsonNumber(r.svgMb).c_str(), jsonNumber(r.svgBytesPerDot).c_str(),
-                  i + 1 < rows.size() ? "," : "");
-    }
-    std::printf("]}\n");
+    Json j;
+    j["volume"] = file;
+    j["iso"] = a.iso;
+    j["runs"] = a.runs;
+    j["threads"] = ctx.threads;
+    j["resolution"] = a.resolution;
+    j["page_mm"] = output.widthMm;
+    j["dpi"] = page.dpi;
+    j["rows"] = Json::array();
+    for (const Row& r : rows)
+      j["rows"].push_back({{"dx", r.dx}, {"particles", r.particles}, {"dots", r.dots}, {"visibility_s", r.visibility},
+                           {"stipple_s", r.stipple}, {"write_svg_s", r.svg}, {"write_pdf_s", r.pdf},
+                           {"write_png_s", r.png}, {"svg_mb", r.svgMb}, {"svg_bytes_per_dot", r.svgBytesPerDot}});
+    std::printf("%s\n", jsonText(j).c_str());
     return;
   }
   std::printf("volume %s, iso %s, one view (azimuth 180, elevation 20), %g mm page at %g dpi, StippleScaled "

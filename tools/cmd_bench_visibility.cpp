@@ -8,7 +8,7 @@
 
 #include "bench_support.h"
 #include "core/parallel.h"
-#include "json.h"
+#include "json_output.h"
 #include "visibility/agreement.h"
 #include "visibility/ray_truth.h"
 #include "visibility/visibility.h"
@@ -90,18 +90,18 @@ void runVisibilityBench(const VisibilityBenchArgs& a, const Common& common) {
     progress.end(std::to_string(r.particles) + " flies");
   }
   if (a.json) {
-    std::printf("{\"volume\": %s, \"iso\": %s, \"runs\": %d, \"threads\": %d, \"buffer\": %d, \"rows\": [\n",
-                jsonString(file).c_str(), jsonString(a.iso).c_str(), a.runs, ctx.threads, a.resolution);
-    for (size_t i = 0; i < rows.size(); ++i) {
-      const Row& r = rows[i];
-      std::printf("  {\"dx\": %s, \"particles\": %zu, \"front_facing\": %zu, \"splat_s\": %s, \"spacing_s\": %s, \"embree_s\": %s, "
-                  "\"mesh_s\": %s, \"bvh_s\": %s, \"rays_s\": %s, \"f1\": %s, \"peak_mb\": %s}%s\n",
-                  jsonNumber(r.dx).c_str(), r.particles, r.frontFacing, jsonNumber(r.splat).c_str(),
-                  jsonNumber(r.spacing).c_str(), jsonNumber(r.embree).c_str(), jsonNumber(r.mesh).c_str(), jsonNumber(r.bvh).c_str(),
-                  jsonNumber(r.rays).c_str(), jsonNumber(r.f1).c_str(), jsonNumber(r.peak).c_str(),
-                  i + 1 < rows.size() ? "," : "");
-    }
-    std::printf("]}\n");
+    Json j;
+    j["volume"] = file;
+    j["iso"] = a.iso;
+    j["runs"] = a.runs;
+    j["threads"] = ctx.threads;
+    j["buffer"] = a.resolution;
+    j["rows"] = Json::array();
+    for (const Row& r : rows)
+      j["rows"].push_back({{"dx", r.dx}, {"particles", r.particles}, {"front_facing", r.frontFacing},
+                           {"splat_s", r.splat}, {"spacing_s", r.spacing}, {"embree_s", r.embree}, {"mesh_s", r.mesh},
+                           {"bvh_s", r.bvh}, {"rays_s", r.rays}, {"f1", r.f1}, {"peak_mb", r.peak}});
+    std::printf("%s\n", jsonText(j).c_str());
     return;
   }
   std::printf("volume %s, iso %s, one view (azimuth 180, elevation 20) at %dx%d, splat median of %d runs, %d threads\n", file.c_str(),

@@ -7,6 +7,7 @@
 
 #include "commands.h"
 #include "core/error.h"
+#include "core/limits.h"
 #include "scene/runner.h"
 
 namespace vf::cli {
@@ -48,7 +49,7 @@ void renderScene(Scene scene, const RenderArgs& a, const Common& common) {
   Progress progress(common.quiet);
   RunOptions opt = toRunOptions(a);
   // Resolve output paths first so a bad destination fails before the work.
-  for (const auto& f : scene.output.files) outputPath(scene, f, opt);
+  checkOutputPaths(scene, opt);
   Volume volume = loadSceneVolume(scene, progress);
   runScripts(scene, volume, opt, progress);
   const View view = sceneViews(scene, volume).front();
@@ -83,6 +84,28 @@ void addComputeOptions(CLI::App* c, RenderArgs& a) {
   c->add_option("--backend", a.backend, "per-particle kernels: auto (OpenCL if a device opens), opencl, reference")
       ->capture_default_str();
   c->add_option("--device", a.device, "OpenCL device: cpu, gpu, P:D or a name substring (docs/opencl.md)");
+  addLimitOptions(c);
+}
+
+void addLimitOptions(CLI::App* c) {
+  c->add_option_function<std::string>(
+      "--max-memory",
+      [](const std::string& v) {
+        ResourceLimits l = resourceLimits();
+        l.maxMemory = parseByteSize(v, "--max-memory");
+        setResourceLimits(l);
+      },
+      "refuse (exit 2) any allocation sized by the input past this, e.g. 8G, 512M (default: half the RAM, " +
+          formatBytes(double(physicalMemory() / 2)) + ")");
+  c->add_option_function<uint64_t>(
+      "--max-particles",
+      [](uint64_t v) {
+        ResourceLimits l = resourceLimits();
+        l.maxParticles = v;
+        setResourceLimits(l);
+      },
+      "refuse (exit 2) a swarm of more flies than this (default " + std::to_string(kDefaultMaxParticles) + ")")
+      ->check(CLI::Range(uint64_t(1), uint64_t(1) << 40));
 }
 
 
@@ -114,8 +137,9 @@ void addList(CLI::App& app, Common&) {
       for (const auto& [name, e] : registry.entries()) {
         std::printf("  %s — %s\n", name.c_str(), e.description.c_str());
         for (const auto& q : registry.parameters(name))
-          std::printf("      %-18s %-10s default %-10s %s\n", q.key.c_str(), q.type.c_str(),
-                      q.defaultValue.c_str(), q.help.c_str());
+          std::printf("      %-18s %-10s default %-10s %s%s\n", q.key.c_str(), q.type.c_str(),
+                      q.defaultValue.c_str(), q.range.empty() ? "" : ("range " + q.range + "; ").c_str(),
+                      q.help.c_str());
       }
     };
     show("behaviours", behaviourRegistry());

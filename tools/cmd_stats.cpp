@@ -1,13 +1,15 @@
 // stats: runs a scene's scripts and reports each swarm's quality — particle
 // count, distance to the surface, nearest-neighbour uniformity, and the
 // energy per step of DistributeFloaters — optionally after every step.
+// JSON goes through nlohmann-json (escaping, non-finite numbers as null).
 #include <cstdio>
 #include <memory>
+
+#include <nlohmann/json.hpp>
 
 #include "commands.h"
 #include "core/error.h"
 #include "core/parallel.h"
-#include "json.h"
 #include "stats/quality.h"
 
 namespace vf::cli {
@@ -21,27 +23,31 @@ struct Row {
   std::vector<double> smoothness;  // SmoothField's mean field angle per step, degrees
 };
 
+// --json: one object per row. Units: surface_error_* in voxels, nn_mean and
+// nn_median in window units (the longest axis spans 0..1), nn_cv, nn_clumps,
+// nn_holes and lattice are ratios, energy is the dimensionless cotangent
+// energy per DistributeFloaters step, smoothness degrees (docs/redistribution.md).
 void printRows(const std::vector<Row>& rows, bool json) {
   if (json) {
-    std::printf("[\n");
-    for (size_t i = 0; i < rows.size(); ++i) {
-      const auto& r = rows[i];
-      std::printf("  {\"swarm\": %s, \"after\": %s, \"particles\": %zu, \"surface_error_mean\": %s, "
-                  "\"surface_error_max\": %s, \"surface_error_p99\": %s, \"nn_mean\": %s, \"nn_cv\": %s, \"isolated\": %zu, \"outside\": %zu, \"energy\": %s, \"smoothness\": %s}%s\n",
-                  jsonString(r.swarm).c_str(), jsonString(r.after).c_str(), r.q.particles,
-                  jsonNumber(r.q.surfaceErrorMean).c_str(), jsonNumber(r.q.surfaceErrorMax).c_str(),
-                  jsonNumber(r.q.surfaceErrorP99).c_str(),
-                  jsonNumber(r.q.nnMean).c_str(), jsonNumber(r.q.nnCv).c_str(), r.q.isolated, r.q.outside,
-                  jsonArray(r.energy).c_str(), jsonArray(r.smoothness).c_str(), i + 1 < rows.size() ? "," : "");
+    nlohmann::ordered_json out = nlohmann::ordered_json::array();
+    for (const auto& r : rows) {
+      const SwarmQuality& q = r.q;
+      out.push_back({{"swarm", r.swarm}, {"after", r.after}, {"particles", q.particles},
+                     {"surface_error_mean", q.surfaceErrorMean}, {"surface_error_max", q.surfaceErrorMax},
+                     {"surface_error_p99", q.surfaceErrorP99}, {"nn_mean", q.nnMean}, {"nn_median", q.nnMedian},
+                     {"nn_cv", q.nnCv}, {"nn_clumps", q.nnClumps}, {"nn_holes", q.nnHoles}, {"lattice", q.lattice},
+                     {"isolated", q.isolated}, {"outside", q.outside}, {"energy", r.energy},
+                     {"smoothness", r.smoothness}});
     }
-    std::printf("]\n");
+    std::printf("%s\n", out.dump(2).c_str());
     return;
   }
-  std::printf("%-12s %-22s %10s %13s %12s %12s %10s %7s\n", "swarm", "after", "particles", "surf_err_mean",
-              "surf_err_p99", "surf_err_max", "nn_mean", "nn_cv");
+  std::printf("%-12s %-22s %10s %13s %12s %12s %10s %7s %7s %7s %7s\n", "swarm", "after", "particles", "surf_err_mean",
+              "surf_err_p99", "surf_err_max", "nn_mean", "nn_cv", "clumps", "holes", "lattice");
   for (const auto& r : rows) {
-    std::printf("%-12s %-22s %10zu %13.4f %12.4f %12.4f %10.6f %7.4f\n", r.swarm.c_str(), r.after.c_str(),
-                r.q.particles, r.q.surfaceErrorMean, r.q.surfaceErrorP99, r.q.surfaceErrorMax, r.q.nnMean, r.q.nnCv);
+    std::printf("%-12s %-22s %10zu %13.4f %12.4f %12.4f %10.6f %7.4f %7.4f %7.4f %7.3f\n", r.swarm.c_str(),
+                r.after.c_str(), r.q.particles, r.q.surfaceErrorMean, r.q.surfaceErrorP99, r.q.surfaceErrorMax,
+                r.q.nnMean, r.q.nnCv, r.q.nnClumps, r.q.nnHoles, r.q.lattice);
     if (!r.energy.empty())
       std::printf("%12s energy per step: %g -> %g (%zu steps)\n", "", r.energy.front(), r.energy.back(),
                   r.energy.size());
@@ -51,7 +57,9 @@ void printRows(const std::vector<Row>& rows, bool json) {
       std::printf("\n");
     }
   }
-  std::printf("(surface error in voxels, nn_mean in window units, nn_cv = std/mean of nearest-neighbour distance)\n");
+  std::printf("(surface error in voxels, nn_mean in window units, nn_cv = std/mean of nearest-neighbour distance,\n"
+              " clumps/holes = fraction of flies whose nearest neighbour is under 0.5x/over 1.5x the median,\n"
+              " lattice = neighbour directions within 5 deg of a grid axis / share for random directions, 1 = none)\n");
 }
 
 }  // namespace

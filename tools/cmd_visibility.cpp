@@ -12,7 +12,7 @@
 #include "commands.h"
 #include "core/error.h"
 #include "core/parallel.h"
-#include "json.h"
+#include "json_output.h"
 #include "visibility/agreement.h"
 #include "visibility/ray_truth.h"
 #include "writers/writer.h"
@@ -204,22 +204,20 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
   }
 
   if (a.json) {
-    std::printf("{\"scene\": %s, \"truth\": %s, \"tolerance_voxels\": %s, \"triangles\": %zu, \"rows\": [\n",
-                jsonString(scene.file).c_str(), jsonString(a.truth).c_str(), jsonNumber(a.toleranceVoxels).c_str(),
-                truth.triangleCount());
-    for (size_t k = 0; k < rows.size(); ++k) {
-      const Row& r = rows[k];
-      std::printf("  {\"swarm\": %s, \"view\": %s, \"front_facing\": %zu, \"visible_splat\": %zu, "
-                  "\"visible_truth\": %zu, \"agree_visible\": %zu, \"precision\": %s, \"recall\": %s, \"f1\": %s, "
-                  "\"radius\": %s, \"length\": %s, \"slack\": %s, \"buffer_width\": %d, \"buffer_height\": %d, "
-                  "\"splat_s\": %s, \"truth_rays_s\": %s}%s\n",
-                  jsonString(r.swarm).c_str(), jsonString(r.view).c_str(), r.a.frontFacing, r.a.visibleSplat,
-                  r.a.visibleTruth, r.a.both, jsonNumber(r.a.precision()).c_str(), jsonNumber(r.a.recall()).c_str(),
-                  jsonNumber(r.a.f1()).c_str(), jsonNumber(r.radius).c_str(), jsonNumber(r.length).c_str(), jsonNumber(r.slack).c_str(), r.width,
-                  r.height, jsonNumber(r.splatSeconds).c_str(), jsonNumber(r.truthSeconds).c_str(),
-                  k + 1 < rows.size() ? "," : "");
-    }
-    std::printf("]}\n");
+    Json j;
+    j["scene"] = scene.file;
+    j["truth"] = a.truth;
+    j["tolerance_voxels"] = a.toleranceVoxels;
+    j["triangles"] = truth.triangleCount();
+    j["rows"] = Json::array();
+    for (const Row& r : rows)
+      j["rows"].push_back({{"swarm", r.swarm}, {"view", r.view}, {"front_facing", r.a.frontFacing},
+                           {"visible_splat", r.a.visibleSplat}, {"visible_truth", r.a.visibleTruth},
+                           {"agree_visible", r.a.both}, {"precision", r.a.precision()}, {"recall", r.a.recall()},
+                           {"f1", r.a.f1()}, {"radius", r.radius}, {"length", r.length}, {"slack", r.slack},
+                           {"buffer_width", r.width}, {"buffer_height", r.height}, {"splat_s", r.splatSeconds},
+                           {"truth_rays_s", r.truthSeconds}});
+    std::printf("%s\n", jsonText(j).c_str());
     return;
   }
   std::printf("%-12s %-16s %12s %13s %13s %9s %7s %7s %6s %6s %6s %9s\n", "swarm", "view", "front_facing",

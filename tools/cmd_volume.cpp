@@ -1,5 +1,6 @@
 // Volume subcommands: info (what is in a file and where its surfaces are),
 // convert (any readable volume to OpenVDB) and phantom (the synthetic data).
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -7,11 +8,13 @@
 #include "commands.h"
 #include "core/error.h"
 #include "core/progress.h"
-#include "json.h"
+#include "json_output.h"
 #include "volume/histogram.h"
+#include "volume/loaders/dicom.h"
 #include "volume/loaders/loaders.h"
 #include "volume/phantom.h"
 #include "volume/vdb_writer.h"
+#include "writers/output_file.h"
 
 namespace vf::cli {
 
@@ -19,50 +22,81 @@ namespace {
 
 struct InfoArgs {
   std::string file, grid;
+  std::string series;  // DICOM only
   bool json = false;
+  bool allowOutsideData = false;
   int bins = 32;
 };
 
 void runInfo(const InfoArgs& a, const Common& common) {
+  // A DICOM folder may hold several series: list them first, and stop there
+  // when several are volumes and none is chosen.
+  if (isDicomInput(a.file) && !a.json) {
+    bool choiceNeeded = false;
+    std::printf("%s", dicomListingText(listDicomSeries(a.file), a.series, choiceNeeded).c_str());
+    if (choiceNeeded) return;
+  }
   Progress progress(common.quiet || a.json);
   progress.begin("load " + a.file);
-  VoxelData v = loadVoxelData(a.file, LoadOptions{a.grid});
+  LoadOptions options{a.grid};
+  options.allowOutsideData = a.allowOutsideData;
+  options.series = a.series;
+  VoxelData v = loadVoxelData(a.file, options);
   progress.end("done");
   float lo = v.values.empty() ? 0.f : v.values[0], hi = lo;
   for (float x : v.values) { lo = std::min(lo, x); hi = std::max(hi, x); }
   Histogram fine = histogramOf(v, 256);
-  std::vector<double> iso = suggestIsoValues(fine);
+  const std::vector<IsoSuggestion> iso = describeIsoSuggestions(fine);
   const double f0 = v.formatRange[0], fspan = v.formatRange[1] - v.formatRange[0];
   auto norm = [&](double raw) { return (raw - f0) / fspan; };
+  // origin and direction are in the file's own frame; pictures use LPS.
+  const openvdb::math::Mat3d lps = spaceToLps(v.space) * v.direction;
+  auto columns = [](const openvdb::math::Mat3d& m) {
+    return nlohmann::json::array({{m[0][0], m[1][0], m[2][0]}, {m[0][1], m[1][1], m[2][1]}, {m[0][2], m[1][2], m[2][2]}});
+  };
   if (a.json) {
-    std::printf("{\n  \"file\": %s,\n  \"dims\": [%zu, %zu, %zu],\n  \"spacing\": %s,\n  \"origin\": %s,\n",
-                jsonString(a.file).c_str(), v.dims[0], v.dims[1], v.dims[2],
-                jsonArray(std::vector<double>{v.spacing[0], v.spacing[1], v.spacing[2]}).c_str(),
-                jsonArray(std::vector<double>{v.origin[0], v.origin[1], v.origin[2]}).c_str());
-    std::printf("  \"direction\": [%s, %s, %s],\n",
-                jsonArray(std::vector<double>{v.direction[0][0], v.direction[1][0], v.direction[2][0]}).c_str(),
-                jsonArray(std::vector<double>{v.direction[0][1], v.direction[1][1], v.direction[2][1]}).c_str(),
-                jsonArray(std::vector<double>{v.direction[0][2], v.direction[1][2], v.direction[2][2]}).c_str());
-    std::printf("  \"type\": %s,\n  \"range\": %s,\n  \"format_range\": %s,\n", jsonString(scalarName(v.type)).c_str(),
-                jsonArray(std::vector<double>{lo, hi}).c_str(),
-                jsonArray(std::vector<double>{v.formatRange[0], v.formatRange[1]}).c_str());
-    std::printf("  \"suggested_iso\": [");
-    for (size_t i = 0; i < iso.size(); ++i)
-      std::printf("%s{\"raw\": %s, \"normalised\": %s, \"percent\": %s}", i ? ", " : "", jsonNumber(iso[i]).c_str(),
-                  jsonNumber(norm(iso[i])).c_str(), jsonNumber(100 * norm(iso[i])).c_str());
-    std::printf("],\n  \"histogram\": {\"lo\": %s, \"hi\": %s, \"counts\": %s}\n}\n", jsonNumber(lo).c_str(),
-                jsonNumber(hi).c_str(), jsonArray(fine.counts).c_str());
+    nlohmann::ordered_json j;
+    j["file"] = a.file;
+    j["dims"] = {v.dims[0], v.dims[1], v.dims[2]};
+    j["spacing"] = {v.spacing[0], v.spacing[1], v.spacing[2]};
+    j["origin"] = {v.origin[0], v.origin[1], v.origin[2]};
+    j["direction"] = columns(v.direction);
+    j["space"] = v.space;
+    j["direction_lps"] = columns(lps);
+    j["type"] = scalarName(v.type);
+    j["range"] = {lo, hi};
+    j["format_range"] = {v.formatRange[0], v.formatRange[1]};
+    j["suggested_iso"] = nlohmann::json::array();
+    for (const auto& s : iso)
+      j["suggested_iso"].push_back(
+          {{"raw", s.value}, {"normalised", norm(s.value)}, {"percent", 100 * norm(s.value)}, {"separates", s.separates}});
+    j["histogram"] = {{"lo", lo}, {"hi", hi}, {"counts", fine.counts}};
+    std::printf("%s\n", jsonText(j).c_str());
     return;
   }
   std::printf("file:      %s\n", a.file.c_str());
   std::printf("dims:      %zu x %zu x %zu (%zu voxels)\n", v.dims[0], v.dims[1], v.dims[2], v.voxelCount());
   std::printf("spacing:   %g %g %g\n", v.spacing[0], v.spacing[1], v.spacing[2]);
+  std::printf("frame:     %s (origin and direction below are in it; pictures use LPS: +x left, +y posterior, +z superior)\n",
+              v.space.c_str());
   std::printf("origin:    %g %g %g\n", v.origin[0], v.origin[1], v.origin[2]);
+  auto printColumns = [](const char* label, const openvdb::math::Mat3d& m) {
+    std::printf("%s", label);
+    // Rounding noise of a rotation (7e-16) would hide the axes.
+    auto clean = [](double x) { return std::abs(x) < 1e-9 ? 0.0 : x; };
+    for (int c = 0; c < 3; ++c)
+      std::printf("%s[%g %g %g]", c ? " " : "", clean(m[0][c]), clean(m[1][c]), clean(m[2][c]));
+    std::printf("\n");
+  };
+  printColumns("direction: ", v.direction);
+  printColumns("LPS dir:   ", lps);
   std::printf("type:      %s (normalised over %g..%g)\n", scalarName(v.type), v.formatRange[0], v.formatRange[1]);
   std::printf("range:     %g .. %g\n\n", lo, hi);
   std::printf("histogram (log counts):\n%s\n", renderHistogram(histogramOf(v, a.bins), 78, a.bins).c_str());
-  std::printf("suggested iso-values:      raw   normalised        %%\n");
-  for (double x : iso) std::printf("                   %10.4g   %10.4f  %7.2f%%\n", x, norm(x), 100 * norm(x));
+  std::printf("suggested iso-values:      raw   normalised        %%   separates\n");
+  for (const auto& s : iso)
+    std::printf("                   %10.4g   %10.4f  %7.2f%%   %s\n", s.value, norm(s.value), 100 * norm(s.value),
+                s.separates.c_str());
 }
 
 }  // namespace
@@ -72,8 +106,10 @@ void addInfo(CLI::App& app, Common& common) {
   auto* c = app.add_subcommand("info", "dimensions, spacing, type, range, histogram and suggested iso-values of a volume");
   c->add_option("FILE", a->file, "volume file (.vdb .nrrd .nhdr .mha .mhd .vti .nii .nii.gz .desc)")->required();
   c->add_option("--grid", a->grid, "grid name in a .vdb file");
+  c->add_option("--series", a->series, "DICOM series: SeriesInstanceUID or 1-based index in the listing");
   c->add_option("--bins", a->bins, "histogram rows")->check(CLI::Range(4, 256));
   c->add_flag("--json", a->json, "machine-readable output");
+  c->add_flag("--allow-outside-data", a->allowOutsideData, "let the header name data files outside its own folder");
   c->callback([a, &common] { runInfo(*a, common); });
 }
 
@@ -83,11 +119,16 @@ void addConvert(CLI::App& app, Common& common) {
   c->add_option("IN", *in, "input volume")->required();
   c->add_option("OUT", *out, "output .vdb")->required();
   c->add_option("--grid", *grid, "grid name in a .vdb input");
-  c->callback([in, out, grid, &common] {
+  auto outside = std::make_shared<bool>(false);
+  c->add_flag("--allow-outside-data", *outside, "let the header name data files outside its own folder");
+  c->callback([in, out, grid, outside, &common] {
     if (out->size() < 4 || out->substr(out->size() - 4) != ".vdb") badInput(*out, "output must end in .vdb");
+    refuseOverwritingInputs(*out, {*in});
     Progress progress(common.quiet);
     progress.begin("convert " + *in);
-    VoxelData v = loadVoxelData(*in, LoadOptions{*grid});
+    LoadOptions options{*grid};
+    options.allowOutsideData = *outside;
+    VoxelData v = loadVoxelData(*in, options);
     writeVdb(v, *out);
     progress.end("wrote " + *out);
   });
@@ -97,7 +138,7 @@ void addPhantom(CLI::App& app, Common& common) {
   struct Args { std::string shape = "head", out; int size = 128, threads = 0; uint64_t seed = 1; };
   auto a = std::make_shared<Args>();
   auto* c = app.add_subcommand("phantom", "write a synthetic volume: CT-like head, or a shape of known curvature");
-  c->add_option("--shape", a->shape, "head, sphere, cylinder or torus")->capture_default_str();
+  c->add_option("--shape", a->shape, "head, sphere, cylinder, torus or box")->capture_default_str();
   c->add_option("--size", a->size, "voxels per side (16..1024)")->capture_default_str();
   c->add_option("--seed", a->seed, "noise seed")->capture_default_str();
   c->add_option("--threads", a->threads, "worker threads (0 = all cores); the volume does not depend on it");

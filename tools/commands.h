@@ -23,6 +23,8 @@ struct RenderArgs {
   std::vector<std::string> set;  // scene overrides, KEY.PATH=VALUE
 };
 void addComputeOptions(CLI::App* c, RenderArgs& a);
+// --max-memory and --max-particles (core/limits.h), applied as they are parsed.
+void addLimitOptions(CLI::App* c);
 RunOptions toRunOptions(const RenderArgs& a);
 
 void addInfo(CLI::App& app, Common& common);

@@ -26,7 +26,7 @@ class DistributeLinks : public Behaviour {
     direction_.read(p, c, "direction for the alignment rule: \"field\" (d1/d2, needs SmoothField) or a fixed "
                           "direction in patient axes; use the one LinkHatches used");
     sigma_ = p.getDouble("sigma", 0.0, "separation radius σ; 0 = √3·Δx of the locating step, as DistributeFloaters");
-    steps_ = p.getInt("steps", 25, "steps to run");
+    steps_ = p.getInt("steps", 25, 1, 100000, "steps to run");
     s_.rate = p.getDouble("rate", 0.5, "separation: gain on the diagonal Newton step, as DistributeFloaters");
     s_.stiffnessFloor = p.getDouble("stiffness_floor", 0.5, "separation: pair distance (fraction of σ) below which "
                                                             "the Newton step stops shrinking");

@@ -19,7 +19,7 @@ class DistributeRandom : public Behaviour {
  public:
   DistributeRandom(Params& p, const BuildContext& c) {
     common_.read(p, c);
-    steps_ = p.getInt("steps", 25, "number of steps");
+    steps_ = p.getInt("steps", 25, 1, 100000, "number of steps");
     maxStepFraction_ = p.getDouble("max_step", 0.0, "longest move per step, fraction of the window; 0 = 0.5·Δx");
     if (c.documenting) return;
     if (steps_ <= 0) p.fail("steps", "'steps' must be positive, got " + std::to_string(steps_));

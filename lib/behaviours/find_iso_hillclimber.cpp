@@ -21,7 +21,7 @@ class FindIsoHillclimber : public Behaviour {
     iso_ = IsoParam::read(p, "iso", "required: iso-value to seek");
     stepVoxels_ = p.getDouble("step", 0.5, "longest move per step, in voxels");
     tolerance_ = p.getDouble("tolerance", 0.05, "converged when |F|/|∇F| is below this many voxels");
-    maxSteps_ = p.getInt("max_steps", 200, "steps before the unconverged flies count as stuck");
+    maxSteps_ = p.getInt("max_steps", 200, 1, 100000, "steps before the unconverged flies count as stuck");
     removeStuck_ = p.getBool("remove_stuck", true, "remove flies that are stuck (flat regions, local extrema)");
     if (c.documenting) return;
     if (!iso_.given) p.fail("iso", "missing required key 'iso'");

@@ -5,10 +5,21 @@
 // Cost: one interpolation per lattice point plus a gradient per fly. Slabs of
 // the lattice run in parallel; flies are merged in (z, y, x, axis) order so
 // the output never depends on the thread count.
+//
+// A small Δx makes flies as 1/Δx² and lattice points as 1/Δx³, so prepare()
+// estimates both before anything is allocated: crossings counted on a
+// lattice no finer than four voxels scale by (coarse/Δx)² (a lattice edge
+// crosses a surface of area A about A·(|nx|+|ny|+|nz|)/Δx² times), and a
+// run past --max-particles or --max-memory is refused with the step that
+// would fit. The lattice is then walked a slab of planes per step() call, so
+// the runner shows progress and answers Ctrl-C while a long location runs.
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/parallel.h"
 #include "core/random.h"
 #include "behaviours/behaviour.h"
@@ -17,11 +28,92 @@
 namespace vf {
 namespace {
 
+// Lattice samples per step() call: about a tenth of a second of work.
+constexpr double kSamplesPerSlab = 8.0e6;
+
+struct Lattice {
+  size_t nx = 0, ny = 0, nz = 0;
+  Vec3d idx;  // lattice step in index units per axis
+};
+
+Lattice latticeFor(const Volume& vol, double step) {
+  const Vec3d ext = vol.windowExtent();
+  Lattice l;
+  l.nx = size_t(std::floor(ext[0] / step + 1e-9)) + 1;
+  l.ny = size_t(std::floor(ext[1] / step + 1e-9)) + 1;
+  l.nz = size_t(std::floor(ext[2] / step + 1e-9)) + 1;
+  l.idx = vol.windowToIndex(Vec3d(step));
+  return l;
+}
+
+// Calls emit(i, j, k, axis, a, b) for every lattice edge from a plane in
+// [kb, ke) whose ends a, b (value − iso) straddle the iso-value.
+template <typename Emit>
+void walkPlanes(const Volume& vol, const Lattice& l, float iso, size_t kb, size_t ke, Emit&& emit) {
+  const size_t nx = l.nx, ny = l.ny;
+  std::vector<float> plane0(nx * ny), plane1(nx * ny);
+  auto fill = [&](std::vector<float>& plane, size_t k) {
+    for (size_t j = 0; j < ny; ++j)
+      for (size_t i = 0; i < nx; ++i)
+        plane[j * nx + i] = vol.valueIndex(double(i) * l.idx[0], double(j) * l.idx[1], double(k) * l.idx[2]) - iso;
+  };
+  auto edge = [&](size_t i, size_t j, size_t k, int axis, float a, float b) {
+    // A crossing needs one sample at or above the iso-value and one below.
+    if ((a >= 0.0f) != (b >= 0.0f)) emit(i, j, k, axis, a, b);
+  };
+  fill(plane0, kb);
+  for (size_t k = kb; k < ke; ++k) {
+    const bool hasNext = k + 1 < l.nz;
+    if (hasNext) fill(plane1, k + 1);
+    for (size_t j = 0; j < ny; ++j)
+      for (size_t i = 0; i < nx; ++i) {
+        const float v = plane0[j * nx + i];
+        if (i + 1 < nx) edge(i, j, k, 0, v, plane0[j * nx + i + 1]);
+        if (j + 1 < ny) edge(i, j, k, 1, v, plane0[(j + 1) * nx + i]);
+        if (hasNext) edge(i, j, k, 2, v, plane1[j * nx + i]);
+      }
+    std::swap(plane0, plane1);
+  }
+}
+
+// Where the trilinear field crosses the iso-value on the lattice edge from
+// `w` along `axis` (one step long; a ≥ 0 > b or the reverse at its ends), as
+// a fraction of the edge. Linear interpolation of the two samples alone puts
+// a fly on an edge that runs from a flat plateau (an MRI's background of
+// exactly 0) into tissue inside the plateau, where ∇F = 0 and no
+// reprojection can ever move it: the 11-16 voxel surface errors of issue 10.
+// Bisection on the field itself, to 1/64 voxel, then linear interpolation
+// in the last bracket, keeps every fly on the surface.
+double crossingAlongEdge(const Volume& vol, const Lattice& l, size_t i, size_t j, size_t k, int axis, float iso,
+                         float a, float b) {
+  double p[3] = {double(i) * l.idx[0], double(j) * l.idx[1], double(k) * l.idx[2]};
+  const double start = p[axis], length = l.idx[axis];
+  auto f = [&](double t) {
+    p[axis] = start + t * length;
+    return double(vol.valueIndex(p[0], p[1], p[2])) - double(iso);
+  };
+  double lo = 0.0, hi = 1.0, fa = a, fb = b;
+  const int iterations = int(std::clamp(std::ceil(std::log2(std::max(length * 64.0, 1.0))), 0.0, 30.0));
+  for (int n = 0; n < iterations; ++n) {
+    const double mid = 0.5 * (lo + hi), fm = f(mid);
+    if ((fm >= 0.0) == (fa >= 0.0)) lo = mid, fa = fm;
+    else hi = mid, fb = fm;
+  }
+  return lo + (hi - lo) * fa / (fa - fb);
+}
+
+std::string shortNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
 class InitIsoBruteforce : public Behaviour {
  public:
   InitIsoBruteforce(Params& p, const BuildContext& c) {
     isoParam_ = IsoParam::read(p, "iso", "required: raw number, \"N%\" of the format range, or \"N normalised\"");
-    step_ = p.getDouble("step", 0.01, "lattice step Δx as a fraction of the window");
+    step_ = p.getDouble("step", 0.01, "lattice step Δx as a fraction of the window; flies and memory are estimated "
+                        "first and a step past --max-particles / --max-memory is refused");
     append_ = p.getBool("append", false, "keep existing flies instead of replacing them");
     if (c.documenting) return;
     if (!isoParam_.given) p.fail("iso", "missing required key 'iso'");
@@ -32,79 +124,105 @@ class InitIsoBruteforce : public Behaviour {
   void prepare(const Volume& v) override {
     iso_ = isoParam_.resolve(v);
     Vec3d n = v.windowExtent() / step_ + Vec3d(1.0);
-    if (n[0] * n[1] * n[2] > 4.0e9)
-      badInput(stepSite_ + ": 'step' " + std::to_string(step_) + " would sample more than 4e9 lattice points");
+    const double points = n[0] * n[1] * n[2];
+    constexpr double kMaxPoints = 4.0e9;
+    const ResourceLimits& lim = resourceLimits();
+    const double fitting = std::min(double(lim.maxParticles), double(lim.maxMemory) / kBytesPerFly);
+    // Each lattice point starts at most three edges, so when that bound
+    // fits no estimate is needed.
+    estimated_ = 3.0 * points <= fitting ? 0.0 : estimateFlies(v);
+    // Flies scale as 1/step², lattice points as 1/step³: the step that
+    // fits is the larger of the two.
+    double fitStep = 0;
+    if (estimated_ > fitting) fitStep = step_ * std::sqrt(estimated_ / fitting) * 1.05;
+    if (points > kMaxPoints) fitStep = std::max(fitStep, step_ * std::cbrt(points / kMaxPoints) * 1.01);
+    const std::string fit = fitStep > 0 ? "step " + shortNumber(fitStep) + " or larger would fit" : "";
+    const std::string what = stepSite_ + ": 'step' " + shortNumber(step_);
+    checkParticles(what, estimated_, fit);
+    checkMemory(what + " (about " + shortNumber(estimated_) + " flies at ~1 KiB each)", estimated_ * kBytesPerFly, fit);
+    if (points > kMaxPoints)
+      badInput(what + " would sample " + shortNumber(points) + " lattice points (at most 4e9); " + fit);
+  }
+
+  void init(Swarm& swarm, RunContext& ctx) override {
+    lattice_ = latticeFor(ctx.volume, step_);
+    nextPlane_ = 0;
+    done_ = false;
+    created_ = 0;
+    if (!append_) swarm.clear();
+    // The estimate passed the limits in prepare(); growth past it is geometric.
+    swarm.reserve(swarm.size() + size_t(estimated_ * 1.05));
   }
 
   void step(Swarm& swarm, RunContext& ctx) override {
     const Volume& vol = ctx.volume;
-    if (!append_) swarm.clear();
-    const Vec3d ext = vol.windowExtent();
-    const size_t nx = size_t(std::floor(ext[0] / step_ + 1e-9)) + 1;
-    const size_t ny = size_t(std::floor(ext[1] / step_ + 1e-9)) + 1;
-    const size_t nz = size_t(std::floor(ext[2] / step_ + 1e-9)) + 1;
-    const Vec3d idx = vol.windowToIndex(Vec3d(step_));  // lattice step in index units per axis
+    const Lattice& l = lattice_;
+    const size_t slab = std::max<size_t>(1, size_t(kSamplesPerSlab / double(l.nx * l.ny)));
+    const size_t kb = nextPlane_, ke = std::min(l.nz, kb + slab);
     const float iso = float(iso_);
     const uint64_t stream = streamId("InitIsoBruteforce", ctx.swarmIndex);
 
     struct Found { Vec3f p, n; float r; };
-    const size_t chunks = std::min(nz, size_t(ctx.threads) * 16);
-    std::vector<std::vector<Found>> parts(chunks);
-    parallelChunks(nz, ctx.threads, chunks, [&](size_t c, size_t kb, size_t ke) {
-      std::vector<float> plane0(nx * ny), plane1(nx * ny);
-      auto fill = [&](std::vector<float>& plane, size_t k) {
-        for (size_t j = 0; j < ny; ++j)
-          for (size_t i = 0; i < nx; ++i)
-            plane[j * nx + i] = vol.valueIndex(double(i) * idx[0], double(j) * idx[1], double(k) * idx[2]) - iso;
-      };
+    const size_t planes = ke - kb;
+    const size_t chunks = std::min(planes, size_t(ctx.threads) * 4);
+    std::vector<std::vector<Found>> parts(std::max<size_t>(chunks, 1));
+    parallelChunks(planes, ctx.threads, chunks, [&](size_t c, size_t b, size_t e) {
       auto& out = parts[c];
-      auto emit = [&](size_t i, size_t j, size_t k, int axis, float a, float b) {
-        // A crossing needs one sample at or above the iso-value and one below.
-        if ((a >= 0.0f) == (b >= 0.0f)) return;
-        const double t = double(a) / double(a - b);
+      walkPlanes(vol, l, iso, kb + b, kb + e, [&](size_t i, size_t j, size_t k, int axis, float a, float bv) {
         Vec3d w(double(i) * step_, double(j) * step_, double(k) * step_);
-        w[axis] += t * step_;
+        w[axis] += crossingAlongEdge(vol, l, i, j, k, axis, iso, a, bv) * step_;
         Vec3d g = vol.gradient(w);
         double len = g.length();
         Vec3d n = len > 0.0 ? -g / len : Vec3d(0.0);
-        if (len == 0.0) n[axis] = a < b ? -1.0 : 1.0;
-        const uint64_t edge = ((uint64_t(k) * ny + j) * nx + i) * 3 + uint64_t(axis);
+        if (len == 0.0) n[axis] = a < bv ? -1.0 : 1.0;
+        const uint64_t edge = ((uint64_t(k) * l.ny + j) * l.nx + i) * 3 + uint64_t(axis);
         out.push_back({Vec3f(w), Vec3f(n), float(uniform01(ctx.seed, stream, edge))});
-      };
-      fill(plane0, kb);
-      for (size_t k = kb; k < ke; ++k) {
-        const bool hasNext = k + 1 < nz;
-        if (hasNext) fill(plane1, k + 1);
-        for (size_t j = 0; j < ny; ++j)
-          for (size_t i = 0; i < nx; ++i) {
-            const float v = plane0[j * nx + i];
-            if (i + 1 < nx) emit(i, j, k, 0, v, plane0[j * nx + i + 1]);
-            if (j + 1 < ny) emit(i, j, k, 1, v, plane0[(j + 1) * nx + i]);
-            if (hasNext) emit(i, j, k, 2, v, plane1[j * nx + i]);
-          }
-        std::swap(plane0, plane1);
-      }
+      });
     });
-    size_t total = swarm.size();
-    for (const auto& p : parts) total += p.size();
-    swarm.reserve(total);
+    size_t found = 0;
+    for (const auto& p : parts) found += p.size();
+    // The estimate is a scaling law; a real count far past it still stops
+    // here, before the swarm grows by it.
+    checkParticles(stepSite_ + ": 'step' " + shortNumber(step_), double(created_ + found), "");
     for (const auto& part : parts)
       for (const auto& f : part) swarm.add(f.p, f.n, f.r);
-    swarm.locationStep = step_;
-    swarm.isoNormalised = iso_;
-    created_ = total;
-    done_ = true;
+    created_ += found;
+    nextPlane_ = ke;
+    if (nextPlane_ >= l.nz) {
+      swarm.locationStep = step_;
+      swarm.isoNormalised = iso_;
+      done_ = true;
+    }
   }
 
   bool done() const override { return done_; }
+  double fractionDone() const override { return lattice_.nz ? double(nextPlane_) / double(lattice_.nz) : 0.0; }
   std::string report() const override { return std::to_string(created_) + " flies"; }
 
  private:
+  // Crossings on a lattice no finer than four voxels, scaled to step_: a
+  // guard, not a count (the slabs check the real count as they go).
+  double estimateFlies(const Volume& v) const {
+    const Vec3d vox = v.voxelInWindow();
+    const double coarse = std::max(step_, 4.0 * std::max({vox[0], vox[1], vox[2]}));
+    const Lattice l = latticeFor(v, coarse);
+    const int threads = resolveThreads(0);
+    const size_t chunks = std::min(l.nz, size_t(threads) * 4);
+    std::vector<double> counts(std::max<size_t>(chunks, 1), 0.0);
+    parallelChunks(l.nz, threads, chunks, [&](size_t c, size_t b, size_t e) {
+      walkPlanes(v, l, float(iso_), b, e, [&](size_t, size_t, size_t, int, float, float) { counts[c] += 1.0; });
+    });
+    double total = 0;
+    for (double c : counts) total += c;
+    return total * (coarse / step_) * (coarse / step_);
+  }
+
   IsoParam isoParam_;
   std::string stepSite_;
-  double iso_ = 0.5, step_ = 0.01;
+  double iso_ = 0.5, step_ = 0.01, estimated_ = 0;
   bool append_ = false, done_ = false;
-  size_t created_ = 0;
+  size_t created_ = 0, nextPlane_ = 0;
+  Lattice lattice_;
 };
 
 }  // namespace

@@ -12,7 +12,7 @@ namespace {
 class InitRandomPositions : public Behaviour {
  public:
   InitRandomPositions(Params& p, const BuildContext& c) {
-    count_ = p.getInt("count", 10000, "number of flies to create");
+    count_ = p.getInt("count", 10000, 1, 100000000, "number of flies to create");
     append_ = p.getBool("append", false, "keep existing flies instead of replacing them");
     if (!c.documenting && (count_ <= 0 || count_ > 100000000))
       p.fail("count", "'count' must be between 1 and 100000000, got " + std::to_string(count_));

@@ -24,8 +24,8 @@ class LinkHatches : public Behaviour {
     direction_.read(p, c, "preferred direction: \"field\" = the smoothed cross-field d1/d2 (needs SmoothField), "
                           "or a fixed direction in patient axes (x left, y posterior, z superior) projected on each "
                           "fly's tangent plane");
-    s_.minLength = int(p.getInt("min_length", 3, "hatches with fewer links are dissolved (B.1.1)"));
-    s_.maxLength = int(p.getInt("max_length", 20, "a hatch stops growing at this many links (B.1.1)"));
+    s_.minLength = int(p.getInt("min_length", 3, 1, 10000, "hatches with fewer links are dissolved (B.1.1)"));
+    s_.maxLength = int(p.getInt("max_length", 20, 1, 10000, "a hatch stops growing at this many links (B.1.1)"));
     radius_ = p.getDouble("radius", 0.0, "neighbour radius, window units; 0 = 1.6 particle spacings (the "
                                          "immediate neighbours of an even distribution, not the second ring at √3)");
     s_.maxAngle = p.getDouble("max_angle", 45.0, "degrees: a link may deviate at most this far from the "

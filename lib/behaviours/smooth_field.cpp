@@ -30,9 +30,9 @@ namespace {
 class SmoothField : public Behaviour {
  public:
   SmoothField(Params& p, const BuildContext& c) {
-    steps_ = p.getInt("steps", 20, "smoothing steps (B.2.2 uses 20); negative = until the smoothness figure stops "
+    steps_ = p.getInt("steps", 20, -100000, 100000, "smoothing steps (B.2.2 uses 20); negative = until the smoothness figure stops "
                                    "improving by `tolerance`, at most max_steps");
-    maxSteps_ = p.getInt("max_steps", 200, "step limit when steps is negative");
+    maxSteps_ = p.getInt("max_steps", 200, 1, 100000, "step limit when steps is negative");
     tolerance_ = p.getDouble("tolerance", 0.01, "with negative steps: stop once a step lowers the smoothness figure "
                                                 "by less than this fraction of it");
     radius_ = p.getDouble("radius", 0.0, "neighbourhood radius (window units); 0 = DistributeFloaters' σ, "

@@ -1,13 +1,14 @@
 // Errors that reach the user. BadInput (exit 2) means the input or the
 // command line is wrong and names the file, the problem and where;
-// Internal (exit 1) means VolumeFlies itself failed.
+// Internal (exit 1) means VolumeFlies itself failed; Interrupted (exit 130,
+// the shell's code for SIGINT) means the user stopped the run with Ctrl-C.
 #pragma once
 #include <stdexcept>
 #include <string>
 
 namespace vf {
 
-enum class ErrorKind { BadInput, Internal };
+enum class ErrorKind { BadInput, Internal, Interrupted };
 
 class Error : public std::runtime_error {
  public:

@@ -69,6 +69,25 @@ int64_t Params::getInt(const std::string& key, int64_t def, const std::string& h
   fail(key, "'" + key + "' must be an integer, got " + describeType(*n));
 }
 
+int64_t Params::getInt(const std::string& key, int64_t def, int64_t min, int64_t max, const std::string& help) {
+  const int64_t v = getInt(key, def, help);
+  const std::string range = std::to_string(min) + ".." + std::to_string(max);
+  for (auto& q : queried_)
+    if (q.key == key) q.range = range;
+  if (v < min && min == 1) fail(key, "'" + key + "' must be positive (" + range + "), got " + std::to_string(v));
+  if (v < min || v > max) fail(key, "'" + key + "' must be " + range + ", got " + std::to_string(v));
+  return v;
+}
+
+double Params::getDouble(const std::string& key, double def, double min, double max, const std::string& help) {
+  const double v = getDouble(key, def, help);
+  const std::string range = fmt(min) + ".." + fmt(max);
+  for (auto& q : queried_)
+    if (q.key == key) q.range = range;
+  if (!(v >= min && v <= max)) fail(key, "'" + key + "' must be " + range + ", got " + fmt(v));
+  return v;
+}
+
 bool Params::getBool(const std::string& key, bool def, const std::string& help) {
   const toml::node* n = node(key, "boolean", def ? "true" : "false", help);
   if (!n) return def;

@@ -16,6 +16,7 @@ namespace vf {
 
 struct ParamInfo {
   std::string key, type, defaultValue, help;
+  std::string range;  // "1..100000" for bounded numbers, else ""
 };
 
 class Params {
@@ -26,6 +27,11 @@ class Params {
 
   double getDouble(const std::string& key, double def, const std::string& help = "");
   int64_t getInt(const std::string& key, int64_t def, const std::string& help = "");
+  // Bounded numbers: a value outside min..max fails naming the range, which
+  // `volumeflies list` shows. Every count parameter is bounded so no scene
+  // can ask for an unbounded loop or allocation.
+  int64_t getInt(const std::string& key, int64_t def, int64_t min, int64_t max, const std::string& help);
+  double getDouble(const std::string& key, double def, double min, double max, const std::string& help);
   bool getBool(const std::string& key, bool def, const std::string& help = "");
   std::string getString(const std::string& key, const std::string& def, const std::string& help = "");
   // A number (raw units) or a string with a unit; see IsoValue::parse.

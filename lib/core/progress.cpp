@@ -14,8 +14,15 @@ void Progress::begin(const std::string& label) {
 }
 
 void Progress::update(double fraction) {
-  if (quiet_ || !tty_) return;
+  if (quiet_) return;
   auto now = std::chrono::steady_clock::now();
+  if (!tty_) {
+    if (now - lastDraw_ < std::chrono::seconds(10)) return;
+    lastDraw_ = now;
+    std::fprintf(stderr, "%s %3.0f%% (%.0f s)\n", label_.c_str(), 100.0 * fraction,
+                 std::chrono::duration<double>(now - start_).count());
+    return;
+  }
   if (now - lastDraw_ < std::chrono::milliseconds(200)) return;
   lastDraw_ = now;
   std::fprintf(stderr, "\r\033[K%s %3.0f%%", label_.c_str(), 100.0 * fraction);

@@ -1,5 +1,7 @@
 // Progress on stderr: a live line when stderr is a terminal, otherwise one
-// summary line per finished step with its time; quiet silences both.
+// summary line per finished step with its time, and for a step running
+// longer than 10 s (a location with a tiny step) a "label 40% (20 s)" line
+// every 10 s so a log shows it is alive; quiet silences all of it.
 #pragma once
 #include <chrono>
 #include <string>

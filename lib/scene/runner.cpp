@@ -2,16 +2,48 @@
 
 #include <algorithm>
 
+#include <cmath>
+#include <sstream>
+
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/interrupt.h"
+#include "core/limits.h"
 #include "core/parallel.h"
 #include "drawing/compose.h"
 #include "volume/loaders/loaders.h"
 #include "volume/phantom.h"
+#include "writers/output_file.h"
 #include "writers/ply_writer.h"
 #include "writers/writer.h"
 
 namespace vf {
+
+namespace {
+
+// A swarm whose script made no flies draws nothing; unless the scene says
+// that is fine, it is almost always an iso-value no surface crosses or a
+// step coarser than the object.
+void refuseEmpty(const SwarmSpec& spec, const Volume& volume) {
+  if (spec.swarm.size() > 0 || spec.allowEmpty) return;
+  std::ostringstream o;
+  o << spec.site << ": its script made no flies";
+  const auto range = volume.rawRange();
+  if (spec.swarm.isoNormalised >= 0) {
+    const double raw = volume.toRaw(spec.swarm.isoNormalised);
+    o << " (iso-value " << raw << " raw = " << spec.swarm.isoNormalised << " normalised; data range " << range[0]
+      << ".." << range[1] << " of " << volume.source();
+    if (spec.swarm.locationStep > 0) o << "; step " << spec.swarm.locationStep;
+    o << "): pick an iso-value where a surface lies (`volumeflies info` suggests some)"
+      << (spec.swarm.locationStep > 0 ? " or a smaller step" : "");
+  } else {
+    o << " (data range " << range[0] << ".." << range[1] << " of " << volume.source() << ")";
+  }
+  o << ", or set allow_empty = true in the swarm";
+  badInput(o.str());
+}
+
+}  // namespace
 
 Volume loadSceneVolume(const Scene& scene, Progress& progress) {
   progress.begin("load volume");
@@ -53,6 +85,7 @@ void runScripts(Scene& scene, const Volume& volume, const RunOptions& opt, Progr
     ctx.swarmIndex = i;
     if (spec.copyOf >= 0) {
       // Scripts run in scene order, so the source's flies are final here.
+      checkMemory(spec.site + ": copy_of", double(scene.swarms[size_t(spec.copyOf)].swarm.size()) * kBytesPerFly, "");
       spec.swarm = scene.swarms[size_t(spec.copyOf)].swarm;
       spec.swarm.name = spec.style.name;
       progress.begin(spec.style.name + ": copy of " + scene.swarms[size_t(spec.copyOf)].style.name);
@@ -61,15 +94,20 @@ void runScripts(Scene& scene, const Volume& volume, const RunOptions& opt, Progr
     for (size_t k = 0; k < spec.script.size(); ++k) {
       auto& step = spec.script[k];
       progress.begin(spec.style.name + ": " + step.type);
+      throwIfInterrupted("the scripts");
       step.behaviour->init(spec.swarm, ctx);
       while (!step.behaviour->done()) {
         step.behaviour->step(spec.swarm, ctx);
+        throwIfInterrupted("the scripts");
         progress.update(step.behaviour->fractionDone());
       }
       std::string r = step.behaviour->report();
       progress.end(r.empty() ? std::to_string(spec.swarm.size()) + " flies" : r);
+      checkParticles(spec.site + " script step " + std::to_string(k + 1) + " (" + step.type + ")",
+                     double(spec.swarm.size()), "");
       if (opt.afterStep) opt.afterStep(spec, k);
     }
+    refuseEmpty(spec, volume);
   }
 }
 
@@ -97,7 +135,20 @@ ViewVisibility sceneVisibility(const Scene& scene, const Volume& volume, const V
     const FilterSettings& src = scene.swarms[size_t(spec.copyOf)].filter;
     return src.enabled && src.group == spec.filter.group;
   };
+  if (!groups.empty()) {
+    // Cones splat into 8 bytes per pixel, read back as 8 more; each peeling
+    // layer repeats the pass. The automatic resolution may grow up to
+    // kMaxAutoBuffer, so check the larger of the two.
+    std::array<int, 2> px = bufferSize(scene.visibility, view, 0.0);
+    double across = std::max(px[0], px[1]);
+    if (scene.visibility.resolution == 0) across = std::max(across, double(kMaxAutoBuffer));
+    const double bytes = across * across * 16.0;
+    std::ostringstream what;
+    what << scene.file << ": [visibility] ID buffer of up to " << int(across) << "x" << int(across) << " pixels";
+    checkMemory(what.str(), bytes, "a smaller [visibility] resolution or oversample, or a lower [output] dpi");
+  }
   for (const auto& g : groups) {
+    throwIfInterrupted("visibility");
     std::vector<FilterSettings> filters;
     for (const auto& spec : scene.swarms) {
       filters.push_back(spec.filter);
@@ -135,6 +186,11 @@ Drawing visualise(const Scene& scene, const Volume& volume, const View& view, co
     marks[i].name = spec.style.name;
     marks[i].order = spec.style.drawOrder;
     marks[i].depthTest = spec.style.depthTest;
+    // Points and marks, drawn then composed: about twice a stroke's size.
+    checkMemory(spec.site + " visualiser (" + spec.visualiserType + ")",
+                double(spec.swarm.size()) * 2.0 * (48.0 + 16.0 * (spec.segmentsPerFly + 1)),
+                "fewer 'segments' or flies");
+    throwIfInterrupted("drawing");
     spec.visualiser->draw(in, marks[i].marks);
   }
   Composition c;
@@ -158,6 +214,12 @@ std::string outputPath(const Scene& scene, const std::string& file, const RunOpt
   return resolveRelative(scene.dir, file);
 }
 
+void checkOutputPaths(const Scene& scene, const RunOptions& opt) {
+  std::vector<std::string> inputs{scene.volume.file};
+  if (scene.file.empty() || scene.file.front() != '<') inputs.push_back(scene.file);
+  for (const auto& f : scene.output.files) refuseOverwritingInputs(outputPath(scene, f, opt), inputs);
+}
+
 void writeSceneParticles(const Scene& scene, const ParticleSource& particles, const std::string& path,
                          const RunOptions& opt) {
   std::vector<PlySwarm> swarms;
@@ -176,6 +238,7 @@ std::vector<std::string> writeOutputs(const Scene& scene, const Drawing& d, cons
   WriteOptions wo;
   wo.pngDpi = scene.output.dpi;
   for (const auto& f : scene.output.files) {
+    throwIfInterrupted("writing");
     std::string path = outputPath(scene, f, opt);
     if (isParticleFormat(path)) {
       if (!particles) internalError("writeOutputs: " + path + " needs the volume and the view's visibility");

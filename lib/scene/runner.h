@@ -55,6 +55,9 @@ std::vector<std::string> writeOutputs(const Scene& scene, const Drawing& d, cons
 // `seen`); opt.seed, when set, is the seed its header names.
 void writeSceneParticles(const Scene& scene, const ParticleSource& particles, const std::string& path,
                          const RunOptions& opt = {});
+// Resolves every output path before any work and refuses one that names an
+// input (the scene file or the volume).
+void checkOutputPaths(const Scene& scene, const RunOptions& opt);
 // Where an output named `file` in the scene goes.
 std::string outputPath(const Scene& scene, const std::string& file, const RunOptions& opt);
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 
 #include "core/error.h"
@@ -35,7 +36,7 @@ void parseVolume(Scene& s, const toml::table* t) {
   s.volume.allowOutsideData =
       p.getBool("allow_outside_data", false, "let a header name a data file outside its own folder");
   s.volume.phantom = p.getString("phantom", "", "synthetic volume: head, sphere, cylinder, torus");
-  s.volume.phantomSize = int(p.getInt("size", 128, "phantom resolution (voxels per side)"));
+  s.volume.phantomSize = int(p.getInt("size", 128, 16, 1024, "phantom resolution (voxels per side)"));
   s.volume.location = p.location(t && t->contains("file") ? "file" : "phantom");
   p.checkAllUsed();
   if (file.empty() == s.volume.phantom.empty())
@@ -181,8 +182,8 @@ void parseFilter(SwarmSpec& spec, const toml::table& swarm, const std::string& f
   f.radius = p.getDouble("radius", kDefaultConeRadius, "cone radius r in particle spacings (eqs 5.1-5.4)");
   f.length = p.getDouble("length", kDefaultConeLength, "cone length l in particle spacings");
   f.slack = p.getDouble("slack", kDefaultDepthSlack, "depth slack in particle spacings: a fly this close behind its apex pixel's nearest cone is seen too (0 = pure ID scan)");
-  f.triangles = int(p.getInt("triangles", 8, "triangles per cone fan"));
-  f.layers = int(p.getInt("layers", 1, "peeling passes: 2 or more also labels the surfaces behind the first"));
+  f.triangles = int(p.getInt("triangles", 8, 3, 64, "triangles per cone fan"));
+  f.layers = int(p.getInt("layers", 1, 1, 254, "peeling passes: 2 or more also labels the surfaces behind the first"));
   f.group = p.getString("group", "", "filtering swarms of one group hide each other, not those of other groups; \"\" = the common group");
   p.checkAllUsed();
   if (!(f.radius > 0)) p.fail("radius", "'radius' must be positive");
@@ -206,6 +207,8 @@ void parseSwarm(Scene& s, const toml::table& t, size_t index) {
   spec.filter.enabled = named.getBool("filter", false, "cone-splat hidden-surface removal (thesis 5.1)");
   const std::string copyOf = named.getString("copy_of", "", "start from a copy of the named earlier swarm's flies (thesis B.1 \"x2\")");
   spec.style.depthTest = named.getBool("depth_test", true, "draw far to near so nearer marks cover farther ones");
+  spec.allowEmpty = named.getBool("allow_empty", false, "no flies after the script is fine (otherwise an error naming the iso-value and data range)");
+  spec.site = named.site("name");
   named.declare("visibility", "table", "[swarm.visibility]: the filter's cone radius, length, triangles, layers");
   named.declare("script", "array of tables", "[[swarm.script]]: the behaviours, in order");
   named.declare("visualiser", "table", "[swarm.visualiser]");
@@ -246,18 +249,31 @@ void parseSwarm(Scene& s, const toml::table& t, size_t index) {
   Params tp(vis->as_table(), s.file, where + " visualiser (" + spec.visualiserType + ")");
   tp.getString("type", "");
   spec.visualiser = makeVisualiser(spec.visualiserType, tp);
+  // Strokes cost their segments; the visualiser's own table says how many.
+  for (const auto& q : visualiserRegistry().parameters(spec.visualiserType))
+    if (q.key == "segments") {
+      const toml::node* seg = vis->as_table()->get("segments");
+      spec.segmentsPerFly = int(seg && seg->is_integer() ? *seg->value<int64_t>() : std::atoll(q.defaultValue.c_str()));
+    }
   s.swarms.push_back(std::move(spec));
 }
 
 void parseVisibility(Scene& s, const toml::table* t) {
   Params p(t, s.file, "[visibility]");
-  s.visibility.resolution = int(p.getInt("resolution", 0, "ID-buffer pixels along the page's longer side; 0 = oversample x the PNG's"));
+  s.visibility.resolution = int(p.getInt("resolution", 0, 0, 16384, "ID-buffer pixels along the page's longer side; 0 = oversample x the PNG's"));
   s.visibility.oversample = p.getDouble("oversample", s.visibility.oversample, "auto resolution as a multiple of the PNG's pixels");
   p.checkAllUsed();
   if (s.visibility.resolution != 0 && (s.visibility.resolution < 16 || s.visibility.resolution > 16384))
     p.fail("resolution", "'resolution' must be 0 (auto) or 16..16384 pixels");
   if (!(s.visibility.oversample >= 0.05 && s.visibility.oversample <= 8))
     p.fail("oversample", "'oversample' must be between 0.05 and 8");
+}
+
+// toml++ stops at the '%' of an unquoted percentage (iso = 46.67%) with a
+// message about decimal digits; say what was meant.
+std::string percentHint(const std::string& description) {
+  if (description.find("'%'") == std::string::npos) return "";
+  return " (a percentage is a string: quote it, e.g. iso = \"46.67%\")";
 }
 
 // One "a.b.2.c=VALUE" override, in place. Intermediate tables are created
@@ -278,7 +294,8 @@ void applyOverride(toml::table& root, const std::string& text, const std::string
   try {
     value = toml::parse(std::string_view("v = " + text.substr(eq + 1)), std::string_view("--set"));
   } catch (const toml::parse_error& e) {
-    fail("the value is not TOML (" + std::string(e.description()) + "); strings need quotes: key='\"A4\"'");
+    const std::string d(e.description());
+    fail("the value is not TOML (" + d + ")" + (percentHint(d).empty() ? "; strings need quotes: key='\"A4\"'" : percentHint(d)));
   }
   toml::table* t = &root;
   for (size_t k = 0; k + 1 < path.size(); ++k) {
@@ -313,11 +330,11 @@ Scene parseSceneText(const std::string& text, const std::string& name, const std
     root = toml::parse(text, name);
   } catch (const toml::parse_error& e) {
     std::string d(e.description());
-    badInput(name + ":" + std::to_string(e.source().begin.line) + ": " + d);
+    badInput(name + ":" + std::to_string(e.source().begin.line) + ": " + d + percentHint(d));
   }
   for (const auto& o : overrides) applyOverride(root, o, name);
   Params top(&root, s.file, "scene");
-  s.seed = uint64_t(top.getInt("seed", 1, "random seed for every behaviour"));
+  s.seed = uint64_t(top.getInt("seed", 1, 0, INT64_MAX, "random seed for every behaviour"));
   top.declare("volume", "table", "[volume]");
   top.declare("camera", "table", "[camera]");
   top.declare("output", "table", "[output]");

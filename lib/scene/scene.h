@@ -57,6 +57,12 @@ struct SwarmSpec {
   std::vector<ScriptStep> script;
   std::string visualiserType;
   std::unique_ptr<Visualiser> visualiser;
+  // Stroke segments a visualiser draws per fly (its 'segments' key; 1 for
+  // dots), for the memory estimate made before drawing.
+  int segmentsPerFly = 1;
+  // No flies after the script is an error unless the scene allows it.
+  bool allowEmpty = false;
+  std::string site;  // "file:line: swarm \"name\"" for messages
 };
 
 struct Scene {

@@ -14,7 +14,7 @@ namespace vf {
 ContourBase::ContourBase(Params& p, const BuildContext& c, HatchSettings::Direction direction)
     : direction_(direction) {
   threshold_ = p.getDouble("threshold", 0.4, "flies with n.e below this are contour flies (Table 6.2: 0.4); with constant_width, tau below this many particle spacings");
-  settings_.segments = int(p.getInt("segments", 10, "segments per contour piece (Table 6.2: 10)"));
+  settings_.segments = int(p.getInt("segments", 10, 1, 1000, "segments per contour piece (Table 6.2: 10)"));
   settings_.length = p.getDouble("length", 0.005, "segment length in window units (Table 6.2: 0.005)");
   width_ = MarkSize::read(p, "width", "0.5 pt", "line width: points, \"N mm\", \"N pt\" or \"N spacing\"");
   settings_.reproject = p.getBool("reproject", true, "pull every traced point back onto the iso-surface");

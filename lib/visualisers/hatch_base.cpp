@@ -14,7 +14,7 @@ HatchBase::HatchBase(Params& p, const BuildContext& c) {
   const std::string dir = p.getTextOrNumbers("direction", "field", 3, worldDirection_, "\"field\" or [x, y, z]",
                                              "\"field\": the smoothed cross-field d1/d2 (needs SmoothField); or a preferred direction in patient axes (x left, y posterior, z superior)");
   cross_ = p.getBool("cross", false, "cross-hatching: the second direction too (d2, or n x d)");
-  settings_.segments = int(p.getInt("segments", 10, "segments per hatch (Table 6.2: 10)"));
+  settings_.segments = int(p.getInt("segments", 10, 1, 1000, "segments per hatch (Table 6.2: 10)"));
   settings_.length = p.getDouble("length", 0.005, "segment length in window units (Table 6.2: 0.005)");
   width_ = MarkSize::read(p, "width", "0.25 pt", "line width: points, \"N mm\", \"N pt\" or \"N spacing\"");
   settings_.reproject = p.getBool("reproject", true, "pull every traced point back onto the iso-surface (one Newton step)");

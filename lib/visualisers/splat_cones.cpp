@@ -21,7 +21,7 @@ class SplatCones : public Visualiser {
   SplatCones(Params& p, const BuildContext& c) {
     radius_ = p.getDouble("radius", 0.0, "cone radius in particle spacings; 0 = the swarm's filter");
     length_ = p.getDouble("length", 0.0, "cone length in particle spacings; 0 = the swarm's filter");
-    triangles_ = int(p.getInt("triangles", 0, "triangles per cone; 0 = the swarm's filter"));
+    triangles_ = int(p.getInt("triangles", 0, 0, 64, "triangles per cone; 0 = the swarm's filter"));
     alpha_ = p.getDouble("opacity", 1.0, "opacity of every cone, 0..1");
     if (c.documenting) return;
     if (radius_ < 0) p.fail("radius", "'radius' must not be negative");

@@ -221,36 +221,111 @@ int valleyBetween(const std::vector<double>& v, int a, int b) {
 
 }  // namespace
 
-std::vector<double> histogramValleys(const Histogram& h, int maxCount) {
+namespace {
+
+struct Valley {
+  int bin, left, right;  // the valley and the peaks either side
+  double depth;
+};
+
+std::vector<Valley> valleysOf(const Histogram& h, int maxCount) {
   if (maxCount < 1 || h.bins() < 3) return {};
   const std::vector<double> v = smoothedLog(flattenSpikes(h));
   const std::vector<int> peaks = significantPeaks(v);
-  struct Valley { int bin; double depth; };
   std::vector<Valley> valleys;
   for (size_t p = 1; p < peaks.size(); ++p) {
     const int bin = valleyBetween(v, peaks[p - 1], peaks[p]);
-    valleys.push_back({bin, std::min(v[peaks[p - 1]], v[peaks[p]]) - v[bin]});
+    valleys.push_back({bin, peaks[p - 1], peaks[p], std::min(v[peaks[p - 1]], v[peaks[p]]) - v[bin]});
   }
   std::stable_sort(valleys.begin(), valleys.end(),
                    [](const Valley& x, const Valley& y) { return x.depth > y.depth; });
   if (int(valleys.size()) > maxCount) valleys.resize(size_t(maxCount));
+  std::sort(valleys.begin(), valleys.end(), [](const Valley& x, const Valley& y) { return x.bin < y.bin; });
+  return valleys;
+}
+
+std::string number(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", x);
+  return buf;
+}
+
+}  // namespace
+
+std::vector<double> histogramValleys(const Histogram& h, int maxCount) {
   std::vector<double> out;
-  for (const Valley& x : valleys) out.push_back(h.binCentre(x.bin));
-  std::sort(out.begin(), out.end());
+  for (const Valley& x : valleysOf(h, maxCount)) out.push_back(h.binCentre(x.bin));
+  return out;
+}
+
+double backgroundThreshold(const Histogram& h) {
+  const int n = h.bins();
+  const double none = std::numeric_limits<double>::quiet_NaN();
+  if (n < 8 || h.total() == 0) return none;
+  const double c0 = double(h.counts[0]);
+  double around = 0;
+  for (int d = 1; d <= 2; ++d) around = std::max(around, double(h.counts[size_t(d)]));
+  if (!(c0 > 4.0 * around + 4.0) || c0 < 0.1 * double(h.total())) return none;
+  // The first tissue peak: the lowest significant peak once the spike is
+  // levelled. The valley is sought on the curve with the spike kept, so the
+  // background's own slope bounds it from below.
+  const std::vector<double> flat = smoothedLog(flattenSpikes(h));
+  const std::vector<int> peaks = significantPeaks(flat);
+  int first = -1;
+  for (int p : peaks)
+    if (p >= 2) { first = p; break; }
+  if (first < 0) return none;
+  std::vector<double> raw(h.counts.begin(), h.counts.end());
+  const std::vector<double> v = smoothedLog(raw);
+  return h.binCentre(valleyBetween(v, 0, first));
+}
+
+std::vector<IsoSuggestion> describeIsoSuggestions(const Histogram& h) {
+  std::vector<IsoSuggestion> out;
+  const double tolerance = 0.05 * (h.hi - h.lo);
+  auto near = [&](double t) {
+    for (const auto& s : out)
+      if (std::abs(s.value - t) <= tolerance) return true;
+    return false;
+  };
+  const double bg = backgroundThreshold(h);
+  if (std::isfinite(bg))
+    out.push_back({bg, "background (" + number(h.binCentre(0)) + ") | tissue: the outer (skin) surface"});
+  for (const Valley& x : valleysOf(h, 6)) {
+    const double t = h.binCentre(x.bin);
+    if (!near(t))
+      out.push_back({t, "valley between the peaks at " + number(h.binCentre(x.left)) + " and " + number(h.binCentre(x.right))});
+  }
+  if (h.bins() >= 2 && h.total() > 0) {
+    const int count = std::min(3, h.bins() - 1);
+    const std::vector<double> otsu = otsuThresholds(h, count);
+    // Class means, for saying what each threshold splits.
+    std::vector<double> edges{h.lo};
+    edges.insert(edges.end(), otsu.begin(), otsu.end());
+    edges.push_back(h.hi);
+    std::vector<double> means;
+    for (size_t c = 0; c + 1 < edges.size(); ++c) {
+      double w = 0, m = 0;
+      for (int b = 0; b < h.bins(); ++b)
+        if (h.binCentre(b) >= edges[c] && h.binCentre(b) < edges[c + 1]) {
+          w += double(h.counts[size_t(b)]);
+          m += double(h.counts[size_t(b)]) * h.binCentre(b);
+        }
+      means.push_back(w > 0 ? m / w : 0.5 * (edges[c] + edges[c + 1]));
+    }
+    for (size_t k = 0; k < otsu.size(); ++k)
+      if (!near(otsu[k]))
+        out.push_back({otsu[k], "Otsu: class " + std::to_string(k + 1) + " | " + std::to_string(k + 2) + " of " +
+                                    std::to_string(count + 1) + " (means " + number(means[k]) + " | " +
+                                    number(means[k + 1]) + ")"});
+  }
+  std::sort(out.begin(), out.end(), [](const IsoSuggestion& a, const IsoSuggestion& b) { return a.value < b.value; });
   return out;
 }
 
 std::vector<double> suggestIsoValues(const Histogram& h) {
-  std::vector<double> out = histogramValleys(h, 6);
-  if (h.bins() >= 2 && h.total() > 0) {
-    const double tolerance = 0.05 * (h.hi - h.lo);
-    for (double t : otsuThresholds(h, std::min(3, h.bins() - 1))) {
-      bool near = false;
-      for (double v : out) near = near || std::abs(v - t) <= tolerance;
-      if (!near) out.push_back(t);
-    }
-  }
-  std::sort(out.begin(), out.end());
+  std::vector<double> out;
+  for (const auto& s : describeIsoSuggestions(h)) out.push_back(s.value);
   return out;
 }
 

@@ -46,9 +46,28 @@ std::vector<double> otsuThresholds(const Histogram& h, int count);
 // first so they neither count as peaks nor smear into their neighbours.
 std::vector<double> histogramValleys(const Histogram& h, int maxCount);
 
-// Valleys plus the three-level Otsu thresholds, sorted; an Otsu threshold
-// within 5% of the range of a valley is dropped in favour of the valley,
-// which sits where the fewest voxels are and so gives the cleanest surface.
+// For a volume whose lowest value is a constant background (MRI's exact 0,
+// scanner padding): a spike in the lowest bin holding at least a tenth of the
+// voxels. Then the first valley above it, between the background and the
+// first tissue peak, is the threshold that gives the outer (skin) surface:
+// everything that is not background lies inside it. NaN when there is no
+// such background.
+double backgroundThreshold(const Histogram& h);
+
+// An iso-value suggestion and what lies on either side of it, e.g.
+// "background | tissue (skin surface)", "valley between the peaks at 40
+// and 110", "Otsu: class 1 | 2 of 4 (means 12 | 96)".
+struct IsoSuggestion {
+  double value;
+  std::string separates;
+};
+
+// The background threshold, the valleys and the three-level Otsu
+// thresholds, sorted; a threshold within 5% of the range of an earlier kind
+// (background, then valleys) is dropped in its favour: a valley sits where
+// the fewest voxels are and so gives the cleanest surface.
+std::vector<IsoSuggestion> describeIsoSuggestions(const Histogram& h);
+// Their values.
 std::vector<double> suggestIsoValues(const Histogram& h);
 
 // Text rendering: a header line, then at most `rows` lines, each an equal

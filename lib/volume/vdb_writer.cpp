@@ -6,6 +6,8 @@
 // active bounding box (as loadVdb does) would otherwise crop zero borders and
 // change the dimensions.
 //
+// The transform is written in LPS whatever the source's frame (see writeVdb).
+//
 // OpenVDB stamps each file header with a fresh random UUID (36 characters at
 // bytes 21..56), which would make the same input give different files. We
 // replace it with one derived from a hash of the rest of the file, so output
@@ -18,6 +20,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "writers/output_file.h"
 #include "core/random.h"
 #include "volume/volume_grid.h"
 
@@ -80,12 +83,21 @@ void replaceUuidWithContentHash(const std::string& temp, const std::string& path
 
 void writeVdb(const VoxelData& data, const std::string& path) {
   checkWritable(data, path);
-  openvdb::FloatGrid::Ptr grid = makeGrid(data, data.values);
+  // OpenVDB files have no notion of a patient frame and loadVdb reads them
+  // as LPS, so a RAS or LAS file's transform is taken to LPS here; otherwise
+  // the converted volume would picture the patient turned 180 degrees.
+  VoxelData frame;
+  frame.dims = data.dims;
+  frame.spacing = data.spacing;
+  const openvdb::math::Mat3d toLps = spaceToLps(data.space);
+  frame.direction = toLps * data.direction;
+  frame.origin = toLps * data.origin;
+  openvdb::FloatGrid::Ptr grid = makeGrid(frame, data.values);
   // Raw file units, not a 0..1 density, so do not claim to be a fog volume.
   grid->setGridClass(openvdb::GRID_UNKNOWN);
   activateWholeBox(*grid, data);
   addVfMetadata(*grid, data);
-  writeAtomically(path, [&](const std::string& temp) {
+  writeOutputFile(path, [&](const std::string& temp) {
     try {
       openvdb::io::File file(temp);
       file.write(openvdb::GridCPtrVec{grid});

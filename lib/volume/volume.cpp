@@ -76,10 +76,7 @@ Volume::Volume(VoxelData data) {
   spacing_ = data.spacing;
   origin_ = data.origin;
   direction_ = data.direction;
-  openvdb::math::Mat3d toLps = openvdb::math::Mat3d::identity();
-  if (data.space == "RAS") toLps[0][0] = toLps[1][1] = -1.0;
-  if (data.space == "LAS") toLps[1][1] = -1.0;
-  patient_ = toLps * direction_;
+  patient_ = spaceToLps(data.space) * direction_;
   type_ = data.type;
   source_ = data.source;
   formatRange_ = data.formatRange;
@@ -128,10 +125,20 @@ double Volume::checkedIso(const IsoValue& iso, const std::string& where) const {
   double n = isoNormalised(iso);
   double lo = toNormalised(rawRange_[0]), hi = toNormalised(rawRange_[1]);
   if (!(n > lo && n < hi)) {
+    // A surface needs voxels on both sides: at an end of the range there
+    // are none on one side, which is not the same as lying outside it.
     std::ostringstream o;
-    o << where << ": iso-value " << iso.describe() << " (raw " << toRaw(n)
-      << ") lies outside the data range " << rawRange_[0] << ".." << rawRange_[1]
-      << " of " << source_ << ", so there is no surface";
+    o << where << ": iso-value " << iso.describe();
+    if (iso.unit != IsoValue::Unit::Raw) o << " (raw " << toRaw(n) << ")";
+    const double eps = 1e-9 * std::max(1.0, std::abs(hi - lo));
+    if (std::abs(n - lo) <= eps || std::abs(n - hi) <= eps)
+      o << " is the data's " << (std::abs(n - lo) <= eps ? "minimum" : "maximum") << " (range " << rawRange_[0]
+        << ".." << rawRange_[1] << " of " << source_ << "): no voxel lies "
+        << (std::abs(n - lo) <= eps ? "below" : "above") << " it, so there is no surface; choose a value strictly between "
+        << rawRange_[0] << " and " << rawRange_[1];
+    else
+      o << " lies outside the data range " << rawRange_[0] << ".." << rawRange_[1] << " of " << source_
+        << ", so there is no surface";
     badInput(o.str());
   }
   return n;

@@ -9,6 +9,8 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/limits.h"
+#include "writers/output_file.h"
 #include "writers/writer.h"
 
 namespace vf {
@@ -83,12 +85,14 @@ void check(cairo_status_t st, const std::string& path) {
 }  // namespace
 
 void writeCairo(const Drawing& d, const std::string& path, bool pdf, const WriteOptions& opt) {
-  writeAtomically(path, [&](const std::string& temp) {
+  writeOutputFile(path, [&](const std::string& temp) {
     if (!pdf) {
       const double k = opt.pngDpi / 72.0;
       const double side = std::max(d.width, d.height) * k;
       if (!(side <= 30000)) badInput(path, "PNG would be " + std::to_string(long(side)) + " pixels wide (at most 30000): lower dpi");
       int w = std::max(1, int(std::lround(d.width * k))), h = std::max(1, int(std::lround(d.height * k)));
+      checkMemory(path + ": PNG of " + std::to_string(w) + "x" + std::to_string(h) + " pixels", 4.0 * w * h,
+                  "a lower [output] dpi");
       cairo_surface_t* s = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, w, h);
       check(cairo_surface_status(s), path);
       cairo_t* cr = cairo_create(s);

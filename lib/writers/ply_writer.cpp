@@ -12,6 +12,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "writers/output_file.h"
 #include "view/view.h"
 #include "volume/volume.h"
 
@@ -214,7 +215,7 @@ void writeParticlesPly(const std::string& path, const std::vector<PlySwarm>& swa
   h << "end_header\n";
   const std::string header = h.str();
 
-  writeAtomically(path, [&](const std::string& temp) {
+  writeOutputFile(path, [&](const std::string& temp) {
     std::ofstream out(temp, std::ios::binary);
     if (!out) badInput(path, std::string("cannot create output: ") + std::strerror(errno));
     out.write(header.data(), std::streamsize(header.size()));

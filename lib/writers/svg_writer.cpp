@@ -18,6 +18,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "writers/output_file.h"
 #include "writers/writer.h"
 
 namespace vf {
@@ -159,7 +160,7 @@ void writeSvg(const Drawing& d, const std::string& path) {
     g.append_attribute("clip-path") = "url(#printable)";
     writeMarks(g, d, run.begin, run.end);
   }
-  writeAtomically(path, [&](const std::string& temp) {
+  writeOutputFile(path, [&](const std::string& temp) {
     if (!doc.save_file(temp.c_str(), "", pugi::format_indent | pugi::format_no_declaration, pugi::encoding_utf8))
       badInput(path, "cannot write output");
   });
