@@ -12,6 +12,7 @@
 namespace vf {
 namespace {
 
+using test::deflateBytes;
 using test::expectBadInput;
 using test::scratchDir;
 using test::writeBytes;
@@ -19,14 +20,7 @@ using test::writeText;
 
 template <typename T>
 std::vector<uint8_t> raw(const std::vector<double>& values, Endian order) {
-  std::vector<uint8_t> out(values.size() * sizeof(T));
-  for (size_t i = 0; i < values.size(); ++i) {
-    T v = T(values[i]);
-    uint8_t* p = out.data() + i * sizeof(T);
-    std::memcpy(p, &v, sizeof(T));
-    if (order != hostEndian()) std::reverse(p, p + sizeof(T));
-  }
-  return out;
+  return test::encodeSamples<T>(values, order == Endian::Big);
 }
 
 std::vector<double> ramp(size_t n, double start) {
@@ -35,19 +29,6 @@ std::vector<double> ramp(size_t n, double start) {
   return v;
 }
 
-std::vector<uint8_t> deflateBytes(const std::vector<uint8_t>& in, bool gzip) {
-  z_stream zs{};
-  EXPECT_EQ(deflateInit2(&zs, 6, Z_DEFLATED, gzip ? 15 + 16 : 15, 8, Z_DEFAULT_STRATEGY), Z_OK);
-  std::vector<uint8_t> out(deflateBound(&zs, uLong(in.size())) + 32);
-  zs.next_in = const_cast<Bytef*>(in.data());
-  zs.avail_in = uInt(in.size());
-  zs.next_out = out.data();
-  zs.avail_out = uInt(out.size());
-  EXPECT_EQ(deflate(&zs, Z_FINISH), Z_STREAM_END);
-  out.resize(zs.total_out);
-  deflateEnd(&zs);
-  return out;
-}
 
 void writeVec(const std::string& path, const std::vector<uint8_t>& bytes) {
   writeBytes(path, bytes.data(), bytes.size());
@@ -159,13 +140,22 @@ TEST(Desc, KeysAreCaseInsensitiveAndCommentsAndCrlfAreIgnored) {
   EXPECT_EQ(v.spacing, openvdb::math::Vec3d(2, 2, 2));
 }
 
+// Relative to the .desc's folder, and confined to its tree unless allowed
+// (docs/robustness.md).
 TEST(Desc, RawPathIsRelativeToTheDescFolder) {
   auto dir = scratchDir();
-  std::filesystem::create_directories(dir + "/meta");
+  std::filesystem::create_directories(dir + "/meta/data");
   std::filesystem::create_directories(dir + "/data");
-  writeVec(dir + "/data/v.raw", raw<uint8_t>(ramp(12, 0), Endian::Little));
+  writeVec(dir + "/meta/data/v.raw", raw<uint8_t>(ramp(12, 0), Endian::Little));
+  writeVec(dir + "/data/v.raw", raw<uint8_t>(ramp(12, 1), Endian::Little));
+  writeText(dir + "/meta/in.desc", "file: data/v.raw\ndims: 3 2 2\ntype: uint8\n");
+  EXPECT_FLOAT_EQ(loadDesc(dir + "/meta/in.desc").values[11], 11.0f);
   writeText(dir + "/meta/v.desc", "file: ../data/v.raw\ndims: 3 2 2\ntype: uint8\n");
-  EXPECT_FLOAT_EQ(loadDesc(dir + "/meta/v.desc").values[11], 11.0f);
+  expectBadInput([&] { loadDesc(dir + "/meta/v.desc"); },
+                 {"v.desc", "line 1 (file)", "outside the header's folder", "--allow-outside-data"});
+  LoadOptions allow;
+  allow.allowOutsideData = true;
+  EXPECT_FLOAT_EQ(loadDesc(dir + "/meta/v.desc", allow).values[11], 12.0f);
 }
 
 // ---- malformed descriptions ------------------------------------------------
@@ -271,8 +261,10 @@ TEST(Desc, CompressedRawOfWrongSizeIsBadInput) {
       writeText(dir + "/z.desc", std::string("file: z.bin\ndims: 3 2 2\ntype: uint8\n"
                                              "compression: ") + (gzip ? "gzip" : "zlib") + "\n");
       writeVec(dir + "/z.bin", deflateBytes(std::vector<uint8_t>(size), gzip));
-      expectBadInput([&] { loadDesc(dir + "/z.desc"); },
-                     {"z.bin", "expected 12 bytes", std::to_string(size)});
+      // gzip records its size; too long a zlib stream is refused once it
+      // passes 12 bytes, before its full size is known.
+      const std::string found = gzip || size < 12 ? std::to_string(size) : "more than";
+      expectBadInput([&] { loadDesc(dir + "/z.desc"); }, {"z.bin", "expected 12 bytes", found});
     }
   }
 }

@@ -30,24 +30,10 @@ std::vector<double> sampleValues(bool isSigned) {
 
 template <typename T>
 std::vector<uint8_t> encode(const std::vector<double>& values, bool bigEndian) {
-  std::vector<uint8_t> out;
-  for (double d : values) {
-    const T v = static_cast<T>(d);
-    uint8_t b[sizeof(T)];
-    std::memcpy(b, &v, sizeof(T));
-    if (bigEndian) std::reverse(b, b + sizeof(T));  // tests run on little-endian hosts
-    out.insert(out.end(), b, b + sizeof(T));
-  }
-  return out;
+  return vf::test::encodeSamples<T>(values, bigEndian);
 }
 
-std::vector<uint8_t> zlibOf(const std::vector<uint8_t>& raw) {
-  uLongf size = compressBound(static_cast<uLong>(raw.size()));
-  std::vector<uint8_t> out(size);
-  EXPECT_EQ(compress2(out.data(), &size, raw.data(), static_cast<uLong>(raw.size()), 9), Z_OK);
-  out.resize(size);
-  return out;
-}
+std::vector<uint8_t> zlibOf(const std::vector<uint8_t>& raw) { return vf::test::deflateBytes(raw, false, 9); }
 
 std::string header(const std::string& type, const std::string& extra = "",
                    const std::string& dataFile = "LOCAL") {
@@ -324,7 +310,7 @@ TEST(MetaImage, RejectsMissingDataFilesAndBadLists) {
   const std::string dir = scratchDir();
   writeMha(dir + "/a.mhd", header("MET_UCHAR", "", "nowhere.raw"), {});
   expectBadInput([&] { vf::loadMetaImage(dir + "/a.mhd"); },
-                 {"nowhere.raw", "cannot open", "a.mhd header line 5"});
+                 {"a.mhd", "header line 5", "nowhere.raw", "not found"});
   writeMha(dir + "/list.mhd", header("MET_UCHAR", "", "LIST") + "only_one.raw\n", {});
   expectBadInput([&] { vf::loadMetaImage(dir + "/list.mhd"); },
                  {"list.mhd", "line 5", "1 slice files", "2 slices"});

@@ -62,9 +62,7 @@ std::vector<uint8_t> header(const NiftiSpec& s) {
 
 template <typename T>
 std::vector<uint8_t> encode(const std::vector<double>& values, bool big) {
-  std::vector<uint8_t> out(values.size() * sizeof(T));
-  for (size_t i = 0; i < values.size(); ++i) put<T>(out, i * sizeof(T), T(values[i]), big);
-  return out;
+  return test::encodeSamples<T>(values, big);
 }
 
 std::vector<uint8_t> concat(std::vector<uint8_t> a, const std::vector<uint8_t>& b) {
@@ -72,19 +70,7 @@ std::vector<uint8_t> concat(std::vector<uint8_t> a, const std::vector<uint8_t>& 
   return a;
 }
 
-std::vector<uint8_t> gzip(const std::vector<uint8_t>& in) {
-  z_stream zs{};
-  EXPECT_EQ(deflateInit2(&zs, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY), Z_OK);
-  std::vector<uint8_t> out(deflateBound(&zs, uLong(in.size())) + 32);
-  zs.next_in = const_cast<Bytef*>(in.data());
-  zs.avail_in = uInt(in.size());
-  zs.next_out = out.data();
-  zs.avail_out = uInt(out.size());
-  EXPECT_EQ(deflate(&zs, Z_FINISH), Z_STREAM_END);
-  out.resize(zs.total_out);
-  deflateEnd(&zs);
-  return out;
-}
+std::vector<uint8_t> gzip(const std::vector<uint8_t>& in) { return test::deflateBytes(in, true); }
 
 // 24 values (2 x 3 x 4) spanning a signed range.
 std::vector<double> ramp(double start = -5) {
@@ -496,7 +482,7 @@ TEST(Nifti, GzipWithLyingHeaderIsRefusedBeforeInflating) {
 
 TEST(Nifti, MissingFileIsBadInput) {
   auto dir = scratchDir();
-  expectBadInput([&] { loadNifti(dir + "/none.nii"); }, {"none.nii", "cannot open"});
+  expectBadInput([&] { loadNifti(dir + "/none.nii"); }, {"none.nii", "not found"});
 }
 
 }  // namespace

@@ -29,38 +29,12 @@ using Bytes = std::vector<uint8_t>;
 
 template <typename T>
 Bytes encode(const std::vector<T>& values, bool bigEndian) {
-  Bytes out;
-  for (T v : values) {
-    uint8_t buf[sizeof(T)];
-    std::memcpy(buf, &v, sizeof(T));
-    if (bigEndian != (hostEndian() == Endian::Big))
-      for (size_t a = 0, b = sizeof(T) - 1; a < b; ++a, --b) std::swap(buf[a], buf[b]);
-    out.insert(out.end(), buf, buf + sizeof(T));
-  }
-  return out;
+  return test::encodeSamples<T>(values, bigEndian);
 }
 
-Bytes gzipBytes(const Bytes& data) {
-  z_stream zs{};
-  EXPECT_EQ(deflateInit2(&zs, 6, Z_DEFLATED, 31, 8, Z_DEFAULT_STRATEGY), Z_OK);
-  Bytes out(deflateBound(&zs, data.size()) + 32);
-  zs.next_in = const_cast<Bytef*>(data.data());
-  zs.avail_in = static_cast<uInt>(data.size());
-  zs.next_out = out.data();
-  zs.avail_out = static_cast<uInt>(out.size());
-  EXPECT_EQ(deflate(&zs, Z_FINISH), Z_STREAM_END);
-  out.resize(zs.total_out);
-  deflateEnd(&zs);
-  return out;
-}
+Bytes gzipBytes(const Bytes& data) { return test::deflateBytes(data, true); }
 
-Bytes zlibBytes(const Bytes& data) {
-  uLongf size = compressBound(data.size());
-  Bytes out(size);
-  EXPECT_EQ(compress(out.data(), &size, data.data(), data.size()), Z_OK);
-  out.resize(size);
-  return out;
-}
+Bytes zlibBytes(const Bytes& data) { return test::deflateBytes(data, false); }
 
 // An attached .nrrd: header lines, the blank line, then the data bytes.
 std::string writeNrrd(const std::string& name, const std::string& headerLines,
@@ -467,7 +441,7 @@ TEST(Nrrd, MissingDataFile) {
   writeText(dir + "/pat.nhdr",
             "NRRD0004\n" + fields("uchar", "raw", "") + "data file: s%03d.raw 0 3 1\n");
   expectBadInput([&] { loadNrrd(dir + "/pat.nhdr"); }, {"pat.nhdr", "s000.raw", "not found"});
-  expectBadInput([&] { loadNrrd(dir + "/absent.nhdr"); }, {"absent.nhdr", "cannot open"});
+  expectBadInput([&] { loadNrrd(dir + "/absent.nhdr"); }, {"absent.nhdr", "not found"});
 }
 
 TEST(Nrrd, MissingRequiredFields) {

@@ -3,10 +3,19 @@
 #pragma once
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <cstring>
+
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -45,6 +54,36 @@ inline void appendBytes(const std::string& path, const void* data, size_t size) 
   out.write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
 }
 
+// The bytes of `values` stored as samples of T in the given byte order, as
+// a file would hold them (values are converted with static_cast).
+template <typename T, typename V>
+std::vector<uint8_t> encodeSamples(const std::vector<V>& values, bool bigEndian) {
+  std::vector<uint8_t> out(values.size() * sizeof(T));
+  const bool hostBig = [] { const uint16_t one = 1; uint8_t b; std::memcpy(&b, &one, 1); return b == 0; }();
+  for (size_t i = 0; i < values.size(); ++i) {
+    const T v = static_cast<T>(values[i]);
+    uint8_t* p = out.data() + i * sizeof(T);
+    std::memcpy(p, &v, sizeof(T));
+    if (bigEndian != hostBig) std::reverse(p, p + sizeof(T));
+  }
+  return out;
+}
+
+// A zlib (gzip = false) or gzip stream of `in`.
+inline std::vector<uint8_t> deflateBytes(const std::vector<uint8_t>& in, bool gzip, int level = 6) {
+  z_stream zs{};
+  EXPECT_EQ(deflateInit2(&zs, level, Z_DEFLATED, gzip ? 15 + 16 : 15, 8, Z_DEFAULT_STRATEGY), Z_OK);
+  std::vector<uint8_t> out(deflateBound(&zs, uLong(in.size())) + 32);
+  zs.next_in = const_cast<Bytef*>(in.data());
+  zs.avail_in = uInt(in.size());
+  zs.next_out = out.data();
+  zs.avail_out = uInt(out.size());
+  EXPECT_EQ(deflate(&zs, Z_FINISH), Z_STREAM_END);
+  out.resize(zs.total_out);
+  deflateEnd(&zs);
+  return out;
+}
+
 // Runs fn, expecting a BadInput error whose one-line message contains every
 // fragment (typically the file name and the problem).
 inline void expectBadInput(const std::function<void()>& fn,
@@ -59,6 +98,29 @@ inline void expectBadInput(const std::function<void()>& fn,
     for (const auto& f : fragments)
       EXPECT_NE(msg.find(f), std::string::npos) << "message lacks \"" << f << "\": " << msg;
   }
+}
+
+// The volumeflies binary run as a user runs it: exit code, stdout, stderr.
+struct CliResult {
+  int code = -1;
+  std::string out, err;
+};
+inline CliResult runCli(const std::string& args) {
+  const auto dir = std::filesystem::temp_directory_path() / "vf-cli";
+  std::filesystem::create_directories(dir);
+  const std::string errFile = (dir / ("stderr-" + std::to_string(::getpid()) + ".txt")).string();
+  const std::string cmd = std::string(VF_BINARY) + " " + args + " 2>" + errFile;
+  CliResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(errFile, std::ios::binary);
+  r.err.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  return r;
 }
 
 // Path of a real scan in ../shared/data, or "" (and the test is skipped with

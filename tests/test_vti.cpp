@@ -33,15 +33,7 @@ std::vector<double> sampleValues(bool isSigned) {
 
 template <typename T>
 Bytes encode(const std::vector<double>& values, bool bigEndian) {
-  Bytes out;
-  for (double d : values) {
-    const T v = static_cast<T>(d);
-    uint8_t b[sizeof(T)];
-    std::memcpy(b, &v, sizeof(T));
-    if (bigEndian) std::reverse(b, b + sizeof(T));  // tests run on little-endian hosts
-    out.insert(out.end(), b, b + sizeof(T));
-  }
-  return out;
+  return vf::test::encodeSamples<T>(values, bigEndian);
 }
 
 std::string base64(const Bytes& b) {
@@ -74,13 +66,7 @@ void putWord(Bytes& out, uint64_t v, const Layout& l) {
   }
 }
 
-Bytes zlibOf(const uint8_t* p, size_t n) {
-  uLongf size = compressBound(static_cast<uLong>(n));
-  Bytes out(size);
-  EXPECT_EQ(compress2(out.data(), &size, p, static_cast<uLong>(n), 6), Z_OK);
-  out.resize(size);
-  return out;
-}
+Bytes zlibOf(const uint8_t* p, size_t n) { return vf::test::deflateBytes(Bytes(p, p + n), false); }
 
 // VTK's binary layout of one array, split into header and payload because
 // inline base64 encodes the two separately when compressed.

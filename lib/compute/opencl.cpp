@@ -12,6 +12,7 @@
 
 #include "compute/embedded_kernels.h"
 #include "core/error.h"
+#include "core/text.h"
 
 namespace vf {
 
@@ -118,19 +119,6 @@ void ensurePoclCacheDir() {
 // ------------------------------------------------------ finding devices
 
 namespace {
-
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
-}
-
-std::string trim(const std::string& s) {
-  const char* space = " \t\r\n";
-  size_t b = s.find_first_not_of(space);
-  if (b == std::string::npos) return "";
-  return s.substr(b, s.find_last_not_of(space) - b + 1);
-}
 
 // Info strings come NUL-terminated and some drivers pad them with spaces.
 std::string platformString(cl_platform_id p, cl_platform_info what) {
@@ -403,7 +391,7 @@ bool parseErrorLine(const std::string& line, size_t* lineNo, std::string* messag
   if (!std::regex_match(line, m, poclStyle) && !std::regex_match(line, m, clangStyle))
     return false;
   *lineNo = std::stoul(m[1]);
-  *message = trim(m[2]);
+  *message = trim(m[2].str());
   return true;
 }
 

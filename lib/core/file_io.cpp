@@ -9,14 +9,30 @@
 #include <unistd.h>
 
 #include "core/error.h"
+#include "core/text.h"
 
 namespace vf {
 
 namespace fs = std::filesystem;
 
-std::vector<uint8_t> readFileBytes(const std::string& path) {
+void requireRegularFile(const std::string& path) {
   std::error_code ec;
-  if (fs::is_directory(path, ec)) badInput(path, "is a directory, expected a file");
+  const fs::file_status st = fs::status(path, ec);
+  switch (st.type()) {
+    case fs::file_type::regular: return;
+    case fs::file_type::not_found: badInput(path, "not found");
+    case fs::file_type::directory: badInput(path, "is a directory, expected a file");
+    case fs::file_type::block:
+    case fs::file_type::character: badInput(path, "is a device, not a regular file");
+    case fs::file_type::fifo: badInput(path, "is a FIFO (named pipe), not a regular file");
+    case fs::file_type::socket: badInput(path, "is a socket, not a regular file");
+    default: break;
+  }
+  badInput(path, std::string("cannot open: ") + (ec ? ec.message() : "not a regular file"));
+}
+
+std::vector<uint8_t> readFileBytes(const std::string& path) {
+  requireRegularFile(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) badInput(path, std::string("cannot open: ") + std::strerror(errno));
   in.seekg(0, std::ios::end);
@@ -70,6 +86,44 @@ std::string resolveRelative(const std::string& baseDir, const std::string& path)
   fs::path p(path);
   if (p.is_absolute() || baseDir.empty()) return p.lexically_normal().string();
   return (fs::path(baseDir) / p).lexically_normal().string();
+}
+
+}  // namespace vf
+
+namespace vf {
+
+namespace {
+// True when `p` lies in the tree below `dir` (both canonical).
+bool inside(const fs::path& dir, const fs::path& p) {
+  auto d = dir.begin(), q = p.begin();
+  for (; d != dir.end(); ++d, ++q)
+    if (q == p.end() || *d != *q) return false;
+  return true;
+}
+}  // namespace
+
+std::string resolveDataFile(const std::string& header, const std::string& where,
+                            const std::string& name, bool allowOutside) {
+  const std::string dir = directoryOf(header);
+  const std::string resolved = resolveRelative(dir, name);
+  const std::string at = where.empty() ? "" : where + ": ";
+  if (!allowOutside) {
+    // weakly_canonical follows symbolic links, so a link inside the folder
+    // that points out of it is outside too.
+    std::error_code ec1, ec2;
+    const fs::path base = fs::weakly_canonical(fs::absolute(dir.empty() ? "." : dir), ec1);
+    const fs::path target = fs::weakly_canonical(fs::absolute(resolved), ec2);
+    if (ec1 || ec2 || !inside(base, target))
+      badInput(header, at + "data file " + quoteText(name) +
+                           " lies outside the header's folder; pass --allow-outside-data "
+                           "(scene: [volume] allow_outside_data = true) to read it");
+  }
+  try {
+    requireRegularFile(resolved);
+  } catch (const Error& e) {
+    throw Error(e.kind(), header + ": " + at + "data file " + e.what());
+  }
+  return resolved;
 }
 
 }  // namespace vf

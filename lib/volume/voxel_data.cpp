@@ -9,6 +9,7 @@
 
 #include <zlib.h>
 
+#include "core/checked.h"
 #include "core/error.h"
 
 namespace vf {
@@ -65,9 +66,10 @@ Endian hostEndian() {
 void checkDimensions(const std::string& file, const std::array<uint64_t, 3>& dims) {
   for (int i = 0; i < 3; ++i)
     if (dims[i] == 0) badInput(file, "dimension " + std::to_string(i) + " is zero");
-  // Overflow-safe product.
-  long double count = static_cast<long double>(dims[0]) * dims[1] * dims[2];
-  if (count > static_cast<long double>(kMaxVoxels)) {
+  const auto product = checkedProduct({dims[0], dims[1], dims[2]});
+  if (!product || *product > kMaxVoxels) {
+    // For the message only: long double holds any product of three uint64.
+    const long double count = static_cast<long double>(dims[0]) * dims[1] * dims[2];
     std::ostringstream msg;
     msg << "dimensions " << dims[0] << " x " << dims[1] << " x " << dims[2]
         << " are too large: loading would need " << std::fixed;
@@ -76,6 +78,29 @@ void checkDimensions(const std::string& file, const std::array<uint64_t, 3>& dim
         << " GiB (limit " << (kMaxVoxels * 4 >> 30) << " GiB)";
     badInput(file, msg.str());
   }
+}
+
+uint64_t sampleBytes(const std::string& file, const std::array<uint64_t, 3>& dims, ScalarType type) {
+  checkDimensions(file, dims);
+  return dims[0] * dims[1] * dims[2] * scalarSize(type);  // <= 2^31 * 8
+}
+
+uint64_t minStoredBytes(Storage s, uint64_t n) {
+  switch (s) {
+    case Storage::Raw: return n;
+    case Storage::Deflate: return n / 1032;
+    case Storage::Hex: return n > UINT64_MAX / 2 ? UINT64_MAX : 2 * n;
+    case Storage::Base64: return n / 3 * 4 + (n % 3 ? 2 + (n % 3 == 2) : 0);
+  }
+  return n;
+}
+
+void checkStoredSize(const std::string& file, uint64_t available, uint64_t minimum,
+                     const std::string& what) {
+  if (available < minimum)
+    badInput(file, "data truncated: " + what + " needs at least " + std::to_string(minimum) +
+                       " bytes of stored data, but only " + std::to_string(available) +
+                       " are there");
 }
 
 namespace {
@@ -117,8 +142,37 @@ bool looksGzipped(const uint8_t* data, size_t size) {
   return size >= 2 && data[0] == 0x1f && data[1] == 0x8b;
 }
 
+uint32_t gzipTrailerSize(const std::string& file, const uint8_t* data, size_t size) {
+  if (size < 18) badInput(file, "gzip stream is truncated (" + std::to_string(size) + " bytes)");
+  const uint8_t* t = data + size - 4;
+  return uint32_t(t[0]) | uint32_t(t[1]) << 8 | uint32_t(t[2]) << 16 | uint32_t(t[3]) << 24;
+}
+
+std::vector<uint8_t> inflatePrefix(const std::string& file, const uint8_t* data, size_t size,
+                                   size_t want) {
+  z_stream zs{};
+  if (inflateInit2(&zs, 15 + 16) != Z_OK) internalError("zlib init failed");
+  std::vector<uint8_t> out(want);
+  zs.next_in = const_cast<Bytef*>(data);
+  zs.avail_in = static_cast<uInt>(std::min<size_t>(size, 1u << 30));
+  zs.next_out = out.data();
+  zs.avail_out = static_cast<uInt>(want);
+  int ret = Z_OK;
+  while (zs.avail_out > 0 && ret == Z_OK) ret = inflate(&zs, Z_SYNC_FLUSH);
+  const std::string why = zs.msg ? zs.msg : "invalid data";
+  out.resize(zs.total_out);
+  inflateEnd(&zs);
+  if (ret != Z_OK && ret != Z_STREAM_END && ret != Z_BUF_ERROR)
+    badInput(file, "corrupt compressed data (gzip): " + why);
+  return out;
+}
+
 std::vector<uint8_t> inflateStream(const std::string& file, const uint8_t* data, size_t size,
                                    size_t expectedSize, bool gzip) {
+  if (expectedSize)
+    checkStoredSize(file, size, minStoredBytes(Storage::Deflate, expectedSize),
+                    std::to_string(expectedSize) + " bytes of " + (gzip ? "gzip" : "zlib") +
+                        "-compressed data");
   z_stream zs{};
   if (inflateInit2(&zs, gzip ? 15 + 16 : 15) != Z_OK) internalError("zlib init failed");
   std::vector<uint8_t> out(expectedSize ? expectedSize : std::max<size_t>(size * 4, 1024));

@@ -46,12 +46,40 @@ struct VoxelData {
   size_t voxelCount() const { return dims[0] * dims[1] * dims[2]; }
 };
 
+// The rotation taking coordinates of `space` ("LPS", "RAS", "LAS") to LPS.
+inline openvdb::math::Mat3d spaceToLps(const std::string& space) {
+  openvdb::math::Mat3d m = openvdb::math::Mat3d::identity();
+  if (space == "RAS") m[0][0] = m[1][1] = -1.0;
+  if (space == "LAS") m[1][1] = -1.0;
+  return m;
+}
+
 // Limit on voxels a loader may allocate: 2^31 (8 GiB as floats) by default.
 constexpr uint64_t kMaxVoxels = uint64_t(1) << 31;
 
 // Throws BadInput naming the file when dims are zero or the volume would not
 // fit in memory, stating how much it would need. Call before allocating.
 void checkDimensions(const std::string& file, const std::array<uint64_t, 3>& dims);
+// checkDimensions, then the bytes `dims` samples of `type` occupy (cannot
+// overflow once the dimensions passed).
+uint64_t sampleBytes(const std::string& file, const std::array<uint64_t, 3>& dims, ScalarType type);
+
+// How stored samples are written, for the smallest file that can hold them.
+enum class Storage {
+  Raw,      // the bytes themselves
+  Deflate,  // zlib/gzip: deflate cannot compress better than 1032:1
+  Hex,      // two digits per byte
+  Base64,   // four characters per three bytes
+};
+// The fewest stored bytes that can hold `decodedBytes` bytes stored as `s`.
+uint64_t minStoredBytes(Storage s, uint64_t decodedBytes);
+// ASCII samples need at least one digit and one separator each.
+inline uint64_t minAsciiBytes(uint64_t samples) { return samples ? 2 * samples - 1 : 0; }
+// "Check the file can hold the data before allocating": throws BadInput
+// naming `file` when `available` stored bytes are fewer than `minimum`;
+// `what` says what needs them ("DimSize x float32 (8589934592 bytes) as gzip").
+void checkStoredSize(const std::string& file, uint64_t available, uint64_t minimum,
+                     const std::string& what);
 
 // Decodes `count` samples of `type` in byte order `endian` from `bytes` into
 // floats, multiplying by slope and adding intercept.
@@ -59,11 +87,33 @@ void decodeSamples(const uint8_t* bytes, size_t count, ScalarType type, Endian e
                    float* out, double slope = 1.0, double intercept = 0.0);
 
 // Inflates a zlib (or, with gzip=true, a gzip) stream. When expectedSize is
-// non-zero, a stream that inflates to a different size is an error.
+// non-zero, a stream that inflates to a different size is an error, and so
+// is one too short to inflate that far (checked before allocating).
 std::vector<uint8_t> inflateStream(const std::string& file, const uint8_t* data, size_t size,
                                    size_t expectedSize, bool gzip);
+// Inflates at most the first `want` bytes of a gzip stream (fewer when it
+// ends sooner), so a header can be read before the whole image is inflated.
+std::vector<uint8_t> inflatePrefix(const std::string& file, const uint8_t* data, size_t size,
+                                   size_t want);
 // True when the bytes start with the gzip magic number.
 bool looksGzipped(const uint8_t* data, size_t size);
+// The inflated size a gzip trailer records (mod 2^32); throws BadInput when
+// the stream is too short to have a trailer. Comparing it with the size a
+// header promises stops a wrong header from inflating gigabytes first.
+uint32_t gzipTrailerSize(const std::string& file, const uint8_t* data, size_t size);
+
+// Where a loader's samples go when they come in chunks: the volume is
+// allocated only when the first chunk has proved its data is there, so a
+// small file whose header lies about huge sizes fails without first
+// claiming gigabytes.
+struct LazySamples {
+  std::vector<float>& values;
+  size_t total;
+  float* at(size_t offset) {
+    if (values.empty()) values.resize(total);
+    return values.data() + offset;
+  }
+};
 
 // Sets v.direction to the unit columns of m and multiplies v.spacing by the
 // column lengths, so index-to-world stays exact while `direction` is a

@@ -11,8 +11,10 @@
 #include <map>
 #include <sstream>
 
+#include "core/checked.h"
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/text.h"
 #include "volume/loaders/loaders.h"
 
 namespace vf {
@@ -30,6 +32,7 @@ struct Entry {
 
 struct Desc {
   std::string rawFile;
+  int fileLine = 0;
   std::array<uint64_t, 3> dims{};
   ScalarType type = ScalarType::UInt8;
   Endian endian = Endian::Little;
@@ -38,19 +41,6 @@ struct Desc {
   uint64_t header = 0;
   Compression compression = Compression::None;
 };
-
-std::string trim(const std::string& s) {
-  size_t b = 0, e = s.size();
-  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
-  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
-  return s.substr(b, e - b);
-}
-
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
-}
 
 bool isKnownKey(const std::string& key) {
   static const char* const keys[] = {"file", "dims", "type", "endian",
@@ -87,13 +77,6 @@ std::map<std::string, Entry> parseLines(const std::string& file, const std::stri
     entries[key] = {value, line};
   }
   return entries;
-}
-
-std::vector<std::string> words(const std::string& s) {
-  std::istringstream in(s);
-  std::vector<std::string> out;
-  for (std::string w; in >> w;) out.push_back(w);
-  return out;
 }
 
 double parseNumber(const std::string& file, const std::string& key, const Entry& e,
@@ -186,9 +169,14 @@ void readSpacing(const std::string& file, const Entry& e, Desc& d) {
                          std::to_string(d.spacing[i]));
 }
 
+uint64_t payloadBytes(const Desc& d) {
+  return d.dims[0] * d.dims[1] * d.dims[2] * scalarSize(d.type);
+}
+
 Desc interpret(const std::string& file, const std::map<std::string, Entry>& entries) {
   Desc d;
   d.rawFile = required(file, entries, "file", "the raw data file").value;
+  d.fileLine = entries.at("file").line;
   readDims(file, required(file, entries, "dims", "three voxel counts, x y z"), d);
   d.type = parseType(file, required(file, entries, "type", "the sample type, e.g. uint8"));
   auto endian = entries.find("endian");
@@ -202,12 +190,12 @@ Desc interpret(const std::string& file, const std::map<std::string, Entry>& entr
     d.header = parseCount(file, "header", entries.at("header"), entries.at("header").value);
   if (entries.count("compression"))
     d.compression = parseCompression(file, entries.at("compression"));
+  if (!checkedAdd(d.header, payloadBytes(d)))
+    badInput(file, where("header", entries.at("header").line) + ": header size " +
+                       std::to_string(d.header) + " is too large");
   return d;
 }
 
-uint64_t payloadBytes(const Desc& d) {
-  return d.dims[0] * d.dims[1] * d.dims[2] * scalarSize(d.type);
-}
 
 // Size is checked before reading so a lying header fails fast and clearly.
 void checkRawSize(const std::string& descFile, const std::string& raw, const Desc& d) {
@@ -235,7 +223,8 @@ std::string sizeMismatch(const Desc& d, const std::string& found) {
 
 // The gzip trailer records the inflated size (mod 2^32): checking it first
 // stops a wrong dims line from allocating gigabytes for a small file. A zlib
-// stream records no size, so it is inflated as it comes and then compared.
+// stream records no size; inflateStream refuses one too short for the size
+// before allocating, and one that inflates to more as it comes.
 std::vector<uint8_t> inflatePayload(const std::string& raw, const std::vector<uint8_t>& bytes,
                                     const Desc& d) {
   const size_t need = size_t(d.header + payloadBytes(d));
@@ -243,28 +232,22 @@ std::vector<uint8_t> inflatePayload(const std::string& raw, const std::vector<ui
     if (!looksGzipped(bytes.data(), bytes.size()))
       badInput(raw, "corrupt compressed data: \"compression: gzip\" but the file does not "
                     "start with the gzip signature");
-    if (bytes.size() < 18) badInput(raw, "gzip stream is truncated");
-    const uint8_t* t = bytes.data() + bytes.size() - 4;
-    const uint32_t recorded = uint32_t(t[0]) | uint32_t(t[1]) << 8 | uint32_t(t[2]) << 16 |
-                              uint32_t(t[3]) << 24;
+    const uint32_t recorded = gzipTrailerSize(raw, bytes.data(), bytes.size());
     if (recorded != uint32_t(need))
       badInput(raw, sizeMismatch(d, "the gzip trailer records " + std::to_string(recorded) +
                                         " (wrong dims/type/header, or a truncated or "
                                         "corrupt file)"));
     return inflateStream(raw, bytes.data(), bytes.size(), need, true);
   }
-  std::vector<uint8_t> out = inflateStream(raw, bytes.data(), bytes.size(), 0, false);
-  if (out.size() != need)
-    badInput(raw, sizeMismatch(d, "found " + std::to_string(out.size())));
-  return out;
+  try {
+    return inflateStream(raw, bytes.data(), bytes.size(), need, false);
+  } catch (const Error& e) {
+    throw Error(e.kind(), std::string(e.what()) + " (" + sizeMismatch(d, "as the dims say") + ")");
+  }
 }
 
-std::vector<uint8_t> readPayload(const std::string& descFile, const Desc& d) {
-  namespace fs = std::filesystem;
-  const std::string raw = resolveRelative(directoryOf(descFile), d.rawFile);
-  std::error_code ec;
-  if (!fs::is_regular_file(raw, ec))
-    badInput(descFile, "raw file " + raw + " (from \"file: " + d.rawFile + "\") not found");
+std::vector<uint8_t> readPayload(const std::string& descFile, const Desc& d, bool allowOutside) {
+  const std::string raw = resolveDataFile(descFile, where("file", d.fileLine), d.rawFile, allowOutside);
   if (d.compression == Compression::None) checkRawSize(descFile, raw, d);
   std::vector<uint8_t> bytes = readFileBytes(raw);
   return d.compression == Compression::None ? bytes : inflatePayload(raw, bytes, d);
@@ -272,9 +255,9 @@ std::vector<uint8_t> readPayload(const std::string& descFile, const Desc& d) {
 
 }  // namespace
 
-VoxelData loadDesc(const std::string& path) {
+VoxelData loadDesc(const std::string& path, const LoadOptions& options) {
   const Desc d = interpret(path, parseLines(path, readFileText(path)));
-  const std::vector<uint8_t> bytes = readPayload(path, d);
+  const std::vector<uint8_t> bytes = readPayload(path, d, options.allowOutsideData);
   VoxelData v;
   v.source = path;
   v.dims = {size_t(d.dims[0]), size_t(d.dims[1]), size_t(d.dims[2])};

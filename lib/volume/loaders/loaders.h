@@ -8,14 +8,6 @@
 
 namespace vf {
 
-VoxelData loadNrrd(const std::string& path);       // .nrrd, .nhdr (+ detached data)
-VoxelData loadMetaImage(const std::string& path);  // .mha, .mhd (+ data file)
-VoxelData loadVti(const std::string& path);        // VTK XML ImageData
-VoxelData loadNifti(const std::string& path);      // .nii, .nii.gz
-VoxelData loadDesc(const std::string& path);       // .desc + headerless raw
-// First float grid, or the grid named `gridName` when not empty.
-VoxelData loadVdb(const std::string& path, const std::string& gridName);
-
 // What a caller can ask of a loader beyond the path; each field only matters
 // to the formats that have the notion (a grid name for .vdb, a series for a
 // DICOM folder) and is an error for the others.
@@ -24,6 +16,17 @@ struct LoadOptions {
   std::string series;   // DICOM SeriesInstanceUID or 1-based index; empty: the only series
   bool allowOutsideData = false;  // header-referenced data files outside the header's folder
 };
+
+// Formats whose header may name other data files take the options for
+// allowOutsideData (docs/robustness.md: confinement to the header's folder).
+VoxelData loadNrrd(const std::string& path, const LoadOptions& options = {});       // .nrrd, .nhdr (+ detached data)
+VoxelData loadMetaImage(const std::string& path, const LoadOptions& options = {});  // .mha, .mhd (+ data file)
+VoxelData loadVti(const std::string& path);        // VTK XML ImageData
+VoxelData loadNifti(const std::string& path);      // .nii, .nii.gz
+VoxelData loadDesc(const std::string& path, const LoadOptions& options = {});       // .desc + headerless raw
+// First float grid, or the grid named `gridName` when not empty.
+VoxelData loadVdb(const std::string& path, const std::string& gridName);
+
 
 // Chooses the loader from the file name's extension.
 VoxelData loadVoxelData(const std::string& path, const LoadOptions& options = {});

@@ -13,8 +13,6 @@
 // Not supported (clear errors): other NDims, multi-channel elements,
 // non-Image objects, string/array element types, LIST of 3-D files, and
 // slice-name patterns containing spaces.
-#include <zlib.h>
-
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -27,6 +25,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/text.h"
 #include "volume/loaders/loaders.h"
 #include "volume/voxel_data.h"
 
@@ -57,13 +56,6 @@ struct Encoding {
   std::string dataLine;         // "header line N" of ElementDataFile, for messages
 };
 
-std::string trim(const std::string& s) {
-  size_t b = 0, e = s.size();
-  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
-  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
-  return s.substr(b, e - b);
-}
-
 bool sameKey(const std::string& a, const char* b) {
   size_t n = 0;
   for (; b[n]; ++n)
@@ -71,25 +63,6 @@ bool sameKey(const std::string& a, const char* b) {
                              std::tolower(static_cast<unsigned char>(b[n])))
       return false;
   return n == a.size();
-}
-
-std::vector<std::string> words(const std::string& s) {
-  std::vector<std::string> out;
-  size_t i = 0;
-  while (i < s.size()) {
-    while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
-    size_t b = i;
-    while (i < s.size() && !std::isspace(static_cast<unsigned char>(s[i]))) ++i;
-    if (i > b) out.push_back(s.substr(b, i - b));
-  }
-  return out;
-}
-
-// Keeps messages one short, printable line even when the header is garbage.
-std::string quoted(const std::string& s) {
-  std::string out;
-  for (char c : s.substr(0, 60)) out += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
-  return "'" + out + (s.size() > 60 ? "...'" : "'");
 }
 
 std::string at(const Field& f) { return "header line " + std::to_string(f.line) + ": "; }
@@ -123,7 +96,7 @@ Header parseHeader(const std::string& path, const std::vector<uint8_t>& bytes) {
     const size_t eq = t.find('=');
     if (eq == std::string::npos || eq == 0)
       badInput(path, "header line " + std::to_string(line) + ": expected 'Key = Value', got " +
-                         quoted(t));
+                         quoteText(t));
     h.fields.push_back({trim(t.substr(0, eq)), trim(t.substr(eq + 1)), line});
     if (sameKey(h.fields.back().key, "ElementDataFile")) {
       h.dataStart = next;
@@ -155,11 +128,11 @@ std::vector<double> numbersOf(const Header& h, const Field& f, size_t count) {
     errno = 0;
     double d = std::strtod(w.c_str(), &end);
     if (end != w.c_str() + w.size() || errno == ERANGE || !std::isfinite(d))
-      badField(h, f, "has a value that is not a number: " + quoted(w));
+      badField(h, f, "has a value that is not a number: " + quoteText(w));
     out.push_back(d);
   }
   if (out.size() != count)
-    badField(h, f, "needs " + std::to_string(count) + " numbers, got " + quoted(f.value));
+    badField(h, f, "needs " + std::to_string(count) + " numbers, got " + quoteText(f.value));
   return out;
 }
 
@@ -169,14 +142,14 @@ int64_t integerOf(const Header& h, const Field& f) {
   errno = 0;
   long long n = w.size() == 1 ? std::strtoll(w[0].c_str(), &end, 10) : 0;
   if (w.size() != 1 || end != w[0].c_str() + w[0].size() || errno == ERANGE)
-    badField(h, f, "must be one integer, got " + quoted(f.value));
+    badField(h, f, "must be one integer, got " + quoteText(f.value));
   return n;
 }
 
 bool boolOf(const Header& h, const Field& f) {
   if (sameKey(f.value, "True") || f.value == "1") return true;
   if (sameKey(f.value, "False") || f.value == "0") return false;
-  badField(h, f, "must be True or False, got " + quoted(f.value));
+  badField(h, f, "must be True or False, got " + quoteText(f.value));
 }
 
 bool optionalBool(const Header& h, std::initializer_list<const char*> names, bool fallback) {
@@ -187,12 +160,12 @@ bool optionalBool(const Header& h, std::initializer_list<const char*> names, boo
 std::array<uint64_t, 3> readDims(const Header& h) {
   const Field* obj = findField(h, {"ObjectType"});
   if (obj && !sameKey(obj->value, "Image"))
-    badField(h, *obj, "is " + quoted(obj->value) + "; only Image objects hold volumes");
+    badField(h, *obj, "is " + quoteText(obj->value) + "; only Image objects hold volumes");
   const Field& nd = requireField(h, "NDims");
   if (integerOf(h, nd) != 3) badField(h, nd, "is " + nd.value + "; only 3-D images are supported");
   const Field& ds = requireField(h, "DimSize");
   const std::vector<std::string> w = words(ds.value);
-  if (w.size() != 3) badField(h, ds, "needs 3 sizes, got " + quoted(ds.value));
+  if (w.size() != 3) badField(h, ds, "needs 3 sizes, got " + quoteText(ds.value));
   std::array<uint64_t, 3> dims{};
   for (int i = 0; i < 3; ++i) {
     const std::string& s = w[i];
@@ -201,7 +174,7 @@ std::array<uint64_t, 3> readDims(const Header& h) {
     unsigned long long n = std::strtoull(s.c_str(), &end, 10);
     if (s.empty() || !std::isdigit(static_cast<unsigned char>(s[0])) ||
         end != s.c_str() + s.size() || errno == ERANGE)
-      badField(h, ds, "must hold non-negative integers, got " + quoted(ds.value));
+      badField(h, ds, "must hold non-negative integers, got " + quoteText(ds.value));
     dims[i] = n;
   }
   return dims;
@@ -225,7 +198,7 @@ ScalarType readElementType(const Header& h) {
   for (const Name& n : kTypes)
     if (sameKey(f.value, n.name)) return n.type;
   badField(h, f,
-           "is " + quoted(f.value) +
+           "is " + quoteText(f.value) +
                ", which is not a supported element type (MET_UCHAR, MET_CHAR, MET_USHORT, "
                "MET_SHORT, MET_UINT, MET_INT, MET_ULONG, MET_LONG, MET_ULONG_LONG, "
                "MET_LONG_LONG, MET_FLOAT, MET_DOUBLE)");
@@ -250,7 +223,7 @@ void readGeometry(const Header& h, VoxelData& v) {
   if (sp) {
     const std::vector<double> s = numbersOf(h, *sp, 3);
     for (int i = 0; i < 3; ++i) {
-      if (!(s[i] > 0.0)) badField(h, *sp, "must be positive, got " + quoted(sp->value));
+      if (!(s[i] > 0.0)) badField(h, *sp, "must be positive, got " + quoteText(sp->value));
       v.spacing[i] = s[i];
     }
   }
@@ -326,9 +299,11 @@ size_t dataBegin(const Header& h, const std::string& file, size_t fileSize, size
   return start;
 }
 
-void decodeAscii(const std::string& file, const uint8_t* p, size_t size, size_t count, float* out) {
+void decodeAscii(const std::string& file, const uint8_t* p, size_t size, size_t count,
+                 LazySamples& out, size_t offset) {
+  checkStoredSize(file, size, minAsciiBytes(count), std::to_string(count) + " ASCII samples");
   const std::string text(reinterpret_cast<const char*>(p), size);
-  const std::string problem = parseAsciiSamples(text.c_str(), count, out, "DimSize");
+  const std::string problem = parseAsciiSamples(text.c_str(), count, out.at(offset), "DimSize");
   if (!problem.empty()) badInput(file, problem);
 }
 
@@ -349,12 +324,12 @@ std::vector<uint8_t> inflateData(const std::string& file, const uint8_t* p, size
 // whole volume, or one slice of a LIST).
 void decodeChunk(const Header& h, const std::string& file, const uint8_t* data, size_t size,
                  size_t start, const Encoding& e, uint64_t compressedSize, size_t count,
-                 float* out) {
+                 LazySamples& out, size_t offset) {
   const uint64_t need = static_cast<uint64_t>(count) * scalarSize(e.type);
   const size_t begin = dataBegin(h, file, size, start, e, need, compressedSize);
   const uint8_t* p = data + begin;
   const size_t avail = size - begin;
-  if (!e.binary) return decodeAscii(file, p, avail, count, out);
+  if (!e.binary) return decodeAscii(file, p, avail, count, out, offset);
   if (e.compressed) {
     const uint64_t csize = compressedSize ? compressedSize : avail;
     if (csize > avail)
@@ -362,13 +337,13 @@ void decodeChunk(const Header& h, const std::string& file, const uint8_t* data, 
                          sizeText(avail) + " follow the header");
     const std::vector<uint8_t> raw =
         inflateData(file, p, static_cast<size_t>(csize), static_cast<size_t>(need), e);
-    return decodeSamples(raw.data(), count, e.type, e.endian, out);
+    return decodeSamples(raw.data(), count, e.type, e.endian, out.at(offset));
   }
   if (avail != need)
     badInput(file, std::string(avail < need ? "data truncated" : "data size mismatch") + ": " +
                        sizeText(avail) + " of data, but DimSize x " + scalarName(e.type) +
                        " needs " + sizeText(need) + " (ElementDataFile at " + e.dataLine + ")");
-  decodeSamples(p, count, e.type, e.endian, out);
+  decodeSamples(p, count, e.type, e.endian, out.at(offset));
 }
 
 // "%03d"-style pattern with exactly one integer conversion; anything else is
@@ -392,98 +367,112 @@ std::string formatIndex(const Header& h, const Field& f, const std::string& patt
     while (j < pattern.size() && std::isdigit(static_cast<unsigned char>(pattern[j])))
       width = width * 10 + static_cast<size_t>(pattern[j++] - '0');
     if (used || j >= pattern.size() || pattern[j] != 'd' || width > 32)
-      badField(h, f, "pattern " + quoted(pattern) + " must hold one %d (or %0Nd) conversion");
+      badField(h, f, "pattern " + quoteText(pattern) + " must hold one %d (or %0Nd) conversion");
     std::string num = std::to_string(i);
     if (num.size() < width) num.insert(0, width - num.size(), zero ? '0' : ' ');
     out += num;
     used = true;
     k = j;
   }
-  if (!used) badField(h, f, "pattern " + quoted(pattern) + " has no %d conversion");
+  if (!used) badField(h, f, "pattern " + quoteText(pattern) + " has no %d conversion");
   return out;
 }
 
 // Slice file names of "LIST [2D]" (one per line after the header) or of a
-// "pattern min max step" ElementDataFile.
-std::vector<std::string> sliceFiles(const Header& h, const std::vector<uint8_t>& bytes,
-                                    const Field& f, uint64_t slices) {
+// "pattern min max step" ElementDataFile. Pattern names are made one at a
+// time, so a huge (but consistent) DimSize stops at the first missing file
+// instead of first building every name.
+struct SliceNames {
+  std::vector<std::string> listed;
+  std::string pattern;
+  long long first = 0, step = 1;
+  std::string name(const Header& h, const Field& f, uint64_t z) const {
+    if (pattern.empty()) return listed[z];
+    return formatIndex(h, f, pattern, first + static_cast<long long>(z) * step);
+  }
+};
+
+SliceNames sliceFiles(const Header& h, const std::vector<uint8_t>& bytes, const Field& f,
+                      uint64_t slices) {
   const std::vector<std::string> w = words(f.value);
-  std::vector<std::string> names;
+  SliceNames names;
   if (sameKey(w[0], "LIST")) {
     if (w.size() > 2 || (w.size() == 2 && !sameKey(w[1], "2D")))
-      badField(h, f, "LIST must hold 2-D slices ('LIST' or 'LIST 2D'), got " + quoted(f.value));
+      badField(h, f, "LIST must hold 2-D slices ('LIST' or 'LIST 2D'), got " + quoteText(f.value));
     std::string rest(bytes.begin() + static_cast<std::ptrdiff_t>(h.dataStart), bytes.end());
     size_t pos = 0;
     while (pos <= rest.size()) {
       size_t end = rest.find('\n', pos);
       if (end == std::string::npos) end = rest.size();
       const std::string name = trim(rest.substr(pos, end - pos));
-      if (!name.empty()) names.push_back(name);
+      if (!name.empty()) names.listed.push_back(name);
       pos = end + 1;
     }
-  } else {
-    if (w.size() > 4) badField(h, f, "pattern needs 'name%d min max step', got " + quoted(f.value));
-    std::vector<long long> n{1, 0, 1};  // min, max (0: unchecked), step
-    for (size_t i = 1; i < w.size(); ++i) {
-      char* end = nullptr;
-      n[i - 1] = std::strtoll(w[i].c_str(), &end, 10);
-      if (end != w[i].c_str() + w[i].size())
-        badField(h, f, "pattern range must be integers, got " + quoted(f.value));
-    }
-    if (n[0] < 0 || n[2] <= 0)
-      badField(h, f, "pattern needs a non-negative first index and a positive step");
-    if (w.size() >= 3 && n[0] + static_cast<long long>(slices - 1) * n[2] > n[1])
+    if (names.listed.size() != slices)
       badField(h, f,
-               "pattern range " + w[1] + ".." + w[2] + " holds fewer files than DimSize's " +
+               "lists " + std::to_string(names.listed.size()) + " slice files but DimSize has " +
                    std::to_string(slices) + " slices");
-    for (uint64_t s = 0; s < slices; ++s)
-      names.push_back(formatIndex(h, f, w[0], n[0] + static_cast<long long>(s) * n[2]));
+    return names;
   }
-  if (names.size() != slices)
+  if (w.size() > 4) badField(h, f, "pattern needs 'name%d min max step', got " + quoteText(f.value));
+  // Bounded so first + (slices - 1) * step cannot overflow (slices <= 2^31).
+  const long long limit = 1000000000;
+  std::vector<long long> n{1, 0, 1};  // min, max (0: unchecked), step
+  for (size_t i = 1; i < w.size(); ++i) {
+    char* end = nullptr;
+    errno = 0;
+    n[i - 1] = std::strtoll(w[i].c_str(), &end, 10);
+    if (end != w[i].c_str() + w[i].size() || errno == ERANGE || std::llabs(n[i - 1]) > limit)
+      badField(h, f, "pattern range must be integers within +-" + std::to_string(limit) +
+                         ", got " + quoteText(f.value));
+  }
+  if (n[0] < 0 || n[2] <= 0)
+    badField(h, f, "pattern needs a non-negative first index and a positive step");
+  if (w.size() >= 3 && n[0] + static_cast<long long>(slices - 1) * n[2] > n[1])
     badField(h, f,
-             "lists " + std::to_string(names.size()) + " slice files but DimSize has " +
+             "pattern range " + w[1] + ".." + w[2] + " holds fewer files than DimSize's " +
                  std::to_string(slices) + " slices");
+  names.pattern = w[0];
+  names.first = n[0];
+  names.step = n[2];
+  names.name(h, f, 0);  // validates the pattern before any file is looked for
   return names;
 }
 
-std::vector<uint8_t> readDataFile(const Header& h, const Field& f, const std::string& file) {
-  try {
-    return readFileBytes(file);
-  } catch (const Error& e) {
-    throw Error(e.kind(), std::string(e.what()) + " (named by ElementDataFile at " + h.path +
-                              " header line " + std::to_string(f.line) + ")");
-  }
+std::vector<uint8_t> readDataFile(const Header& h, const Field& f, const std::string& name,
+                                  bool allowOutside, std::string& resolved) {
+  resolved = resolveDataFile(h.path, "header line " + std::to_string(f.line) + ": ElementDataFile",
+                             name, allowOutside);
+  return readFileBytes(resolved);
 }
 
 void readElementData(const Header& h, const std::vector<uint8_t>& bytes, const Encoding& e,
-                     VoxelData& v) {
+                     bool allowOutside, VoxelData& v) {
   const Field& f = h.fields.back();  // ElementDataFile
   if (f.value.empty()) badField(h, f, "is empty");
-  const std::string dir = directoryOf(h.path);
   const std::vector<std::string> w = words(f.value);
+  LazySamples out{v.values, v.voxelCount()};
+  std::string file;
   if (sameKey(f.value, "LOCAL")) {
     decodeChunk(h, h.path, bytes.data(), bytes.size(), h.dataStart, e, e.compressedSize,
-                v.voxelCount(), v.values.data());
+                v.voxelCount(), out, 0);
   } else if (sameKey(w[0], "LIST") || f.value.find('%') != std::string::npos) {
     const size_t slice = v.dims[0] * v.dims[1];
-    const std::vector<std::string> names = sliceFiles(h, bytes, f, v.dims[2]);
-    for (size_t z = 0; z < names.size(); ++z) {
-      const std::string file = resolveRelative(dir, names[z]);
-      const std::vector<uint8_t> data = readDataFile(h, f, file);
+    const SliceNames names = sliceFiles(h, bytes, f, v.dims[2]);
+    for (size_t z = 0; z < v.dims[2]; ++z) {
+      const std::vector<uint8_t> data = readDataFile(h, f, names.name(h, f, z), allowOutside, file);
       // CompressedDataSize describes a single data file, not each slice.
-      decodeChunk(h, file, data.data(), data.size(), 0, e, 0, slice, v.values.data() + z * slice);
+      decodeChunk(h, file, data.data(), data.size(), 0, e, 0, slice, out, z * slice);
     }
   } else {
-    const std::string file = resolveRelative(dir, f.value);
-    const std::vector<uint8_t> data = readDataFile(h, f, file);
-    decodeChunk(h, file, data.data(), data.size(), 0, e, e.compressedSize, v.voxelCount(),
-                v.values.data());
+    const std::vector<uint8_t> data = readDataFile(h, f, f.value, allowOutside, file);
+    decodeChunk(h, file, data.data(), data.size(), 0, e, e.compressedSize, v.voxelCount(), out, 0);
   }
 }
 
 }  // namespace
 
-VoxelData loadMetaImage(const std::string& path) {
+VoxelData loadMetaImage(const std::string& path, const LoadOptions& options) {
   const std::vector<uint8_t> bytes = readFileBytes(path);
   const Header h = parseHeader(path, bytes);
   VoxelData v;
@@ -495,8 +484,7 @@ VoxelData loadMetaImage(const std::string& path) {
   const Encoding e = readEncoding(h, v.type);
   checkDimensions(path, dims);
   for (int i = 0; i < 3; ++i) v.dims[i] = static_cast<size_t>(dims[i]);
-  v.values.resize(v.voxelCount());
-  readElementData(h, bytes, e, v);
+  readElementData(h, bytes, e, options.allowOutsideData, v);
   return v;
 }
 

@@ -23,9 +23,8 @@
 #include <filesystem>
 #include <sstream>
 
-#include <zlib.h>
-
 #include "core/error.h"
+#include "core/text.h"
 #include "core/file_io.h"
 #include "volume/loaders/loaders.h"
 
@@ -110,41 +109,11 @@ std::string printable(const uint8_t* bytes, size_t n) {
   return o.str();
 }
 
-bool endsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() &&
-         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
-// Inflates only the first `want` bytes of a gzip stream, so the header can be
-// checked (and the data size known) before the whole image is inflated.
-std::vector<uint8_t> inflatePrefix(const std::string& file, const std::vector<uint8_t>& gz,
-                                   size_t want) {
-  z_stream zs{};
-  if (inflateInit2(&zs, 15 + 16) != Z_OK) internalError("zlib init failed");
-  std::vector<uint8_t> out(want);
-  zs.next_in = const_cast<Bytef*>(gz.data());
-  zs.avail_in = static_cast<uInt>(std::min<size_t>(gz.size(), 1u << 30));
-  zs.next_out = out.data();
-  zs.avail_out = static_cast<uInt>(want);
-  int ret = Z_OK;
-  while (zs.avail_out > 0 && ret == Z_OK) ret = inflate(&zs, Z_SYNC_FLUSH);
-  const std::string why = zs.msg ? zs.msg : "invalid data";
-  out.resize(zs.total_out);
-  inflateEnd(&zs);
-  if (ret != Z_OK && ret != Z_STREAM_END && ret != Z_BUF_ERROR)
-    badInput(file, "corrupt compressed data (gzip): " + why);
-  return out;
-}
-
 // The gzip trailer records the inflated size (mod 2^32). Checking it before
 // inflating means a corrupt header or a cut file cannot make us allocate
 // gigabytes for a small file.
 void checkGzipTrailer(const std::string& file, const std::vector<uint8_t>& gz, size_t expected) {
-  if (gz.size() < 18)
-    badInput(file, "gzip stream is truncated (" + std::to_string(gz.size()) + " bytes)");
-  const uint8_t* t = gz.data() + gz.size() - 4;
-  const uint32_t recorded = uint32_t(t[0]) | uint32_t(t[1]) << 8 | uint32_t(t[2]) << 16 |
-                            uint32_t(t[3]) << 24;
+  const uint32_t recorded = gzipTrailerSize(file, gz.data(), gz.size());
   if (recorded != uint32_t(expected))
     badInput(file, "the header needs " + std::to_string(expected) +
                        " bytes but the gzip trailer records " + std::to_string(recorded) +
@@ -422,7 +391,7 @@ void readSources(const std::string& path, Header& h, std::vector<uint8_t>& data,
                  std::string& dataFile) {
   std::vector<uint8_t> raw = readFileBytes(path);
   const bool gz = looksGzipped(raw.data(), raw.size());
-  h = parseHeader(path, gz ? inflatePrefix(path, raw, kHeaderSize) : raw);
+  h = parseHeader(path, gz ? inflatePrefix(path, raw.data(), raw.size(), kHeaderSize) : raw);
   if (!h.pair) {
     dataFile = path;
     data = gz ? inflateWhole(path, raw, h.voxOffset + dataBytes(h)) : std::move(raw);

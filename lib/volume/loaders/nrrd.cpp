@@ -25,6 +25,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/text.h"
 #include "volume/loaders/loaders.h"
 
 namespace vf {
@@ -35,42 +36,6 @@ using openvdb::math::Mat3d;
 using openvdb::math::Vec3d;
 
 // ---------------------------------------------------------------- text helpers
-
-std::string trim(std::string_view s) {
-  size_t b = 0, e = s.size();
-  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
-  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
-  return std::string(s.substr(b, e - b));
-}
-
-std::string lowercase(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
-std::vector<std::string> splitWords(const std::string& s) {
-  std::vector<std::string> words;
-  size_t i = 0;
-  while (i < s.size()) {
-    while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
-    size_t start = i;
-    while (i < s.size() && !std::isspace(static_cast<unsigned char>(s[i]))) ++i;
-    if (i > start) words.push_back(s.substr(start, i - start));
-  }
-  return words;
-}
-
-// Header text can be arbitrary bytes (a binary file given by mistake), and
-// messages must stay one printable line, so quote a cleaned, shortened copy.
-std::string quoteText(const std::string& s) {
-  std::string out = "\"";
-  for (size_t i = 0; i < s.size() && i < 60; ++i) {
-    unsigned char c = static_cast<unsigned char>(s[i]);
-    out += (c >= 0x20 && c < 0x7f) ? static_cast<char>(c) : '?';
-  }
-  if (s.size() > 60) out += "...";
-  return out + "\"";
-}
 
 bool parseInt(const std::string& s, long long& out) {
   const char* b = s.data();
@@ -103,6 +68,7 @@ struct Header {
   std::vector<std::string> listedFiles;  // lines after "data file: LIST"
   std::optional<size_t> dataOffset;      // start of attached data, if a blank line ended the header
   int lastLine = 0;
+  bool allowOutsideData = false;         // LoadOptions: data files outside the header's folder
 };
 
 std::string at(const Header& h, int line) { return h.path + ": line " + std::to_string(line); }
@@ -127,7 +93,7 @@ const std::set<std::string>& knownFields() {
 }
 
 std::string canonicalField(const std::string& name) {
-  std::string n = lowercase(trim(name));
+  std::string n = lower(trim(name));
   auto alias = fieldAliases().find(n);
   return alias == fieldAliases().end() ? n : alias->second;
 }
@@ -148,10 +114,10 @@ std::optional<std::string> nextLine(const std::vector<uint8_t>& bytes, size_t& p
 void checkMagic(const Header& h, const std::optional<std::string>& first) {
   std::string magic = first ? trim(*first) : "";
   if (magic.rfind("NRRD000", 0) != 0)
-    badInput(h.path, "not an NRRD file: line 1 is " + quoteText(magic.substr(0, 40)) +
+    badInput(h.path, "not an NRRD file: line 1 is " + quoteText(magic.substr(0, 40), '"') +
                          ", expected the magic \"NRRD000\" followed by a version digit");
   if (magic.size() != 8 || magic[7] < '1' || magic[7] > '5')
-    badInput(h.path, "line 1: unsupported NRRD version " + quoteText(magic) +
+    badInput(h.path, "line 1: unsupported NRRD version " + quoteText(magic, '"') +
                          " (this reader handles NRRD0001 to NRRD0005)");
 }
 
@@ -159,11 +125,11 @@ void checkMagic(const Header& h, const std::optional<std::string>& first) {
 // "space directions" would silently misplace the whole volume.
 void addField(Header& h, const std::string& name, const std::string& value, int line) {
   if (!knownFields().count(name))
-    badInput(at(h, line), "unknown NRRD field " + quoteText(name) +
+    badInput(at(h, line), "unknown NRRD field " + quoteText(name, '"') +
                               " (custom data belongs in \"key:=value\" lines)");
   auto [it, inserted] = h.fields.emplace(name, Field{value, line});
   if (!inserted)
-    badInput(at(h, line), "field " + quoteText(name) + " given twice (first on line " +
+    badInput(at(h, line), "field " + quoteText(name, '"') + " given twice (first on line " +
                               std::to_string(it->second.line) + ")");
 }
 
@@ -172,7 +138,7 @@ void addField(Header& h, const std::string& name, const std::string& value, int 
 void parseHeaderLine(Header& h, const std::string& line, int lineNo) {
   size_t colon = line.find(':');
   if (colon == std::string::npos)
-    badInput(at(h, lineNo), "expected \"field: value\", got " + quoteText(line));
+    badInput(at(h, lineNo), "expected \"field: value\", got " + quoteText(line, '"'));
   size_t kv = line.find(":=");
   std::string name = canonicalField(line.substr(0, colon));
   if (kv != std::string::npos && (kv == colon || !knownFields().count(name))) return;
@@ -180,7 +146,7 @@ void parseHeaderLine(Header& h, const std::string& line, int lineNo) {
 }
 
 bool isListDataFile(const std::string& value) {
-  auto words = splitWords(value);
+  auto words = vf::words(value);
   return !words.empty() && words[0] == "LIST";
 }
 
@@ -226,7 +192,7 @@ const Field* findField(const Header& h, const std::string& name) {
 
 const Field& requireField(const Header& h, const std::string& name) {
   const Field* f = findField(h, name);
-  if (!f) badInput(h.path, "header lacks the required field " + quoteText(name));
+  if (!f) badInput(h.path, "header lacks the required field " + quoteText(name, '"'));
   return *f;
 }
 
@@ -248,7 +214,7 @@ int parseDimension(const Header& h) {
   const Field& f = requireField(h, "dimension");
   long long d = 0;
   if (!parseInt(f.value, d) || d < 1)
-    badInput(at(h, f.line), "dimension " + quoteText(f.value) + " is not a positive integer");
+    badInput(at(h, f.line), "dimension " + quoteText(f.value, '"') + " is not a positive integer");
   if (d != 3 && d != 4)
     badInput(at(h, f.line), "dimension " + std::to_string(d) +
                                 " is not supported: vf handles 3D scalar volumes");
@@ -257,7 +223,7 @@ int parseDimension(const Header& h) {
 
 std::vector<uint64_t> parseSizes(const Header& h, int dimension) {
   const Field& f = requireField(h, "sizes");
-  auto words = splitWords(f.value);
+  auto words = vf::words(f.value);
   if (static_cast<int>(words.size()) != dimension)
     badInput(at(h, f.line), "sizes has " + std::to_string(words.size()) +
                                 " values but dimension is " + std::to_string(dimension));
@@ -265,7 +231,7 @@ std::vector<uint64_t> parseSizes(const Header& h, int dimension) {
   for (const auto& w : words) {
     long long n = 0;
     if (!parseInt(w, n) || n < 1)
-      badInput(at(h, f.line), "sizes: " + quoteText(w) + " is not a positive integer");
+      badInput(at(h, f.line), "sizes: " + quoteText(w, '"') + " is not a positive integer");
     sizes.push_back(static_cast<uint64_t>(n));
   }
   // A leading axis of size 1 is how many tools save a scalar volume as 4D.
@@ -279,7 +245,7 @@ std::vector<uint64_t> parseSizes(const Header& h, int dimension) {
 // Collapses runs of spaces so "unsigned  short" matches like teem does.
 std::string normaliseTypeName(const std::string& s) {
   std::string out;
-  for (const auto& w : splitWords(lowercase(s))) out += (out.empty() ? "" : " ") + w;
+  for (const auto& w : words(lower(s))) out += (out.empty() ? "" : " ") + w;
   return out;
 }
 
@@ -318,7 +284,7 @@ ScalarType parseType(const Header& h) {
                             "vf needs scalar voxels");
   auto type = scalarTypeNamed(f.value);
   if (!type)
-    badInput(at(h, f.line), "unknown type " + quoteText(f.value) +
+    badInput(at(h, f.line), "unknown type " + quoteText(f.value, '"') +
                                 " (expected an integer type such as uchar or short, "
                                 "or float/double)");
   return *type;
@@ -326,16 +292,16 @@ ScalarType parseType(const Header& h) {
 
 Encoding parseEncoding(const Header& h) {
   const Field& f = requireField(h, "encoding");
-  std::string e = lowercase(f.value);
+  std::string e = lower(f.value);
   if (e == "raw") return Encoding::Raw;
   if (e == "gzip" || e == "gz") return Encoding::Gzip;
   if (e == "ascii" || e == "text" || e == "txt") return Encoding::Ascii;
   if (e == "hex") return Encoding::Hex;
   if (e == "bzip2" || e == "bz2" || e == "zrl")
-    badInput(at(h, f.line), "unsupported encoding " + quoteText(f.value) +
+    badInput(at(h, f.line), "unsupported encoding " + quoteText(f.value, '"') +
                                 " (vf reads raw, gzip, ascii and hex; re-save with e.g. "
                                 "\"unu save -e gzip\")");
-  badInput(at(h, f.line), "unknown encoding " + quoteText(f.value) +
+  badInput(at(h, f.line), "unknown encoding " + quoteText(f.value, '"') +
                               " (expected raw, gzip, ascii or hex)");
 }
 
@@ -349,10 +315,10 @@ Endian parseEndian(const Header& h, ScalarType type, Encoding encoding) {
                            scalarName(type) + " data");
     return hostEndian();
   }
-  std::string e = lowercase(f->value);
+  std::string e = lower(f->value);
   if (e == "little") return Endian::Little;
   if (e == "big") return Endian::Big;
-  badInput(at(h, f->line), "endian " + quoteText(f->value) + " is neither \"little\" nor \"big\"");
+  badInput(at(h, f->line), "endian " + quoteText(f->value, '"') + " is neither \"little\" nor \"big\"");
 }
 
 long long parseSkip(const Header& h, const std::string& name, long long lowest) {
@@ -360,7 +326,7 @@ long long parseSkip(const Header& h, const std::string& name, long long lowest) 
   if (!f) return 0;
   long long n = 0;
   if (!parseInt(f->value, n) || n < lowest)
-    badInput(at(h, f->line), name + " " + quoteText(f->value) + " must be an integer >= " +
+    badInput(at(h, f->line), name + " " + quoteText(f->value, '"') + " must be an integer >= " +
                                  std::to_string(lowest));
   return n;
 }
@@ -400,8 +366,8 @@ int spaceDimensionOf(const Header& h, const Field& f) {
       {"left-anterior-superior-time", 4}, {"last", 4}, {"left-posterior-superior-time", 4},
       {"lpst", 4}, {"scanner-xyz-time", 4}, {"3d-right-handed-time", 4},
       {"3d-left-handed-time", 4}};
-  auto it = spaces.find(lowercase(f.value));
-  if (it == spaces.end()) badInput(at(h, f.line), "unknown space " + quoteText(f.value));
+  auto it = spaces.find(lower(f.value));
+  if (it == spaces.end()) badInput(at(h, f.line), "unknown space " + quoteText(f.value, '"'));
   return it->second;
 }
 
@@ -412,11 +378,11 @@ void checkSpaceIs3D(const Header& h) {
   int fromName = space ? spaceDimensionOf(h, *space) : 0;
   long long given = 0;
   if (dim && (!parseInt(dim->value, given) || given < 1))
-    badInput(at(h, dim->line), "space dimension " + quoteText(dim->value) +
+    badInput(at(h, dim->line), "space dimension " + quoteText(dim->value, '"') +
                                    " is not a positive integer");
   if (space && dim && fromName != given)
     badInput(at(h, dim->line), "space dimension " + std::to_string(given) + " contradicts space " +
-                                   quoteText(space->value) + " (line " +
+                                   quoteText(space->value, '"') + " (line " +
                                    std::to_string(space->line) + ")");
   int d = fromName ? fromName : static_cast<int>(given);
   if (d != 0 && d != 3)
@@ -436,14 +402,14 @@ Vec3d parseVector(const Header& h, const Field& f, const std::string& name,
         start, comma == std::string::npos ? std::string::npos : comma - start));
     double v = 0;
     if (!parseDouble(part, v))
-      badInput(at(h, f.line), name + ": " + quoteText(part) + " in " + quoteText(text) +
+      badInput(at(h, f.line), name + ": " + quoteText(part, '"') + " in " + quoteText(text, '"') +
                                   " is not a number");
     comps.push_back(v);
     if (comma == std::string::npos) break;
     start = comma + 1;
   }
   if (comps.size() != 3)
-    badInput(at(h, f.line), name + ": vector " + quoteText(text) + " has " +
+    badInput(at(h, f.line), name + ": vector " + quoteText(text, '"') + " has " +
                                 std::to_string(comps.size()) +
                                 " components, expected 3 (3D space)");
   return Vec3d(comps[0], comps[1], comps[2]);
@@ -462,14 +428,14 @@ std::vector<std::optional<Vec3d>> parseVectors(const Header& h, const Field& f,
     if (s[i] == '(') {
       end = s.find(')', i);
       if (end == std::string::npos)
-        badInput(at(h, f.line), name + ": vector " + quoteText(s.substr(i)) + " lacks its ')'");
+        badInput(at(h, f.line), name + ": vector " + quoteText(s.substr(i), '"') + " lacks its ')'");
       out.emplace_back(parseVector(h, f, name, s.substr(i, ++end - i)));
     } else {
       while (end < s.size() && !std::isspace(static_cast<unsigned char>(s[end]))) ++end;
       std::string word = s.substr(i, end - i);
-      if (lowercase(word) != "none")
+      if (lower(word) != "none")
         badInput(at(h, f.line), name + ": expected a vector like (1,0,0) or none, got " +
-                                    quoteText(word));
+                                    quoteText(word, '"'));
       out.emplace_back(std::nullopt);
     }
     i = end;
@@ -504,7 +470,7 @@ void applySpaceDirections(const Header& h, const Layout& l, const Field& f, Geom
 
 std::vector<double> parsePerAxis(const Header& h, const Layout& l, const Field& f,
                                  const std::string& name) {
-  auto words = splitWords(f.value);
+  auto words = vf::words(f.value);
   if (static_cast<int>(words.size()) != l.dimension)
     badInput(at(h, f.line), name + " has " + std::to_string(words.size()) +
                                 " values but dimension is " + std::to_string(l.dimension));
@@ -512,7 +478,7 @@ std::vector<double> parsePerAxis(const Header& h, const Layout& l, const Field& 
   for (const auto& w : words) {
     double v = 0;
     if (!parseDouble(w, v))
-      badInput(at(h, f.line), name + ": " + quoteText(w) + " is not a number");
+      badInput(at(h, f.line), name + ": " + quoteText(w, '"') + " is not a number");
     values.push_back(v);
   }
   return values;
@@ -523,13 +489,13 @@ std::vector<bool> nodeCentered(const Header& h, const Layout& l) {
   std::vector<bool> node(l.dimension, false);
   const Field* f = findField(h, "centerings");
   if (!f) return node;
-  auto words = splitWords(lowercase(f->value));
+  auto words = vf::words(lower(f->value));
   if (static_cast<int>(words.size()) != l.dimension)
     badInput(at(h, f->line), "centerings has " + std::to_string(words.size()) +
                                  " values but dimension is " + std::to_string(l.dimension));
   for (int i = 0; i < l.dimension; ++i) {
     if (words[i] != "node" && words[i] != "cell" && words[i] != "none" && words[i] != "???")
-      badInput(at(h, f->line), "centerings: " + quoteText(words[i]) +
+      badInput(at(h, f->line), "centerings: " + quoteText(words[i], '"') +
                                    " is not cell, node, none or ???");
     node[i] = words[i] == "node";
   }
@@ -570,7 +536,7 @@ void applySpaceOrigin(const Header& h, const Field& f, Geometry& g) {
   auto vectors = parseVectors(h, f, "space origin");
   if (vectors.size() != 1 || !vectors[0] || !finite(*vectors[0]))
     badInput(at(h, f.line), "space origin must be one finite vector like (0,0,0), got " +
-                                quoteText(f.value));
+                                quoteText(f.value, '"'));
   g.origin = *vectors[0];
 }
 
@@ -580,16 +546,16 @@ void applySpaceOrigin(const Header& h, const Field& f, Geometry& g) {
 void checkKinds(const Header& h, const Layout& l) {
   const Field* f = findField(h, "kinds");
   if (!f) return;
-  auto words = splitWords(f->value);
+  auto words = vf::words(f->value);
   if (static_cast<int>(words.size()) != l.dimension)
     badInput(at(h, f->line), "kinds has " + std::to_string(words.size()) +
                                  " values but dimension is " + std::to_string(l.dimension));
   static const std::set<std::string> spatial = {"domain", "space", "time", "list", "scalar",
                                                 "stub", "none", "???"};
   for (int axis = firstSpatialAxis(l); axis < l.dimension; ++axis)
-    if (!spatial.count(lowercase(words[axis])))
+    if (!spatial.count(lower(words[axis])))
       badInput(at(h, f->line), "axis " + std::to_string(axis) + " has kind " +
-                                   quoteText(words[axis]) +
+                                   quoteText(words[axis], '"') +
                                    ", so it is not a spatial axis: vf handles scalar volumes");
 }
 
@@ -620,7 +586,7 @@ struct DataFiles {
 int parseSubdim(const Header& h, const Field& f, const std::string& word, int dimension) {
   long long n = 0;
   if (!parseInt(word, n) || n < 1 || n > dimension)
-    badInput(at(h, f.line), "data file: sub-dimension " + quoteText(word) +
+    badInput(at(h, f.line), "data file: sub-dimension " + quoteText(word, '"') +
                                 " must be an integer from 1 to " + std::to_string(dimension));
   return static_cast<int>(n);
 }
@@ -678,12 +644,7 @@ void checkFileCount(const Header& h, const Layout& l, int line, uint64_t count, 
 
 std::string locateDataFile(const Header& h, int line, const std::string& name) {
   if (name == "-") badInput(at(h, line), "data file \"-\" (standard input) is not supported");
-  std::string resolved = resolveRelative(directoryOf(h.path), name);
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(resolved, ec))
-    badInput(at(h, line),
-             "data file " + quoteText(name) + " not found (looked for " + resolved + ")");
-  return resolved;
+  return resolveDataFile(h.path, "line " + std::to_string(line), name, h.allowOutsideData);
 }
 
 std::vector<std::string> patternFiles(const Header& h, const Layout& l, const Field& f,
@@ -692,7 +653,7 @@ std::vector<std::string> patternFiles(const Header& h, const Layout& l, const Fi
   long long lo = 0, hi = 0, step = 0;
   if (!pattern || !parseInt(words[1], lo) || !parseInt(words[2], hi) || !parseInt(words[3], step))
     badInput(at(h, f.line), "data file: expected \"pattern min max step [subdim]\" with one %d "
-                            "in the pattern, got " + quoteText(f.value));
+                            "in the pattern, got " + quoteText(f.value, '"'));
   const long long limit = 1000000000;  // keeps the arithmetic below from overflowing
   if (std::max({std::llabs(lo), std::llabs(hi), std::llabs(step)}) > limit)
     badInput(at(h, f.line), "data file: min, max and step must lie within +-" +
@@ -727,7 +688,7 @@ DataFiles findDataFiles(const Header& h, const Layout& l) {
     return d;
   }
   d.line = f->line;
-  auto words = splitWords(f->value);
+  auto words = vf::words(f->value);
   if (words.empty()) badInput(at(h, f->line), "data file is empty");
   if (isListDataFile(f->value) && words.size() <= 2) {
     d.subdim = words.size() == 2 ? parseSubdim(h, *f, words[1], l.dimension) : l.dimension - 1;
@@ -765,17 +726,12 @@ size_t skipLines(const Chunk& c, const Layout& l) {
   return pos;
 }
 
-// Where a chunk's samples go. The volume is allocated only once the first
-// chunk's data has proved to be there, so a small file whose header lies
-// about huge sizes fails without first claiming gigabytes.
+// Chunks write through LazySamples (voxel_data.h): nothing is allocated
+// before the first chunk's data has proved to be there.
 struct Output {
-  std::vector<float>& values;
-  size_t total;
+  LazySamples samples;
   size_t offset;
-  float* get() {
-    if (values.empty()) values.resize(total);
-    return values.data() + offset;
-  }
+  float* get() { return samples.at(offset); }
 };
 
 [[noreturn]] void truncated(const Chunk& c, const Layout& l, size_t expected, size_t found,
@@ -817,11 +773,6 @@ void decodeGzip(const Chunk& c, size_t start, const Layout& l, size_t count, Out
                             : "encoding is gzip but the data does not start with a gzip header");
   const size_t skip = static_cast<size_t>(l.byteSkip);
   const size_t need = count * scalarSize(l.type);
-  // Deflate cannot compress better than about 1032:1, so a stream too short
-  // for the promised size is refused before the inflate buffer is allocated.
-  if ((skip + need) / 1100 > n)
-    badInput(c.file, "data is truncated: " + std::to_string(n) + " bytes of gzip data cannot "
-                     "inflate to the " + std::to_string(skip + need) + " bytes the header needs");
   auto bytes = inflateStream(c.file, d, n, skip + need, gzip);
   decodeSamples(bytes.data() + skip, count, l.type, l.endian, out.get());
 }
@@ -865,7 +816,7 @@ void decodeAscii(const Chunk& c, size_t start, const Layout& l, size_t count, Ou
     double v = 0;
     if (!parseDouble(token, v) || !fitsType(v, l.type))
       badInput(c.file, "data line " + std::to_string(line) + ": value " + std::to_string(k + 1) +
-                           " " + quoteText(std::string(token)) + " is not a valid " +
+                           " " + quoteText(token, '"') + " is not a valid " +
                            scalarName(l.type) + " number");
     dest[k] = static_cast<float>(v);
     i = end;
@@ -880,6 +831,9 @@ int hexDigit(char ch) {
 
 void decodeHex(const Chunk& c, size_t start, const Layout& l, size_t count, Output out) {
   const size_t need = count * scalarSize(l.type);
+  const size_t from = std::min(c.size, start + static_cast<size_t>(l.byteSkip));
+  checkStoredSize(c.file, c.size - from, minStoredBytes(Storage::Hex, need),
+                  std::to_string(need) + " bytes of " + scalarName(l.type) + " hex data");
   std::vector<uint8_t> bytes;
   bytes.reserve(need);
   int pending = -1;
@@ -888,7 +842,7 @@ void decodeHex(const Chunk& c, size_t start, const Layout& l, size_t count, Outp
     if (std::isspace(static_cast<unsigned char>(ch))) continue;
     int d = hexDigit(ch);
     if (d < 0)
-      badInput(c.file, "hex data has the non-hex character " + quoteText(std::string(1, ch)) +
+      badInput(c.file, "hex data has the non-hex character " + quoteText(std::string(1, ch), '"') +
                            " at byte " + std::to_string(c.fileOffset + i));
     if (pending < 0) pending = d;
     else { bytes.push_back(static_cast<uint8_t>(pending * 16 + d)); pending = -1; }
@@ -913,21 +867,22 @@ void readSamples(const Header& h, const Layout& l, const DataFiles& files,
     size_t off = *h.dataOffset;
     Chunk attached{h.bytes.data() + off, h.bytes.size() - off, h.path, off,
                    static_cast<size_t>(h.lastLine) + 1};
-    decodeChunk(attached, l, total, Output{values, total, 0});
+    decodeChunk(attached, l, total, Output{{values, total}, 0});
     return;
   }
   const size_t perFile = total / files.paths.size();
   for (size_t i = 0; i < files.paths.size(); ++i) {
     auto bytes = readFileBytes(files.paths[i]);
     decodeChunk({bytes.data(), bytes.size(), files.paths[i], 0, 1}, l, perFile,
-                Output{values, total, i * perFile});
+                Output{{values, total}, i * perFile});
   }
 }
 
 }  // namespace
 
-VoxelData loadNrrd(const std::string& path) {
+VoxelData loadNrrd(const std::string& path, const LoadOptions& options) {
   Header header = readHeader(path);
+  header.allowOutsideData = options.allowOutsideData;
   Layout layout = parseLayout(header);
   const int first = firstSpatialAxis(layout);
   const std::array<uint64_t, 3> dims{layout.sizes[first], layout.sizes[first + 1],
@@ -943,7 +898,7 @@ VoxelData loadNrrd(const std::string& path) {
   v.origin = geometry.origin;
   v.direction = geometry.direction;
   if (const Field* space = findField(header, "space")) {
-    const std::string name = lowercase(space->value);
+    const std::string name = lower(space->value);
     if (name.rfind("right-anterior-superior", 0) == 0 || name.rfind("ras", 0) == 0) v.space = "RAS";
     if (name.rfind("left-anterior-superior", 0) == 0 || name.rfind("las", 0) == 0) v.space = "LAS";
   }

@@ -4,17 +4,25 @@
 // vf_type / vf_format_min / vf_format_max metadata, which restore the
 // original file type and normalisation range; other grids read as float32
 // with the data range.
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <csignal>
+#include <cstdio>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
+#include <sstream>
+#include <vector>
 
 #include <openvdb/openvdb.h>
 #include <openvdb/io/Stream.h>
 #include <openvdb/tools/Dense.h>
 
 #include "core/error.h"
+#include "core/file_io.h"
 #include "volume/loaders/loaders.h"
 
 namespace vf {
@@ -58,19 +66,236 @@ openvdb::GridBase::Ptr chooseGrid(const std::string& path, const openvdb::GridPt
   badInput(path, "no grid named \"" + clip(gridName) + "\" (grids: " + list + ")");
 }
 
+// ---- checks before OpenVDB sees the bytes --------------------------------
+//
+// OpenVDB's reader trusts the file: a flipped byte can make it allocate
+// gigabytes or write past a buffer (issue 10: a heap overflow in
+// io::bloscFromStream). What can be checked from outside is checked here,
+// following io::Archive's layout: the header, the file metadata, the grid
+// descriptors with their offsets, and each grid's metadata. What cannot (the
+// tree and its compressed buffers) is read in a child process; see
+// readIsolated and docs/robustness.md.
+
+class Bytes {
+ public:
+  Bytes(const std::string& path, const std::vector<uint8_t>& b) : path_(path), b_(b) {}
+  size_t pos() const { return pos_; }
+  size_t size() const { return b_.size(); }
+  void seek(uint64_t p, const char* what) {
+    if (p > b_.size()) fail(std::string(what) + " points past the end of the file");
+    pos_ = static_cast<size_t>(p);
+  }
+  template <typename T>
+  T get(const char* what) {
+    need(sizeof(T), what);
+    T v;
+    std::memcpy(&v, b_.data() + pos_, sizeof(T));
+    pos_ += sizeof(T);
+    return v;
+  }
+  std::string string(const char* what) {
+    const uint32_t n = get<uint32_t>(what);
+    need(n, what);
+    std::string s(reinterpret_cast<const char*>(b_.data()) + pos_, n);
+    pos_ += n;
+    return s;
+  }
+  void skip(uint64_t n, const char* what) {
+    need(n, what);
+    pos_ += static_cast<size_t>(n);
+  }
+  [[noreturn]] void fail(const std::string& problem) const {
+    badInput(path_, "cannot read VDB file: " + problem + " (at byte " + std::to_string(pos_) + ")");
+  }
+
+ private:
+  void need(uint64_t n, const char* what) const {
+    if (n > b_.size() - pos_)
+      fail(std::string("the file ends inside ") + what + " (needs " + std::to_string(n) +
+           " bytes, " + std::to_string(b_.size() - pos_) + " left)");
+  }
+  const std::string& path_;
+  const std::vector<uint8_t>& b_;
+  size_t pos_ = 0;
+};
+
+// A MetaMap: count, then name, type name and sized value per entry.
+void checkMetadata(Bytes& in, const char* what) {
+  const int32_t count = in.get<int32_t>(what);
+  if (count < 0 || static_cast<uint64_t>(count) > in.size() / 12)
+    in.fail(std::string(what) + " count " + std::to_string(count) + " is impossible for the file size");
+  for (int32_t i = 0; i < count; ++i) {
+    in.string("a metadata name");
+    in.string("a metadata type name");
+    in.skip(in.get<uint32_t>("a metadata value size"), "a metadata value");
+  }
+}
+
+void checkVdbLayout(const std::string& path, const std::vector<uint8_t>& bytes) {
+  Bytes in(path, bytes);
+  if (in.get<int64_t>("the magic number") != openvdb::OPENVDB_MAGIC)
+    in.fail("wrong magic number (expected OpenVDB's 0x56444220)");
+  const uint32_t version = in.get<uint32_t>("the file version");
+  // 218 (the UUID as text) is the oldest layout this check knows; the files
+  // VolumeFlies and current OpenVDB write are 224.
+  if (version < openvdb::OPENVDB_FILE_VERSION_BOOST_UUID || version > openvdb::OPENVDB_FILE_VERSION)
+    in.fail("file format version " + std::to_string(version) + " is not one this reader knows (" +
+            std::to_string(openvdb::OPENVDB_FILE_VERSION_BOOST_UUID) + ".." +
+            std::to_string(openvdb::OPENVDB_FILE_VERSION) + ")");
+  const uint32_t major = in.get<uint32_t>("the library version");
+  in.get<uint32_t>("the library version");
+  if (major == 0 || major > 1000) in.fail("library version " + std::to_string(major) + " is not plausible");
+  const uint8_t offsets = in.get<uint8_t>("the grid-offsets flag");
+  if (offsets > 1) in.fail("the grid-offsets flag is " + std::to_string(offsets));
+  if (version >= openvdb::OPENVDB_FILE_VERSION_SELECTIVE_COMPRESSION &&
+      version < openvdb::OPENVDB_FILE_VERSION_NODE_MASK_COMPRESSION)
+    in.get<uint8_t>("the compression flag");
+  for (int i = 0; i < 36; ++i) {
+    const char c = static_cast<char>(in.get<uint8_t>("the file UUID"));
+    const bool dash = i == 8 || i == 13 || i == 18 || i == 23;
+    if (dash ? c != '-' : !std::isxdigit(static_cast<unsigned char>(c)))
+      in.fail("the file UUID is not 36 characters of hex digits and dashes");
+  }
+  checkMetadata(in, "the file metadata");
+  const int32_t grids = in.get<int32_t>("the grid count");
+  if (grids < 0 || static_cast<uint64_t>(grids) > in.size() / 16)
+    in.fail("grid count " + std::to_string(grids) + " is impossible for the file size");
+  for (int32_t g = 0; g < grids; ++g) {
+    in.string("a grid's name");
+    in.string("a grid's type name");
+    in.string("a grid's instance parent");
+    const int64_t gridPos = in.get<int64_t>("a grid's offsets");
+    const int64_t blockPos = in.get<int64_t>("a grid's offsets");
+    const int64_t endPos = in.get<int64_t>("a grid's offsets");
+    // A file written to a stream records no offsets: its grids follow one
+    // another and only the first descriptor can be checked.
+    if (!offsets) break;
+    const int64_t here = static_cast<int64_t>(in.pos());
+    if (endPos > 0 && static_cast<uint64_t>(endPos) > in.size())
+      in.fail("the file is truncated: grid " + std::to_string(g) + " ends at byte " +
+              std::to_string(endPos) + " but the file has " + std::to_string(in.size()));
+    if (gridPos != here || blockPos < gridPos || endPos < blockPos ||
+        static_cast<uint64_t>(endPos) > in.size())
+      in.fail("grid " + std::to_string(g) + "'s offsets (" + std::to_string(gridPos) + ", " +
+              std::to_string(blockPos) + ", " + std::to_string(endPos) +
+              ") do not lie in order within the file");
+    if (version >= openvdb::OPENVDB_FILE_VERSION_NODE_MASK_COMPRESSION)
+      in.get<uint32_t>("a grid's compression flags");
+    checkMetadata(in, "a grid's metadata");
+    if (static_cast<int64_t>(in.pos()) > blockPos)
+      in.fail("grid " + std::to_string(g) + "'s metadata runs into its data");
+    in.seek(static_cast<uint64_t>(endPos), "a grid's end offset");
+  }
+}
+
+// ---- reading ----------------------------------------------------------------
+
 // Reads every grid through a stream that throws on a short read. io::File
 // reads through its own non-throwing stream, and on a truncated file OpenVDB
 // then takes uninitialised lengths as string sizes: minutes and gigabytes
-// before it fails, or a silently accepted file. The price is that all grids
-// in the file are loaded, not just the chosen one.
-openvdb::GridPtrVecPtr readAllGrids(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) badInput(path, "is a directory, expected a file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) badInput(path, std::string("cannot open: ") + std::strerror(errno));
+// before it fails, or a silently accepted file.
+openvdb::GridPtrVecPtr readAllGrids(std::istream& in) {
   in.exceptions(std::ios::failbit | std::ios::badbit);
   openvdb::io::Stream stream(in, false);
   return stream.getGrids();
+}
+
+// Reads bytes in memory as an istream without copying them.
+struct MemoryBuf : std::streambuf {
+  MemoryBuf(const void* p, size_t n) {
+    char* b = static_cast<char*>(const_cast<void*>(p));
+    setg(b, b, b + n);
+  }
+};
+
+// Converts what OpenVDB throws into the one-line BadInput every loader gives.
+template <typename F>
+auto asBadInput(const std::string& path, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const Error&) {
+    throw;
+  } catch (const std::ios_base::failure&) {
+    badInput(path, "cannot read VDB file: truncated or corrupt (read past the end of the file)");
+  } catch (const openvdb::Exception& e) {
+    badInput(path, "cannot read VDB file: " + clip(e.what()));
+  } catch (const std::exception& e) {
+    // OpenVDB reports some corrupt streams as plain std exceptions
+    // (bad_alloc from absurd sizes, ios failures); all mean a bad file.
+    badInput(path, "cannot read VDB file (corrupt or truncated?): " + clip(e.what()));
+  }
+}
+
+void writeAll(int fd, const char* p, size_t n) {
+  while (n > 0) {
+    const ssize_t k = ::write(fd, p, n);
+    if (k < 0 && errno == EINTR) continue;
+    if (k <= 0) return;
+    p += k;
+    n -= static_cast<size_t>(k);
+  }
+}
+
+// OpenVDB's reader runs in a child process, which sends back the chosen grid
+// re-serialised by OpenVDB itself (or its one-line error); the parent then
+// reads that well-formed stream. A crash or sanitizer abort inside OpenVDB
+// on a corrupt tree ends only the child and is reported as a bad file. The
+// child touches no TBB parallelism (reading is serial), so forking from a
+// process whose thread pool is running is safe.
+std::string readIsolated(const std::string& path, const std::vector<uint8_t>& bytes,
+                         const std::string& gridName) {
+  int fds[2];
+  if (::pipe(fds) != 0) internalError(std::string("pipe: ") + std::strerror(errno));
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) internalError(std::string("fork: ") + std::strerror(errno));
+  if (pid == 0) {
+    ::close(fds[0]);
+    // OpenVDB prints warnings about corrupt files ("multi-buffer trees are
+    // no longer supported") straight to stderr; the parent reports one line.
+    const int devnull = ::open("/dev/null", O_WRONLY);
+    if (devnull >= 0) ::dup2(devnull, 2);
+    char status = 'B';
+    std::string out;
+    try {
+      out = asBadInput(path, [&] {
+        MemoryBuf buf(bytes.data(), bytes.size());
+        std::istream in(&buf);
+        const openvdb::GridBase::Ptr grid = chooseGrid(path, *readAllGrids(in), gridName);
+        std::ostringstream os(std::ios::binary);
+        openvdb::io::Stream(os).write(openvdb::GridCPtrVec{grid});
+        return os.str();
+      });
+      status = 'K';
+    } catch (const Error& e) {
+      out = e.what();
+    } catch (...) {
+      out = path + ": cannot read VDB file (corrupt)";
+    }
+    writeAll(fds[1], &status, 1);
+    writeAll(fds[1], out.data(), out.size());
+    ::close(fds[1]);
+    ::_exit(0);  // no atexit handlers or static destructors of the parent's state
+  }
+  ::close(fds[1]);
+  std::string reply;
+  char buf[1 << 16];
+  while (true) {
+    const ssize_t k = ::read(fds[0], buf, sizeof buf);
+    if (k < 0 && errno == EINTR) continue;
+    if (k <= 0) break;
+    reply.append(buf, static_cast<size_t>(k));
+  }
+  ::close(fds[0]);
+  int wstatus = 0;
+  while (::waitpid(pid, &wstatus, 0) < 0 && errno == EINTR) {}
+  if (WIFSIGNALED(wstatus) || !WIFEXITED(wstatus) || WEXITSTATUS(wstatus) != 0 || reply.empty())
+    badInput(path, "cannot read VDB file: OpenVDB's reader failed on it (" +
+                       std::string(WIFSIGNALED(wstatus) ? strsignal(WTERMSIG(wstatus))
+                                                        : "exit " + std::to_string(WEXITSTATUS(wstatus))) +
+                       "); the file is corrupt");
+  if (reply[0] != 'K') throw Error(ErrorKind::BadInput, reply.substr(1));
+  return reply.substr(1);
 }
 
 template <typename GridT>
@@ -84,9 +309,10 @@ openvdb::CoordBBox activeBox(const std::string& path, const openvdb::GridBase& g
                              VoxelData& v) {
   const openvdb::CoordBBox box = grid.evalActiveVoxelBoundingBox();
   if (box.empty()) badInput(path, "grid \"" + clip(grid.getName()) + "\" has no active voxels");
-  const openvdb::Coord d = box.dim();
-  checkDimensions(path + " (grid \"" + clip(grid.getName()) + "\")",
-                  {uint64_t(d[0]), uint64_t(d[1]), uint64_t(d[2])});
+  // In 64 bits: Coord::dim() overflows int32 for a box spanning the index space.
+  std::array<uint64_t, 3> d{};
+  for (int i = 0; i < 3; ++i) d[i] = uint64_t(int64_t(box.max()[i]) - int64_t(box.min()[i]) + 1);
+  checkDimensions(path + " (grid \"" + clip(grid.getName()) + "\")", d);
   v.dims = {size_t(d[0]), size_t(d[1]), size_t(d[2])};
   return box;
 }
@@ -137,7 +363,12 @@ void readVfMetadata(const std::string& path, const openvdb::GridBase& grid, Voxe
 
 VoxelData readGrid(const std::string& path, const std::string& gridName) {
   openvdb::initialize();
-  const openvdb::GridBase::Ptr grid = chooseGrid(path, *readAllGrids(path), gridName);
+  const std::vector<uint8_t> bytes = readFileBytes(path);
+  checkVdbLayout(path, bytes);
+  const std::string reply = readIsolated(path, bytes, gridName);
+  MemoryBuf buf(reply.data(), reply.size());
+  std::istream clean(&buf);
+  const openvdb::GridBase::Ptr grid = readAllGrids(clean)->at(0);
   VoxelData v;
   v.source = path;
   const openvdb::CoordBBox box = activeBox(path, *grid, v);
@@ -151,19 +382,7 @@ VoxelData readGrid(const std::string& path, const std::string& gridName) {
 }  // namespace
 
 VoxelData loadVdb(const std::string& path, const std::string& gridName) {
-  try {
-    return readGrid(path, gridName);
-  } catch (const Error&) {
-    throw;
-  } catch (const std::ios_base::failure&) {
-    badInput(path, "cannot read VDB file: truncated or corrupt (read past the end of the file)");
-  } catch (const openvdb::Exception& e) {
-    badInput(path, "cannot read VDB file: " + clip(e.what()));
-  } catch (const std::exception& e) {
-    // OpenVDB reports some corrupt streams as plain std exceptions
-    // (bad_alloc from absurd sizes, ios failures); all mean a bad file.
-    badInput(path, "cannot read VDB file (corrupt or truncated?): " + clip(e.what()));
-  }
+  return asBadInput(path, [&] { return readGrid(path, gridName); });
 }
 
 }  // namespace vf

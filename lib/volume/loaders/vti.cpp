@@ -12,8 +12,6 @@
 // into WholeExtent. The volume is the PointData's active Scalars array, else
 // its first single-component array. Not supported (clear errors): other
 // compressors (LZ4, LZMA), multi-component arrays, CellData-only files.
-#include <zlib.h>
-
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -26,6 +24,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/text.h"
 #include "volume/loaders/loaders.h"
 #include "volume/voxel_data.h"
 
@@ -71,23 +70,6 @@ std::string where(const Context& c, const pugi::xml_node& n) {
   badInput(c.path, where(c, n) + ": " + problem);
 }
 
-std::string quoted(const std::string& s) {
-  std::string out;
-  for (char ch : s.substr(0, 60)) out += std::isprint(static_cast<unsigned char>(ch)) ? ch : '?';
-  return "'" + out + (s.size() > 60 ? "...'" : "'");
-}
-
-std::vector<std::string> words(const char* s) {
-  std::vector<std::string> out;
-  while (*s) {
-    while (std::isspace(static_cast<unsigned char>(*s))) ++s;
-    const char* b = s;
-    while (*s && !std::isspace(static_cast<unsigned char>(*s))) ++s;
-    if (s > b) out.emplace_back(b, s);
-  }
-  return out;
-}
-
 std::vector<double> numberAttr(const Context& c, const pugi::xml_node& n, const char* name,
                                size_t count) {
   const std::string text = n.attribute(name).as_string();
@@ -97,12 +79,12 @@ std::vector<double> numberAttr(const Context& c, const pugi::xml_node& n, const 
     errno = 0;
     const double d = std::strtod(w.c_str(), &end);
     if (end != w.c_str() + w.size() || errno == ERANGE || !std::isfinite(d))
-      bad(c, n, std::string(name) + " has a value that is not a number: " + quoted(w));
+      bad(c, n, std::string(name) + " has a value that is not a number: " + quoteText(w));
     out.push_back(d);
   }
   if (out.size() != count)
     bad(c, n,
-        std::string(name) + " needs " + std::to_string(count) + " numbers, got " + quoted(text));
+        std::string(name) + " needs " + std::to_string(count) + " numbers, got " + quoteText(text));
   return out;
 }
 
@@ -112,7 +94,7 @@ int64_t integerOf(const Context& c, const pugi::xml_node& n, const char* name,
   errno = 0;
   const long long v = std::strtoll(w.c_str(), &end, 10);
   if (w.empty() || end != w.c_str() + w.size() || errno == ERANGE)
-    bad(c, n, std::string(name) + " must hold integers, got " + quoted(w));
+    bad(c, n, std::string(name) + " must hold integers, got " + quoteText(w));
   return v;
 }
 
@@ -121,7 +103,7 @@ Extent extentAttr(const Context& c, const pugi::xml_node& n, const char* name) {
   const std::vector<std::string> w = words(n.attribute(name).as_string());
   if (w.size() != 6)
     bad(c, n,
-        std::string(name) + " needs 6 integers, got " + quoted(n.attribute(name).as_string()));
+        std::string(name) + " needs 6 integers, got " + quoteText(n.attribute(name).as_string()));
   Extent e{};
   for (int i = 0; i < 6; ++i) e[i] = integerOf(c, n, name, w[i]);
   return e;
@@ -161,23 +143,23 @@ std::string splitAppended(const std::vector<uint8_t>& bytes, Context& c) {
 void readFileSettings(Context& c, const pugi::xml_node& root) {
   const std::string type = root.attribute("type").as_string();
   if (type != "ImageData")
-    bad(c, root, "type is " + quoted(type) + "; only ImageData (.vti) files are supported");
+    bad(c, root, "type is " + quoteText(type) + "; only ImageData (.vti) files are supported");
   const std::string order = root.attribute("byte_order").as_string("LittleEndian");
   if (order == "BigEndian")
     c.endian = Endian::Big;
   else if (order != "LittleEndian")
-    bad(c, root, "byte_order must be LittleEndian or BigEndian, got " + quoted(order));
+    bad(c, root, "byte_order must be LittleEndian or BigEndian, got " + quoteText(order));
   const std::string header = root.attribute("header_type").as_string("UInt32");
   if (header == "UInt64")
     c.header64 = true;
   else if (header != "UInt32")
-    bad(c, root, "header_type must be UInt32 or UInt64, got " + quoted(header));
+    bad(c, root, "header_type must be UInt32 or UInt64, got " + quoteText(header));
   const std::string compressor = root.attribute("compressor").as_string();
   if (compressor == "vtkZLibDataCompressor")
     c.zlib = true;
   else if (!compressor.empty())
     bad(c, root,
-        "compressor " + quoted(compressor) +
+        "compressor " + quoteText(compressor) +
             " is not supported (only vtkZLibDataCompressor or none)");
 }
 
@@ -188,7 +170,7 @@ void readAppendedSettings(Context& c, const pugi::xml_node& root) {
   if (enc == "base64")
     c.appendedBase64 = true;
   else if (enc != "raw")
-    bad(c, app, "encoding must be raw or base64, got " + quoted(enc));
+    bad(c, app, "encoding must be raw or base64, got " + quoteText(enc));
 }
 
 // ---- base64 ----------------------------------------------------------------
@@ -248,7 +230,7 @@ std::vector<uint8_t> decodeBase64(const Context& c, const pugi::xml_node& n, con
       const unsigned char ch = static_cast<unsigned char>(s[i]);
       bad(c, n,
           "invalid base64 character " +
-              (std::isprint(ch) ? quoted(std::string(1, static_cast<char>(ch)))
+              (std::isprint(ch) ? quoteText(std::string(1, static_cast<char>(ch)))
                                 : "code " + std::to_string(ch)) +
               " at character " + std::to_string(i) + " of the data");
     }
@@ -421,7 +403,7 @@ ScalarType arrayType(const Context& c, const pugi::xml_node& n) {
   for (const Name& t : kTypes)
     if (type == t.name) return t.type;
   bad(c, n,
-      "type " + quoted(type) + " is not a supported numeric type (Int8..UInt64, Float32, Float64)");
+      "type " + quoteText(type) + " is not a supported numeric type (Int8..UInt64, Float32, Float64)");
 }
 
 void decodeArray(const Context& c, const pugi::xml_node& n, ScalarType type, size_t count,
@@ -434,7 +416,34 @@ void decodeArray(const Context& c, const pugi::xml_node& n, ScalarType type, siz
     return decodeBinary(c, n, type, bytes.data(), bytes.size(), count, out);
   }
   if (format == "ascii") return decodeAscii(c, n, count, out);
-  bad(c, n, "format must be appended, binary or ascii, got " + quoted(format));
+  bad(c, n, "format must be appended, binary or ascii, got " + quoteText(format));
+}
+
+// The file must hold an array before anything is allocated for it: a small
+// file whose Extent claims gigabytes fails here, not in the allocator.
+// Arrays below 64 MiB (as floats) are left to the decoders, whose messages
+// say more precisely what is wrong.
+void checkArrayFits(const Context& c, const pugi::xml_node& n, ScalarType type, size_t count) {
+  if (count < (size_t(16) << 20)) return;
+  const std::string format = n.attribute("format").as_string();
+  const uint64_t bytes = static_cast<uint64_t>(count) * scalarSize(type);
+  const uint64_t packed = c.zlib ? minStoredBytes(Storage::Deflate, bytes) : bytes;
+  uint64_t minimum = 0, available = 0;
+  if (format == "appended") {
+    minimum = c.appendedBase64 ? minStoredBytes(Storage::Base64, packed) : packed;
+    available = c.blobSize;
+  } else if (format == "binary") {
+    minimum = minStoredBytes(Storage::Base64, packed);
+    available = std::strlen(n.child_value());
+  } else if (format == "ascii") {
+    minimum = minAsciiBytes(count);
+    available = std::strlen(n.child_value());
+  } else {
+    return;  // decodeArray names the bad format
+  }
+  checkStoredSize(c.path, available, minimum,
+                  where(c, n) + " (" + std::to_string(count) + " x " + scalarName(type) + ", " +
+                      format + (c.zlib ? ", zlib" : "") + ")");
 }
 
 // ---- array choice and pieces -----------------------------------------------
@@ -454,7 +463,7 @@ pugi::xml_node chooseArray(const Context& c, const pugi::xml_node& piece) {
   const std::string active = pd.attribute("Scalars").as_string();
   if (!active.empty()) {
     const pugi::xml_node n = pd.find_child_by_attribute("DataArray", "Name", active.c_str());
-    if (!n) bad(c, pd, "Scalars names " + quoted(active) + " but no DataArray has that Name");
+    if (!n) bad(c, pd, "Scalars names " + quoteText(active) + " but no DataArray has that Name");
     if (components(n) != 1)
       bad(c, n,
           "the active Scalars array has " + std::to_string(components(n)) +
@@ -493,17 +502,35 @@ void readPieces(const Context& c, const pugi::xml_node& image, const Extent& who
   if (pieces.empty()) bad(c, image, "has no <Piece>");
   const pugi::xml_node first = chooseArray(c, pieces[0]);
   v.type = arrayType(c, first);
-  if (pieces.size() == 1 && extentAttr(c, pieces[0], "Extent") == whole)
+  if (pieces.size() == 1 && extentAttr(c, pieces[0], "Extent") == whole) {
+    checkArrayFits(c, first, v.type, v.voxelCount());
+    v.values.resize(v.voxelCount());
     return decodeArray(c, first, v.type, v.voxelCount(), v.values.data());
+  }
+  // Every piece is checked before the volume is allocated.
+  uint64_t stated = 0;
+  for (const pugi::xml_node& piece : pieces) {
+    const Extent e = extentAttr(c, piece, "Extent");
+    const size_t nx = extentSize(e, 0), ny = extentSize(e, 1), nz = extentSize(e, 2);
+    if (nx == 0 || ny == 0 || nz == 0) continue;  // VTK writes empty pieces for idle processes
+    checkInside(c, piece, e, whole);  // so nx * ny * nz <= the checked whole volume
+    const pugi::xml_node arr = piece == pieces[0] ? first : arrayLike(c, piece, first);
+    if (arrayType(c, arr) != v.type) bad(c, arr, "type differs from the first Piece's array");
+    checkArrayFits(c, arr, v.type, nx * ny * nz);
+    stated += nx * ny * nz;  // pieces x 2^31 cannot overflow
+  }
+  if (stated < v.voxelCount())
+    bad(c, image,
+        "its Pieces leave " + std::to_string(v.voxelCount() - stated) +
+            " voxels of WholeExtent without data");
+  v.values.resize(v.voxelCount());
   std::vector<uint8_t> covered(v.voxelCount(), 0);
   size_t filled = 0;
   for (const pugi::xml_node& piece : pieces) {
     const Extent e = extentAttr(c, piece, "Extent");
     const size_t nx = extentSize(e, 0), ny = extentSize(e, 1), nz = extentSize(e, 2);
-    if (nx * ny * nz == 0) continue;  // VTK writes empty pieces for idle processes
-    checkInside(c, piece, e, whole);
+    if (nx == 0 || ny == 0 || nz == 0) continue;
     const pugi::xml_node arr = piece == pieces[0] ? first : arrayLike(c, piece, first);
-    if (arrayType(c, arr) != v.type) bad(c, arr, "type differs from the first Piece's array");
     std::vector<float> part(nx * ny * nz);
     decodeArray(c, arr, v.type, part.size(), part.data());
     for (size_t z = 0; z < nz; ++z)
@@ -534,7 +561,7 @@ void readGeometry(const Context& c, const pugi::xml_node& image, const Extent& w
     for (int i = 0; i < 3; ++i) {
       if (!(s[i] > 0.0))
         bad(c, image,
-            "Spacing must be positive, got " + quoted(image.attribute("Spacing").as_string()));
+            "Spacing must be positive, got " + quoteText(image.attribute("Spacing").as_string()));
       v.spacing[i] = s[i];
     }
   }
@@ -585,7 +612,7 @@ VoxelData loadVti(const std::string& path) {
     if (extentSize(whole, a) == 0)
       bad(c, image,
           "WholeExtent is empty along axis " + std::to_string(a) + ": " +
-              quoted(image.attribute("WholeExtent").as_string()));
+              quoteText(image.attribute("WholeExtent").as_string()));
   VoxelData v;
   v.source = path;
   const std::array<uint64_t, 3> dims{extentSize(whole, 0), extentSize(whole, 1),
@@ -593,7 +620,6 @@ VoxelData loadVti(const std::string& path) {
   checkDimensions(path, dims);
   for (int i = 0; i < 3; ++i) v.dims[i] = static_cast<size_t>(dims[i]);
   readGeometry(c, image, whole, v);
-  v.values.resize(v.voxelCount());
   readPieces(c, image, whole, v);
   return v;
 }

@@ -1,0 +1,25 @@
+# libFuzzer targets, one per loader and one for the scene parser
+# (docs/robustness.md). Configure with clang and -DVF_FUZZ=ON; the library
+# is then built with -fsanitize=fuzzer-no-link,address,undefined (top-level
+# CMakeLists.txt) and each target links libFuzzer's main.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "VF_FUZZ needs clang: cmake -DCMAKE_CXX_COMPILER=clang++ -DVF_FUZZ=ON")
+endif()
+
+set(VF_FUZZ_TARGETS nrrd nhdr mha mhd vti nifti desc vdb scene)
+set(VF_FUZZ_BINARIES)
+foreach(t ${VF_FUZZ_TARGETS})
+  add_executable(fuzz_${t} fuzz_${t}.cpp)
+  target_include_directories(fuzz_${t} PRIVATE ${CMAKE_SOURCE_DIR})
+  target_link_libraries(fuzz_${t} PRIVATE vfcore)
+  target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+  set_target_properties(fuzz_${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
+  list(APPEND VF_FUZZ_BINARIES fuzz_${t})
+endforeach()
+
+# Writes the .vdb seeds (Python cannot write OpenVDB); make_seeds.py the rest.
+add_executable(fuzz_vdb_seeds make_vdb_seeds.cpp)
+target_link_libraries(fuzz_vdb_seeds PRIVATE vfcore)
+set_target_properties(fuzz_vdb_seeds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
+
+add_custom_target(fuzz_all DEPENDS ${VF_FUZZ_BINARIES} fuzz_vdb_seeds)

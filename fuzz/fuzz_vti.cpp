@@ -1,0 +1,9 @@
+// libFuzzer target: loadVti on a in.vti file (fuzz/fuzz_support.h).
+#include "fuzz/fuzz_support.h"
+#include "volume/loaders/loaders.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string path = vf::fuzz::inputFile("in.vti", data, size);
+  vf::fuzz::expectLoadOrBadInput([&] { vf::fuzz::finish(vf::loadVti(path), path); });
+  return 0;
+}

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# CI's sanitizer pass (docs/robustness.md), after scripts/test.sh:
+#  1. builds the project with -fsanitize=address,undefined
+#     -fno-sanitize-recover=all (VF_SANITIZE=ON) in build-asan/ and runs the
+#     lean subset of the suite: unit, loader, scene and CLI tests, without
+#     the real-scan sweeps and benchmarks (VF_SANITIZE_EXCLUDE);
+#  2. when clang is installed, builds the libFuzzer targets in build-fuzz/
+#     and replays each over its seed corpus and fuzz/regressions/.
+# Any sanitizer report fails the run.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${VF_ASAN_BUILD:-$root/build-asan}
+jobs=${VF_JOBS:-$(nproc)}
+# The lean subset: loaders and the malformed corpus, the scene parser and
+# registry, the CLI, and the unit tests of the data structures between them.
+include=${VF_SANITIZE_INCLUDE:-'^(Nrrd|Nifti|Vdb|MetaImage|Desc|Vti|Volume|Limits|BadCorpus|Histogram|DicomRefusal|DicomGeometry|Scene|Registry|Cli|ResourceLimits|Interrupt|Orientation|Output|Ply|Compose|Drawing|MarkList|CellGrid|BlurredVolume|InitIsoBruteforce|SwarmFields)\.'}
+# Within it, the real-scan sweeps, benchmarks and whole renders: minutes
+# under ASan, and no loader or parser code the rest lacks.
+exclude=${VF_SANITIZE_EXCLUDE:-'Real|Lidc|Bonsai|Aneurism|Pydicom|Timing|Bench|Cli\.(SameSceneAndSeed|Demo|Stats|CheckVisibility)'}
+
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVF_SANITIZE=ON >/dev/null
+cmake --build "$build" -j "$jobs"
+
+export POCL_CACHE_DIR=${POCL_CACHE_DIR:-$build/pocl-cache}
+mkdir -p "$POCL_CACHE_DIR"
+# PoCL and the OpenCL ICD loader keep allocations for the process lifetime;
+# LeakSanitizer would report them at every exit. Leaks in our code still show.
+export LSAN_OPTIONS="suppressions=$root/fuzz/lsan.supp:print_suppressions=0"
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=0"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+cd "$build"
+ctest --output-on-failure -j "$jobs" -R "$include" -E "$exclude"
+
+if command -v clang++ >/dev/null; then
+  "$root/scripts/fuzz.sh" --replay
+else
+  echo "test-sanitize.sh: clang++ not installed; fuzz replay skipped" >&2
+fi
