@@ -44,6 +44,8 @@ __kernel void floaters_step(__global const float* X, __global const float* Y, __
                             __global const float* vol, int4 volDims, float4 ipw,
                             float sigma, float rate, float maxStep, float floorStiffness, float floorDistance,
                             float iso, float damping, int reprojections,
+                            int adaptive, __global float* gain, __global float* prevEnergy,
+                            float grow, float shrink, float minGain, float maxGain,
                             __global float4* outPos, __global float4* outNormal,
                             __global float* outEnergy, __global float* outMotion, uint count) {
   uint s = get_global_id(0);
@@ -123,7 +125,17 @@ __kernel void floaters_step(__global const float* X, __global const float* Y, __
   float3 g = dot(ni, ni) > 0.0f ? -ni : vf_gradient(vol, volDims, ipw, p);
   float gg = dot(g, g);
   float3 tangent = gg > 0.0f ? v - g * (dot(v, g) / gg) : v;
-  float3 move = stiffness > 0.0f ? tangent * (rate / stiffness) : (float3)(0.0f);
+  // The per-fly adaptive gain (FloaterAdaptive, adaptGain in floaters.h):
+  // grows while the fly's energy falls, shrinks when it rises.
+  float r = rate;
+  if (adaptive) {
+    float gnew = energy < prevEnergy[i] * (1.0f - 1e-4f) ? gain[i] * grow : gain[i] * shrink;
+    gnew = clamp(gnew, minGain, maxGain);
+    gain[i] = gnew;
+    prevEnergy[i] = energy;
+    r = gnew;
+  }
+  float3 move = stiffness > 0.0f ? tangent * (r / stiffness) : (float3)(0.0f);
   float len = length(move);
   if (len > maxStep) move *= maxStep / len;
   float3 qn = vf_clamp_to_window(volDims, ipw, p + move);

@@ -67,8 +67,9 @@ TEST(Phantom, ParsesShapeNames) {
   EXPECT_EQ(parsePhantomShape("Sphere"), PhantomShape::Sphere);
   EXPECT_EQ(parsePhantomShape("cylinder"), PhantomShape::Cylinder);
   EXPECT_EQ(parsePhantomShape("TORUS"), PhantomShape::Torus);
+  EXPECT_EQ(parsePhantomShape("box"), PhantomShape::Box);
   test::expectBadInput([] { parsePhantomShape("blob"); },
-                       {"blob", "head, sphere, cylinder, torus"});
+                       {"blob", "head, sphere, cylinder, torus, box"});
 }
 
 TEST(Phantom, RejectsSizesOutOfRange) {
@@ -258,6 +259,33 @@ TEST(Phantom, TorusIsoSurfaceIsTheAnalyticTorus) {
       const Vec3d dir = radial * std::cos(theta) + Vec3d(0, 0, std::sin(theta));
       expectIsoOnSurface(PhantomShape::Torus, 64, from, dir);
     }
+}
+
+TEST(Phantom, BoxHasFlatFacesAlongTheGridAndRoundedEdges) {
+  const AnalyticShape g = analyticShape(PhantomShape::Box, 96);
+  EXPECT_EQ(g.majorRadius, 0.3125);
+  EXPECT_EQ(g.radius, 0.08);
+  // Faces, edges and corners, from the centre.
+  for (const Vec3d& d : {Vec3d(1, 0, 0), Vec3d(0, -1, 0), Vec3d(0, 0, 1), Vec3d(1, 0.3, 0), Vec3d(1, 1, 0),
+                         Vec3d(1, 1, 1), Vec3d(-0.7, 0.9, 0.2)})
+    expectIsoOnSurface(PhantomShape::Box, 96, g.centre, d);
+  EXPECT_NEAR(analyticSignedDistance(PhantomShape::Box, g, Vec3d(0.5 + 0.3125, 0.55, 0.45)), 0.0, 1e-12);
+  // The corner is a sphere of the rounding radius around the inner box's corner.
+  const double inner = 0.3125 - 0.08;
+  const Vec3d corner = g.centre + Vec3d(inner) + Vec3d(1, 1, 1).unit() * 0.08;
+  EXPECT_NEAR(analyticSignedDistance(PhantomShape::Box, g, corner), 0.0, 1e-12);
+  // A face is flat along the grid: one voxel plane of constant values.
+  const VoxelData v = makePhantom(PhantomShape::Box, 96);
+  for (int j = 30; j < 66; ++j)
+    for (int k = 30; k < 66; ++k) ASSERT_EQ(voxel(v, 78, j, k), voxel(v, 78, 48, 48));
+  auto k = principalCurvatures(PhantomShape::Box, g, Vec3d(0.9, 0.5, 0.5));
+  EXPECT_EQ(k[0], 0.0);
+  EXPECT_EQ(k[1], 0.0);
+  k = principalCurvatures(PhantomShape::Box, g, Vec3d(0.9, 0.9, 0.5));
+  EXPECT_DOUBLE_EQ(k[0], 1.0 / 0.08);
+  EXPECT_EQ(k[1], 0.0);
+  k = principalCurvatures(PhantomShape::Box, g, Vec3d(0.9, 0.9, 0.9));
+  EXPECT_DOUBLE_EQ(k[1], 1.0 / 0.08);
 }
 
 TEST(Phantom, PrincipalCurvaturesOfTheAnalyticShapes) {

@@ -80,6 +80,58 @@ TEST(Redistribution, FloaterKernelAgreesWithReference) {
   EXPECT_NEAR(ocl.meanMotion, ref.meanMotion, 1e-3 * ref.meanMotion);
 }
 
+// The adaptive schedule: two steps, so the second step's gains come from the
+// first step's per-fly energies, on both paths from the same state.
+TEST(Redistribution, AdaptiveFloaterKernelAgreesWithReference) {
+  ComputeDevice* dev = deviceOrSkip();
+  if (!dev) GTEST_SKIP() << "no OpenCL device here";
+  const Volume& vol = sphere();
+  Swarm s = located(vol, 0.015);
+  FloaterSettings fs;
+  fs.sigma = std::sqrt(3.0) * 0.015;
+  fs.maxStep = 0.25 * fs.sigma;
+  fs.iso = 0.5;
+  FloaterAdaptive a;
+  a.reset(s.size(), 0.5f);
+  CellGrid grid;
+  grid.build(s.position, float(fs.sigma), 2);
+  std::vector<Vec3f> p1, n1;
+  floatersStepReference(fs, vol, grid, s.position, s.normal, p1, n1, 2, &a);
+  for (float g : a.gain) ASSERT_FLOAT_EQ(g, 0.6f);  // every energy fell from +inf: × grow
+  grid.build(p1, float(fs.sigma), 2);
+  FloaterAdaptive ar = a, ac = a;
+  std::vector<Vec3f> pr, nr, pc, nc;
+  floatersStepReference(fs, vol, grid, p1, n1, pr, nr, 2, &ar);
+  floatersStepOpenCL(*dev, fs, vol, grid, p1, n1, pc, nc, &ac);
+  size_t gainsDiffer = 0, shrunk = 0;
+  double worst = 0;
+  for (size_t i = 0; i < pr.size(); ++i) {
+    gainsDiffer += ar.gain[i] != ac.gain[i];
+    shrunk += ar.gain[i] < 0.6f;
+    if (ar.gain[i] == ac.gain[i]) worst = std::max(worst, double((pr[i] - pc[i]).length()));
+    EXPECT_NEAR(ar.energy[i], ac.energy[i], 1e-4 * std::max(1.0f, ar.energy[i]));
+  }
+  EXPECT_GT(shrunk, 0u) << "some energies should rise";
+  // Float and double may part on a fly whose energy changed by about the
+  // 10⁻⁴ margin; none do on this sphere, allow one in ten thousand.
+  EXPECT_LE(gainsDiffer, pr.size() / 10000);
+  EXPECT_LT(worst, 1e-3 * vol.meanVoxelInWindow());
+}
+
+// More adaptive steps keep lowering the energy (the annealed schedule's rate
+// is 0.5·0.95^k, 0.003 after 100 steps: it stops moving instead).
+TEST(Redistribution, AdaptiveScheduleKeepsLoweringTheEnergy) {
+  const Volume& vol = sphere();
+  BehaviourRun a25, a100;
+  Swarm s25 = located(vol, 0.015), s100 = s25;
+  apply("DistributeFloaters", toml::table{{"steps", 25}, {"schedule", "adaptive"}}, vol, s25, 2, &a25);
+  apply("DistributeFloaters", toml::table{{"steps", 100}, {"schedule", "adaptive"}}, vol, s100, 2, &a100);
+  const auto& e = a100.series["energy"];
+  ASSERT_EQ(e.size(), 100u);
+  EXPECT_LT(e[99], e[24]);
+  EXPECT_LE(measureSwarm(s100, vol, 0.5, 2).nnCv, measureSwarm(s25, vol, 0.5, 2).nnCv + 1e-3);
+}
+
 TEST(Redistribution, RandomWalkKernelAgreesWithReference) {
   ComputeDevice* dev = deviceOrSkip();
   if (!dev) GTEST_SKIP() << "no OpenCL device here";

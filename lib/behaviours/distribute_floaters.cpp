@@ -3,7 +3,12 @@
 // steps, or until the mean motion per step falls below a tolerance, or (steps
 // negative) until max_steps. Each step rebuilds the shared neighbour grid and
 // runs as an OpenCL kernel when a device is available, else the C++
-// reference (they agree to float precision; see tests).
+// reference (they agree to float precision; see tests). schedule = "anneal"
+// (default) decays one gain per step; schedule = "adaptive" gives every fly
+// its own gain that grows while its energy falls, so it never freezes — but
+// on the scans it ends less even after 25 and 100 steps than the annealed
+// one (docs/redistribution.md has both measured), so it is what
+// ControlPopulation uses between rounds, where new flies must still move.
 #include <cmath>
 #include <sstream>
 
@@ -24,8 +29,13 @@ class DistributeFloaters : public Behaviour {
     steps_ = p.getInt("steps", 25, "steps to run; negative = until max_steps or tolerance");
     maxSteps_ = p.getInt("max_steps", 1000, "step limit when steps is negative");
     tolerance_ = p.getDouble("tolerance", 0.0, "stop when the mean motion per step falls below this fraction of σ (0 = off)");
-    rate_ = p.getDouble("rate", 0.5, "gain on the diagonal Newton step (repulsion / summed pair stiffness)");
-    rateDecay_ = p.getDouble("rate_decay", 0.95, "rate is multiplied by this after every step (annealing; 1 = constant)");
+    rate_ = p.getDouble("rate", 0.5, "gain on the diagonal Newton step (repulsion / summed pair stiffness); adaptive: every fly's first gain");
+    schedule_ = p.getString("schedule", "anneal", "adaptive: a gain per fly, ×grow while its energy falls, ×shrink when it rises; anneal: one gain × rate_decay per step");
+    rateDecay_ = p.getDouble("rate_decay", 0.95, "anneal: rate is multiplied by this after every step (1 = constant)");
+    run_.state.grow = float(p.getDouble("grow", 1.2, "adaptive: gain factor after a step that lowered the fly's energy"));
+    run_.state.shrink = float(p.getDouble("shrink", 0.5, "adaptive: gain factor after a step that raised it"));
+    run_.state.minGain = float(p.getDouble("min_rate", 0.02, "adaptive: smallest gain"));
+    run_.state.maxGain = float(p.getDouble("max_rate", 1.0, "adaptive: largest gain (1 = a full diagonal Newton step)"));
     s_.stiffnessFloor = p.getDouble("stiffness_floor", 0.5, "pair distance (fraction of σ) below which the Newton step stops shrinking");
     maxStepFraction_ = p.getDouble("max_step", 0.0, "longest move per step, fraction of the window; 0 = 0.25·σ");
     s_.sameSideOnly = p.getBool("same_side_only", false, "ignore neighbours whose normal faces away (other side of a thin sheet)");
@@ -36,6 +46,13 @@ class DistributeFloaters : public Behaviour {
     if (tolerance_ < 0) p.fail("tolerance", "'tolerance' must not be negative");
     if (!(rate_ > 0)) p.fail("rate", "'rate' must be positive");
     if (!(rateDecay_ > 0 && rateDecay_ <= 1)) p.fail("rate_decay", "'rate_decay' must be in (0, 1]");
+    if (schedule_ != "adaptive" && schedule_ != "anneal")
+      p.fail("schedule", "'schedule' must be \"adaptive\" or \"anneal\", got \"" + schedule_ + "\"");
+    const auto& a = run_.state;
+    if (!(a.grow >= 1)) p.fail("grow", "'grow' must be at least 1");
+    if (!(a.shrink > 0 && a.shrink <= 1)) p.fail("shrink", "'shrink' must be in (0, 1]");
+    if (!(a.minGain > 0 && a.minGain <= a.maxGain)) p.fail("min_rate", "'min_rate' must be positive and at most 'max_rate'");
+    if (!(a.maxGain <= 2)) p.fail("max_rate", "'max_rate' must be at most 2 (a larger Newton step overshoots)");
     if (!(s_.stiffnessFloor > 0 && s_.stiffnessFloor < 1)) p.fail("stiffness_floor", "'stiffness_floor' must be in (0, 1)");
     if (maxStepFraction_ < 0) p.fail("max_step", "'max_step' must not be negative");
   }
@@ -55,18 +72,15 @@ class DistributeFloaters : public Behaviour {
     s_.sigma = sigma;
     s_.maxStep = maxStepFraction_ > 0 ? maxStepFraction_ : 0.25 * sigma;
     device_ = common_.device(ctx);
+    run_.adaptive = schedule_ == "adaptive";
+    run_.rateDecay = rateDecay_;
+    run_.state.gain.clear();
     energies_.clear();
   }
 
   void step(Swarm& swarm, RunContext& ctx) override {
-    grid_.build(swarm.position, float(s_.sigma), ctx.threads);
-    FloaterStepResult r = device_
-        ? floatersStepOpenCL(*device_, s_, ctx.volume, grid_, swarm.position, swarm.normal, next_, nextNormal_)
-        : floatersStepReference(s_, ctx.volume, grid_, swarm.position, swarm.normal, next_, nextNormal_, ctx.threads);
-    swarm.position.swap(next_);
-    swarm.normal.swap(nextNormal_);
+    FloaterStepResult r = run_.step(swarm, ctx.volume, device_, ctx.threads);
     energies_.push_back(r.energy);
-    s_.rate *= rateDecay_;
     lastMotion_ = r.meanMotion;
     ++done_steps_;
   }
@@ -74,7 +88,7 @@ class DistributeFloaters : public Behaviour {
   bool done() const override {
     if (steps_ > 0 && done_steps_ >= steps_) return true;
     if (steps_ < 0 && done_steps_ >= maxSteps_) return true;
-    return tolerance_ > 0 && done_steps_ > 0 && lastMotion_ < tolerance_ * s_.sigma;
+    return tolerance_ > 0 && done_steps_ > 0 && lastMotion_ < tolerance_ * run_.settings.sigma;
   }
 
   double fractionDone() const override {
@@ -83,7 +97,8 @@ class DistributeFloaters : public Behaviour {
 
   std::string report() const override {
     std::ostringstream o;
-    o << done_steps_ << " steps on " << (device_ ? "OpenCL" : "C++ reference") << ", σ=" << s_.sigma;
+    o << done_steps_ << " " << schedule_ << " steps on " << (device_ ? "OpenCL" : "C++ reference") << ", σ="
+      << run_.settings.sigma;
     if (!energies_.empty()) o << ", energy " << energies_.front() << " -> " << energies_.back();
     return o.str();
   }
@@ -95,10 +110,10 @@ class DistributeFloaters : public Behaviour {
   double rateDecay_ = 0.95, rate_ = 0.5;
   double sigma_ = 0, tolerance_ = 0, maxStepFraction_ = 0, lastMotion_ = 0;
   int64_t steps_ = 25, maxSteps_ = 1000, done_steps_ = 0;
-  FloaterSettings s_;
+  std::string schedule_ = "anneal";
+  FloaterRun run_;
+  FloaterSettings& s_ = run_.settings;
   ComputeDevice* device_ = nullptr;
-  CellGrid grid_;
-  std::vector<Vec3f> next_, nextNormal_;
   std::vector<double> energies_;
 };
 

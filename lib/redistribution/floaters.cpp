@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/parallel.h"
 #include "core/random.h"
@@ -41,6 +42,11 @@ double cotEnergyDerivative(double r, double sigma) {
   return M_PI_2 / sigma * (1.0 - 1.0 / (s * s));
 }
 
+void FloaterAdaptive::reset(size_t flies, float gain0) {
+  gain.assign(flies, gain0);
+  energy.assign(flies, std::numeric_limits<float>::infinity());
+}
+
 namespace {
 // sin and cos on [0, π/2] by their Taylor series (error below 6e-8 there);
 // the pair angle never leaves that range. Twin of vf_sin_cos_quarter in
@@ -56,7 +62,8 @@ inline double sinCosQuarter(double x, double& c) {
 
 FloaterStepResult floatersStepReference(const FloaterSettings& s, const Volume& vol, const CellGrid& grid,
                                         const std::vector<Vec3f>& pos, const std::vector<Vec3f>& normal,
-                                        std::vector<Vec3f>& newPos, std::vector<Vec3f>& newNormal, int threads) {
+                                        std::vector<Vec3f>& newPos, std::vector<Vec3f>& newNormal, int threads,
+                                        FloaterAdaptive* adaptive) {
   const size_t n = pos.size();
   newPos.resize(n);
   newNormal.resize(n);
@@ -98,7 +105,14 @@ FloaterStepResult floatersStepReference(const FloaterSettings& s, const Volume& 
       // stiffness of a pair is taken no closer than stiffnessFloor·σ, else
       // near-coincident flies (where the surface grazes a lattice point)
       // would part by only half their tiny distance per step.
-      Vec3d move = stiffness > 0.0 ? tangentPart(v, g) * (s.rate / stiffness) : Vec3d(0.0);
+      double rate = s.rate;
+      if (adaptive) {
+        // Float like the kernel, so both paths take the same decisions.
+        const float e = float(ei);
+        rate = adaptive->gain[i] = adaptGain(*adaptive, adaptive->gain[i], adaptive->energy[i], e);
+        adaptive->energy[i] = e;
+      }
+      Vec3d move = stiffness > 0.0 ? tangentPart(v, g) * (rate / stiffness) : Vec3d(0.0);
       const double len = move.length();
       if (len > s.maxStep) move *= s.maxStep / len;
       Vec3d q = clampToWindow(p + move, vol.windowExtent());
@@ -115,6 +129,22 @@ FloaterStepResult floatersStepReference(const FloaterSettings& s, const Volume& 
   for (size_t c = 0; c < chunks; ++c) { r.energy += energy[c]; r.meanMotion += motion[c]; }
   r.energy *= 0.5;  // each pair was counted from both ends
   r.meanMotion = n ? r.meanMotion / double(n) : 0.0;
+  return r;
+}
+
+FloaterStepResult FloaterRun::step(Swarm& swarm, const Volume& vol, ComputeDevice* dev, int threads) {
+  FloaterAdaptive* a = nullptr;
+  if (adaptive) {
+    if (state.gain.size() != swarm.size()) state.reset(swarm.size(), float(settings.rate));
+    a = &state;
+  }
+  grid.build(swarm.position, float(settings.sigma), threads);
+  FloaterStepResult r = dev ? floatersStepOpenCL(*dev, settings, vol, grid, swarm.position, swarm.normal, next, nextNormal, a)
+                            : floatersStepReference(settings, vol, grid, swarm.position, swarm.normal, next, nextNormal,
+                                                    threads, a);
+  swarm.position.swap(next);
+  swarm.normal.swap(nextNormal);
+  if (!adaptive) settings.rate *= rateDecay;
   return r;
 }
 

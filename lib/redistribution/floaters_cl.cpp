@@ -17,7 +17,7 @@ constexpr size_t kPad = 8;
 
 struct Workspace {
   DeviceBuffer soa[7], sortedIndex, blockStart,
-               outPos, outNormal, outEnergy, outMotion;
+               outPos, outNormal, outEnergy, outMotion, gain, prevEnergy;
   std::vector<float> hostSoa[7];
   std::vector<cl_float4> hostPos, hostOutNormal;
   std::vector<float> energy, motion;
@@ -36,7 +36,7 @@ void upload(DeviceBuffer& buf, ComputeDevice& dev, const std::vector<T>& v) {
 FloaterStepResult floatersStepOpenCL(ComputeDevice& dev, const FloaterSettings& s, const Volume& vol,
                                      const CellGrid& grid, const std::vector<Vec3f>& pos,
                                      const std::vector<Vec3f>& normal, std::vector<Vec3f>& newPos,
-                                     std::vector<Vec3f>& newNormal) {
+                                     std::vector<Vec3f>& newNormal, FloaterAdaptive* adaptive) {
   static std::mutex mutex;
   // Never destroyed: releasing OpenCL objects during exit can crash drivers.
   static Workspace& ws = *new Workspace;
@@ -65,6 +65,18 @@ FloaterStepResult floatersStepOpenCL(ComputeDevice& dev, const FloaterSettings& 
   reserveBuffer(ws.outEnergy, dev, n * sizeof(float), CL_MEM_WRITE_ONLY);
   reserveBuffer(ws.outMotion, dev, n * sizeof(float), CL_MEM_WRITE_ONLY);
 
+  if (adaptive) {
+    reserveBuffer(ws.gain, dev, n * sizeof(float), CL_MEM_READ_WRITE);
+    reserveBuffer(ws.prevEnergy, dev, n * sizeof(float), CL_MEM_READ_WRITE);
+    ws.gain.write(adaptive->gain);
+    ws.prevEnergy.write(adaptive->energy);
+  } else {
+    // Unread by the kernel, but every argument needs a buffer.
+    reserveBuffer(ws.gain, dev, sizeof(float), CL_MEM_READ_WRITE);
+    reserveBuffer(ws.prevEnergy, dev, sizeof(float), CL_MEM_READ_WRITE);
+  }
+  static const FloaterAdaptive defaults;
+  const FloaterAdaptive& a = adaptive ? *adaptive : defaults;
   const cl_int4 gdims{{grid.dims()[0], grid.dims()[1], grid.dims()[2], 0}};
   const cl_float4 gorigin{{grid.origin()[0], grid.origin()[1], grid.origin()[2], 0.0f}};
   const double floorDistance = s.stiffnessFloor * s.sigma;
@@ -73,7 +85,9 @@ FloaterStepResult floatersStepOpenCL(ComputeDevice& dev, const FloaterSettings& 
                 ws.blockStart, cl_int(grid.blocksPerRow()), cl_int(CellGrid::kBlock), cl_int(s.sameSideOnly ? 1 : 0), gdims,
                 gorigin, cl_float(grid.cell()), *dv.values, dv.dims, dv.indexPerWindow, cl_float(s.sigma),
                 cl_float(s.rate), cl_float(s.maxStep), cl_float(cotEnergySecondDerivative(floorDistance, s.sigma)),
-                cl_float(floorDistance), cl_float(s.iso), cl_float(s.damping), cl_int(s.reprojections), ws.outPos,
+                cl_float(floorDistance), cl_float(s.iso), cl_float(s.damping), cl_int(s.reprojections),
+                cl_int(adaptive ? 1 : 0), ws.gain, ws.prevEnergy, cl_float(a.grow), cl_float(a.shrink),
+                cl_float(a.minGain), cl_float(a.maxGain), ws.outPos,
                 ws.outNormal, ws.outEnergy, ws.outMotion, cl_uint(n));
   dev.run(k, n);
   ws.hostPos.resize(n);
@@ -84,6 +98,10 @@ FloaterStepResult floatersStepOpenCL(ComputeDevice& dev, const FloaterSettings& 
   ws.outNormal.read(ws.hostOutNormal);
   ws.outEnergy.read(ws.energy);
   ws.outMotion.read(ws.motion);
+  if (adaptive) {
+    ws.gain.read(adaptive->gain);
+    ws.prevEnergy.read(adaptive->energy);
+  }
   for (size_t i = 0; i < n; ++i) {
     newPos[i] = Vec3f(ws.hostPos[i].s[0], ws.hostPos[i].s[1], ws.hostPos[i].s[2]);
     newNormal[i] = Vec3f(ws.hostOutNormal[i].s[0], ws.hostOutNormal[i].s[1], ws.hostOutNormal[i].s[2]);

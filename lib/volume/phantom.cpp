@@ -378,7 +378,7 @@ PhantomShape parsePhantomShape(const std::string& name) {
   std::string lower;
   for (char c : name) lower += char(std::tolower(static_cast<unsigned char>(c)));
   for (PhantomShape s : {PhantomShape::Head, PhantomShape::Sphere, PhantomShape::Cylinder,
-                         PhantomShape::Torus})
+                         PhantomShape::Torus, PhantomShape::Box})
     if (lower == phantomShapeName(s)) return s;
   badInput("unknown phantom shape \"" + name + "\" (valid: " + phantomShapeNames() + ")");
 }
@@ -389,11 +389,12 @@ const char* phantomShapeName(PhantomShape shape) {
     case PhantomShape::Sphere: return "sphere";
     case PhantomShape::Cylinder: return "cylinder";
     case PhantomShape::Torus: return "torus";
+    case PhantomShape::Box: return "box";
   }
   return "?";
 }
 
-std::string phantomShapeNames() { return "head, sphere, cylinder, torus"; }
+std::string phantomShapeNames() { return "head, sphere, cylinder, torus, box"; }
 
 VoxelData makePhantom(PhantomShape shape, int size, uint64_t seed, int threads) {
   checkSize(size);
@@ -425,6 +426,9 @@ AnalyticShape analyticShape(PhantomShape shape, int size) {
     case PhantomShape::Sphere: g.radius = 0.35; break;
     case PhantomShape::Cylinder: g.radius = 0.3; break;
     case PhantomShape::Torus: g.radius = 0.12; g.majorRadius = 0.28; break;
+    // Faces off the half-voxel planes of common sizes, so the face is flat
+    // along the grid but not exactly on its samples.
+    case PhantomShape::Box: g.radius = 0.08; g.majorRadius = 0.3125; break;
   }
   return g;
 }
@@ -437,6 +441,13 @@ double analyticSignedDistance(PhantomShape shape, const AnalyticShape& g, const 
     case PhantomShape::Cylinder: return axial - g.radius;
     case PhantomShape::Torus:
       return std::sqrt(square(axial - g.majorRadius) + q[2] * q[2]) - g.radius;
+    case PhantomShape::Box: {
+      // Rounded box: distance to the inner box shrunk by the rounding, minus it.
+      const double inner = g.majorRadius - g.radius;
+      const double ax = std::abs(q[0]) - inner, ay = std::abs(q[1]) - inner, az = std::abs(q[2]) - inner;
+      const double out = std::sqrt(square(std::max(ax, 0.0)) + square(std::max(ay, 0.0)) + square(std::max(az, 0.0)));
+      return out + std::min(std::max({ax, ay, az}), 0.0) - g.radius;
+    }
     case PhantomShape::Head: break;
   }
   badInput("the head phantom has no analytic surface");
@@ -454,6 +465,15 @@ std::array<double, 2> principalCurvatures(PhantomShape shape, const AnalyticShap
       const double ru = axial - g.majorRadius, len = std::sqrt(ru * ru + q[2] * q[2]);
       const double cosV = len > 0.0 ? ru / len : 1.0;
       return {1.0 / g.radius, cosV / (g.majorRadius + g.radius * cosV)};
+    }
+    case PhantomShape::Box: {
+      // How many axes the nearest surface point is rounded along.
+      const Vec3d q = w - g.centre;
+      const double inner = g.majorRadius - g.radius;
+      int rounded = 0;
+      for (int a = 0; a < 3; ++a) rounded += std::abs(q[a]) > inner;
+      if (rounded <= 1) return {0.0, 0.0};
+      return {1.0 / g.radius, rounded == 3 ? 1.0 / g.radius : 0.0};
     }
     case PhantomShape::Head: break;
   }

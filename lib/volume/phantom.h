@@ -28,6 +28,9 @@
 //   Cylinder axis along z through (0.5,0.5), radius 0.3; it runs through the
 //            whole volume (no caps), so the surface is open at z = 0 and 1
 //   Torus    axis along z, centre (0.5,0.5,0.5), major radius 0.28, tube 0.12
+//   Box      centre (0.5,0.5,0.5), half-size 0.3125 along each axis, edges and
+//            corners rounded with radius 0.08: six flat faces that lie along
+//            the sampling grid, where a brute-force lattice survives as moiré
 // Window coordinates follow Volume: index * spacing / ((size-1) * spacing).
 #pragma once
 #include <array>
@@ -40,13 +43,13 @@
 
 namespace vf {
 
-enum class PhantomShape { Head, Sphere, Cylinder, Torus };
+enum class PhantomShape { Head, Sphere, Cylinder, Torus, Box };
 
-// "head", "sphere", "cylinder", "torus" (case-insensitive). BadInput listing
+// "head", "sphere", "cylinder", "torus", "box" (case-insensitive). BadInput listing
 // the valid names otherwise.
 PhantomShape parsePhantomShape(const std::string& name);
 const char* phantomShapeName(PhantomShape shape);
-// "head, sphere, cylinder, torus", for help texts and messages.
+// "head, sphere, cylinder, torus, box", for help texts and messages.
 std::string phantomShapeNames();
 
 constexpr int kMinPhantomSize = 16;
@@ -59,8 +62,8 @@ VoxelData makePhantom(PhantomShape shape, int size, uint64_t seed = 1, int threa
 
 // Geometry of an analytic shape in window coordinates.
 struct AnalyticShape {
-  double radius = 0.0;       // sphere / cylinder radius, torus tube radius
-  double majorRadius = 0.0;  // torus: distance from the axis to the tube centre
+  double radius = 0.0;       // sphere / cylinder radius, torus tube radius, box edge rounding
+  double majorRadius = 0.0;  // torus: distance from the axis to the tube centre; box: half-size
   openvdb::math::Vec3d centre{0.5, 0.5, 0.5};
 };
 
@@ -74,7 +77,8 @@ double analyticSignedDistance(PhantomShape shape, const AnalyticShape& geometry,
 // nearest windowPos, positive where the surface bends away from its outward
 // normal (a sphere is positive). Sphere 1/R, 1/R; cylinder 1/R, 0; torus 1/r
 // and cos(v) / (R + r cos(v)), v the angle around the tube from its outer
-// equator.
+// equator. Box: 0, 0 on the faces, 1/r, 0 along the edges, 1/r, 1/r at the
+// corners.
 std::array<double, 2> principalCurvatures(PhantomShape shape, const AnalyticShape& geometry,
                                           const openvdb::math::Vec3d& windowPos);
 
