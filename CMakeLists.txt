@@ -8,11 +8,32 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
+# Hostile-input checks (docs/robustness.md). VF_SANITIZE builds everything
+# with ASan+UBSan for scripts/test-sanitize.sh; VF_FUZZ (clang) instruments
+# the library for libFuzzer and adds the targets under fuzz/.
+option(VF_SANITIZE "build with -fsanitize=address,undefined" OFF)
+option(VF_FUZZ "build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+if(VF_SANITIZE OR VF_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+  # TBB's concurrent_hash_map (inlined from OpenVDB's headers) casts marker
+  # values such as 0x3 to node pointers, which UBSan's alignment check
+  # reports. Clang skips the system headers; GCC has no ignore list, so
+  # there the alignment check is off (our loaders read through memcpy).
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    add_compile_options(-fsanitize-ignorelist=${CMAKE_SOURCE_DIR}/fuzz/ubsan-ignore.txt)
+  else()
+    add_compile_options(-fno-sanitize=alignment)
+  endif()
+endif()
+if(VF_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 # Debian's OpenVDB ships only a Find module.
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 
 find_package(OpenVDB REQUIRED)
-find_package(Boost REQUIRED COMPONENTS iostreams)
 find_package(OpenCL REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -20,6 +41,7 @@ find_package(GTest REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(pugixml REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo cairo-svg cairo-pdf cairo-png)
@@ -42,14 +64,33 @@ target_include_directories(vfcore PUBLIC ${CMAKE_SOURCE_DIR}/lib)
 target_compile_definitions(vfcore PUBLIC CL_TARGET_OPENCL_VERSION=120)
 target_compile_options(vfcore PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_link_libraries(vfcore PUBLIC
-  OpenVDB::openvdb Boost::iostreams OpenCL::OpenCL embree CLI11::CLI11
+  OpenVDB::openvdb OpenCL::OpenCL embree CLI11::CLI11
   tomlplusplus::tomlplusplus pugixml::pugixml ZLIB::ZLIB PkgConfig::CAIRO
   Threads::Threads)
+target_link_libraries(vfcore PUBLIC nlohmann_json::nlohmann_json)
+# DICOM through GDCM (docs/dicom.md). Its include path goes only to the
+# sources that use it, and its libraries are linked by file: the imported
+# targets would put the path on every source's command line and rebuild all.
+find_package(GDCM REQUIRED)
+file(GLOB VF_GDCM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lib/volume/loaders/dicom*.cpp
+     ${CMAKE_SOURCE_DIR}/tests/*dicom*.cpp)
+set_source_files_properties(${VF_GDCM_SOURCES} PROPERTIES INCLUDE_DIRECTORIES "${GDCM_INCLUDE_DIRS}")
+foreach(lib gdcmMSFF gdcmIOD gdcmDICT gdcmDSED gdcmCommon)
+  target_link_libraries(vfcore PUBLIC $<TARGET_FILE:${lib}>)
+endforeach()
 
 file(GLOB VF_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/*.cpp)
 add_executable(volumeflies ${VF_TOOL_SOURCES})
 target_link_libraries(volumeflies PRIVATE vfcore)
 set_target_properties(volumeflies PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+# Converts volumes and particles for scripts/compare-puller.sh (Teem's puller).
+add_executable(puller_bridge ${CMAKE_SOURCE_DIR}/scripts/puller_bridge.cpp)
+target_link_libraries(puller_bridge PRIVATE vfcore)
+set_target_properties(puller_bridge PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+if(VF_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 enable_testing()
 file(GLOB VF_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.cpp)

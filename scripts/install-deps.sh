@@ -2,10 +2,14 @@
 # Installs the Debian 12 packages VolumeFlies builds and runs with, skipping
 # the ones already present so a prepared machine costs no network access.
 set -euo pipefail
+# libboost-iostreams-dev: OpenVDB's FindOpenVDB.cmake requires it (VolumeFlies
+# itself does not use Boost). python3, clang, libclang-rt-14-dev: the
+# malformed-input corpus and the fuzz targets (docs/robustness.md).
 packages=(cmake ninja-build pkg-config g++ pocl-opencl-icd ocl-icd-opencl-dev
   opencl-headers libembree-dev libopenvdb-dev libboost-iostreams-dev
   libcairo2-dev libcli11-dev libgtest-dev libtomlplusplus-dev zlib1g-dev
-  libpugixml-dev)
+  libpugixml-dev nlohmann-json3-dev libgdcm-dev libgdcm-tools python3-pydicom
+  python3 clang libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
