@@ -196,7 +196,7 @@ TEST(Population, BadParametersAreClearErrors) {
     makeBehaviour(type, p)->prepare(vol);
   };
   test::expectBadInput([&] { build("ControlPopulation", toml::table{{"spacing", -0.01}}); }, {"scene.toml", "'spacing' must be positive"});
-  test::expectBadInput([&] { build("ControlPopulation", toml::table{{"rounds", 0}}); }, {"'rounds' must be 1..1000"});
+  test::expectBadInput([&] { build("ControlPopulation", toml::table{{"rounds", 0}}); }, {"'rounds' must be", "1..1000"});
   test::expectBadInput([&] { build("ControlPopulation", toml::table{{"add", 1.5}}); }, {"'add' must be in (0, 1)"});
   test::expectBadInput([&] { build("ControlPopulation", toml::table{{"remove", 0.9}}); }, {"'remove' must be above 1"});
   test::expectBadInput([&] { build("ControlPopulation", toml::table{{"tiny_components", "some"}}); }, {"tiny_components", "some"});

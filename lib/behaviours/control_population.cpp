@@ -28,9 +28,9 @@ class ControlPopulation : public Behaviour {
   ControlPopulation(Params& p, const BuildContext& c) {
     common_.read(p, c);
     spacing_ = p.getDouble("spacing", 0.0, "target spacing h (window units); 0 = 0.877·Δx of the locating step (as many flies as the lattice puts on a surface on average)");
-    rounds_ = p.getInt("rounds", 10, "most rounds of control, each followed by 'steps' redistribution steps");
-    steps_ = p.getInt("steps", 8, "DistributeFloaters steps after every round");
-    finalSteps_ = p.getInt("final_steps", 20, "redistribution steps once the population has settled");
+    rounds_ = p.getInt("rounds", 10, 1, 1000, "most rounds of control, each followed by 'steps' redistribution steps");
+    steps_ = p.getInt("steps", 8, 0, 10000, "DistributeFloaters steps after every round");
+    finalSteps_ = p.getInt("final_steps", 20, 0, 10000, "redistribution steps once the population has settled");
     settle_ = p.getDouble("settle", 0.0, "stop early when a round removes and adds at most this fraction of the flies (0 = run every round: later rounds still even the packing out)");
     s_.addBelow = p.getDouble("add", 0.9, "split flies whose density is below this fraction of a hexagonal packing's");
     s_.removeAbove = p.getDouble("remove", 1.1, "remove flies whose density is above this multiple of a hexagonal packing's");

@@ -26,8 +26,8 @@ class DistributeFloaters : public Behaviour {
   DistributeFloaters(Params& p, const BuildContext& c) {
     common_.read(p, c);
     sigma_ = p.getDouble("sigma", 0.0, "radius of influence σ; 0 = √3·Δx of the locating step (figure 4.4)");
-    steps_ = p.getInt("steps", 25, "steps to run; negative = until max_steps or tolerance");
-    maxSteps_ = p.getInt("max_steps", 1000, "step limit when steps is negative");
+    steps_ = p.getInt("steps", 25, -100000, 100000, "steps to run; negative = until max_steps or tolerance");
+    maxSteps_ = p.getInt("max_steps", 1000, 1, 100000, "step limit when steps is negative");
     tolerance_ = p.getDouble("tolerance", 0.0, "stop when the mean motion per step falls below this fraction of σ (0 = off)");
     rate_ = p.getDouble("rate", 0.5, "gain on the diagonal Newton step (repulsion / summed pair stiffness); adaptive: every fly's first gain");
     schedule_ = p.getString("schedule", "anneal", "adaptive: a gain per fly, ×grow while its energy falls, ×shrink when it rises; anneal: one gain × rate_decay per step");

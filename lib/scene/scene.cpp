@@ -35,7 +35,7 @@ void parseVolume(Scene& s, const toml::table* t) {
   s.volume.series = p.getString("series", "", "DICOM series: SeriesInstanceUID or 1-based index");
   s.volume.allowOutsideData =
       p.getBool("allow_outside_data", false, "let a header name a data file outside its own folder");
-  s.volume.phantom = p.getString("phantom", "", "synthetic volume: head, sphere, cylinder, torus");
+  s.volume.phantom = p.getString("phantom", "", "synthetic volume: head, sphere, cylinder, torus, box");
   s.volume.phantomSize = int(p.getInt("size", 128, 16, 1024, "phantom resolution (voxels per side)"));
   s.volume.location = p.location(t && t->contains("file") ? "file" : "phantom");
   p.checkAllUsed();
