@@ -160,8 +160,10 @@ TEST(Cli, StatsAndBenchReportTheirFields) {
   Result st = run("stats --json --each-step " + std::string(VF_SOURCE_DIR) + "/samples/sphere-floaters.toml");
   ASSERT_EQ(st.code, 0) << st.err;
   for (const char* key : {"\"particles\"", "\"surface_error_mean\"", "\"surface_error_max\"", "\"nn_mean\"",
-                          "\"nn_cv\"", "\"nn_clumps\"", "\"nn_holes\"", "\"lattice\"", "\"energy\""})
+                          "\"nn_cv\"", "\"nn_clumps\"", "\"nn_holes\"", "\"lattice\"", "\"off_surface\"", "\"energy\""})
     EXPECT_NE(st.out.find(key), std::string::npos) << key << " in " << st.out;
+  // The sphere's located and redistributed flies all lie on its surface.
+  EXPECT_NE(st.out.find("\"off_surface\": 0"), std::string::npos) << st.out;
   EXPECT_NE(st.out.find("1:InitIsoBruteforce"), std::string::npos);
   EXPECT_NE(st.out.find("2:DistributeFloaters"), std::string::npos);
 

@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "core/parallel.h"
 #include "stats/quality.h"
+#include "volume/off_surface.h"
 
 namespace vf::cli {
 
@@ -21,11 +22,13 @@ struct Row {
   SwarmQuality q;
   std::vector<double> energy;
   std::vector<double> smoothness;  // SmoothField's mean field angle per step, degrees
+  size_t offSurface = 0;           // flies with no surface within 1 voxel along their normal
 };
 
 // --json: one object per row. Units: surface_error_* in voxels, nn_mean and
 // nn_median in window units (the longest axis spans 0..1), nn_cv, nn_clumps,
-// nn_holes and lattice are ratios, energy is the dimensionless cotangent
+// nn_holes and lattice are ratios, off_surface a count of flies with no
+// surface within 1 voxel along their normal (lib/volume/off_surface.h), energy is the dimensionless cotangent
 // energy per DistributeFloaters step, smoothness degrees (docs/redistribution.md).
 void printRows(const std::vector<Row>& rows, bool json) {
   if (json) {
@@ -36,18 +39,20 @@ void printRows(const std::vector<Row>& rows, bool json) {
                      {"surface_error_mean", q.surfaceErrorMean}, {"surface_error_max", q.surfaceErrorMax},
                      {"surface_error_p99", q.surfaceErrorP99}, {"nn_mean", q.nnMean}, {"nn_median", q.nnMedian},
                      {"nn_cv", q.nnCv}, {"nn_clumps", q.nnClumps}, {"nn_holes", q.nnHoles}, {"lattice", q.lattice},
-                     {"isolated", q.isolated}, {"outside", q.outside}, {"energy", r.energy},
+                     {"isolated", q.isolated}, {"outside", q.outside}, {"off_surface", r.offSurface},
+                     {"energy", r.energy},
                      {"smoothness", r.smoothness}});
     }
     std::printf("%s\n", out.dump(2).c_str());
     return;
   }
-  std::printf("%-12s %-22s %10s %13s %12s %12s %10s %7s %7s %7s %7s\n", "swarm", "after", "particles", "surf_err_mean",
-              "surf_err_p99", "surf_err_max", "nn_mean", "nn_cv", "clumps", "holes", "lattice");
+  std::printf("%-12s %-22s %10s %13s %12s %12s %9s %10s %7s %7s %7s %7s\n", "swarm", "after", "particles",
+              "surf_err_mean", "surf_err_p99", "surf_err_max", "off_surf", "nn_mean", "nn_cv", "clumps", "holes",
+              "lattice");
   for (const auto& r : rows) {
-    std::printf("%-12s %-22s %10zu %13.4f %12.4f %12.4f %10.6f %7.4f %7.4f %7.4f %7.3f\n", r.swarm.c_str(),
+    std::printf("%-12s %-22s %10zu %13.4f %12.4f %12.4f %9zu %10.6f %7.4f %7.4f %7.4f %7.3f\n", r.swarm.c_str(),
                 r.after.c_str(), r.q.particles, r.q.surfaceErrorMean, r.q.surfaceErrorP99, r.q.surfaceErrorMax,
-                r.q.nnMean, r.q.nnCv, r.q.nnClumps, r.q.nnHoles, r.q.lattice);
+                r.offSurface, r.q.nnMean, r.q.nnCv, r.q.nnClumps, r.q.nnHoles, r.q.lattice);
     if (!r.energy.empty())
       std::printf("%12s energy per step: %g -> %g (%zu steps)\n", "", r.energy.front(), r.energy.back(),
                   r.energy.size());
@@ -57,7 +62,8 @@ void printRows(const std::vector<Row>& rows, bool json) {
       std::printf("\n");
     }
   }
-  std::printf("(surface error in voxels, nn_mean in window units, nn_cv = std/mean of nearest-neighbour distance,\n"
+  std::printf("(surface error in voxels, off_surf = flies with no surface within 1 voxel along their normal,\n"
+              " nn_mean in window units, nn_cv = std/mean of nearest-neighbour distance,\n"
               " clumps/holes = fraction of flies whose nearest neighbour is under 0.5x/over 1.5x the median,\n"
               " lattice = neighbour directions within 5 deg of a grid axis / share for random directions, 1 = none)\n");
 }
@@ -83,6 +89,7 @@ void addStats(CLI::App& app, Common& common) {
       Row r{s.style.name, s.script.empty() ? std::string("copy") : std::to_string(k + 1) + ":" + s.script[k].type, {}, {}, {}};
       double iso = s.swarm.isoNormalised >= 0 ? s.swarm.isoNormalised : 0.5;
       r.q = measureSwarm(s.swarm, volume, iso, threads);
+      if (s.swarm.isoNormalised >= 0) r.offSurface = countOffSurface(s.swarm, volume, iso, 1.0, threads);
       // The energy of the latest step up to k that has one (a Freeze after
       // DistributeFloaters keeps its series visible).
       for (size_t j = std::min(k + 1, s.script.size()); j-- > 0;) {
