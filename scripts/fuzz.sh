@@ -77,9 +77,13 @@ for t in "${targets[@]}"; do
   log="$bin/fuzz-$t.log"
   start=$(date +%s)
   # -fork=1 keeps fuzzing past a finding (each is saved under artifacts).
+  # Run from the artifacts folder: the .vdb loader's forked reader inherits
+  # libFuzzer's crash handler and saves its own crashes in the current folder.
+  cd "$artifacts"
   nice -n 10 "$bin/fuzz_$t" -fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1 \
     -rss_limit_mb=2048 -timeout=1 -print_final_stats=1 "${limit[@]}" \
     -artifact_prefix="$artifacts/" "$corpus" "$seeds/$t" >"$log" 2>&1 || true
+  cd "$root"
   elapsed=$(( $(date +%s) - start ))
   # Status lines start "#EXECUTIONS" (in fork mode "#EXECUTIONS: cov: ...").
   execs=$(grep -o '^#[0-9]*' "$log" | tail -1 | tr -d '#')

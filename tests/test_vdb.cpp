@@ -252,6 +252,18 @@ TEST(Vdb, MissingFileIsBadInput) {
 
 // Every cut must fail quickly with a short message: OpenVDB's own file
 // reader took minutes and gigabytes on some of these.
+// A byte-mutated 4x4x4 .vdb on which OpenVDB's own reader corrupts the heap
+// and aborts (glibc: "malloc(): corrupted top size" in the Release build):
+// the read happens in a child process, so it is one line and exit 2 here
+// (docs/robustness.md).
+TEST(Vdb, ACrashInsideOpenVdbsReaderIsBadInput) {
+  const std::string path = std::string(VF_SOURCE_DIR) + "/fuzz/regressions/vdb/openvdb-abort.vdb";
+  expectBadInput([&] { loadVdb(path, ""); }, {"openvdb-abort.vdb", "cannot read VDB file"});
+  const test::CliResult r = test::runCli("info --quiet " + path);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
+}
+
 TEST(Vdb, TruncatedFileIsBadInput) {
   auto dir = scratchDir();
   writeVdb(sample(), dir + "/full.vdb");

@@ -11,6 +11,7 @@
 
 #include "core/checked.h"
 #include "core/error.h"
+#include "core/text.h"
 
 namespace vf {
 
@@ -247,9 +248,14 @@ std::string parseAsciiSamples(const char* s, size_t count, float* out, const std
     if (!*s) break;
     char* end = nullptr;
     const double d = std::strtod(s, &end);
-    if (end == s)
-      return "ASCII data value " + std::to_string(n) + " is not a number: \"" +
-             std::string(s, std::min<size_t>(std::strlen(s), 20)) + "\"";
+    if (end == s) {
+      // Only the offending word, cleaned: the rest of the text may span
+      // lines or be binary (found by fuzz_mha), and messages are one line.
+      size_t len = 0;
+      while (s[len] && !std::isspace(static_cast<unsigned char>(s[len])) && len < 20) ++len;
+      return "ASCII data value " + std::to_string(n) + " is not a number: " +
+             quoteText(std::string_view(s, len), '"');
+    }
     if (n == count) return "ASCII data has more values than " + holder + " holds (" + std::to_string(count) + ")";
     out[n++] = static_cast<float>(d);
     s = end;
