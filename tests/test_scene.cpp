@@ -64,6 +64,26 @@ TEST(Scene, ValidSceneParsesAndRuns) {
   EXPECT_LT(d.dotCount(), s.swarms[0].swarm.size() * 2 / 3);
 }
 
+TEST(Scene, EveryErrorIsOnePrintableLine) {
+  // Parse errors quote the text they stopped at, which may hold line breaks
+  // (found by the scene fuzz target); the message must stay one line.
+  try {
+    badInput("scene.toml:3", "expected a value, saw 'x\ny\r\tz\x01'");
+    FAIL() << "badInput returned";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.find_first_of("\n\r\t\x01"), std::string::npos) << m;
+    EXPECT_NE(m.find("x y  z?"), std::string::npos) << m;
+  }
+  try {
+    parseSceneText("seed = 1\nname = \"abc\n\"\n", "bad.toml", "");
+    FAIL() << "an unterminated string parsed";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("bad.toml:"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Scene, MisspeltKeysNameTheKeyTheTableAndTheLine) {
   test::expectBadInput([] { parseSceneText(replace(kValid, "azimuth = 20", "azimut = 20"), "s.toml", ""); },
                        {"s.toml:6", "[camera]", "unknown key 'azimut'", "azimuth"});

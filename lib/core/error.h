@@ -13,10 +13,21 @@ enum class ErrorKind { BadInput, Internal, Interrupted };
 class Error : public std::runtime_error {
  public:
   Error(ErrorKind kind, const std::string& message)
-      : std::runtime_error(message), kind_(kind) {}
+      : std::runtime_error(oneLine(message)), kind_(kind) {}
   ErrorKind kind() const { return kind_; }
 
  private:
+  // Messages quote what they found (a library's parse error, a header
+  // value), and such text can hold line breaks or control bytes; the user
+  // and scripts get one printable line whatever any caller passed in.
+  static std::string oneLine(std::string s) {
+    for (char& c : s) {
+      const unsigned char u = static_cast<unsigned char>(c);
+      if (u == '\n' || u == '\r' || u == '\t') c = ' ';
+      else if (u < 0x20 || u == 0x7f) c = '?';
+    }
+    return s;
+  }
   ErrorKind kind_;
 };
 
