@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "core/file_io.h"
+#include "core/limits.h"
 #include "test_support.h"
 #include "volume/loaders/loaders.h"
 
@@ -283,4 +284,56 @@ TEST(Limits, FuzzRegressionInputsLoadOrFailCleanly) {
     }
   }
   RecordProperty("inputs", static_cast<int>(count));
+}
+
+// ---- --max-memory in the loaders ---------------------------------------------
+
+namespace {
+// Sets --max-memory for one test and restores the default after it.
+struct MemoryLimit {
+  explicit MemoryLimit(uint64_t bytes) { vf::setResourceLimits({bytes, 0}); }
+  ~MemoryLimit() { vf::setResourceLimits({}); }
+};
+}  // namespace
+
+TEST(Limits, LoadersRefuseVolumesOverMaxMemoryBeforeAllocating) {
+  const std::string dir = scratchDir();
+  // 128^3 zeros gzip to a few KB: the file fits, its 8 MiB of float samples do not.
+  const auto packed = vf::test::deflateBytes(std::vector<uint8_t>(128 * 128 * 128, 0), true);
+  writeText(dir + "/zeros.nrrd", "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 128 128 128\n"
+                                 "encoding: gzip\n\n" + std::string(packed.begin(), packed.end()));
+  EXPECT_NO_THROW(vf::loadNrrd(dir + "/zeros.nrrd"));
+  MemoryLimit limit(4 << 20);
+  expectRefusedWithoutAllocating([&] { vf::loadNrrd(dir + "/zeros.nrrd"); },
+                                 {"zeros.nrrd", "2097152 samples as floats", "8.0 MiB",
+                                  "--max-memory limit of 4.0 MiB", "raise --max-memory"});
+  // A file larger than the limit is refused before it is read.
+  writeText(dir + "/big.nrrd", "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 256 128 128\n"
+                               "encoding: raw\n\n" + bytes(256 * 128 * 128));
+  expectBadInput([&] { vf::loadNrrd(dir + "/big.nrrd"); },
+                 {"big.nrrd", "reading the file", "--max-memory limit of 4.0 MiB"});
+}
+
+#if defined(__SANITIZE_ADDRESS__)
+#define VF_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define VF_TEST_ASAN 1
+#endif
+#endif
+
+// The fuzzed .vdb that made OpenVDB's reader take 1.8 GB before failing: the
+// child process that reads it is capped at 64x the file's size (at least
+// 512 MiB), so it now fails on the first absurd allocation.
+TEST(Limits, VdbReaderChildIsCappedInMemory) {
+#ifdef VF_TEST_ASAN
+  GTEST_SKIP() << "the child's address-space cap is off under ASan (its shadow memory reserves terabytes)";
+#else
+  const fs::path input = fs::path(VF_SOURCE_DIR) / "fuzz" / "regressions" / "vdb" / "openvdb-child-slow.vdb";
+  if (!fs::exists(input)) GTEST_SKIP() << "no " << input;
+  const std::string copy = scratchDir() + "/slow.vdb";
+  fs::copy_file(input, copy);
+  expectBadInput([&] { vf::loadVoxelData(copy); },
+                 {"slow.vdb", "asked for more than 512 MiB", "the file is corrupt"});
+#endif
 }

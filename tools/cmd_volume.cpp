@@ -110,6 +110,7 @@ void addInfo(CLI::App& app, Common& common) {
   c->add_option("--bins", a->bins, "histogram rows")->check(CLI::Range(4, 256));
   c->add_flag("--json", a->json, "machine-readable output");
   c->add_flag("--allow-outside-data", a->allowOutsideData, "let the header name data files outside its own folder");
+  addLimitOptions(c);
   c->callback([a, &common] { runInfo(*a, common); });
 }
 
@@ -121,6 +122,7 @@ void addConvert(CLI::App& app, Common& common) {
   c->add_option("--grid", *grid, "grid name in a .vdb input");
   auto outside = std::make_shared<bool>(false);
   c->add_flag("--allow-outside-data", *outside, "let the header name data files outside its own folder");
+  addLimitOptions(c);
   c->callback([in, out, grid, outside, &common] {
     if (out->size() < 4 || out->substr(out->size() - 4) != ".vdb") badInput(*out, "output must end in .vdb");
     refuseOverwritingInputs(*out, {*in});

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/text.h"
 
 namespace vf {
@@ -38,6 +39,7 @@ std::vector<uint8_t> readFileBytes(const std::string& path) {
   in.seekg(0, std::ios::end);
   std::streamoff size = in.tellg();
   in.seekg(0, std::ios::beg);
+  if (size > 0) checkMemory(path + ": reading the file", double(size), "");
   std::vector<uint8_t> bytes(size > 0 ? static_cast<size_t>(size) : 0);
   if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), size))
     badInput(path, "read failed");

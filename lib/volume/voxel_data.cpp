@@ -11,6 +11,7 @@
 
 #include "core/checked.h"
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/text.h"
 
 namespace vf {
@@ -79,6 +80,16 @@ void checkDimensions(const std::string& file, const std::array<uint64_t, 3>& dim
         << " GiB (limit " << (kMaxVoxels * 4 >> 30) << " GiB)";
     badInput(file, msg.str());
   }
+}
+
+void allocateSamples(std::vector<float>& values, size_t total, const std::string& file) {
+  checkMemory(file + ": " + std::to_string(total) + " samples as floats", 4.0 * double(total), "");
+  values.resize(total);
+}
+
+float* LazySamples::at(size_t offset) {
+  if (values.empty()) allocateSamples(values, total, file);
+  return values.data() + offset;
 }
 
 uint64_t sampleBytes(const std::string& file, const std::array<uint64_t, 3>& dims, ScalarType type) {

@@ -109,11 +109,13 @@ uint32_t gzipTrailerSize(const std::string& file, const uint8_t* data, size_t si
 struct LazySamples {
   std::vector<float>& values;
   size_t total;
-  float* at(size_t offset) {
-    if (values.empty()) values.resize(total);
-    return values.data() + offset;
-  }
+  std::string file;  // named when the allocation is over --max-memory
+  float* at(size_t offset);
 };
+
+// Sizes `values` to `total` float samples after checking them against
+// --max-memory (BadInput naming `file` and the size when over it).
+void allocateSamples(std::vector<float>& values, size_t total, const std::string& file);
 
 // Sets v.direction to the unit columns of m and multiplies v.spacing by the
 // column lengths, so index-to-world stays exact while `direction` is a

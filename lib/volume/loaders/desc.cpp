@@ -264,7 +264,7 @@ VoxelData loadDesc(const std::string& path, const LoadOptions& options) {
   v.spacing = d.spacing;
   v.origin = d.origin;
   v.type = d.type;
-  v.values.resize(v.voxelCount());
+  allocateSamples(v.values, v.voxelCount(), v.source);
   decodeSamples(bytes.data() + d.header, v.voxelCount(), d.type, d.endian, v.values.data());
   return v;
 }

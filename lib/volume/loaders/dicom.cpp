@@ -429,7 +429,7 @@ VoxelData loadDicom(const std::string& path, const std::string& wanted) {
     }
   }
   v.formatRange = {lo, hi};
-  v.values.resize(v.voxelCount());
+  allocateSamples(v.values, v.voxelCount(), v.source);
   for (const FileHeader& h : s.files) decodeFile(h, sliceOf, v);
   return v;
 }

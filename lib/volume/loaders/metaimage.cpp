@@ -451,7 +451,7 @@ void readElementData(const Header& h, const std::vector<uint8_t>& bytes, const E
   const Field& f = h.fields.back();  // ElementDataFile
   if (f.value.empty()) badField(h, f, "is empty");
   const std::vector<std::string> w = words(f.value);
-  LazySamples out{v.values, v.voxelCount()};
+  LazySamples out{v.values, v.voxelCount(), h.path};
   std::string file;
   if (sameKey(f.value, "LOCAL")) {
     decodeChunk(h, h.path, bytes.data(), bytes.size(), h.dataStart, e, e.compressedSize,

@@ -377,7 +377,7 @@ void decodeInto(const std::string& file, const Header& h, const std::vector<uint
     badInput(file, "file is longer than the header says: expected " + std::to_string(need) +
                        " bytes of voxels from vox_offset " + std::to_string(h.voxOffset) +
                        ", found " + std::to_string(have) + " (dims or datatype wrong?)");
-  v.values.resize(count);
+  allocateSamples(v.values, count, file);
   decodeSamples(bytes.data() + h.voxOffset, count, h.dataType.type,
                 h.bigEndian ? Endian::Big : Endian::Little, v.values.data(), h.slope, h.intercept);
 }

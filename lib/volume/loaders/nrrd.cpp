@@ -867,14 +867,14 @@ void readSamples(const Header& h, const Layout& l, const DataFiles& files,
     size_t off = *h.dataOffset;
     Chunk attached{h.bytes.data() + off, h.bytes.size() - off, h.path, off,
                    static_cast<size_t>(h.lastLine) + 1};
-    decodeChunk(attached, l, total, Output{{values, total}, 0});
+    decodeChunk(attached, l, total, Output{{values, total, attached.file}, 0});
     return;
   }
   const size_t perFile = total / files.paths.size();
   for (size_t i = 0; i < files.paths.size(); ++i) {
     auto bytes = readFileBytes(files.paths[i]);
     decodeChunk({bytes.data(), bytes.size(), files.paths[i], 0, 1}, l, perFile,
-                Output{{values, total}, i * perFile});
+                Output{{values, total, h.path}, i * perFile});
   }
 }
 

@@ -5,9 +5,11 @@
 // original file type and normalisation range; other grids read as float32
 // with the data range.
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -23,6 +25,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/limits.h"
 #include "volume/loaders/loaders.h"
 
 namespace vf {
@@ -236,6 +239,44 @@ void writeAll(int fd, const char* p, size_t n) {
   }
 }
 
+#if defined(__SANITIZE_ADDRESS__)
+#define VF_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define VF_ASAN 1
+#endif
+#endif
+
+// What OpenVDB may allocate to read a file: 64 times its size, at least
+// 512 MiB, at most --max-memory. Real files (zip or blosc leaf buffers, cheap
+// tiles) expand a few times; a corrupt leaf count or buffer size asks for
+// gigabytes, which the cap turns into a prompt bad_alloc.
+uint64_t childReadBudget(size_t fileBytes) {
+  const uint64_t budget = std::max<uint64_t>(uint64_t(512) << 20, uint64_t(64) * fileBytes);
+  return std::min<uint64_t>(budget, resourceLimits().maxMemory);
+}
+
+// Caps the child's address space at what it maps now plus the budget
+// (RLIMIT_AS counts the mappings inherited from the parent, e.g. thread
+// stacks and the OpenCL runtime). Not under ASan, whose shadow memory
+// reserves terabytes of address space.
+void capChildMemory(uint64_t budget) {
+#ifndef VF_ASAN
+  long pages = 0;
+  if (FILE* f = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(f, "%ld", &pages) != 1) pages = 0;
+    std::fclose(f);
+  }
+  const long page = ::sysconf(_SC_PAGE_SIZE);
+  if (pages <= 0 || page <= 0) return;
+  const rlim_t cap = rlim_t(uint64_t(pages) * uint64_t(page) + budget);
+  const rlimit limit{cap, cap};
+  ::setrlimit(RLIMIT_AS, &limit);
+#else
+  (void)budget;
+#endif
+}
+
 // OpenVDB's reader runs in a child process, which sends back the chosen grid
 // re-serialised by OpenVDB itself (or its one-line error); the parent then
 // reads that well-formed stream. A crash or sanitizer abort inside OpenVDB
@@ -247,6 +288,7 @@ std::string readIsolated(const std::string& path, const std::vector<uint8_t>& by
   int fds[2];
   if (::pipe(fds) != 0) internalError(std::string("pipe: ") + std::strerror(errno));
   std::fflush(nullptr);
+  const uint64_t budget = childReadBudget(bytes.size());
   const pid_t pid = ::fork();
   if (pid < 0) internalError(std::string("fork: ") + std::strerror(errno));
   if (pid == 0) {
@@ -255,6 +297,7 @@ std::string readIsolated(const std::string& path, const std::vector<uint8_t>& by
     // no longer supported") straight to stderr; the parent reports one line.
     const int devnull = ::open("/dev/null", O_WRONLY);
     if (devnull >= 0) ::dup2(devnull, 2);
+    capChildMemory(budget);
     char status = 'B';
     std::string out;
     try {
@@ -269,6 +312,12 @@ std::string readIsolated(const std::string& path, const std::vector<uint8_t>& by
       status = 'K';
     } catch (const Error& e) {
       out = e.what();
+      // asBadInput reports bad_alloc as a generic corrupt file; under the cap
+      // it means the file asked for more than any real one would.
+      if (out.find("bad_alloc") != std::string::npos)
+        out = path + ": cannot read VDB file: OpenVDB's reader asked for more than " +
+              formatBytes(double(budget)) + " for a file of " + formatBytes(double(bytes.size())) +
+              "; the file is corrupt";
     } catch (...) {
       out = path + ": cannot read VDB file (corrupt)";
     }
@@ -300,7 +349,7 @@ std::string readIsolated(const std::string& path, const std::vector<uint8_t>& by
 
 template <typename GridT>
 void densify(const GridT& grid, const openvdb::CoordBBox& box, VoxelData& v) {
-  v.values.resize(v.voxelCount());
+  allocateSamples(v.values, v.voxelCount(), v.source);
   openvdb::tools::Dense<float, openvdb::tools::LayoutXYZ> dense(box, v.values.data());
   openvdb::tools::copyToDense(grid, dense);
 }

@@ -504,7 +504,7 @@ void readPieces(const Context& c, const pugi::xml_node& image, const Extent& who
   v.type = arrayType(c, first);
   if (pieces.size() == 1 && extentAttr(c, pieces[0], "Extent") == whole) {
     checkArrayFits(c, first, v.type, v.voxelCount());
-    v.values.resize(v.voxelCount());
+    allocateSamples(v.values, v.voxelCount(), c.path);
     return decodeArray(c, first, v.type, v.voxelCount(), v.values.data());
   }
   // Every piece is checked before the volume is allocated.
@@ -523,7 +523,7 @@ void readPieces(const Context& c, const pugi::xml_node& image, const Extent& who
     bad(c, image,
         "its Pieces leave " + std::to_string(v.voxelCount() - stated) +
             " voxels of WholeExtent without data");
-  v.values.resize(v.voxelCount());
+  allocateSamples(v.values, v.voxelCount(), c.path);
   std::vector<uint8_t> covered(v.voxelCount(), 0);
   size_t filled = 0;
   for (const pugi::xml_node& piece : pieces) {
