@@ -6,7 +6,7 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "VF_FUZZ needs clang: cmake -DCMAKE_CXX_COMPILER=clang++ -DVF_FUZZ=ON")
 endif()
 
-set(VF_FUZZ_TARGETS nrrd nhdr mha mhd vti nifti desc vdb scene)
+set(VF_FUZZ_TARGETS nrrd nhdr mha mhd vti nifti desc vdb dicom scene)
 set(VF_FUZZ_BINARIES)
 foreach(t ${VF_FUZZ_TARGETS})
   add_executable(fuzz_${t} fuzz_${t}.cpp)
@@ -22,4 +22,10 @@ add_executable(fuzz_vdb_seeds make_vdb_seeds.cpp)
 target_link_libraries(fuzz_vdb_seeds PRIVATE vfcore)
 set_target_properties(fuzz_vdb_seeds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
 
-add_custom_target(fuzz_all DEPENDS ${VF_FUZZ_BINARIES} fuzz_vdb_seeds)
+# The DICOM seeds come from the tests' GDCM fixture.
+add_executable(fuzz_dicom_seeds make_dicom_seeds.cpp ${CMAKE_SOURCE_DIR}/tests/dicom_fixture.cpp)
+target_include_directories(fuzz_dicom_seeds PRIVATE ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/tests ${GDCM_INCLUDE_DIRS})
+target_link_libraries(fuzz_dicom_seeds PRIVATE vfcore)
+set_target_properties(fuzz_dicom_seeds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
+
+add_custom_target(fuzz_all DEPENDS ${VF_FUZZ_BINARIES} fuzz_vdb_seeds fuzz_dicom_seeds)

@@ -12,6 +12,7 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -22,10 +23,21 @@
 #include <string>
 #include <vector>
 
+#include "core/child_reader.h"
 #include "core/error.h"
 #include "volume/voxel_data.h"
 
 namespace vf::fuzz {
+
+// The loaders read .vdb and DICOM in a child process (core/child_reader.h),
+// which inherits libFuzzer's crash handlers. A library crash there is
+// survived by the parent and is not a finding, so the child dies by the
+// default action instead; sanitizer reports on our own code in the child
+// still reach libFuzzer.
+inline void defaultCrashSignals() {
+  for (int sig : {SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL}) std::signal(sig, SIG_DFL);
+}
+inline const bool kChildHookInstalled = (vf::childReaderForkHook = defaultCrashSignals, true);
 
 inline void writeFile(const std::string& path, const void* data, size_t size) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);

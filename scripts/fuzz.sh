@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Runs the libFuzzer targets (docs/robustness.md).
 #
-#   scripts/fuzz.sh [-t SECONDS | -n RUNS] [-b BUILD] [TARGET...]   fuzz each target in turn
+#   scripts/fuzz.sh [-t SECONDS] [-n RUNS] [-b BUILD] [TARGET...]   fuzz each target in turn
+#                                       (until SECONDS, default 60, or RUNS executions)
 #   scripts/fuzz.sh --replay [-b BUILD] [TARGET...]                  run each seed and regression input once
 #
 # Builds BUILD (default build-fuzz or $VF_FUZZ_BUILD; clang, -DVF_FUZZ=ON), writes
@@ -15,15 +16,15 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${VF_FUZZ_BUILD:-$root/build-fuzz}
 mode=fuzz seconds=60 runs=""
-all=(nrrd nhdr mha mhd vti nifti desc vdb scene)
+all=(nrrd nhdr mha mhd vti nifti desc vdb dicom scene)
 targets=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
-    -t) seconds="$2"; runs=""; shift 2 ;;
+    -t) seconds="$2"; shift 2 ;;
     -n) runs="$2"; shift 2 ;;
     -b) build=$(realpath -m "$2"); shift 2 ;;
     --replay) mode=replay; shift ;;
-    -h|--help) sed -n '2,13p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
     *) targets+=("$1"); shift ;;
   esac
 done
@@ -44,6 +45,7 @@ seeds="$bin/seeds"
 python3 "$root/fuzz/make_seeds.py" "$seeds"
 mkdir -p "$seeds/vdb"
 "$bin/fuzz_vdb_seeds" "$seeds/vdb"
+"$bin/fuzz_dicom_seeds" "$seeds/dicom" >/dev/null
 
 # OpenVDB and TBB keep process-lifetime allocations that LeakSanitizer would
 # report at exit of every run; real leaks in our code still show.
@@ -68,19 +70,26 @@ if [[ $mode == replay ]]; then
   exit $status
 fi
 
+# Each run fuzzes its own copy of the binaries, so a rebuild meanwhile (or a
+# second run) does not swap them under libFuzzer's fork-mode jobs.
+run="$bin/run-$$"
+mkdir -p "$run"
+trap 'rm -rf "$run"' EXIT
 printf '%-6s %12s %8s %7s %7s %9s\n' target executions seconds cov ft findings
 for t in "${targets[@]}"; do
   corpus="$bin/corpus/$t" artifacts="$bin/artifacts/$t"
   mkdir -p "$corpus" "$artifacts"
+  # With both -t and -n a target stops at whichever comes first.
   limit=(-max_total_time="$seconds")
-  [[ -n $runs ]] && limit=(-runs="$runs")
+  [[ -n $runs ]] && limit+=(-runs="$runs")
   log="$bin/fuzz-$t.log"
   start=$(date +%s)
   # -fork=1 keeps fuzzing past a finding (each is saved under artifacts).
   # Run from the artifacts folder: the .vdb loader's forked reader inherits
   # libFuzzer's crash handler and saves its own crashes in the current folder.
   cd "$artifacts"
-  nice -n 10 "$bin/fuzz_$t" -fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1 \
+  cp "$bin/fuzz_$t" "$run/"
+  nice -n 10 "$run/fuzz_$t" -fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1 \
     -rss_limit_mb=2048 -timeout=1 -print_final_stats=1 "${limit[@]}" \
     -artifact_prefix="$artifacts/" "$corpus" "$seeds/$t" >"$log" 2>&1 || true
   cd "$root"

@@ -1,5 +1,7 @@
 #include "dicom_fixture.h"
 
+#include "volume/loaders/dicom_scan.h"
+
 #include <gdcmAttribute.h>
 #include <gdcmDataElement.h>
 #include <gdcmImage.h>
@@ -79,6 +81,7 @@ VoxelData slabOf(const VoxelData& v, size_t slices) {
 }
 
 std::vector<std::string> writeDicomSeries(const VoxelData& v, const DicomSeriesSpec& spec) {
+  dicom::quietGdcm();  // GDCM warns on stderr about what the writer leaves out
   std::filesystem::create_directories(spec.dir);
   const size_t nx = v.dims[0], ny = v.dims[1], nz = v.dims[2];
   std::mt19937_64 rng(spec.seed);
@@ -194,6 +197,7 @@ std::vector<std::string> writeDicomSeries(const VoxelData& v, const DicomSeriesS
 }
 
 void writeDicomMultiFrame(const VoxelData& v, const std::string& path, bool isSigned) {
+  dicom::quietGdcm();  // GDCM warns on stderr about what the writer leaves out
   const size_t n = v.voxelCount();
   std::vector<char> pixels(n * 2);
   for (size_t i = 0; i < n; ++i) {
@@ -231,6 +235,7 @@ void writeDicomMultiFrame(const VoxelData& v, const std::string& path, bool isSi
 }
 
 void writeDicomReport(const std::string& path, const std::string& seriesUid, int seriesNumber) {
+  dicom::quietGdcm();  // GDCM warns on stderr about what the writer leaves out
   gdcm::Writer writer;
   gdcm::DataSet& ds = writer.GetFile().GetDataSet();
   put(ds, 0x0008, 0x0016, gdcm::VR::UI, "1.2.840.10008.5.1.4.1.1.88.11");

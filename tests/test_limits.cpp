@@ -266,7 +266,7 @@ TEST(Limits, FuzzRegressionInputsLoadOrFailCleanly) {
   const std::string dir = scratchDir();
   const std::map<std::string, std::string> extension = {
       {"nrrd", ".nrrd"}, {"nhdr", ".nhdr"}, {"mha", ".mha"}, {"mhd", ".mhd"}, {"vti", ".vti"},
-      {"nifti", ".nii"}, {"desc", ".desc"}, {"vdb", ".vdb"}};
+      {"nifti", ".nii"}, {"desc", ".desc"}, {"vdb", ".vdb"}, {"dicom", ".dcm"}};
   size_t count = 0;
   for (const auto& [target, ext] : extension) {
     if (!fs::exists(root / target)) continue;

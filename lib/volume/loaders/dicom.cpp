@@ -20,10 +20,14 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <map>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
+#include "core/child_reader.h"
 #include "core/error.h"
 #include "volume/loaders/dicom_scan.h"
 
@@ -331,7 +335,7 @@ void decodeFile(const FileHeader& h, const std::map<std::pair<std::string, unsig
   }
 }
 
-void note(const std::string& path, const std::string& text) {
+void printNote(const std::string& path, const std::string& text) {
   std::fprintf(stderr, "%s: note: %s\n", path.c_str(), text.c_str());
 }
 
@@ -378,7 +382,9 @@ bool isDicomInput(const std::string& path) {
   return in.read(buf, 132) && std::memcmp(buf + 128, "DICM", 4) == 0;
 }
 
-DicomListing listDicomSeries(const std::string& path) {
+namespace {
+
+DicomListing listHere(const std::string& path) {
   const dicom::Scan scan = dicom::scanInput(path);
   DicomListing out;
   out.nonDicomFiles = scan.nonDicomFiles;
@@ -386,7 +392,10 @@ DicomListing listDicomSeries(const std::string& path) {
   return out;
 }
 
-VoxelData loadDicom(const std::string& path, const std::string& wanted) {
+// Notes (skipped series and files) are returned, not printed: this runs in
+// the reader's child, whose stderr is discarded.
+VoxelData loadHere(const std::string& path, const std::string& wanted, std::vector<std::string>& notes) {
+  auto note = [&](const std::string&, const std::string& text) { notes.push_back(text); };
   const dicom::Scan scan = dicom::scanInput(path);
   const size_t chosen = chooseSeries(path, scan, wanted);
   const Series& s = scan.series[chosen];
@@ -431,6 +440,108 @@ VoxelData loadDicom(const std::string& path, const std::string& wanted) {
   v.formatRange = {lo, hi};
   allocateSamples(v.values, v.voxelCount(), v.source);
   for (const FileHeader& h : s.files) decodeFile(h, sliceOf, v);
+  return v;
+}
+
+namespace fs = std::filesystem;
+
+// GDCM's reader runs in a child process (core/child_reader.h): Debian's GDCM
+// keeps its assertions, and fuzzed headers trip them (and crash its JPEG 2000
+// header parser, and allocate an element's stated length before reading it).
+// The child may allocate 16 times the input's size, at least 1 GiB.
+uint64_t inputBytes(const std::string& path) {
+  std::error_code ec;
+  fs::path root = path;
+  if (!fs::is_directory(root, ec) && root.filename() == "DICOMDIR") root = root.parent_path();
+  if (!fs::is_directory(root, ec)) {
+    const uintmax_t n = fs::file_size(root, ec);
+    return ec ? 0 : n;
+  }
+  uint64_t total = 0;
+  for (fs::recursive_directory_iterator it(root, ec), end; it != end && !ec; it.increment(ec))
+    if (it->is_regular_file(ec)) total += it->file_size(ec);
+  return total;
+}
+
+std::string readDicom(const std::string& path, const std::function<std::string()>& read) {
+  const uint64_t budget = childReadBudget(inputBytes(path), 16, uint64_t(1) << 30);
+  return readInChild(path, "cannot read DICOM: GDCM's reader", budget, read);
+}
+
+nlohmann::json toJson(const DicomSeries& s) {
+  return {{"uid", s.uid}, {"modality", s.modality}, {"description", s.description}, {"number", s.number},
+          {"files", s.files}, {"dims", s.dims}, {"syntaxes", s.syntaxes}, {"volume", s.volume}, {"note", s.note}};
+}
+
+DicomSeries seriesFromJson(const nlohmann::json& j) {
+  DicomSeries s;
+  s.uid = j.at("uid");
+  s.modality = j.at("modality");
+  s.description = j.at("description");
+  s.number = j.at("number");
+  s.files = j.at("files");
+  s.dims = j.at("dims");
+  s.syntaxes = j.at("syntaxes").get<std::vector<std::string>>();
+  s.volume = j.at("volume");
+  s.note = j.at("note");
+  return s;
+}
+
+}  // namespace
+
+DicomListing listDicomSeries(const std::string& path) {
+  const std::string reply = readDicom(path, [&] {
+    const DicomListing l = listHere(path);
+    nlohmann::json j{{"non_dicom_files", l.nonDicomFiles}, {"series", nlohmann::json::array()}};
+    for (const DicomSeries& s : l.series) j["series"].push_back(toJson(s));
+    return j.dump();
+  });
+  const nlohmann::json j = nlohmann::json::parse(reply);
+  DicomListing l;
+  l.nonDicomFiles = j.at("non_dicom_files");
+  for (const nlohmann::json& s : j.at("series")) l.series.push_back(seriesFromJson(s));
+  return l;
+}
+
+// The child sends a JSON header line (grid, type, range, notes) and then the
+// samples as raw floats.
+VoxelData loadDicom(const std::string& path, const std::string& wanted) {
+  const std::string reply = readDicom(path, [&] {
+    std::vector<std::string> notes;
+    const VoxelData v = loadHere(path, wanted, notes);
+    std::array<double, 9> direction{};
+    for (int i = 0; i < 9; ++i) direction[size_t(i)] = v.direction[i / 3][i % 3];
+    const nlohmann::json head{{"dims", v.dims},
+                              {"spacing", {v.spacing[0], v.spacing[1], v.spacing[2]}},
+                              {"origin", {v.origin[0], v.origin[1], v.origin[2]}},
+                              {"direction", direction},
+                              {"type", int(v.type)},
+                              {"range", v.formatRange},
+                              {"space", v.space},
+                              {"notes", notes}};
+    std::string out = head.dump() + '\n';
+    out.append(reinterpret_cast<const char*>(v.values.data()), v.values.size() * sizeof(float));
+    return out;
+  });
+  const size_t eol = reply.find('\n');
+  if (eol == std::string::npos) internalError(path + ": DICOM reader's child sent no header");
+  const nlohmann::json head = nlohmann::json::parse(reply.substr(0, eol));
+  VoxelData v;
+  v.source = path;
+  v.dims = head.at("dims");
+  for (int i = 0; i < 3; ++i) {
+    v.spacing[i] = head.at("spacing")[size_t(i)];
+    v.origin[i] = head.at("origin")[size_t(i)];
+  }
+  for (int i = 0; i < 9; ++i) v.direction[i / 3][i % 3] = head.at("direction")[size_t(i)];
+  v.type = ScalarType(head.at("type").get<int>());
+  v.formatRange = head.at("range");
+  v.space = head.at("space");
+  const size_t bytes = reply.size() - eol - 1;
+  if (bytes != v.voxelCount() * sizeof(float)) internalError(path + ": DICOM reader's child sent a short volume");
+  allocateSamples(v.values, v.voxelCount(), path);
+  std::memcpy(v.values.data(), reply.data() + eol + 1, bytes);
+  for (const nlohmann::json& n : head.at("notes")) printNote(path, n.get<std::string>());
   return v;
 }
 

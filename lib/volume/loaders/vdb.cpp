@@ -4,11 +4,6 @@
 // vf_type / vf_format_min / vf_format_max metadata, which restore the
 // original file type and normalisation range; other grids read as float32
 // with the data range.
-#include <fcntl.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -24,8 +19,8 @@
 #include <openvdb/tools/Dense.h>
 
 #include "core/error.h"
+#include "core/child_reader.h"
 #include "core/file_io.h"
-#include "core/limits.h"
 #include "volume/loaders/loaders.h"
 
 namespace vf {
@@ -218,6 +213,8 @@ auto asBadInput(const std::string& path, F&& f) -> decltype(f()) {
     return f();
   } catch (const Error&) {
     throw;
+  } catch (const std::bad_alloc&) {
+    throw;  // in the reader's child, where the memory cap reports it
   } catch (const std::ios_base::failure&) {
     badInput(path, "cannot read VDB file: truncated or corrupt (read past the end of the file)");
   } catch (const openvdb::Exception& e) {
@@ -229,122 +226,26 @@ auto asBadInput(const std::string& path, F&& f) -> decltype(f()) {
   }
 }
 
-void writeAll(int fd, const char* p, size_t n) {
-  while (n > 0) {
-    const ssize_t k = ::write(fd, p, n);
-    if (k < 0 && errno == EINTR) continue;
-    if (k <= 0) return;
-    p += k;
-    n -= static_cast<size_t>(k);
-  }
-}
-
-#if defined(__SANITIZE_ADDRESS__)
-#define VF_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define VF_ASAN 1
-#endif
-#endif
-
-// What OpenVDB may allocate to read a file: 64 times its size, at least
-// 512 MiB, at most --max-memory. Real files (zip or blosc leaf buffers, cheap
-// tiles) expand a few times; a corrupt leaf count or buffer size asks for
-// gigabytes, which the cap turns into a prompt bad_alloc.
-uint64_t childReadBudget(size_t fileBytes) {
-  const uint64_t budget = std::max<uint64_t>(uint64_t(512) << 20, uint64_t(64) * fileBytes);
-  return std::min<uint64_t>(budget, resourceLimits().maxMemory);
-}
-
-// Caps the child's address space at what it maps now plus the budget
-// (RLIMIT_AS counts the mappings inherited from the parent, e.g. thread
-// stacks and the OpenCL runtime). Not under ASan, whose shadow memory
-// reserves terabytes of address space.
-void capChildMemory(uint64_t budget) {
-#ifndef VF_ASAN
-  long pages = 0;
-  if (FILE* f = std::fopen("/proc/self/statm", "r")) {
-    if (std::fscanf(f, "%ld", &pages) != 1) pages = 0;
-    std::fclose(f);
-  }
-  const long page = ::sysconf(_SC_PAGE_SIZE);
-  if (pages <= 0 || page <= 0) return;
-  const rlim_t cap = rlim_t(uint64_t(pages) * uint64_t(page) + budget);
-  const rlimit limit{cap, cap};
-  ::setrlimit(RLIMIT_AS, &limit);
-#else
-  (void)budget;
-#endif
-}
-
-// OpenVDB's reader runs in a child process, which sends back the chosen grid
-// re-serialised by OpenVDB itself (or its one-line error); the parent then
-// reads that well-formed stream. A crash or sanitizer abort inside OpenVDB
-// on a corrupt tree ends only the child and is reported as a bad file. The
-// child touches no TBB parallelism (reading is serial), so forking from a
-// process whose thread pool is running is safe.
+// OpenVDB's reader runs in a child process (core/child_reader.h), which sends
+// back the chosen grid re-serialised by OpenVDB itself; the parent then reads
+// that well-formed stream. The child may allocate 64 times the file's size
+// (at least 512 MiB): real files (zip or blosc leaf buffers, cheap tiles)
+// expand a few times, while a corrupt leaf count or buffer size asks for
+// gigabytes, which the cap turns into a prompt failure. Reading is serial,
+// so the child never needs TBB's workers.
 std::string readIsolated(const std::string& path, const std::vector<uint8_t>& bytes,
                          const std::string& gridName) {
-  int fds[2];
-  if (::pipe(fds) != 0) internalError(std::string("pipe: ") + std::strerror(errno));
-  std::fflush(nullptr);
-  const uint64_t budget = childReadBudget(bytes.size());
-  const pid_t pid = ::fork();
-  if (pid < 0) internalError(std::string("fork: ") + std::strerror(errno));
-  if (pid == 0) {
-    ::close(fds[0]);
-    // OpenVDB prints warnings about corrupt files ("multi-buffer trees are
-    // no longer supported") straight to stderr; the parent reports one line.
-    const int devnull = ::open("/dev/null", O_WRONLY);
-    if (devnull >= 0) ::dup2(devnull, 2);
-    capChildMemory(budget);
-    char status = 'B';
-    std::string out;
-    try {
-      out = asBadInput(path, [&] {
-        MemoryBuf buf(bytes.data(), bytes.size());
-        std::istream in(&buf);
-        const openvdb::GridBase::Ptr grid = chooseGrid(path, *readAllGrids(in), gridName);
-        std::ostringstream os(std::ios::binary);
-        openvdb::io::Stream(os).write(openvdb::GridCPtrVec{grid});
-        return os.str();
-      });
-      status = 'K';
-    } catch (const Error& e) {
-      out = e.what();
-      // asBadInput reports bad_alloc as a generic corrupt file; under the cap
-      // it means the file asked for more than any real one would.
-      if (out.find("bad_alloc") != std::string::npos)
-        out = path + ": cannot read VDB file: OpenVDB's reader asked for more than " +
-              formatBytes(double(budget)) + " for a file of " + formatBytes(double(bytes.size())) +
-              "; the file is corrupt";
-    } catch (...) {
-      out = path + ": cannot read VDB file (corrupt)";
-    }
-    writeAll(fds[1], &status, 1);
-    writeAll(fds[1], out.data(), out.size());
-    ::close(fds[1]);
-    ::_exit(0);  // no atexit handlers or static destructors of the parent's state
-  }
-  ::close(fds[1]);
-  std::string reply;
-  char buf[1 << 16];
-  while (true) {
-    const ssize_t k = ::read(fds[0], buf, sizeof buf);
-    if (k < 0 && errno == EINTR) continue;
-    if (k <= 0) break;
-    reply.append(buf, static_cast<size_t>(k));
-  }
-  ::close(fds[0]);
-  int wstatus = 0;
-  while (::waitpid(pid, &wstatus, 0) < 0 && errno == EINTR) {}
-  if (WIFSIGNALED(wstatus) || !WIFEXITED(wstatus) || WEXITSTATUS(wstatus) != 0 || reply.empty())
-    badInput(path, "cannot read VDB file: OpenVDB's reader failed on it (" +
-                       std::string(WIFSIGNALED(wstatus) ? strsignal(WTERMSIG(wstatus))
-                                                        : "exit " + std::to_string(WEXITSTATUS(wstatus))) +
-                       "); the file is corrupt");
-  if (reply[0] != 'K') throw Error(ErrorKind::BadInput, reply.substr(1));
-  return reply.substr(1);
+  const uint64_t budget = childReadBudget(bytes.size(), 64, uint64_t(512) << 20);
+  return readInChild(path, "cannot read VDB file: OpenVDB's reader", budget, [&] {
+    return asBadInput(path, [&] {
+      MemoryBuf buf(bytes.data(), bytes.size());
+      std::istream in(&buf);
+      const openvdb::GridBase::Ptr grid = chooseGrid(path, *readAllGrids(in), gridName);
+      std::ostringstream os(std::ios::binary);
+      openvdb::io::Stream(os).write(openvdb::GridCPtrVec{grid});
+      return os.str();
+    });
+  });
 }
 
 template <typename GridT>

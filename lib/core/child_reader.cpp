@@ -1,0 +1,140 @@
+#include "core/child_reader.h"
+
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <new>
+#include <vector>
+
+#include "core/error.h"
+#include "core/limits.h"
+
+#if defined(__SANITIZE_ADDRESS__)
+#define VF_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define VF_ASAN 1
+#endif
+#endif
+
+namespace vf {
+
+void (*childReaderForkHook)() = nullptr;
+
+namespace {
+
+// RLIMIT_AS counts the mappings inherited from the parent (thread stacks,
+// the OpenCL runtime), so the cap is what the child maps now plus the budget.
+void capAddressSpace(uint64_t budget) {
+#ifndef VF_ASAN
+  long pages = 0;
+  if (FILE* f = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(f, "%ld", &pages) != 1) pages = 0;
+    std::fclose(f);
+  }
+  const long page = ::sysconf(_SC_PAGE_SIZE);
+  if (pages <= 0 || page <= 0) return;
+  const rlim_t cap = rlim_t(uint64_t(pages) * uint64_t(page) + budget);
+  const rlimit limit{cap, cap};
+  ::setrlimit(RLIMIT_AS, &limit);
+#else
+  (void)budget;
+#endif
+}
+
+void writeAll(int fd, const char* p, size_t n) {
+  while (n > 0) {
+    const ssize_t k = ::write(fd, p, n);
+    if (k < 0 && errno == EINTR) continue;
+    if (k <= 0) return;
+    p += k;
+    n -= static_cast<size_t>(k);
+  }
+}
+
+// Status byte the child sends before its payload.
+constexpr char kOk = 'K', kBadInput = 'B', kInternal = 'I', kInterrupted = 'C', kNoMemory = 'M';
+
+[[noreturn]] void runChild(int out, uint64_t budget, const std::function<std::string()>& read) {
+  if (childReaderForkHook) childReaderForkHook();
+  capAddressSpace(budget);
+  const int devnull = ::open("/dev/null", O_WRONLY);
+  if (devnull >= 0) ::dup2(devnull, 2);
+  char status = kOk;
+  std::string payload;
+  try {
+    payload = read();
+  } catch (const Error& e) {
+    status = e.kind() == ErrorKind::BadInput ? kBadInput : e.kind() == ErrorKind::Interrupted ? kInterrupted : kInternal;
+    payload = e.what();
+  } catch (const std::bad_alloc&) {
+    status = kNoMemory;
+  } catch (const std::exception& e) {
+    status = kInternal;
+    payload = e.what();
+  } catch (...) {
+    status = kInternal;
+    payload = "unknown exception";
+  }
+  writeAll(out, &status, 1);
+  writeAll(out, payload.data(), payload.size());
+  ::close(out);
+  ::_exit(0);  // no atexit handlers or static destructors of the parent's state
+}
+
+}  // namespace
+
+uint64_t childReadBudget(uint64_t inputBytes, uint64_t factor, uint64_t floor) {
+  const uint64_t scaled = inputBytes > UINT64_MAX / factor ? UINT64_MAX : inputBytes * factor;
+  return std::min<uint64_t>(std::max(floor, scaled), resourceLimits().maxMemory);
+}
+
+std::string readInChild(const std::string& path, const std::string& reader, uint64_t budget,
+                        const std::function<std::string()>& read) {
+  int fds[2];
+  if (::pipe(fds) != 0) internalError(std::string("pipe: ") + std::strerror(errno));
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) internalError(std::string("fork: ") + std::strerror(errno));
+  if (pid == 0) {
+    ::close(fds[0]);
+    runChild(fds[1], budget, read);
+  }
+  ::close(fds[1]);
+  std::string reply;
+  std::vector<char> buf(size_t(1) << 20);
+  while (true) {
+    const ssize_t k = ::read(fds[0], buf.data(), buf.size());
+    if (k < 0 && errno == EINTR) continue;
+    if (k <= 0) break;
+    reply.append(buf.data(), static_cast<size_t>(k));
+  }
+  ::close(fds[0]);
+  int wstatus = 0;
+  while (::waitpid(pid, &wstatus, 0) < 0 && errno == EINTR) {}
+  if (WIFSIGNALED(wstatus) || !WIFEXITED(wstatus) || WEXITSTATUS(wstatus) != 0 || reply.empty())
+    badInput(path, reader + " failed on it (" +
+                       std::string(WIFSIGNALED(wstatus) ? strsignal(WTERMSIG(wstatus))
+                                                        : "exit " + std::to_string(WEXITSTATUS(wstatus))) +
+                       "); the file is corrupt");
+  const char status = reply[0];
+  reply.erase(0, 1);  // in place: a volume's samples can be gigabytes
+  const std::string& payload = reply;
+  switch (status) {
+    case kOk: return reply;
+    case kBadInput: throw Error(ErrorKind::BadInput, payload);
+    case kInterrupted: throw Error(ErrorKind::Interrupted, payload);
+    case kNoMemory:
+      badInput(path, reader + " asked for more than " + formatBytes(double(budget)) +
+                         "; the file is corrupt (or raise --max-memory)");
+    default: internalError(path + ": " + reader + ": " + payload);
+  }
+}
+
+}  // namespace vf
