@@ -18,26 +18,8 @@ using namespace vf;
 namespace fs = std::filesystem;
 
 namespace {
-struct Result {
-  int code;
-  std::string out, err;
-};
-
-Result run(const std::string& args) {
-  std::string dir = fs::temp_directory_path() / "vf-cli";
-  fs::create_directories(dir);
-  std::string errFile = dir + "/stderr-" + std::to_string(::getpid()) + ".txt";
-  std::string cmd = std::string(VF_BINARY) + " " + args + " 2>" + errFile;
-  Result r{0, "", ""};
-  FILE* p = popen(cmd.c_str(), "r");
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = readFileText(errFile);
-  return r;
-}
+using Result = test::CliResult;
+Result run(const std::string& args) { return test::runCli(args); }
 
 size_t countOf(const std::string& text, const std::string& needle) {
   size_t n = 0;

@@ -10,10 +10,12 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
 #include <toml++/toml.h>
 
 #include "behaviours/behaviour.h"
 #include "commands.h"
+#include "json_output.h"
 #include "core/error.h"
 #include "volume/loaders/loaders.h"
 #include "visibility/visibility.h"
@@ -21,6 +23,32 @@
 #include "volume/volume.h"
 
 namespace vf::cli {
+
+// The options every benchmark takes: the scan, the iso-value, the location
+// steps, the repeat count, the threads and JSON output.
+struct BenchOptions {
+  std::string volume, iso = "50";
+  std::vector<double> dx{0.02, 0.01, 0.005, 0.0025};
+  int runs = 3, threads = 0, floaters = 0;
+  bool json = false;
+};
+
+// Adds them to `c`; --floaters only when `floatersBefore` names what the
+// DistributeFloaters steps come before ("drawing", "splatting", ...).
+inline void addBenchOptions(CLI::App* c, BenchOptions& o, const std::string& floatersBefore,
+                            const std::string& threads = "worker threads (0 = all cores)",
+                            const std::string& runs = "runs per figure; the median is reported") {
+  c->add_option("--volume", o.volume, "256³ scan (default ../shared/data/bonsai.vti)");
+  c->add_option("--iso", o.iso, "iso-value (raw, \"N%\" or \"N normalised\")")->capture_default_str();
+  c->add_option("--dx", o.dx, "location steps Δx")->capture_default_str();
+  c->add_option("--runs", o.runs, runs)->check(CLI::Range(1, 50))->capture_default_str();
+  if (!floatersBefore.empty())
+    c->add_option("--floaters", o.floaters,
+                  "DistributeFloaters steps before " + floatersBefore + " (0 = the brute-force set)")
+        ->capture_default_str();
+  c->add_option("--threads", o.threads, threads);
+  c->add_flag("--json", o.json, "machine-readable output");
+}
 
 inline std::string defaultBenchVolume() {
   namespace fs = std::filesystem;
@@ -43,6 +71,26 @@ inline Volume loadBenchVolume(const std::string& given, Progress& progress, std:
   Volume vol(loadVoxelData(file));
   progress.end("done");
   return vol;
+}
+
+// The one view every drawing benchmark uses: from the side and a little
+// above (the default scan's tree stands on a thin plate that a view from
+// below would look through).
+inline View benchView(const Page& page, const Volume& vol) {
+  CameraSettings cs;
+  cs.azimuthDeg = 180;
+  cs.elevationDeg = 20;
+  return makeView("bench", cs, page, vol);
+}
+
+// The JSON fields every benchmark's output starts with.
+inline Json benchJson(const BenchOptions& a, const std::string& file, int threads) {
+  Json j;
+  j["volume"] = file;
+  j["iso"] = a.iso;
+  j["runs"] = a.runs;
+  j["threads"] = threads;
+  return j;
 }
 
 inline double peakMb() {

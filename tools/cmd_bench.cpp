@@ -27,12 +27,10 @@ namespace vf::cli {
 
 namespace {
 
-struct BenchArgs {
-  std::string volume, iso = "50", device;
-  std::vector<double> dx{0.02, 0.01, 0.005, 0.0025};
-  int runs = 3, threads = 0;
+struct BenchArgs : BenchOptions {
+  std::string device;
   uint64_t seed = 1;
-  bool json = false, skipReference = false;
+  bool skipReference = false;
 };
 
 struct Row {
@@ -80,11 +78,7 @@ void runBench(const BenchArgs& a, const Common& common) {
   }
   auto ratio = [](double ref, double ocl) { return ocl > 0 && ref > 0 ? ref / ocl : 0.0; };
   if (a.json) {
-    Json j;
-    j["volume"] = file;
-    j["iso"] = a.iso;
-    j["runs"] = a.runs;
-    j["threads"] = ctx.threads;
+    Json j = benchJson(a, file, ctx.threads);
     j["device"] = dev->description();
     j["rows"] = Json::array();
     for (const Row& r : rows)
@@ -112,15 +106,10 @@ void addBench(CLI::App& app, Common& common) {
   bench->require_subcommand(1);
   auto a = std::make_shared<BenchArgs>();
   auto* c = bench->add_subcommand("particles", "thesis Table 6.1: location and redistribution times per Δx");
-  c->add_option("--volume", a->volume, "256³ scan (default ../shared/data/bonsai.vti)");
-  c->add_option("--iso", a->iso, "iso-value (raw, \"N%\" or \"N normalised\")")->capture_default_str();
-  c->add_option("--dx", a->dx, "location steps Δx")->capture_default_str();
-  c->add_option("--runs", a->runs, "runs per figure; the median is reported")->check(CLI::Range(1, 50))->capture_default_str();
-  c->add_option("--threads", a->threads, "worker threads for the reference path (0 = all cores)");
+  addBenchOptions(c, *a, "", "worker threads for the reference path (0 = all cores)");
   c->add_option("--seed", a->seed, "random seed for the behaviours")->capture_default_str();
   c->add_option("--device", a->device, "OpenCL device spec");
   c->add_flag("--skip-reference", a->skipReference, "time the OpenCL path only");
-  c->add_flag("--json", a->json, "machine-readable output");
   c->callback([a, &common] { runBench(*a, common); });
   addVisibilityBench(bench, common);
   addStippleBench(bench, common);

@@ -22,12 +22,7 @@ namespace vf::cli {
 
 namespace {
 
-struct ContourBenchArgs {
-  std::string volume, iso = "50";
-  std::vector<double> dx{0.02, 0.01, 0.005, 0.0025};
-  int runs = 3, threads = 0, floaters = 0;
-  bool json = false;
-};
+struct ContourBenchArgs : BenchOptions {};
 
 struct Row {
   double dx = 0;
@@ -42,10 +37,7 @@ void runContourBench(const ContourBenchArgs& a, const Common& common) {
   RunContext ctx{vol};
   ctx.threads = resolveThreads(a.threads);
   const OutputSpec output;
-  CameraSettings cs;
-  cs.azimuthDeg = 180;
-  cs.elevationDeg = 20;
-  const View view = makeView("bench", cs, output.page(), vol);
+  const View view = benchView(output.page(), vol);
   FilterSettings filter;
   filter.enabled = true;
   toml::table settings{{"threshold", 0.4}, {"segments", 10}, {"length", 0.005}};
@@ -89,11 +81,7 @@ void runContourBench(const ContourBenchArgs& a, const Common& common) {
     progress.end(std::to_string(r.particles) + " flies, " + std::to_string(r.visible) + " seen");
   }
   if (a.json) {
-    Json j;
-    j["volume"] = file;
-    j["iso"] = a.iso;
-    j["runs"] = a.runs;
-    j["threads"] = ctx.threads;
+    Json j = benchJson(a, file, ctx.threads);
     j["rows"] = Json::array();
     for (const Row& r : rows)
       j["rows"].push_back({{"dx", r.dx}, {"particles", r.particles}, {"visible", r.visible},
@@ -118,13 +106,7 @@ void runContourBench(const ContourBenchArgs& a, const Common& common) {
 void addContourBench(CLI::App* bench, Common& common) {
   auto a = std::make_shared<ContourBenchArgs>();
   auto* c = bench->add_subcommand("contours", "SilhouetteFollow and SilhouetteIsodepth contours per Δx (Table 6.2)");
-  c->add_option("--volume", a->volume, "256³ scan (default ../shared/data/bonsai.vti)");
-  c->add_option("--iso", a->iso, "iso-value (raw, \"N%\" or \"N normalised\")")->capture_default_str();
-  c->add_option("--dx", a->dx, "location steps Δx")->capture_default_str();
-  c->add_option("--runs", a->runs, "runs per figure; the median is reported")->check(CLI::Range(1, 50))->capture_default_str();
-  c->add_option("--floaters", a->floaters, "DistributeFloaters steps first (0 = the brute-force set)")->capture_default_str();
-  c->add_option("--threads", a->threads, "worker threads (0 = all cores)");
-  c->add_flag("--json", a->json, "machine-readable output");
+  addBenchOptions(c, *a, "contours");
   c->callback([a, &common] { runContourBench(*a, common); });
 }
 

@@ -23,12 +23,8 @@ namespace vf::cli {
 
 namespace {
 
-struct HatchBenchArgs {
-  std::string volume, iso = "50";
-  std::vector<double> dx{0.02, 0.01, 0.005, 0.0025};
+struct HatchBenchArgs : BenchOptions {
   double scale = 1.5;
-  int runs = 3, threads = 0, floaters = 0;
-  bool json = false;
 };
 
 struct Row {
@@ -44,10 +40,7 @@ void runHatchBench(const HatchBenchArgs& a, const Common& common) {
   RunContext ctx{vol};
   ctx.threads = resolveThreads(a.threads);
   const OutputSpec output;
-  CameraSettings cs;
-  cs.azimuthDeg = 180;
-  cs.elevationDeg = 20;
-  const View view = makeView("bench", cs, output.page(), vol);
+  const View view = benchView(output.page(), vol);
   FilterSettings filter;
   filter.enabled = true;
   toml::table one{{"direction", toml::array{0, 0, 1}}, {"segments", 10}, {"length", 0.005}};
@@ -102,12 +95,8 @@ void runHatchBench(const HatchBenchArgs& a, const Common& common) {
     progress.end(std::to_string(r.particles) + " flies, " + std::to_string(r.visible) + " seen");
   }
   if (a.json) {
-    Json j;
-    j["volume"] = file;
-    j["iso"] = a.iso;
+    Json j = benchJson(a, file, ctx.threads);
     j["scale"] = a.scale;
-    j["runs"] = a.runs;
-    j["threads"] = ctx.threads;
     j["rows"] = Json::array();
     for (const Row& r : rows)
       j["rows"].push_back({{"dx", r.dx}, {"particles", r.particles}, {"visible", r.visible}, {"blur_s", r.blur},
@@ -134,14 +123,8 @@ void runHatchBench(const HatchBenchArgs& a, const Common& common) {
 void addHatchingBench(CLI::App* bench, Common& common) {
   auto a = std::make_shared<HatchBenchArgs>();
   auto* c = bench->add_subcommand("hatching", "blur, curvature, 25 SmoothField steps (OpenCL vs reference), hatch tracing per Δx");
-  c->add_option("--volume", a->volume, "256³ scan (default ../shared/data/bonsai.vti)");
-  c->add_option("--iso", a->iso, "iso-value (raw, \"N%\" or \"N normalised\")")->capture_default_str();
-  c->add_option("--dx", a->dx, "location steps Δx")->capture_default_str();
+  addBenchOptions(c, *a, "hatching");
   c->add_option("--scale", a->scale, "curvature blur σ in voxels")->check(CLI::Range(0.0, 16.0))->capture_default_str();
-  c->add_option("--runs", a->runs, "runs per figure; the median is reported")->check(CLI::Range(1, 50))->capture_default_str();
-  c->add_option("--floaters", a->floaters, "DistributeFloaters steps first (0 = the brute-force set)")->capture_default_str();
-  c->add_option("--threads", a->threads, "worker threads (0 = all cores)");
-  c->add_flag("--json", a->json, "machine-readable output");
   c->callback([a, &common] { runHatchBench(*a, common); });
 }
 

@@ -27,11 +27,9 @@ namespace vf::cli {
 
 namespace {
 
-struct SmoothBenchArgs {
-  std::string volume, iso = "50", device, field;
-  std::vector<double> dx{0.02, 0.01, 0.005, 0.0025};
-  int runs = 3, threads = 0, floaters = 0;
-  bool json = false, skipReference = false;
+struct SmoothBenchArgs : BenchOptions {
+  std::string device, field;
+  bool skipReference = false;
 };
 
 struct Row {
@@ -135,13 +133,9 @@ void runSmoothBench(const SmoothBenchArgs& a, const Common& common) {
   }
   auto ratio = [](double ref, double ocl) { return ocl > 0 && ref > 0 ? ref / ocl : 0.0; };
   if (a.json) {
-    Json j;
-    j["volume"] = file;
-    j["iso"] = a.iso;
+    Json j = benchJson(a, file, ctx.threads);
     j["field"] = field;
     j["floaters"] = a.floaters;
-    j["runs"] = a.runs;
-    j["threads"] = ctx.threads;
     j["device"] = dev->description();
     j["rows"] = Json::array();
     for (const Row& r : rows)
@@ -176,17 +170,10 @@ void runSmoothBench(const SmoothBenchArgs& a, const Common& common) {
 void addSmoothingBench(CLI::App* bench, Common& common) {
   auto a = std::make_shared<SmoothBenchArgs>();
   auto* c = bench->add_subcommand("smoothing", "thesis Table 6.1 FS: 25 SmoothField steps per Δx, OpenCL vs reference");
-  c->add_option("--volume", a->volume, "256³ scan (default ../shared/data/bonsai.vti)");
-  c->add_option("--iso", a->iso, "iso-value (raw, \"N%\" or \"N normalised\")")->capture_default_str();
-  c->add_option("--dx", a->dx, "location steps Δx")->capture_default_str();
+  addBenchOptions(c, *a, "the field", "worker threads for the reference path (0 = all cores)");
   c->add_option("--field", a->field, "curvature (the Curvature behaviour, default when built in) or synthetic");
-  c->add_option("--floaters", a->floaters, "DistributeFloaters steps before the field (0 = the brute-force set)")
-      ->capture_default_str();
-  c->add_option("--runs", a->runs, "runs per figure; the median is reported")->check(CLI::Range(1, 50))->capture_default_str();
-  c->add_option("--threads", a->threads, "worker threads for the reference path (0 = all cores)");
   c->add_option("--device", a->device, "OpenCL device spec");
   c->add_flag("--skip-reference", a->skipReference, "time the OpenCL path only");
-  c->add_flag("--json", a->json, "machine-readable output");
   c->callback([a, &common] { runSmoothBench(*a, common); });
 }
 

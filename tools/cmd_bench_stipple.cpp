@@ -26,11 +26,8 @@ namespace vf::cli {
 
 namespace {
 
-struct StippleBenchArgs {
-  std::string volume, iso = "50";
-  std::vector<double> dx{0.02, 0.01, 0.005, 0.0025};
-  int runs = 3, threads = 0, resolution = 0, floaters = 0;
-  bool json = false;
+struct StippleBenchArgs : BenchOptions {
+  int resolution = 0;
 };
 
 struct Row {
@@ -88,11 +85,7 @@ void runStippleBench(const StippleBenchArgs& a, const Common& common) {
   // A scene's page when [output] gives no size: 150 mm square, PNG at 200 dpi.
   const OutputSpec output;
   const Page page = output.page();
-  // bench visibility's view: from the side and a little above.
-  CameraSettings cs;
-  cs.azimuthDeg = 180;
-  cs.elevationDeg = 20;
-  const View view = makeView("bench", cs, page, vol);
+  const View view = benchView(page, vol);
   BufferSettings buffer;
   buffer.resolution = a.resolution;
   FilterSettings filter;
@@ -159,11 +152,7 @@ void runStippleBench(const StippleBenchArgs& a, const Common& common) {
     progress.end(std::to_string(r.particles) + " flies, " + std::to_string(r.dots) + " dots");
   }
   if (a.json) {
-    Json j;
-    j["volume"] = file;
-    j["iso"] = a.iso;
-    j["runs"] = a.runs;
-    j["threads"] = ctx.threads;
+    Json j = benchJson(a, file, ctx.threads);
     j["resolution"] = a.resolution;
     j["page_mm"] = output.widthMm;
     j["dpi"] = page.dpi;
@@ -194,10 +183,7 @@ void runStippleBench(const StippleBenchArgs& a, const Common& common) {
 void addStippleBench(CLI::App* bench, Common& common) {
   auto a = std::make_shared<StippleBenchArgs>();
   auto* c = bench->add_subcommand("stipple", "one view drawn end to end per Δx: visibility, StippleScaled, SVG/PDF/PNG");
-  c->add_option("--volume", a->volume, "256³ scan (default ../shared/data/bonsai.vti)");
-  c->add_option("--iso", a->iso, "iso-value (raw, \"N%\" or \"N normalised\")")->capture_default_str();
-  c->add_option("--dx", a->dx, "location steps Δx")->capture_default_str();
-  c->add_option("--runs", a->runs, "runs per figure; the median is reported")->check(CLI::Range(1, 50))->capture_default_str();
+  addBenchOptions(c, *a, "drawing");
   c->add_option("--resolution", a->resolution, "ID buffer side in pixels (0 = automatic, as scenes do)")
       ->check(CLI::Validator(
           [](std::string& v) {
@@ -208,9 +194,6 @@ void addStippleBench(CLI::App* bench, Common& common) {
           },
           "0 or 16..16384"))
       ->capture_default_str();
-  c->add_option("--floaters", a->floaters, "DistributeFloaters steps before drawing (0 = the brute-force set)")->capture_default_str();
-  c->add_option("--threads", a->threads, "worker threads (0 = all cores)");
-  c->add_flag("--json", a->json, "machine-readable output");
   c->callback([a, &common] { runStippleBench(*a, common); });
 }
 

@@ -18,11 +18,8 @@ namespace vf::cli {
 
 namespace {
 
-struct VisibilityBenchArgs {
-  std::string volume, iso = "50";
-  std::vector<double> dx{0.02, 0.01, 0.005, 0.0025};
-  int runs = 3, threads = 0, resolution = 1024, floaters = 0;
-  bool json = false;
+struct VisibilityBenchArgs : BenchOptions {
+  int resolution = 1024;
 };
 
 struct Row {
@@ -40,12 +37,7 @@ void runVisibilityBench(const VisibilityBenchArgs& a, const Common& common) {
   // A square page, so the 1024-pixel side is the whole buffer.
   Page page;
   page.width = page.height = 425.2;
-  CameraSettings cs;
-  // From the side and a little above: the default scan's tree stands on a
-  // thin plate that a view from below would look through.
-  cs.azimuthDeg = 180;
-  cs.elevationDeg = 20;
-  const View view = makeView("bench", cs, page, vol);
+  const View view = benchView(page, vol);
   BufferSettings buffer;
   buffer.resolution = a.resolution;
   FilterSettings filter;
@@ -90,11 +82,7 @@ void runVisibilityBench(const VisibilityBenchArgs& a, const Common& common) {
     progress.end(std::to_string(r.particles) + " flies");
   }
   if (a.json) {
-    Json j;
-    j["volume"] = file;
-    j["iso"] = a.iso;
-    j["runs"] = a.runs;
-    j["threads"] = ctx.threads;
+    Json j = benchJson(a, file, ctx.threads);
     j["buffer"] = a.resolution;
     j["rows"] = Json::array();
     for (const Row& r : rows)
@@ -121,14 +109,8 @@ void runVisibilityBench(const VisibilityBenchArgs& a, const Common& common) {
 void addVisibilityBench(CLI::App* bench, Common& common) {
   auto a = std::make_shared<VisibilityBenchArgs>();
   auto* c = bench->add_subcommand("visibility", "thesis Table 6.2 cone-splatting row, with the Embree truth per Δx");
-  c->add_option("--volume", a->volume, "256³ scan (default ../shared/data/bonsai.vti)");
-  c->add_option("--iso", a->iso, "iso-value (raw, \"N%\" or \"N normalised\")")->capture_default_str();
-  c->add_option("--dx", a->dx, "location steps Δx")->capture_default_str();
-  c->add_option("--runs", a->runs, "splatting runs per figure; the median is reported")->check(CLI::Range(1, 50))->capture_default_str();
+  addBenchOptions(c, *a, "splatting", "worker threads (0 = all cores)", "splatting runs per figure; the median is reported");
   c->add_option("--resolution", a->resolution, "ID buffer side in pixels")->check(CLI::Range(16, 16384))->capture_default_str();
-  c->add_option("--floaters", a->floaters, "DistributeFloaters steps before splatting (0 = the brute-force set)")->capture_default_str();
-  c->add_option("--threads", a->threads, "worker threads (0 = all cores)");
-  c->add_flag("--json", a->json, "machine-readable output");
   c->callback([a, &common] { runVisibilityBench(*a, common); });
 }
 

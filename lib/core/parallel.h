@@ -3,7 +3,9 @@
 // they merge in chunk order, so results never depend on scheduling.
 #pragma once
 #include <algorithm>
+#include <atomic>
 #include <cstddef>
+#include <exception>
 #include <thread>
 #include <vector>
 
@@ -29,12 +31,26 @@ size_t parallelChunks(size_t n, int threads, size_t chunks, Fn&& fn) {
     for (size_t c = 0; c < chunks; ++c) run(c);
     return chunks;
   }
+  // An exception escaping a std::thread calls std::terminate. A worker
+  // keeps the one it met (a limit, an interrupt, bad input found mid-loop),
+  // the others stop at their next chunk, and the caller rethrows the lowest
+  // worker's after all have joined.
+  std::vector<std::exception_ptr> errors(static_cast<size_t>(threads));
+  std::atomic<bool> failed{false};
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t)
     pool.emplace_back([&, t] {
-      for (size_t c = size_t(t); c < chunks; c += size_t(threads)) run(c);
+      try {
+        for (size_t c = size_t(t); c < chunks && !failed.load(std::memory_order_relaxed); c += size_t(threads))
+          run(c);
+      } catch (...) {
+        errors[size_t(t)] = std::current_exception();
+        failed = true;
+      }
     });
   for (auto& th : pool) th.join();
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
   return chunks;
 }
 

@@ -1,23 +1,13 @@
-#include <algorithm>
-#include <cctype>
-
 #include "core/error.h"
+#include "core/text.h"
 #include "volume/loaders/dicom.h"
 #include "volume/loaders/loaders.h"
 
 namespace vf {
 
-namespace {
-bool endsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-}  // namespace
-
 VoxelData loadVoxelData(const std::string& path, const LoadOptions& options) {
   const std::string& gridName = options.grid;
-  std::string lower = path;
-  std::transform(lower.begin(), lower.end(), lower.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  const std::string lower = vf::lower(path);
   VoxelData v;
   bool dicom = false;
   if (endsWith(lower, ".nrrd") || endsWith(lower, ".nhdr")) v = loadNrrd(path, options);
