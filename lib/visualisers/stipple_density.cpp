@@ -6,6 +6,7 @@
 // figure 5.11.
 #include "visualisers/mark_size.h"
 #include "visualisers/stipple_shading.h"
+#include "visualisers/stipple_tone.h"
 #include "visualisers/visualiser.h"
 
 namespace vf {
@@ -15,29 +16,23 @@ class StippleDensity : public Visualiser {
  public:
   StippleDensity(Params& p, const BuildContext& c) {
     size_ = MarkSize::read(p, "size", "0.35 spacing", "dot radius: points, \"N mm\", \"N pt\" or \"N spacing\" (of σ′ on the page)");
-    power_ = p.getDouble("power", 1.0, "c in f(x) = x^c; higher = more dark areas");
-    threshold_ = p.getDouble("threshold", 1.0, "t: flies lit brighter than this get no dot");
-    cull_ = p.getBool("cull_back_faces", true, "drop flies facing away from the eye (unfiltered swarms)");
-    if (c.documenting) return;
-    if (!(power_ > 0 && power_ <= 64)) p.fail("power", "'power' must be in (0, 64]");
-    if (!(threshold_ >= 0 && threshold_ <= 1)) p.fail("threshold", "'threshold' must be in 0..1");
+    tone_.read(p, c, 1.0, "c in f(x) = x^c; higher = more dark areas");
   }
 
   void draw(const SwarmInView& in, MarkList& out) const override {
     const float r = float(size_.points(in));
     if (r < kMinDotRadius) return;
     const Swarm& s = in.swarm;
-    forEachShownFly(in, cull_, r, [&](const ShownFly& f) {
+    forEachShownFly(in, tone_.cull, r, [&](const ShownFly& f) {
       const double l = in.view.light.diffuse(f.normal, f.position, in.view.camera);
-      if (l > threshold_ || !densityStippleKeeps(s.random[f.index], l, power_)) return;
+      if (l > tone_.threshold || !densityStippleKeeps(s.random[f.index], l, tone_.power)) return;
       out.dot(float(f.x), float(f.y), r, in.style.colour, float(f.depth));
     });
   }
 
  private:
   MarkSize size_;
-  double power_ = 1.0, threshold_ = 1.0;
-  bool cull_ = true;
+  StippleTone tone_;
 };
 
 }  // namespace

@@ -6,6 +6,7 @@
 // leave exactly the fraction L of paper white.
 #include "visualisers/mark_size.h"
 #include "visualisers/stipple_shading.h"
+#include "visualisers/stipple_tone.h"
 #include "visualisers/visualiser.h"
 
 namespace vf {
@@ -15,20 +16,15 @@ class StippleScaled : public Visualiser {
  public:
   StippleScaled(Params& p, const BuildContext& c) {
     max_ = MarkSize::read(p, "max_size", "1 spacing", "S_max, radius of an unlit dot: points, \"N mm\", \"N pt\" or \"N spacing\" (of σ′ on the page)");
-    power_ = p.getDouble("power", 0.5, "c in f(x) = (√3/(2π)(1-x))^c; higher = more contrast");
-    threshold_ = p.getDouble("threshold", 1.0, "t: flies lit brighter than this get no dot");
-    cull_ = p.getBool("cull_back_faces", true, "drop flies facing away from the eye (unfiltered swarms)");
-    if (c.documenting) return;
-    if (!(power_ > 0 && power_ <= 64)) p.fail("power", "'power' must be in (0, 64]");
-    if (!(threshold_ >= 0 && threshold_ <= 1)) p.fail("threshold", "'threshold' must be in 0..1");
+    tone_.read(p, c, 0.5, "c in f(x) = (√3/(2π)(1-x))^c; higher = more contrast");
   }
 
   void draw(const SwarmInView& in, MarkList& out) const override {
     const double smax = max_.points(in);
-    forEachShownFly(in, cull_, smax, [&](const ShownFly& f) {
+    forEachShownFly(in, tone_.cull, smax, [&](const ShownFly& f) {
       const double l = in.view.light.diffuse(f.normal, f.position, in.view.camera);
-      if (l > threshold_) return;
-      const double r = smax * scaledStippleFactor(l, power_);
+      if (l > tone_.threshold) return;
+      const double r = smax * scaledStippleFactor(l, tone_.power);
       if (r < kMinDotRadius) return;
       out.dot(float(f.x), float(f.y), float(r), in.style.colour, float(f.depth));
     });
@@ -36,8 +32,7 @@ class StippleScaled : public Visualiser {
 
  private:
   MarkSize max_;
-  double power_ = 0.5, threshold_ = 1.0;
-  bool cull_ = true;
+  StippleTone tone_;
 };
 
 }  // namespace
