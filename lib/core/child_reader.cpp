@@ -7,12 +7,14 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <new>
 #include <vector>
 
 #include "core/error.h"
+#include "core/interrupt.h"
 #include "core/limits.h"
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -63,6 +65,10 @@ constexpr char kOk = 'K', kBadInput = 'B', kInternal = 'I', kInterrupted = 'C', 
 
 [[noreturn]] void runChild(int out, uint64_t budget, const std::function<std::string()>& read) {
   if (childReaderForkHook) childReaderForkHook();
+  // Ctrl-C ends the reader at once; the parent, whose handler only sets a
+  // flag, then reports the interrupt (exit 130) rather than a bad file.
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
   capAddressSpace(budget);
   const int devnull = ::open("/dev/null", O_WRONLY);
   if (devnull >= 0) ::dup2(devnull, 2);
@@ -118,6 +124,8 @@ std::string readInChild(const std::string& path, const std::string& reader, uint
   ::close(fds[0]);
   int wstatus = 0;
   while (::waitpid(pid, &wstatus, 0) < 0 && errno == EINTR) {}
+  if (WIFSIGNALED(wstatus) && (WTERMSIG(wstatus) == SIGINT || WTERMSIG(wstatus) == SIGTERM || interrupted()))
+    throwIfInterrupted(("reading " + path).c_str());
   if (WIFSIGNALED(wstatus) || !WIFEXITED(wstatus) || WEXITSTATUS(wstatus) != 0 || reply.empty())
     badInput(path, reader + " failed on it (" +
                        std::string(WIFSIGNALED(wstatus) ? strsignal(WTERMSIG(wstatus))
