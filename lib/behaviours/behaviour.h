@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/error.h"
 #include "core/registry.h"
 #include "swarm/swarm.h"
 
@@ -27,6 +28,22 @@ struct RunContext {
   // command's --backend and --device.
   Backend backend{};  // value 0: Backend::Auto
   std::string device{};
+  // Page millimetres one window unit spans in the scene's first view, at the
+  // look-at point (Camera::scale() · 25.4/72; perspective: at the target's
+  // depth, so nearer parts of the surface come out coarser). The runner sets
+  // it; 0 = no view (benchmarks, behaviours run on their own). Behaviours
+  // see this one number, never the camera, so the flies stay a function of
+  // the volume and this scale.
+  double pageMmPerUnit = 0.0;
+
+  // `mm` on the page in window units; `what` ("file:line: swarm ...: 'step_mm'")
+  // leads the error when there is no view to measure the page by.
+  double windowFromPageMm(double mm, const std::string& what) const {
+    if (!(pageMmPerUnit > 0.0))
+      badInput(what + " is a length on the page, but this run has no view to measure the page by (a benchmark or "
+                      "a bare behaviour): give the window-unit form instead");
+    return mm / pageMmPerUnit;
+  }
 };
 
 class Behaviour {

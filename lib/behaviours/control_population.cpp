@@ -6,13 +6,18 @@
 // as many flies as a brute-force lattice of step Δx puts on a surface of
 // random orientation (1.5 crossings per Δx², so h = Δx·√(4/(3√3)) ≈ 0.877Δx):
 // the same number of flies on average, now independent of how the surface
-// lies against the lattice.
+// lies against the lattice. spacing_mm gives h on the page instead (mm at
+// the scene's view), so the stipple tone stays when the camera zooms.
+#include <algorithm>
 #include <cmath>
+#include <memory>
 #include <sstream>
 
 #include "behaviours/behaviour.h"
 #include "behaviours/surface_following.h"
+#include "core/parallel.h"
 #include "core/random.h"
+#include "curvature/curvature.h"
 #include "population/population.h"
 #include "redistribution/floaters.h"
 #include "redistribution/random_walk.h"
@@ -28,6 +33,7 @@ class ControlPopulation : public Behaviour {
   ControlPopulation(Params& p, const BuildContext& c) {
     common_.read(p, c);
     spacing_ = p.getDouble("spacing", 0.0, "target spacing h (window units); 0 = 0.877·Δx of the locating step (as many flies as the lattice puts on a surface on average)");
+    spacingMm_ = p.getDouble("spacing_mm", 0.0, "h on the page instead, in mm at the scene's view and page (0 = off; not with 'spacing'): the stipple tone then stays when the camera zooms");
     rounds_ = p.getInt("rounds", 10, 1, 1000, "most rounds of control, each followed by 'steps' redistribution steps");
     steps_ = p.getInt("steps", 8, 0, 10000, "DistributeFloaters steps after every round");
     finalSteps_ = p.getInt("final_steps", 20, 0, 10000, "redistribution steps once the population has settled");
@@ -37,8 +43,15 @@ class ControlPopulation : public Behaviour {
     tiny_ = p.getString("tiny_components", "keep_one", "components smaller than h: keep_one fly or remove them");
     sigmaPerSpacing_ = p.getDouble("sigma", 2.0, "redistribution radius σ as a multiple of h");
     jitter_ = p.getDouble("jitter", 0.6, "first, three random tangent moves of up to this × h that erase the locating lattice (0 = off)");
+    curvatureDensity_ = p.getDouble("curvature_density", 0.0, 0.0, 100.0, "α: denser where the surface curves (Meyer et al. 2005): h_i = h / (1 + α·h·|κ|max), at least h/4; 0 = off. Above 0 the survey runs on the host; the floater steps keep σ = sigma·h");
+    curvatureScale_ = p.getDouble("curvature_scale", 1.5, 0.0, 20.0, "curvature_density: Gaussian blur of the curvature field, voxels (as Curvature's 'scale')");
     if (c.documenting) return;
     if (spacing_ < 0) p.fail("spacing", "'spacing' must be positive (or 0 for the default), got " + std::to_string(spacing_));
+    if (p.has("spacing") && p.has("spacing_mm"))
+      p.fail("spacing_mm", "give 'spacing' (window units) or 'spacing_mm' (page mm), not both");
+    if (p.has("spacing_mm") && !(spacingMm_ > 0))
+      p.fail("spacing_mm", "'spacing_mm' must be positive, got " + std::to_string(spacingMm_));
+    spacingMmSite_ = p.site("spacing_mm") + ": 'spacing_mm'";
     if (rounds_ < 1 || rounds_ > 1000) p.fail("rounds", "'rounds' must be 1..1000");
     if (steps_ < 0 || steps_ > 10000) p.fail("steps", "'steps' must be 0..10000");
     if (finalSteps_ < 0 || finalSteps_ > 10000) p.fail("final_steps", "'final_steps' must be 0..10000");
@@ -55,7 +68,7 @@ class ControlPopulation : public Behaviour {
 
   void init(Swarm& swarm, RunContext& ctx) override {
     s_.iso = common_.isoFor(swarm);
-    double h = spacing_;
+    double h = spacingMm_ > 0 ? ctx.windowFromPageMm(spacingMm_, spacingMmSite_) : spacing_;
     if (h == 0.0) {
       const double dx = swarm.locationStep > 0 ? swarm.locationStep : 2.0 * ctx.volume.meanVoxelInWindow();
       h = kSpacingPerDx * dx;
@@ -73,6 +86,7 @@ class ControlPopulation : public Behaviour {
     floaters_.adaptive = true;
     floaters_.state.gain.clear();
     device_ = common_.device(ctx);
+    if (curvatureDensity_ > 0) field_ = std::make_unique<CurvatureField>(ctx.volume, curvatureScale_, ctx.threads);
     round_ = 0;
     settled_ = false;
     finished_ = false;
@@ -83,7 +97,9 @@ class ControlPopulation : public Behaviour {
     if (round_ == 0 && jitter_ > 0) jitter(swarm, ctx);
     if (!settled_) {
       const size_t before = swarm.size();
-      const PopulationRoundResult r = populationRound(s_, ctx.volume, swarm, uint64_t(round_), device_, ctx.threads);
+      if (field_) flySpacings(swarm, ctx.threads);
+      const PopulationRoundResult r =
+          populationRound(s_, ctx.volume, swarm, uint64_t(round_), device_, ctx.threads, field_ ? &flyH_ : nullptr);
       ++round_;
       removed_ += r.removed + r.tinyRemoved;
       tinyRemoved_ += r.tinyRemoved;
@@ -101,7 +117,10 @@ class ControlPopulation : public Behaviour {
 
   std::string report() const override {
     std::ostringstream o;
-    o << round_ << " rounds on " << (device_ ? "OpenCL" : "C++ reference") << ", h=" << s_.spacing << ", "
+    o << round_ << " rounds on " << (device_ ? "OpenCL" : "C++ reference") << ", h=" << s_.spacing << ", ";
+    if (curvatureDensity_ > 0 && !flyH_.empty())
+      o << "h_i " << *std::min_element(flyH_.begin(), flyH_.end()) << ".." << *std::max_element(flyH_.begin(), flyH_.end()) << ", ";
+    o
       << removed_ << " removed (" << tinyRemoved_ << " on components smaller than h), " << added_ << " added, " << particles_.front() << " -> " << particles_.back()
       << " flies";
     return o.str();
@@ -133,6 +152,23 @@ class ControlPopulation : public Behaviour {
     }
   }
 
+  // Meyer et al. 2005 let the spacing follow the radius of curvature; this
+  // form keeps h on flat parts and tends to 1/(α|κ|) where h|κ| is large:
+  // α flies per radian of the tightest bend. The floor h/4 bounds the
+  // growth in flies (16× at most) against noisy curvature on scans.
+  void flySpacings(const Swarm& swarm, int threads) {
+    const size_t n = swarm.size();
+    flyH_.resize(n);
+    const double h = s_.spacing, alpha = curvatureDensity_;
+    parallelFor(n, threads, [&](size_t b, size_t e) {
+      for (size_t i = b; i < e; ++i) {
+        const CurvatureData c = field_->at(Vec3d(swarm.position[i]), 0.0);
+        const double k = std::max(std::abs(c.kappa1), std::abs(c.kappa2));
+        flyH_[i] = float(std::max(h / (1.0 + alpha * h * k), 0.25 * h));
+      }
+    });
+  }
+
   void redistribute(Swarm& swarm, RunContext& ctx, int64_t steps) {
     for (int64_t k = 0; k < steps; ++k) energies_.push_back(floaters_.step(swarm, ctx.volume, device_, ctx.threads).energy);
   }
@@ -140,8 +176,11 @@ class ControlPopulation : public Behaviour {
   SurfaceFollowing common_;
   PopulationSettings s_;
   FloaterRun floaters_;
-  std::string tiny_;
-  double spacing_ = 0, settle_ = 0.0, sigmaPerSpacing_ = 2.0, jitter_ = 0.6;
+  std::string tiny_, spacingMmSite_;
+  double curvatureDensity_ = 0, curvatureScale_ = 1.5;
+  std::unique_ptr<CurvatureField> field_;
+  std::vector<float> flyH_;
+  double spacing_ = 0, spacingMm_ = 0, settle_ = 0.0, sigmaPerSpacing_ = 2.0, jitter_ = 0.6;
   int64_t rounds_ = 10, steps_ = 8, finalSteps_ = 20, round_ = 0;
   size_t removed_ = 0, added_ = 0, tinyRemoved_ = 0;
   bool settled_ = false, finished_ = false;

@@ -25,7 +25,8 @@ class DistributeFloaters : public Behaviour {
  public:
   DistributeFloaters(Params& p, const BuildContext& c) {
     common_.read(p, c);
-    sigma_ = p.getDouble("sigma", 0.0, "radius of influence σ; 0 = √3·Δx of the locating step (figure 4.4)");
+    sigma_ = p.getDouble("sigma", 0.0, "radius of influence σ (window units); 0 = √3·Δx of the locating step (figure 4.4)");
+    sigmaMm_ = p.getDouble("sigma_mm", 0.0, "σ on the page instead, in mm at the scene's view and page (0 = off; not with 'sigma')");
     steps_ = p.getInt("steps", 25, -100000, 100000, "steps to run; negative = until max_steps or tolerance");
     maxSteps_ = p.getInt("max_steps", 1000, 1, 100000, "step limit when steps is negative");
     tolerance_ = p.getDouble("tolerance", 0.0, "stop when the mean motion per step falls below this fraction of σ (0 = off)");
@@ -41,6 +42,11 @@ class DistributeFloaters : public Behaviour {
     s_.sameSideOnly = p.getBool("same_side_only", false, "ignore neighbours whose normal faces away (other side of a thin sheet)");
     if (c.documenting) return;
     if (sigma_ < 0) p.fail("sigma", "'sigma' must be positive (or 0 for the default), got " + std::to_string(sigma_));
+    if (p.has("sigma") && p.has("sigma_mm"))
+      p.fail("sigma_mm", "give 'sigma' (window units) or 'sigma_mm' (page mm), not both");
+    if (p.has("sigma_mm") && !(sigmaMm_ > 0))
+      p.fail("sigma_mm", "'sigma_mm' must be positive, got " + std::to_string(sigmaMm_));
+    sigmaMmSite_ = p.site("sigma_mm") + ": 'sigma_mm'";
     if (steps_ == 0) p.fail("steps", "'steps' must not be 0 (positive = that many, negative = until max_steps)");
     if (maxSteps_ <= 0) p.fail("max_steps", "'max_steps' must be positive");
     if (tolerance_ < 0) p.fail("tolerance", "'tolerance' must not be negative");
@@ -64,7 +70,7 @@ class DistributeFloaters : public Behaviour {
     s_.damping = common_.damping;
     s_.reprojections = common_.reprojections;
     s_.rate = rate_;
-    double sigma = sigma_;
+    double sigma = sigmaMm_ > 0 ? ctx.windowFromPageMm(sigmaMm_, sigmaMmSite_) : sigma_;
     if (sigma == 0.0) {
       const double dx = swarm.locationStep > 0 ? swarm.locationStep : 2.0 * ctx.volume.meanVoxelInWindow();
       sigma = std::sqrt(3.0) * dx;
@@ -108,9 +114,9 @@ class DistributeFloaters : public Behaviour {
  private:
   SurfaceFollowing common_;
   double rateDecay_ = 0.95, rate_ = 0.5;
-  double sigma_ = 0, tolerance_ = 0, maxStepFraction_ = 0, lastMotion_ = 0;
+  double sigma_ = 0, sigmaMm_ = 0, tolerance_ = 0, maxStepFraction_ = 0, lastMotion_ = 0;
   int64_t steps_ = 25, maxSteps_ = 1000, done_steps_ = 0;
-  std::string schedule_ = "anneal";
+  std::string schedule_ = "anneal", sigmaMmSite_;
   FloaterRun run_;
   FloaterSettings& s_ = run_.settings;
   ComputeDevice* device_ = nullptr;

@@ -115,36 +115,30 @@ class InitIsoBruteforce : public Behaviour {
     step_ = p.getDouble("step", 0.01, "lattice step Δx as a fraction of the window; flies and memory are estimated "
                         "first and a step past --max-particles / --max-memory is refused");
     append_ = p.getBool("append", false, "keep existing flies instead of replacing them");
+    stepMm_ = p.getDouble("step_mm", 0.0, "Δx on the page instead, in mm at the scene's view and page (0 = off; not "
+                          "with 'step'): the stipple tone then stays when the camera zooms");
     if (c.documenting) return;
     if (!isoParam_.given) p.fail("iso", "missing required key 'iso'");
+    if (p.has("step") && p.has("step_mm"))
+      p.fail("step_mm", "give 'step' (window units) or 'step_mm' (page mm), not both");
     if (!(step_ > 0.0)) p.fail("step", "'step' must be positive, got " + std::to_string(step_));
-    stepSite_ = p.site("step");
+    if (p.has("step_mm") && !(stepMm_ > 0.0))
+      p.fail("step_mm", "'step_mm' must be positive, got " + std::to_string(stepMm_));
+    stepSite_ = p.site(stepMm_ > 0 ? "step_mm" : "step");
   }
 
   void prepare(const Volume& v) override {
     iso_ = isoParam_.resolve(v);
-    Vec3d n = v.windowExtent() / step_ + Vec3d(1.0);
-    const double points = n[0] * n[1] * n[2];
-    constexpr double kMaxPoints = 4.0e9;
-    const ResourceLimits& lim = resourceLimits();
-    const double fitting = std::min(double(lim.maxParticles), double(lim.maxMemory) / kBytesPerFly);
-    // Each lattice point starts at most three edges, so when that bound
-    // fits no estimate is needed.
-    estimated_ = 3.0 * points <= fitting ? 0.0 : estimateFlies(v);
-    // Flies scale as 1/step², lattice points as 1/step³: the step that
-    // fits is the larger of the two.
-    double fitStep = 0;
-    if (estimated_ > fitting) fitStep = step_ * std::sqrt(estimated_ / fitting) * 1.05;
-    if (points > kMaxPoints) fitStep = std::max(fitStep, step_ * std::cbrt(points / kMaxPoints) * 1.01);
-    const std::string fit = fitStep > 0 ? "step " + shortNumber(fitStep) + " or larger would fit" : "";
-    const std::string what = stepSite_ + ": 'step' " + shortNumber(step_);
-    checkParticles(what, estimated_, fit);
-    checkMemory(what + " (about " + shortNumber(estimated_) + " flies at ~1 KiB each)", estimated_ * kBytesPerFly, fit);
-    if (points > kMaxPoints)
-      badInput(what + " would sample " + shortNumber(points) + " lattice points (at most 4e9); " + fit);
+    // A page step is known only with the view (init); its limits are
+    // checked there, still before the lattice is walked.
+    if (stepMm_ == 0.0) checkLimits(v);
   }
 
   void init(Swarm& swarm, RunContext& ctx) override {
+    if (stepMm_ > 0.0) {
+      step_ = ctx.windowFromPageMm(stepMm_, stepSite_ + ": 'step_mm'");
+      checkLimits(ctx.volume);
+    }
     lattice_ = latticeFor(ctx.volume, step_);
     nextPlane_ = 0;
     done_ = false;
@@ -183,7 +177,7 @@ class InitIsoBruteforce : public Behaviour {
     for (const auto& p : parts) found += p.size();
     // The estimate is a scaling law; a real count far past it still stops
     // here, before the swarm grows by it.
-    checkParticles(stepSite_ + ": 'step' " + shortNumber(step_), double(created_ + found), "");
+    checkParticles(stepSite_ + ": " + stepText(), double(created_ + found), "");
     for (const auto& part : parts)
       for (const auto& f : part) swarm.add(f.p, f.n, f.r);
     created_ += found;
@@ -200,6 +194,39 @@ class InitIsoBruteforce : public Behaviour {
   std::string report() const override { return std::to_string(created_) + " flies"; }
 
  private:
+  // "'step' 0.01", or "'step_mm' 0.5 (0.004 window units)".
+  std::string stepText() const {
+    if (stepMm_ == 0.0) return "'step' " + shortNumber(step_);
+    return "'step_mm' " + shortNumber(stepMm_) + " (" + shortNumber(step_) + " window units)";
+  }
+
+  // Refuses a step whose flies or lattice would not fit, naming the step
+  // (in the form the scene gave it) that would.
+  void checkLimits(const Volume& v) {
+    Vec3d n = v.windowExtent() / step_ + Vec3d(1.0);
+    const double points = n[0] * n[1] * n[2];
+    constexpr double kMaxPoints = 4.0e9;
+    const ResourceLimits& lim = resourceLimits();
+    const double fitting = std::min(double(lim.maxParticles), double(lim.maxMemory) / kBytesPerFly);
+    // Each lattice point starts at most three edges, so when that bound
+    // fits no estimate is needed.
+    estimated_ = 3.0 * points <= fitting ? 0.0 : estimateFlies(v);
+    // Flies scale as 1/step², lattice points as 1/step³: the step that
+    // fits is the larger of the two.
+    double fitStep = 0;
+    if (estimated_ > fitting) fitStep = step_ * std::sqrt(estimated_ / fitting) * 1.05;
+    if (points > kMaxPoints) fitStep = std::max(fitStep, step_ * std::cbrt(points / kMaxPoints) * 1.01);
+    const double toGiven = stepMm_ > 0.0 ? stepMm_ / step_ : 1.0;
+    const std::string fit =
+        fitStep > 0 ? (stepMm_ > 0.0 ? "step_mm " : "step ") + shortNumber(fitStep * toGiven) + " or larger would fit"
+                    : "";
+    const std::string what = stepSite_ + ": " + stepText();
+    checkParticles(what, estimated_, fit);
+    checkMemory(what + " (about " + shortNumber(estimated_) + " flies at ~1 KiB each)", estimated_ * kBytesPerFly, fit);
+    if (points > kMaxPoints)
+      badInput(what + " would sample " + shortNumber(points) + " lattice points (at most 4e9); " + fit);
+  }
+
   // Crossings on a lattice no finer than four voxels, scaled to step_: a
   // guard, not a count (the slabs check the real count as they go).
   double estimateFlies(const Volume& v) const {
@@ -219,7 +246,7 @@ class InitIsoBruteforce : public Behaviour {
 
   IsoParam isoParam_;
   std::string stepSite_;
-  double iso_ = 0.5, step_ = 0.01, estimated_ = 0;
+  double iso_ = 0.5, step_ = 0.01, stepMm_ = 0.0, estimated_ = 0;
   bool append_ = false, done_ = false;
   size_t created_ = 0, nextPlane_ = 0;
   Lattice lattice_;

@@ -27,13 +27,14 @@ bool before(float da, uint64_t ka, float db, uint64_t kb) { return da < db || (d
 }  // namespace
 
 void surveyReference(const PopulationSettings& s, const CellGrid& grid, const std::vector<Vec3f>& pos,
-                     const std::vector<Vec3f>& normal, PopulationSurvey& out, int threads) {
+                     const std::vector<Vec3f>& normal, PopulationSurvey& out, int threads,
+                     const std::vector<float>* flySpacing) {
   const size_t n = pos.size();
   out.density.assign(n, 0.0f);
   out.push.assign(n, Vec3f(0.0f));
-  const double h = s.spacing, reach2 = 4.0 * h * h, tiny = kTiny * h;
   parallelFor(n, threads, [&](size_t b, size_t e) {
     for (size_t i = b; i < e; ++i) {
+      const double h = flySpacing ? double((*flySpacing)[i]) : s.spacing, reach2 = 4.0 * h * h, tiny = kTiny * h;
       const Vec3d p(pos[i]);
       double rho = 0.0;
       Vec3d push(0.0);
@@ -57,14 +58,15 @@ uint64_t populationKey(const PopulationSettings& s, uint64_t round, uint32_t i) 
 }
 
 void decideReference(const PopulationSettings& s, const CellGrid& grid, const std::vector<Vec3f>& pos,
-                     const std::vector<float>& density, uint64_t round, std::vector<uint8_t>& decision, int threads) {
+                     const std::vector<float>& density, uint64_t round, std::vector<uint8_t>& decision, int threads,
+                     const std::vector<float>* flySpacing) {
   const size_t n = pos.size();
   decision.assign(n, kKeep);
-  const float h = float(s.spacing);
   const float removeAt = float(s.removeAbove * kHexDensity), addAt = float(s.addBelow * kHexDensity);
-  const float close2 = 0.25f * h * h, removeReach2 = h * h, splitReach2 = float(kSplitReach * kSplitReach) * h * h;
   parallelFor(n, threads, [&](size_t b, size_t e) {
     for (size_t i = b; i < e; ++i) {
+      const float h = flySpacing ? (*flySpacing)[i] : float(s.spacing);
+      const float close2 = 0.25f * h * h, removeReach2 = h * h, splitReach2 = float(kSplitReach * kSplitReach) * h * h;
       const float di = density[i];
       const uint64_t ki = populationKey(s, round, uint32_t(i));
       bool hasClose = false, mostCrowded = true, mostCrowdedClose = true, sparsest = true;
@@ -87,7 +89,7 @@ void decideReference(const PopulationSettings& s, const CellGrid& grid, const st
 }
 
 PopulationRoundResult populationRound(const PopulationSettings& s, const Volume& vol, Swarm& swarm, uint64_t round,
-                                      ComputeDevice* dev, int threads) {
+                                      ComputeDevice* dev, int threads, const std::vector<float>* flySpacing) {
   PopulationRoundResult res;
   const size_t n = swarm.size();
   if (n == 0) return res;
@@ -95,14 +97,15 @@ PopulationRoundResult populationRound(const PopulationSettings& s, const Volume&
   grid.build(swarm.position, float(2.0 * s.spacing), threads);
   PopulationSurvey survey;
   std::vector<uint8_t> decision;
-  if (dev) {
+  if (dev && !flySpacing) {
     surveyOpenCL(*dev, s, grid, swarm.position, swarm.normal, survey);
     decideOpenCL(*dev, s, grid, swarm.position, survey.density, round, decision);
   } else {
-    surveyReference(s, grid, swarm.position, swarm.normal, survey, threads);
-    decideReference(s, grid, swarm.position, survey.density, round, decision, threads);
+    surveyReference(s, grid, swarm.position, swarm.normal, survey, threads, flySpacing);
+    decideReference(s, grid, swarm.position, survey.density, round, decision, threads, flySpacing);
   }
-  const double h = s.spacing, voxel = vol.meanVoxelInWindow();
+  const double voxel = vol.meanVoxelInWindow();
+  auto spacingOf = [&](uint32_t i) { return flySpacing ? double((*flySpacing)[i]) : s.spacing; };
   // Candidates for the split flies, projected in parallel; each is a pure
   // function of its parent.
   std::vector<uint32_t> parents;
@@ -113,6 +116,7 @@ PopulationRoundResult populationRound(const PopulationSettings& s, const Volume&
   parallelFor(parents.size(), threads, [&](size_t b, size_t e) {
     for (size_t c = b; c < e; ++c) {
       const uint32_t i = parents[c];
+      const double h = spacingOf(i);
       const Vec3d p(swarm.position[i]), ni(swarm.normal[i]);
       // Tangent basis whose first axis is the push (away from the
       // neighbours) or, where no side is emptier (a lone fly, a symmetric
@@ -157,9 +161,8 @@ PopulationRoundResult populationRound(const PopulationSettings& s, const Volume&
   // every new fly accepted before it by 0.75h, well over the clump distance
   // of decide (h/2): else a fly across a sheet about h/2 thick would be
   // removed and put back every round.
-  const double clear2 = 0.75 * h * 0.75 * h;
-  // New flies accepted so far, hashed by cells of the clearance.
-  const double clearCell = 0.75 * h;
+  // New flies accepted so far, hashed by cells of the largest clearance.
+  const double clearCell = 0.75 * s.spacing;
   std::unordered_map<uint64_t, std::vector<Vec3f>> accepted;
   std::vector<uint8_t> keep(n, 1);
   for (size_t i = 0; i < n; ++i) keep[i] = decision[i] != kRemove;
@@ -167,6 +170,7 @@ PopulationRoundResult populationRound(const PopulationSettings& s, const Volume&
   std::vector<uint32_t> newParents;
   for (size_t c = 0; c < cand.size(); ++c) {
     const uint32_t i = parents[c];
+    const double clear2 = 0.75 * spacingOf(i) * 0.75 * spacingOf(i);
     if (!cand[c].ok) {
       // No try landed on the surface away from the fly: it sits on a
       // component smaller than h. Keep one fly there (the last, alone

@@ -23,6 +23,14 @@
 //      keepTiny is set. Host work in fly order over the few split flies.
 // Everything is a function of positions, the round and the seed: the same
 // result for any thread count and either path (tests).
+//
+// A per-fly spacing h_i ≤ h (`flySpacing`, by fly index; curvature-
+// dependent density, docs/redistribution.md) replaces h in every test made
+// from fly i: its density is Σ_j w(|p_i−p_j|/h_i) over flies within 2h_i,
+// compared with ρ_hex as before, so the packing around i tends to spacing
+// h_i; its clump, crowd and split reaches, its tries and its clearance scale
+// with h_i. The grid stays at cells of 2h. C++ only: with per-fly spacings
+// populationRound runs survey and decide on the host whatever `dev` is.
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -57,7 +65,8 @@ enum PopulationDecision : uint8_t { kKeep = 0, kRemove = 1, kSplit = 2 };
 
 // `grid` must be built over `pos` with cell 2h.
 void surveyReference(const PopulationSettings& s, const CellGrid& grid, const std::vector<Vec3f>& pos,
-                     const std::vector<Vec3f>& normal, PopulationSurvey& out, int threads);
+                     const std::vector<Vec3f>& normal, PopulationSurvey& out, int threads,
+                     const std::vector<float>* flySpacing = nullptr);
 void surveyOpenCL(ComputeDevice& dev, const PopulationSettings& s, const CellGrid& grid, const std::vector<Vec3f>& pos,
                   const std::vector<Vec3f>& normal, PopulationSurvey& out);
 
@@ -65,7 +74,8 @@ void surveyOpenCL(ComputeDevice& dev, const PopulationSettings& s, const CellGri
 uint64_t populationKey(const PopulationSettings& s, uint64_t round, uint32_t i);
 
 void decideReference(const PopulationSettings& s, const CellGrid& grid, const std::vector<Vec3f>& pos,
-                     const std::vector<float>& density, uint64_t round, std::vector<uint8_t>& decision, int threads);
+                     const std::vector<float>& density, uint64_t round, std::vector<uint8_t>& decision, int threads,
+                     const std::vector<float>* flySpacing = nullptr);
 void decideOpenCL(ComputeDevice& dev, const PopulationSettings& s, const CellGrid& grid, const std::vector<Vec3f>& pos,
                   const std::vector<float>& density, uint64_t round, std::vector<uint8_t>& decision);
 
@@ -75,6 +85,6 @@ struct PopulationRoundResult {
 
 // One whole round (survey, decide, remove, add) on `swarm`. dev null = C++.
 PopulationRoundResult populationRound(const PopulationSettings& s, const Volume& vol, Swarm& swarm, uint64_t round,
-                                      ComputeDevice* dev, int threads);
+                                      ComputeDevice* dev, int threads, const std::vector<float>* flySpacing = nullptr);
 
 }  // namespace vf

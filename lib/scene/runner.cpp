@@ -80,6 +80,9 @@ void runScripts(Scene& scene, const Volume& volume, const RunOptions& opt, Progr
   ctx.threads = resolveThreads(opt.threads);
   ctx.backend = opt.backend;
   ctx.device = opt.device;
+  // Page lengths (step_mm, spacing_mm, sigma_mm) are measured in the first
+  // view: mm = window units · scale (pt per unit) · 25.4/72.
+  ctx.pageMmPerUnit = sceneViews(scene, volume).front().camera.scale() * 25.4 / 72.0;
   for (size_t i = 0; i < scene.swarms.size(); ++i) {
     auto& spec = scene.swarms[i];
     ctx.swarmIndex = i;
