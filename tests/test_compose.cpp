@@ -264,16 +264,7 @@ TEST(Drawing, RunsAreMaximalSpansOfOneLayer) {
 
 namespace {
 
-struct SplitMix {
-  uint64_t s;
-  double next() {
-    uint64_t z = (s += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    z ^= z >> 31;
-    return double(z >> 11) * (1.0 / 9007199254740992.0);
-  }
-};
+using vf::test::SplitMix;
 
 struct Box { double x0, y0, x1, y1; };
 Box boxOf(const MarkList& ml, const Mark& m) {

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <toml++/toml.h>
 
+#include "behaviour_support.h"
 #include "behaviours/behaviour.h"
 #include "compute/opencl.h"
 #include "neighbours/cell_grid.h"
@@ -22,13 +23,7 @@ using namespace vf;
 namespace {
 
 void apply(const std::string& type, toml::table t, const Volume& vol, Swarm& s, int threads = 2) {
-  Params p(&t, "test", type);
-  auto b = makeBehaviour(type, p);
-  b->prepare(vol);
-  RunContext ctx{vol};
-  ctx.threads = threads;
-  b->init(s, ctx);
-  while (!b->done()) b->step(s, ctx);
+  test::runBehaviour(type, std::move(t), vol, s, threads);
 }
 
 ComputeDevice* device() {

@@ -3,6 +3,7 @@
 // surface and makes them even; results never depend on thread count.
 #include <toml++/toml.h>
 
+#include "behaviour_support.h"
 #include "compute/opencl.h"
 #include "neighbours/cell_grid.h"
 #include "redistribution/floaters.h"
@@ -24,13 +25,7 @@ struct BehaviourRun {
 
 void apply(const std::string& type, toml::table t, const Volume& vol, Swarm& s, int threads = 2,
            BehaviourRun* out = nullptr) {
-  Params p(&t, "test", type);
-  auto b = makeBehaviour(type, p);
-  b->prepare(vol);
-  RunContext ctx{vol};
-  ctx.threads = threads;
-  b->init(s, ctx);
-  while (!b->done()) b->step(s, ctx);
+  const auto b = test::runBehaviour(type, std::move(t), vol, s, threads);
   if (out) out->series = b->series();
 }
 

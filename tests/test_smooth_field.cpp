@@ -10,6 +10,7 @@
 
 #include <cmath>
 
+#include "behaviour_support.h"
 #include "behaviours/behaviour.h"
 #include "compute/opencl.h"
 #include "core/random.h"
@@ -30,13 +31,7 @@ struct SmoothRun {
 };
 
 SmoothRun apply(const std::string& type, toml::table t, const Volume& vol, Swarm& s, int threads = 2) {
-  Params p(&t, "test", type);
-  auto b = makeBehaviour(type, p);
-  b->prepare(vol);
-  RunContext ctx{vol};
-  ctx.threads = threads;
-  b->init(s, ctx);
-  while (!b->done()) b->step(s, ctx);
+  const auto b = test::runBehaviour(type, std::move(t), vol, s, threads);
   return {b->series(), b->report()};
 }
 

@@ -121,20 +121,9 @@ std::vector<FlySpec> mixedFlies() {
   return specs;
 }
 
-// A tiny deterministic generator (no dependence on the standard library's
-// distributions, which differ between implementations).
-struct SplitMix {
-  uint64_t s;
-  double next() {
-    uint64_t z = (s += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    z ^= z >> 31;
-    return double(z >> 11) * (1.0 / 9007199254740992.0);
-  }
-};
-
 }  // namespace
+
+using vf::test::SplitMix;
 
 // ---------------------------------------------------------------------------
 // The equations.

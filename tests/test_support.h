@@ -135,4 +135,17 @@ inline std::string sharedData(const std::string& name) {
   if (var.empty()) GTEST_SKIP() << "real scan " << name << " not found in "           \
                                 << VF_SHARED_DATA << " (shared data folder absent)"
 
+// A tiny deterministic generator for test data (no dependence on the
+// standard library's distributions, which differ between implementations).
+struct SplitMix {
+  uint64_t s;
+  double next() {
+    uint64_t z = (s += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    z ^= z >> 31;
+    return double(z >> 11) * (1.0 / 9007199254740992.0);
+  }
+};
+
 }  // namespace vf::test

@@ -1,0 +1,28 @@
+// Running one behaviour plugin on its own in a test, as a scene's script
+// would: built from its table, prepared on the volume, stepped until done.
+#pragma once
+#include <memory>
+#include <string>
+
+#include <toml++/toml.h>
+
+#include "behaviours/behaviour.h"
+#include "core/params.h"
+#include "volume/volume.h"
+
+namespace vf::test {
+
+// Returns the finished behaviour, for its series() and report().
+inline std::unique_ptr<Behaviour> runBehaviour(const std::string& type, toml::table t, const Volume& vol, Swarm& s,
+                                               int threads = 2) {
+  Params p(&t, "test", type);
+  auto b = makeBehaviour(type, p);
+  b->prepare(vol);
+  RunContext ctx{vol};
+  ctx.threads = threads;
+  b->init(s, ctx);
+  while (!b->done()) b->step(s, ctx);
+  return b;
+}
+
+}  // namespace vf::test
