@@ -113,14 +113,19 @@ std::string readInChild(const std::string& path, const std::string& reader, uint
     runChild(fds[1], budget, read);
   }
   ::close(fds[1]);
+  // Read straight into the reply's spare capacity: a separate buffer would
+  // be allocated and zeroed per call, which under ASan (a fresh mapping per
+  // large block) cost more than the child's whole read of a small file.
   std::string reply;
-  std::vector<char> buf(size_t(1) << 20);
+  size_t used = 0;
   while (true) {
-    const ssize_t k = ::read(fds[0], buf.data(), buf.size());
+    if (reply.size() - used < (size_t(1) << 16)) reply.resize(std::max<size_t>(2 * reply.size(), size_t(1) << 16));
+    const ssize_t k = ::read(fds[0], reply.data() + used, reply.size() - used);
     if (k < 0 && errno == EINTR) continue;
     if (k <= 0) break;
-    reply.append(buf.data(), static_cast<size_t>(k));
+    used += static_cast<size_t>(k);
   }
+  reply.resize(used);
   ::close(fds[0]);
   int wstatus = 0;
   while (::waitpid(pid, &wstatus, 0) < 0 && errno == EINTR) {}
