@@ -448,7 +448,11 @@ namespace fs = std::filesystem;
 // GDCM's reader runs in a child process (core/child_reader.h): Debian's GDCM
 // keeps its assertions, and fuzzed headers trip them (and crash its JPEG 2000
 // header parser, and allocate an element's stated length before reading it).
-// The child may allocate 16 times the input's size, at least 1 GiB.
+// The child may allocate 32 times the input's size, at least 256 MiB: it
+// holds the float volume and its copy for the pipe, 8 bytes per voxel, which
+// is 16 times 16-bit samples stored as they are and 32 times samples
+// compressed 2:1; and a small corrupt file then fails in a fraction of a
+// second instead of zero-filling the gigabyte GDCM was told to allocate.
 uint64_t inputBytes(const std::string& path) {
   std::error_code ec;
   fs::path root = path;
@@ -464,7 +468,7 @@ uint64_t inputBytes(const std::string& path) {
 }
 
 std::string readDicom(const std::string& path, const std::function<std::string()>& read) {
-  const uint64_t budget = childReadBudget(inputBytes(path), 16, uint64_t(1) << 30);
+  const uint64_t budget = childReadBudget(inputBytes(path), 32, uint64_t(256) << 20);
   return readInChild(path, "cannot read DICOM: GDCM's reader", budget, read);
 }
 
