@@ -95,9 +95,9 @@ for t in "${targets[@]}"; do
   cd "$root"
   elapsed=$(( $(date +%s) - start ))
   # Status lines start "#EXECUTIONS" (in fork mode "#EXECUTIONS: cov: ...").
-  execs=$(grep -o '^#[0-9]*' "$log" | tail -1 | tr -d '#')
-  cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | awk '{print $2}')
-  ft=$(grep -o 'ft: [0-9]*' "$log" | tail -1 | awk '{print $2}')
+  execs=$(grep -ao '^#[0-9]*' "$log" | tail -1 | tr -d '#')
+  cov=$(grep -ao 'cov: [0-9]*' "$log" | tail -1 | awk '{print $2}')
+  ft=$(grep -ao 'ft: [0-9]*' "$log" | tail -1 | awk '{print $2}')
   found=$(find "$artifacts" -type f | wc -l)
   printf '%-6s %12s %8s %7s %7s %9s\n' "$t" "${execs:-?}" "$elapsed" "${cov:-?}" "${ft:-?}" "$found"
   [[ $found -gt 0 ]] && status=1
