@@ -12,10 +12,12 @@
 
 namespace vf::test {
 
-// Returns the finished behaviour, for its series() and report().
+// Returns the finished behaviour, for its series() and report(). `file` and
+// `site` are what its error messages name (default "test" and the type).
 inline std::unique_ptr<Behaviour> runBehaviour(const std::string& type, toml::table t, const Volume& vol, Swarm& s,
-                                               int threads = 2) {
-  Params p(&t, "test", type);
+                                               int threads = 2, const std::string& file = "test",
+                                               const std::string& site = "") {
+  Params p(&t, file, site.empty() ? type : site);
   auto b = makeBehaviour(type, p);
   b->prepare(vol);
   RunContext ctx{vol};

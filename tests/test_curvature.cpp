@@ -16,6 +16,7 @@
 
 #include "behaviours/behaviour.h"
 #include "curvature/curvature.h"
+#include "behaviour_support.h"
 #include "test_support.h"
 #include "volume/blurred_volume.h"
 #include "volume/phantom.h"
@@ -26,28 +27,16 @@ using namespace vf;
 namespace {
 
 Swarm locate(const Volume& vol, double step, int threads = 2) {
-  toml::table t{{"iso", "127.5"}, {"step", step}};
-  Params p(&t, "test", "bruteforce");
-  auto b = makeBehaviour("InitIsoBruteforce", p);
-  b->prepare(vol);
   Swarm s;
   s.name = "shape";
-  RunContext ctx{vol};
-  ctx.threads = threads;
-  b->init(s, ctx);
-  while (!b->done()) b->step(s, ctx);
+  test::runBehaviour("InitIsoBruteforce", toml::table{{"iso", "127.5"}, {"step", step}}, vol, s, threads, "test",
+                     "bruteforce");
   return s;
 }
 
 std::unique_ptr<Behaviour> runCurvature(Swarm& s, const Volume& vol, toml::table t, int threads = 2) {
-  Params p(&t, "scene.toml", "swarm \"shape\" script step 2 (Curvature)");
-  auto b = makeBehaviour("Curvature", p);
-  b->prepare(vol);
-  RunContext ctx{vol};
-  ctx.threads = threads;
-  b->init(s, ctx);
-  while (!b->done()) b->step(s, ctx);
-  return b;
+  return test::runBehaviour("Curvature", std::move(t), vol, s, threads, "scene.toml",
+                            "swarm \"shape\" script step 2 (Curvature)");
 }
 
 VoxelData denseData(std::array<size_t, 3> dims, const std::vector<float>& values, Vec3d spacing = Vec3d(1.0)) {
