@@ -60,7 +60,9 @@ if [[ $mode == replay ]]; then
     n=$(find "${inputs[@]}" -type f | wc -l)
     log="$bin/replay-$t.log"
     # -runs=0 executes every file given once; a crash ends the run non-zero.
-    if "$bin/fuzz_$t" -rss_limit_mb=2048 -timeout=10 -runs=0 "${inputs[@]}" >"$log" 2>&1; then
+    # From the build folder: a reader child that crashes on a regression
+    # input leaves libFuzzer's artifact in the current folder, not the checkout.
+    if (cd "$bin" && "$bin/fuzz_$t" -rss_limit_mb=2048 -timeout=10 -runs=0 "${inputs[@]}" >"$log" 2>&1); then
       printf '%-6s %4d inputs  ok\n' "$t" "$n"
     else
       printf '%-6s %4d inputs  FAILED (see %s)\n' "$t" "$n" "$log"
