@@ -46,6 +46,18 @@ struct RunContext {
   }
 };
 
+// The checks every page-mm twin `key`_mm of a window length `key` gets:
+// positive when given, never with `key`. Returns what windowFromPageMm's
+// error names ("file:line: swarm ...: 'key_mm'").
+inline std::string checkPageLength(Params& p, const std::string& key, double mm) {
+  const std::string pageKey = key + "_mm";
+  if (p.has(key) && p.has(pageKey))
+    p.fail(pageKey, "give '" + key + "' (window units) or '" + pageKey + "' (page mm), not both");
+  if (p.has(pageKey) && !(mm > 0))
+    p.fail(pageKey, "'" + pageKey + "' must be positive, got " + std::to_string(mm));
+  return p.site(pageKey) + ": '" + pageKey + "'";
+}
+
 class Behaviour {
  public:
   virtual ~Behaviour() = default;

@@ -47,11 +47,7 @@ class ControlPopulation : public Behaviour {
     curvatureScale_ = p.getDouble("curvature_scale", 1.5, 0.0, 20.0, "curvature_density: Gaussian blur of the curvature field, voxels (as Curvature's 'scale')");
     if (c.documenting) return;
     if (spacing_ < 0) p.fail("spacing", "'spacing' must be positive (or 0 for the default), got " + std::to_string(spacing_));
-    if (p.has("spacing") && p.has("spacing_mm"))
-      p.fail("spacing_mm", "give 'spacing' (window units) or 'spacing_mm' (page mm), not both");
-    if (p.has("spacing_mm") && !(spacingMm_ > 0))
-      p.fail("spacing_mm", "'spacing_mm' must be positive, got " + std::to_string(spacingMm_));
-    spacingMmSite_ = p.site("spacing_mm") + ": 'spacing_mm'";
+    spacingMmSite_ = checkPageLength(p, "spacing", spacingMm_);
     if (rounds_ < 1 || rounds_ > 1000) p.fail("rounds", "'rounds' must be 1..1000");
     if (steps_ < 0 || steps_ > 10000) p.fail("steps", "'steps' must be 0..10000");
     if (finalSteps_ < 0 || finalSteps_ > 10000) p.fail("final_steps", "'final_steps' must be 0..10000");

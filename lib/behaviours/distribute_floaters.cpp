@@ -42,11 +42,7 @@ class DistributeFloaters : public Behaviour {
     s_.sameSideOnly = p.getBool("same_side_only", false, "ignore neighbours whose normal faces away (other side of a thin sheet)");
     if (c.documenting) return;
     if (sigma_ < 0) p.fail("sigma", "'sigma' must be positive (or 0 for the default), got " + std::to_string(sigma_));
-    if (p.has("sigma") && p.has("sigma_mm"))
-      p.fail("sigma_mm", "give 'sigma' (window units) or 'sigma_mm' (page mm), not both");
-    if (p.has("sigma_mm") && !(sigmaMm_ > 0))
-      p.fail("sigma_mm", "'sigma_mm' must be positive, got " + std::to_string(sigmaMm_));
-    sigmaMmSite_ = p.site("sigma_mm") + ": 'sigma_mm'";
+    sigmaMmSite_ = checkPageLength(p, "sigma", sigmaMm_);
     if (steps_ == 0) p.fail("steps", "'steps' must not be 0 (positive = that many, negative = until max_steps)");
     if (maxSteps_ <= 0) p.fail("max_steps", "'max_steps' must be positive");
     if (tolerance_ < 0) p.fail("tolerance", "'tolerance' must not be negative");

@@ -119,11 +119,8 @@ class InitIsoBruteforce : public Behaviour {
                           "with 'step'): the stipple tone then stays when the camera zooms");
     if (c.documenting) return;
     if (!isoParam_.given) p.fail("iso", "missing required key 'iso'");
-    if (p.has("step") && p.has("step_mm"))
-      p.fail("step_mm", "give 'step' (window units) or 'step_mm' (page mm), not both");
+    checkPageLength(p, "step", stepMm_);
     if (!(step_ > 0.0)) p.fail("step", "'step' must be positive, got " + std::to_string(step_));
-    if (p.has("step_mm") && !(stepMm_ > 0.0))
-      p.fail("step_mm", "'step_mm' must be positive, got " + std::to_string(stepMm_));
     stepSite_ = p.site(stepMm_ > 0 ? "step_mm" : "step");
   }
 
