@@ -146,6 +146,54 @@ TEST(Visibility, AgreesWithTheEmbreeTruthOnThePhantom) {
   }
 }
 
+// A skin located at a coarse step has too few flies for its cones to cover
+// it: with cones alone (the thesis's method) the skull shows through the
+// gaps; the near-field check walks each skull fly's line of sight through the
+// skin's trilinear surface, which hides it however few flies the skin has.
+TEST(Visibility, NearFieldHidesWhatTooFewFliesCannotCover) {
+  std::string text = headScene(true, true);
+  text.replace(text.find("step = 0.012"), 12, "step = 0.06");
+  Ran r = runScene(text);
+  ASSERT_LT(r.scene.swarms[0].swarm.size(), r.scene.swarms[1].swarm.size() / 4) << "the skin should be sparse";
+  const View view = sceneViews(r.scene, r.volume).front();
+  for (auto& s : r.scene.swarms) {
+    s.filter.nearField = 0.0;
+    s.filter.slack = 0.0;
+  }
+  const double conesAlone = seenFraction(sceneVisibility(r.scene, r.volume, view, 2).labels[1]);
+  for (auto& s : r.scene.swarms) s.filter.nearField = 64.0;  // reaches from the skull to the skin
+  const ViewVisibility seen = sceneVisibility(r.scene, r.volume, view, 2);
+  const double checked = seenFraction(seen.labels[1]);
+  std::printf("skull seen through a sparse skin: %.3f with cones alone, %.4f with the near-field check (%.3f s)\n",
+              conesAlone, checked, seen.nearSeconds);
+  EXPECT_GT(conesAlone, 0.05) << "the sparse skin's cones should leave gaps";
+  EXPECT_LT(checked, 0.002);
+  // Peeling: what the check hides lies under one surface.
+  for (auto& s : r.scene.swarms) s.filter.layers = 2;
+  const ViewVisibility peeled = sceneVisibility(r.scene, r.volume, view, 2);
+  size_t first = 0, hiddenByCheck = 0;
+  for (size_t k = 0; k < peeled.labels[1].size(); ++k) first += peeled.labels[1][k] == 1;
+  for (size_t k = 0; k < seen.labels[1].size(); ++k)
+    hiddenByCheck += seen.labels[1][k] == kOccludedDeeper && peeled.labels[1][k] == 2;
+  EXPECT_EQ(first, 0u) << "nothing of the skull on the first surface";
+  EXPECT_GT(hiddenByCheck, 0u);
+}
+
+// The check's length: the voxels asked for, and never less than the depth
+// a slack admits a fly behind its occluder's cone.
+TEST(Visibility, NearFieldLengthCoversTheSlack) {
+  FilterSettings f;
+  f.nearField = 10;
+  f.slack = 2;
+  f.length = 4;
+  EXPECT_DOUBLE_EQ(nearFieldLength(f, 0.01, 0.004), 0.06) << "(2 + 4) spacings beat 10 voxels";
+  EXPECT_DOUBLE_EQ(nearFieldLength(f, 0.001, 0.004), 0.04);
+  f.nearField = 0;
+  EXPECT_DOUBLE_EQ(nearFieldLength(f, 0.01, 0.004), 0.0) << "0 turns the check off";
+  f = FilterSettings{};
+  EXPECT_DOUBLE_EQ(nearFieldLength(f, 0.0, 0.004), kDefaultNearFieldVoxels * 0.004);
+}
+
 TEST(Visibility, RendersAreByteIdenticalAcrossRunsAndThreads) {
   const std::string text = headScene(true, true);
   std::vector<std::string> svgs;
@@ -185,6 +233,9 @@ TEST(Visibility, BadSettingsAreClearErrors) {
   text = headScene(true, true);
   text.replace(text.find("filter = true"), 13, "filter = true\n[swarm.visibility]\ntriangles = 2");
   test::expectBadInput([&] { parseSceneText(text, "h.toml", ""); }, {"'triangles' must be 3..64"});
+  text = headScene(true, true);
+  text.replace(text.find("filter = true"), 13, "filter = true\n[swarm.visibility]\nnear_field = -1");
+  test::expectBadInput([&] { parseSceneText(text, "h.toml", ""); }, {"swarm \"skin\" visibility", "'near_field'"});
 }
 
 TEST(Visibility, EyeInsideTheDataIsAClearError) {

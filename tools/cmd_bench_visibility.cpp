@@ -25,7 +25,7 @@ struct VisibilityBenchArgs : BenchOptions {
 struct Row {
   double dx = 0;
   size_t particles = 0, frontFacing = 0;
-  double splat = 0, spacing = 0, mesh = 0, bvh = 0, rays = 0, embree = 0, f1 = 0, peak = 0;
+  double splat = 0, spacing = 0, near = 0, mesh = 0, bvh = 0, rays = 0, embree = 0, f1 = 0, peak = 0;
 };
 
 void runVisibilityBench(const VisibilityBenchArgs& a, const Common& common) {
@@ -51,13 +51,15 @@ void runVisibilityBench(const VisibilityBenchArgs& a, const Common& common) {
     runBehaviour("InitIsoBruteforce", toml::table{{"iso", a.iso}, {"step", dx}}, s, vol, ctx);
     if (a.floaters > 0) runBehaviour("DistributeFloaters", toml::table{{"steps", a.floaters}}, s, vol, ctx);
     r.particles = s.size();
-    std::vector<double> times;
+    std::vector<double> times, nearTimes;
     ViewVisibility seen;
     for (int run = 0; run < a.runs; ++run) {
       seen = computeVisibility({&s}, {filter}, view, buffer, ctx.threads, &vol);
       times.push_back(seen.seconds);
+      nearTimes.push_back(seen.nearSeconds);
     }
     r.splat = median(times);
+    r.near = median(nearTimes);
     std::vector<double> spacingTimes;
     for (int run = 0; run < a.runs; ++run) {
       const auto t0 = Clock::now();
@@ -87,19 +89,20 @@ void runVisibilityBench(const VisibilityBenchArgs& a, const Common& common) {
     j["rows"] = Json::array();
     for (const Row& r : rows)
       j["rows"].push_back({{"dx", r.dx}, {"particles", r.particles}, {"front_facing", r.frontFacing},
-                           {"splat_s", r.splat}, {"spacing_s", r.spacing}, {"embree_s", r.embree}, {"mesh_s", r.mesh},
+                           {"splat_s", r.splat}, {"spacing_s", r.spacing}, {"near_s", r.near}, {"embree_s", r.embree}, {"mesh_s", r.mesh},
                            {"bvh_s", r.bvh}, {"rays_s", r.rays}, {"f1", r.f1}, {"peak_mb", r.peak}});
     std::printf("%s\n", jsonText(j).c_str());
     return;
   }
   std::printf("volume %s, iso %s, one view (azimuth 180, elevation 20) at %dx%d, splat median of %d runs, %d threads\n", file.c_str(),
               a.iso.c_str(), a.resolution, a.resolution, a.runs, ctx.threads);
-  std::printf("%8s %10s %12s %9s %10s %9s %8s %8s %8s %7s %8s\n", "dx", "particles", "front_facing", "splat_s",
-              "spacing_s", "embree_s", "mesh_s", "bvh_s", "rays_s", "f1", "peak_mb");
+  std::printf("%8s %10s %12s %9s %10s %8s %9s %8s %8s %8s %7s %8s\n", "dx", "particles", "front_facing", "splat_s",
+              "spacing_s", "near_s", "embree_s", "mesh_s", "bvh_s", "rays_s", "f1", "peak_mb");
   for (const Row& r : rows)
-    std::printf("%8g %10zu %12zu %9.3f %10.3f %9.3f %8.3f %8.3f %8.3f %7.4f %8.0f\n", r.dx, r.particles, r.frontFacing,
-                r.splat, r.spacing, r.embree, r.mesh, r.bvh, r.rays, r.f1, r.peak);
-  std::printf("(splat_s: the whole visibility stage, spacing estimate included (spacing_s alone); embree_s = mesh + BVH "
+    std::printf("%8g %10zu %12zu %9.3f %10.3f %8.3f %9.3f %8.3f %8.3f %8.3f %7.4f %8.0f\n", r.dx, r.particles,
+                r.frontFacing, r.splat, r.spacing, r.near, r.embree, r.mesh, r.bvh, r.rays, r.f1, r.peak);
+  std::printf("(splat_s: the whole visibility stage, spacing estimate and near-field check included (spacing_s, "
+              "near_s alone); embree_s = mesh + BVH "
               "+ rays (16-voxel trilinear near field, then Embree); f1 against that truth at this fixed buffer; "
               "peak_mb = peak resident memory so far)\n");
 }

@@ -29,7 +29,7 @@ struct CheckArgs {
   double toleranceVoxels = kTruthToleranceVoxels;
   std::string truth = "embree";
   // Sweep: every combination overrides the filtering swarms' settings.
-  std::vector<double> radii, lengths, slacks;
+  std::vector<double> radii, lengths, slacks, nearFields;
   std::vector<int> resolutions;
 };
 
@@ -37,12 +37,12 @@ struct Row {
   std::string swarm, view;
   Agreement a;
   double splatSeconds = 0, truthSeconds = 0;
-  double radius = 0, length = 0, slack = 0;
+  double radius = 0, length = 0, slack = 0, nearField = 0;
   int width = 0, height = 0;
 };
 
 struct Setting {
-  double radius = 0, length = 0, slack = -1;
+  double radius = 0, length = 0, slack = -1, nearField = -1;
   int resolution = 0;
 };
 
@@ -103,15 +103,18 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
   if (!(a.toleranceVoxels >= 0) || !std::isfinite(a.toleranceVoxels)) badInput("--tolerance must be a finite, non-negative number of voxels");
   if (a.truth != "embree" && a.truth != "trilinear")
     badInput("--truth must be \"embree\" or \"trilinear\", got \"" + a.truth + "\"");
-  const bool sweeping = a.radii.size() > 1 || a.lengths.size() > 1 || a.slacks.size() > 1 || a.resolutions.size() > 1;
+  const bool sweeping = a.radii.size() > 1 || a.lengths.size() > 1 || a.slacks.size() > 1 || a.nearFields.size() > 1 ||
+                        a.resolutions.size() > 1;
   if (sweeping && !a.png.empty())
-    badInput("--png draws one setting: give at most one value each to --radius, --length, --slack, --resolution");
+    badInput("--png draws one setting: give at most one value each to --radius, --length, --slack, --near-field, --resolution");
   for (double r : a.radii)
     if (!(r > 0)) badInput("--radius: cone radii must be positive");
   for (double l : a.lengths)
     if (!(l > 0)) badInput("--length: cone lengths must be positive");
   for (double sl : a.slacks)
     if (!(sl >= 0)) badInput("--slack: depth slacks must not be negative");
+  for (double nf : a.nearFields)
+    if (!(nf >= 0) || !std::isfinite(nf)) badInput("--near-field: near-field lengths must be finite, non-negative numbers of voxels");
   for (int res : a.resolutions)
     if (res < 16 || res > 16384) badInput("--resolution: ID-buffer sizes must be 16..16384 pixels");
   Scene scene = parseSceneFile(a.run.scene);
@@ -154,7 +157,9 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
   for (double r : a.radii.empty() ? std::vector<double>{0} : a.radii)
     for (double l : a.lengths.empty() ? std::vector<double>{0} : a.lengths)
       for (double sl : a.slacks.empty() ? std::vector<double>{-1} : a.slacks)
-        for (int res : a.resolutions.empty() ? std::vector<int>{0} : a.resolutions) settings.push_back({r, l, sl, res});
+        for (double nf : a.nearFields.empty() ? std::vector<double>{-1} : a.nearFields)
+          for (int res : a.resolutions.empty() ? std::vector<int>{0} : a.resolutions)
+            settings.push_back({r, l, sl, nf, res});
   std::vector<Row> rows;
   for (const auto& cs : cams) {
     const View view = makeView(viewName(cs), cs, scene.output.page(), volume);
@@ -171,6 +176,7 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
         if (set.radius > 0) f.radius = set.radius;
         if (set.length > 0) f.length = set.length;
         if (set.slack >= 0) f.slack = set.slack;
+        if (set.nearField >= 0) f.nearField = set.nearField;
         filters.push_back(f);
       }
       BufferSettings buffer = scene.visibility;
@@ -187,7 +193,7 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
                                           rays, threads);
         Row r{spec.style.name, view.name, compareVisibility(seen.labels[i], truthVisible[i]), seen.seconds,
               std::chrono::duration<double>(Clock::now() - start).count(), filters[i].radius, filters[i].length,
-              filters[i].slack, seen.width, seen.height};
+              filters[i].slack, filters[i].nearField, seen.width, seen.height};
         rows.push_back(r);
         if (!a.png.empty())
           picture.push_back(agreementMarks(spec.swarm, seen.labels[i], truthVisible[i], view.camera));
@@ -215,23 +221,25 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
                            {"visible_splat", r.a.visibleSplat}, {"visible_truth", r.a.visibleTruth},
                            {"agree_visible", r.a.both}, {"precision", r.a.precision()}, {"recall", r.a.recall()},
                            {"f1", r.a.f1()}, {"radius", r.radius}, {"length", r.length}, {"slack", r.slack},
+                           {"near_field", r.nearField},
                            {"buffer_width", r.width}, {"buffer_height", r.height}, {"splat_s", r.splatSeconds},
                            {"truth_rays_s", r.truthSeconds}});
     std::printf("%s\n", jsonText(j).c_str());
     return;
   }
-  std::printf("%-12s %-16s %12s %13s %13s %9s %7s %7s %6s %6s %6s %9s\n", "swarm", "view", "front_facing",
-              "visible_splat", "visible_truth", "precision", "recall", "f1", "radius", "length", "slack", "buffer");
+  std::printf("%-12s %-16s %12s %13s %13s %9s %7s %7s %6s %6s %6s %5s %9s\n", "swarm", "view", "front_facing",
+              "visible_splat", "visible_truth", "precision", "recall", "f1", "radius", "length", "slack", "near",
+              "buffer");
   for (const Row& r : rows)
-    std::printf("%-12s %-16s %12zu %13zu %13zu %9.4f %7.4f %7.4f %6g %6g %6g %4dx%-4d\n", r.swarm.c_str(),
+    std::printf("%-12s %-16s %12zu %13zu %13zu %9.4f %7.4f %7.4f %6g %6g %6g %5g %4dx%-4d\n", r.swarm.c_str(),
                 r.view.c_str(), r.a.frontFacing, r.a.visibleSplat, r.a.visibleTruth, r.a.precision(), r.a.recall(),
-                r.a.f1(), r.radius, r.length, r.slack, r.width, r.height);
+                r.a.f1(), r.radius, r.length, r.slack, r.nearField, r.width, r.height);
   if (a.truth == "embree")
     std::printf("(truth: the trilinear field for %g voxels, then Embree rays on the meshed iso-surfaces;",
                 kTruthNearFieldVoxels);
   else
     std::printf("(truth: the trilinear field along the whole line of sight;");
-  std::printf(" own material ignored within %g voxels; radius, length and slack in particle spacings)\n",
+  std::printf(" own material ignored within %g voxels; radius, length and slack in particle spacings, near field in voxels)\n",
               a.toleranceVoxels);
 }
 
@@ -254,6 +262,7 @@ void addCheckVisibility(CLI::App& app, Common& common) {
   c->add_option("--radius", a->radii, "sweep: cone radii (particle spacings) replacing the swarms' own");
   c->add_option("--length", a->lengths, "sweep: cone lengths (particle spacings)");
   c->add_option("--slack", a->slacks, "sweep: depth slacks (particle spacings)");
+  c->add_option("--near-field", a->nearFields, "sweep: near-field check lengths (voxels; 0 = cones alone)");
   c->add_option("--resolution", a->resolutions, "sweep: ID-buffer sizes (pixels along the page's longer side)");
   addComputeOptions(c, a->run);
   c->callback([a, &common] { checkVisibility(*a, common); });

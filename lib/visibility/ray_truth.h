@@ -49,6 +49,7 @@
 #include <vector>
 
 #include "render/camera.h"
+#include "visibility/trilinear_ray.h"
 #include "volume/volume.h"
 
 namespace vf {
@@ -142,7 +143,7 @@ class IsoSurfaceTruth {
 // along their normal, inside or outside, the default still agrees with the
 // reference for the points as they were to 0.01 (phantom) to 0.35% (LIDC2).
 // The overlap changes nothing measurable (0 to 1 voxel).
-constexpr double kTruthToleranceVoxels = 0.25;
+constexpr double kTruthToleranceVoxels = kOwnMaterialToleranceVoxels;
 constexpr double kTruthNearFieldVoxels = 16.0;
 constexpr double kTruthOverlapVoxels = 0.5;
 // kTruthToleranceVoxels × Volume::meanVoxelInWindow().

@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/parallel.h"
 #include "neighbours/cell_grid.h"
+#include "visibility/trilinear_ray.h"
 
 namespace vf {
 
@@ -67,6 +68,14 @@ ConeShape coneFor(const FilterSettings& f, double spacing) {
   return c;
 }
 
+double nearFieldLength(const FilterSettings& f, double spacing, double voxel) {
+  const double voxels = f.nearField >= 0 ? f.nearField : kDefaultNearFieldVoxels;
+  if (!(voxels > 0)) return 0.0;
+  const double slack = f.slack >= 0 ? f.slack : kDefaultDepthSlack;
+  const double length = f.length > 0 ? f.length : kDefaultConeLength;
+  return std::max(voxels * voxel, (slack + length) * spacing);
+}
+
 std::array<int, 2> bufferSize(const BufferSettings& b, const View& view, double spacing) {
   // The buffer covers the camera's page: the printable box inside the margins.
   const PageBox page = view.page.printable();
@@ -100,6 +109,40 @@ std::vector<Vec3f> facingNormals(const Swarm& swarm, const Volume& volume, int t
   });
   return out;
 }
+
+namespace {
+
+// Runs the near-field check on every filtering swarm that asks for it;
+// returns its seconds. A swarm's flies are walked through the iso-surfaces
+// of every filtering swarm of its group, its own included, so a surface
+// hides them whether or not its flies could.
+double nearFieldCheck(const std::vector<const Swarm*>& swarms, const std::vector<FilterSettings>& filters,
+                      const std::vector<size_t>& filtering, const Volume& volume, const View& view, int layers,
+                      int threads, ViewVisibility& out) {
+  const auto start = std::chrono::steady_clock::now();
+  const double voxel = volume.meanVoxelInWindow();
+  for (size_t i : filtering) {
+    const double length = nearFieldLength(filters[i], out.spacings[i], voxel);
+    if (!(length > 0)) continue;
+    std::vector<double> iso;
+    for (size_t j : filtering) {
+      const double v = swarms[j]->isoNormalised;
+      if (filters[j].group == filters[i].group && v >= 0 && std::find(iso.begin(), iso.end(), v) == iso.end())
+        iso.push_back(v);
+    }
+    if (iso.empty()) continue;
+    std::vector<uint8_t>& labels = out.labels[i];
+    std::vector<uint8_t> seen(labels.size());
+    for (size_t k = 0; k < labels.size(); ++k) seen[k] = labels[k] == 1;
+    const std::vector<uint8_t> hidden = nearFieldHidden(volume, iso, swarms[i]->position, seen, view.camera, length,
+                                                        kOwnMaterialToleranceVoxels * voxel, threads);
+    for (size_t k = 0; k < labels.size(); ++k)
+      if (hidden[k]) labels[k] = layers >= 2 ? 2 : kOccludedDeeper;
+  }
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
 
 ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const std::vector<FilterSettings>& filters,
                                  const View& view, const BufferSettings& buffer, int threads,
@@ -138,6 +181,7 @@ ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const 
     opt.threads = threads;
     auto labels = splatVisibility(sets, view.camera, opt);
     for (size_t s = 0; s < sets.size(); ++s) out.labels[setOf[s]] = std::move(labels[s]);
+    if (volume) out.nearSeconds = nearFieldCheck(swarms, filters, setOf, *volume, view, layers, threads, out);
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;

@@ -32,15 +32,33 @@ struct FilterSettings {
   double slack = -1.0;  // depth slack in spacings; negative = kDefaultDepthSlack
   int triangles = 8;
   int layers = 1;  // peeling passes; >1 labels the 2nd, 3rd... surfaces
+  // The near-field check, in voxels (negative = kDefaultNearFieldVoxels,
+  // 0 = none: the thesis's pure cone splatting); see nearFieldLength.
+  double nearField = -1.0;
   // Filtering swarms of one group share an ID buffer and hide each other;
   // swarms of different groups do not. "" is the scene's common group.
   std::string group;
 };
 // Defaults chosen by the sweep in docs/visibility.md (best F1 against the
-// Embree ray-cast truth on bonsai and LIDC2).
+// Embree ray-cast truth on bonsai and LIDC2, precision and recall above the
+// issue's 0.97 and 0.95 at every view). Without the near-field check the
+// best cones were radius 1.25, length 4, slack 0.
 constexpr double kDefaultConeRadius = 1.25;
-constexpr double kDefaultConeLength = 4.0;
-constexpr double kDefaultDepthSlack = 0.0;
+constexpr double kDefaultConeLength = 8.0;
+constexpr double kDefaultDepthSlack = 8.0;
+constexpr double kDefaultNearFieldVoxels = 24.0;
+
+// The near-field check: every fly the cones call visible is also walked
+// towards the eye through the trilinear field of the group's iso-values
+// (lib/visibility/trilinear_ray.h, the walk the truth's near field uses),
+// and hidden if a surface lies in the way within this length (window units):
+// `nearField` voxels, and at least (slack + length) spacings, so the
+// occluder that a slack admits a fly behind always lies within it. Cones
+// cannot hide a fly behind a surface that has too few flies of its own to
+// splat (thin sheets with flies on one side, rims, specks the Δx lattice
+// never sampled); those lie close to it, where this walk is cheap, and the
+// cones settle everything farther away.
+double nearFieldLength(const FilterSettings& f, double spacing, double voxel);
 
 // Per scene, from [visibility]: the ID buffer all filtering swarms share.
 // The automatic size is oversample × the PNG's pixels, raised where needed
@@ -67,7 +85,8 @@ struct ViewVisibility {
   std::vector<ConeShape> cones;  // zero radius for swarms that do not filter
   std::vector<double> spacings;  // particleSpacing of each filtering swarm, else 0
   int width = 0, height = 0;     // ID buffer pixels
-  double seconds = 0.0;
+  double seconds = 0.0;          // the whole stage
+  double nearSeconds = 0.0;      // of it, the near-field check
 };
 
 // The ID-buffer size (width, height in pixels) for a view whose densest
@@ -75,8 +94,11 @@ struct ViewVisibility {
 std::array<int, 2> bufferSize(const BufferSettings& b, const View& view, double spacing);
 
 // Given the volume, the back-face test and the cones' orientation use each
-// fly's facing normal (facingNormals) instead of its stored shading normal;
-// without it (synthetic tests), the stored normals.
+// fly's facing normal (facingNormals) instead of its stored shading normal,
+// and the near-field check runs (on swarms that have an iso-value); without
+// it (synthetic tests), the stored normals and cones alone. A fly the check
+// hides is labelled as under one surface (2) when peeling, else
+// kOccludedDeeper.
 ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const std::vector<FilterSettings>& filters,
                                  const View& view, const BufferSettings& buffer, int threads,
                                  const Volume* volume = nullptr);
