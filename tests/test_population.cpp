@@ -14,8 +14,10 @@
 #include "neighbours/cell_grid.h"
 #include "core/random.h"
 #include "population/population.h"
+#include "population/thin_pairs.h"
 #include "stats/quality.h"
 #include "test_support.h"
+#include "volume/loaders/loaders.h"
 #include "volume/phantom.h"
 
 using namespace vf;
@@ -97,7 +99,7 @@ TEST(Population, EvensTheSphereAndLeavesNoHoleWiderThanTwiceTheSpacing) {
   Swarm s = controlled(vol, "127.5", 0.01, "");
   const SwarmQuality q = measureSwarm(s, vol, s.isoNormalised, 2);
   const double h = kSpacingPerDx * 0.01;
-  // Issue target 0.03; measured 0.039 (docs/redistribution.md): the test
+  // Issue target 0.03; measured 0.039 (docs/redistribution.md; puller 0.031-0.034): the test
   // guards what is reached, the brute-force start is 0.68 and the annealed
   // floaters alone 0.080.
   EXPECT_LT(q.nnCv, 0.05);
@@ -178,10 +180,63 @@ TEST(Population, ASpeckSmallerThanTheSpacingKeepsOneFlyOrNone) {
   apply("InitIsoBruteforce", toml::table{{"iso", 127.5}, {"step", 0.1}}, vol, start);
   ASSERT_GT(start.size(), 1u) << "the lattice should cross the speck several times";
   Swarm one = start, none = start;
-  apply("ControlPopulation", toml::table{{"backend", "reference"}}, vol, one);
-  apply("ControlPopulation", toml::table{{"backend", "reference"}, {"tiny_components", "remove"}}, vol, none);
+  apply("ControlPopulation", toml::table{{"backend", "reference"}, {"tiny_components", "keep_one"}}, vol, one);
+  apply("ControlPopulation", toml::table{{"backend", "reference"}}, vol, none);  // the default removes them
   EXPECT_EQ(one.size(), 1u);
   EXPECT_EQ(none.size(), 0u);
+}
+
+// The issue's targets on the two shared scans with thin sheets, with the
+// default script (docs/redistribution.md has the table).
+TEST(Population, EvensTheScansToTheIssuesTargets) {
+  struct Scan {
+    const char* name;
+    const char* iso;
+    double dx, target;
+  };
+  for (const Scan& c : {Scan{"bonsai.vti", "50", 0.006, 0.06}, Scan{"LIDC2.mha", "180", 0.004, 0.08}}) {
+    VF_REQUIRE_SHARED(path, c.name);
+    const Volume vol(loadVoxelData(path));
+    Swarm s = controlled(vol, c.iso, c.dx, "");
+    const SwarmQuality q = measureSwarm(s, vol, s.isoNormalised, 2);
+    std::printf("%s: %zu flies, nn_cv %.4f, clumps %.4f, holes %.4f\n", c.name, s.size(), q.nnCv, q.nnClumps, q.nnHoles);
+    EXPECT_LE(q.nnCv, c.target) << c.name;
+    EXPECT_EQ(q.nnClumps, 0.0) << c.name;
+    EXPECT_LT(q.nnHoles, 0.002) << c.name;
+  }
+}
+
+// No pair closer than the distance is left, one fly of each goes (the more
+// crowded), and the result does not depend on the thread count.
+TEST(Population, ThinningLeavesNoPairCloserThanTheDistance) {
+  const double h = 0.01;
+  Swarm s;
+  // A row of flies h apart with a close partner (0.3h) beside every third,
+  // and one triple 0.2h apart.
+  for (int k = 0; k < 30; ++k) {
+    s.add(Vec3f(0.1f + float(k * h), 0.5f, 0.5f), Vec3f(0, 0, 1), 0.0f);
+    if (k % 3 == 0) s.add(Vec3f(0.1f + float(k * h), 0.5f + float(0.3 * h), 0.5f), Vec3f(0, 0, 1), 0.0f);
+  }
+  for (int k = 0; k < 3; ++k) s.add(Vec3f(0.7f + float(0.2 * h * k), 0.7f, 0.5f), Vec3f(0, 0, 1), 0.0f);
+  Swarm a = s, b = s;
+  EXPECT_EQ(thinClosePairs(a, 0.85, h, 1), 10u + 2u);
+  EXPECT_EQ(thinClosePairs(b, 0.85, h, 2), 12u);
+  EXPECT_EQ(a.position, b.position);
+  ASSERT_EQ(a.size(), 30u + 1u);
+  for (size_t i = 0; i < a.size(); ++i)
+    for (size_t j = i + 1; j < a.size(); ++j) EXPECT_GE((a.position[i] - a.position[j]).length(), 0.85 * h - 1e-7);
+  // Of each close pair the more crowded fly goes: the one on the row, whose
+  // row neighbours lie within h too, not its partner, who has only it.
+  size_t onRow = 0;
+  for (const Vec3f& p : a.position) onRow += std::abs(p.y() - 0.5f) < 1e-6f;
+  EXPECT_EQ(onRow, 20u);
+  // Per-fly spacings: a fly whose h_i is half as large keeps a partner at 0.6h.
+  Swarm c;
+  c.add(Vec3f(0.5f), Vec3f(0, 0, 1), 0.0f);
+  c.add(Vec3f(0.5f + float(0.6 * h), 0.5f, 0.5f), Vec3f(0, 0, 1), 0.0f);
+  const std::vector<float> half{float(0.5 * h), float(0.5 * h)};
+  EXPECT_EQ(thinClosePairs(c, 0.85, h, 2, &half), 0u);
+  EXPECT_EQ(thinClosePairs(c, 0.85, h, 2), 1u);
 }
 
 TEST(Population, BadParametersAreClearErrors) {
@@ -197,6 +252,8 @@ TEST(Population, BadParametersAreClearErrors) {
   test::expectBadInput([&] { build("ControlPopulation", toml::table{{"tiny_components", "some"}}); }, {"tiny_components", "some"});
   test::expectBadInput([&] { build("ControlPopulation", toml::table{{"jitter", 5}}); }, {"'jitter' must be 0..2"});
   test::expectBadInput([&] { build("ControlPopulation", toml::table{{"rouns", 3}}); }, {"rouns"});
+  test::expectBadInput([&] { build("ControlPopulation", toml::table{{"min_distance", 1.2}}); }, {"'min_distance' must be in (0, 1]"});
+  test::expectBadInput([&] { build("ControlPopulation", toml::table{{"finish", -1}}); }, {"finish"});
   test::expectBadInput([&] { build("DistributeFloaters", toml::table{{"schedule", "cosine"}}); }, {"'schedule' must be", "cosine"});
   test::expectBadInput([&] { build("DistributeFloaters", toml::table{{"shrink", 0}}); }, {"'shrink' must be in (0, 1]"});
   Swarm s;

@@ -8,6 +8,8 @@
 // the same number of flies on average, now independent of how the surface
 // lies against the lattice. spacing_mm gives h on the page instead (mm at
 // the scene's view), so the stipple tone stays when the camera zooms.
+// After the last steps, `finish` passes of thinning and control with no
+// step after them (docs/redistribution.md).
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -19,6 +21,7 @@
 #include "core/random.h"
 #include "curvature/curvature.h"
 #include "population/population.h"
+#include "population/thin_pairs.h"
 #include "redistribution/floaters.h"
 #include "redistribution/random_walk.h"
 #include "volume/volume.h"
@@ -31,16 +34,18 @@ const double kSpacingPerDx = std::sqrt(4.0 / (3.0 * std::sqrt(3.0)));
 class ControlPopulation : public Behaviour {
  public:
   ControlPopulation(Params& p, const BuildContext& c) {
-    common_.read(p, c);
+    common_.read(p, c, 6);
     spacing_ = p.getDouble("spacing", 0.0, "target spacing h (window units); 0 = 0.877·Δx of the locating step (as many flies as the lattice puts on a surface on average)");
     spacingMm_ = p.getDouble("spacing_mm", 0.0, "h on the page instead, in mm at the scene's view and page (0 = off; not with 'spacing'): the stipple tone then stays when the camera zooms");
     rounds_ = p.getInt("rounds", 10, 1, 1000, "most rounds of control, each followed by 'steps' redistribution steps");
     steps_ = p.getInt("steps", 8, 0, 10000, "DistributeFloaters steps after every round");
     finalSteps_ = p.getInt("final_steps", 20, 0, 10000, "redistribution steps once the population has settled");
+    finish_ = p.getInt("finish", 8, 0, 100, "after the last steps, passes of: thin the pairs closer than min_distance·h, then one round of control with no step after it; then a last thinning (0 = off)");
+    minDistance_ = p.getDouble("min_distance", 0.85, "finish: no two flies stay closer than this × h");
     settle_ = p.getDouble("settle", 0.0, "stop early when a round removes and adds at most this fraction of the flies (0 = run every round: later rounds still even the packing out)");
     s_.addBelow = p.getDouble("add", 0.9, "split flies whose density is below this fraction of a hexagonal packing's");
     s_.removeAbove = p.getDouble("remove", 1.1, "remove flies whose density is above this multiple of a hexagonal packing's");
-    tiny_ = p.getString("tiny_components", "keep_one", "components smaller than h: keep_one fly or remove them");
+    tiny_ = p.getString("tiny_components", "remove", "components smaller than h (specks of noise, below the stipple's resolution): remove them, or keep_one fly");
     sigmaPerSpacing_ = p.getDouble("sigma", 2.0, "redistribution radius σ as a multiple of h");
     jitter_ = p.getDouble("jitter", 0.6, "first, three random tangent moves of up to this × h that erase the locating lattice (0 = off)");
     curvatureDensity_ = p.getDouble("curvature_density", 0.0, 0.0, 100.0, "α: denser where the surface curves (Meyer et al. 2005): h_i = h / (1 + α·h·|κ|max), at least h/4; 0 = off. Above 0 the survey runs on the host; the floater steps keep σ = sigma·h");
@@ -52,6 +57,8 @@ class ControlPopulation : public Behaviour {
     if (steps_ < 0 || steps_ > 10000) p.fail("steps", "'steps' must be 0..10000");
     if (finalSteps_ < 0 || finalSteps_ > 10000) p.fail("final_steps", "'final_steps' must be 0..10000");
     if (!(settle_ >= 0 && settle_ < 1)) p.fail("settle", "'settle' must be in [0, 1)");
+    if (finish_ < 0 || finish_ > 100) p.fail("finish", "'finish' must be 0..100");
+    if (!(minDistance_ > 0 && minDistance_ <= 1)) p.fail("min_distance", "'min_distance' must be in (0, 1] (times the spacing)");
     if (!(s_.addBelow > 0 && s_.addBelow < 1)) p.fail("add", "'add' must be in (0, 1)");
     if (!(s_.removeAbove > 1)) p.fail("remove", "'remove' must be above 1");
     if (tiny_ != "keep_one" && tiny_ != "remove")
@@ -104,6 +111,7 @@ class ControlPopulation : public Behaviour {
       const double changed = double(r.removed + r.tinyRemoved + r.added);
       settled_ = (settle_ > 0 && changed <= settle_ * double(before)) || round_ >= rounds_;
       redistribute(swarm, ctx, settled_ ? steps_ + finalSteps_ : steps_);
+      if (settled_) finish(swarm, ctx);
     }
     finished_ = settled_;
   }
@@ -117,7 +125,8 @@ class ControlPopulation : public Behaviour {
     if (curvatureDensity_ > 0 && !flyH_.empty())
       o << "h_i " << *std::min_element(flyH_.begin(), flyH_.end()) << ".." << *std::max_element(flyH_.begin(), flyH_.end()) << ", ";
     o
-      << removed_ << " removed (" << tinyRemoved_ << " on components smaller than h), " << added_ << " added, " << particles_.front() << " -> " << particles_.back()
+      << removed_ << " removed (" << tinyRemoved_ << " on components smaller than h), " << added_ << " added, "
+      << thinned_ << " thinned, " << particles_.front() << " -> " << particles_.back()
       << " flies";
     return o.str();
   }
@@ -165,6 +174,37 @@ class ControlPopulation : public Behaviour {
     });
   }
 
+  // The floater steps leave close pairs and lone flies where the surface is
+  // narrower than a few h (twigs, rims, the two sides of thin sheets), and
+  // the next round's control cannot clean them up for good when steps follow
+  // it: they remake them. So the population is finished with no step after:
+  // thinning removes the pairs, a round of control then fills the holes that
+  // leaves (its new flies land at least 0.75h from every fly) and removes
+  // crowds, and a last thinning takes the new flies that came too close.
+  void finish(Swarm& swarm, RunContext& ctx) {
+    if (finish_ == 0) return;
+    // No step follows to spread a new fly from its parent, so its tries lie
+    // a whole spacing out, clear of the thinning distance once projected.
+    PopulationSettings s = s_;
+    s.splitReach = std::max(1.0, minDistance_ + 0.15);
+    for (int64_t k = 0; k < finish_; ++k) {
+      thin(swarm, ctx);
+      if (field_) flySpacings(swarm, ctx.threads);
+      const PopulationRoundResult r =
+          populationRound(s, ctx.volume, swarm, uint64_t(round_ + k), device_, ctx.threads, field_ ? &flyH_ : nullptr);
+      removed_ += r.removed + r.tinyRemoved;
+      tinyRemoved_ += r.tinyRemoved;
+      added_ += r.added;
+    }
+    thin(swarm, ctx);
+    particles_.push_back(double(swarm.size()));
+  }
+
+  void thin(Swarm& swarm, RunContext& ctx) {
+    if (field_) flySpacings(swarm, ctx.threads);
+    thinned_ += thinClosePairs(swarm, minDistance_, s_.spacing, ctx.threads, field_ ? &flyH_ : nullptr);
+  }
+
   void redistribute(Swarm& swarm, RunContext& ctx, int64_t steps) {
     for (int64_t k = 0; k < steps; ++k) energies_.push_back(floaters_.step(swarm, ctx.volume, device_, ctx.threads).energy);
   }
@@ -177,8 +217,9 @@ class ControlPopulation : public Behaviour {
   std::unique_ptr<CurvatureField> field_;
   std::vector<float> flyH_;
   double spacing_ = 0, spacingMm_ = 0, settle_ = 0.0, sigmaPerSpacing_ = 2.0, jitter_ = 0.6;
-  int64_t rounds_ = 10, steps_ = 8, finalSteps_ = 20, round_ = 0;
-  size_t removed_ = 0, added_ = 0, tinyRemoved_ = 0;
+  int64_t rounds_ = 10, steps_ = 8, finalSteps_ = 20, round_ = 0, finish_ = 8;
+  double minDistance_ = 0.85;
+  size_t removed_ = 0, added_ = 0, tinyRemoved_ = 0, thinned_ = 0;
   bool settled_ = false, finished_ = false;
   ComputeDevice* device_ = nullptr;
   std::vector<double> energies_, particles_;

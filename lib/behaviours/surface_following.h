@@ -20,10 +20,12 @@ struct SurfaceFollowing {
   int reprojections = 1;
   Backend backend = Backend::Auto;
 
-  void read(Params& p, const BuildContext& c) {
+  // defaultReprojections: ControlPopulation, whose flies must stay on the
+  // surface when no step follows its last round, iterates more.
+  void read(Params& p, const BuildContext& c, int defaultReprojections = 1) {
     isoParam = IsoParam::read(p, "iso", "iso-value (default: the one that located the swarm)");
     damping = p.getDouble("damping", 0.5, "reprojection scale (eq. 4.6); 1 = full Newton step, which oscillates");
-    reprojections = int(p.getInt("reprojections", 1, "reprojection iterations per step"));
+    reprojections = int(p.getInt("reprojections", defaultReprojections, "reprojection iterations per step"));
     backendName = p.getString("backend", "", "auto, opencl or reference (default: the command's --backend)");
     if (c.documenting) return;
     if (!(damping > 0 && damping <= 1)) p.fail("damping", "'damping' must be in (0, 1]");

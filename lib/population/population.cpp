@@ -138,7 +138,7 @@ PopulationRoundResult populationRound(const PopulationSettings& s, const Volume&
       double bestClear = -1.0;
       for (int k = 0; k < kSplitTries; ++k) {
         const double a = 2.0 * M_PI * k / kSplitTries;
-        Vec3d q = clampToWindow(p + (t1 * std::cos(a) + t2 * std::sin(a)) * (0.85 * h), vol.windowExtent());
+        Vec3d q = clampToWindow(p + (t1 * std::cos(a) + t2 * std::sin(a)) * (s.splitReach * h), vol.windowExtent());
         const Vec3d g = reproject(vol, q, s.iso, 1.0, 6, 0.5 * h);
         const double gl = vol.gradient(q).length();
         const double err = gl > 0 ? std::abs(double(vol.value(q)) - s.iso) / gl / voxel : 1e30;

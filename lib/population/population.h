@@ -52,6 +52,7 @@ struct PopulationSettings {
   double addBelow = 0.9;  // split where ρ < addBelow·ρ_hex
   double removeAbove = 1.1;  // remove where ρ > removeAbove·ρ_hex
   bool keepTiny = true;   // flies of components smaller than h: keep one (true) or none
+  double splitReach = 0.85;  // a split fly's tries lie this × h from it
   uint64_t seed = 1, stream = 0;
 };
 
