@@ -44,6 +44,15 @@ step = 0.005
 type = "DistributeFloaters"
 steps = 25
 
+# Even spacing: no rings left from the locating lattice in the mid-tones
+# (docs/redistribution.md). Fewer rounds than the defaults: the phantom's
+# smooth skull settles in three, and the demo stays quick.
+[[swarm.script]]
+type = "ControlPopulation"
+rounds = 3
+final_steps = 10
+finish = 2
+
 [swarm.visualiser]
 type = "StippleScaled"        # dot size by tone, S = S_max f(L)
 max_size = "1 spacing"
