@@ -242,7 +242,6 @@ std::vector<uint8_t> IsoSurfaceTruth::visible(const std::vector<Vec3f>& position
   const double inf = std::numeric_limits<double>::infinity();
   const TrilinearField field(*volume_, iso_);
   const bool hybrid = rays.nearField > 0.0 && field.walkable();
-  const double voxel = volume_->meanVoxelInWindow();
   RTCScene scene = rt_->scene;
   parallelFor(n, resolveThreads(threads), [&](size_t b, size_t e) {
     // Denormals slow traversal down badly (Embree's performance notes); the
@@ -260,11 +259,9 @@ std::vector<uint8_t> IsoSurfaceTruth::visible(const std::vector<Vec3f>& position
       double meshStart = rays.tolerance;
       if (hybrid) {
         Vec3d s;
-        const int own = surfacePoint(*volume_, field, iso_, p, voxel, s);
+        const bool hidden = nearFieldWalk(*volume_, field, iso_, p, cam, rays.nearField, rays.tolerance, scratch.data(), s);
         p = s;
-        const Vec3d dir = cam.toEye(p);
-        const double far = perspective ? (cam.eye() - p).length() : inf;
-        if (field.hidden(p, dir, std::min(rays.nearField, far), own, rays.tolerance, scratch.data())) continue;
+        if (hidden) continue;
         meshStart = std::max(rays.nearField - rays.overlap, rays.tolerance);
       }
       const Vec3d dir = cam.toEye(p);

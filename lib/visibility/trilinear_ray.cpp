@@ -32,24 +32,25 @@ int surfacePoint(const Volume& vol, const TrilinearField& f, const std::vector<d
   return found ? int(own) : -1;
 }
 
+bool nearFieldWalk(const Volume& vol, const TrilinearField& f, const std::vector<double>& iso, const Vec3d& p,
+                   const Camera& cam, double length, double tolerance, uint8_t* scratch, Vec3d& s) {
+  const int own = surfacePoint(vol, f, iso, p, vol.meanVoxelInWindow(), s);
+  const Vec3d dir = cam.toEye(s);
+  const double far = cam.perspective() ? (cam.eye() - s).length() : length;
+  return f.hidden(s, dir, std::min(length, far), own, tolerance, scratch);
+}
+
 std::vector<uint8_t> nearFieldHidden(const Volume& vol, const std::vector<double>& iso,
                                      const std::vector<Vec3f>& position, const std::vector<uint8_t>& candidate,
                                      const Camera& cam, double length, double tolerance, int threads) {
   std::vector<uint8_t> out(position.size(), 0);
   const TrilinearField field(vol, iso);
   if (!field.walkable() || !(length > 0.0) || iso.empty()) return out;
-  const double voxel = vol.meanVoxelInWindow();
-  const bool perspective = cam.perspective();
   parallelFor(position.size(), resolveThreads(threads), [&](size_t b, size_t e) {
     std::vector<uint8_t> scratch(iso.size() + 1);
-    for (size_t i = b; i < e; ++i) {
-      if (!candidate[i]) continue;
-      Vec3d s;
-      const int own = surfacePoint(vol, field, iso, Vec3d(position[i]), voxel, s);
-      const Vec3d dir = cam.toEye(s);
-      const double far = perspective ? (cam.eye() - s).length() : length;
-      out[i] = field.hidden(s, dir, std::min(length, far), own, tolerance, scratch.data());
-    }
+    Vec3d s;
+    for (size_t i = b; i < e; ++i)
+      if (candidate[i]) out[i] = nearFieldWalk(vol, field, iso, Vec3d(position[i]), cam, length, tolerance, scratch.data(), s);
   });
   return out;
 }

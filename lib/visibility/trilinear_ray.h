@@ -281,6 +281,14 @@ constexpr double kSurfaceReachVoxels = 0.5;
 int surfacePoint(const Volume& vol, const TrilinearField& f, const std::vector<double>& iso, const Vec3d& p,
                  double voxel, Vec3d& s);
 
+// The near field of one fly at p: its surface point s (surfacePoint), and
+// whether the line of sight from s towards the eye meets one of the
+// iso-surfaces within `length` (window units; it also ends at a perspective
+// eye), own material within `tolerance` of s forgiven. `scratch` holds one
+// byte per iso-value.
+bool nearFieldWalk(const Volume& vol, const TrilinearField& f, const std::vector<double>& iso, const Vec3d& p,
+                   const Camera& cam, double length, double tolerance, uint8_t* scratch, Vec3d& s);
+
 // Own material this close to a surface point along its ray does not hide it
 // (voxels): the trilinear surface is only C0, and a ray leaving it at a
 // grazing angle can run just under it for a fraction of a voxel. Measured
