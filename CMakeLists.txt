@@ -84,7 +84,7 @@ add_executable(volumeflies ${VF_TOOL_SOURCES})
 target_link_libraries(volumeflies PRIVATE vfcore)
 set_target_properties(volumeflies PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 # Converts volumes and particles for scripts/compare-puller.sh (Teem's puller).
-add_executable(puller_bridge ${CMAKE_SOURCE_DIR}/scripts/puller_bridge.cpp)
+add_executable(puller_bridge ${CMAKE_SOURCE_DIR}/tools/puller_bridge/puller_bridge.cpp)
 target_link_libraries(puller_bridge PRIVATE vfcore)
 set_target_properties(puller_bridge PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
@@ -104,3 +104,6 @@ add_dependencies(vf_tests volumeflies)
 include(GoogleTest)
 gtest_discover_tests(vf_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache")
+# The layout's rules (README, Layout): includes follow the stages, no hidden
+# mutable statics, no file over 600 lines.
+add_test(NAME Layout.FollowsTheHouseRules COMMAND python3 ${CMAKE_SOURCE_DIR}/scripts/check-layout.py)

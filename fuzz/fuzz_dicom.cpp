@@ -8,6 +8,6 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = vf::fuzz::inputFile("in.dcm", data, size);
-  vf::fuzz::expectLoadOrBadInput([&] { vf::fuzz::finish(vf::loadDicom(path, ""), path); });
+  vf::fuzz::expectLoadOrBadInput([&] { vf::fuzz::finish(vf::loadDicom(path, {}), path); });
   return 0;
 }

@@ -4,6 +4,6 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = vf::fuzz::inputFile("in.nhdr", data, size);
-  vf::fuzz::expectLoadOrBadInput([&] { vf::fuzz::finish(vf::loadNrrd(path), path); });
+  vf::fuzz::expectLoadOrBadInput([&] { vf::fuzz::finish(vf::loadNrrd(path, {}), path); });
   return 0;
 }

@@ -6,6 +6,6 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = vf::fuzz::inputFile("in.vdb", data, size);
-  vf::fuzz::expectLoadOrBadInput([&] { vf::fuzz::finish(vf::loadVdb(path, ""), path); });
+  vf::fuzz::expectLoadOrBadInput([&] { vf::fuzz::finish(vf::loadVdb(path, {}), path); });
   return 0;
 }

@@ -4,6 +4,6 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = vf::fuzz::inputFile("in.vti", data, size);
-  vf::fuzz::expectLoadOrBadInput([&] { vf::fuzz::finish(vf::loadVti(path), path); });
+  vf::fuzz::expectLoadOrBadInput([&] { vf::fuzz::finish(vf::loadVti(path, {}), path); });
   return 0;
 }

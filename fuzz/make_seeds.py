@@ -5,7 +5,7 @@ loaders read, one folder per fuzz target (usage: make_seeds.py OUTDIR).
 Detached headers (.nhdr, .mhd, .desc) name the data files that
 fuzz/fuzz_support.h writes beside each input: data.raw (4x4x4 uint8),
 data16.raw (4x4x4 int16), data.raw.gz, data.zlib and slice0..3.raw /
-slice000..003.raw (4x4 uint8 each). scripts/make-bad-corpus.py builds its
+slice000..003.raw (4x4 uint8 each). tests/make_bad_corpus.py builds its
 malformed cases from the same generators, so both stay in step with what
 the loaders accept.
 """

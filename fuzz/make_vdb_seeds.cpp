@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <string>
 
-#include "volume/vdb_writer.h"
+#include "output/vdb_writer.h"
 #include "volume/voxel_data.h"
 
 int main(int argc, char** argv) {

@@ -14,13 +14,17 @@ namespace vf::test {
 
 // Returns the finished behaviour, for its series() and report(). `file` and
 // `site` are what its error messages name (default "test" and the type).
+// It runs in `session` when given (to share its caches with other runs),
+// else in a session of its own.
 inline std::unique_ptr<Behaviour> runBehaviour(const std::string& type, toml::table t, const Volume& vol, Swarm& s,
                                                int threads = 2, const std::string& file = "test",
-                                               const std::string& site = "") {
+                                               const std::string& site = "", Session* session = nullptr) {
   Params p(&t, file, site.empty() ? type : site);
   auto b = makeBehaviour(type, p);
-  b->prepare(vol);
-  RunContext ctx{vol};
+  Session own;
+  Session& in = session ? *session : own;
+  b->prepare(vol, in.limits());
+  RunContext ctx{in, vol};
   ctx.threads = threads;
   b->init(s, ctx);
   while (!b->done()) b->step(s, ctx);

@@ -1,5 +1,5 @@
 // The malformed-input corpus (issue 10, section 7; docs/robustness.md):
-// scripts/make-bad-corpus.py writes the cases into the test's scratch folder
+// tests/make_bad_corpus.py writes the cases into the test's scratch folder
 // and every one goes through the CLI as a user would give it: `info FILE`
 // for volumes, `render SCENE` for scenes. Each must exit 2 with one line on
 // stderr naming the file at fault, write no output, and finish promptly.
@@ -44,7 +44,7 @@ std::set<std::string> listing(const std::string& dir) {
 
 TEST(BadCorpus, EveryCaseExitsTwoWithOneLineNamingTheFileAndNoOutput) {
   const std::string dir = vf::test::scratchDir() + "/corpus";
-  const std::string make = "python3 " + std::string(VF_SOURCE_DIR) + "/scripts/make-bad-corpus.py " +
+  const std::string make = "python3 " + std::string(VF_SOURCE_DIR) + "/tests/make_bad_corpus.py " +
                            dir + " " + VF_BINARY + " >/dev/null";
   ASSERT_EQ(std::system(make.c_str()), 0) << make;
   const std::vector<Case> cases = readCases(dir + "/cases.tsv");

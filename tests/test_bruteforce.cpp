@@ -15,9 +15,10 @@ Swarm locate(const Volume& vol, const std::string& iso, double step, int threads
   toml::table t{{"iso", iso}, {"step", step}};
   Params p(&t, "test", "bruteforce");
   auto b = makeBehaviour("InitIsoBruteforce", p);
-  b->prepare(vol);
+  Session session;
+  b->prepare(vol, session.limits());
   Swarm s;
-  RunContext ctx{vol};
+  RunContext ctx{session, vol};
   ctx.threads = threads;
   ctx.seed = seed;
   b->init(s, ctx);
@@ -65,7 +66,7 @@ TEST(InitIsoBruteforce, RejectsBadParameters) {
   Volume vol(makePhantom(PhantomShape::Sphere, 16));
   auto build = [&](toml::table t) {
     Params p(&t, "scene.toml", "swarm \"s\" script step 1");
-    makeBehaviour("InitIsoBruteforce", p)->prepare(vol);
+    makeBehaviour("InitIsoBruteforce", p)->prepare(vol, ResourceLimits{});
   };
   test::expectBadInput([&] { build(toml::table{{"step", 0.01}}); }, {"scene.toml", "missing required key 'iso'"});
   test::expectBadInput([&] { build(toml::table{{"iso", 100}, {"step", -0.01}}); }, {"'step' must be positive"});

@@ -4,7 +4,7 @@
 #include <set>
 
 #include "core/random.h"
-#include "neighbours/cell_grid.h"
+#include "particles/cell_grid.h"
 #include "test_support.h"
 
 using namespace vf;

@@ -73,12 +73,12 @@ TEST(ChildReader, ACrashInTheChildIsABadFileNotTheEndOfTheRun) {
 // handler is the default) and the parent, whose flag is set, reports the
 // interrupt instead of a corrupt file.
 TEST(ChildReader, InterruptedChildIsAnInterruptNotABadFile) {
-  vf::setInterrupted(true);
+  vf::setSignalled(true);
   const Error e = errorOf([]() -> std::string {
     std::raise(SIGINT);
     return "never";
   });
-  vf::setInterrupted(false);
+  vf::setSignalled(false);
   EXPECT_EQ(e.kind(), ErrorKind::Interrupted) << e.what();
   EXPECT_NE(std::string(e.what()).find("in.dat"), std::string::npos);
 }

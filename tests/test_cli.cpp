@@ -27,6 +27,23 @@ size_t countOf(const std::string& text, const std::string& needle) {
   return n;
 }
 
+// `bench ARGS` as JSON, one run at iso 127.5, on a small sphere scan
+// written to dir/s.vdb: it exits 0 and each key stands once a row (rows 0:
+// at least once).
+::testing::AssertionResult benchReports(const std::string& dir, const std::string& args,
+                                        std::initializer_list<const char*> keys, size_t rows, Result* out = nullptr) {
+  const Result p = run("phantom -q --shape sphere --size 40 -o " + dir + "/s.vdb");
+  if (p.code != 0) return ::testing::AssertionFailure() << "phantom exited " << p.code << ": " << p.err;
+  const Result b = run("bench " + args + " -q --json --runs 1 --iso 127.5 --volume " + dir + "/s.vdb");
+  if (b.code != 0) return ::testing::AssertionFailure() << "bench exited " << b.code << ": " << b.err;
+  for (const char* key : keys)
+    if (rows ? countOf(b.out, key) != rows : countOf(b.out, key) == 0)
+      return ::testing::AssertionFailure() << key << " " << countOf(b.out, key) << " times, not " << rows << ", in "
+                                           << b.out;
+  if (out) *out = b;
+  return ::testing::AssertionSuccess();
+}
+
 std::vector<std::string> filesIn(const std::string& dir) {
   std::vector<std::string> names;
   if (fs::exists(dir))
@@ -44,15 +61,15 @@ TEST(Cli, DemoRendersTheHeadWithOneSvgCirclePerDot) {
 
   // The expected dots: the same scene through the library.
   Scene s = parseSceneText(defaultSceneText(), "<default scene>", "");
-  Progress quiet(true);
-  Volume vol = loadSceneVolume(s, quiet);
-  runScripts(s, vol, RunOptions{}, quiet);
-  Drawing d = renderView(s, vol, sceneViews(s, vol).front(), 2);
+  Session session;
+  Volume vol = loadSceneVolume(session, s);
+  runScripts(session, s, vol, RunOptions{});
+  Drawing d = renderView(session, s, vol, sceneViews(s, vol).front(), 2);
   ASSERT_GT(d.dotCount(), 5000u);
   std::string svg = readFileText(dir + "/head.svg");
   EXPECT_EQ(countOf(svg, "<circle "), d.dotCount());
   EXPECT_EQ(countOf(svg, "<path "), 0u) << "dots are circles, not paths";
-  EXPECT_EQ(readFileBytes(dir + "/head.png").size() > 1000, true);
+  EXPECT_EQ(readFileBytes(dir + "/head.png", ResourceLimits{}).size() > 1000, true);
 }
 
 TEST(Cli, SameSceneAndSeedGiveIdenticalBytes) {
@@ -60,7 +77,7 @@ TEST(Cli, SameSceneAndSeedGiveIdenticalBytes) {
   ASSERT_EQ(run("demo -q --threads 1 --out " + a).code, 0);
   ASSERT_EQ(run("demo -q --threads 2 --out " + b).code, 0);
   for (const char* f : {"head.svg", "head.pdf", "head.png"})
-    EXPECT_EQ(readFileBytes(a + "/" + f), readFileBytes(b + "/" + f)) << f;
+    EXPECT_EQ(readFileBytes(a + "/" + f, ResourceLimits{}), readFileBytes(b + "/" + f, ResourceLimits{})) << f;
 }
 
 TEST(Cli, BadSceneExitsTwoWithOneLineAndWritesNothing) {
@@ -149,12 +166,10 @@ TEST(Cli, StatsAndBenchReportTheirFields) {
   EXPECT_NE(st.out.find("1:InitIsoBruteforce"), std::string::npos);
   EXPECT_NE(st.out.find("2:DistributeFloaters"), std::string::npos);
 
-  ASSERT_EQ(run("phantom -q --shape sphere --size 40 -o " + dir + "/s.vdb").code, 0);
-  Result b = run("bench particles -q --json --runs 1 --dx 0.05 --iso 127.5 --volume " + dir + "/s.vdb");
-  ASSERT_EQ(b.code, 0) << b.err;
-  for (const char* key : {"\"dx\"", "\"particles\"", "\"locate_s\"", "\"floaters25_s\"", "\"random25_s\"",
-                          "\"ref_ratio\"", "\"peak_mb\""})
-    EXPECT_NE(b.out.find(key), std::string::npos) << key << " in " << b.out;
+  ASSERT_TRUE(benchReports(dir, "particles --dx 0.05",
+                           {"\"dx\"", "\"particles\"", "\"locate_s\"", "\"floaters25_s\"", "\"random25_s\"",
+                            "\"ref_ratio\"", "\"peak_mb\""},
+                           0));
   EXPECT_EQ(run("bench particles -q --volume " + dir + "/missing.vti").code, 2);
 }
 
@@ -210,22 +225,21 @@ TEST(Cli, CheckVisibilityReportsRowsAndAPicture) {
 
 TEST(Cli, BenchVisibilityReportsItsFields) {
   std::string dir = test::scratchDir();
-  ASSERT_EQ(run("phantom -q --shape sphere --size 40 -o " + dir + "/s.vdb").code, 0);
-  Result b = run("bench visibility -q --json --runs 1 --dx 0.05 0.03 --iso 127.5 --volume " + dir + "/s.vdb");
-  ASSERT_EQ(b.code, 0) << b.err;
-  for (const char* key : {"\"dx\"", "\"particles\"", "\"splat_s\"", "\"embree_s\"", "\"peak_mb\""})
-    EXPECT_EQ(countOf(b.out, key), 2u) << key << " in " << b.out;
+  ASSERT_TRUE(benchReports(dir, "visibility --dx 0.05 0.03",
+                           {"\"dx\"", "\"particles\"", "\"splat_s\"", "\"embree_s\"", "\"peak_mb\"",
+                            "\"triangles\"", "\"truth_rays\"", "\"mrays_per_s\""},
+                           2));
   EXPECT_EQ(run("bench visibility -q --volume " + dir + "/missing.vti").code, 2);
 }
 
 TEST(Cli, BenchStippleReportsItsFields) {
   std::string dir = test::scratchDir();
-  ASSERT_EQ(run("phantom -q --shape sphere --size 40 -o " + dir + "/s.vdb").code, 0);
-  Result b = run("bench stipple -q --json --runs 1 --dx 0.05 0.03 --iso 127.5 --resolution 256 --volume " + dir + "/s.vdb");
-  ASSERT_EQ(b.code, 0) << b.err;
-  for (const char* key : {"\"dx\"", "\"particles\"", "\"dots\"", "\"visibility_s\"", "\"stipple_s\"",
-                          "\"write_svg_s\"", "\"write_pdf_s\"", "\"write_png_s\"", "\"svg_mb\"", "\"svg_bytes_per_dot\""})
-    EXPECT_EQ(countOf(b.out, key), 2u) << key << " in " << b.out;
+  Result b;
+  ASSERT_TRUE(benchReports(dir, "stipple --dx 0.05 0.03 --resolution 256",
+                           {"\"dx\"", "\"particles\"", "\"dots\"", "\"visibility_s\"", "\"stipple_s\"",
+                            "\"write_svg_s\"", "\"write_pdf_s\"", "\"write_png_s\"", "\"svg_mb\"",
+                            "\"svg_bytes_per_dot\""},
+                           2, &b));
   // A lit sphere seen from outside gets dots where it turns away from the light.
   EXPECT_GT(nlohmann::json::parse(b.out)["rows"][0]["dots"].get<size_t>(), 0u) << b.out;
   EXPECT_EQ(run("bench stipple -q --volume " + dir + "/missing.vti").code, 2);
@@ -234,17 +248,14 @@ TEST(Cli, BenchStippleReportsItsFields) {
 
 TEST(Cli, BenchHatchingAndContoursReportTheirFields) {
   std::string dir = test::scratchDir();
-  ASSERT_EQ(run("phantom -q --shape sphere --size 40 -o " + dir + "/s.vdb").code, 0);
-  Result h = run("bench hatching -q --json --runs 1 --dx 0.05 --iso 127.5 --volume " + dir + "/s.vdb");
-  ASSERT_EQ(h.code, 0) << h.err;
-  for (const char* key : {"\"particles\"", "\"blur_s\"", "\"curvature_s\"", "\"smooth25_s\"", "\"smooth_ref_ratio\"",
-                          "\"trace1_s\"", "\"trace2_s\"", "\"peak_mb\""})
-    EXPECT_EQ(countOf(h.out, key), 1u) << key << " in " << h.out;
-  Result c = run("bench contours -q --json --runs 1 --dx 0.05 --iso 127.5 --volume " + dir + "/s.vdb");
-  ASSERT_EQ(c.code, 0) << c.err;
-  for (const char* key : {"\"particles\"", "\"contour_curvature_s\"", "\"contour_isodepth_s\"", "\"links_s\"",
-                          "\"distribute_links25_s\""})
-    EXPECT_EQ(countOf(c.out, key), 1u) << key << " in " << c.out;
+  ASSERT_TRUE(benchReports(dir, "hatching --dx 0.05",
+                           {"\"particles\"", "\"blur_s\"", "\"curvature_s\"", "\"smooth25_s\"",
+                            "\"smooth_ref_ratio\"", "\"trace1_s\"", "\"trace2_s\"", "\"peak_mb\""},
+                           1));
+  ASSERT_TRUE(benchReports(dir, "contours --dx 0.05",
+                           {"\"particles\"", "\"contour_curvature_s\"", "\"contour_isodepth_s\"",
+                            "\"links_s\"", "\"distribute_links25_s\""},
+                           1));
   EXPECT_EQ(run("bench contours -q --volume " + dir + "/missing.vti").code, 2);
 }
 
@@ -351,7 +362,7 @@ TEST(Cli, CountParametersAreBoundedAndListed) {
 TEST(Cli, AnOutputNeverReplacesAnInput) {
   std::string dir = test::scratchDir();
   ASSERT_EQ(run("phantom -q --shape sphere --size 24 -o " + dir + "/a.vdb").code, 0);
-  const auto before = readFileBytes(dir + "/a.vdb");
+  const auto before = readFileBytes(dir + "/a.vdb", ResourceLimits{});
   Result r = run("convert " + dir + "/a.vdb " + dir + "/a.vdb");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("is the input"), std::string::npos) << r.err;
@@ -359,7 +370,7 @@ TEST(Cli, AnOutputNeverReplacesAnInput) {
   EXPECT_EQ(dots.code, 2) << "the same file by another spelling";
   fs::create_symlink(dir + "/a.vdb", dir + "/link.vdb");
   EXPECT_EQ(run("convert " + dir + "/a.vdb " + dir + "/link.vdb").code, 2) << "the same file through a link";
-  EXPECT_EQ(readFileBytes(dir + "/a.vdb"), before);
+  EXPECT_EQ(readFileBytes(dir + "/a.vdb", ResourceLimits{}), before);
   // A render whose output is (a link to) its own scene file.
   test::writeText(dir + "/s.toml", sphereScene("[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 127.5\nstep = 0.05\n"));
   const std::string sceneText = readFileText(dir + "/s.toml");

@@ -1,4 +1,4 @@
-// Composition of swarms into one drawing (drawing/compose.h): depth-tested
+// Composition of swarms into one drawing (output/compose.h): depth-tested
 // swarms interleave far to near, swarms without depth test are painted whole
 // under or over that block by draw order, ties keep draw order then write
 // order, interleave = false gives one run per swarm, and marks move by the
@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "core/file_io.h"
-#include "drawing/compose.h"
-#include "writers/writer.h"
+#include "output/compose.h"
+#include "output/writer.h"
 #include "test_support.h"
 
 using namespace vf;

@@ -9,9 +9,9 @@
 #include <cstdio>
 #include <cstring>
 
-#include "render/camera.h"
+#include "view/camera.h"
 #include "test_support.h"
-#include "visibility/cone_splat.h"
+#include "view/cone_splat.h"
 
 using namespace vf;
 

@@ -9,10 +9,10 @@
 #include <cmath>
 
 #include "core/progress.h"
-#include "curvature/curvature.h"
-#include "hatching/hatch_tracer.h"
+#include "surface/curvature.h"
+#include "styles/hatch_tracer.h"
 #include "scene/runner.h"
-#include "volume/vdb_writer.h"
+#include "output/vdb_writer.h"
 #include "scene_support.h"
 #include "test_support.h"
 
@@ -38,7 +38,7 @@ struct Drift { double ne = 0, depth = 0; size_t traces = 0; };
 Drift drift(const Ran& r, HatchSettings::Direction dir) {
   const Swarm& s = r.scene.swarms[0].swarm;
   const View view = sceneViews(r.scene, r.volume).front();
-  const CurvatureField field(r.volume, 1.5, 2);
+  const CurvatureField field(*r.session, r.volume, 1.5, 2);
   HatchSettings hs;
   hs.direction = dir;
   hs.camera = &view.camera;
@@ -83,14 +83,14 @@ TEST(Contours, SilhouetteFollowKeepsNDotEAlongTheTrace) {
 TEST(Contours, OnlySeenFliesNearTheSilhouetteStartContours) {
   Ran r = run(torusScene("type = \"SilhouetteIsodepth\"\nthreshold = 0.2\nsegments = 1\nlength = 0.001"));
   const View view = sceneViews(r.scene, r.volume).front();
-  const ViewVisibility seen = sceneVisibility(r.scene, r.volume, view, 2);
+  const ViewVisibility seen = sceneVisibility(*r.session, r.scene, r.volume, view, 2);
   const Swarm& s = r.scene.swarms[0].swarm;
   size_t expected = 0;
   for (size_t i = 0; i < s.size(); ++i) {
     const Vec3d p(s.position[i]);
     if (seen.labels[0][i] == 1 && Vec3d(s.normal[i]).dot(view.camera.toEye(p)) < 0.2) ++expected;
   }
-  const Drawing d = visualise(r.scene, r.volume, view, seen);
+  const Drawing d = visualise(*r.session, r.scene, r.volume, view, seen);
   ASSERT_GT(expected, 20u);
   EXPECT_LE(d.markCount(), expected);
   EXPECT_GT(double(d.markCount()), 0.6 * double(expected)) << "most short contour pieces survive segment visibility";
@@ -101,13 +101,13 @@ TEST(Contours, ConstantWidthNeedsTheCurvatureStep) {
   text.erase(text.find("[[swarm.script]]\ntype = \"Curvature\"\n"), std::string("[[swarm.script]]\ntype = \"Curvature\"\n").size());
   Ran r = run(text);
   const View view = sceneViews(r.scene, r.volume).front();
-  test::expectBadInput([&] { renderView(r.scene, r.volume, view, 2); }, {"ring", "Curvature"});
+  test::expectBadInput([&] { renderView(*r.session, r.scene, r.volume, view, 2); }, {"ring", "Curvature"});
 }
 
 TEST(Contours, ConstantWidthDrawsContours) {
   Ran r = run(torusScene("type = \"SilhouetteFollow\"\nconstant_width = true\nthreshold = 1.5"));
   const View view = sceneViews(r.scene, r.volume).front();
-  EXPECT_GT(renderView(r.scene, r.volume, view, 2).markCount(), 20u);
+  EXPECT_GT(renderView(*r.session, r.scene, r.volume, view, 2).markCount(), 20u);
 }
 
 namespace {
@@ -125,7 +125,7 @@ CircleFit sphereContour(const std::string& extra) {
       "[swarm.visualiser]\ntype = \"SilhouetteFollow\"\nthreshold = 0.25\nsegments = 10\nlength = 0.004\n" + extra;
   Ran r = run(text);
   const View view = sceneViews(r.scene, r.volume).front();
-  const Drawing d = renderView(r.scene, r.volume, view, 2);
+  const Drawing d = renderView(*r.session, r.scene, r.volume, view, 2);
   const auto centre = view.camera.project(Vec3d(0.5, 0.5, 0.5));
   const double radius = 0.35 * view.camera.scale();  // points
   CircleFit fit{0, 0, d.markCount()};
@@ -201,7 +201,7 @@ std::array<double, 2> bandWidths(const test::RanScene& r, bool constantWidth, do
   const TwoSpheres g;
   const Swarm& s = r.scene.swarms[0].swarm;
   const View view = sceneViews(r.scene, r.volume).front();
-  const ViewVisibility seen = sceneVisibility(r.scene, r.volume, view, 2);
+  const ViewVisibility seen = sceneVisibility(*r.session, r.scene, r.volume, view, 2);
   std::vector<double> arc[2];
   for (size_t i = 0; i < s.size(); ++i) {
     if (seen.labels[0][i] != 1) continue;

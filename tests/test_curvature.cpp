@@ -15,7 +15,7 @@
 #include <toml++/toml.h>
 
 #include "behaviours/behaviour.h"
-#include "curvature/curvature.h"
+#include "surface/curvature.h"
 #include "behaviour_support.h"
 #include "test_support.h"
 #include "volume/blurred_volume.h"
@@ -34,9 +34,11 @@ Swarm locate(const Volume& vol, double step, int threads = 2) {
   return s;
 }
 
-std::unique_ptr<Behaviour> runCurvature(Swarm& s, const Volume& vol, toml::table t, int threads = 2) {
+// In `session` when given (its blur cache), else in a session of its own.
+std::unique_ptr<Behaviour> runCurvature(Swarm& s, const Volume& vol, toml::table t, int threads = 2,
+                                        Session* session = nullptr) {
   return test::runBehaviour("Curvature", std::move(t), vol, s, threads, "scene.toml",
-                            "swarm \"shape\" script step 2 (Curvature)");
+                            "swarm \"shape\" script step 2 (Curvature)", session);
 }
 
 VoxelData denseData(std::array<size_t, 3> dims, const std::vector<float>& values, Vec3d spacing = Vec3d(1.0)) {
@@ -77,7 +79,8 @@ struct Phantom {
 };
 
 ShapeErrors measure(const Phantom& ph, double sigma) {
-  const CurvatureField field(ph.volume, sigma, 2);
+  Session session;
+  const CurvatureField field(session, ph.volume, sigma, 2);
   ShapeErrors out;
   for (size_t i = 0; i < ph.flies.size(); ++i) {
     const Vec3d p(ph.flies.position[i]);
@@ -158,46 +161,48 @@ TEST(BlurredVolume, TapsAndPhysicalIsotropy) {
 }
 
 TEST(BlurredVolume, CacheReturnsTheSameCopyPerVolumeAndScale) {
-  clearBlurCache();
+  Session session;
   auto vol = std::make_unique<Volume>(makePhantom(PhantomShape::Sphere, 24));
   bool computed = false;
-  auto a = blurredVolume(*vol, 1.5, 2, &computed);
+  auto a = blurredVolume(session, *vol, 1.5, 2, &computed);
   EXPECT_TRUE(computed);
-  auto b = blurredVolume(*vol, 1.5, 2, &computed);
+  auto b = blurredVolume(session, *vol, 1.5, 2, &computed);
   EXPECT_FALSE(computed);
   EXPECT_EQ(a.get(), b.get());
-  auto c = blurredVolume(*vol, 2.0, 2, &computed);
+  auto c = blurredVolume(session, *vol, 2.0, 2, &computed);
   EXPECT_TRUE(computed);
   EXPECT_NE(a.get(), c.get());
   Volume other(makePhantom(PhantomShape::Sphere, 24));
-  EXPECT_NE(blurredVolume(other, 1.5).get(), a.get());  // a different volume, same values
-  EXPECT_EQ(blurCacheSize(), 3u);
+  EXPECT_NE(blurredVolume(session, other, 1.5).get(), a.get());  // a different volume, same values
+  EXPECT_EQ(blurCacheSize(session), 3u);
   // Moving the volume keeps its identity and its cache entries.
   Volume moved(std::move(*vol));
-  EXPECT_EQ(blurredVolume(moved, 1.5).get(), a.get());
+  EXPECT_EQ(blurredVolume(session, moved, 1.5).get(), a.get());
   vol.reset();
-  EXPECT_EQ(blurCacheSize(), 3u);
+  EXPECT_EQ(blurCacheSize(session), 3u);
   {
     Volume gone(std::move(moved));
   }
-  EXPECT_EQ(blurCacheSize(), 1u) << "entries of a destroyed volume are dropped";
+  EXPECT_EQ(blurCacheSize(session), 1u) << "entries of a destroyed volume are dropped";
   EXPECT_NEAR(a->data()[0], 0.0f, 1e-6f) << "held copies stay valid";
   // Concurrent first calls blur once and all get the same copy.
-  clearBlurCache();
+  clearBlurCache(session);
   std::vector<const BlurredVolume*> seen(4);
   std::vector<int> did(4);
   std::vector<std::thread> pool;
   for (int t = 0; t < 4; ++t)
     pool.emplace_back([&, t] {
       bool comp = false;
-      seen[size_t(t)] = blurredVolume(other, 3.0, 1, &comp).get();
+      seen[size_t(t)] = blurredVolume(session, other, 3.0, 1, &comp).get();
       did[size_t(t)] = comp;
     });
   for (auto& th : pool) th.join();
   EXPECT_EQ(did[0] + did[1] + did[2] + did[3], 1);
   for (int t = 1; t < 4; ++t) EXPECT_EQ(seen[size_t(t)], seen[0]);
-  clearBlurCache();
-  EXPECT_EQ(blurCacheSize(), 0u);
+  Session elsewhere;
+  EXPECT_NE(blurredVolume(elsewhere, other, 3.0, 1).get(), seen[0]) << "sessions share no cache";
+  session.release();
+  EXPECT_EQ(blurCacheSize(session), 0u);
 }
 
 // ------------------------------------------------------------ derivatives
@@ -216,7 +221,8 @@ TEST(CurvatureField, BSplineDerivativesAreExactOnQuadratics) {
     for (size_t j = 0; j < dims[1]; ++j)
       for (size_t i = 0; i < dims[0]; ++i) v[i + dims[0] * (j + dims[1] * k)] = float(f(double(i), double(j), double(k)));
   Volume vol(denseData(dims, v, sp));
-  const CurvatureField field(vol, 0.0);
+  Session session;
+  const CurvatureField field(session, vol, 0.0);
   const Vec3d idx(5.3, 4.6, 5.1);
   const FieldDerivatives d = field.derivatives(vol.indexToWindow(idx));
   const Vec3d s(1.0 / vol.voxelInWindow()[0], 1.0 / vol.voxelInWindow()[1], 1.0 / vol.voxelInWindow()[2]);
@@ -367,7 +373,6 @@ TEST(CurvatureAccuracy, Table) {
       EXPECT_LT(p95[3], smallest >= 6.0 * 1.5 ? 0.05 : 0.06) << name;
     }
   }
-  clearBlurCache();
 }
 
 // ------------------------------------------------------------ behaviour
@@ -375,9 +380,9 @@ TEST(CurvatureAccuracy, Table) {
 TEST(CurvatureBehaviour, FillsTheFieldsAndReports) {
   const Phantom ph(PhantomShape::Cylinder, 48, 1.5);
   Swarm s = ph.flies;
-  clearBlurCache();
+  Session session;
   test::expectBadInput([&] { s.require("k1", "SmoothField"); }, {"SmoothField needs k1", "Curvature"});
-  auto b = runCurvature(s, ph.volume, toml::table{{"scale", 1.5}, {"epsilon", 0.5}});
+  auto b = runCurvature(s, ph.volume, toml::table{{"scale", 1.5}, {"epsilon", 0.5}}, 2, &session);
   for (const char* f : {"k1", "k2", "kappa1", "kappa2", "rho"}) EXPECT_NO_THROW(s.require(f, "SmoothField")) << f;
   EXPECT_TRUE(b->done());
   const std::string r = b->report();
@@ -400,9 +405,8 @@ TEST(CurvatureBehaviour, FillsTheFieldsAndReports) {
   EXPECT_EQ(s.normal, ph.flies.normal);
   // The second run at the same scale finds the blur cached.
   Swarm again = ph.flies;
-  auto b2 = runCurvature(again, ph.volume, toml::table{{"scale", 1.5}, {"epsilon", 0.5}});
+  auto b2 = runCurvature(again, ph.volume, toml::table{{"scale", 1.5}, {"epsilon", 0.5}}, 2, &session);
   EXPECT_NE(b2->report().find("blur cached"), std::string::npos) << b2->report();
-  clearBlurCache();
 }
 
 TEST(CurvatureBehaviour, RejectsBadParameters) {
@@ -418,10 +422,9 @@ TEST(CurvatureBehaviour, RejectsBadParameters) {
 TEST(CurvatureBehaviour, IndependentOfThreadCount) {
   const Phantom ph(PhantomShape::Torus, 40, 1.5);
   Swarm a = ph.flies, b = ph.flies, c = ph.flies;
+  // Each run in its own session: the blur itself is recomputed on more threads.
   runCurvature(a, ph.volume, {}, 1);
-  clearBlurCache();  // the blur itself recomputed on more threads
   runCurvature(b, ph.volume, {}, 2);
-  clearBlurCache();
   runCurvature(c, ph.volume, {}, 5);
   EXPECT_EQ(a.kappa1.values, b.kappa1.values);
   EXPECT_EQ(a.kappa1.values, c.kappa1.values);
@@ -429,5 +432,4 @@ TEST(CurvatureBehaviour, IndependentOfThreadCount) {
   EXPECT_EQ(a.k1.values, c.k1.values);
   EXPECT_EQ(a.k2.values, c.k2.values);
   EXPECT_EQ(a.rho.values, c.rho.values);
-  clearBlurCache();
 }

@@ -48,7 +48,7 @@ std::string setUpBasic(const std::string& dir, const std::string& desc = kBasic)
 
 TEST(Desc, ReadsUint8WithDefaults) {
   auto dir = scratchDir();
-  VoxelData v = loadDesc(setUpBasic(dir));
+  VoxelData v = loadDesc(setUpBasic(dir), {});
   EXPECT_EQ(v.dims, (std::array<size_t, 3>{3, 2, 2}));
   EXPECT_EQ(v.type, ScalarType::UInt8);
   ASSERT_EQ(v.values.size(), 12u);
@@ -66,7 +66,7 @@ TEST(Desc, ReadsSpacingOriginAndHeaderSkip) {
   writeText(dir + "/h.desc",
             "file: h.raw\ndims: 3 2 2\ntype: uint8\nspacing: 0.5 1 1.4\n"
             "origin: -10 2.5 3e1\nheader: 5\n");
-  VoxelData v = loadDesc(dir + "/h.desc");
+  VoxelData v = loadDesc(dir + "/h.desc", {});
   EXPECT_FLOAT_EQ(v.values[0], 100.0f);
   EXPECT_FLOAT_EQ(v.values[11], 111.0f);
   EXPECT_EQ(v.spacing, openvdb::math::Vec3d(0.5, 1, 1.4));
@@ -102,7 +102,7 @@ TEST(Desc, ReadsWideTypesInBothByteOrders) {
       writeVec(dir + "/w.raw", c.encode(values, order));
       writeText(dir + "/w.desc", std::string("file: w.raw\ndims: 2 3 2\ntype: ") + c.name +
                                      "\nendian: " + endian + "\n");
-      VoxelData v = loadDesc(dir + "/w.desc");
+      VoxelData v = loadDesc(dir + "/w.desc", {});
       EXPECT_EQ(v.type, c.type);
       ASSERT_EQ(v.values.size(), 12u);
       for (size_t i = 0; i < 12; ++i) EXPECT_FLOAT_EQ(v.values[i], float(values[i]));
@@ -121,7 +121,7 @@ TEST(Desc, ReadsGzipAndZlibCompressedRaw) {
     writeText(dir + "/c.desc", std::string("file: c.raw.z\ndims: 3 2 2\ntype: int16\n"
                                            "endian: big\nheader: 4\ncompression: ") +
                                    (gzip ? "gzip" : "zlib") + "\n");
-    VoxelData v = loadDesc(dir + "/c.desc");
+    VoxelData v = loadDesc(dir + "/c.desc", {});
     for (size_t i = 0; i < 12; ++i) EXPECT_FLOAT_EQ(v.values[i], float(values[i]));
   }
 }
@@ -135,7 +135,7 @@ TEST(Desc, KeysAreCaseInsensitiveAndCommentsAndCrlfAreIgnored) {
                                     "Dims: 3 2 2\r\n"
                                     "TYPE: UInt8\r\n"
                                     "Endian: BIG  # ignored for one-byte samples\r\n"
-                                    "Spacing: 2 2 2\r\n"));
+                                    "Spacing: 2 2 2\r\n"), {});
   EXPECT_FLOAT_EQ(v.values[5], 5.0f);
   EXPECT_EQ(v.spacing, openvdb::math::Vec3d(2, 2, 2));
 }
@@ -149,9 +149,9 @@ TEST(Desc, RawPathIsRelativeToTheDescFolder) {
   writeVec(dir + "/meta/data/v.raw", raw<uint8_t>(ramp(12, 0), Endian::Little));
   writeVec(dir + "/data/v.raw", raw<uint8_t>(ramp(12, 1), Endian::Little));
   writeText(dir + "/meta/in.desc", "file: data/v.raw\ndims: 3 2 2\ntype: uint8\n");
-  EXPECT_FLOAT_EQ(loadDesc(dir + "/meta/in.desc").values[11], 11.0f);
+  EXPECT_FLOAT_EQ(loadDesc(dir + "/meta/in.desc", {}).values[11], 11.0f);
   writeText(dir + "/meta/v.desc", "file: ../data/v.raw\ndims: 3 2 2\ntype: uint8\n");
-  expectBadInput([&] { loadDesc(dir + "/meta/v.desc"); },
+  expectBadInput([&] { loadDesc(dir + "/meta/v.desc", {}); },
                  {"v.desc", "line 1 (file)", "outside the header's folder", "--allow-outside-data"});
   LoadOptions allow;
   allow.allowOutsideData = true;
@@ -170,7 +170,7 @@ TEST(Desc, MissingRequiredKeysAreNamed) {
   };
   for (auto [text, key] : cases) {
     writeText(dir + "/m.desc", text);
-    expectBadInput([&] { loadDesc(dir + "/m.desc"); }, {"m.desc", "missing required key", key});
+    expectBadInput([&] { loadDesc(dir + "/m.desc", {}); }, {"m.desc", "missing required key", key});
   }
 }
 
@@ -178,20 +178,32 @@ TEST(Desc, EndianIsRequiredForWideTypes) {
   auto dir = scratchDir();
   writeVec(dir + "/e.raw", std::vector<uint8_t>(24));
   writeText(dir + "/e.desc", "file: e.raw\ndims: 3 2 2\ntype: uint16\n");
-  expectBadInput([&] { loadDesc(dir + "/e.desc"); }, {"e.desc", "\"endian\"", "uint16"});
+  expectBadInput([&] { loadDesc(dir + "/e.desc", {}); }, {"e.desc", "\"endian\"", "uint16"});
 }
 
 TEST(Desc, UnknownKeyNamesKeyLineAndKnownKeys) {
   auto dir = scratchDir();
   auto path = setUpBasic(dir, std::string(kBasic) + "spaceing: 1 1 1\n");
-  expectBadInput([&] { loadDesc(path); },
+  expectBadInput([&] { loadDesc(path, {}); },
                  {"vol.desc", "line 4", "unknown key \"spaceing\"", "known keys", "spacing",
                   "compression"});
 }
 
-TEST(Desc, BadNumbersAreBadInput) {
+// Each .desc text (with vol.raw beside it) fails to load with its fragments
+// and the file's name.
+void expectEachBadInput(const std::vector<std::pair<std::string, std::vector<std::string>>>& cases) {
   auto dir = scratchDir();
-  const std::vector<std::pair<std::string, std::vector<std::string>>> cases = {
+  for (const auto& [text, fragments] : cases) {
+    SCOPED_TRACE(text);
+    auto path = setUpBasic(dir, text);
+    auto want = fragments;
+    want.push_back("vol.desc");
+    expectBadInput([&] { loadDesc(path, {}); }, want);
+  }
+}
+
+TEST(Desc, BadNumbersAreBadInput) {
+  expectEachBadInput({
       {"file: vol.raw\ndims: 3 x 2\ntype: uint8\n", {"line 2", "\"x\"", "whole number"}},
       {"file: vol.raw\ndims: 3 2\ntype: uint8\n", {"line 2", "expected 3 values, got 2"}},
       {"file: vol.raw\ndims: 3 -2 2\ntype: uint8\n", {"line 2", "\"-2\""}},
@@ -201,55 +213,40 @@ TEST(Desc, BadNumbersAreBadInput) {
       {std::string(kBasic) + "origin: 1 2 nan\n", {"line 4", "\"nan\""}},
       {std::string(kBasic) + "header: -4\n", {"line 4", "\"-4\""}},
       {std::string(kBasic) + "header: 1.5\n", {"line 4", "\"1.5\""}},
-  };
-  for (const auto& [text, fragments] : cases) {
-    SCOPED_TRACE(text);
-    auto path = setUpBasic(dir, text);
-    auto want = fragments;
-    want.push_back("vol.desc");
-    expectBadInput([&] { loadDesc(path); }, want);
-  }
+  });
 }
 
 TEST(Desc, BadWordsAndLinesAreBadInput) {
-  auto dir = scratchDir();
-  const std::vector<std::pair<std::string, std::vector<std::string>>> cases = {
+  expectEachBadInput({
       {"file: vol.raw\ndims: 3 2 2\ntype: uint12\n", {"line 3", "unknown type \"uint12\""}},
       {std::string(kBasic) + "endian: middle\n", {"line 4", "little or big"}},
       {std::string(kBasic) + "compression: lzma\n", {"line 4", "none, gzip or zlib"}},
       {std::string(kBasic) + "just words\n", {"line 4", "key: value"}},
       {std::string(kBasic) + "type: int8\n", {"line 4", "repeats line 3"}},
       {std::string(kBasic) + "origin:\n", {"line 4", "empty"}},
-  };
-  for (const auto& [text, fragments] : cases) {
-    SCOPED_TRACE(text);
-    auto path = setUpBasic(dir, text);
-    auto want = fragments;
-    want.push_back("vol.desc");
-    expectBadInput([&] { loadDesc(path); }, want);
-  }
+  });
 }
 
 TEST(Desc, AbsurdDimensionsAreRefusedBeforeReading) {
   auto dir = scratchDir();
   auto path = setUpBasic(dir, "file: vol.raw\ndims: 100000 100000 100000\ntype: uint8\n");
-  expectBadInput([&] { loadDesc(path); }, {"vol.desc", "line 2", "too large", "GiB"});
+  expectBadInput([&] { loadDesc(path, {}); }, {"vol.desc", "line 2", "too large", "GiB"});
 }
 
 TEST(Desc, MissingRawFileIsBadInput) {
   auto dir = scratchDir();
   writeText(dir + "/m.desc", "file: nowhere.raw\ndims: 3 2 2\ntype: uint8\n");
-  expectBadInput([&] { loadDesc(dir + "/m.desc"); }, {"m.desc", "nowhere.raw", "not found"});
+  expectBadInput([&] { loadDesc(dir + "/m.desc", {}); }, {"m.desc", "nowhere.raw", "not found"});
 }
 
 TEST(Desc, RawFileOfWrongSizeIsBadInput) {
   auto dir = scratchDir();
   writeText(dir + "/s.desc", "file: s.raw\ndims: 3 2 2\ntype: int16\nendian: little\nheader: 2\n");
   writeVec(dir + "/s.raw", std::vector<uint8_t>(20));
-  expectBadInput([&] { loadDesc(dir + "/s.desc"); },
+  expectBadInput([&] { loadDesc(dir + "/s.desc", {}); },
                  {"s.desc", "s.raw", "too short", "expected 26", "found 20"});
   writeVec(dir + "/s.raw", std::vector<uint8_t>(30));
-  expectBadInput([&] { loadDesc(dir + "/s.desc"); },
+  expectBadInput([&] { loadDesc(dir + "/s.desc", {}); },
                  {"s.desc", "s.raw", "too long", "expected 26", "found 30"});
 }
 
@@ -264,7 +261,7 @@ TEST(Desc, CompressedRawOfWrongSizeIsBadInput) {
       // gzip records its size; too long a zlib stream is refused once it
       // passes 12 bytes, before its full size is known.
       const std::string found = gzip || size < 12 ? std::to_string(size) : "more than";
-      expectBadInput([&] { loadDesc(dir + "/z.desc"); }, {"z.bin", "expected 12 bytes", found});
+      expectBadInput([&] { loadDesc(dir + "/z.desc", {}); }, {"z.bin", "expected 12 bytes", found});
     }
   }
 }
@@ -280,7 +277,7 @@ TEST(Desc, TruncatedCompressedRawIsBadInput) {
     writeVec(dir + "/t.bin", packed);
     writeText(dir + "/t.desc", std::string("file: t.bin\ndims: 10 20 20\ntype: uint8\n"
                                            "compression: ") + (gzip ? "gzip" : "zlib") + "\n");
-    expectBadInput([&] { loadDesc(dir + "/t.desc"); }, {"t.bin", "truncated"});
+    expectBadInput([&] { loadDesc(dir + "/t.desc", {}); }, {"t.bin", "truncated"});
   }
 }
 
@@ -288,20 +285,20 @@ TEST(Desc, CorruptCompressedRawIsBadInput) {
   auto dir = scratchDir();
   writeText(dir + "/z.desc", "file: z.gz\ndims: 3 2 2\ntype: uint8\ncompression: gzip\n");
   writeText(dir + "/z.gz", "definitely not gzip data");
-  expectBadInput([&] { loadDesc(dir + "/z.desc"); }, {"z.gz", "corrupt"});
+  expectBadInput([&] { loadDesc(dir + "/z.desc", {}); }, {"z.gz", "corrupt"});
   // A damaged body behind an intact gzip header and trailer.
   auto gz = deflateBytes(std::vector<uint8_t>(12, 9), true);
   for (size_t i = 10; i + 8 < gz.size(); ++i) gz[i] ^= 0x5A;
   writeVec(dir + "/z.gz", gz);
-  expectBadInput([&] { loadDesc(dir + "/z.desc"); }, {"z.gz", "corrupt"});
+  expectBadInput([&] { loadDesc(dir + "/z.desc", {}); }, {"z.gz", "corrupt"});
   writeText(dir + "/z.desc", "file: z.gz\ndims: 3 2 2\ntype: uint8\ncompression: zlib\n");
   writeText(dir + "/z.gz", "definitely not zlib data");
-  expectBadInput([&] { loadDesc(dir + "/z.desc"); }, {"z.gz", "corrupt"});
+  expectBadInput([&] { loadDesc(dir + "/z.desc", {}); }, {"z.gz", "corrupt"});
 }
 
 TEST(Desc, MissingDescFileIsBadInput) {
   auto dir = scratchDir();
-  expectBadInput([&] { loadDesc(dir + "/absent.desc"); }, {"absent.desc"});
+  expectBadInput([&] { loadDesc(dir + "/absent.desc", {}); }, {"absent.desc"});
 }
 
 // The example in docs/desc-format.md must stay loadable.
@@ -322,7 +319,7 @@ TEST(Desc, DocumentedExampleParses) {
   auto plain = raw<int16_t>(values, Endian::Big);
   plain.insert(plain.begin(), 16, 0);
   writeVec(dir + "/head.raw.gz", deflateBytes(plain, true));
-  VoxelData v = loadDesc(dir + "/head.desc");
+  VoxelData v = loadDesc(dir + "/head.desc", {});
   EXPECT_EQ(v.dims, (std::array<size_t, 3>{4, 3, 2}));
   EXPECT_FLOAT_EQ(v.values[23], 11.0f);
   EXPECT_EQ(v.spacing, openvdb::math::Vec3d(0.5, 0.5, 1.25));

@@ -34,6 +34,25 @@ const std::string kUidA = "1.2.826.0.1.3680043.10.1011.11";
 const std::string kUidB = "1.2.826.0.1.3680043.10.1011.12";
 const std::string kUidReport = "1.2.826.0.1.3680043.10.1011.13";
 
+// What `volumeflies info --quiet ARGS` prints, stderr included; `code` is
+// its exit status.
+std::string infoOutput(const std::string& args, int& code) {
+  const std::string cmd = std::string(VF_BINARY) + " info --quiet " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  code = WEXITSTATUS(pclose(p));
+  return out;
+}
+
+LoadOptions seriesOption(const std::string& series) {
+  LoadOptions o;
+  o.series = series;
+  return o;
+}
+
 // Per process: ctest runs each test in its own process, several at once.
 std::string suiteDir(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / "vf-tests" / ("dicom-" + name + "-" + std::to_string(::getpid()));
@@ -111,7 +130,7 @@ VoxelData* DicomLidc::mha_ = nullptr;
 std::string DicomLidc::root_, DicomLidc::folder_;
 
 TEST_F(DicomLidc, ListsTheSeriesOfAMixedFolder) {
-  const DicomListing l = listDicomSeries(folder_);
+  const DicomListing l = listDicomSeries(folder_, ResourceLimits{});
   ASSERT_EQ(l.series.size(), 3u);
   EXPECT_EQ(l.nonDicomFiles, 1u);
   EXPECT_EQ(l.series[0].uid, kUidA);
@@ -129,15 +148,10 @@ TEST_F(DicomLidc, ListsTheSeriesOfAMixedFolder) {
 }
 
 TEST_F(DicomLidc, InfoListsTheSeries) {
-  const std::string cmd = std::string(VF_BINARY) + " info --quiet " + folder_ + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int status = pclose(p);
+  int code = -1;
+  const std::string out = infoOutput(folder_, code);
   // Two volume series and none chosen: the listing is the answer.
-  EXPECT_EQ(WEXITSTATUS(status), 0) << out;
+  EXPECT_EQ(code, 0) << out;
   for (const std::string& s : {kUidA, kUidB, std::string("LIDC2 12-bit JPEG-LS"), std::string("256 x 256 x 133"),
                                std::string("3) " + kUidReport + " SR"), std::string("--series")})
     EXPECT_NE(out.find(s), std::string::npos) << "lacks " << s << ":\n" << out;
@@ -145,13 +159,9 @@ TEST_F(DicomLidc, InfoListsTheSeries) {
 }
 
 TEST_F(DicomLidc, InfoWithASeriesDescribesItsVolume) {
-  const std::string cmd = std::string(VF_BINARY) + " info --quiet --series 2 " + folder_ + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  EXPECT_EQ(WEXITSTATUS(pclose(p)), 0) << out;
+  int code = -1;
+  const std::string out = infoOutput("--series 2 " + folder_, code);
+  EXPECT_EQ(code, 0) << out;
   for (const char* s : {"256 x 256 x 133", "int16 (normalised over -262..761.75)", "histogram"})
     EXPECT_NE(out.find(s), std::string::npos) << "lacks " << s << ":\n" << out;
 }
@@ -162,7 +172,7 @@ TEST_F(DicomLidc, RefusesToGuessBetweenTwoImageSeries) {
 }
 
 TEST_F(DicomLidc, UncompressedSeriesEqualsTheMetaImage) {
-  const VoxelData d = loadVoxelData(folder_, LoadOptions{"", kUidA});
+  const VoxelData d = loadVoxelData(folder_, seriesOption(kUidA));
   expectSameGrid(d, *mha_);
   expectSameValues(d, *mha_);
   EXPECT_EQ(d.type, ScalarType::UInt8);
@@ -170,7 +180,7 @@ TEST_F(DicomLidc, UncompressedSeriesEqualsTheMetaImage) {
 }
 
 TEST_F(DicomLidc, RescaledJpegLsSeriesGivesTheSameHounsfieldValues) {
-  const VoxelData d = loadVoxelData(folder_, LoadOptions{"", "2"});
+  const VoxelData d = loadVoxelData(folder_, seriesOption("2"));
   expectSameGrid(d, *mha_);
   expectSameValues(d, *mha_);
   EXPECT_EQ(d.type, ScalarType::Int16);
@@ -180,9 +190,9 @@ TEST_F(DicomLidc, RescaledJpegLsSeriesGivesTheSameHounsfieldValues) {
 }
 
 TEST_F(DicomLidc, RefusesAReportAndUnknownSeries) {
-  expectBadInput([&] { loadVoxelData(folder_, LoadOptions{"", "3"}); }, {kUidReport, "not an image"});
-  expectBadInput([&] { loadVoxelData(folder_, LoadOptions{"", "4"}); }, {"series 4 does not exist", kUidA});
-  expectBadInput([&] { loadVoxelData(folder_, LoadOptions{"", "1.2.3"}); }, {"1.2.3", kUidB});
+  expectBadInput([&] { loadVoxelData(folder_, seriesOption("3")); }, {kUidReport, "not an image"});
+  expectBadInput([&] { loadVoxelData(folder_, seriesOption("4")); }, {"series 4 does not exist", kUidA});
+  expectBadInput([&] { loadVoxelData(folder_, seriesOption("1.2.3")); }, {"1.2.3", kUidB});
 }
 
 // lidc2-bone.toml's scene (iso 180 raw), with fewer flies to keep it quick.
@@ -239,7 +249,7 @@ TEST_P(DicomSyntaxes, SlabOfTheChestCtRoundTrips) {
     spec.bitsAllocated = spec.bitsStored = 8;
   }
   test::writeDicomSeries(slab, spec);
-  const DicomListing l = listDicomSeries(spec.dir);
+  const DicomListing l = listDicomSeries(spec.dir, ResourceLimits{});
   ASSERT_EQ(l.series.size(), 1u);
   ASSERT_EQ(l.series[0].syntaxes.size(), 1u);
   const VoxelData d = loadVoxelData(spec.dir);
@@ -271,7 +281,7 @@ TEST(DicomSyntaxesLossy, JpegBaselineSlabIsClose) {
   spec.syntax = DicomSyntax::JpegBaseline;
   spec.bitsAllocated = spec.bitsStored = 8;
   test::writeDicomSeries(slab, spec);
-  EXPECT_EQ(listDicomSeries(spec.dir).series[0].syntaxes, std::vector<std::string>{"JPEG baseline"});
+  EXPECT_EQ(listDicomSeries(spec.dir, ResourceLimits{}).series[0].syntaxes, std::vector<std::string>{"JPEG baseline"});
   const VoxelData d = loadVoxelData(spec.dir);
   expectSameGrid(d, slab);
   double sum = 0, worst = 0;
@@ -328,7 +338,7 @@ TEST(DicomGeometry, EnhancedMultiFrameFilePlacesFramesByFunctionalGroups) {
   const std::string file = test::scratchDir() + "/enhanced.dcm";
   const VoxelData v = obliqueVolume();
   test::writeDicomMultiFrame(v, file, true);
-  const DicomListing l = listDicomSeries(file);
+  const DicomListing l = listDicomSeries(file, ResourceLimits{});
   ASSERT_EQ(l.series.size(), 1u);
   EXPECT_EQ(l.series[0].dims, v.dims);
   const VoxelData d = loadVoxelData(file);
@@ -436,7 +446,7 @@ TEST(DicomRefusal, NotDicomAndEmptyFolders) {
 
 TEST(DicomRefusal, SeriesKeyOnlyForDicom) {
   VF_REQUIRE_SHARED(mha, "LIDC2.mha");
-  expectBadInput([&] { loadVoxelData(mha, LoadOptions{"", "1"}); }, {"only meaningful for DICOM"});
+  expectBadInput([&] { loadVoxelData(mha, seriesOption("1")); }, {"only meaningful for DICOM"});
 }
 
 // ---- real files written by other software (Debian's python3-pydicom) ------
@@ -449,15 +459,10 @@ std::string pydicomFile(const std::string& name) {
   const std::string var = pydicomFile(name);                                                           \
   if (var.empty()) GTEST_SKIP() << "pydicom test file " << name << " not found (install python3-pydicom)"
 
-TEST(DicomPydicom, MrSmallLoadsTheSameInEveryEncoding) {
-  VF_REQUIRE_PYDICOM(ref, "MR_small.dcm");
-  const VoxelData base = loadVoxelData(ref);
-  EXPECT_EQ(base.dims, (std::array<size_t, 3>{64, 64, 1}));
-  EXPECT_DOUBLE_EQ(base.spacing[0], 0.3125);
-  EXPECT_EQ(base.type, ScalarType::Int16);
-  for (const char* name : {"MR_small_implicit.dcm", "MR_small_bigendian.dcm", "MR_small_expb.dcm",
-                           "MR_small_RLE.dcm", "MR_small_jpeg_ls_lossless.dcm", "MR_small_jp2klossless.dcm",
-                           "MR_small_padded.dcm"}) {
+// Each pydicom file of `names` that is installed loads to the grid and
+// values of `base` (the same image in another encoding).
+void expectEachLoadsLike(const VoxelData& base, std::initializer_list<const char*> names) {
+  for (const char* name : names) {
     SCOPED_TRACE(name);
     const std::string path = pydicomFile(name);
     if (path.empty()) continue;
@@ -465,6 +470,17 @@ TEST(DicomPydicom, MrSmallLoadsTheSameInEveryEncoding) {
     expectSameGrid(v, base);
     expectSameValues(v, base);
   }
+}
+
+TEST(DicomPydicom, MrSmallLoadsTheSameInEveryEncoding) {
+  VF_REQUIRE_PYDICOM(ref, "MR_small.dcm");
+  const VoxelData base = loadVoxelData(ref);
+  EXPECT_EQ(base.dims, (std::array<size_t, 3>{64, 64, 1}));
+  EXPECT_DOUBLE_EQ(base.spacing[0], 0.3125);
+  EXPECT_EQ(base.type, ScalarType::Int16);
+  expectEachLoadsLike(base, {"MR_small_implicit.dcm", "MR_small_bigendian.dcm", "MR_small_expb.dcm",
+                             "MR_small_RLE.dcm", "MR_small_jpeg_ls_lossless.dcm", "MR_small_jp2klossless.dcm",
+                             "MR_small_padded.dcm"});
 }
 
 TEST(DicomPydicom, CtSmallIsInHounsfieldUnits) {
@@ -479,7 +495,7 @@ TEST(DicomPydicom, CtSmallIsInHounsfieldUnits) {
 
 TEST(DicomPydicom, DeflatedFileLoads) {
   VF_REQUIRE_PYDICOM(path, "image_dfl.dcm");
-  const DicomListing l = listDicomSeries(path);
+  const DicomListing l = listDicomSeries(path, ResourceLimits{});
   ASSERT_EQ(l.series.size(), 1u);
   EXPECT_EQ(l.series[0].syntaxes, std::vector<std::string>{"deflated explicit VR little endian"});
   EXPECT_GT(l.series[0].dims[0], 0u);
@@ -494,19 +510,12 @@ TEST(DicomPydicom, MultiFrameDoseGridInEveryEncoding) {
   EXPECT_NEAR(v.origin[2], -761.87, 1e-9);
   EXPECT_EQ(v.type, ScalarType::UInt32);
   EXPECT_NEAR(v.formatRange[1], 4294967295.0 * 1e-6, 1e-6);  // Dose Grid Scaling
-  for (const char* name : {"rtdose_rle.dcm", "rtdose_expb.dcm"}) {
-    SCOPED_TRACE(name);
-    const std::string other = pydicomFile(name);
-    if (other.empty()) continue;
-    const VoxelData w = loadVoxelData(other);
-    expectSameGrid(w, v);
-    expectSameValues(w, v);
-  }
+  expectEachLoadsLike(v, {"rtdose_rle.dcm", "rtdose_expb.dcm"});
 }
 
 TEST(DicomPydicom, DicomdirTreeListsItsSeriesAndLoadsOne) {
   VF_REQUIRE_PYDICOM(dicomdir, "dicomdirtests/DICOMDIR");
-  const DicomListing l = listDicomSeries(dicomdir);
+  const DicomListing l = listDicomSeries(dicomdir, ResourceLimits{});
   ASSERT_EQ(l.series.size(), 13u);
   expectBadInput([&] { loadVoxelData(dicomdir); }, {"image series", "choose one"});
   // Real series as scanners wrote them: tri-planar localizers (refused:
@@ -522,7 +531,7 @@ TEST(DicomPydicom, DicomdirTreeListsItsSeriesAndLoadsOne) {
       continue;
     }
     try {
-      const VoxelData v = loadVoxelData(dicomdir, LoadOptions{"", std::to_string(i + 1)});
+      const VoxelData v = loadVoxelData(dicomdir, seriesOption(std::to_string(i + 1)));
       EXPECT_EQ(v.dims, s.dims);
       if (s.dims[2] == 5) {
         EXPECT_EQ(s.modality, "CT");
@@ -541,14 +550,14 @@ TEST(DicomPydicom, DicomdirTreeListsItsSeriesAndLoadsOne) {
   EXPECT_EQ(loaded, 5u);
   // The folder, searched recursively, holds the same series and one more
   // the DICOMDIR does not index: TINY_ALPHA's 50 CT objects without pixels.
-  const DicomListing folder = listDicomSeries(fs::path(dicomdir).parent_path().string());
+  const DicomListing folder = listDicomSeries(fs::path(dicomdir).parent_path().string(), ResourceLimits{});
   ASSERT_EQ(folder.series.size(), l.series.size() + 1);
   EXPECT_EQ(folder.series[0].files, 50u);
   EXPECT_NE(folder.series[0].note.find("not an image"), std::string::npos) << folder.series[0].note;
   for (const char* variant : {"dicomdirtests/DICOMDIR-implicit", "dicomdirtests/DICOMDIR-bigEnd"}) {
     const std::string p = pydicomFile(variant);
     if (!p.empty()) {
-      EXPECT_EQ(listDicomSeries(p).series.size(), l.series.size()) << variant;
+      EXPECT_EQ(listDicomSeries(p, ResourceLimits{}).series.size(), l.series.size()) << variant;
     }
   }
 }
@@ -575,7 +584,7 @@ TEST(DicomPydicom, EveryTestFileLoadsOrIsRefused) {
   for (const std::string& p : paths) {
     try {
       LoadOptions one;
-      const DicomListing l = listDicomSeries(p);
+      const DicomListing l = listDicomSeries(p, ResourceLimits{});
       if (l.series.size() > 1) one.series = "1";
       loadVoxelData(p, one);
       ++loaded;

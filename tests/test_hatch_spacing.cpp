@@ -7,7 +7,7 @@
 
 #include <algorithm>
 
-#include "hatching/even_spacing.h"
+#include "styles/even_spacing.h"
 #include "scene_support.h"
 #include "test_support.h"
 

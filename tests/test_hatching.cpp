@@ -7,8 +7,8 @@
 #include <cmath>
 
 #include "core/progress.h"
-#include "hatching/even_spacing.h"
-#include "hatching/hatch_tracer.h"
+#include "styles/even_spacing.h"
+#include "styles/hatch_tracer.h"
 #include "scene/runner.h"
 #include "scene_support.h"
 #include "test_support.h"
@@ -38,13 +38,39 @@ size_t strokes(const Drawing& d, size_t layer = 0) {
 
 Drawing render(const Ran& r) {
   const View view = sceneViews(r.scene, r.volume).front();
-  return renderView(r.scene, r.volume, view, 2);
+  return renderView(*r.session, r.scene, r.volume, view, 2);
+}
+
+// The sphere hatched along the superior direction.
+Ran superiorSphere() { return run(sphereScene("type = \"Hatch\"\ndirection = [0, 0, 1]")); }
+
+// Calls check(i) for every 11th fly off the poles (|n.z| <= 0.8), where
+// the superior direction has a tangent; returns how many it checked.
+template <class Check>
+size_t forFliesOffThePoles(const Swarm& s, Check check) {
+  size_t checked = 0;
+  for (size_t i = 0; i < s.size(); i += 11) {
+    if (std::abs(Vec3d(s.normal[i]).z()) > 0.8) continue;
+    check(i);
+    ++checked;
+  }
+  return checked;
+}
+
+// A tracer of hatches of `length` segments along the superior direction
+// for r's flies (r must outlive it).
+HatchTracer superiorTracer(const Ran& r, double length) {
+  const Swarm& s = r.scene.swarms[0].swarm;
+  HatchSettings hs;
+  hs.preferred = Vec3d(0, 0, 1);
+  hs.length = length;
+  return HatchTracer(s, r.volume, s.isoNormalised, hs, 0.02, 2);
 }
 
 }  // namespace
 
 TEST(Hatching, TracedHatchesStayOnTheSurface) {
-  Ran r = run(sphereScene("type = \"Hatch\"\ndirection = [0, 0, 1]"));
+  const Ran r = superiorSphere();
   const Swarm& s = r.scene.swarms[0].swarm;
   double worst[2] = {0, 0};
   for (int reproject = 0; reproject < 2; ++reproject) {
@@ -65,16 +91,11 @@ TEST(Hatching, TracedHatchesStayOnTheSurface) {
 }
 
 TEST(Hatching, HatchesFollowThePreferredDirectionInTheTangentPlane) {
-  Ran r = run(sphereScene("type = \"Hatch\"\ndirection = [0, 0, 1]"));
+  const Ran r = superiorSphere();
   const Swarm& s = r.scene.swarms[0].swarm;
-  HatchSettings hs;
-  hs.preferred = Vec3d(0, 0, 1);
-  hs.length = 0.005;
-  const HatchTracer t(s, r.volume, s.isoNormalised, hs, 0.02, 2);
-  size_t checked = 0;
-  for (size_t i = 0; i < s.size(); i += 11) {
+  const HatchTracer t = superiorTracer(r, 0.005);
+  const size_t checked = forFliesOffThePoles(s, [&](size_t i) {
     const Vec3d n(s.normal[i]);
-    if (std::abs(n.z()) > 0.8) continue;  // near the poles the direction is undefined
     const auto h = t.trace(i, false);
     ASSERT_GE(h.points.size(), 2u);
     Vec3d seg = h.points[h.points.size() / 2] - h.points[h.points.size() / 2 - 1];
@@ -82,23 +103,17 @@ TEST(Hatching, HatchesFollowThePreferredDirectionInTheTangentPlane) {
     // Along the meridian: perpendicular to the normal, in the plane of z and n.
     EXPECT_NEAR(seg.dot(n), 0.0, 0.15);
     EXPECT_NEAR(std::abs(seg.dot(Vec3d(0, 0, 1).cross(n).unit())), 0.0, 0.15);
-    ++checked;
-  }
+  });
   EXPECT_GT(checked, 50u);
 }
 
 TEST(Hatching, TheCrossHatchOfAPreferredDirectionRunsAcrossIt) {
   // Found by looking at figure 5.13's recreation: the second hatch once
   // followed the first direction after its first step.
-  Ran r = run(sphereScene("type = \"Hatch\"\ndirection = [0, 0, 1]"));
+  const Ran r = superiorSphere();
   const Swarm& s = r.scene.swarms[0].swarm;
-  HatchSettings hs;
-  hs.preferred = Vec3d(0, 0, 1);
-  hs.length = 0.005;
-  const HatchTracer t(s, r.volume, s.isoNormalised, hs, 0.02, 2);
-  size_t checked = 0;
-  for (size_t i = 0; i < s.size(); i += 11) {
-    if (std::abs(Vec3d(s.normal[i]).z()) > 0.8) continue;
+  const HatchTracer t = superiorTracer(r, 0.005);
+  const size_t checked = forFliesOffThePoles(s, [&](size_t i) {
     const auto a = t.trace(i, false), b = t.trace(i, true);
     ASSERT_EQ(b.points.size(), 11u) << "the cross hatch is traced in full";
     for (size_t k = 0; k + 1 < b.points.size(); ++k) {
@@ -106,8 +121,7 @@ TEST(Hatching, TheCrossHatchOfAPreferredDirectionRunsAcrossIt) {
       sb.normalize();
       EXPECT_LT(std::abs(sb.z()), 0.2) << "a latitude line, across the superior direction, at segment " << k;
     }
-    ++checked;
-  }
+  });
   EXPECT_GT(checked, 50u);
 }
 
@@ -115,15 +129,11 @@ TEST(Hatching, SegmentVisibilityCutsHatchesWhereTheirFliesAreHidden) {
   // The head phantom: the skull's hatches vanish behind the skin when both
   // filter, and come through when the skin does not.
   auto scene = [](bool skinFilters) {
-    return std::string("seed = 3\n[volume]\nphantom = \"head\"\nsize = 64\n[camera]\nazimuth = 30\nelevation = 10\n"
-                       "[output]\nfiles = [\"h.svg\"]\nwidth_mm = 60\nheight_mm = 60\ndpi = 150\n"
-                       "[[swarm]]\nname = \"skin\"\nfilter = ") +
-           (skinFilters ? "true" : "false") +
-           "\n[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 40\nstep = 0.012\n"
-           "[[swarm.script]]\ntype = \"DistributeFloaters\"\nsteps = 8\nbackend = \"reference\"\n"
-           "[swarm.visualiser]\ntype = \"Hide\"\n"
-           "[[swarm]]\nname = \"bone\"\nfilter = true\n[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 200\n"
-           "step = 0.012\n[swarm.visualiser]\ntype = \"Hatch\"\ndirection = [0, 0, 1]\nlength = 0.004\n";
+    test::HeadScene h;
+    h.files = R"(["h.svg"])";
+    h.swarms = {{"skin", "40", "", skinFilters ? "true" : "false", 8, "type = \"Hide\"\n"},
+                {"bone", "200", "", "true", 0, "type = \"Hatch\"\ndirection = [0, 0, 1]\nlength = 0.004\n"}};
+    return test::headSceneText(h);
   };
   const Drawing hidden = render(run(scene(true))), seen = render(run(scene(false)));
   EXPECT_GT(strokes(seen, 1), 300u);
@@ -135,7 +145,7 @@ TEST(Hatching, DensityKeepsTheExpectedFractionAndCrossHatchesTheDark) {
   const std::string base = "type = \"HatchDensity\"\ndirection = [0, 0, 1]\nsegments = 1\nlength = 0.002\n";
   Ran all = run(sphereScene("type = \"Hatch\"\ndirection = [0, 0, 1]\nsegments = 1\nlength = 0.002\n"));
   const View view = sceneViews(all.scene, all.volume).front();
-  const ViewVisibility seen = sceneVisibility(all.scene, all.volume, view, 2);
+  const ViewVisibility seen = sceneVisibility(*all.session, all.scene, all.volume, view, 2);
   double expected = 0;
   const Swarm& s = all.scene.swarms[0].swarm;
   for (size_t i = 0; i < s.size(); ++i)
@@ -175,12 +185,9 @@ TEST(Hatching, BadParametersNameFileAndLine) {
 }
 
 TEST(Hatching, EvenSpacingMakesTheGapsBetweenHatchesMoreUniform) {
-  Ran r = run(sphereScene("type = \"Hatch\"\ndirection = [0, 0, 1]"));
+  const Ran r = superiorSphere();
   const Swarm& s = r.scene.swarms[0].swarm;
-  HatchSettings hs;
-  hs.preferred = Vec3d(0, 0, 1);
-  hs.length = 0.01;
-  const HatchTracer t(s, r.volume, s.isoNormalised, hs, 0.02, 2);
+  const HatchTracer t = superiorTracer(r, 0.01);
   std::vector<HatchTracer::Hatch> plain, spaced;
   std::vector<size_t> order(s.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;

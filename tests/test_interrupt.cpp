@@ -14,8 +14,8 @@
 #include "scene_support.h"
 #include "test_support.h"
 #include "volume/phantom.h"
-#include "volume/vdb_writer.h"
-#include "writers/writer.h"
+#include "output/vdb_writer.h"
+#include "output/writer.h"
 
 using namespace vf;
 namespace fs = std::filesystem;
@@ -31,10 +31,11 @@ std::vector<std::string> filesIn(const std::string& dir) {
   return names;
 }
 
-// Clears the flag whatever the test does.
+// Raises the process's signal flag, as a Ctrl-C would, and clears it
+// whatever the test does.
 struct InterruptFlag {
-  InterruptFlag() { setInterrupted(true); }
-  ~InterruptFlag() { setInterrupted(false); }
+  InterruptFlag() { setSignalled(true); }
+  ~InterruptFlag() { setSignalled(false); }
 };
 
 }  // namespace
@@ -86,13 +87,34 @@ TEST(Interrupt, SigintStopsARenderPromptlyAndLeavesNoOutput) {
 }
 
 TEST(Interrupt, RunStopsAtTheNextStepBoundary) {
-  InterruptFlag flag;
-  try {
-    test::runSceneText("[volume]\nphantom = \"sphere\"\nsize = 24\n[output]\nfiles = [\"a.svg\"]\n[[swarm]]\n"
-                       "[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 127.5\n[swarm.visualiser]\ntype = \"Dots\"\n");
-    ADD_FAILURE() << "expected an interruption";
-  } catch (const Error& e) {
-    EXPECT_EQ(e.kind(), ErrorKind::Interrupted) << e.what();
+  const std::string text =
+      "[volume]\nphantom = \"sphere\"\nsize = 24\n[output]\nfiles = [\"a.svg\"]\n[[swarm]]\n"
+      "[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 127.5\n[swarm.visualiser]\ntype = \"Dots\"\n";
+  auto expectInterrupted = [&](Session& session) {
+    Scene s = parseSceneText(text, "test.toml", "");
+    const Volume v = loadSceneVolume(session, s);
+    try {
+      runScripts(session, s, v, RunOptions{});
+      ADD_FAILURE() << "expected an interruption";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::Interrupted) << e.what();
+    }
+  };
+  {
+    // A session's own interrupt() (another thread, a Python caller) stops it
+    // and no other session.
+    Session stopped, running;
+    stopped.interrupt();
+    expectInterrupted(stopped);
+    Scene s = parseSceneText(text, "test.toml", "");
+    const Volume v = loadSceneVolume(running, s);
+    EXPECT_NO_THROW(runScripts(running, s, v, RunOptions{}));
+  }
+  {
+    // A Ctrl-C of the process stops every session.
+    InterruptFlag flag;
+    Session session;
+    expectInterrupted(session);
   }
 }
 
@@ -102,8 +124,8 @@ TEST(Interrupt, EveryWriterKeepsThePreviousFileAndNoTemporary) {
       "[volume]\nphantom = \"sphere\"\nsize = 24\n[output]\nfiles = [\"a.svg\"]\n[[swarm]]\n"
       "[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 127.5\nstep = 0.05\n[swarm.visualiser]\ntype = \"Dots\"\n");
   const View view = sceneViews(ran.scene, ran.volume).front();
-  const ViewVisibility seen = sceneVisibility(ran.scene, ran.volume, view, 2);
-  const Drawing d = visualise(ran.scene, ran.volume, view, seen);
+  const ViewVisibility seen = sceneVisibility(*ran.session, ran.scene, ran.volume, view, 2);
+  const Drawing d = visualise(*ran.session, ran.scene, ran.volume, view, seen);
   const VoxelData vox = makePhantom(PhantomShape::Sphere, 16);
   for (const char* name : {"a.svg", "a.pdf", "a.png", "a.ply", "a.vdb"}) test::writeText(dir + "/" + name, "previous");
   {

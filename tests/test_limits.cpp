@@ -81,29 +81,29 @@ std::string nhdr(const std::string& dataFile, const std::string& sizes = "4 4 4"
 TEST(Limits, VtiWholeExtentPromisingGigabytesIsRefusedBeforeAllocating) {
   const std::string dir = scratchDir();
   writeText(dir + "/huge.vti", vti("0 1289 0 1289 0 1289"));
-  expectRefusedWithoutAllocating([&] { vf::loadVti(dir + "/huge.vti"); },
+  expectRefusedWithoutAllocating([&] { vf::loadVti(dir + "/huge.vti", {}); },
                                  {"huge.vti", "data truncated", "2146689000 x uint8"});
   writeText(dir + "/ascii.vti", vti("0 1289 0 1289 0 1289", "ascii"));
-  expectRefusedWithoutAllocating([&] { vf::loadVti(dir + "/ascii.vti"); },
+  expectRefusedWithoutAllocating([&] { vf::loadVti(dir + "/ascii.vti", {}); },
                                  {"ascii.vti", "data truncated", "ascii"});
 }
 
 TEST(Limits, MetaImageDimSizePromisingGigabytesIsRefusedBeforeAllocating) {
   const std::string dir = scratchDir();
   writeText(dir + "/huge.mha", mhaHeader("1290 1290 1290", "LOCAL") + bytes(64));
-  expectRefusedWithoutAllocating([&] { vf::loadMetaImage(dir + "/huge.mha"); },
+  expectRefusedWithoutAllocating([&] { vf::loadMetaImage(dir + "/huge.mha", {}); },
                                  {"huge.mha", "data truncated", "2146689000 bytes"});
   writeText(dir + "/data.raw", bytes(64));
   writeText(dir + "/huge.mhd", mhaHeader("1290 1290 1290", "data.raw"));
-  expectRefusedWithoutAllocating([&] { vf::loadMetaImage(dir + "/huge.mhd"); },
+  expectRefusedWithoutAllocating([&] { vf::loadMetaImage(dir + "/huge.mhd", {}); },
                                  {"data.raw", "data truncated"});
   writeText(dir + "/text.mha",
             mhaHeader("1290 1290 1290", "LOCAL", "BinaryData = False\n") + "1 2 3\n");
-  expectRefusedWithoutAllocating([&] { vf::loadMetaImage(dir + "/text.mha"); },
+  expectRefusedWithoutAllocating([&] { vf::loadMetaImage(dir + "/text.mha", {}); },
                                  {"text.mha", "data truncated", "ASCII"});
   writeText(dir + "/zip.mha",
             mhaHeader("1290 1290 1290", "LOCAL", "CompressedData = True\n") + bytes(64));
-  expectRefusedWithoutAllocating([&] { vf::loadMetaImage(dir + "/zip.mha"); },
+  expectRefusedWithoutAllocating([&] { vf::loadMetaImage(dir + "/zip.mha", {}); },
                                  {"zip.mha", "data truncated", "zlib-compressed"});
 }
 
@@ -111,7 +111,7 @@ TEST(Limits, NrrdHexPromisingGigabytesIsRefusedBeforeAllocating) {
   const std::string path = scratchDir() + "/hex.nrrd";
   writeText(path, "NRRD0004\ntype: double\ndimension: 3\nsizes: 1290 1290 1290\n"
                   "endian: little\nencoding: hex\n\n00ff00ff\n");
-  expectRefusedWithoutAllocating([&] { vf::loadNrrd(path); },
+  expectRefusedWithoutAllocating([&] { vf::loadNrrd(path, {}); },
                                  {"hex.nrrd", "data truncated", "hex data"});
 }
 
@@ -136,22 +136,22 @@ TEST(Limits, DimensionProductsThatOverflowAreRefused) {
   expectBadInput([&] { vf::checkDimensions("f", {1ull << 63, 2, 1}); }, {"f", "too large"});
   writeText(dir + "/wrap.nrrd", "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4294967296 "
                                 "4294967296 4294967296\nencoding: raw\n\nxxxx");
-  expectBadInput([&] { vf::loadNrrd(dir + "/wrap.nrrd"); }, {"wrap.nrrd", "too large"});
+  expectBadInput([&] { vf::loadNrrd(dir + "/wrap.nrrd", {}); }, {"wrap.nrrd", "too large"});
   writeText(dir + "/wrap.mha", mhaHeader("4294967296 4294967296 4294967296", "LOCAL") + "x");
-  expectBadInput([&] { vf::loadMetaImage(dir + "/wrap.mha"); }, {"wrap.mha", "too large"});
+  expectBadInput([&] { vf::loadMetaImage(dir + "/wrap.mha", {}); }, {"wrap.mha", "too large"});
   writeText(dir + "/wrap.desc", "file: wrap.raw\ndims: 4 4 4\ntype: uint8\n"
                                 "header: 18446744073709551600\n");
   writeText(dir + "/wrap.raw", bytes(64));
-  expectBadInput([&] { vf::loadDesc(dir + "/wrap.desc"); }, {"wrap.desc", "header", "too large"});
+  expectBadInput([&] { vf::loadDesc(dir + "/wrap.desc", {}); }, {"wrap.desc", "header", "too large"});
 }
 
 TEST(Limits, SlicePatternsWithHugeIndicesAreRefused) {
   const std::string dir = scratchDir();
   writeText(dir + "/p.mhd", mhaHeader("2 2 4", "s%d.raw 0 9223372036854775807 4611686018427387904"));
-  expectBadInput([&] { vf::loadMetaImage(dir + "/p.mhd"); }, {"p.mhd", "pattern range"});
+  expectBadInput([&] { vf::loadMetaImage(dir + "/p.mhd", {}); }, {"p.mhd", "pattern range"});
   // A consistent but huge pattern stops at the first missing file.
   writeText(dir + "/q.mhd", mhaHeader("1 1 1000000000", "s%d.raw 0 999999999 1"));
-  expectBadInput([&] { vf::loadMetaImage(dir + "/q.mhd"); }, {"q.mhd", "s0.raw", "not found"});
+  expectBadInput([&] { vf::loadMetaImage(dir + "/q.mhd", {}); }, {"q.mhd", "s0.raw", "not found"});
 }
 
 // ---- header-referenced data files -----------------------------------------
@@ -193,18 +193,18 @@ TEST(Limits, SymbolicLinksLeavingTheFolderAreOutsideAndSubfoldersInside) {
   fs::create_directories(dir + "/series/raw");
   writeText(dir + "/series/raw/data.raw", bytes(64));
   writeText(dir + "/series/in.nhdr", nhdr("raw/data.raw"));
-  EXPECT_EQ(vf::loadNrrd(dir + "/series/in.nhdr").voxelCount(), 64u);
+  EXPECT_EQ(vf::loadNrrd(dir + "/series/in.nhdr", {}).voxelCount(), 64u);
   writeText(dir + "/series/up.nhdr", nhdr("raw/../raw/data.raw"));
-  EXPECT_EQ(vf::loadNrrd(dir + "/series/up.nhdr").voxelCount(), 64u);
+  EXPECT_EQ(vf::loadNrrd(dir + "/series/up.nhdr", {}).voxelCount(), 64u);
   // The sibling folder is outside series/, however it is reached.
   fs::create_directories(dir + "/other");
   writeText(dir + "/other/data.raw", bytes(64));
   writeText(dir + "/series/sib.nhdr", nhdr("../other/data.raw"));
-  expectBadInput([&] { vf::loadNrrd(dir + "/series/sib.nhdr"); },
+  expectBadInput([&] { vf::loadNrrd(dir + "/series/sib.nhdr", {}); },
                  {"sib.nhdr", "line 6", "outside the header's folder"});
   fs::create_symlink(dir + "/other", dir + "/series/link");
   writeText(dir + "/series/link.nhdr", nhdr("link/data.raw"));
-  expectBadInput([&] { vf::loadNrrd(dir + "/series/link.nhdr"); },
+  expectBadInput([&] { vf::loadNrrd(dir + "/series/link.nhdr", {}); },
                  {"link.nhdr", "outside the header's folder"});
   LoadOptions allow;
   allow.allowOutsideData = true;
@@ -213,7 +213,7 @@ TEST(Limits, SymbolicLinksLeavingTheFolderAreOutsideAndSubfoldersInside) {
   writeText(dir + "/series/list.mhd", mhaHeader("4 4 4", "LIST") +
                                            "raw/s.raw\n../other/data.raw\nraw/s.raw\nraw/s.raw\n");
   writeText(dir + "/series/raw/s.raw", bytes(16));
-  expectBadInput([&] { vf::loadMetaImage(dir + "/series/list.mhd"); },
+  expectBadInput([&] { vf::loadMetaImage(dir + "/series/list.mhd", {}); },
                  {"list.mhd", "outside the header's folder"});
 }
 
@@ -236,23 +236,23 @@ TEST(Limits, CliAllowOutsideDataFlag) {
 
 TEST(Limits, DevicesFifosAndDirectoriesAreRefusedAsSuch) {
   const std::string dir = scratchDir();
-  expectBadInput([&] { vf::readFileBytes("/dev/zero"); }, {"/dev/zero", "is a device"});
+  expectBadInput([&] { vf::readFileBytes("/dev/zero", vf::ResourceLimits{}); }, {"/dev/zero", "is a device"});
   ASSERT_EQ(mkfifo((dir + "/pipe.nrrd").c_str(), 0600), 0);
-  expectBadInput([&] { vf::loadNrrd(dir + "/pipe.nrrd"); }, {"pipe.nrrd", "FIFO"});
+  expectBadInput([&] { vf::loadNrrd(dir + "/pipe.nrrd", {}); }, {"pipe.nrrd", "FIFO"});
   ASSERT_EQ(mkfifo((dir + "/pipe.raw").c_str(), 0600), 0);
   writeText(dir + "/fifo.nhdr", nhdr("pipe.raw"));
-  expectBadInput([&] { vf::loadNrrd(dir + "/fifo.nhdr"); }, {"fifo.nhdr", "pipe.raw", "FIFO"});
+  expectBadInput([&] { vf::loadNrrd(dir + "/fifo.nhdr", {}); }, {"fifo.nhdr", "pipe.raw", "FIFO"});
   writeText(dir + "/fifo.mhd", mhaHeader("4 4 4", "pipe.raw"));
-  expectBadInput([&] { vf::loadMetaImage(dir + "/fifo.mhd"); }, {"fifo.mhd", "pipe.raw", "FIFO"});
+  expectBadInput([&] { vf::loadMetaImage(dir + "/fifo.mhd", {}); }, {"fifo.mhd", "pipe.raw", "FIFO"});
   writeText(dir + "/fifo.desc", "file: pipe.raw\ndims: 4 4 4\ntype: uint8\n");
-  expectBadInput([&] { vf::loadDesc(dir + "/fifo.desc"); }, {"fifo.desc", "pipe.raw", "FIFO"});
+  expectBadInput([&] { vf::loadDesc(dir + "/fifo.desc", {}); }, {"fifo.desc", "pipe.raw", "FIFO"});
   fs::create_directories(dir + "/sub");
   writeText(dir + "/dir.nhdr", nhdr("sub"));
-  expectBadInput([&] { vf::loadNrrd(dir + "/dir.nhdr"); }, {"dir.nhdr", "is a directory"});
+  expectBadInput([&] { vf::loadNrrd(dir + "/dir.nhdr", {}); }, {"dir.nhdr", "is a directory"});
   fs::create_directories(dir + "/folder.vti");
-  expectBadInput([&] { vf::loadVti(dir + "/folder.vti"); }, {"folder.vti", "is a directory"});
+  expectBadInput([&] { vf::loadVti(dir + "/folder.vti", {}); }, {"folder.vti", "is a directory"});
   fs::create_symlink("/dev/zero", dir + "/zero.vdb");
-  expectBadInput([&] { vf::loadVdb(dir + "/zero.vdb", ""); }, {"zero.vdb", "is a device"});
+  expectBadInput([&] { vf::loadVdb(dir + "/zero.vdb", {}); }, {"zero.vdb", "is a device"});
 }
 
 // ---- inputs the fuzzers found -----------------------------------------------
@@ -288,29 +288,22 @@ TEST(Limits, FuzzRegressionInputsLoadOrFailCleanly) {
 
 // ---- --max-memory in the loaders ---------------------------------------------
 
-namespace {
-// Sets --max-memory for one test and restores the default after it.
-struct MemoryLimit {
-  explicit MemoryLimit(uint64_t bytes) { vf::setResourceLimits({bytes, 0}); }
-  ~MemoryLimit() { vf::setResourceLimits({}); }
-};
-}  // namespace
-
 TEST(Limits, LoadersRefuseVolumesOverMaxMemoryBeforeAllocating) {
   const std::string dir = scratchDir();
   // 128^3 zeros gzip to a few KB: the file fits, its 8 MiB of float samples do not.
   const auto packed = vf::test::deflateBytes(std::vector<uint8_t>(128 * 128 * 128, 0), true);
   writeText(dir + "/zeros.nrrd", "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 128 128 128\n"
                                  "encoding: gzip\n\n" + std::string(packed.begin(), packed.end()));
-  EXPECT_NO_THROW(vf::loadNrrd(dir + "/zeros.nrrd"));
-  MemoryLimit limit(4 << 20);
-  expectRefusedWithoutAllocating([&] { vf::loadNrrd(dir + "/zeros.nrrd"); },
+  EXPECT_NO_THROW(vf::loadNrrd(dir + "/zeros.nrrd", {}));
+  LoadOptions limited;
+  limited.limits.maxMemory = 4 << 20;
+  expectRefusedWithoutAllocating([&] { vf::loadNrrd(dir + "/zeros.nrrd", limited); },
                                  {"zeros.nrrd", "2097152 samples as floats", "8.0 MiB",
                                   "--max-memory limit of 4.0 MiB", "raise --max-memory"});
   // A file larger than the limit is refused before it is read.
   writeText(dir + "/big.nrrd", "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 256 128 128\n"
                                "encoding: raw\n\n" + bytes(256 * 128 * 128));
-  expectBadInput([&] { vf::loadNrrd(dir + "/big.nrrd"); },
+  expectBadInput([&] { vf::loadNrrd(dir + "/big.nrrd", limited); },
                  {"big.nrrd", "reading the file", "--max-memory limit of 4.0 MiB"});
 }
 

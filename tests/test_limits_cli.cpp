@@ -5,20 +5,15 @@
 #include <cmath>
 
 #include "core/limits.h"
+#include "core/session.h"
 #include "core/params.h"
-#include "visualisers/visualiser.h"
+#include "styles/visualiser.h"
 #include "scene_support.h"
 #include "test_support.h"
 
 using namespace vf;
 
 namespace {
-
-// Restores the default limits whatever the test does.
-struct LimitsGuard {
-  explicit LimitsGuard(const ResourceLimits& l) { setResourceLimits(l); }
-  ~LimitsGuard() { setResourceLimits({}); }
-};
 
 std::string sphereScene(double step) {
   return "[volume]\nphantom = \"sphere\"\nsize = 48\n[output]\nfiles = [\"a.svg\"]\n[[swarm]]\nname = \"ball\"\n"
@@ -41,15 +36,15 @@ TEST(ResourceLimits, ByteSizesParseInPowersOf1024) {
 }
 
 TEST(ResourceLimits, DefaultsAreHalfTheRamAndChecksNameTheOption) {
-  const ResourceLimits& d = setResourceLimits({});
+  const ResourceLimits d = Session().limits();
   EXPECT_EQ(d.maxMemory, physicalMemory() / 2);
   EXPECT_EQ(d.maxParticles, kDefaultMaxParticles);
-  LimitsGuard g({uint64_t(1) << 20, 1000});
-  test::expectBadInput([] { checkMemory("the thing", 3.0 * 1024 * 1024, "a smaller one would fit"); },
+  const ResourceLimits g{uint64_t(1) << 20, 1000};
+  test::expectBadInput([&] { g.checkMemory("the thing", 3.0 * 1024 * 1024, "a smaller one would fit"); },
                        {"the thing would need 3.0 MiB", "--max-memory limit of 1.0 MiB", "a smaller one would fit"});
-  test::expectBadInput([] { checkParticles("swarm", 2.5e6, ""); }, {"about 2.5M flies", "--max-particles limit of 1000"});
-  checkMemory("fits", 1000.0, "");
-  checkParticles("fits", 1000.0, "");
+  test::expectBadInput([&] { g.checkParticles("swarm", 2.5e6, ""); }, {"about 2.5M flies", "--max-particles limit of 1000"});
+  g.checkMemory("fits", 1000.0, "");
+  g.checkParticles("fits", 1000.0, "");
 }
 
 TEST(ResourceLimits, BoundedParametersFailOutsideTheirRangeAndDocumentIt) {
@@ -86,14 +81,15 @@ TEST(ResourceLimits, FlyEstimateIsCloseToWhatTheLocationMakes) {
   ASSERT_GT(made, 10000u);
   {
     // Half of what it makes: refused before anything is allocated.
-    LimitsGuard g({0, made / 2});
-    test::expectBadInput([] { test::runSceneText(sphereScene(0.01)); },
+    const ResourceLimits g{0, made / 2};
+    test::expectBadInput([&] { test::runSceneText(sphereScene(0.01), 2, Backend::Reference, "test.toml", g); },
                          {"test.toml:11", "'step' 0.01", "--max-particles", "or larger would fit"});
   }
   {
     // A third more than it makes: runs.
-    LimitsGuard g({0, made + made / 3});
-    EXPECT_EQ(test::runSceneText(sphereScene(0.01)).scene.swarms[0].swarm.size(), made);
+    const ResourceLimits g{0, made + made / 3};
+    EXPECT_EQ(test::runSceneText(sphereScene(0.01), 2, Backend::Reference, "test.toml", g).scene.swarms[0].swarm.size(),
+              made);
   }
 }
 

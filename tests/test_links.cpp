@@ -14,7 +14,7 @@
 #include <numeric>
 
 #include "behaviours/behaviour.h"
-#include "linking/link_hatches.h"
+#include "surface/hatch_links.h"
 #include "scene/runner.h"
 #include "scene_support.h"
 #include "test_support.h"
@@ -323,7 +323,7 @@ TEST(Links, ResultsDoNotDependOnTheThreadCount) {
     ASSERT_EQ(sa.position[i], sb.position[i]) << "fly " << i;
   }
   const View va = sceneViews(a.scene, a.volume).front(), vb = sceneViews(b.scene, b.volume).front();
-  const Drawing da = renderView(a.scene, a.volume, va, 1), db = renderView(b.scene, b.volume, vb, 3);
+  const Drawing da = renderView(*a.session, a.scene, a.volume, va, 1), db = renderView(*b.session, b.scene, b.volume, vb, 3);
   ASSERT_EQ(da.marks.marks.size(), db.marks.marks.size());
   ASSERT_EQ(da.marks.points.size(), db.marks.points.size());
   for (size_t i = 0; i < da.marks.points.size(); ++i) {
@@ -335,7 +335,7 @@ TEST(Links, TheVisualiserDrawsTheFrontHatchesAsPolylines) {
   Ran r = test::runSceneText(cylinderScene("", "type = \"Links\"\nwidth = \"0.3 pt\""), 2, Backend::Reference,
                              "links.toml");
   const View view = sceneViews(r.scene, r.volume).front();
-  const Drawing d = renderView(r.scene, r.volume, view, 2);
+  const Drawing d = renderView(*r.session, r.scene, r.volume, view, 2);
   const Swarm& s = r.scene.swarms[0].swarm;
   size_t strokes = 0, points = 0;
   for (const auto& m : d.marks.marks)

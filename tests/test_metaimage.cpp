@@ -51,12 +51,6 @@ std::string writeMha(const std::string& path, const std::string& head,
 
 std::vector<uint8_t> uchar12() { return encode<uint8_t>(sampleValues(false), false); }
 
-void expectValues(const VoxelData& v, const std::vector<double>& expected) {
-  ASSERT_EQ(v.values.size(), expected.size());
-  for (size_t i = 0; i < expected.size(); ++i)
-    EXPECT_FLOAT_EQ(v.values[i], static_cast<float>(expected[i])) << "voxel " << i;
-}
-
 template <typename T>
 void roundTrip(const std::string& dir, const char* metType, ScalarType type, bool isSigned,
                bool bigEndian) {
@@ -66,10 +60,10 @@ void roundTrip(const std::string& dir, const char* metType, ScalarType type, boo
       std::string("BinaryDataByteOrderMSB = ") + (bigEndian ? "True" : "False") + "\n";
   const std::string path = dir + "/" + metType + (bigEndian ? "_be" : "_le") + ".mha";
   writeMha(path, header(metType, order), encode<T>(values, bigEndian));
-  const VoxelData v = vf::loadMetaImage(path);
+  const VoxelData v = vf::loadMetaImage(path, {});
   EXPECT_EQ(v.type, type);
   EXPECT_EQ(v.dims, (std::array<size_t, 3>{3, 2, 2}));
-  expectValues(v, values);
+  vf::test::expectValues(v, values);
 }
 
 void roundTripAll(const std::string& dir, bool bigEndian) {
@@ -99,7 +93,7 @@ TEST(MetaImage, ElementByteOrderMSBIsAnAlias) {
   const std::vector<double> values = sampleValues(true);
   writeMha(dir + "/a.mha", header("MET_SHORT", "ElementByteOrderMSB = True\n"),
            encode<int16_t>(values, true));
-  expectValues(vf::loadMetaImage(dir + "/a.mha"), values);
+  vf::test::expectValues(vf::loadMetaImage(dir + "/a.mha", {}), values);
 }
 
 TEST(MetaImage, ZlibCompressedWithAndWithoutSize) {
@@ -110,9 +104,9 @@ TEST(MetaImage, ZlibCompressedWithAndWithoutSize) {
            header("MET_FLOAT", "CompressedData = True\nCompressedDataSize = " +
                                    std::to_string(packed.size()) + "\n"),
            packed);
-  expectValues(vf::loadMetaImage(dir + "/sized.mha"), values);
+  vf::test::expectValues(vf::loadMetaImage(dir + "/sized.mha", {}), values);
   writeMha(dir + "/unsized.mha", header("MET_FLOAT", "CompressedData = True\n"), packed);
-  expectValues(vf::loadMetaImage(dir + "/unsized.mha"), values);
+  vf::test::expectValues(vf::loadMetaImage(dir + "/unsized.mha", {}), values);
 }
 
 TEST(MetaImage, CompressedBigEndianShorts) {
@@ -121,7 +115,7 @@ TEST(MetaImage, CompressedBigEndianShorts) {
   writeMha(dir + "/a.mha",
            header("MET_SHORT", "BinaryDataByteOrderMSB = True\nCompressedData = True\n"),
            zlibOf(encode<int16_t>(values, true)));
-  expectValues(vf::loadMetaImage(dir + "/a.mha"), values);
+  vf::test::expectValues(vf::loadMetaImage(dir + "/a.mha", {}), values);
 }
 
 TEST(MetaImage, MhdWithSeparateRawFileRelativeToHeader) {
@@ -131,7 +125,7 @@ TEST(MetaImage, MhdWithSeparateRawFileRelativeToHeader) {
   const std::vector<uint8_t> raw = encode<uint16_t>(values, false);
   writeBytes(dir + "/hdr/data/vol.raw", raw.data(), raw.size());
   writeMha(dir + "/hdr/vol.mhd", header("MET_USHORT", "", "data/vol.raw"), {});
-  expectValues(vf::loadMetaImage(dir + "/hdr/vol.mhd"), values);
+  vf::test::expectValues(vf::loadMetaImage(dir + "/hdr/vol.mhd", {}), values);
 }
 
 TEST(MetaImage, MhdWithCompressedDataFile) {
@@ -140,7 +134,7 @@ TEST(MetaImage, MhdWithCompressedDataFile) {
   const std::vector<uint8_t> packed = zlibOf(encode<uint32_t>(values, false));
   writeBytes(dir + "/vol.zraw", packed.data(), packed.size());
   writeMha(dir + "/vol.mhd", header("MET_UINT", "CompressedData = True\n", "vol.zraw"), {});
-  expectValues(vf::loadMetaImage(dir + "/vol.mhd"), values);
+  vf::test::expectValues(vf::loadMetaImage(dir + "/vol.mhd", {}), values);
 }
 
 TEST(MetaImage, HeaderSizeSkipsBytesOfTheDataFile) {
@@ -150,36 +144,36 @@ TEST(MetaImage, HeaderSizeSkipsBytesOfTheDataFile) {
   raw.insert(raw.end(), data.begin(), data.end());
   writeBytes(dir + "/vol.raw", raw.data(), raw.size());
   writeMha(dir + "/five.mhd", header("MET_UCHAR", "HeaderSize = 5\n", "vol.raw"), {});
-  expectValues(vf::loadMetaImage(dir + "/five.mhd"), sampleValues(false));
+  vf::test::expectValues(vf::loadMetaImage(dir + "/five.mhd", {}), sampleValues(false));
   // -1: the data are the last DimSize x ElementType bytes of the file.
   writeMha(dir + "/tail.mhd", header("MET_UCHAR", "HeaderSize = -1\n", "vol.raw"), {});
-  expectValues(vf::loadMetaImage(dir + "/tail.mhd"), sampleValues(false));
+  vf::test::expectValues(vf::loadMetaImage(dir + "/tail.mhd", {}), sampleValues(false));
 }
 
-TEST(MetaImage, ListOfSliceFiles) {
+namespace {
+// The two slices of the uchar samples in the files `first` and `second`,
+// named by an ElementDataFile (and the lines after it, for LIST), read back.
+void expectTwoSliceFiles(const std::string& first, const std::string& second,
+                         const std::string& dataFile, const std::string& listed = "") {
   const std::string dir = scratchDir();
   const std::vector<uint8_t> data = uchar12();
-  writeBytes(dir + "/s0.raw", data.data(), 6);
-  writeBytes(dir + "/s1.raw", data.data() + 6, 6);
-  writeMha(dir + "/list.mhd", header("MET_UCHAR", "", "LIST 2D") + "s0.raw\ns1.raw\n", {});
-  expectValues(vf::loadMetaImage(dir + "/list.mhd"), sampleValues(false));
+  writeBytes(dir + "/" + first, data.data(), 6);
+  writeBytes(dir + "/" + second, data.data() + 6, 6);
+  writeMha(dir + "/slices.mhd", header("MET_UCHAR", "", dataFile) + listed, {});
+  vf::test::expectValues(vf::loadMetaImage(dir + "/slices.mhd", {}), sampleValues(false));
 }
+}  // namespace
 
-TEST(MetaImage, PatternOfSliceFiles) {
-  const std::string dir = scratchDir();
-  const std::vector<uint8_t> data = uchar12();
-  writeBytes(dir + "/slice003.raw", data.data(), 6);
-  writeBytes(dir + "/slice005.raw", data.data() + 6, 6);
-  writeMha(dir + "/pat.mhd", header("MET_UCHAR", "", "slice%03d.raw 3 5 2"), {});
-  expectValues(vf::loadMetaImage(dir + "/pat.mhd"), sampleValues(false));
-}
+TEST(MetaImage, ListOfSliceFiles) { expectTwoSliceFiles("s0.raw", "s1.raw", "LIST 2D", "s0.raw\ns1.raw\n"); }
+
+TEST(MetaImage, PatternOfSliceFiles) { expectTwoSliceFiles("slice003.raw", "slice005.raw", "slice%03d.raw 3 5 2"); }
 
 TEST(MetaImage, AsciiData) {
   const std::string dir = scratchDir();
   const std::string text = "-17 -14 -11 -8\n-5 -2 1 4\n7 10 13 16\n";
   writeMha(dir + "/a.mha", header("MET_SHORT", "BinaryData = False\n"),
            std::vector<uint8_t>(text.begin(), text.end()));
-  expectValues(vf::loadMetaImage(dir + "/a.mha"), sampleValues(true));
+  vf::test::expectValues(vf::loadMetaImage(dir + "/a.mha", {}), sampleValues(true));
 }
 
 TEST(MetaImage, GeometryFromSpacingOffsetAndTransformMatrix) {
@@ -191,7 +185,7 @@ TEST(MetaImage, GeometryFromSpacingOffsetAndTransformMatrix) {
                   "ElementSpacing = 0.5 2 3.25\nOffset = 10 -20 30.5\n"
                   "TransformMatrix = 0 1 0 -1 0 0 0 0 1\nAnatomicalOrientation = RAI\n"),
            uchar12());
-  const VoxelData v = vf::loadMetaImage(dir + "/g.mha");
+  const VoxelData v = vf::loadMetaImage(dir + "/g.mha", {});
   EXPECT_EQ(v.spacing, openvdb::math::Vec3d(0.5, 2, 3.25));
   EXPECT_EQ(v.origin, openvdb::math::Vec3d(10, -20, 30.5));
   EXPECT_EQ(v.direction.col(0), openvdb::math::Vec3d(0, 1, 0));
@@ -206,12 +200,12 @@ TEST(MetaImage, GeometryAliasesAndCaseTolerantKeys) {
            "ElementSize = 4 5 6\nPosition = 1 2 3\nOrientation = 1 0 0 0 0 1 0 -1 0\n"
            "elementdatafile = local\n",
            uchar12());
-  const VoxelData v = vf::loadMetaImage(dir + "/g.mha");
+  const VoxelData v = vf::loadMetaImage(dir + "/g.mha", {});
   EXPECT_EQ(v.spacing, openvdb::math::Vec3d(4, 5, 6));
   EXPECT_EQ(v.origin, openvdb::math::Vec3d(1, 2, 3));
   EXPECT_EQ(v.direction.col(1), openvdb::math::Vec3d(0, 0, 1));
   EXPECT_EQ(v.direction.col(2), openvdb::math::Vec3d(0, -1, 0));
-  expectValues(v, sampleValues(false));
+  vf::test::expectValues(v, sampleValues(false));
 }
 
 TEST(MetaImage, ScaledTransformMatrixMovesIntoSpacing) {
@@ -219,7 +213,7 @@ TEST(MetaImage, ScaledTransformMatrixMovesIntoSpacing) {
   writeMha(dir + "/g.mha",
            header("MET_UCHAR", "ElementSpacing = 1 1 1\nTransformMatrix = 2 0 0 0 3 0 0 0 1\n"),
            uchar12());
-  const VoxelData v = vf::loadMetaImage(dir + "/g.mha");
+  const VoxelData v = vf::loadMetaImage(dir + "/g.mha", {});
   EXPECT_EQ(v.spacing, openvdb::math::Vec3d(2, 3, 1));
   EXPECT_EQ(v.direction, openvdb::math::Mat3d::identity());
 }
@@ -232,7 +226,7 @@ TEST(MetaImage, RejectsMissingAndInvalidFields) {
     writeMha(p, head, uchar12());
     std::vector<std::string> f = fragments;
     f.push_back("bad.mha");
-    expectBadInput([&] { vf::loadMetaImage(p); }, f);
+    expectBadInput([&] { vf::loadMetaImage(p, {}); }, f);
   };
   expectBad("NDims = 3\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n", {"DimSize"});
   expectBad("DimSize = 3 2 2\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n", {"NDims"});
@@ -263,10 +257,10 @@ TEST(MetaImage, RejectsAbsurdDimensionsBeforeAllocating) {
            "NDims = 3\nDimSize = 100000 100000 100000\nElementType = MET_UCHAR\n"
            "ElementDataFile = LOCAL\n",
            uchar12());
-  expectBadInput([&] { vf::loadMetaImage(dir + "/huge.mha"); }, {"huge.mha", "too large", "GiB"});
+  expectBadInput([&] { vf::loadMetaImage(dir + "/huge.mha", {}); }, {"huge.mha", "too large", "GiB"});
   writeMha(dir + "/zero.mha",
            "NDims = 3\nDimSize = 3 0 2\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n", {});
-  expectBadInput([&] { vf::loadMetaImage(dir + "/zero.mha"); }, {"zero.mha", "zero"});
+  expectBadInput([&] { vf::loadMetaImage(dir + "/zero.mha", {}); }, {"zero.mha", "zero"});
 }
 
 TEST(MetaImage, RejectsDataThatDisagreesWithTheHeader) {
@@ -274,20 +268,20 @@ TEST(MetaImage, RejectsDataThatDisagreesWithTheHeader) {
   std::vector<uint8_t> data = uchar12();
   data.pop_back();
   writeMha(dir + "/short.mha", header("MET_UCHAR"), data);
-  expectBadInput([&] { vf::loadMetaImage(dir + "/short.mha"); },
+  expectBadInput([&] { vf::loadMetaImage(dir + "/short.mha", {}); },
                  {"short.mha", "truncated", "11 bytes", "12 bytes"});
   data.resize(20, 0);
   writeMha(dir + "/long.mha", header("MET_UCHAR"), data);
-  expectBadInput([&] { vf::loadMetaImage(dir + "/long.mha"); },
+  expectBadInput([&] { vf::loadMetaImage(dir + "/long.mha", {}); },
                  {"long.mha", "mismatch", "20 bytes", "12 bytes"});
   // A 3x2x2 header over a 3x2x3 stream: the inflated size gives it away.
   const std::vector<uint8_t> bigger = zlibOf(std::vector<uint8_t>(18, 7));
   writeMha(dir + "/lying.mha", header("MET_UCHAR", "CompressedData = True\n"), bigger);
-  expectBadInput([&] { vf::loadMetaImage(dir + "/lying.mha"); },
+  expectBadInput([&] { vf::loadMetaImage(dir + "/lying.mha", {}); },
                  {"lying.mha", "inflates to more than", "12 bytes"});
   writeMha(dir + "/ascii.mha", header("MET_UCHAR", "BinaryData = False\n"),
            std::vector<uint8_t>{'1', ' ', '2'});
-  expectBadInput([&] { vf::loadMetaImage(dir + "/ascii.mha"); }, {"ascii.mha", "truncated"});
+  expectBadInput([&] { vf::loadMetaImage(dir + "/ascii.mha", {}); }, {"ascii.mha", "truncated"});
 }
 
 TEST(MetaImage, RejectsBrokenCompressedData) {
@@ -296,37 +290,37 @@ TEST(MetaImage, RejectsBrokenCompressedData) {
   std::vector<uint8_t> corrupt = packed;
   for (size_t i = 2; i < corrupt.size(); ++i) corrupt[i] ^= 0x5A;
   writeMha(dir + "/corrupt.mha", header("MET_UCHAR", "CompressedData = True\n"), corrupt);
-  expectBadInput([&] { vf::loadMetaImage(dir + "/corrupt.mha"); }, {"corrupt.mha", "corrupt"});
+  expectBadInput([&] { vf::loadMetaImage(dir + "/corrupt.mha", {}); }, {"corrupt.mha", "corrupt"});
   writeMha(dir + "/cut.mha", header("MET_UCHAR", "CompressedData = True\n"),
            std::vector<uint8_t>(packed.begin(), packed.begin() + 6));
-  expectBadInput([&] { vf::loadMetaImage(dir + "/cut.mha"); }, {"cut.mha", "compressed"});
+  expectBadInput([&] { vf::loadMetaImage(dir + "/cut.mha", {}); }, {"cut.mha", "compressed"});
   writeMha(dir + "/size.mha",
            header("MET_UCHAR", "CompressedData = True\nCompressedDataSize = 9999\n"), packed);
-  expectBadInput([&] { vf::loadMetaImage(dir + "/size.mha"); },
+  expectBadInput([&] { vf::loadMetaImage(dir + "/size.mha", {}); },
                  {"size.mha", "truncated", "CompressedDataSize"});
 }
 
 TEST(MetaImage, RejectsMissingDataFilesAndBadLists) {
   const std::string dir = scratchDir();
   writeMha(dir + "/a.mhd", header("MET_UCHAR", "", "nowhere.raw"), {});
-  expectBadInput([&] { vf::loadMetaImage(dir + "/a.mhd"); },
+  expectBadInput([&] { vf::loadMetaImage(dir + "/a.mhd", {}); },
                  {"a.mhd", "header line 5", "nowhere.raw", "not found"});
   writeMha(dir + "/list.mhd", header("MET_UCHAR", "", "LIST") + "only_one.raw\n", {});
-  expectBadInput([&] { vf::loadMetaImage(dir + "/list.mhd"); },
+  expectBadInput([&] { vf::loadMetaImage(dir + "/list.mhd", {}); },
                  {"list.mhd", "line 5", "1 slice files", "2 slices"});
   writeMha(dir + "/pat.mhd", header("MET_UCHAR", "", "s%s.raw 1 2"), {});
-  expectBadInput([&] { vf::loadMetaImage(dir + "/pat.mhd"); }, {"pat.mhd", "%d"});
+  expectBadInput([&] { vf::loadMetaImage(dir + "/pat.mhd", {}); }, {"pat.mhd", "%d"});
   writeMha(dir + "/hs.mhd", header("MET_UCHAR", "HeaderSize = 999\n", "x.raw"), {});
   const std::vector<uint8_t> data = uchar12();
   writeBytes(dir + "/x.raw", data.data(), data.size());
-  expectBadInput([&] { vf::loadMetaImage(dir + "/hs.mhd"); }, {"x.raw", "HeaderSize 999", "past"});
+  expectBadInput([&] { vf::loadMetaImage(dir + "/hs.mhd", {}); }, {"x.raw", "HeaderSize 999", "past"});
 }
 
 TEST(MetaImage, RejectsBinaryGarbage) {
   const std::string dir = scratchDir();
   const std::vector<uint8_t> junk{0x00, 0xff, 0x13, 0x37, '\n', 'x'};
   writeBytes(dir + "/junk.mha", junk.data(), junk.size());
-  expectBadInput([&] { vf::loadMetaImage(dir + "/junk.mha"); }, {"junk.mha", "line 1", "binary"});
+  expectBadInput([&] { vf::loadMetaImage(dir + "/junk.mha", {}); }, {"junk.mha", "line 1", "binary"});
 }
 
 // The real chest CT. Its header: DimSize 256 256 133, MET_UCHAR, zlib with
@@ -335,7 +329,7 @@ TEST(MetaImage, RejectsBinaryGarbage) {
 // off-diagonal terms are ~1e-16 round-off).
 TEST(MetaImage, RealLidc2) {
   VF_REQUIRE_SHARED(path, "LIDC2.mha");
-  const VoxelData v = vf::loadMetaImage(path);
+  const VoxelData v = vf::loadMetaImage(path, {});
   EXPECT_EQ(v.dims, (std::array<size_t, 3>{256, 256, 133}));
   EXPECT_EQ(v.type, ScalarType::UInt8);
   EXPECT_NEAR(v.spacing[0], 1.40625, 1e-9);

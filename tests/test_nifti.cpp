@@ -28,6 +28,16 @@ struct NiftiSpec {
   bool bigEndian = false;
 };
 
+// A spec of the given datatype and bit width with scl_slope/scl_inter.
+NiftiSpec scaled(int16_t datatype, int16_t bitpix, float slope, float inter = 0) {
+  NiftiSpec s;
+  s.datatype = datatype;
+  s.bitpix = bitpix;
+  s.slope = slope;
+  s.inter = inter;
+  return s;
+}
+
 bool hostIsBig() { return hostEndian() == Endian::Big; }
 
 template <typename T>
@@ -87,6 +97,13 @@ std::string writeNii(const std::string& dir, const std::string& name, const Nift
   return path;
 }
 
+// A file `name` with the header `s` and 24 uint8 samples fails to load,
+// with the fragments in the message.
+void expectUint8Refused(const std::string& name, const NiftiSpec& s, const std::vector<std::string>& fragments) {
+  const std::string path = writeNii(scratchDir(), name, s, encode<uint8_t>(ramp(0), false));
+  expectBadInput([&] { loadNifti(path, {}); }, fragments);
+}
+
 void expectVec(const openvdb::math::Vec3d& got, const openvdb::math::Vec3d& want) {
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(got[i], want[i], 1e-5) << "component " << i;
 }
@@ -125,7 +142,7 @@ TEST(Nifti, RoundTripsEveryDatatypeInBothByteOrders) {
       s.bigEndian = big;
       auto values = ramp(t.start);
       auto path = writeNii(dir, "t.nii", s, t.encode(values, big));
-      VoxelData v = loadNifti(path);
+      VoxelData v = loadNifti(path, {});
       EXPECT_EQ(v.type, t.type);
       EXPECT_EQ(v.dims, (std::array<size_t, 3>{2, 3, 4}));
       ASSERT_EQ(v.values.size(), values.size());
@@ -137,14 +154,8 @@ TEST(Nifti, RoundTripsEveryDatatypeInBothByteOrders) {
 }
 
 TEST(Nifti, AppliesSclSlopeAndInterAndMapsFormatRange) {
-  auto dir = scratchDir();
-  NiftiSpec s;
-  s.datatype = 4;
-  s.bitpix = 16;
-  s.slope = 2;
-  s.inter = -10;
   auto values = ramp();
-  VoxelData v = loadNifti(writeNii(dir, "s.nii", s, encode<int16_t>(values, false)));
+  VoxelData v = loadNifti(writeNii(scratchDir(), "s.nii", scaled(4, 16, 2, -10), encode<int16_t>(values, false)), {});
   for (size_t i = 0; i < values.size(); ++i)
     EXPECT_FLOAT_EQ(v.values[i], float(values[i] * 2 - 10));
   EXPECT_DOUBLE_EQ(v.formatRange[0], -32768.0 * 2 - 10);
@@ -156,7 +167,7 @@ TEST(Nifti, NegativeSlopeGivesSortedFormatRange) {
   NiftiSpec s;
   s.slope = -0.5;
   s.inter = 100;
-  VoxelData v = loadNifti(writeNii(dir, "n.nii", s, encode<uint8_t>(ramp(0), false)));
+  VoxelData v = loadNifti(writeNii(dir, "n.nii", s, encode<uint8_t>(ramp(0), false)), {});
   EXPECT_FLOAT_EQ(v.values[4], 98.0f);
   EXPECT_DOUBLE_EQ(v.formatRange[0], 255 * -0.5 + 100);
   EXPECT_DOUBLE_EQ(v.formatRange[1], 100.0);
@@ -167,19 +178,14 @@ TEST(Nifti, ZeroOrIdentityScalingLeavesValuesAlone) {
   for (float slope : {0.0f, 1.0f}) {
     NiftiSpec s;
     s.slope = slope;
-    VoxelData v = loadNifti(writeNii(dir, "z.nii", s, encode<uint8_t>(ramp(0), false)));
+    VoxelData v = loadNifti(writeNii(dir, "z.nii", s, encode<uint8_t>(ramp(0), false)), {});
     EXPECT_FLOAT_EQ(v.values[7], 7.0f);
     EXPECT_EQ(v.formatRange[1], 0.0);
   }
 }
 
 TEST(Nifti, FloatDataWithSlopeLeavesRangeToData) {
-  auto dir = scratchDir();
-  NiftiSpec s;
-  s.datatype = 16;
-  s.bitpix = 32;
-  s.slope = 3;
-  VoxelData v = loadNifti(writeNii(dir, "f.nii", s, encode<float>(ramp(), false)));
+  VoxelData v = loadNifti(writeNii(scratchDir(), "f.nii", scaled(16, 32, 3), encode<float>(ramp(), false)), {});
   EXPECT_FLOAT_EQ(v.values[0], -15.0f);
   finaliseRanges(v);
   EXPECT_DOUBLE_EQ(v.formatRange[0], -15.0);
@@ -193,7 +199,7 @@ TEST(Nifti, PixdimOnlyGivesAbsoluteSpacingAndZeroOrigin) {
   s.pixdim[2] = -2.0f;
   s.pixdim[3] = 3.0f;
   s.qoffset[0] = 99;  // ignored: qform_code is 0
-  VoxelData v = loadNifti(writeNii(dir, "p.nii", s, encode<uint8_t>(ramp(0), false)));
+  VoxelData v = loadNifti(writeNii(dir, "p.nii", s, encode<uint8_t>(ramp(0), false)), {});
   expectVec(v.spacing, {0.5, 2.0, 3.0});
   expectVec(v.origin, {0, 0, 0});
   for (int c = 0; c < 3; ++c)
@@ -213,7 +219,7 @@ TEST(Nifti, QformGivesRotationSpacingOriginAndQfac) {
   s.qoffset[0] = 10;
   s.qoffset[1] = 20;
   s.qoffset[2] = -30;
-  VoxelData v = loadNifti(writeNii(dir, "q.nii", s, encode<uint8_t>(ramp(0), false)));
+  VoxelData v = loadNifti(writeNii(dir, "q.nii", s, encode<uint8_t>(ramp(0), false)), {});
   expectVec(v.spacing, {2, 3, 4});
   expectVec(v.origin, {10, 20, -30});
   expectColumn(v, 0, {0, 1, 0});
@@ -226,7 +232,7 @@ TEST(Nifti, QformWithHalfTurnQuaternion) {
   NiftiSpec s;
   s.qformCode = 2;
   s.quatern[0] = 1;  // b = 1: 180° about x, a = 0
-  VoxelData v = loadNifti(writeNii(dir, "h.nii", s, encode<uint8_t>(ramp(0), false)));
+  VoxelData v = loadNifti(writeNii(dir, "h.nii", s, encode<uint8_t>(ramp(0), false)), {});
   expectColumn(v, 0, {1, 0, 0});
   expectColumn(v, 1, {0, -1, 0});
   expectColumn(v, 2, {0, 0, -1});
@@ -242,7 +248,7 @@ TEST(Nifti, SformIsPreferredOverQform) {
   const float srow[3][4] = {{0, 0, 3, 5}, {-2, 0, 0, 6}, {0, 1.5f, 0, 7}};
   std::memcpy(s.srow, srow, sizeof srow);
   s.pixdim[1] = s.pixdim[2] = s.pixdim[3] = 9;  // the sform's own scale wins
-  VoxelData v = loadNifti(writeNii(dir, "sf.nii", s, encode<uint8_t>(ramp(0), false)));
+  VoxelData v = loadNifti(writeNii(dir, "sf.nii", s, encode<uint8_t>(ramp(0), false)), {});
   expectVec(v.spacing, {2, 1.5, 3});
   expectVec(v.origin, {5, 6, 7});
   expectColumn(v, 0, {0, -1, 0});
@@ -252,16 +258,13 @@ TEST(Nifti, SformIsPreferredOverQform) {
 
 TEST(Nifti, BigEndianHeaderWithScalingAndSform) {
   auto dir = scratchDir();
-  NiftiSpec s;
+  NiftiSpec s = scaled(512, 16, 0.25f);
   s.bigEndian = true;
-  s.datatype = 512;
-  s.bitpix = 16;
-  s.slope = 0.25f;
   s.sformCode = 1;
   const float srow[3][4] = {{1.5f, 0, 0, -1}, {0, 1.5f, 0, -2}, {0, 0, 2.5f, -3}};
   std::memcpy(s.srow, srow, sizeof srow);
   auto values = ramp(1000);
-  VoxelData v = loadNifti(writeNii(dir, "be.nii", s, encode<uint16_t>(values, true)));
+  VoxelData v = loadNifti(writeNii(dir, "be.nii", s, encode<uint16_t>(values, true)), {});
   for (size_t i = 0; i < values.size(); ++i) EXPECT_FLOAT_EQ(v.values[i], float(values[i] / 4));
   expectVec(v.spacing, {1.5, 1.5, 2.5});
   expectVec(v.origin, {-1, -2, -3});
@@ -278,7 +281,7 @@ TEST(Nifti, ReadsGzippedNii) {
   auto gz = gzip(concat(header(s), encode<int16_t>(values, false)));
   std::string path = dir + "/g.nii.gz";
   writeBytes(path, gz.data(), gz.size());
-  VoxelData v = loadNifti(path);
+  VoxelData v = loadNifti(path, {});
   ASSERT_EQ(v.values.size(), values.size());
   for (size_t i = 0; i < values.size(); ++i) EXPECT_FLOAT_EQ(v.values[i], float(values[i]));
   EXPECT_DOUBLE_EQ(v.spacing[2], 2.5);
@@ -290,7 +293,7 @@ TEST(Nifti, AcceptsExtensionsBeforeVoxOffset) {
   s.voxOffset = 368;
   std::vector<uint8_t> ext(16, 0xAB);  // extension bytes are skipped
   auto path = writeNii(dir, "x.nii", s, concat(ext, encode<uint8_t>(ramp(0), false)));
-  EXPECT_FLOAT_EQ(loadNifti(path).values[3], 3.0f);
+  EXPECT_FLOAT_EQ(loadNifti(path, {}).values[3], 3.0f);
 }
 
 TEST(Nifti, AcceptsFourDimensionalWithOneVolume) {
@@ -298,7 +301,7 @@ TEST(Nifti, AcceptsFourDimensionalWithOneVolume) {
   NiftiSpec s;
   s.dim[0] = 4;
   s.dim[4] = 1;
-  EXPECT_EQ(loadNifti(writeNii(dir, "4d.nii", s, encode<uint8_t>(ramp(0), false))).values.size(),
+  EXPECT_EQ(loadNifti(writeNii(dir, "4d.nii", s, encode<uint8_t>(ramp(0), false)), {}).values.size(),
             24u);
 }
 
@@ -314,8 +317,8 @@ TEST(Nifti, ReadsHdrImgPair) {
   writeBytes(dir + "/pair.hdr", hdr.data(), hdr.size());
   auto img = encode<float>(ramp(), false);
   writeBytes(dir + "/pair.img", img.data(), img.size());
-  EXPECT_FLOAT_EQ(loadNifti(dir + "/pair.hdr").values[23], 18.0f);
-  EXPECT_FLOAT_EQ(loadNifti(dir + "/pair.img").values[0], -5.0f);
+  EXPECT_FLOAT_EQ(loadNifti(dir + "/pair.hdr", {}).values[23], 18.0f);
+  EXPECT_FLOAT_EQ(loadNifti(dir + "/pair.img", {}).values[0], -5.0f);
 }
 
 TEST(Nifti, MissingImgOfPairIsBadInput) {
@@ -325,7 +328,7 @@ TEST(Nifti, MissingImgOfPairIsBadInput) {
   s.voxOffset = 0;
   auto hdr = header(s);
   writeBytes(dir + "/lonely.hdr", hdr.data(), hdr.size());
-  expectBadInput([&] { loadNifti(dir + "/lonely.hdr"); },
+  expectBadInput([&] { loadNifti(dir + "/lonely.hdr", {}); },
                  {"lonely.hdr", "lonely.img", "not found"});
 }
 
@@ -335,7 +338,7 @@ TEST(Nifti, TruncatedHeaderIsBadInput) {
   auto dir = scratchDir();
   auto h = header(NiftiSpec{});
   writeBytes(dir + "/short.nii", h.data(), 200);
-  expectBadInput([&] { loadNifti(dir + "/short.nii"); },
+  expectBadInput([&] { loadNifti(dir + "/short.nii", {}); },
                  {"short.nii", "truncated header", "348", "200"});
 }
 
@@ -347,7 +350,7 @@ TEST(Nifti, TruncatedDataStatesExpectedAndFoundBytes) {
   auto data = encode<int16_t>(ramp(), false);
   data.resize(40);
   auto path = writeNii(dir, "cut.nii", s, data);
-  expectBadInput([&] { loadNifti(path); },
+  expectBadInput([&] { loadNifti(path, {}); },
                  {"cut.nii", "truncated data", "expected 48", "found 40"});
 }
 
@@ -356,22 +359,20 @@ TEST(Nifti, TrailingBytesAreBadInput) {
   auto data = encode<uint8_t>(ramp(0), false);
   data.resize(30);
   auto path = writeNii(dir, "long.nii", NiftiSpec{}, data);
-  expectBadInput([&] { loadNifti(path); }, {"long.nii", "longer", "expected 24", "found 30"});
+  expectBadInput([&] { loadNifti(path, {}); }, {"long.nii", "longer", "expected 24", "found 30"});
 }
 
 TEST(Nifti, WrongMagicIsBadInput) {
-  auto dir = scratchDir();
   NiftiSpec s;
   s.magic = "abc";
-  auto path = writeNii(dir, "m.nii", s, encode<uint8_t>(ramp(0), false));
-  expectBadInput([&] { loadNifti(path); }, {"m.nii", "wrong magic", "abc", "byte 344"});
+  expectUint8Refused("m.nii", s, {"m.nii", "wrong magic", "abc", "byte 344"});
 }
 
 TEST(Nifti, WrongSizeofHdrIsBadInput) {
   auto dir = scratchDir();
   std::vector<uint8_t> junk(400, 7);
   writeBytes(dir + "/j.nii", junk.data(), junk.size());
-  expectBadInput([&] { loadNifti(dir + "/j.nii"); }, {"j.nii", "not a NIfTI-1 file", "sizeof_hdr"});
+  expectBadInput([&] { loadNifti(dir + "/j.nii", {}); }, {"j.nii", "not a NIfTI-1 file", "sizeof_hdr"});
 }
 
 TEST(Nifti, Nifti2IsRefusedByName) {
@@ -379,7 +380,7 @@ TEST(Nifti, Nifti2IsRefusedByName) {
   std::vector<uint8_t> b(600, 0);
   put<int32_t>(b, 0, 540, false);
   writeBytes(dir + "/two.nii", b.data(), b.size());
-  expectBadInput([&] { loadNifti(dir + "/two.nii"); }, {"two.nii", "NIfTI-2"});
+  expectBadInput([&] { loadNifti(dir + "/two.nii", {}); }, {"two.nii", "NIfTI-2"});
 }
 
 TEST(Nifti, UnsupportedDatatypesAreNamed) {
@@ -390,17 +391,15 @@ TEST(Nifti, UnsupportedDatatypesAreNamed) {
     s.datatype = code;
     s.bitpix = 0;
     auto path = writeNii(dir, "dt.nii", s, std::vector<uint8_t>(200));
-    expectBadInput([&] { loadNifti(path); },
+    expectBadInput([&] { loadNifti(path, {}); },
                    {"dt.nii", "datatype code " + std::to_string(code), name});
   }
 }
 
 TEST(Nifti, BitpixDisagreeingWithDatatypeIsBadInput) {
-  auto dir = scratchDir();
   NiftiSpec s;
   s.bitpix = 16;
-  auto path = writeNii(dir, "bp.nii", s, encode<uint8_t>(ramp(0), false));
-  expectBadInput([&] { loadNifti(path); }, {"bp.nii", "bitpix", "16", "uint8"});
+  expectUint8Refused("bp.nii", s, {"bp.nii", "bitpix", "16", "uint8"});
 }
 
 TEST(Nifti, AbsurdDimensionsAreRefusedBeforeAllocating) {
@@ -408,46 +407,37 @@ TEST(Nifti, AbsurdDimensionsAreRefusedBeforeAllocating) {
   NiftiSpec s;
   s.dim[1] = s.dim[2] = s.dim[3] = 32000;
   auto path = writeNii(dir, "big.nii", s, std::vector<uint8_t>(16));
-  expectBadInput([&] { loadNifti(path); }, {"big.nii", "too large", "GiB"});
+  expectBadInput([&] { loadNifti(path, {}); }, {"big.nii", "too large", "GiB"});
 }
 
 TEST(Nifti, BadDimensionFieldsAreBadInput) {
-  auto dir = scratchDir();
   NiftiSpec rank5;
   rank5.dim[0] = 5;
-  auto p1 = writeNii(dir, "r5.nii", rank5, encode<uint8_t>(ramp(0), false));
-  expectBadInput([&] { loadNifti(p1); }, {"r5.nii", "dim[0]", "5"});
+  expectUint8Refused("r5.nii", rank5, {"r5.nii", "dim[0]", "5"});
   NiftiSpec series;
   series.dim[0] = 4;
   series.dim[4] = 2;
-  auto p2 = writeNii(dir, "t2.nii", series, encode<uint8_t>(ramp(0), false));
-  expectBadInput([&] { loadNifti(p2); }, {"t2.nii", "dim[4] = 2"});
+  expectUint8Refused("t2.nii", series, {"t2.nii", "dim[4] = 2"});
   NiftiSpec negative;
   negative.dim[2] = -3;
-  auto p3 = writeNii(dir, "neg.nii", negative, encode<uint8_t>(ramp(0), false));
-  expectBadInput([&] { loadNifti(p3); }, {"neg.nii", "dim[2]", "-3"});
+  expectUint8Refused("neg.nii", negative, {"neg.nii", "dim[2]", "-3"});
 }
 
 TEST(Nifti, BadGeometryIsBadInput) {
-  auto dir = scratchDir();
   NiftiSpec zero;
   zero.pixdim[2] = 0;
-  auto p1 = writeNii(dir, "z.nii", zero, encode<uint8_t>(ramp(0), false));
-  expectBadInput([&] { loadNifti(p1); }, {"z.nii", "pixdim[2]", "positive"});
+  expectUint8Refused("z.nii", zero, {"z.nii", "pixdim[2]", "positive"});
   NiftiSpec flat;
   flat.sformCode = 1;
   const float srow[3][4] = {{1, 1, 0, 0}, {0, 0, 0, 0}, {0, 0, 1, 0}};
   std::memcpy(flat.srow, srow, sizeof srow);
-  auto p2 = writeNii(dir, "flat.nii", flat, encode<uint8_t>(ramp(0), false));
-  expectBadInput([&] { loadNifti(p2); }, {"flat.nii", "sform", "degenerate"});
+  expectUint8Refused("flat.nii", flat, {"flat.nii", "sform", "degenerate"});
 }
 
 TEST(Nifti, BadVoxOffsetIsBadInput) {
-  auto dir = scratchDir();
   NiftiSpec s;
   s.voxOffset = 100;
-  auto path = writeNii(dir, "vo.nii", s, encode<uint8_t>(ramp(0), false));
-  expectBadInput([&] { loadNifti(path); }, {"vo.nii", "vox_offset", "100"});
+  expectUint8Refused("vo.nii", s, {"vo.nii", "vox_offset", "100"});
 }
 
 TEST(Nifti, CorruptGzipIsBadInput) {
@@ -455,7 +445,7 @@ TEST(Nifti, CorruptGzipIsBadInput) {
   auto gz = gzip(concat(header(NiftiSpec{}), encode<uint8_t>(ramp(0), false)));
   for (size_t i = 12; i < gz.size() - 8; ++i) gz[i] ^= 0x5A;
   writeBytes(dir + "/bad.nii.gz", gz.data(), gz.size());
-  expectBadInput([&] { loadNifti(dir + "/bad.nii.gz"); }, {"bad.nii.gz", "corrupt"});
+  expectBadInput([&] { loadNifti(dir + "/bad.nii.gz", {}); }, {"bad.nii.gz", "corrupt"});
 }
 
 TEST(Nifti, TruncatedGzipIsBadInput) {
@@ -467,7 +457,7 @@ TEST(Nifti, TruncatedGzipIsBadInput) {
   auto gz = gzip(concat(header(s), data));
   gz.resize(gz.size() / 2);
   writeBytes(dir + "/cut.nii.gz", gz.data(), gz.size());
-  expectBadInput([&] { loadNifti(dir + "/cut.nii.gz"); }, {"cut.nii.gz", "truncated"});
+  expectBadInput([&] { loadNifti(dir + "/cut.nii.gz", {}); }, {"cut.nii.gz", "truncated"});
 }
 
 TEST(Nifti, GzipWithLyingHeaderIsRefusedBeforeInflating) {
@@ -476,13 +466,13 @@ TEST(Nifti, GzipWithLyingHeaderIsRefusedBeforeInflating) {
   s.dim[1] = s.dim[2] = s.dim[3] = 1000;  // 1 GB promised, 24 bytes present
   auto gz = gzip(concat(header(s), encode<uint8_t>(ramp(0), false)));
   writeBytes(dir + "/lie.nii.gz", gz.data(), gz.size());
-  expectBadInput([&] { loadNifti(dir + "/lie.nii.gz"); },
+  expectBadInput([&] { loadNifti(dir + "/lie.nii.gz", {}); },
                  {"lie.nii.gz", "needs 1000000352 bytes", "gzip trailer records 376"});
 }
 
 TEST(Nifti, MissingFileIsBadInput) {
   auto dir = scratchDir();
-  expectBadInput([&] { loadNifti(dir + "/none.nii"); }, {"none.nii", "not found"});
+  expectBadInput([&] { loadNifti(dir + "/none.nii", {}); }, {"none.nii", "not found"});
 }
 
 }  // namespace

@@ -45,6 +45,15 @@ std::string writeNrrd(const std::string& name, const std::string& headerLines,
   return path;
 }
 
+// A detached header dir/name (the magic line, then `lines`) and its data
+// file dir/dataFile holding `data`; returns the header's path.
+std::string writeNhdr(const std::string& dir, const std::string& name, const std::string& lines,
+                      const std::string& dataFile, const Bytes& data) {
+  writeBytes(dir + "/" + dataFile, data.data(), data.size());
+  writeText(dir + "/" + name, "NRRD0004\n" + lines);
+  return dir + "/" + name;
+}
+
 std::string fields(const std::string& type, const std::string& encoding,
                    const std::string& endian = "little", const std::string& sizes = "2 3 4") {
   std::string s = "type: " + type + "\ndimension: 3\nsizes: " + sizes + "\nencoding: " + encoding +
@@ -81,7 +90,7 @@ void roundTrip(const std::string& typeName, ScalarType type, bool bigEndian) {
   auto values = sampleValues<T>();
   std::string path = writeNrrd("v.nrrd", fields(typeName, "raw", bigEndian ? "big" : "little"),
                                encode(values, bigEndian));
-  VoxelData v = loadNrrd(path);
+  VoxelData v = loadNrrd(path, {});
   EXPECT_EQ(v.type, type);
   EXPECT_EQ(v.dims, (std::array<size_t, 3>{2, 3, 4}));
   EXPECT_EQ(v.source, path);
@@ -136,7 +145,7 @@ TEST(Nrrd, AcceptsTeemTypeSpellings) {
     if (type == ScalarType::Float32) data = encode<float>({7.0f}, false);
     else if (type == ScalarType::Float64) data = encode<double>({7.0}, false);
     else data[0] = 7;
-    VoxelData v = loadNrrd(writeNrrd("t.nrrd", fields(name, "raw", "little", "1 1 1"), data));
+    VoxelData v = loadNrrd(writeNrrd("t.nrrd", fields(name, "raw", "little", "1 1 1"), data), {});
     EXPECT_EQ(v.type, type);
     ASSERT_EQ(v.values.size(), 1u);
     EXPECT_EQ(v.values[0], 7.0f);
@@ -145,20 +154,20 @@ TEST(Nrrd, AcceptsTeemTypeSpellings) {
 
 TEST(Nrrd, SingleByteTypesNeedNoEndian) {
   auto values = sampleValues<uint8_t>();
-  VoxelData v = loadNrrd(writeNrrd("u8.nrrd", fields("uchar", "raw", ""), values));
+  VoxelData v = loadNrrd(writeNrrd("u8.nrrd", fields("uchar", "raw", ""), values), {});
   expectValues(v, values);
 }
 
 TEST(Nrrd, GzipRoundTrip) {
   auto values = sampleValues<int16_t>();
   VoxelData v = loadNrrd(
-      writeNrrd("g.nrrd", fields("short", "gzip", "big"), gzipBytes(encode(values, true))));
+      writeNrrd("g.nrrd", fields("short", "gzip", "big"), gzipBytes(encode(values, true))), {});
   EXPECT_EQ(v.type, ScalarType::Int16);
   expectValues(v, values);
 
   auto floats = sampleValues<float>();
   expectValues(loadNrrd(writeNrrd("gz.nrrd", fields("float", "gz"),
-                                  gzipBytes(encode(floats, false)))),
+                                  gzipBytes(encode(floats, false))), {}),
                floats);
 }
 
@@ -168,14 +177,14 @@ TEST(Nrrd, GzipByteSkipCountsDecompressedBytes) {
   Bytes encoded = encode(values, false);
   data.insert(data.end(), encoded.begin(), encoded.end());
   VoxelData v = loadNrrd(
-      writeNrrd("skip.nrrd", fields("ushort", "gzip") + "byte skip: 5\n", gzipBytes(data)));
+      writeNrrd("skip.nrrd", fields("ushort", "gzip") + "byte skip: 5\n", gzipBytes(data)), {});
   expectValues(v, values);
 }
 
 TEST(Nrrd, ZlibStreamLabelledGzipIsRead) {
   auto values = sampleValues<int32_t>();
   VoxelData v =
-      loadNrrd(writeNrrd("z.nrrd", fields("int", "gzip"), zlibBytes(encode(values, false))));
+      loadNrrd(writeNrrd("z.nrrd", fields("int", "gzip"), zlibBytes(encode(values, false))), {});
   expectValues(v, values);
 }
 
@@ -185,7 +194,7 @@ TEST(Nrrd, AsciiRoundTrip) {
   for (const char* enc : {"ascii", "text", "txt"}) {
     SCOPED_TRACE(enc);
     VoxelData v = loadNrrd(writeNrrd("a.nrrd", fields("float", enc, ""),
-                                     Bytes(text.begin(), text.end())));
+                                     Bytes(text.begin(), text.end())), {});
     ASSERT_EQ(v.values.size(), 24u);
     EXPECT_EQ(v.values[0], -3.25f);
     EXPECT_EQ(v.values[2], -2.25f);
@@ -196,7 +205,7 @@ TEST(Nrrd, AsciiRoundTrip) {
   std::string ints;
   for (int i = 0; i < 24; ++i) ints += std::to_string(i * 1000 - 12000) + "\n";
   VoxelData v = loadNrrd(writeNrrd("i.nrrd", fields("short", "ascii", ""),
-                                   Bytes(ints.begin(), ints.end())));
+                                   Bytes(ints.begin(), ints.end())), {});
   EXPECT_EQ(v.type, ScalarType::Int16);
   EXPECT_EQ(v.values[0], -12000.0f);
   EXPECT_EQ(v.values[23], 11000.0f);
@@ -212,7 +221,7 @@ TEST(Nrrd, HexRoundTrip) {
     hex += hex.size() % 20 == 0 ? "\n" : "";
   }
   VoxelData v = loadNrrd(writeNrrd("h.nrrd", fields("uint16", "hex", "big"),
-                                   Bytes(hex.begin(), hex.end())));
+                                   Bytes(hex.begin(), hex.end())), {});
   expectValues(v, values);
 }
 
@@ -229,16 +238,14 @@ TEST(Nrrd, DetachedHeaderWithRelativeDataFileLineAndByteSkip) {
   writeBytes(dir + "/data/vol.raw", raw.data(), raw.size());
   writeText(dir + "/vol.nhdr", "NRRD0005\n" + fields("int16", "raw", "big") +
                                    "datafile: data/vol.raw\nline skip: 2\nbyte skip: 7\n");
-  VoxelData v = loadNrrd(dir + "/vol.nhdr");
+  VoxelData v = loadNrrd(dir + "/vol.nhdr", {});
   EXPECT_EQ(v.source, dir + "/vol.nhdr");
   expectValues(v, values);
 
   // The "data file" spelling with gzip data, and a trailing blank line.
-  Bytes gz = gzipBytes(encode(values, false));
-  writeBytes(dir + "/data/vol.raw.gz", gz.data(), gz.size());
-  writeText(dir + "/gz.nhdr",
-            "NRRD0004\n" + fields("short", "gzip") + "data file: data/vol.raw.gz\n\n");
-  expectValues(loadNrrd(dir + "/gz.nhdr"), values);
+  const std::string gz = writeNhdr(dir, "gz.nhdr", fields("short", "gzip") + "data file: data/vol.raw.gz\n\n",
+                                   "data/vol.raw.gz", gzipBytes(encode(values, false)));
+  expectValues(loadNrrd(gz, {}), values);
 }
 
 TEST(Nrrd, ByteSkipMinusOneReadsTheEndOfTheFile) {
@@ -247,10 +254,9 @@ TEST(Nrrd, ByteSkipMinusOneReadsTheEndOfTheFile) {
   Bytes raw(100, 0xab);
   Bytes encoded = encode(values, false);
   raw.insert(raw.end(), encoded.begin(), encoded.end());
-  writeBytes(dir + "/tail.raw", raw.data(), raw.size());
-  writeText(dir + "/tail.nhdr",
-            "NRRD0004\n" + fields("float", "raw") + "data file: tail.raw\nbyte skip: -1\n");
-  expectValues(loadNrrd(dir + "/tail.nhdr"), values);
+  const std::string tail =
+      writeNhdr(dir, "tail.nhdr", fields("float", "raw") + "data file: tail.raw\nbyte skip: -1\n", "tail.raw", raw);
+  expectValues(loadNrrd(tail, {}), values);
 }
 
 TEST(Nrrd, DataFileListAndPattern) {
@@ -265,11 +271,11 @@ TEST(Nrrd, DataFileListAndPattern) {
   }
   writeText(dir + "/list.nhdr",
             "NRRD0004\n" + fields("ushort", "raw") + "data file: LIST\n" + list);
-  expectValues(loadNrrd(dir + "/list.nhdr"), values);
+  expectValues(loadNrrd(dir + "/list.nhdr", {}), values);
 
   writeText(dir + "/pattern.nhdr",
             "NRRD0004\n" + fields("ushort", "raw") + "data file: slice%02d.raw 1 4 1 2\n");
-  expectValues(loadNrrd(dir + "/pattern.nhdr"), values);
+  expectValues(loadNrrd(dir + "/pattern.nhdr", {}), values);
 }
 
 TEST(Nrrd, FourDimensionalWithLeadingUnitAxis) {
@@ -279,7 +285,7 @@ TEST(Nrrd, FourDimensionalWithLeadingUnitAxis) {
       "type: float\ndimension: 4\nsizes: 1 2 3 4\nencoding: raw\nendian: little\n"
       "kinds: scalar domain domain domain\nspace: RAS\n"
       "space directions: none (2,0,0) (0,3,0) (0,0,4)\n",
-      encode(values, false)));
+      encode(values, false)), {});
   EXPECT_EQ(v.dims, (std::array<size_t, 3>{2, 3, 4}));
   expectNear(v.spacing, {2, 3, 4});
   expectValues(v, values);
@@ -297,7 +303,7 @@ TEST(Nrrd, CommentsKeyValuesAndHarmlessFieldsAreIgnored) {
   std::string path = scratchDir() + "/c.nrrd";
   writeText(path, "NRRD0005\r\n" + header + "\r\n");
   appendBytes(path, values.data(), values.size());
-  expectValues(loadNrrd(path), values);
+  expectValues(loadNrrd(path, {}), values);
 }
 
 // ------------------------------------------------------------- geometry
@@ -313,7 +319,7 @@ TEST(Nrrd, SpaceDirectionsGiveSpacingRotationAndOrigin) {
       "geo.nrrd",
       fields("uchar", "raw", "") + "space: left-posterior-superior\n" + dirs +
           "space origin: (10, -20, 30.5)\n",
-      Bytes(24, 1)));
+      Bytes(24, 1)), {});
   expectNear(v.spacing, {0.5, 2.0, 3.0});
   expectNear(v.origin, {10, -20, 30.5});
   expectNear(v.direction.col(0), {c, s, 0});
@@ -326,7 +332,7 @@ TEST(Nrrd, SpacingsAndAxisMinsWithoutSpace) {
       "ax.nrrd",
       fields("uchar", "raw", "") + "spacings: 0.5 nan -2\naxis mins: 1 2 3\n"
                                    "centerings: cell node cell\n",
-      Bytes(24, 1)));
+      Bytes(24, 1)), {});
   expectNear(v.spacing, {0.5, 1.0, 2.0});  // nan: unknown, so unit spacing
   // Cell-centred samples sit half a voxel in from axis min; node samples on it.
   expectNear(v.origin, {1.25, 2.0, 2.0});
@@ -339,13 +345,13 @@ TEST(Nrrd, AxisMinsAndMaxsGiveSpacing) {
       "mm.nrrd",
       fields("uchar", "raw", "") +
           "axis mins: 0 0 0\naxis maxs: 1 3 8\ncenterings: cell cell node\n",
-      Bytes(24, 1)));
+      Bytes(24, 1)), {});
   expectNear(v.spacing, {0.5, 1.0, 8.0 / 3.0});
   expectNear(v.origin, {0.25, 0.5, 0.0});
 }
 
 TEST(Nrrd, MissingSpacingIsUnit) {
-  VoxelData v = loadNrrd(writeNrrd("unit.nrrd", fields("uchar", "raw", ""), Bytes(24, 1)));
+  VoxelData v = loadNrrd(writeNrrd("unit.nrrd", fields("uchar", "raw", ""), Bytes(24, 1)), {});
   expectNear(v.spacing, {1, 1, 1});
   expectNear(v.origin, {0, 0, 0});
   EXPECT_EQ(v.direction, openvdb::math::Mat3d::identity());
@@ -355,37 +361,37 @@ TEST(Nrrd, MissingSpacingIsUnit) {
 
 TEST(Nrrd, TruncatedRawData) {
   std::string path = writeNrrd("short.nrrd", fields("int16", "raw"), Bytes(40, 0));
-  expectBadInput([&] { loadNrrd(path); },
+  expectBadInput([&] { loadNrrd(path, {}); },
                  {"short.nrrd", "truncated", "expected 48 bytes", "found 40"});
 }
 
 TEST(Nrrd, LyingSizes) {
   std::string raw = writeNrrd("lie.nrrd", fields("uchar", "raw", "", "4 4 4"), Bytes(24, 0));
-  expectBadInput([&] { loadNrrd(raw); }, {"lie.nrrd", "truncated", "expected 64", "found 24"});
+  expectBadInput([&] { loadNrrd(raw, {}); }, {"lie.nrrd", "truncated", "expected 64", "found 24"});
   std::string gz = writeNrrd("liegz.nrrd", fields("uchar", "gzip", "", "4 4 4"),
                              gzipBytes(Bytes(24, 0)));
-  expectBadInput([&] { loadNrrd(gz); }, {"liegz.nrrd", "inflates to 24 bytes", "64"});
+  expectBadInput([&] { loadNrrd(gz, {}); }, {"liegz.nrrd", "inflates to 24 bytes", "64"});
 }
 
 // A tiny file claiming a near-limit volume must fail on the data, not on memory.
 TEST(Nrrd, LyingHugeSizesFailBeforeAllocating) {
   const std::string sizes = "1000 1000 2000";
   std::string raw = writeNrrd("bigraw.nrrd", fields("uchar", "raw", "", sizes), Bytes(24, 0));
-  expectBadInput([&] { loadNrrd(raw); }, {"bigraw.nrrd", "truncated", "expected 2000000000"});
+  expectBadInput([&] { loadNrrd(raw, {}); }, {"bigraw.nrrd", "truncated", "expected 2000000000"});
   std::string gz = writeNrrd("biggz.nrrd", fields("double", "gzip", "little", sizes),
                              gzipBytes(Bytes(24, 0)));
-  expectBadInput([&] { loadNrrd(gz); }, {"biggz.nrrd", "truncated", "16000000000"});
+  expectBadInput([&] { loadNrrd(gz, {}); }, {"biggz.nrrd", "truncated", "16000000000"});
   std::string text = "1 2 3\n";
   std::string ascii = writeNrrd("bigtxt.nrrd", fields("float", "ascii", "", sizes),
                                 Bytes(text.begin(), text.end()));
-  expectBadInput([&] { loadNrrd(ascii); }, {"bigtxt.nrrd", "ends after 3 of"});
+  expectBadInput([&] { loadNrrd(ascii, {}); }, {"bigtxt.nrrd", "ends after 3 of"});
 }
 
 TEST(Nrrd, TruncatedGzip) {
   Bytes gz = gzipBytes(encode(sampleValues<double>(), false));
   gz.resize(gz.size() / 2);
   std::string path = writeNrrd("cut.nrrd", fields("double", "gzip"), gz);
-  expectBadInput([&] { loadNrrd(path); }, {"cut.nrrd", "ends early", "truncated"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"cut.nrrd", "ends early", "truncated"});
 }
 
 TEST(Nrrd, CorruptGzip) {
@@ -393,55 +399,55 @@ TEST(Nrrd, CorruptGzip) {
   Bytes badBlock = gz;
   badBlock[10] = 0x07;  // first deflate block: final, with the reserved block type 3
   std::string path = writeNrrd("bad.nrrd", fields("double", "gzip"), badBlock);
-  expectBadInput([&] { loadNrrd(path); }, {"bad.nrrd", "corrupt compressed data"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"bad.nrrd", "corrupt compressed data"});
 
   Bytes badCrc = gz;
   badCrc[badCrc.size() - 6] ^= 0xff;  // inside the CRC-32 trailer
   path = writeNrrd("crc.nrrd", fields("double", "gzip"), badCrc);
-  expectBadInput([&] { loadNrrd(path); }, {"crc.nrrd", "corrupt compressed data"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"crc.nrrd", "corrupt compressed data"});
 
   path = writeNrrd("plain.nrrd", fields("double", "gzip"), Bytes(192, 0));
-  expectBadInput([&] { loadNrrd(path); }, {"plain.nrrd", "does not start with a gzip header"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"plain.nrrd", "does not start with a gzip header"});
 }
 
 TEST(Nrrd, AbsurdSizesAreRefusedBeforeAllocating) {
   std::string path =
       writeNrrd("huge.nrrd", fields("uchar", "raw", "", "100000 100000 100000"), Bytes(8, 0));
-  expectBadInput([&] { loadNrrd(path); }, {"huge.nrrd", "line 4", "too large", "GiB"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"huge.nrrd", "line 4", "too large", "GiB"});
 }
 
 TEST(Nrrd, UnknownOrUnsupportedType) {
   std::string path = writeNrrd("q.nrrd", fields("quaternion", "raw"), Bytes(24, 0));
-  expectBadInput([&] { loadNrrd(path); }, {"q.nrrd", "line 2", "unknown type", "quaternion"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"q.nrrd", "line 2", "unknown type", "quaternion"});
   path = writeNrrd("b.nrrd", fields("block", "raw") + "block size: 4\n", Bytes(96, 0));
-  expectBadInput([&] { loadNrrd(path); }, {"b.nrrd", "line 2", "block"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"b.nrrd", "line 2", "block"});
 }
 
 TEST(Nrrd, UnknownOrUnsupportedEncoding) {
   std::string path = writeNrrd("e.nrrd", fields("uchar", "lzma", ""), Bytes(24, 0));
-  expectBadInput([&] { loadNrrd(path); }, {"e.nrrd", "line 5", "unknown encoding", "lzma"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"e.nrrd", "line 5", "unknown encoding", "lzma"});
   path = writeNrrd("bz.nrrd", fields("uchar", "bzip2", ""), Bytes(24, 0));
-  expectBadInput([&] { loadNrrd(path); }, {"bz.nrrd", "unsupported encoding", "bzip2"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"bz.nrrd", "unsupported encoding", "bzip2"});
 }
 
 TEST(Nrrd, MissingMagic) {
   std::string path = scratchDir() + "/nomagic.nrrd";
   writeText(path, fields("uchar", "raw", "") + "\n" + std::string(24, 'x'));
-  expectBadInput([&] { loadNrrd(path); }, {"nomagic.nrrd", "not an NRRD file", "line 1"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"nomagic.nrrd", "not an NRRD file", "line 1"});
   writeText(path, "NRRD0009\n" + fields("uchar", "raw", "") + "\n" + std::string(24, 'x'));
-  expectBadInput([&] { loadNrrd(path); }, {"nomagic.nrrd", "unsupported NRRD version"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"nomagic.nrrd", "unsupported NRRD version"});
 }
 
 TEST(Nrrd, MissingDataFile) {
   std::string dir = scratchDir();
   writeText(dir + "/lost.nhdr",
             "NRRD0004\n" + fields("uchar", "raw", "") + "data file: nothere.raw\n");
-  expectBadInput([&] { loadNrrd(dir + "/lost.nhdr"); },
+  expectBadInput([&] { loadNrrd(dir + "/lost.nhdr", {}); },
                  {"lost.nhdr", "line 6", "nothere.raw", "not found"});
   writeText(dir + "/pat.nhdr",
             "NRRD0004\n" + fields("uchar", "raw", "") + "data file: s%03d.raw 0 3 1\n");
-  expectBadInput([&] { loadNrrd(dir + "/pat.nhdr"); }, {"pat.nhdr", "s000.raw", "not found"});
-  expectBadInput([&] { loadNrrd(dir + "/absent.nhdr"); }, {"absent.nhdr", "not found"});
+  expectBadInput([&] { loadNrrd(dir + "/pat.nhdr", {}); }, {"pat.nhdr", "s000.raw", "not found"});
+  expectBadInput([&] { loadNrrd(dir + "/absent.nhdr", {}); }, {"absent.nhdr", "not found"});
 }
 
 TEST(Nrrd, MissingRequiredFields) {
@@ -453,82 +459,82 @@ TEST(Nrrd, MissingRequiredFields) {
     for (int i = 0; i < 4; ++i)
       if (i != skip) header += all[i] + "\n";
     std::string path = writeNrrd("req.nrrd", header, Bytes(24, 0));
-    expectBadInput([&] { loadNrrd(path); }, {"req.nrrd", "lacks", "\"" + names[skip] + "\""});
+    expectBadInput([&] { loadNrrd(path, {}); }, {"req.nrrd", "lacks", "\"" + names[skip] + "\""});
   }
   std::string path = writeNrrd("endian.nrrd", fields("short", "raw", ""), Bytes(48, 0));
-  expectBadInput([&] { loadNrrd(path); }, {"endian.nrrd", "endian", "int16"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"endian.nrrd", "endian", "int16"});
 }
 
 TEST(Nrrd, BadSizesAndDimensions) {
   std::string path = writeNrrd("n.nrrd", fields("uchar", "raw", "", "2 3"), Bytes(24, 0));
-  expectBadInput([&] { loadNrrd(path); },
+  expectBadInput([&] { loadNrrd(path, {}); },
                  {"n.nrrd", "line 4", "sizes has 2 values", "dimension is 3"});
   path = writeNrrd("x.nrrd", fields("uchar", "raw", "", "2 x 4"), Bytes(24, 0));
-  expectBadInput([&] { loadNrrd(path); }, {"x.nrrd", "line 4", "\"x\"", "not a positive integer"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"x.nrrd", "line 4", "\"x\"", "not a positive integer"});
   path = writeNrrd("zero.nrrd", fields("uchar", "raw", "", "2 0 4"), Bytes(24, 0));
-  expectBadInput([&] { loadNrrd(path); }, {"zero.nrrd", "\"0\""});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"zero.nrrd", "\"0\""});
   path = writeNrrd("d2.nrrd", "type: uchar\ndimension: 2\nsizes: 4 6\nencoding: raw\n",
                    Bytes(24, 0));
-  expectBadInput([&] { loadNrrd(path); }, {"d2.nrrd", "line 3", "dimension 2", "3D scalar"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"d2.nrrd", "line 3", "dimension 2", "3D scalar"});
   path = writeNrrd("rgb.nrrd", "type: uchar\ndimension: 4\nsizes: 3 2 3 4\nencoding: raw\n",
                    Bytes(72, 0));
-  expectBadInput([&] { loadNrrd(path); }, {"rgb.nrrd", "line 4", "scalar volumes"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"rgb.nrrd", "line 4", "scalar volumes"});
   path = writeNrrd("kind.nrrd", fields("uchar", "raw", "") + "kinds: RGB-color domain domain\n",
                    Bytes(24, 0));
-  expectBadInput([&] { loadNrrd(path); }, {"kind.nrrd", "line 6", "RGB-color"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"kind.nrrd", "line 6", "RGB-color"});
 }
 
 TEST(Nrrd, AsciiProblems) {
   std::string path =
       writeNrrd("few.nrrd", fields("float", "ascii", ""), Bytes{'1', ' ', '2', '\n'});
-  expectBadInput([&] { loadNrrd(path); }, {"few.nrrd", "ends after 2 of 24 values"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"few.nrrd", "ends after 2 of 24 values"});
   std::string filler;
   for (int i = 0; i < 18; ++i) filler += " 7";
   std::string text = "1 2 3\n4 five 6\n" + filler + "\n";
   path = writeNrrd("word.nrrd", fields("float", "ascii", ""), Bytes(text.begin(), text.end()));
-  expectBadInput([&] { loadNrrd(path); }, {"word.nrrd", "line 8", "\"five\"", "not a valid"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"word.nrrd", "line 8", "\"five\"", "not a valid"});
   text = "1 2 300 " + filler + " 1 2 3\n";
   path = writeNrrd("range.nrrd", fields("uchar", "ascii", ""), Bytes(text.begin(), text.end()));
-  expectBadInput([&] { loadNrrd(path); }, {"range.nrrd", "\"300\"", "uint8"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"range.nrrd", "\"300\"", "uint8"});
 }
 
 TEST(Nrrd, HeaderProblems) {
   std::string path =
       writeNrrd("unk.nrrd", fields("uchar", "raw", "") + "colour: red\n", Bytes(24, 0));
-  expectBadInput([&] { loadNrrd(path); }, {"unk.nrrd", "line 6", "unknown NRRD field", "colour"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"unk.nrrd", "line 6", "unknown NRRD field", "colour"});
   path = writeNrrd("dup.nrrd", fields("uchar", "raw", "") + "type: short\n", Bytes(24, 0));
-  expectBadInput([&] { loadNrrd(path); }, {"dup.nrrd", "line 6", "given twice", "line 2"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"dup.nrrd", "line 6", "given twice", "line 2"});
   path = writeNrrd("junk.nrrd", fields("uchar", "raw", "") + "just words\n", Bytes(24, 0));
-  expectBadInput([&] { loadNrrd(path); }, {"junk.nrrd", "line 6", "field: value"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"junk.nrrd", "line 6", "field: value"});
   path = writeNrrd("gzskip.nrrd", fields("uchar", "gzip", "") + "byte skip: -1\n", Bytes(24, 0));
-  expectBadInput([&] { loadNrrd(path); }, {"gzskip.nrrd", "line 6", "raw encoding"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"gzskip.nrrd", "line 6", "raw encoding"});
   std::string noBlank = scratchDir() + "/noblank.nrrd";
   writeText(noBlank, "NRRD0004\n" + fields("uchar", "raw", ""));
-  expectBadInput([&] { loadNrrd(noBlank); }, {"noblank.nrrd", "no data"});
+  expectBadInput([&] { loadNrrd(noBlank, {}); }, {"noblank.nrrd", "no data"});
 }
 
 TEST(Nrrd, GeometryProblems) {
   std::string path = writeNrrd(
       "none.nrrd", fields("uchar", "raw", "") + "space directions: none (1,0,0) (0,1,0)\n",
       Bytes(24, 0));
-  expectBadInput([&] { loadNrrd(path); }, {"none.nrrd", "line 6", "axis 0", "none"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"none.nrrd", "line 6", "axis 0", "none"});
   path = writeNrrd(
       "flat.nrrd", fields("uchar", "raw", "") + "space directions: (1,0,0) (2,0,0) (0,0,1)\n",
       Bytes(24, 0));
-  expectBadInput([&] { loadNrrd(path); }, {"flat.nrrd", "not linearly independent"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"flat.nrrd", "not linearly independent"});
   path = writeNrrd("vec2.nrrd",
                    fields("uchar", "raw", "") + "space directions: (1,0) (0,1,0) (0,0,1)\n",
                    Bytes(24, 0));
-  expectBadInput([&] { loadNrrd(path); }, {"vec2.nrrd", "2 components"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"vec2.nrrd", "2 components"});
   path = writeNrrd("both.nrrd",
                    fields("uchar", "raw", "") + "spacings: 1 1 1\n"
                                                 "space directions: (1,0,0) (0,1,0) (0,0,1)\n",
                    Bytes(24, 0));
-  expectBadInput([&] { loadNrrd(path); }, {"both.nrrd", "only one"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"both.nrrd", "only one"});
   path = writeNrrd("sp.nrrd", fields("uchar", "raw", "") + "space: sideways\n", Bytes(24, 0));
-  expectBadInput([&] { loadNrrd(path); }, {"sp.nrrd", "unknown space", "sideways"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"sp.nrrd", "unknown space", "sideways"});
   path = writeNrrd("z.nrrd", fields("uchar", "raw", "") + "spacings: 1 0 1\n", Bytes(24, 0));
-  expectBadInput([&] { loadNrrd(path); }, {"z.nrrd", "line 6", "zero"});
+  expectBadInput([&] { loadNrrd(path, {}); }, {"z.nrrd", "line 6", "zero"});
 }
 
 // Randomly damaged headers must only ever produce one-line BadInput errors.
@@ -550,7 +556,7 @@ TEST(Nrrd, DamagedHeadersFailCleanly) {
     }
     writeText(path, s);
     try {
-      loadNrrd(path);
+      loadNrrd(path, {});
     } catch (const Error& e) {
       ASSERT_EQ(e.kind(), ErrorKind::BadInput) << e.what();
       ASSERT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();

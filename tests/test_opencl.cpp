@@ -9,6 +9,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "core/session.h"
 #include "compute/embedded_kernels.h"
 #include "compute/opencl.h"
 #include "test_support.h"
@@ -37,6 +38,17 @@ void expectInternal(const std::function<void()>& fn, const std::vector<std::stri
     for (const auto& f : fragments)
       EXPECT_NE(msg.find(f), std::string::npos) << "message lacks \"" << f << "\": " << msg;
   }
+}
+
+using KernelPtr = std::unique_ptr<std::remove_pointer_t<cl_kernel>, decltype(&clReleaseKernel)>;
+
+// kAddSource's kernel, built on dev.
+KernelPtr addKernel(vf::ComputeDevice& dev) {
+  cl_program program = dev.programFromSource("add.cl", kAddSource);
+  cl_int err = CL_SUCCESS;
+  KernelPtr add(clCreateKernel(program, "add", &err), &clReleaseKernel);
+  vf::checkCl(err, "clCreateKernel");
+  return add;
 }
 
 std::vector<std::string> kernelNames(cl_program program) {
@@ -76,11 +88,7 @@ TEST(OpenCL, IndexSpecOpensTheListedDevice) {
 
 TEST(OpenCL, KernelAddsThroughDeviceBuffer) {
   VF_REQUIRE_DEVICE(dev);
-  cl_program program = dev->programFromSource("add.cl", kAddSource);
-  cl_int err = CL_SUCCESS;
-  std::unique_ptr<std::remove_pointer_t<cl_kernel>, decltype(&clReleaseKernel)> add(
-      clCreateKernel(program, "add", &err), &clReleaseKernel);
-  vf::checkCl(err, "clCreateKernel");
+  const KernelPtr add = addKernel(*dev);
 
   std::vector<float> values(1000);
   for (size_t i = 0; i < values.size(); ++i) values[i] = static_cast<float>(i);
@@ -173,11 +181,7 @@ TEST(OpenCL, BuildErrorNamesSourceLine) {
 
 TEST(OpenCL, WrongArgumentSizeNamesTheArgument) {
   VF_REQUIRE_DEVICE(dev);
-  cl_program program = dev->programFromSource("add.cl", kAddSource);
-  cl_int err = CL_SUCCESS;
-  std::unique_ptr<std::remove_pointer_t<cl_kernel>, decltype(&clReleaseKernel)> add(
-      clCreateKernel(program, "add", &err), &clReleaseKernel);
-  vf::checkCl(err, "clCreateKernel");
+  const KernelPtr add = addKernel(*dev);
   vf::DeviceBuffer buffer(*dev, 16);
   expectInternal([&] { vf::setKernelArgs(add.get(), buffer, 0.5); },  // double, not float
                  {"clSetKernelArg(1)", "CL_INVALID_ARG_SIZE"});
@@ -236,25 +240,35 @@ TEST(OpenCL, ParseBackend) {
 }
 
 TEST(OpenCL, ReferenceBackendNeverOpensADevice) {
-  EXPECT_EQ(vf::acquireDevice(vf::Backend::Reference), nullptr);
-  EXPECT_EQ(vf::acquireDevice(vf::Backend::Reference, "nosuchdevice"), nullptr);
+  vf::Session session;
+  EXPECT_EQ(vf::acquireDevice(session, vf::Backend::Reference), nullptr);
+  EXPECT_EQ(vf::acquireDevice(session, vf::Backend::Reference, "nosuchdevice"), nullptr);
+  EXPECT_EQ(session.resourceCount(), 0u);
 }
 
 TEST(OpenCL, AskingForAMissingDeviceIsBadInput) {
-  vf::test::expectBadInput([] { vf::acquireDevice(vf::Backend::OpenCL, "nosuchdevice"); },
+  vf::Session session;
+  vf::test::expectBadInput([&] { vf::acquireDevice(session, vf::Backend::OpenCL, "nosuchdevice"); },
                            {"OpenCL", "nosuchdevice"});
   // A named device is explicit even under auto: a typo must not fall back.
-  vf::test::expectBadInput([] { vf::acquireDevice(vf::Backend::Auto, "nosuchdevice"); },
+  vf::test::expectBadInput([&] { vf::acquireDevice(session, vf::Backend::Auto, "nosuchdevice"); },
                            {"nosuchdevice"});
 }
 
-TEST(OpenCL, AcquiredDeviceIsShared) {
+TEST(OpenCL, AcquiredDeviceIsSharedWithinASessionOnly) {
   VF_REQUIRE_DEVICE(dev);  // else auto falls back, or refuses a VF_OPENCL_DEVICE
-  vf::ComputeDevice* a = vf::acquireDevice(vf::Backend::Auto);
+  vf::Session session, other;
+  vf::ComputeDevice* a = vf::acquireDevice(session, vf::Backend::Auto);
   ASSERT_NE(a, nullptr);
-  EXPECT_EQ(vf::acquireDevice(vf::Backend::Auto, "auto"), a);
-  EXPECT_EQ(vf::acquireDevice(vf::Backend::OpenCL), a);
+  EXPECT_EQ(vf::acquireDevice(session, vf::Backend::Auto, "auto"), a);
+  EXPECT_EQ(vf::acquireDevice(session, vf::Backend::OpenCL), a);
   EXPECT_EQ(a->description(), dev->description());
+  vf::ComputeDevice* b = vf::acquireDevice(other, vf::Backend::Auto);
+  ASSERT_NE(b, nullptr);
+  EXPECT_NE(b, a) << "each session opens its own device";
+  session.release();
+  EXPECT_EQ(session.resourceCount(), 0u);
+  EXPECT_NE(vf::acquireDevice(session, vf::Backend::Auto), nullptr) << "a released session opens a device again";
 }
 
 }  // namespace

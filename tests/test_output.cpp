@@ -21,8 +21,8 @@
 #include "scene_support.h"
 #include "test_support.h"
 #include "volume/loaders/loaders.h"
-#include "volume/vdb_writer.h"
-#include "writers/writer.h"
+#include "output/vdb_writer.h"
+#include "output/writer.h"
 
 using namespace vf;
 
@@ -37,13 +37,13 @@ Ran runScene(const std::string& text, int threads = 2) {
 }
 
 Drawing render(const Ran& r, int threads = 2) {
-  return renderView(r.scene, r.volume, sceneViews(r.scene, r.volume).front(), threads);
+  return renderView(*r.session, r.scene, r.volume, sceneViews(r.scene, r.volume).front(), threads);
 }
 
 std::vector<std::string> write(const Ran& r, const Drawing& d, const std::string& dir) {
   RunOptions opt;
   opt.outDir = dir;
-  return writeOutputs(r.scene, d, opt);
+  return writeOutputs(*r.session, r.scene, d, opt);
 }
 
 // The sphere phantom as one swarm drawn by `visualiser` (the lines of its
@@ -81,40 +81,16 @@ backend = "reference"
 
 // The phantom head: skin (Stipple) and skull (StippleScaled), neither
 // filtering, so the skull shows through the skin and the two interleave.
+// `output` goes on in the [output] table.
 std::string headScene(const std::string& output = "") {
-  return R"(seed = 3
-[volume]
-phantom = "head"
-size = 48
-[camera]
-azimuth = 30
-elevation = 10
-[output]
-files = ["head.svg", "head.png"]
-width_mm = 60
-height_mm = 60
-dpi = 100
-)" + output + R"(
-[[swarm]]
-name = "skin"
-[[swarm.script]]
-type = "InitIsoBruteforce"
-iso = 40
-step = 0.02
-[swarm.visualiser]
-type = "Stipple"
-size = "0.25 mm"
-[[swarm]]
-name = "skull"
-colour = "#a02020"
-[[swarm.script]]
-type = "InitIsoBruteforce"
-iso = 200
-step = 0.02
-[swarm.visualiser]
-type = "StippleScaled"
-max_size = "0.4 mm"
-)";
+  test::HeadScene h;
+  h.size = 48;
+  h.step = "0.02";
+  h.dpi = 100;
+  h.extra = output;
+  h.swarms = {{"skin", "40", "", "", 0, "type = \"Stipple\"\nsize = \"0.25 mm\"\n"},
+              {"skull", "200", "#a02020", "", 0, "type = \"StippleScaled\"\nmax_size = \"0.4 mm\"\n"}};
+  return test::headSceneText(h);
 }
 
 size_t countCircles(const pugi::xml_node& n) {
@@ -199,11 +175,6 @@ std::string lineOf(const std::string& file, const std::string& text, const std::
   return file + ":" + std::to_string(1 + std::count(text.begin(), text.begin() + long(at), '\n'));
 }
 
-std::string replace(std::string s, const std::string& from, const std::string& to) {
-  auto at = s.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  return s.replace(at, from.size(), to);
-}
 
 }  // namespace
 
@@ -321,7 +292,7 @@ TEST(Output, InterleaveFalseFromTheSceneText) {
 }
 
 TEST(Output, SvgLayerIdsAreUniqueForEveryPairOfSwarmNames) {
-  // Found by this test (lib/writers/svg_writer.cpp, layerId): ids were the name with every
+  // Found by this test (lib/output/svg_writer.cpp, layerId): ids were the name with every
   // character other than a letter or digit turned into '-', plus "-N" for a
   // swarm's N-th run, so distinct swarm names ("a b" and "a-b"; "x" on its
   // second run and a swarm named "x-2") give the same id. The comment above
@@ -388,7 +359,7 @@ TEST(Output, WritingTheSameDrawingTwiceGivesTheSameBytes) {
 
 namespace {
 std::string withoutSize(const std::string& output) {
-  return replace(sphereScene("type = \"Dots\""), "width_mm = 50\nheight_mm = 50\n", output);
+  return test::replaceOnce(sphereScene("type = \"Dots\""), "width_mm = 50\nheight_mm = 50\n", output);
 }
 Page presetPage(const std::string& output) {
   return parseSceneText(withoutSize(output), "p.toml", "").output.page();
@@ -420,7 +391,7 @@ TEST(Output, PagePresetsAndOrientation) {
   EXPECT_NEAR(presetPage("page = \"A4\"\norientation = \"landscape\"\n").width, 841.8897637795276, 1e-9);
   EXPECT_NEAR(presetPage("page = \"A4\"\n").width, 595.2755905511812, 1e-9);
   // Custom sizes, margin, dpi and background.
-  const Page p = parseSceneText(replace(sphereScene("type = \"Dots\"", "margin_mm = 5\nbackground = \"#ff8000\"\n"),
+  const Page p = parseSceneText(test::replaceOnce(sphereScene("type = \"Dots\"", "margin_mm = 5\nbackground = \"#ff8000\"\n"),
                                         "dpi = 100", "dpi = 300"),
                                 "p.toml", "")
                      .output.page();
@@ -451,9 +422,9 @@ TEST(Output, PagePresetsAndOrientation) {
 
 TEST(Output, MarginsMoveTheMarksInsideThePrintableBox) {
   // A page that is not square, so the fit depends on the smaller side.
-  const std::string plain = replace(sphereScene("type = \"Dots\"\nradius = 0.8", "", false), "height_mm = 50", "height_mm = 40");
+  const std::string plain = test::replaceOnce(sphereScene("type = \"Dots\"\nradius = 0.8", "", false), "height_mm = 50", "height_mm = 40");
   Ran r0 = runScene(plain);
-  Ran r1 = runScene(replace(plain, "dpi = 100", "dpi = 100\nmargin_mm = 8"));
+  Ran r1 = runScene(test::replaceOnce(plain, "dpi = 100", "dpi = 100\nmargin_mm = 8"));
   const Drawing d0 = render(r0), d1 = render(r1);
   const double m = 8 * kPt, W = 50 * kPt, H = 40 * kPt;
   EXPECT_NEAR(d1.clip.x, m, 1e-9);
@@ -650,48 +621,48 @@ TEST(Output, BadOptionsNameTheFileAndLine) {
     test::expectBadInput([&] { parseSceneText(text, "bad.toml", ""); }, fragments);
   };
   // Colours.
-  std::string t = replace(base, "colour = \"#804020\"", "colour = \"#80402\"");
+  std::string t = test::replaceOnce(base, "colour = \"#804020\"", "colour = \"#80402\"");
   expectBad(t, "colour =", {"swarm \"ball\"", "'colour' must be \"#rrggbb\"", "#80402"});
-  t = replace(base, "dpi = 100", "dpi = 100\nbackground = \"blurple\"");
+  t = test::replaceOnce(base, "dpi = 100", "dpi = 100\nbackground = \"blurple\"");
   expectBad(t, "background", {"[output]", "'background'", "blurple"});
   // Sizes.
-  t = replace(base, "size = \"0.3 mm\"", "size = \"0.3 furlong\"");
+  t = test::replaceOnce(base, "size = \"0.3 mm\"", "size = \"0.3 furlong\"");
   expectBad(t, "size = \"0.3", {"swarm \"ball\" visualiser (Stipple)", "'size' must be a size", "0.3 furlong"});
-  t = replace(base, "size = \"0.3 mm\"", "size = -1");
+  t = test::replaceOnce(base, "size = \"0.3 mm\"", "size = -1");
   expectBad(t, "size = -1", {"visualiser (Stipple)", "'size' must be positive"});
-  t = replace(base, "type = \"Stipple\"\nsize = \"0.3 mm\"", "type = \"StippleScaled\"\nmax_size = \"2 cubits\"");
+  t = test::replaceOnce(base, "type = \"Stipple\"\nsize = \"0.3 mm\"", "type = \"StippleScaled\"\nmax_size = \"2 cubits\"");
   expectBad(t, "max_size", {"visualiser (StippleScaled)", "'max_size' must be a size"});
   // Pages.
-  t = replace(base, "width_mm = 50\nheight_mm = 50\n", "page = \"A9\"\n");
+  t = test::replaceOnce(base, "width_mm = 50\nheight_mm = 50\n", "page = \"A9\"\n");
   expectBad(t, "page =", {"[output]", "unknown page 'A9'", "A4"});
-  t = replace(base, "width_mm = 50", "page = \"A4\"\nwidth_mm = 50");
+  t = test::replaceOnce(base, "width_mm = 50", "page = \"A4\"\nwidth_mm = 50");
   expectBad(t, "page =", {"[output]", "either 'page' or 'width_mm'/'height_mm'"});
-  t = replace(base, "width_mm = 50\nheight_mm = 50\n", "height_mm = 50\npage = \"A4\"\n");
+  t = test::replaceOnce(base, "width_mm = 50\nheight_mm = 50\n", "height_mm = 50\npage = \"A4\"\n");
   expectBad(t, "page =", {"either 'page' or 'width_mm'/'height_mm'"});
-  t = replace(base, "width_mm = 50\nheight_mm = 50\n", "page = \"A4\"\norientation = \"sideways\"\n");
+  t = test::replaceOnce(base, "width_mm = 50\nheight_mm = 50\n", "page = \"A4\"\norientation = \"sideways\"\n");
   expectBad(t, "orientation", {"[output]", "'orientation' must be \"portrait\" or \"landscape\""});
-  t = replace(base, "dpi = 100", "dpi = 100\norientation = \"landscape\"");
+  t = test::replaceOnce(base, "dpi = 100", "dpi = 100\norientation = \"landscape\"");
   expectBad(t, "orientation", {"'orientation' applies to page presets"});
   // Margins: 50 mm leaves 5 mm inside only up to 22.5 mm.
-  t = replace(base, "dpi = 100", "dpi = 100\nmargin_mm = 23");
+  t = test::replaceOnce(base, "dpi = 100", "dpi = 100\nmargin_mm = 23");
   expectBad(t, "margin_mm", {"[output]", "'margin_mm' must be at least 0 and leave 5 mm"});
-  t = replace(base, "dpi = 100", "dpi = 100\nmargin_mm = -1");
+  t = test::replaceOnce(base, "dpi = 100", "dpi = 100\nmargin_mm = -1");
   expectBad(t, "margin_mm", {"'margin_mm'"});
-  EXPECT_NO_THROW(parseSceneText(replace(base, "dpi = 100", "dpi = 100\nmargin_mm = 22.5"), "ok.toml", ""));
+  EXPECT_NO_THROW(parseSceneText(test::replaceOnce(base, "dpi = 100", "dpi = 100\nmargin_mm = 22.5"), "ok.toml", ""));
   // Lights.
-  const std::string lit = replace(base, "dpi = 100", "dpi = 100\n[light]\nLIGHT");
-  expectBad(replace(lit, "LIGHT", "directions = [0, 0, 0]"), "directions", {"[light]", "non-zero finite vector"});
-  expectBad(replace(lit, "LIGHT", "directions = [1, 2]"), "directions", {"[light]", "'directions' must be [x, y, z]"});
-  expectBad(replace(lit, "LIGHT", "directions = [[1, 0, 0], [0, 1]]"), "directions", {"'directions' must be [x, y, z]"});
-  expectBad(replace(lit, "LIGHT", "directions = []"), "directions", {"'directions'"});
-  expectBad(replace(lit, "LIGHT", "directions = [1, 0, \"up\"]"), "directions", {"'directions' entries must be numbers"});
-  expectBad(replace(lit, "LIGHT", "directions = [[1, 0, 0], [0, 1, 0]]\nweights = [1]"), "weights",
+  const std::string lit = test::replaceOnce(base, "dpi = 100", "dpi = 100\n[light]\nLIGHT");
+  expectBad(test::replaceOnce(lit, "LIGHT", "directions = [0, 0, 0]"), "directions", {"[light]", "non-zero finite vector"});
+  expectBad(test::replaceOnce(lit, "LIGHT", "directions = [1, 2]"), "directions", {"[light]", "'directions' must be [x, y, z]"});
+  expectBad(test::replaceOnce(lit, "LIGHT", "directions = [[1, 0, 0], [0, 1]]"), "directions", {"'directions' must be [x, y, z]"});
+  expectBad(test::replaceOnce(lit, "LIGHT", "directions = []"), "directions", {"'directions'"});
+  expectBad(test::replaceOnce(lit, "LIGHT", "directions = [1, 0, \"up\"]"), "directions", {"'directions' entries must be numbers"});
+  expectBad(test::replaceOnce(lit, "LIGHT", "directions = [[1, 0, 0], [0, 1, 0]]\nweights = [1]"), "weights",
             {"[light]", "'weights' must list one number per light direction"});
-  expectBad(replace(lit, "LIGHT", "weights = [1]"), "weights", {"'weights' must list one number per light direction"});
-  expectBad(replace(lit, "LIGHT", "directions = [1, 0, 0]\nweights = [-0.5]"), "weights", {"'weights' must be numbers in 0..16"});
-  expectBad(replace(lit, "LIGHT", "space = \"eye\""), "space", {"[light]", "'space' must be \"camera\" or \"world\"", "eye"});
-  expectBad(replace(lit, "LIGHT", "sided = \"both\""), "sided", {"[light]", "'sided' must be \"one\" or \"two\"", "both"});
-  expectBad(replace(lit, "LIGHT", "direction = [1, 0, 0]"), "direction =", {"[light]", "unknown key 'direction'", "directions"});
+  expectBad(test::replaceOnce(lit, "LIGHT", "weights = [1]"), "weights", {"'weights' must list one number per light direction"});
+  expectBad(test::replaceOnce(lit, "LIGHT", "directions = [1, 0, 0]\nweights = [-0.5]"), "weights", {"'weights' must be numbers in 0..16"});
+  expectBad(test::replaceOnce(lit, "LIGHT", "space = \"eye\""), "space", {"[light]", "'space' must be \"camera\" or \"world\"", "eye"});
+  expectBad(test::replaceOnce(lit, "LIGHT", "sided = \"both\""), "sided", {"[light]", "'sided' must be \"one\" or \"two\"", "both"});
+  expectBad(test::replaceOnce(lit, "LIGHT", "direction = [1, 0, 0]"), "direction =", {"[light]", "unknown key 'direction'", "directions"});
   // copy_of and names.
   const std::string two = base + R"(
 [[swarm]]
@@ -699,32 +670,32 @@ name = "second"
 [swarm.visualiser]
 type = "Dots"
 )";
-  expectBad(replace(two, "name = \"second\"", "name = \"second\"\ncopy_of = \"ghost\""), "copy_of",
+  expectBad(test::replaceOnce(two, "name = \"second\"", "name = \"second\"\ncopy_of = \"ghost\""), "copy_of",
             {"swarm \"second\"", "'copy_of' names no earlier swarm", "ghost"});
-  t = replace(two, "filter = true", "filter = true\ncopy_of = \"second\"");
+  t = test::replaceOnce(two, "filter = true", "filter = true\ncopy_of = \"second\"");
   expectBad(t, "copy_of", {"swarm \"ball\"", "'copy_of' names no earlier swarm", "\"second\"", "after its source"});
-  expectBad(replace(two, "name = \"second\"", "name = \"second\"\ncopy_of = \"second\""), "copy_of",
+  expectBad(test::replaceOnce(two, "name = \"second\"", "name = \"second\"\ncopy_of = \"second\""), "copy_of",
             {"'copy_of' names no earlier swarm"});
-  expectBad(replace(two, "name = \"second\"", "name = \"ball\"\ncopy_of = \"ball\""), "name = \"ball\"\ncopy_of",
+  expectBad(test::replaceOnce(two, "name = \"second\"", "name = \"ball\"\ncopy_of = \"ball\""), "name = \"ball\"\ncopy_of",
             {"two swarms are named \"ball\""});
-  expectBad(replace(two, "name = \"second\"\n", "name = \"ball\"\n[[swarm.script]]\ntype = \"Freeze\"\n"),
+  expectBad(test::replaceOnce(two, "name = \"second\"\n", "name = \"ball\"\n[[swarm.script]]\ntype = \"Freeze\"\n"),
             "name = \"ball\"\n[[swarm.script]]", {"two swarms are named \"ball\"", "unique"});
-  expectBad(replace(two, "name = \"second\"", "name = \"second\"\ncopy_of = 3"), "copy_of", {"'copy_of' must be a string"});
+  expectBad(test::replaceOnce(two, "name = \"second\"", "name = \"second\"\ncopy_of = 3"), "copy_of", {"'copy_of' must be a string"});
   // Visualiser keys.
-  expectBad(replace(base, "size = \"0.3 mm\"", "sise = \"0.3 mm\""), "sise", {"visualiser (Stipple)", "unknown key 'sise'", "size"});
-  expectBad(replace(base, "type = \"Stipple\"\nsize = \"0.3 mm\"", "type = \"StippleDensity\"\nthreshhold = 0.5"), "threshhold",
+  expectBad(test::replaceOnce(base, "size = \"0.3 mm\"", "sise = \"0.3 mm\""), "sise", {"visualiser (Stipple)", "unknown key 'sise'", "size"});
+  expectBad(test::replaceOnce(base, "type = \"Stipple\"\nsize = \"0.3 mm\"", "type = \"StippleDensity\"\nthreshhold = 0.5"), "threshhold",
             {"visualiser (StippleDensity)", "unknown key 'threshhold'", "threshold"});
-  expectBad(replace(base, "type = \"Stipple\"", "type = \"Stiple\""), "type = \"Stiple\"", {"unknown visualiser 'Stiple'", "Stipple"});
-  expectBad(replace(base, "type = \"Stipple\"\nsize = \"0.3 mm\"", "type = \"Stipple\"\nshade = \"flat\""), "shade",
+  expectBad(test::replaceOnce(base, "type = \"Stipple\"", "type = \"Stiple\""), "type = \"Stiple\"", {"unknown visualiser 'Stiple'", "Stipple"});
+  expectBad(test::replaceOnce(base, "type = \"Stipple\"\nsize = \"0.3 mm\"", "type = \"Stipple\"\nshade = \"flat\""), "shade",
             {"'shade' must be \"ink\" or \"diffuse\""});
   // The output's unknown keys too.
-  expectBad(replace(base, "dpi = 100", "dpi = 100\nmargin = 5"), "margin =", {"[output]", "unknown key 'margin'", "margin_mm"});
+  expectBad(test::replaceOnce(base, "dpi = 100", "dpi = 100\nmargin = 5"), "margin =", {"[output]", "unknown key 'margin'", "margin_mm"});
 }
 
 TEST(Output, ValidLightSettingsParse) {
   const std::string base = sphereScene("type = \"Dots\"");
   auto lightOf = [&](const std::string& light) {
-    return parseSceneText(replace(base, "dpi = 100", "dpi = 100\n[light]\n" + light), "l.toml", "").light;
+    return parseSceneText(test::replaceOnce(base, "dpi = 100", "dpi = 100\n[light]\n" + light), "l.toml", "").light;
   };
   LightSettings l = lightOf("directions = [0, 0, 2]");
   ASSERT_EQ(l.directions.size(), 1u);
@@ -741,7 +712,7 @@ TEST(Output, ValidLightSettingsParse) {
   l = parseSceneText(base, "l.toml", "").light;
   EXPECT_TRUE(l.directions.empty()) << "no [light]: one light at the eye";
   // The view resolves them.
-  Ran r = runScene(replace(sphereScene("type = \"Dots\"", "", false), "dpi = 100", "dpi = 100\n[light]\ndirections = [1, 0, 0]"));
+  Ran r = runScene(test::replaceOnce(sphereScene("type = \"Dots\"", "", false), "dpi = 100", "dpi = 100\n[light]\ndirections = [1, 0, 0]"));
   const View v = sceneViews(r.scene, r.volume).front();
   ASSERT_EQ(v.light.sources.size(), 1u);
   EXPECT_FALSE(v.light.sources[0].atEye);
@@ -839,8 +810,8 @@ TEST(Orientation, ConvertKeepsThePatientFrameOfRasFiles) {
     // The same picture from either file.
     Ran a = test::runSceneText(markerScene(in));
     Ran b = test::runSceneText(markerScene(out));
-    const Drawing da = renderView(a.scene, a.volume, sceneViews(a.scene, a.volume).front(), 2);
-    const Drawing db = renderView(b.scene, b.volume, sceneViews(b.scene, b.volume).front(), 2);
+    const Drawing da = renderView(*a.session, a.scene, a.volume, sceneViews(a.scene, a.volume).front(), 2);
+    const Drawing db = renderView(*b.session, b.scene, b.volume, sceneViews(b.scene, b.volume).front(), 2);
     ASSERT_GT(da.dotCount(), 10u);
     ASSERT_EQ(da.marks.points.size(), db.marks.points.size());
     for (size_t i = 0; i < da.marks.points.size(); ++i) {

@@ -134,8 +134,9 @@ TEST(PageSpacing, PageFormWithoutAViewIsRefused) {
   auto run = [&](const std::string& type, toml::table t) {
     Params p(&t, "bench.toml", type);
     auto b = makeBehaviour(type, p);
-    b->prepare(vol);
-    RunContext ctx{vol};  // no view: pageMmPerUnit = 0
+    Session session;
+    b->prepare(vol, session.limits());
+    RunContext ctx{session, vol};  // no view: pageMmPerUnit = 0
     Swarm s;
     b->init(s, ctx);
   };

@@ -1,4 +1,4 @@
-// The PLY particle output (writers/ply_writer.h): a scene's [output] .ply
+// The PLY particle output (output/ply_writer.h): a scene's [output] .ply
 // holds every swarm's flies in one `vertex` element with world positions,
 // world normals, first-view visibility and the filled optional fields in
 // world units; read back here with a small reader of its own.
@@ -17,52 +17,19 @@
 #include "scene_support.h"
 #include "test_support.h"
 #include "volume/voxel_data.h"
-#include "writers/ply_writer.h"
-#include "writers/writer.h"
+#include "output/ply_writer.h"
+#include "output/writer.h"
 
 using namespace vf;
 namespace fs = std::filesystem;
 
 namespace {
 
-// The two-swarm phantom head of test_visibility.cpp: skin filters, bone not.
+// The two-swarm phantom head (tests/scene_support.h): skin filters, bone not.
 std::string headScene(const std::string& files = R"(["head.svg", "head.ply"])") {
-  return R"(seed = 3
-[volume]
-phantom = "head"
-size = 64
-[camera]
-azimuth = 30
-elevation = 10
-[output]
-files = )" + files + R"(
-width_mm = 60
-height_mm = 60
-dpi = 150
-[[swarm]]
-name = "skin"
-filter = true
-[[swarm.script]]
-type = "InitIsoBruteforce"
-iso = 40
-step = 0.012
-[[swarm.script]]
-type = "DistributeFloaters"
-steps = 8
-backend = "reference"
-[swarm.visualiser]
-type = "Dots"
-[[swarm]]
-name = "bone"
-colour = "#a02020"
-filter = false
-[[swarm.script]]
-type = "InitIsoBruteforce"
-iso = 200
-step = 0.012
-[swarm.visualiser]
-type = "Dots"
-)";
+  test::HeadScene h;
+  h.files = files;
+  return test::headSceneText(h);
 }
 
 using Ran = test::RanScene;
@@ -74,12 +41,12 @@ Ran runScene(const std::string& text, int threads = 2) {
 // Renders and writes every output of r into dir, as `render` does.
 std::vector<std::string> writeAll(const Ran& r, const std::string& dir, int threads = 2) {
   const View view = sceneViews(r.scene, r.volume).front();
-  const ViewVisibility seen = sceneVisibility(r.scene, r.volume, view, threads);
-  const Drawing d = visualise(r.scene, r.volume, view, seen);
+  const ViewVisibility seen = sceneVisibility(*r.session, r.scene, r.volume, view, threads);
+  const Drawing d = visualise(*r.session, r.scene, r.volume, view, seen);
   RunOptions opt;
   opt.outDir = dir;
   const ParticleSource particles{r.volume, view, seen};
-  return writeOutputs(r.scene, d, opt, &particles);
+  return writeOutputs(*r.session, r.scene, d, opt, &particles);
 }
 
 // A minimal binary little-endian PLY reader: the header's comments and the
@@ -94,7 +61,7 @@ struct Ply {
 };
 
 Ply readPly(const std::string& path) {
-  const std::vector<uint8_t> bytes = readFileBytes(path);
+  const std::vector<uint8_t> bytes = readFileBytes(path, ResourceLimits{});
   const std::string text(bytes.begin(), bytes.end());
   const size_t end = text.find("end_header\n");
   if (end == std::string::npos) throw std::runtime_error("no end_header");
@@ -205,7 +172,7 @@ TEST(Ply, SceneOutputHoldsEveryFlyInWorldUnits) {
   EXPECT_TRUE(hasComment(p, "seed 3"));
 
   const View view = sceneViews(r.scene, r.volume).front();
-  const ViewVisibility seen = sceneVisibility(r.scene, r.volume, view, 2);
+  const ViewVisibility seen = sceneVisibility(*r.session, r.scene, r.volume, view, 2);
   const double L = r.volume.windowLength();
   size_t v = 0, seenSkin = 0, fileSeen[2] = {0, 0}, frontBone = 0;
   for (uint8_t l : seen.labels[0]) seenSkin += l == 1;
@@ -318,7 +285,7 @@ TEST(Ply, NormalsAndDirectionsFollowAnObliqueAnisotropicGrid) {
 
 TEST(Ply, EveryFieldHasAWorldUnitConversion) {
   Swarm().forEachField([](const char* name, const char*, const auto&) {
-    EXPECT_NE(plyFieldConversion(name), "") << "field " << name << ": give it a conversion in writers/ply_writer.cpp";
+    EXPECT_NE(plyFieldConversion(name), "") << "field " << name << ": give it a conversion in output/ply_writer.cpp";
   });
 }
 
@@ -350,7 +317,7 @@ TEST(Ply, BadOutputsAreBadInput) {
   RunOptions opt;
   opt.outDir = dir;
   try {
-    writeOutputs(r.scene, Drawing{}, opt);
+    writeOutputs(*r.session, r.scene, Drawing{}, opt);
     ADD_FAILURE() << "expected an error";
   } catch (const Error& e) {
     EXPECT_EQ(e.kind(), ErrorKind::Internal);

@@ -11,11 +11,11 @@
 #include "behaviour_support.h"
 #include "behaviours/behaviour.h"
 #include "compute/opencl.h"
-#include "neighbours/cell_grid.h"
+#include "particles/cell_grid.h"
 #include "core/random.h"
-#include "population/population.h"
-#include "population/thin_pairs.h"
-#include "stats/quality.h"
+#include "particles/population.h"
+#include "particles/thin_pairs.h"
+#include "particles/quality.h"
 #include "test_support.h"
 #include "volume/loaders/loaders.h"
 #include "volume/phantom.h"
@@ -28,9 +28,9 @@ void apply(const std::string& type, toml::table t, const Volume& vol, Swarm& s, 
   test::runBehaviour(type, std::move(t), vol, s, threads);
 }
 
-ComputeDevice* device() {
+ComputeDevice* device(Session& session) {
   try {
-    return acquireDevice(Backend::Auto);
+    return acquireDevice(session, Backend::Auto);
   } catch (const Error&) {
     return nullptr;
   }
@@ -57,7 +57,8 @@ const double kSpacingPerDx = std::sqrt(4.0 / (3.0 * std::sqrt(3.0)));
 }  // namespace
 
 TEST(Population, SurveyAndDecisionKernelsAgreeWithReference) {
-  ComputeDevice* dev = device();
+  Session session;
+  ComputeDevice* dev = device(session);
   if (!dev) GTEST_SKIP() << "no OpenCL device here";
   const Volume& vol = phantom(PhantomShape::Sphere, 64);
   Swarm s;
@@ -153,7 +154,8 @@ TEST(Population, DeterministicAcrossRunsThreadsAndPaths) {
   ASSERT_GT(a.size(), 1000u);
   EXPECT_EQ(a.position, b.position);
   EXPECT_EQ(a.random, b.random);
-  if (ComputeDevice* dev = device(); dev) {
+  Session session;
+  if (ComputeDevice* dev = device(session); dev) {
     (void)dev;
     const Swarm c = controlled(vol, "127.5", 0.02, "opencl");
     const Swarm d = controlled(vol, "127.5", 0.02, "opencl");
@@ -243,7 +245,7 @@ TEST(Population, BadParametersAreClearErrors) {
   const Volume& vol = phantom(PhantomShape::Sphere, 48);
   auto build = [&](const std::string& type, toml::table t) {
     Params p(&t, "scene.toml", "swarm \"s\" script step 3");
-    makeBehaviour(type, p)->prepare(vol);
+    makeBehaviour(type, p)->prepare(vol, ResourceLimits{});
   };
   test::expectBadInput([&] { build("ControlPopulation", toml::table{{"spacing", -0.01}}); }, {"scene.toml", "'spacing' must be positive"});
   test::expectBadInput([&] { build("ControlPopulation", toml::table{{"rounds", 0}}); }, {"'rounds' must be", "1..1000"});

@@ -5,21 +5,22 @@
 // spheres and on a shell, orthographic and perspective, whatever the thread
 // count and whether points sit a little inside or outside the surface. On
 // the real scans: the experiment behind the defaults in ray_truth.h, against
-// a finely sampled reference, and timings.
+// a finely sampled reference. The truth's timings are `volumeflies bench
+// visibility`'s.
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <vector>
 
+#include "core/session.h"
 #include "core/parallel.h"
 #include "core/random.h"
-#include "render/camera.h"
+#include "view/camera.h"
 #include "test_support.h"
-#include "visibility/ray_truth.h"
+#include "view/ray_truth.h"
 #include "volume/loaders/loaders.h"
 #include "volume/phantom.h"
 #include "volume/volume.h"
@@ -144,8 +145,9 @@ size_t count(const std::vector<uint8_t>& x) { return size_t(std::count(x.begin()
 // ---------------------------------------------------------------------------
 
 TEST(RayTruthMesh, SphereLiesOnTheAnalyticSurface) {
+  Session session;
   const Volume& v = spherePhantom();
-  const IsoSurfaceTruth truth(v, {0.5}, 2);
+  const IsoSurfaceTruth truth(session, v, {0.5}, 2);
   ASSERT_GT(truth.triangleCount(), 1000u);
   const AnalyticShape s = analyticShape(PhantomShape::Sphere, 64);
   const double voxel = v.meanVoxelInWindow(), a = 2.0 * voxel;
@@ -161,11 +163,12 @@ TEST(RayTruthMesh, SphereLiesOnTheAnalyticSurface) {
 }
 
 TEST(RayTruthMesh, HeadFollowsTheTrilinearSurface) {
+  Session session;
   // The head's noise and thin bone make a rougher surface than the sphere.
   const Volume v(makePhantom(PhantomShape::Head, 96));
   for (double raw : {40.0, 150.0}) {
     const double iso = v.toNormalised(raw);
-    const IsoSurfaceTruth truth(v, {iso}, 2);
+    const IsoSurfaceTruth truth(session, v, {iso}, 2);
     const SurfacePoints sp = surfacePoints(v, iso, 400, 11);
     ASSERT_GT(sp.position.size(), 350u);
     const double voxel = v.meanVoxelInWindow(), a = voxel;
@@ -189,11 +192,12 @@ TEST(RayTruthMesh, HeadFollowsTheTrilinearSurface) {
 }
 
 TEST(RayTruthMesh, StopsAtTheBorderWithoutCaps) {
+  Session session;
   // The cylinder runs through the volume along z: clamped sampling has no
   // surface across its ends, so a ray along the axis leaves the data; so it
   // does for the near field, which marches through the cylinder's inside.
   const Volume v(makePhantom(PhantomShape::Cylinder, 48));
-  const IsoSurfaceTruth truth(v, {0.5}, 1);
+  const IsoSurfaceTruth truth(session, v, {0.5}, 1);
   const double voxel = v.meanVoxelInWindow();
   std::vector<Vec3f> onAxis;
   for (double z : {0.1, 0.5, 0.9}) onAxis.push_back(Vec3f(0.5f, 0.5f, float(z)));
@@ -250,8 +254,9 @@ SphereCase sphereCase(const IsoSurfaceTruth& truth, const Volume& v, double radi
 }
 
 TEST(RayTruthSphere, FrontVisibleBackHidden) {
+  Session session;
   const Volume& v = spherePhantom();
-  const IsoSurfaceTruth truth(v, {0.5}, 2);
+  const IsoSurfaceTruth truth(session, v, {0.5}, 2);
   const double radius = analyticShape(PhantomShape::Sphere, 64).radius, voxel = v.meanVoxelInWindow();
   // On the surface, and a twentieth of a voxel inside or outside it: the
   // answer belongs to the surface point, down to the rim.
@@ -276,13 +281,14 @@ TEST(RayTruthSphere, FrontVisibleBackHidden) {
 }
 
 TEST(RayTruthSphere, ToleranceAtTheRim) {
+  Session session;
   // The experiment behind kTruthToleranceVoxels: on a convex surface a point
   // is seen exactly when n·e > 0 (analytic normal). Near the rim the
   // trilinear surface of the 8-bit phantom is not quite the sphere and its
   // own wiggles meet the ray: too short a tolerance hides front-facing
   // points by their own surface, too long a one shows back-facing ones.
   const Volume& v = spherePhantom();
-  const IsoSurfaceTruth truth(v, {0.5}, 2);
+  const IsoSurfaceTruth truth(session, v, {0.5}, 2);
   const double radius = analyticShape(PhantomShape::Sphere, 64).radius, voxel = v.meanVoxelInWindow();
   const double bins[] = {0.0, 0.01, 0.02, 0.05, 0.1, 1.01};
   std::printf("sphere, points on it and 0.05 voxel either side, 12 views: front hidden / back seen, by |n.e|\n"
@@ -325,9 +331,10 @@ TEST(RayTruthSphere, ToleranceAtTheRim) {
 }
 
 TEST(RayTruthSphere, SameAnswerForAnyThreadCount) {
+  Session session;
   const Volume& v = spherePhantom();
   const double radius = analyticShape(PhantomShape::Sphere, 64).radius;
-  const IsoSurfaceTruth one(v, {0.5}, 1), two(v, {0.5}, 2);
+  const IsoSurfaceTruth one(session, v, {0.5}, 1), two(session, v, {0.5}, 2);
   EXPECT_EQ(one.triangleCount(), two.triangleCount());
   // Points a quarter voxel either side of the surface, including the rim,
   // so that answers hinge on single triangles and single cells.
@@ -346,31 +353,40 @@ TEST(RayTruthSphere, SameAnswerForAnyThreadCount) {
     }
 }
 
-// A volume of `size`^3 whose value falls linearly from 1 at the centre to 0
-// at radius 0.5 (window units), so iso-value x is the sphere of radius
-// 0.5 (1 - x).
-Volume radialRamp(size_t size) {
+// A volume of `size`^3 whose voxels hold value(r, h): r their distance from
+// the centre in window units, h the voxel spacing.
+template <class Value>
+Volume radialVolume(size_t size, ScalarType type, const char* source, Value value) {
   VoxelData d;
   d.dims = {size, size, size};
-  d.type = ScalarType::Float32;
-  d.source = "radial ramp";
+  d.type = type;
+  d.source = source;
   d.values.resize(size * size * size);
   const double h = 1.0 / double(size - 1);
   for (size_t k = 0; k < size; ++k)
     for (size_t j = 0; j < size; ++j)
       for (size_t i = 0; i < size; ++i) {
         const Vec3d p(double(i) * h - 0.5, double(j) * h - 0.5, double(k) * h - 0.5);
-        d.values[i + size * (j + size * k)] = float(std::clamp(1.0 - 2.0 * p.length(), 0.0, 1.0));
+        d.values[i + size * (j + size * k)] = float(value(p.length(), h));
       }
   return Volume(std::move(d));
 }
 
+// A volume of `size`^3 whose value falls linearly from 1 at the centre to 0
+// at radius 0.5 (window units), so iso-value x is the sphere of radius
+// 0.5 (1 - x).
+Volume radialRamp(size_t size) {
+  return radialVolume(size, ScalarType::Float32, "radial ramp",
+                      [](double r, double) { return std::clamp(1.0 - 2.0 * r, 0.0, 1.0); });
+}
+
 TEST(RayTruthNested, InnerSphereNeverSeenThroughTheOuter) {
+  Session session;
   const Volume v = radialRamp(64);
   // Float data is normalised over its own range, whose top (the voxel
   // nearest the centre) is a little below 1.
   const double innerIso = v.toNormalised(0.6), outerIso = v.toNormalised(0.3);  // radii 0.2 and 0.35
-  const IsoSurfaceTruth inner(v, {innerIso}, 1), outer(v, {outerIso}, 1), both(v, {innerIso, outerIso}, 2);
+  const IsoSurfaceTruth inner(session, v, {innerIso}, 1), outer(session, v, {outerIso}, 1), both(session, v, {innerIso, outerIso}, 2);
   EXPECT_GT(inner.triangleCount(), 0u);
   EXPECT_EQ(both.triangleCount(), inner.triangleCount() + outer.triangleCount());
   for (bool perspective : {false, true})
@@ -394,24 +410,14 @@ TEST(RayTruthNested, InnerSphereNeverSeenThroughTheOuter) {
 }
 
 TEST(RayTruthNested, ShellHidesItsInnerWallFromEveryView) {
+  Session session;
   // Material between radius 0.2 and 0.35, one iso-value: the cavity's wall
   // faces inwards and is never seen from outside.
-  const size_t size = 64;
-  VoxelData d;
-  d.dims = {size, size, size};
-  d.type = ScalarType::UInt8;
-  d.source = "shell";
-  d.values.resize(size * size * size);
-  const double h = 1.0 / double(size - 1);
-  for (size_t k = 0; k < size; ++k)
-    for (size_t j = 0; j < size; ++j)
-      for (size_t i = 0; i < size; ++i) {
-        const double r = (Vec3d(double(i), double(j), double(k)) * h - Vec3d(0.5)).length();
-        const double dist = std::max(r - 0.35, 0.2 - r) / h;  // voxels, negative in the material
-        d.values[i + size * (j + size * k)] = float(255.0 * std::clamp(0.5 - dist / 4.0, 0.0, 1.0));
-      }
-  const Volume v(std::move(d));
-  const IsoSurfaceTruth truth(v, {0.5}, 2);
+  const Volume v = radialVolume(64, ScalarType::UInt8, "shell", [](double r, double h) {
+    const double dist = std::max(r - 0.35, 0.2 - r) / h;  // voxels, negative in the material
+    return 255.0 * std::clamp(0.5 - dist / 4.0, 0.0, 1.0);
+  });
+  const IsoSurfaceTruth truth(session, v, {0.5}, 2);
   for (bool perspective : {false, true})
     for (int view = 0; view < 6; ++view) {
       const Camera cam = cameraTowards(v, randomUnit(43, uint64_t(view)), perspective);
@@ -423,6 +429,7 @@ TEST(RayTruthNested, ShellHidesItsInnerWallFromEveryView) {
 }
 
 TEST(RayTruthNearField, SeesAThinSheetBetweenSamples) {
+  Session session;
   // A sheet a tenth of a voxel thick (one voxel row above the iso-value,
   // reaching it only within 0.05 voxel of the row) in front of a point, off
   // the sampling grid of any fixed step: the exact bound on each cell finds it.
@@ -437,7 +444,7 @@ TEST(RayTruthNearField, SeesAThinSheetBetweenSamples) {
   d.values[0] = -1.0f;  // so that 0..1 is not the whole range and 0.95 stays 0.95 after normalisation
   const Volume v(std::move(d));
   const double iso = v.toNormalised(0.95), voxel = v.meanVoxelInWindow();
-  const IsoSurfaceTruth truth(v, {iso}, 1);
+  const IsoSurfaceTruth truth(session, v, {iso}, 1);
   // Eye along +y; points in front of and behind the sheet, far from any
   // surface (no own iso-value), with the sheet 2.4 or 10 voxels away: by
   // default both in the near field, with a 4-voxel one the second behind it
@@ -454,11 +461,12 @@ TEST(RayTruthNearField, SeesAThinSheetBetweenSamples) {
 }
 
 TEST(RayTruthNearField, SurfacePointsLieJustOutside) {
+  Session session;
   const Volume v(makePhantom(PhantomShape::Head, 96));
   const double voxel = v.meanVoxelInWindow();
   for (double raw : {40.0, 150.0}) {
     const double iso = v.toNormalised(raw);
-    const IsoSurfaceTruth truth(v, {iso}, 1);
+    const IsoSurfaceTruth truth(session, v, {iso}, 1);
     SurfacePoints sp = surfacePoints(v, iso, 2000, 19);
     // ...and a tenth of a voxel inside and outside.
     const size_t n = sp.position.size();
@@ -488,9 +496,10 @@ TEST(RayTruthNearField, SurfacePointsLieJustOutside) {
 // ---------------------------------------------------------------------------
 
 TEST(RayTruthInput, NoSurfaceMeansNothingHidden) {
+  Session session;
   const Volume& v = spherePhantom();
   for (const std::vector<double>& isos : {std::vector<double>{1.5}, std::vector<double>{}}) {
-    const IsoSurfaceTruth truth(v, isos, 1);
+    const IsoSurfaceTruth truth(session, v, isos, 1);
     EXPECT_EQ(truth.triangleCount(), 0u);
     const std::vector<Vec3f> pos{Vec3f(0.5f, 0.5f, 0.5f), Vec3f(0.1f, 0.2f, 0.3f), Vec3f(0.9f, 0.5f, 0.5f)};
     const std::vector<uint8_t> cand{1, 0, 1};
@@ -501,8 +510,9 @@ TEST(RayTruthInput, NoSurfaceMeansNothingHidden) {
 }
 
 TEST(RayTruthInput, NonCandidatesAndBadArguments) {
+  Session session;
   const Volume& v = spherePhantom();
-  const IsoSurfaceTruth truth(v, {0.5}, 1);
+  const IsoSurfaceTruth truth(session, v, {0.5}, 1);
   const Camera cam = cameraTowards(v, Vec3d(0, -1, 0), false);
   // Outside the sphere in front of it: seen when asked, 0 when not a candidate.
   const std::vector<Vec3f> pos{Vec3f(0.5f, 0.1f, 0.5f), Vec3f(0.5f, 0.1f, 0.5f)};
@@ -514,7 +524,7 @@ TEST(RayTruthInput, NonCandidatesAndBadArguments) {
   test::expectBadInput([&] { truth.visible(pos, {1, 1}, cam, TruthRays{0.0, -1.0, 0.0}, 1); }, {"near-field"});
   test::expectBadInput([&] { truth.visible(pos, {1, 1}, cam, TruthRays{0.0, 0.1, std::nan("")}, 1); },
                        {"overlap"});
-  test::expectBadInput([&] { IsoSurfaceTruth bad(v, {std::nan("")}, 1); }, {"iso-value"});
+  test::expectBadInput([&] { IsoSurfaceTruth bad(session, v, {std::nan("")}, 1); }, {"iso-value"});
   try {
     truth.visible(pos, {1}, cam, 0.0, 1);
     ADD_FAILURE() << "mismatched sizes accepted";
@@ -606,7 +616,8 @@ struct Row {
 // tolerance is the default (so the tolerance rows show how many answers the
 // tolerance changes). Returns the total disagreement (%) per row.
 std::vector<double> hybridSweep(const char* name, const Volume& v, double iso, const std::vector<Row>& rows) {
-  const IsoSurfaceTruth truth(v, {iso}, 2);
+  Session session;
+  const IsoSurfaceTruth truth(session, v, {iso}, 2);
   const SurfacePoints sp = surfacePoints(v, iso, 20000, 31);
   const std::vector<Vec3f> origin = truth.rayOrigins(sp.position, 2);
   const double voxel = v.meanVoxelInWindow();
@@ -658,6 +669,7 @@ std::vector<double> hybridSweep(const char* name, const Volume& v, double iso, c
 }
 
 TEST(RayTruthHybrid, Sweep) {
+  Session session;
   auto check = [&](const char* name, const Volume& v, double iso) {
     const double voxel = v.meanVoxelInWindow();
     const TruthRays def = defaultTruthRays(v);
@@ -706,45 +718,6 @@ TEST(RayTruthHybrid, Sweep) {
     const Volume v(loadVoxelData(path));
     check(s.file, v, v.toNormalised(s.isoRaw));
   }
-}
-
-void timeScan(const std::string& path, double isoRaw) {
-  const Volume v(loadVoxelData(path));
-  const double iso = v.toNormalised(isoRaw);
-  SurfacePoints sp = surfacePoints(v, iso, 320000, 13);
-  ASSERT_GE(sp.position.size(), 250000u);
-  sp.position.resize(250000);
-  sp.normal.resize(250000);
-  const std::vector<uint8_t> all(sp.position.size(), 1);
-  for (int threads : {1, 2}) {
-    const IsoSurfaceTruth truth(v, {iso}, threads);
-    ASSERT_GT(truth.triangleCount(), 0u);
-    std::printf("%s iso %.0f, %d thread(s): %zu triangles, mesh %.2f s, BVH %.2f s\n", path.c_str(), isoRaw, threads,
-                truth.triangleCount(), truth.meshSeconds(), truth.bvhSeconds());
-    for (bool perspective : {false, true})
-      for (const TruthRays& rays :
-           {defaultTruthRays(v), TruthRays{defaultTruthTolerance(v), 4 * v.meanVoxelInWindow(), 0.5 * v.meanVoxelInWindow()},
-            meshRays(v.meanVoxelInWindow())}) {
-        const Camera cam = cameraTowards(v, Vec3d(0.3, -0.8, 0.52).unit(), perspective);
-        const auto t0 = std::chrono::steady_clock::now();
-        const auto seen = truth.visible(sp.position, all, cam, rays, threads);
-        const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        std::printf("  %s, %s: %zu rays %.3f s = %.2f M rays/s, %.1f%% seen\n",
-                    rays.nearField == 0 ? "mesh only         " : std::isinf(rays.nearField) ? "whole line of sight" : "near field 4 voxels",
-                    perspective ? "perspective " : "orthographic",
-                    seen.size(), s, double(seen.size()) / s / 1e6, 100.0 * double(count(seen)) / double(seen.size()));
-      }
-  }
-}
-
-TEST(RayTruthTiming, Bonsai) {
-  VF_REQUIRE_SHARED(path, "bonsai.vti");
-  timeScan(path, 50);
-}
-
-TEST(RayTruthTiming, Lidc2) {
-  VF_REQUIRE_SHARED(path, "LIDC2.mha");
-  timeScan(path, 180);
 }
 
 }  // namespace

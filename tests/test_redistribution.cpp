@@ -5,10 +5,10 @@
 
 #include "behaviour_support.h"
 #include "compute/opencl.h"
-#include "neighbours/cell_grid.h"
-#include "redistribution/floaters.h"
-#include "redistribution/random_walk.h"
-#include "stats/quality.h"
+#include "particles/cell_grid.h"
+#include "particles/floaters.h"
+#include "particles/random_walk.h"
+#include "particles/quality.h"
 #include "behaviours/behaviour.h"
 #include "test_support.h"
 #include "volume/loaders/loaders.h"
@@ -35,11 +35,11 @@ Swarm located(const Volume& vol, double step, const std::string& iso = "127.5") 
   return s;
 }
 
-ComputeDevice* deviceOrSkip() {
+ComputeDevice* deviceOrSkip(Session& session) {
   std::string why;
   ComputeDevice* d = nullptr;
   try {
-    d = acquireDevice(Backend::Auto);
+    d = acquireDevice(session, Backend::Auto);
   } catch (const Error&) {
   }
   return d;
@@ -50,27 +50,48 @@ const Volume& sphere() {
   return v;
 }
 
+// What the floater kernel-versus-reference tests step: flies located at
+// step 0.015 on the sphere, and their settings.
+struct FloaterCase {
+  const Volume& vol;
+  Swarm s;
+  FloaterSettings fs;
+};
+
+FloaterCase floaterCase() {
+  FloaterCase c{sphere(), located(sphere(), 0.015), {}};
+  c.fs.sigma = std::sqrt(3.0) * 0.015;
+  c.fs.maxStep = 0.25 * c.fs.sigma;
+  c.fs.iso = 0.5;
+  return c;
+}
+
+// How far the two paths' flies ended apart, at most.
+double worstDistance(const std::vector<Vec3f>& a, const std::vector<Vec3f>& b) {
+  double worst = 0;
+  for (size_t i = 0; i < a.size(); ++i) worst = std::max(worst, double((a[i] - b[i]).length()));
+  return worst;
+}
+
+// The kernel tests need a device; without one they are skipped.
+#define VF_DEVICE_OR_SKIP(session, dev)            \
+  Session session;                                 \
+  ComputeDevice* dev = deviceOrSkip(session);      \
+  if (!dev) GTEST_SKIP() << "no OpenCL device here"
+
 }  // namespace
 
 TEST(Redistribution, FloaterKernelAgreesWithReference) {
-  ComputeDevice* dev = deviceOrSkip();
-  if (!dev) GTEST_SKIP() << "no OpenCL device here";
-  const Volume& vol = sphere();
-  Swarm s = located(vol, 0.015);
-  FloaterSettings fs;
-  fs.sigma = std::sqrt(3.0) * 0.015;
-  fs.maxStep = 0.25 * fs.sigma;
-  fs.iso = 0.5;
+  VF_DEVICE_OR_SKIP(session, dev);
+  auto&& [vol, s, fs] = floaterCase();
   CellGrid grid;
   grid.build(s.position, float(fs.sigma), 2);
   std::vector<Vec3f> pr, nr, pc, nc;
   auto ref = floatersStepReference(fs, vol, grid, s.position, s.normal, pr, nr, 2);
   auto ocl = floatersStepOpenCL(*dev, fs, vol, grid, s.position, s.normal, pc, nc);
   ASSERT_EQ(pr.size(), pc.size());
-  double worst = 0;
-  for (size_t i = 0; i < pr.size(); ++i) worst = std::max(worst, double((pr[i] - pc[i]).length()));
   // Float kernel vs double reference: agree to a thousandth of a voxel.
-  EXPECT_LT(worst, 1e-3 * vol.meanVoxelInWindow());
+  EXPECT_LT(worstDistance(pr, pc), 1e-3 * vol.meanVoxelInWindow());
   EXPECT_NEAR(ocl.energy, ref.energy, 1e-4 * ref.energy);
   EXPECT_NEAR(ocl.meanMotion, ref.meanMotion, 1e-3 * ref.meanMotion);
 }
@@ -78,14 +99,8 @@ TEST(Redistribution, FloaterKernelAgreesWithReference) {
 // The adaptive schedule: two steps, so the second step's gains come from the
 // first step's per-fly energies, on both paths from the same state.
 TEST(Redistribution, AdaptiveFloaterKernelAgreesWithReference) {
-  ComputeDevice* dev = deviceOrSkip();
-  if (!dev) GTEST_SKIP() << "no OpenCL device here";
-  const Volume& vol = sphere();
-  Swarm s = located(vol, 0.015);
-  FloaterSettings fs;
-  fs.sigma = std::sqrt(3.0) * 0.015;
-  fs.maxStep = 0.25 * fs.sigma;
-  fs.iso = 0.5;
+  VF_DEVICE_OR_SKIP(session, dev);
+  auto&& [vol, s, fs] = floaterCase();
   FloaterAdaptive a;
   a.reset(s.size(), 0.5f);
   CellGrid grid;
@@ -128,8 +143,7 @@ TEST(Redistribution, AdaptiveScheduleKeepsLoweringTheEnergy) {
 }
 
 TEST(Redistribution, RandomWalkKernelAgreesWithReference) {
-  ComputeDevice* dev = deviceOrSkip();
-  if (!dev) GTEST_SKIP() << "no OpenCL device here";
+  VF_DEVICE_OR_SKIP(session, dev);
   const Volume& vol = sphere();
   Swarm s = located(vol, 0.02);
   RandomWalkSettings rs;
@@ -141,9 +155,7 @@ TEST(Redistribution, RandomWalkKernelAgreesWithReference) {
   double mr = randomStepReference(rs, vol, s.position, s.normal, pr, nr, 2);
   double mc = randomStepOpenCL(*dev, rs, vol, s.position, s.normal, pc, nc);
   ASSERT_EQ(pr.size(), pc.size());
-  double worst = 0;
-  for (size_t i = 0; i < pr.size(); ++i) worst = std::max(worst, double((pr[i] - pc[i]).length()));
-  EXPECT_LT(worst, 1e-3 * vol.meanVoxelInWindow());
+  EXPECT_LT(worstDistance(pr, pc), 1e-3 * vol.meanVoxelInWindow());
   EXPECT_NEAR(mc, mr, 1e-3 * mr);
 }
 
@@ -222,7 +234,7 @@ TEST(Redistribution, BadParametersAreClearErrors) {
   const Volume& vol = sphere();
   auto build = [&](const std::string& type, toml::table t) {
     Params p(&t, "scene.toml", "swarm \"s\" script step 2");
-    makeBehaviour(type, p)->prepare(vol);
+    makeBehaviour(type, p)->prepare(vol, ResourceLimits{});
   };
   test::expectBadInput([&] { build("DistributeFloaters", toml::table{{"sigma", -0.1}}); }, {"scene.toml", "'sigma' must be positive"});
   test::expectBadInput([&] { build("DistributeFloaters", toml::table{{"steps", 0}}); }, {"'steps' must not be 0"});

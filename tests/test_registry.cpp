@@ -5,7 +5,7 @@
 #include "behaviours/behaviour.h"
 #include "core/registry.h"
 #include "test_support.h"
-#include "visualisers/visualiser.h"
+#include "styles/visualiser.h"
 
 using namespace vf;
 

@@ -14,8 +14,8 @@
 #include "behaviours/behaviour.h"
 #include "compute/opencl.h"
 #include "core/random.h"
-#include "neighbours/cell_grid.h"
-#include "smoothing/smooth_field.h"
+#include "particles/cell_grid.h"
+#include "surface/smooth_field.h"
 #include "test_support.h"
 #include "volume/phantom.h"
 #include "volume/volume.h"
@@ -80,9 +80,9 @@ double crossAngle(const Vec3d& d, const Vec3d& e, const Vec3d& n) {
   return std::acos(std::min(1.0, c));
 }
 
-ComputeDevice* device() {
+ComputeDevice* device(Session& session) {
   try {
-    return acquireDevice(Backend::Auto);
+    return acquireDevice(session, Backend::Auto);
   } catch (const Error&) {
     return nullptr;
   }
@@ -120,7 +120,8 @@ TEST(SmoothField, ReliabilityAndAcosPolynomial) {
 }
 
 TEST(SmoothField, KernelAgreesWithReference) {
-  if (!device()) GTEST_SKIP() << "no OpenCL device here";
+  Session session;
+  if (!device(session)) GTEST_SKIP() << "no OpenCL device here";
   Swarm a = located(PhantomShape::Sphere, 0.015);
   fillNoisyField(a, [&](size_t i) { return tangentUnit(Vec3d(0, 0, 1).cross(Vec3d(a.normal[i])), Vec3d(a.normal[i]), Vec3d(1, 0, 0)); }, 35.0);
   for (size_t i = 0; i < a.size(); ++i) a.rho[i] = float(uniform01(3, 5, i));  // uneven weights

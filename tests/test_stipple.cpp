@@ -13,13 +13,14 @@
 
 #include <toml++/toml.h>
 
+#include "core/session.h"
 #include "core/params.h"
-#include "swarm/swarm.h"
+#include "particles/swarm.h"
 #include "test_support.h"
 #include "view/view.h"
-#include "visualisers/mark_size.h"
-#include "visualisers/stipple_shading.h"
-#include "visualisers/visualiser.h"
+#include "styles/mark_size.h"
+#include "styles/stipple_shading.h"
+#include "styles/visualiser.h"
 #include "volume/phantom.h"
 #include "volume/volume.h"
 
@@ -83,7 +84,8 @@ const Colour kInk{0.2, 0.4, 0.6, 1.0};
 MarkList drawOf(const Visualiser& v, const Swarm& s, const View& view, const std::vector<uint8_t>* labels = nullptr,
                 double spacing = 0.02, Colour colour = kInk) {
   SwarmStyle style{"test", colour, 0, true};
-  SwarmInView in{s, style, view, unitVolume(), labels};
+  Session session;
+  SwarmInView in{session, s, style, view, unitVolume(), labels};
   in.spacing = spacing;
   MarkList out;
   v.draw(in, out);
@@ -661,7 +663,8 @@ TEST(MarkSize, TextAndPoints) {
   const View v = testView();
   const Swarm s = swarmOf({{0.5}});
   const SwarmStyle style;
-  SwarmInView in{s, style, v, unitVolume()};
+  Session session;
+  SwarmInView in{session, s, style, v, unitVolume()};
   in.spacing = 0.05;
   EXPECT_NEAR(in.pageSpacing(), 0.05 * v.camera.scale(), 1e-12);
   EXPECT_DOUBLE_EQ((MarkSize{0.6, false}).points(in), 0.6);

@@ -11,8 +11,8 @@
 #include "scene/runner.h"
 #include "scene_support.h"
 #include "test_support.h"
-#include "visualisers/stipple_shading.h"
-#include "writers/writer.h"
+#include "styles/stipple_shading.h"
+#include "output/writer.h"
 
 using namespace vf;
 
@@ -45,18 +45,33 @@ std::vector<double> seenLight(const Ran& r, const View& view, const ViewVisibili
   return out;
 }
 
+// The bonsai drawn by `visualiser` in its one view, what that view sees and
+// the light of the flies it sees. Built in place: the view is r's.
+struct SeenBonsai {
+  Ran r;
+  View view;
+  ViewVisibility seen;
+  std::vector<double> light;
+
+  SeenBonsai(const std::string& bonsai, const std::string& visualiser)
+      : r(run(bonsaiScene(bonsai, visualiser))),
+        view(sceneViews(r.scene, r.volume).front()),
+        seen(sceneVisibility(*r.session, r.scene, r.volume, view, 2)),
+        light(seenLight(r, view, seen)) {}
+};
+
+Drawing draw(const SeenBonsai& b) { return visualise(*b.r.session, b.r.scene, b.r.volume, b.view, b.seen); }
+
 }  // namespace
 
 TEST(StippleScans, ScaledThresholdKeepsExactlyTheFliesNoBrighterThanIt) {
   VF_REQUIRE_SHARED(bonsai, "bonsai.vti");
-  Ran r = run(bonsaiScene(bonsai, "type = \"StippleScaled\"\nthreshold = 0.6"));
-  const View view = sceneViews(r.scene, r.volume).front();
-  const ViewVisibility seen = sceneVisibility(r.scene, r.volume, view, 2);
-  const std::vector<double> light = seenLight(r, view, seen);
+  const SeenBonsai b(bonsai, "type = \"StippleScaled\"\nthreshold = 0.6");
+  const std::vector<double>& light = b.light;
   ASSERT_GT(light.size(), 3000u);
   size_t expected = 0;
   for (double l : light) expected += l <= 0.6 && scaledStippleFactor(l, 0.5) * 1.0 > 0;
-  const Drawing d = visualise(r.scene, r.volume, view, seen);
+  const Drawing d = draw(b);
   // Dots of flies whose centre is just off the printable box but whose
   // radius reaches in are kept too, so allow a handful more.
   EXPECT_GE(d.dotCount(), expected);
@@ -66,14 +81,11 @@ TEST(StippleScans, ScaledThresholdKeepsExactlyTheFliesNoBrighterThanIt) {
 
 TEST(StippleScans, DensityDrawsTheExpectedFractionOfTheSeenFlies) {
   VF_REQUIRE_SHARED(bonsai, "bonsai.vti");
-  Ran r = run(bonsaiScene(bonsai, "type = \"StippleDensity\"\npower = 1.0"));
-  const View view = sceneViews(r.scene, r.volume).front();
-  const ViewVisibility seen = sceneVisibility(r.scene, r.volume, view, 2);
-  const std::vector<double> light = seenLight(r, view, seen);
-  ASSERT_GT(light.size(), 3000u);
+  const SeenBonsai b(bonsai, "type = \"StippleDensity\"\npower = 1.0");
+  ASSERT_GT(b.light.size(), 3000u);
   double expected = 0;
-  for (double l : light) expected += 1.0 - l;  // P(v > L) for v uniform in [0, 1)
-  const Drawing d = visualise(r.scene, r.volume, view, seen);
+  for (double l : b.light) expected += 1.0 - l;  // P(v > L) for v uniform in [0, 1)
+  const Drawing d = draw(b);
   EXPECT_NEAR(double(d.dotCount()) / expected, 1.0, 0.05)
       << d.dotCount() << " dots for " << expected << " expected: the fly random values are not uniform";
 }
@@ -85,7 +97,7 @@ TEST(StippleScans, RendersAreByteIdenticalAcrossRunsAndThreads) {
   for (int threads : {1, 2}) {
     Ran r = run(text);
     const View view = sceneViews(r.scene, r.volume).front();
-    const Drawing d = renderView(r.scene, r.volume, view, threads);
+    const Drawing d = renderView(*r.session, r.scene, r.volume, view, threads);
     const std::string dir = test::scratchDir() + "/t" + std::to_string(threads);
     std::filesystem::create_directories(dir);
     int k = 0;

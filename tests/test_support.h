@@ -20,7 +20,7 @@
 #include <vector>
 
 #include "core/error.h"
-#include "drawing/drawing.h"
+#include "styles/drawing.h"
 
 namespace vf::test {
 
@@ -147,5 +147,14 @@ struct SplitMix {
     return double(z >> 11) * (1.0 / 9007199254740992.0);
   }
 };
+
+// Every sample of a loaded volume (a VoxelData) equals the expected value as
+// a float; a mismatch names the voxel.
+template <typename Volume>
+void expectValues(const Volume& v, const std::vector<double>& expected) {
+  ASSERT_EQ(v.values.size(), expected.size());
+  for (size_t i = 0; i < expected.size(); ++i)
+    EXPECT_FLOAT_EQ(v.values[i], static_cast<float>(expected[i])) << "voxel " << i;
+}
 
 }  // namespace vf::test

@@ -3,7 +3,7 @@
 // behaviour that fills it.
 #include <gtest/gtest.h>
 
-#include "swarm/swarm.h"
+#include "particles/swarm.h"
 #include "test_support.h"
 
 using namespace vf;

@@ -7,7 +7,7 @@
 #include "core/file_io.h"
 #include "test_support.h"
 #include "volume/loaders/loaders.h"
-#include "volume/vdb_writer.h"
+#include "output/vdb_writer.h"
 
 namespace vf {
 namespace {
@@ -15,6 +15,12 @@ namespace {
 using test::expectBadInput;
 using test::scratchDir;
 namespace fs = std::filesystem;
+
+LoadOptions gridOption(const std::string& grid) {
+  LoadOptions o;
+  o.grid = grid;
+  return o;
+}
 
 // 5 x 4 x 3 raw CT-like values with zero borders (zeros are background in
 // OpenVDB and must still survive the round trip) and negatives.
@@ -50,7 +56,7 @@ TEST(Vdb, WriteReadRoundTripPreservesValuesGeometryAndType) {
   auto dir = scratchDir();
   const VoxelData in = sample();
   writeVdb(in, dir + "/ct.vdb");
-  VoxelData out = loadVdb(dir + "/ct.vdb", "");
+  VoxelData out = loadVdb(dir + "/ct.vdb", {});
   expectSameGeometry(out, in);
   EXPECT_EQ(out.type, ScalarType::Int16);
   EXPECT_EQ(out.formatRange, in.formatRange);
@@ -85,7 +91,7 @@ TEST(Vdb, UnsetFormatRangeIsLeftForTheReader) {
   in.formatRange = {0.0, 0.0};
   for (float& x : in.values) x = std::abs(x) > 255 ? 255.0f : std::abs(x);
   writeVdb(in, dir + "/u8.vdb");
-  VoxelData out = loadVdb(dir + "/u8.vdb", "");
+  VoxelData out = loadVdb(dir + "/u8.vdb", {});
   EXPECT_EQ(out.type, ScalarType::UInt8);
   EXPECT_EQ(out.formatRange[0], 0.0);
   EXPECT_EQ(out.formatRange[1], 0.0);
@@ -98,14 +104,14 @@ TEST(Vdb, SameInputGivesIdenticalBytes) {
   writeVdb(sample(), dir + "/a.vdb");
   writeVdb(sample(), dir + "/b.vdb");
   // OpenVDB's random header UUID is replaced by a content hash.
-  EXPECT_EQ(readFileBytes(dir + "/a.vdb"), readFileBytes(dir + "/b.vdb"));
+  EXPECT_EQ(readFileBytes(dir + "/a.vdb", ResourceLimits{}), readFileBytes(dir + "/b.vdb", ResourceLimits{}));
   VoxelData other = sample();
   other.values[0] += 1.0f;
   writeVdb(other, dir + "/c.vdb");
-  auto a = readFileBytes(dir + "/a.vdb"), c = readFileBytes(dir + "/c.vdb");
+  auto a = readFileBytes(dir + "/a.vdb", ResourceLimits{}), c = readFileBytes(dir + "/c.vdb", ResourceLimits{});
   EXPECT_NE(std::vector<uint8_t>(a.begin() + 21, a.begin() + 57), std::vector<uint8_t>(c.begin() + 21, c.begin() + 57));
   // And the file still reads.
-  EXPECT_EQ(loadVdb(dir + "/a.vdb", "").values, sample().values);
+  EXPECT_EQ(loadVdb(dir + "/a.vdb", {}).values, sample().values);
 }
 
 // ---- grids written directly with OpenVDB -----------------------------------
@@ -127,6 +133,13 @@ std::string writeGrids(const std::string& path, const openvdb::GridPtrVec& grids
 
 const openvdb::CoordBBox kBox(openvdb::Coord(0), openvdb::Coord(3, 2, 1));
 
+// A file named `name` holding only `grid` is refused with the fragments.
+void expectGridRefused(const std::string& name, const openvdb::GridBase::Ptr& grid,
+                       const std::vector<std::string>& fragments) {
+  const std::string path = writeGrids(scratchDir() + "/" + name, {grid});
+  expectBadInput([&] { loadVdb(path, {}); }, fragments);
+}
+
 std::string writeThreeGrids(const std::string& dir) {
   openvdb::initialize();
   auto vec = openvdb::Vec3SGrid::create();
@@ -138,7 +151,7 @@ std::string writeThreeGrids(const std::string& dir) {
 
 TEST(Vdb, PicksFirstFloatGridInFileOrder) {
   auto dir = scratchDir();
-  VoxelData v = loadVdb(writeThreeGrids(dir), "");
+  VoxelData v = loadVdb(writeThreeGrids(dir), {});
   EXPECT_EQ(v.dims, (std::array<size_t, 3>{4, 3, 2}));
   EXPECT_FLOAT_EQ(v.values[0], 1.5f);
   EXPECT_EQ(v.type, ScalarType::Float32);
@@ -147,14 +160,14 @@ TEST(Vdb, PicksFirstFloatGridInFileOrder) {
 
 TEST(Vdb, ChoosesGridByName) {
   auto dir = scratchDir();
-  VoxelData v = loadVdb(writeThreeGrids(dir), "second");
+  VoxelData v = loadVdb(writeThreeGrids(dir), gridOption("second"));
   EXPECT_FLOAT_EQ(v.values[5], 7.0f);
 }
 
 TEST(Vdb, UnknownGridNameListsTheGrids) {
   auto dir = scratchDir();
   auto path = writeThreeGrids(dir);
-  expectBadInput([&] { loadVdb(path, "pressure"); },
+  expectBadInput([&] { loadVdb(path, gridOption("pressure")); },
                  {"multi.vdb", "no grid named \"pressure\"", "\"velocity\" (vec3s)",
                   "\"first\" (float)", "\"second\" (float)"});
 }
@@ -162,17 +175,15 @@ TEST(Vdb, UnknownGridNameListsTheGrids) {
 TEST(Vdb, NonFloatGridByNameIsBadInput) {
   auto dir = scratchDir();
   auto path = writeThreeGrids(dir);
-  expectBadInput([&] { loadVdb(path, "velocity"); }, {"multi.vdb", "velocity", "vec3s"});
+  expectBadInput([&] { loadVdb(path, gridOption("velocity")); }, {"multi.vdb", "velocity", "vec3s"});
 }
 
 TEST(Vdb, FileWithoutFloatGridsIsBadInput) {
-  auto dir = scratchDir();
   openvdb::initialize();
   auto ints = openvdb::Int32Grid::create();
   ints->setName("labels");
   ints->denseFill(kBox, 3, true);
-  auto path = writeGrids(dir + "/ints.vdb", {ints});
-  expectBadInput([&] { loadVdb(path, ""); }, {"ints.vdb", "no float or double grid", "labels"});
+  expectGridRefused("ints.vdb", ints, {"ints.vdb", "no float or double grid", "labels"});
 }
 
 TEST(Vdb, DoubleGridIsConverted) {
@@ -182,7 +193,7 @@ TEST(Vdb, DoubleGridIsConverted) {
   g->setName("d");
   g->tree().setValue(openvdb::Coord(0, 0, 0), 0.25);
   g->tree().setValue(openvdb::Coord(1, 1, 1), -3.5);
-  VoxelData v = loadVdb(writeGrids(dir + "/d.vdb", {g}), "");
+  VoxelData v = loadVdb(writeGrids(dir + "/d.vdb", {g}), {});
   EXPECT_EQ(v.dims, (std::array<size_t, 3>{2, 2, 2}));
   EXPECT_FLOAT_EQ(v.values[0], 0.25f);
   EXPECT_FLOAT_EQ(v.values[7], -3.5f);
@@ -197,7 +208,7 @@ TEST(Vdb, ForeignGridUsesActiveBoxAndScaleTranslateTransform) {
   g->setTransform(openvdb::math::Transform::Ptr(new openvdb::math::Transform(
       openvdb::math::MapBase::Ptr(new openvdb::math::ScaleTranslateMap(
           openvdb::math::Vec3d(0.5, 2, 3), openvdb::math::Vec3d(1, 1, 1))))));
-  VoxelData v = loadVdb(writeGrids(dir + "/fog.vdb", {g}), "");
+  VoxelData v = loadVdb(writeGrids(dir + "/fog.vdb", {g}), {});
   EXPECT_EQ(v.dims, (std::array<size_t, 3>{3, 2, 1}));
   EXPECT_NEAR(v.spacing[0], 0.5, 1e-12);
   EXPECT_NEAR(v.spacing[1], 2.0, 1e-12);
@@ -210,31 +221,25 @@ TEST(Vdb, ForeignGridUsesActiveBoxAndScaleTranslateTransform) {
 }
 
 TEST(Vdb, FrustumTransformIsBadInput) {
-  auto dir = scratchDir();
   openvdb::initialize();
   auto g = filledFloat("f", 1.0f, kBox);
   g->setTransform(openvdb::math::Transform::createFrustumTransform(
       openvdb::BBoxd(openvdb::Vec3d(0), openvdb::Vec3d(10)), 0.5, 2.0, 1.0));
-  auto path = writeGrids(dir + "/frustum.vdb", {g});
-  expectBadInput([&] { loadVdb(path, ""); }, {"frustum.vdb", "non-linear", "frustum"});
+  expectGridRefused("frustum.vdb", g, {"frustum.vdb", "non-linear", "frustum"});
 }
 
 TEST(Vdb, EmptyGridIsBadInput) {
-  auto dir = scratchDir();
   openvdb::initialize();
   auto g = openvdb::FloatGrid::create(0.0f);
   g->setName("empty");
-  auto path = writeGrids(dir + "/empty.vdb", {g});
-  expectBadInput([&] { loadVdb(path, ""); }, {"empty.vdb", "\"empty\"", "no active voxels"});
+  expectGridRefused("empty.vdb", g, {"empty.vdb", "\"empty\"", "no active voxels"});
 }
 
 TEST(Vdb, UnknownVfTypeMetadataIsBadInput) {
-  auto dir = scratchDir();
   openvdb::initialize();
   auto g = filledFloat("density", 1.0f, kBox);
   g->insertMeta("vf_type", openvdb::StringMetadata("uint12"));
-  auto path = writeGrids(dir + "/meta.vdb", {g});
-  expectBadInput([&] { loadVdb(path, ""); }, {"meta.vdb", "vf_type", "uint12"});
+  expectGridRefused("meta.vdb", g, {"meta.vdb", "vf_type", "uint12"});
 }
 
 // ---- bad files and failed writes -------------------------------------------
@@ -242,12 +247,12 @@ TEST(Vdb, UnknownVfTypeMetadataIsBadInput) {
 TEST(Vdb, NotAVdbFileIsBadInput) {
   auto dir = scratchDir();
   test::writeText(dir + "/fake.vdb", "this is not an OpenVDB file at all, just text");
-  expectBadInput([&] { loadVdb(dir + "/fake.vdb", ""); }, {"fake.vdb", "cannot read VDB"});
+  expectBadInput([&] { loadVdb(dir + "/fake.vdb", {}); }, {"fake.vdb", "cannot read VDB"});
 }
 
 TEST(Vdb, MissingFileIsBadInput) {
   auto dir = scratchDir();
-  expectBadInput([&] { loadVdb(dir + "/nothing.vdb", ""); }, {"nothing.vdb"});
+  expectBadInput([&] { loadVdb(dir + "/nothing.vdb", {}); }, {"nothing.vdb"});
 }
 
 // Every cut must fail quickly with a short message: OpenVDB's own file
@@ -258,7 +263,7 @@ TEST(Vdb, MissingFileIsBadInput) {
 // (docs/robustness.md).
 TEST(Vdb, ACrashInsideOpenVdbsReaderIsBadInput) {
   const std::string path = std::string(VF_SOURCE_DIR) + "/fuzz/regressions/vdb/openvdb-abort.vdb";
-  expectBadInput([&] { loadVdb(path, ""); }, {"openvdb-abort.vdb", "cannot read VDB file"});
+  expectBadInput([&] { loadVdb(path, {}); }, {"openvdb-abort.vdb", "cannot read VDB file"});
   const test::CliResult r = test::runCli("info --quiet " + path);
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
@@ -267,29 +272,29 @@ TEST(Vdb, ACrashInsideOpenVdbsReaderIsBadInput) {
 TEST(Vdb, TruncatedFileIsBadInput) {
   auto dir = scratchDir();
   writeVdb(sample(), dir + "/full.vdb");
-  auto bytes = readFileBytes(dir + "/full.vdb");
+  auto bytes = readFileBytes(dir + "/full.vdb", ResourceLimits{});
   for (size_t keep = 0; keep < bytes.size(); keep += keep < 600 ? 7 : 101) {
     SCOPED_TRACE(keep);
     test::writeBytes(dir + "/cut.vdb", bytes.data(), keep);
-    expectBadInput([&] { loadVdb(dir + "/cut.vdb", ""); }, {"cut.vdb", "cannot read VDB"});
+    expectBadInput([&] { loadVdb(dir + "/cut.vdb", {}); }, {"cut.vdb", "cannot read VDB"});
   }
   test::writeBytes(dir + "/cut.vdb", bytes.data(), bytes.size() - 1);
-  expectBadInput([&] { loadVdb(dir + "/cut.vdb", ""); }, {"cut.vdb", "truncated"});
+  expectBadInput([&] { loadVdb(dir + "/cut.vdb", {}); }, {"cut.vdb", "truncated"});
 }
 
 TEST(Vdb, CorruptFileIsBadInput) {
   auto dir = scratchDir();
   writeVdb(sample(), dir + "/ok.vdb");
-  auto bytes = readFileBytes(dir + "/ok.vdb");
+  auto bytes = readFileBytes(dir + "/ok.vdb", ResourceLimits{});
   for (size_t i = bytes.size() / 2; i < bytes.size(); ++i) bytes[i] ^= 0xA5;
   test::writeBytes(dir + "/bad.vdb", bytes.data(), bytes.size());
-  expectBadInput([&] { loadVdb(dir + "/bad.vdb", ""); }, {"bad.vdb", "cannot read VDB"});
+  expectBadInput([&] { loadVdb(dir + "/bad.vdb", {}); }, {"bad.vdb", "cannot read VDB"});
 }
 
 TEST(Vdb, DirectoryIsBadInput) {
   auto dir = scratchDir();
   fs::create_directories(dir + "/dir.vdb");
-  expectBadInput([&] { loadVdb(dir + "/dir.vdb", ""); }, {"dir.vdb", "directory"});
+  expectBadInput([&] { loadVdb(dir + "/dir.vdb", {}); }, {"dir.vdb", "directory"});
 }
 
 std::vector<std::string> listDir(const std::string& dir) {
@@ -321,7 +326,7 @@ TEST(Vdb, RewriteReplacesTheFileAndLeavesNoTemporaries) {
   VoxelData changed = sample();
   changed.values[7] = 42.0f;
   writeVdb(changed, dir + "/again.vdb");
-  EXPECT_FLOAT_EQ(loadVdb(dir + "/again.vdb", "").values[7], 42.0f);
+  EXPECT_FLOAT_EQ(loadVdb(dir + "/again.vdb", {}).values[7], 42.0f);
   EXPECT_EQ(listDir(dir), std::vector<std::string>{"again.vdb"});
 }
 

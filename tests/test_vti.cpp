@@ -145,12 +145,6 @@ std::string binaryFile(const std::string& path, const std::string& type, const B
   return write(path, xml);
 }
 
-void expectValues(const VoxelData& v, const std::vector<double>& expected) {
-  ASSERT_EQ(v.values.size(), expected.size());
-  for (size_t i = 0; i < expected.size(); ++i)
-    EXPECT_FLOAT_EQ(v.values[i], static_cast<float>(expected[i])) << "voxel " << i;
-}
-
 template <typename T>
 void roundTrip(const std::string& dir, const char* type, ScalarType st, bool isSigned,
                const Layout& l) {
@@ -158,12 +152,12 @@ void roundTrip(const std::string& dir, const char* type, ScalarType st, bool isS
                (l.header64 ? " UInt64" : " UInt32"));
   const std::vector<double> values = sampleValues(isSigned);
   const Bytes raw = encode<T>(values, l.bigEndian);
-  const VoxelData a = vf::loadVti(appendedFile(dir + "/" + type + "_a.vti", type, raw, l));
+  const VoxelData a = vf::loadVti(appendedFile(dir + "/" + type + "_a.vti", type, raw, l), {});
   EXPECT_EQ(a.type, st);
   EXPECT_EQ(a.dims, (std::array<size_t, 3>{3, 2, 2}));
-  expectValues(a, values);
-  expectValues(vf::loadVti(binaryFile(dir + "/" + type + "_b.vti", type, raw, l, true)), values);
-  expectValues(vf::loadVti(binaryFile(dir + "/" + type + "_c.vti", type, raw, l, false)), values);
+  vf::test::expectValues(a, values);
+  vf::test::expectValues(vf::loadVti(binaryFile(dir + "/" + type + "_b.vti", type, raw, l, true), {}), values);
+  vf::test::expectValues(vf::loadVti(binaryFile(dir + "/" + type + "_c.vti", type, raw, l, false), {}), values);
 }
 
 void roundTripAll(const Layout& l) {
@@ -212,11 +206,11 @@ TEST(Vti, ZlibWithFullLastBlockAndOneBlock) {
   Layout l;
   l.zlib = true;
   l.blockSize = 6;  // 12 bytes: two full blocks, lastblocksize written as 0
-  expectValues(vf::loadVti(appendedFile(dir + "/a.vti", "UInt8", uint8Raw(), l)),
+  vf::test::expectValues(vf::loadVti(appendedFile(dir + "/a.vti", "UInt8", uint8Raw(), l), {}),
                sampleValues(false));
   l.blockSize = 32768;
   l.header64 = true;
-  expectValues(vf::loadVti(appendedFile(dir + "/b.vti", "UInt8", uint8Raw(), l)),
+  vf::test::expectValues(vf::loadVti(appendedFile(dir + "/b.vti", "UInt8", uint8Raw(), l), {}),
                sampleValues(false));
   // Blocks holding whole samples (decoded block by block) and blocks that
   // split samples (joined first).
@@ -224,8 +218,8 @@ TEST(Vti, ZlibWithFullLastBlockAndOneBlock) {
   for (size_t blockSize : {8, 12, 7, 3}) {
     SCOPED_TRACE(blockSize);
     l.blockSize = blockSize;
-    expectValues(
-        vf::loadVti(appendedFile(dir + "/c.vti", "Float32", encode<float>(values, false), l)),
+    vf::test::expectValues(
+        vf::loadVti(appendedFile(dir + "/c.vti", "Float32", encode<float>(values, false), l), {}),
         values);
   }
 }
@@ -236,8 +230,8 @@ TEST(Vti, AppendedRawBlobMayHoldAnyBytes) {
   const std::string nasty("<&\0]]></VTKFile>", 16);
   std::vector<double> values;
   for (int i = 0; i < 12; ++i) values.push_back(static_cast<uint8_t>(nasty[i % 16]));
-  expectValues(
-      vf::loadVti(appendedFile(dir + "/a.vti", "UInt8", encode<uint8_t>(values, false), Layout{})),
+  vf::test::expectValues(
+      vf::loadVti(appendedFile(dir + "/a.vti", "UInt8", encode<uint8_t>(values, false), Layout{}), {}),
       values);
 }
 
@@ -254,7 +248,7 @@ TEST(Vti, AppendedArraysFoundByOffset) {
       "      <DataArray type=\"UInt8\" Name=\"v\" format=\"appended\" offset=\"" +
       std::to_string(first.size()) + "\"/>\n" + kImageClose +
       "  <AppendedData encoding=\"raw\">\n   _";
-  expectValues(vf::loadVti(write(dir + "/a.vti", xml, blob, "\n</AppendedData></VTKFile>")),
+  vf::test::expectValues(vf::loadVti(write(dir + "/a.vti", xml, blob, "\n</AppendedData></VTKFile>"), {}),
                sampleValues(false));
 }
 
@@ -269,7 +263,7 @@ TEST(Vti, AppendedBase64) {
                           "offset=\"0\"/>\n" +
                           kImageClose + "  <AppendedData encoding=\"base64\">\n   _" + text +
                           "\n  </AppendedData>\n</VTKFile>\n";
-  expectValues(vf::loadVti(write(dir + "/a.vti", xml)), sampleValues(true));
+  vf::test::expectValues(vf::loadVti(write(dir + "/a.vti", xml), {}), sampleValues(true));
 }
 
 TEST(Vti, AsciiFormat) {
@@ -279,7 +273,7 @@ TEST(Vti, AsciiFormat) {
                           "        -23 -18 -13 -8 -3 2\n        7 12 17 22 27 32\n"
                           "      </DataArray>\n" +
                           kImageClose + "</VTKFile>\n";
-  expectValues(vf::loadVti(write(dir + "/a.vti", xml)), sampleValues(true));
+  vf::test::expectValues(vf::loadVti(write(dir + "/a.vti", xml), {}), sampleValues(true));
 }
 
 TEST(Vti, GeometryFromOriginSpacingDirectionAndExtent) {
@@ -291,7 +285,7 @@ TEST(Vti, GeometryFromOriginSpacingDirectionAndExtent) {
                 "Origin=\"1 2 3\" Spacing=\"0.5 2 4\" Direction=\"0 -1 0 1 0 0 0 0 1\"") +
       "      <DataArray type=\"UInt8\" Name=\"v\" format=\"binary\">" +
       base64(pack(uint8Raw(), l).joined()) + "</DataArray>\n" + kImageClose + "</VTKFile>\n";
-  const VoxelData v = vf::loadVti(write(dir + "/g.vti", xml));
+  const VoxelData v = vf::loadVti(write(dir + "/g.vti", xml), {});
   EXPECT_EQ(v.dims, (std::array<size_t, 3>{3, 2, 2}));
   EXPECT_EQ(v.spacing, openvdb::math::Vec3d(0.5, 2, 4));
   // Row-major Direction: its columns are the axis directions.
@@ -299,7 +293,7 @@ TEST(Vti, GeometryFromOriginSpacingDirectionAndExtent) {
   EXPECT_EQ(v.direction.col(1), openvdb::math::Vec3d(-1, 0, 0));
   // Voxel (0,0,0) is extent index (2,-1,10): Origin + D * (1, -2, 40).
   EXPECT_EQ(v.origin, openvdb::math::Vec3d(1 + 2, 2 + 1, 3 + 40));
-  expectValues(v, sampleValues(false));
+  vf::test::expectValues(v, sampleValues(false));
 }
 
 TEST(Vti, ActiveScalarsChosenElseFirstSingleComponent) {
@@ -319,12 +313,12 @@ TEST(Vti, ActiveScalarsChosenElseFirstSingleComponent) {
       "</DataArray>\n<DataArray type=\"UInt8\" Name=\"v\" format=\"binary\">" + mine +
       "</DataArray>\n<DataArray type=\"UInt8\" Name=\"w\" format=\"binary\">" + other +
       "</DataArray>\n";
-  expectValues(vf::loadVti(write(dir + "/a.vti", file("", arrays))), sampleValues(false));
-  const VoxelData w = vf::loadVti(write(dir + "/b.vti", file(" Scalars=\"w\"", arrays)));
+  vf::test::expectValues(vf::loadVti(write(dir + "/a.vti", file("", arrays)), {}), sampleValues(false));
+  const VoxelData w = vf::loadVti(write(dir + "/b.vti", file(" Scalars=\"w\"", arrays)), {});
   EXPECT_EQ(w.values, std::vector<float>(12, 5.0f));
-  expectBadInput([&] { vf::loadVti(write(dir + "/c.vti", file(" Scalars=\"vec\"", arrays))); },
+  expectBadInput([&] { vf::loadVti(write(dir + "/c.vti", file(" Scalars=\"vec\"", arrays)), {}); },
                  {"c.vti", "Name=\"vec\"", "3 components", "single-component"});
-  expectBadInput([&] { vf::loadVti(write(dir + "/d.vti", file(" Scalars=\"nope\"", arrays))); },
+  expectBadInput([&] { vf::loadVti(write(dir + "/d.vti", file(" Scalars=\"nope\"", arrays)), {}); },
                  {"d.vti", "<PointData>", "'nope'"});
 }
 
@@ -344,14 +338,14 @@ TEST(Vti, PiecesAssembledIntoWholeExtent) {
   const std::string tail = "  </ImageData>\n</VTKFile>\n";
   const std::string xml = head + piece("0 2 0 1 1 1", hi) + piece("0 -1 0 -1 0 -1", {}) +
                           piece("0 2 0 1 0 0", lo) + tail;
-  expectValues(vf::loadVti(write(dir + "/p.vti", xml)), sampleValues(false));
+  vf::test::expectValues(vf::loadVti(write(dir + "/p.vti", xml), {}), sampleValues(false));
   expectBadInput(
-      [&] { vf::loadVti(write(dir + "/gap.vti", head + piece("0 2 0 1 0 0", lo) + tail)); },
+      [&] { vf::loadVti(write(dir + "/gap.vti", head + piece("0 2 0 1 0 0", lo) + tail), {}); },
       {"gap.vti", "<ImageData>", "6 voxels"});
   expectBadInput(
       [&] {
         vf::loadVti(write(dir + "/over.vti",
-                          head + piece("0 2 0 1 0 0", lo) + piece("0 2 0 1 0 0", lo) + tail));
+                          head + piece("0 2 0 1 0 0", lo) + piece("0 2 0 1 0 0", lo) + tail), {});
       },
       {"over.vti", "overlaps"});
 }
@@ -365,7 +359,11 @@ TEST(Vti, RejectsUnsupportedFiles) {
     write(dir + "/bad.vti", xml);
     std::vector<std::string> f = fragments;
     f.push_back("bad.vti");
-    expectBadInput([&] { vf::loadVti(dir + "/bad.vti"); }, f);
+    expectBadInput([&] { vf::loadVti(dir + "/bad.vti", {}); }, f);
+  };
+  // A file whose ImageData holds just the DataArray `array`.
+  auto withArray = [&](const std::string& array) {
+    return vtkFileTag(l) + imageOpen() + array + kImageClose + "</VTKFile>";
   };
   const std::string body = imageOpen() + good + kImageClose + "</VTKFile>\n";
   expectBad("<VTKFile type=\"PolyData\">\n</VTKFile>\n", {"<VTKFile>", "PolyData", "ImageData"});
@@ -376,25 +374,15 @@ TEST(Vti, RejectsUnsupportedFiles) {
   expectBad(tag + body, {"header_type", "UInt16"});
   expectBad(vtkFileTag(l) + "<ImageData>\n<Piece/></ImageData></VTKFile>",
             {"<ImageData>", "WholeExtent"});
-  expectBad(vtkFileTag(l) + imageOpen() +
-                "<DataArray type=\"String\" Name=\"v\" format=\"ascii\">a</DataArray>" +
-                kImageClose + "</VTKFile>",
+  expectBad(withArray("<DataArray type=\"String\" Name=\"v\" format=\"ascii\">a</DataArray>"),
             {"Name=\"v\"", "'String'"});
-  expectBad(vtkFileTag(l) + imageOpen() +
-                "<DataArray type=\"UInt8\" Name=\"v\" format=\"binary\">AAAA#AAA</DataArray>" +
-                kImageClose + "</VTKFile>",
+  expectBad(withArray("<DataArray type=\"UInt8\" Name=\"v\" format=\"binary\">AAAA#AAA</DataArray>"),
             {"line 6", "invalid base64", "'#'"});
-  expectBad(vtkFileTag(l) + imageOpen() +
-                "<DataArray type=\"UInt8\" Name=\"v\" format=\"binary\">DAAAAAEC=AAA</DataArray>" +
-                kImageClose + "</VTKFile>",
+  expectBad(withArray("<DataArray type=\"UInt8\" Name=\"v\" format=\"binary\">DAAAAAEC=AAA</DataArray>"),
             {"invalid base64", "'='"});
-  expectBad(vtkFileTag(l) + imageOpen() +
-                "<DataArray type=\"UInt8\" Name=\"v\" format=\"ascii\">1 2 x</DataArray>" +
-                kImageClose + "</VTKFile>",
+  expectBad(withArray("<DataArray type=\"UInt8\" Name=\"v\" format=\"ascii\">1 2 x</DataArray>"),
             {"Name=\"v\"", "not a number"});
-  expectBad(vtkFileTag(l) + imageOpen() +
-                "<DataArray type=\"UInt8\" Name=\"v\" format=\"weird\"/>" + kImageClose +
-                "</VTKFile>",
+  expectBad(withArray("<DataArray type=\"UInt8\" Name=\"v\" format=\"weird\"/>"),
             {"format", "'weird'"});
   expectBad(vtkFileTag(l) +
                 "<ImageData WholeExtent=\"0 2 0 1 0 1\"><Piece Extent=\"0 2 0 1 0 1\">"
@@ -426,17 +414,17 @@ TEST(Vti, RejectsLyingOrTruncatedData) {
     std::string s = head;
     return s.replace(s.find("OFF"), 3, off);
   };
-  expectBadInput([&] { vf::loadVti(write(dir + "/a.vti", at("0"), lying)); },
+  expectBadInput([&] { vf::loadVti(write(dir + "/a.vti", at("0"), lying), {}); },
                  {"a.vti", "Name=\"v\"", "line 6", "13 bytes", "12 bytes"});
   // Offset beyond the blob.
-  expectBadInput([&] { vf::loadVti(write(dir + "/b.vti", at("500"), pack(raw, l).joined())); },
+  expectBadInput([&] { vf::loadVti(write(dir + "/b.vti", at("500"), pack(raw, l).joined()), {}); },
                  {"b.vti", "offset 500", "past the end"});
   // Truncated uncompressed payload.
   Bytes cut = pack(raw, l).joined();
   cut.resize(cut.size() - 3);
-  expectBadInput([&] { vf::loadVti(write(dir + "/c.vti", at("0"), cut)); }, {"c.vti", "truncated"});
+  expectBadInput([&] { vf::loadVti(write(dir + "/c.vti", at("0"), cut), {}); }, {"c.vti", "truncated"});
   // Appended data without the '_' marker.
-  expectBadInput([&] { vf::loadVti(write(dir + "/m.vti", head.substr(0, head.size() - 1), raw)); },
+  expectBadInput([&] { vf::loadVti(write(dir + "/m.vti", head.substr(0, head.size() - 1), raw), {}); },
                  {"m.vti", "'_' marker"});
 
   l.zlib = true;
@@ -446,7 +434,7 @@ TEST(Vti, RejectsLyingOrTruncatedData) {
   auto expectZ = [&](const std::string& name, const Bytes& blob,
                      const std::vector<std::string>& fragments) {
     write(dir + "/" + name, zxml, blob);
-    expectBadInput([&] { vf::loadVti(dir + "/" + name); }, fragments);
+    expectBadInput([&] { vf::loadVti(dir + "/" + name, {}); }, fragments);
   };
   // Header words (UInt32, little-endian): nblocks at byte 0, blocksize at
   // 4, lastblocksize at 8, compressed sizes from 12. 12 bytes in blocks of 5
@@ -502,40 +490,37 @@ Stats statsOf(const VoxelData& v, const std::string& name) {
   return s;
 }
 
-void expectCube256(const VoxelData& v) {
+// A real 256^3 uint8 scan on the unit grid, using the type's whole range,
+// with the checksums of its samples.
+void expectCube256(const VoxelData& v, const std::string& name, uint64_t sum, uint64_t nonzero) {
   EXPECT_EQ(v.dims, (std::array<size_t, 3>{256, 256, 256}));
   EXPECT_EQ(v.type, ScalarType::UInt8);
   EXPECT_EQ(v.spacing, openvdb::math::Vec3d(1, 1, 1));
   EXPECT_EQ(v.origin, openvdb::math::Vec3d(0, 0, 0));
   EXPECT_EQ(v.direction, openvdb::math::Mat3d::identity());
+  const Stats s = statsOf(v, name);
+  EXPECT_LT(s.min, s.max);
+  EXPECT_EQ(s.min, 0.0f);
+  EXPECT_EQ(s.max, 255.0f);
+  EXPECT_EQ(s.sum, sum);
+  EXPECT_EQ(s.nonzero, nonzero);
 }
 
 }  // namespace
 
 TEST(Vti, RealBonsai) {
   VF_REQUIRE_SHARED(path, "bonsai.vti");
-  const VoxelData v = vf::loadVti(path);
-  expectCube256(v);
-  const Stats s = statsOf(v, "bonsai.vti");
-  EXPECT_LT(s.min, s.max);
-  EXPECT_EQ(s.min, 0.0f);
-  EXPECT_EQ(s.max, 255.0f);
-  EXPECT_EQ(s.sum, 230038784u);  // also checked independently with Python's zlib
-  EXPECT_EQ(s.nonzero, 3412818u);
+  const VoxelData v = vf::loadVti(path, {});
+  // The sum was also checked independently with Python's zlib.
+  expectCube256(v, "bonsai.vti", 230038784u, 3412818u);
   EXPECT_EQ(v.values[0], 40.0f);
   EXPECT_EQ(v.values[128 + 256 * (128 + 256 * 128)], 13.0f);
 }
 
 TEST(Vti, RealAneurism) {
   VF_REQUIRE_SHARED(path, "aneurism.vti");
-  const VoxelData v = vf::loadVti(path);
-  expectCube256(v);
-  const Stats s = statsOf(v, "aneurism.vti");
-  EXPECT_LT(s.min, s.max);
-  EXPECT_EQ(s.min, 0.0f);
-  EXPECT_EQ(s.max, 255.0f);
-  EXPECT_EQ(s.sum, 17938365u);
-  EXPECT_EQ(s.nonzero, 168948u);  // about 1% of the voxels: vessels only
+  const VoxelData v = vf::loadVti(path, {});
+  expectCube256(v, "aneurism.vti", 17938365u, 168948u);  // nonzero: about 1% of the voxels, vessels only
 }
 
 // LIDC2.vti (inline base64, zlib) states Origin 0 0 0 and no Direction;
@@ -549,8 +534,8 @@ TEST(Vti, RealAneurism) {
 TEST(Vti, RealLidc2MatchesMetaImage) {
   VF_REQUIRE_SHARED(vtiPath, "LIDC2.vti");
   VF_REQUIRE_SHARED(mhaPath, "LIDC2.mha");
-  const VoxelData a = vf::loadVti(vtiPath);
-  const VoxelData b = vf::loadMetaImage(mhaPath);
+  const VoxelData a = vf::loadVti(vtiPath, {});
+  const VoxelData b = vf::loadMetaImage(mhaPath, {});
   EXPECT_EQ(a.dims, (std::array<size_t, 3>{256, 256, 133}));
   EXPECT_EQ(a.type, ScalarType::UInt8);
   EXPECT_EQ(a.spacing, openvdb::math::Vec3d(1.40625, 1.40625, 2.5));

@@ -11,18 +11,14 @@
 #include <memory>
 
 #include "bench_support.h"
-#include "core/parallel.h"
-#include "json_output.h"
 #include "scene/scene.h"
-#include "visibility/visibility.h"
-#include "visualisers/visualiser.h"
+#include "view/visibility.h"
+#include "styles/visualiser.h"
 #include "volume/blurred_volume.h"
 
 namespace vf::cli {
 
 namespace {
-
-struct ContourBenchArgs : BenchOptions {};
 
 struct Row {
   double dx = 0;
@@ -30,75 +26,77 @@ struct Row {
   double curvature = 0, isodepth = 0, links = 0, distribute = 0, peak = 0;
 };
 
-void runContourBench(const ContourBenchArgs& a, const Common& common) {
-  Progress progress(common.quiet);
-  std::string file;
-  const Volume vol = loadBenchVolume(a.volume, progress, file);
-  RunContext ctx{vol};
-  ctx.threads = resolveThreads(a.threads);
+struct ContourBenchArgs : BenchOptions {};
+
+// The two contour visualisers and the view they draw in.
+struct Contours {
+  View view;
+  std::unique_ptr<Visualiser> follow, isodepth;
+};
+
+Contours makeContours(const Volume& vol) {
   const OutputSpec output;
-  const View view = benchView(output.page(), vol);
-  FilterSettings filter;
-  filter.enabled = true;
   toml::table settings{{"threshold", 0.4}, {"segments", 10}, {"length", 0.005}};
   Params pf(&settings, "bench", "SilhouetteFollow"), pi(&settings, "bench", "SilhouetteIsodepth");
-  const auto follow = makeVisualiser("SilhouetteFollow", pf), isodepth = makeVisualiser("SilhouetteIsodepth", pi);
-  blurredVolume(vol, 1.5, ctx.threads);  // the blur is a per-volume cost, cached (bench hatching times it)
+  return {benchView(output.page(), vol), makeVisualiser("SilhouetteFollow", pf),
+          makeVisualiser("SilhouetteIsodepth", pi)};
+}
 
+// The link hatching experiment on the same set: LinkHatches along the
+// superior direction, then 25 DistributeLinks steps, from a fresh copy each run.
+void timeLinks(const ContourBenchArgs& a, BenchSetup& b, const Swarm& s, Row& r) {
+  std::vector<double> tl, td;
+  for (int run = 0; run < a.runs; ++run) {
+    Swarm linked = s;
+    tl.push_back(runBehaviour("LinkHatches", toml::table{{"direction", toml::array{0, 0, 1}}}, linked, b.vol, b.ctx));
+    td.push_back(runBehaviour("DistributeLinks", toml::table{{"steps", 25}}, linked, b.vol, b.ctx));
+  }
+  r.links = median(tl);
+  r.distribute = median(td);
+}
+
+Row measureRow(const ContourBenchArgs& a, double dx, BenchSetup& b, const Contours& c) {
+  Row r;
+  r.dx = dx;
+  const Swarm s = benchSet(a, dx, b, "bench");
+  r.particles = s.size();
+  const ViewVisibility seen = benchVisibility(b, c.view, s, r.visible);
+  r.curvature = timeSwarmMarks(a.runs, b.session, *c.follow, s, c.view, b.vol, seen, r.curvatureMarks);
+  r.isodepth = timeSwarmMarks(a.runs, b.session, *c.isodepth, s, c.view, b.vol, seen, r.isodepthMarks);
+  timeLinks(a, b, s, r);
+  r.peak = peakMb();
+  return r;
+}
+
+void runContourBench(const ContourBenchArgs& a, const Common& common) {
+  BenchSetup b(a, common);
+  const Contours contours = makeContours(b.vol);
+  blurredVolume(b.session, b.vol, 1.5, b.ctx.threads);  // a per-volume cost, cached: bench hatching times it
   std::vector<Row> rows;
   for (double dx : a.dx) {
-    progress.begin("dx " + std::to_string(dx));
-    Row r;
-    r.dx = dx;
-    Swarm s;
-    s.name = "bench";
-    runBehaviour("InitIsoBruteforce", toml::table{{"iso", a.iso}, {"step", dx}}, s, vol, ctx);
-    if (a.floaters > 0) runBehaviour("DistributeFloaters", toml::table{{"steps", a.floaters}}, s, vol, ctx);
-    r.particles = s.size();
-    const ViewVisibility seen = computeVisibility({&s}, {filter}, view, BufferSettings{}, ctx.threads, &vol);
-    for (uint8_t l : seen.labels[0]) r.visible += l == 1;
-    std::vector<double> tc, ti;
-    for (int run = 0; run < a.runs; ++run) {
-      auto t0 = Clock::now();
-      r.curvatureMarks = drawSwarmMarks(*follow, s, view, vol, seen);
-      tc.push_back(secondsSince(t0));
-      t0 = Clock::now();
-      r.isodepthMarks = drawSwarmMarks(*isodepth, s, view, vol, seen);
-      ti.push_back(secondsSince(t0));
-    }
-    r.curvature = median(tc);
-    r.isodepth = median(ti);
-    std::vector<double> tl, td;
-    for (int run = 0; run < a.runs; ++run) {
-      Swarm linked = s;
-      tl.push_back(runBehaviour("LinkHatches", toml::table{{"direction", toml::array{0, 0, 1}}}, linked, vol, ctx));
-      td.push_back(runBehaviour("DistributeLinks", toml::table{{"steps", 25}}, linked, vol, ctx));
-    }
-    r.links = median(tl);
-    r.distribute = median(td);
-    r.peak = peakMb();
-    rows.push_back(r);
-    progress.end(std::to_string(r.particles) + " flies, " + std::to_string(r.visible) + " seen");
+    b.progress.begin("dx " + std::to_string(dx));
+    rows.push_back(measureRow(a, dx, b, contours));
+    b.progress.end(std::to_string(rows.back().particles) + " flies, " + std::to_string(rows.back().visible) + " seen");
   }
   if (a.json) {
-    Json j = benchJson(a, file, ctx.threads);
-    j["rows"] = Json::array();
-    for (const Row& r : rows)
-      j["rows"].push_back({{"dx", r.dx}, {"particles", r.particles}, {"visible", r.visible},
-                           {"contour_curvature_s", r.curvature}, {"contour_isodepth_s", r.isodepth},
-                           {"curvature_marks", r.curvatureMarks}, {"isodepth_marks", r.isodepthMarks},
-                           {"links_s", r.links}, {"distribute_links25_s", r.distribute}, {"peak_mb", r.peak}});
-    std::printf("%s\n", jsonText(j).c_str());
+    printBenchJson(benchJson(a, b.file, b.ctx.threads), rows, [](const Row& r) {
+      return Json{{"dx", r.dx}, {"particles", r.particles}, {"visible", r.visible},
+                  {"contour_curvature_s", r.curvature}, {"contour_isodepth_s", r.isodepth},
+                  {"curvature_marks", r.curvatureMarks}, {"isodepth_marks", r.isodepthMarks},
+                  {"links_s", r.links}, {"distribute_links25_s", r.distribute}, {"peak_mb", r.peak}};
+    });
     return;
   }
-  std::printf("volume %s, iso %s, one view (azimuth 180, elevation 20), threshold 0.4, 10 segments of 0.005, median of "
-              "%d runs, %d threads\n",
-              file.c_str(), a.iso.c_str(), a.runs, ctx.threads);
-  std::printf("%8s %10s %9s %20s %19s %8s %21s %8s\n", "dx", "particles", "visible", "contour_curvature_s",
-              "contour_isodepth_s", "links_s", "distribute_links25_s", "peak_mb");
-  for (const Row& r : rows)
-    std::printf("%8g %10zu %9zu %20.3f %19.3f %8.3f %21.3f %8.0f\n", r.dx, r.particles, r.visible, r.curvature,
-                r.isodepth, r.links, r.distribute, r.peak);
+  printBenchTable(
+      formatted("volume %s, iso %s, one view (azimuth 180, elevation 20), threshold 0.4, 10 segments of 0.005, "
+                "median of %d runs, %d threads",
+                b.file.c_str(), a.iso.c_str(), a.runs, b.ctx.threads),
+      {{8, "dx"}, {10, "particles"}, {9, "visible"}, {20, "contour_curvature_s"}, {19, "contour_isodepth_s"},
+       {8, "links_s"}, {21, "distribute_links25_s"}, {8, "peak_mb"}},
+      rows, [](const Row& r) {
+        std::printf("%8g %10zu %9zu %20.3f %19.3f %8.3f %21.3f %8.0f\n", r.dx, r.particles, r.visible, r.curvature,
+                    r.isodepth, r.links, r.distribute, r.peak);
+      });
 }
 
 }  // namespace

@@ -11,21 +11,14 @@
 #include <memory>
 
 #include "bench_support.h"
-#include "core/parallel.h"
-#include "drawing/compose.h"
-#include "json_output.h"
 #include "scene/scene.h"
-#include "visibility/visibility.h"
-#include "visualisers/visualiser.h"
+#include "view/visibility.h"
+#include "styles/visualiser.h"
 #include "volume/blurred_volume.h"
 
 namespace vf::cli {
 
 namespace {
-
-struct HatchBenchArgs : BenchOptions {
-  double scale = 1.5;
-};
 
 struct Row {
   double dx = 0;
@@ -33,89 +26,101 @@ struct Row {
   double blur = 0, curvature = 0, smooth = 0, smoothRef = 0, ratio = 0, trace1 = 0, trace2 = 0, peak = 0;
 };
 
-void runHatchBench(const HatchBenchArgs& a, const Common& common) {
-  Progress progress(common.quiet);
-  std::string file;
-  const Volume vol = loadBenchVolume(a.volume, progress, file);
-  RunContext ctx{vol};
-  ctx.threads = resolveThreads(a.threads);
+struct HatchBenchArgs : BenchOptions {
+  double scale = 1.5;
+};
+
+// The two hatch visualisers (Table 6.2's settings) and the view they draw in.
+struct Hatchers {
+  View view;
+  std::unique_ptr<Visualiser> single, cross;
+};
+
+Hatchers makeHatchers(const Volume& vol) {
   const OutputSpec output;
-  const View view = benchView(output.page(), vol);
-  FilterSettings filter;
-  filter.enabled = true;
   toml::table one{{"direction", toml::array{0, 0, 1}}, {"segments", 10}, {"length", 0.005}};
   toml::table two{{"direction", "field"}, {"cross", true}, {"segments", 10}, {"length", 0.005}};
   Params p1(&one, "bench", "Hatch"), p2(&two, "bench", "Hatch");
-  const auto single = makeVisualiser("Hatch", p1), cross = makeVisualiser("Hatch", p2);
+  return {benchView(output.page(), vol), makeVisualiser("Hatch", p1), makeVisualiser("Hatch", p2)};
+}
 
-  std::vector<Row> rows;
-  for (double dx : a.dx) {
-    progress.begin("dx " + std::to_string(dx));
-    Row r;
-    r.dx = dx;
-    Swarm s;
-    s.name = "bench";
-    runBehaviour("InitIsoBruteforce", toml::table{{"iso", a.iso}, {"step", dx}}, s, vol, ctx);
-    if (a.floaters > 0) runBehaviour("DistributeFloaters", toml::table{{"steps", a.floaters}}, s, vol, ctx);
-    r.particles = s.size();
-    std::vector<double> tBlur, tCurv, tSmooth, tRef, t1, t2;
-    for (int run = 0; run < a.runs; ++run) {
-      clearBlurCache();
-      auto t0 = Clock::now();
-      blurredVolume(vol, a.scale, ctx.threads);
-      tBlur.push_back(secondsSince(t0));
-      tCurv.push_back(runBehaviour("Curvature", toml::table{{"scale", a.scale}}, s, vol, ctx));
-    }
-    const Swarm curved = s;
-    for (int run = 0; run < a.runs; ++run) {
-      Swarm ref = curved;
-      tRef.push_back(runBehaviour("SmoothField", toml::table{{"steps", 25}, {"backend", "reference"}}, ref, vol, ctx));
-      s = curved;
-      tSmooth.push_back(runBehaviour("SmoothField", toml::table{{"steps", 25}, {"backend", "opencl"}}, s, vol, ctx));
-    }
-    const ViewVisibility seen = computeVisibility({&s}, {filter}, view, BufferSettings{}, ctx.threads, &vol);
-    for (uint8_t l : seen.labels[0]) r.visible += l == 1;
-    for (int run = 0; run < a.runs; ++run) {
-      auto t0 = Clock::now();
-      r.strokes1 = drawSwarmMarks(*single, s, view, vol, seen);
-      t1.push_back(secondsSince(t0));
-      t0 = Clock::now();
-      r.strokes2 = drawSwarmMarks(*cross, s, view, vol, seen);
-      t2.push_back(secondsSince(t0));
-    }
-    r.blur = median(tBlur);
-    r.curvature = median(tCurv);
-    r.smooth = median(tSmooth);
-    r.smoothRef = median(tRef);
-    r.ratio = r.smooth > 0 ? r.smoothRef / r.smooth : 0.0;
-    r.trace1 = median(t1);
-    r.trace2 = median(t2);
-    r.peak = peakMb();
-    rows.push_back(r);
-    progress.end(std::to_string(r.particles) + " flies, " + std::to_string(r.visible) + " seen");
+// The field's cost: the blur (its cache cleared, so every run pays it) and
+// curvature, then 25 SmoothField steps on both paths from the same curved
+// set; `s` ends smoothed on OpenCL, what the tracing draws.
+void timeField(const HatchBenchArgs& a, BenchSetup& b, Swarm& s, Row& r) {
+  std::vector<double> tBlur, tCurv, tSmooth, tRef;
+  for (int run = 0; run < a.runs; ++run) {
+    clearBlurCache(b.session);
+    const auto t0 = Clock::now();
+    blurredVolume(b.session, b.vol, a.scale, b.ctx.threads);
+    tBlur.push_back(secondsSince(t0));
+    tCurv.push_back(runBehaviour("Curvature", toml::table{{"scale", a.scale}}, s, b.vol, b.ctx));
   }
+  const Swarm curved = s;
+  for (int run = 0; run < a.runs; ++run) {
+    Swarm ref = curved;
+    tRef.push_back(runBehaviour("SmoothField", toml::table{{"steps", 25}, {"backend", "reference"}}, ref, b.vol, b.ctx));
+    s = curved;
+    tSmooth.push_back(runBehaviour("SmoothField", toml::table{{"steps", 25}, {"backend", "opencl"}}, s, b.vol, b.ctx));
+  }
+  r.blur = median(tBlur);
+  r.curvature = median(tCurv);
+  r.smooth = median(tSmooth);
+  r.smoothRef = median(tRef);
+  r.ratio = r.smooth > 0 ? r.smoothRef / r.smooth : 0.0;
+}
+
+// Both kinds of hatches traced and drawn for the flies the view sees.
+void timeTracing(const HatchBenchArgs& a, BenchSetup& b, const Hatchers& h, const Swarm& s, Row& r) {
+  const ViewVisibility seen = benchVisibility(b, h.view, s, r.visible);
+  r.trace1 = timeSwarmMarks(a.runs, b.session, *h.single, s, h.view, b.vol, seen, r.strokes1);
+  r.trace2 = timeSwarmMarks(a.runs, b.session, *h.cross, s, h.view, b.vol, seen, r.strokes2);
+}
+
+void printReport(const HatchBenchArgs& a, const BenchSetup& b, const std::vector<Row>& rows) {
   if (a.json) {
-    Json j = benchJson(a, file, ctx.threads);
+    Json j = benchJson(a, b.file, b.ctx.threads);
     j["scale"] = a.scale;
-    j["rows"] = Json::array();
-    for (const Row& r : rows)
-      j["rows"].push_back({{"dx", r.dx}, {"particles", r.particles}, {"visible", r.visible}, {"blur_s", r.blur},
-                           {"curvature_s", r.curvature}, {"smooth25_s", r.smooth}, {"smooth25_ref_s", r.smoothRef},
-                           {"smooth_ref_ratio", r.ratio}, {"trace1_s", r.trace1}, {"trace2_s", r.trace2},
-                           {"strokes1", r.strokes1}, {"strokes2", r.strokes2}, {"peak_mb", r.peak}});
-    std::printf("%s\n", jsonText(j).c_str());
+    printBenchJson(j, rows, [](const Row& r) {
+      return Json{{"dx", r.dx}, {"particles", r.particles}, {"visible", r.visible}, {"blur_s", r.blur},
+                  {"curvature_s", r.curvature}, {"smooth25_s", r.smooth}, {"smooth25_ref_s", r.smoothRef},
+                  {"smooth_ref_ratio", r.ratio}, {"trace1_s", r.trace1}, {"trace2_s", r.trace2},
+                  {"strokes1", r.strokes1}, {"strokes2", r.strokes2}, {"peak_mb", r.peak}};
+    });
     return;
   }
-  std::printf("volume %s, iso %s, blur %g voxels, one view (azimuth 180, elevation 20), median of %d runs, %d threads\n",
-              file.c_str(), a.iso.c_str(), a.scale, a.runs, ctx.threads);
-  std::printf("%8s %10s %9s %7s %12s %11s %9s %7s %9s %9s %8s\n", "dx", "particles", "visible", "blur_s",
-              "curvature_s", "smooth25_s", "ref_s", "ratio", "trace1_s", "trace2_s", "peak_mb");
-  for (const Row& r : rows)
-    std::printf("%8g %10zu %9zu %7.3f %12.3f %11.3f %9.3f %7.2f %9.3f %9.3f %8.0f\n", r.dx, r.particles, r.visible,
-                r.blur, r.curvature, r.smooth, r.smoothRef, r.ratio, r.trace1, r.trace2, r.peak);
-  std::printf("(smooth25_s: 25 SmoothField steps on OpenCL, ref_s on the threaded C++ reference, ratio = ref/OpenCL; "
-              "trace1_s: single-direction hatches, trace2_s: field cross-hatches, 10 segments of 0.005, traced and "
-              "drawn for the flies this view sees)\n");
+  printBenchTable(
+      formatted("volume %s, iso %s, blur %g voxels, one view (azimuth 180, elevation 20), median of %d runs, %d threads",
+                b.file.c_str(), a.iso.c_str(), a.scale, a.runs, b.ctx.threads),
+      {{8, "dx"}, {10, "particles"}, {9, "visible"}, {7, "blur_s"}, {12, "curvature_s"}, {11, "smooth25_s"},
+       {9, "ref_s"}, {7, "ratio"}, {9, "trace1_s"}, {9, "trace2_s"}, {8, "peak_mb"}},
+      rows,
+      [](const Row& r) {
+        std::printf("%8g %10zu %9zu %7.3f %12.3f %11.3f %9.3f %7.2f %9.3f %9.3f %8.0f\n", r.dx, r.particles,
+                    r.visible, r.blur, r.curvature, r.smooth, r.smoothRef, r.ratio, r.trace1, r.trace2, r.peak);
+      },
+      "(smooth25_s: 25 SmoothField steps on OpenCL, ref_s on the threaded C++ reference, ratio = ref/OpenCL; "
+      "trace1_s: single-direction hatches, trace2_s: field cross-hatches, 10 segments of 0.005, traced and "
+      "drawn for the flies this view sees)");
+}
+
+void runHatchBench(const HatchBenchArgs& a, const Common& common) {
+  BenchSetup b(a, common);
+  const Hatchers hatchers = makeHatchers(b.vol);
+  std::vector<Row> rows;
+  for (double dx : a.dx) {
+    b.progress.begin("dx " + std::to_string(dx));
+    Row r;
+    r.dx = dx;
+    Swarm s = benchSet(a, dx, b, "bench");
+    r.particles = s.size();
+    timeField(a, b, s, r);
+    timeTracing(a, b, hatchers, s, r);
+    r.peak = peakMb();
+    rows.push_back(r);
+    b.progress.end(std::to_string(r.particles) + " flies, " + std::to_string(r.visible) + " seen");
+  }
+  printReport(a, b, rows);
 }
 
 }  // namespace

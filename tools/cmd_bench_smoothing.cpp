@@ -18,10 +18,8 @@
 
 #include "bench_support.h"
 #include "compute/opencl.h"
-#include "core/parallel.h"
 #include "core/random.h"
-#include "json_output.h"
-#include "smoothing/smooth_field.h"
+#include "surface/smooth_field.h"
 
 namespace vf::cli {
 
@@ -58,7 +56,7 @@ double timeSmoothing(const std::string& backend, Swarm& s, const Volume& vol, Ru
   toml::table t{{"steps", 25}, {"backend", backend}};
   Params p(&t, "bench", "SmoothField");
   auto b = makeBehaviour("SmoothField", p);
-  b->prepare(vol);
+  b->prepare(vol, ctx.session.limits());
   const auto start = Clock::now();
   b->init(s, ctx);
   while (!b->done()) b->step(s, ctx);
@@ -79,90 +77,103 @@ double meanNeighbours(const Swarm& s, double dx, int threads) {
   return s.size() ? double(r.pairs) / double(s.size()) : 0.0;
 }
 
-void runSmoothBench(const SmoothBenchArgs& a, const Common& common) {
-  Progress progress(common.quiet || a.json);
-  std::string file;
-  const Volume vol = loadBenchVolume(a.volume, progress, file);
-  RunContext ctx{vol};
-  ctx.threads = resolveThreads(a.threads);
-  ctx.device = a.device;
-  ctx.backend = Backend::OpenCL;
-  ComputeDevice* dev = acquireDevice(Backend::OpenCL, a.device);
-  dev->kernel("smooth_field.cl", "smooth_field_step");  // build outside the timings
+// --field as given, or its default: curvature when this build has the behaviour.
+std::string fieldKind(const SmoothBenchArgs& a) {
   std::string field = a.field;
   if (field.empty()) field = behaviourRegistry().find("Curvature") ? "curvature" : "synthetic";
   if (field != "curvature" && field != "synthetic")
     badInput("bench smoothing: --field must be curvature or synthetic, got \"" + field + "\"");
   if (field == "curvature" && !behaviourRegistry().find("Curvature"))
     badInput("bench smoothing: --field curvature needs the Curvature behaviour, which this build lacks");
-  std::vector<Row> rows;
-  for (double dx : a.dx) {
-    Row r;
-    r.dx = dx;
-    progress.begin("dx " + std::to_string(dx) + ": locate and field");
-    Swarm located;
-    runBehaviour("InitIsoBruteforce", toml::table{{"iso", a.iso}, {"step", dx}}, located, vol, ctx);
-    if (a.floaters > 0) runBehaviour("DistributeFloaters", toml::table{{"steps", a.floaters}}, located, vol, ctx);
-    if (field == "curvature") r.curvature = runBehaviour("Curvature", toml::table{}, located, vol, ctx);
-    else syntheticField(located);
-    progress.end(std::to_string(located.size()) + " flies");
-    std::vector<double> t, tr;
-    Swarm last, lastRef;
-    for (int run = 0; run < a.runs; ++run) {
-      progress.begin("dx " + std::to_string(dx) + " run " + std::to_string(run + 1));
-      last = located;
-      t.push_back(timeSmoothing("opencl", last, vol, ctx, r.figures));
-      if (!a.skipReference) {
-        lastRef = located;
-        tr.push_back(timeSmoothing("reference", lastRef, vol, ctx, r.figuresRef));
-      }
-      progress.end("");
-    }
-    if (!a.skipReference)
-      for (size_t i = 0; i < last.size(); ++i) {
-        double c;
-        crossfield::closestOfCross(Vec3d(last.d1[i]), Vec3d(lastRef.d1[i]), Vec3d(last.normal[i]), &c);
-        r.agreeMaxDeg = std::max(r.agreeMaxDeg, std::acos(std::min(1.0, c)) * 180.0 / M_PI);
-      }
-    r.particles = double(located.size());
-    r.neighbours = meanNeighbours(last, dx, ctx.threads);
-    r.smooth = median(t);
-    r.smoothRef = median(tr);
-    r.peak = peakMb();
-    rows.push_back(r);
+  return field;
+}
+
+// The largest angle between the two paths' d1 (as crosses, in degrees).
+double agreementDeg(const Swarm& ocl, const Swarm& ref) {
+  double worst = 0;
+  for (size_t i = 0; i < ocl.size(); ++i) {
+    double c;
+    crossfield::closestOfCross(Vec3d(ocl.d1[i]), Vec3d(ref.d1[i]), Vec3d(ocl.normal[i]), &c);
+    worst = std::max(worst, std::acos(std::min(1.0, c)) * 180.0 / M_PI);
   }
-  auto ratio = [](double ref, double ocl) { return ocl > 0 && ref > 0 ? ref / ocl : 0.0; };
+  return worst;
+}
+
+Row measureRow(const SmoothBenchArgs& a, double dx, const std::string& field, BenchSetup& b) {
+  Row r;
+  r.dx = dx;
+  b.progress.begin("dx " + std::to_string(dx) + ": locate and field");
+  Swarm located = benchSet(a, dx, b);
+  if (field == "curvature") r.curvature = runBehaviour("Curvature", toml::table{}, located, b.vol, b.ctx);
+  else syntheticField(located);
+  b.progress.end(std::to_string(located.size()) + " flies");
+  std::vector<double> t, tr;
+  Swarm last, lastRef;
+  for (int run = 0; run < a.runs; ++run) {
+    b.progress.begin("dx " + std::to_string(dx) + " run " + std::to_string(run + 1));
+    last = located;
+    t.push_back(timeSmoothing("opencl", last, b.vol, b.ctx, r.figures));
+    if (!a.skipReference) {
+      lastRef = located;
+      tr.push_back(timeSmoothing("reference", lastRef, b.vol, b.ctx, r.figuresRef));
+    }
+    b.progress.end("");
+  }
+  if (!a.skipReference) r.agreeMaxDeg = agreementDeg(last, lastRef);
+  r.particles = double(located.size());
+  r.neighbours = meanNeighbours(last, dx, b.ctx.threads);
+  r.smooth = median(t);
+  r.smoothRef = median(tr);
+  r.peak = peakMb();
+  return r;
+}
+
+void printReport(const SmoothBenchArgs& a, const BenchSetup& b, const std::string& field, ComputeDevice& dev,
+                 const std::vector<Row>& rows) {
   if (a.json) {
-    Json j = benchJson(a, file, ctx.threads);
+    Json j = benchJson(a, b.file, b.ctx.threads);
     j["field"] = field;
     j["floaters"] = a.floaters;
-    j["device"] = dev->description();
-    j["rows"] = Json::array();
-    for (const Row& r : rows)
-      j["rows"].push_back({{"dx", r.dx}, {"particles", std::llround(r.particles)}, {"neighbours", r.neighbours},
-                           {"curvature_s", r.curvature}, {"smooth25_s", r.smooth}, {"smooth25_ref_s", r.smoothRef},
-                           {"smooth_ref_ratio", ratio(r.smoothRef, r.smooth)}, {"agree_max_deg", r.agreeMaxDeg},
-                           {"smoothness", r.figures}, {"peak_mb", r.peak}});
-    std::printf("%s\n", jsonText(j).c_str());
+    j["device"] = dev.description();
+    printBenchJson(j, rows, [](const Row& r) {
+      return Json{{"dx", r.dx}, {"particles", std::llround(r.particles)}, {"neighbours", r.neighbours},
+                  {"curvature_s", r.curvature}, {"smooth25_s", r.smooth}, {"smooth25_ref_s", r.smoothRef},
+                  {"smooth_ref_ratio", refRatio(r.smoothRef, r.smooth)}, {"agree_max_deg", r.agreeMaxDeg},
+                  {"smoothness", r.figures}, {"peak_mb", r.peak}};
+    });
     return;
   }
-  std::printf("volume %s, iso %s, field %s, %d DistributeFloaters steps first, 25 SmoothField steps, median of %d runs, "
-              "%d threads, OpenCL device %s\n",
-              file.c_str(), a.iso.c_str(), field.c_str(), a.floaters, a.runs, ctx.threads, dev->description().c_str());
-  std::printf("%8s %10s %6s %12s %11s %15s %9s %10s %17s %8s\n", "dx", "particles", "nbrs", "curvature_s",
-              "smooth25_s", "smooth25_ref_s", "(ref x)", "agree_deg", "smoothness_deg", "peak_mb");
-  for (const Row& r : rows)
-    std::printf("%8g %10.0f %6.1f %12.3f %11.3f %15.3f %8.2fx %10.2g %8.2f -> %5.2f %8.0f\n", r.dx, r.particles,
-                r.neighbours, r.curvature, r.smooth, r.smoothRef, ratio(r.smoothRef, r.smooth), r.agreeMaxDeg,
-                r.figures.empty() ? 0.0 : r.figures.front(), r.figures.empty() ? 0.0 : r.figures.back(), r.peak);
-  std::printf("(nbrs = mean neighbours per fly; ref x = C++ reference time / OpenCL time, same run; agree_deg = "
-              "largest angle between the two paths' d1 after 25 steps; smoothness = ρ-weighted mean angle to the "
-              "neighbours' field before -> after; peak_mb = peak resident memory so far)\n");
+  printBenchTable(
+      formatted("volume %s, iso %s, field %s, %d DistributeFloaters steps first, 25 SmoothField steps, median of %d "
+                "runs, %d threads, OpenCL device %s",
+                b.file.c_str(), a.iso.c_str(), field.c_str(), a.floaters, a.runs, b.ctx.threads,
+                dev.description().c_str()),
+      {{8, "dx"}, {10, "particles"}, {6, "nbrs"}, {12, "curvature_s"}, {11, "smooth25_s"}, {15, "smooth25_ref_s"},
+       {9, "(ref x)"}, {10, "agree_deg"}, {17, "smoothness_deg"}, {8, "peak_mb"}},
+      rows,
+      [](const Row& r) {
+        std::printf("%8g %10.0f %6.1f %12.3f %11.3f %15.3f %8.2fx %10.2g %8.2f -> %5.2f %8.0f\n", r.dx, r.particles,
+                    r.neighbours, r.curvature, r.smooth, r.smoothRef, refRatio(r.smoothRef, r.smooth), r.agreeMaxDeg,
+                    r.figures.empty() ? 0.0 : r.figures.front(), r.figures.empty() ? 0.0 : r.figures.back(), r.peak);
+      },
+      "(nbrs = mean neighbours per fly; ref x = C++ reference time / OpenCL time, same run; agree_deg = "
+      "largest angle between the two paths' d1 after 25 steps; smoothness = ρ-weighted mean angle to the "
+      "neighbours' field before -> after; peak_mb = peak resident memory so far)");
   if (!rows.empty()) {
     std::printf("smoothness per step at dx %g:", rows.back().dx);
     for (double f : rows.back().figures) std::printf(" %.2f", f);
     std::printf("\n");
   }
+}
+
+void runSmoothBench(const SmoothBenchArgs& a, const Common& common) {
+  BenchSetup b(a, common, common.quiet || a.json);
+  ComputeDevice* dev = b.useOpenCL(a.device);
+  dev->kernel("smooth_field.cl", "smooth_field_step");  // built outside the timings
+  const std::string field = fieldKind(a);
+  std::vector<Row> rows;
+  for (double dx : a.dx) rows.push_back(measureRow(a, dx, field, b));
+  printReport(a, b, field, *dev, rows);
 }
 
 }  // namespace

@@ -13,22 +13,15 @@
 #include <memory>
 
 #include "bench_support.h"
-#include "core/parallel.h"
-#include "drawing/compose.h"
-#include "json_output.h"
+#include "output/compose.h"
 #include "scene/scene.h"
-#include "visibility/visibility.h"
-#include "visualisers/visualiser.h"
-#include "volume/loaders/loaders.h"
-#include "writers/writer.h"
+#include "view/visibility.h"
+#include "styles/visualiser.h"
+#include "output/writer.h"
 
 namespace vf::cli {
 
 namespace {
-
-struct StippleBenchArgs : BenchOptions {
-  int resolution = 0;
-};
 
 struct Row {
   double dx = 0;
@@ -37,6 +30,9 @@ struct Row {
   double visibility = 0, stipple = 0, svg = 0, pdf = 0, png = 0, svgMb = 0, svgBytesPerDot = 0, peak = 0;
 };
 
+struct StippleBenchArgs : BenchOptions {
+  int resolution = 0;
+};
 
 // A fresh folder for the written files, removed with everything in it.
 class ScratchDir {
@@ -59,10 +55,10 @@ class ScratchDir {
 };
 
 // One swarm's marks in this view, composed as runner.cpp's visualise() does.
-Drawing drawStipples(const Visualiser& vis, const Swarm& s, const SwarmStyle& style, const View& view,
+Drawing drawStipples(Session& session, const Visualiser& vis, const Swarm& s, const SwarmStyle& style, const View& view,
                      const Volume& vol, const ViewVisibility& seen) {
   std::vector<SwarmMarks> marks(1);
-  SwarmInView in{s, style, view, vol, &seen.labels[0], seen.cones[0]};
+  SwarmInView in{session, s, style, view, vol, &seen.labels[0], seen.cones[0]};
   in.spacing = !seen.spacings.empty() && seen.spacings[0] > 0 ? seen.spacings[0] : particleSpacing(s);
   marks[0].name = style.name;
   marks[0].order = style.drawOrder;
@@ -76,106 +72,123 @@ Drawing drawStipples(const Visualiser& vis, const Swarm& s, const SwarmStyle& st
   return compose(marks, c);
 }
 
-void runStippleBench(const StippleBenchArgs& a, const Common& common) {
-  Progress progress(common.quiet);
-  std::string file;
-  const Volume vol = loadBenchVolume(a.volume, progress, file);
-  RunContext ctx{vol};
-  ctx.threads = resolveThreads(a.threads);
-  // A scene's page when [output] gives no size: 150 mm square, PNG at 200 dpi.
-  const OutputSpec output;
-  const Page page = output.page();
-  const View view = benchView(page, vol);
+// What every Δx draws with: the page a scene gets when [output] gives no
+// size (150 mm square, PNG at 200 dpi), its view, the demo skull's stipples
+// (lib/scene/default_scene.cpp) and where the files go.
+struct StippleBench {
+  OutputSpec output;
+  Page page = output.page();
+  View view;
+  SwarmStyle style;
+  std::unique_ptr<Visualiser> vis;
+  WriteOptions wo;
+  ScratchDir scratch;
+  std::string svgFile = scratch.file("bench.svg"), pdfFile = scratch.file("bench.pdf"),
+              pngFile = scratch.file("bench.png");
+
+  explicit StippleBench(const Volume& vol) : view(benchView(page, vol)) {
+    style.name = "stipples";
+    Colour::parse("#1a1a1a", style.colour);
+    toml::table visTable{{"max_size", "1 spacing"}, {"power", 0.5}, {"threshold", 0.9}};
+    Params visParams(&visTable, "bench", "StippleScaled");
+    vis = makeVisualiser("StippleScaled", visParams);
+    vis->prepare(vol);
+    wo.pngDpi = page.dpi;
+  }
+};
+
+// Writing `d` as SVG, PDF and PNG, each the median of the runs; the SVG's size.
+void timeWriting(const StippleBenchArgs& a, const StippleBench& sb, const Drawing& d, Row& r) {
+  std::vector<double> tSvg, tPdf, tPng;
+  for (int run = 0; run < a.runs; ++run) {
+    auto t0 = Clock::now();
+    writeSvg(d, sb.svgFile);
+    tSvg.push_back(secondsSince(t0));
+    t0 = Clock::now();
+    writeCairo(d, sb.pdfFile, true, sb.wo);
+    tPdf.push_back(secondsSince(t0));
+    t0 = Clock::now();
+    writeCairo(d, sb.pngFile, false, sb.wo);
+    tPng.push_back(secondsSince(t0));
+  }
+  const double svgBytes = double(std::filesystem::file_size(sb.svgFile));
+  r.svg = median(tSvg);
+  r.pdf = median(tPdf);
+  r.png = median(tPng);
+  r.svgMb = svgBytes / 1e6;
+  r.svgBytesPerDot = r.dots ? svgBytes / double(r.dots) : 0.0;
+}
+
+Row measureRow(const StippleBenchArgs& a, double dx, BenchSetup& b, const StippleBench& sb) {
+  Row r;
+  r.dx = dx;
+  const Swarm s = benchSet(a, dx, b);
+  r.particles = s.size();
   BufferSettings buffer;
   buffer.resolution = a.resolution;
   FilterSettings filter;
   filter.enabled = true;
-  // The demo skull's stipples (lib/scene/default_scene.cpp).
-  SwarmStyle style;
-  style.name = "stipples";
-  Colour::parse("#1a1a1a", style.colour);
-  toml::table visTable{{"max_size", "1 spacing"}, {"power", 0.5}, {"threshold", 0.9}};
-  Params visParams(&visTable, "bench", "StippleScaled");
-  const auto vis = makeVisualiser("StippleScaled", visParams);
-  vis->prepare(vol);
-  WriteOptions wo;
-  wo.pngDpi = page.dpi;
-  const ScratchDir scratch;
-  const std::string svgFile = scratch.file("bench.svg"), pdfFile = scratch.file("bench.pdf"),
-                    pngFile = scratch.file("bench.png");
-
-  std::vector<Row> rows;
-  for (double dx : a.dx) {
-    progress.begin("dx " + std::to_string(dx));
-    Row r;
-    r.dx = dx;
-    Swarm s;
-    runBehaviour("InitIsoBruteforce", toml::table{{"iso", a.iso}, {"step", dx}}, s, vol, ctx);
-    if (a.floaters > 0) runBehaviour("DistributeFloaters", toml::table{{"steps", a.floaters}}, s, vol, ctx);
-    r.particles = s.size();
-    std::vector<double> tVis, tStipple, tSvg, tPdf, tPng;
-    ViewVisibility seen;
-    for (int run = 0; run < a.runs; ++run) {
-      const auto t0 = Clock::now();
-      seen = computeVisibility({&s}, {filter}, view, buffer, ctx.threads, &vol);
-      tVis.push_back(secondsSince(t0));
-    }
-    r.buffer = seen.width;
-    Drawing d;
-    for (int run = 0; run < a.runs; ++run) {
-      const auto t0 = Clock::now();
-      d = drawStipples(*vis, s, style, view, vol, seen);
-      tStipple.push_back(secondsSince(t0));
-    }
-    r.dots = d.dotCount();
-    for (int run = 0; run < a.runs; ++run) {
-      auto t0 = Clock::now();
-      writeSvg(d, svgFile);
-      tSvg.push_back(secondsSince(t0));
-      t0 = Clock::now();
-      writeCairo(d, pdfFile, true, wo);
-      tPdf.push_back(secondsSince(t0));
-      t0 = Clock::now();
-      writeCairo(d, pngFile, false, wo);
-      tPng.push_back(secondsSince(t0));
-    }
-    const double svgBytes = double(std::filesystem::file_size(svgFile));
-    r.visibility = median(tVis);
-    r.stipple = median(tStipple);
-    r.svg = median(tSvg);
-    r.pdf = median(tPdf);
-    r.png = median(tPng);
-    r.svgMb = svgBytes / 1e6;
-    r.svgBytesPerDot = r.dots ? svgBytes / double(r.dots) : 0.0;
-    r.peak = peakMb();
-    rows.push_back(r);
-    progress.end(std::to_string(r.particles) + " flies, " + std::to_string(r.dots) + " dots");
+  std::vector<double> tVis, tStipple;
+  ViewVisibility seen;
+  for (int run = 0; run < a.runs; ++run) {
+    const auto t0 = Clock::now();
+    seen = computeVisibility({&s}, {filter}, sb.view, buffer, b.ctx.threads, &b.vol);
+    tVis.push_back(secondsSince(t0));
   }
+  r.buffer = seen.width;
+  Drawing d;
+  for (int run = 0; run < a.runs; ++run) {
+    const auto t0 = Clock::now();
+    d = drawStipples(b.session, *sb.vis, s, sb.style, sb.view, b.vol, seen);
+    tStipple.push_back(secondsSince(t0));
+  }
+  r.dots = d.dotCount();
+  r.visibility = median(tVis);
+  r.stipple = median(tStipple);
+  timeWriting(a, sb, d, r);
+  r.peak = peakMb();
+  return r;
+}
+
+void printReport(const StippleBenchArgs& a, const BenchSetup& b, const StippleBench& sb, const std::vector<Row>& rows) {
   if (a.json) {
-    Json j = benchJson(a, file, ctx.threads);
+    Json j = benchJson(a, b.file, b.ctx.threads);
     j["resolution"] = a.resolution;
-    j["page_mm"] = output.widthMm;
-    j["dpi"] = page.dpi;
-    j["rows"] = Json::array();
-    for (const Row& r : rows)
-      j["rows"].push_back({{"dx", r.dx}, {"particles", r.particles}, {"dots", r.dots}, {"visibility_s", r.visibility},
-                           {"stipple_s", r.stipple}, {"write_svg_s", r.svg}, {"write_pdf_s", r.pdf},
-                           {"write_png_s", r.png}, {"svg_mb", r.svgMb}, {"svg_bytes_per_dot", r.svgBytesPerDot}});
-    std::printf("%s\n", jsonText(j).c_str());
+    j["page_mm"] = sb.output.widthMm;
+    j["dpi"] = sb.page.dpi;
+    printBenchJson(j, rows, [](const Row& r) {
+      return Json{{"dx", r.dx}, {"particles", r.particles}, {"dots", r.dots}, {"visibility_s", r.visibility},
+                  {"stipple_s", r.stipple}, {"write_svg_s", r.svg}, {"write_pdf_s", r.pdf},
+                  {"write_png_s", r.png}, {"svg_mb", r.svgMb}, {"svg_bytes_per_dot", r.svgBytesPerDot}};
+    });
     return;
   }
-  std::printf("volume %s, iso %s, one view (azimuth 180, elevation 20), %g mm page at %g dpi, StippleScaled "
-              "(threshold 0.9), median of %d runs, %d threads\n",
-              file.c_str(), a.iso.c_str(), output.widthMm, page.dpi, a.runs, ctx.threads);
-  std::printf("%8s %10s %9s %7s %13s %10s %12s %12s %12s %7s %9s %8s\n", "dx", "particles", "dots", "buffer",
-              "visibility_s", "stipple_s", "write_svg_s", "write_pdf_s", "write_png_s", "svg_mb", "B/dot",
-              "peak_mb");
-  for (const Row& r : rows)
-    std::printf("%8g %10zu %9zu %7d %13.3f %10.3f %12.3f %12.3f %12.3f %7.2f %9.1f %8.0f\n", r.dx, r.particles,
-                r.dots, r.buffer, r.visibility, r.stipple, r.svg, r.pdf, r.png, r.svgMb, r.svgBytesPerDot, r.peak);
-  std::printf("(visibility_s: the whole visibility stage at that ID buffer side; stipple_s: StippleScaled's marks "
-              "composed into the drawing; write_*_s: writing the drawing to a local temporary folder; "
-              "peak_mb = peak resident memory so far)\n");
+  printBenchTable(
+      formatted("volume %s, iso %s, one view (azimuth 180, elevation 20), %g mm page at %g dpi, StippleScaled "
+                "(threshold 0.9), median of %d runs, %d threads",
+                b.file.c_str(), a.iso.c_str(), sb.output.widthMm, sb.page.dpi, a.runs, b.ctx.threads),
+      {{8, "dx"}, {10, "particles"}, {9, "dots"}, {7, "buffer"}, {13, "visibility_s"}, {10, "stipple_s"},
+       {12, "write_svg_s"}, {12, "write_pdf_s"}, {12, "write_png_s"}, {7, "svg_mb"}, {9, "B/dot"}, {8, "peak_mb"}},
+      rows,
+      [](const Row& r) {
+        std::printf("%8g %10zu %9zu %7d %13.3f %10.3f %12.3f %12.3f %12.3f %7.2f %9.1f %8.0f\n", r.dx, r.particles,
+                    r.dots, r.buffer, r.visibility, r.stipple, r.svg, r.pdf, r.png, r.svgMb, r.svgBytesPerDot, r.peak);
+      },
+      "(visibility_s: the whole visibility stage at that ID buffer side; stipple_s: StippleScaled's marks "
+      "composed into the drawing; write_*_s: writing the drawing to a local temporary folder; "
+      "peak_mb = peak resident memory so far)");
+}
+
+void runStippleBench(const StippleBenchArgs& a, const Common& common) {
+  BenchSetup b(a, common);
+  const StippleBench sb(b.vol);
+  std::vector<Row> rows;
+  for (double dx : a.dx) {
+    b.progress.begin("dx " + std::to_string(dx));
+    rows.push_back(measureRow(a, dx, b, sb));
+    b.progress.end(std::to_string(rows.back().particles) + " flies, " + std::to_string(rows.back().dots) + " dots");
+  }
+  printReport(a, b, sb, rows);
 }
 
 }  // namespace

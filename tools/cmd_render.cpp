@@ -46,22 +46,24 @@ std::string describeMarks(const Drawing& d) {
 }
 
 void renderScene(Scene scene, const RenderArgs& a, const Common& common) {
-  Progress progress(common.quiet);
+  Session& session = common.session;
+  Progress& progress = session.progress();
+  progress.setQuiet(common.quiet);
   RunOptions opt = toRunOptions(a);
   // Resolve output paths first so a bad destination fails before the work.
   checkOutputPaths(scene, opt);
-  Volume volume = loadSceneVolume(scene, progress);
-  runScripts(scene, volume, opt, progress);
+  Volume volume = loadSceneVolume(session, scene);
+  runScripts(session, scene, volume, opt);
   const View view = sceneViews(scene, volume).front();
   progress.begin("visibility");
-  const ViewVisibility seen = sceneVisibility(scene, volume, view, opt.threads);
+  const ViewVisibility seen = sceneVisibility(session, scene, volume, view, opt.threads);
   progress.end(describeVisibility(scene, seen));
   progress.begin("visualise");
-  Drawing d = visualise(scene, volume, view, seen);
+  Drawing d = visualise(session, scene, volume, view, seen);
   progress.end(describeMarks(d));
   progress.begin("write");
   const ParticleSource particles{volume, view, seen};
-  auto written = writeOutputs(scene, d, opt, &particles);
+  auto written = writeOutputs(session, scene, d, opt, &particles);
   progress.end(std::to_string(written.size()) + " file(s)");
   for (const auto& w : written) std::printf("%s\n", w.c_str());
 }
@@ -78,31 +80,31 @@ RunOptions toRunOptions(const RenderArgs& a) {
   return opt;
 }
 
-void addComputeOptions(CLI::App* c, RenderArgs& a) {
+void addComputeOptions(CLI::App* c, RenderArgs& a, Session& session) {
   c->add_option("--threads", a.threads, "worker threads (0 = all cores)")->check(CLI::Range(0, 256));
   c->add_option("--seed", a.seed, "override the scene's random seed")->check(CLI::Range(int64_t(0), INT64_MAX));
   c->add_option("--backend", a.backend, "per-particle kernels: auto (OpenCL if a device opens), opencl, reference")
       ->capture_default_str();
   c->add_option("--device", a.device, "OpenCL device: cpu, gpu, P:D or a name substring (docs/opencl.md)");
-  addLimitOptions(c);
+  addLimitOptions(c, session);
 }
 
-void addLimitOptions(CLI::App* c) {
+void addLimitOptions(CLI::App* c, Session& session) {
   c->add_option_function<std::string>(
       "--max-memory",
-      [](const std::string& v) {
-        ResourceLimits l = resourceLimits();
+      [&session](const std::string& v) {
+        ResourceLimits l = session.limits();
         l.maxMemory = parseByteSize(v, "--max-memory");
-        setResourceLimits(l);
+        session.setLimits(l);
       },
       "refuse (exit 2) any allocation sized by the input past this, e.g. 8G, 512M (default: half the RAM, " +
           formatBytes(double(physicalMemory() / 2)) + ")");
   c->add_option_function<uint64_t>(
       "--max-particles",
-      [](uint64_t v) {
-        ResourceLimits l = resourceLimits();
+      [&session](uint64_t v) {
+        ResourceLimits l = session.limits();
         l.maxParticles = v;
-        setResourceLimits(l);
+        session.setLimits(l);
       },
       "refuse (exit 2) a swarm of more flies than this (default " + std::to_string(kDefaultMaxParticles) + ")")
       ->check(CLI::Range(uint64_t(1), uint64_t(1) << 40));
@@ -115,7 +117,7 @@ void addRender(CLI::App& app, Common& common) {
   c->add_option("SCENE", a->scene, "scene file (.toml); see docs/scene-format.md")->required();
   c->add_option("--out", a->out, "write the outputs into this folder instead of beside the scene");
   c->add_option("--set", a->set, "override a scene key, KEY.PATH=VALUE (TOML value), e.g. swarm.1.visualiser.threshold=0.8; repeatable");
-  addComputeOptions(c, *a);
+  addComputeOptions(c, *a, common.session);
   c->callback([a, &common] { renderScene(parseSceneFile(a->scene, a->set), *a, common); });
 
   auto d = std::make_shared<RenderArgs>();
@@ -125,7 +127,7 @@ void addRender(CLI::App& app, Common& common) {
   demo->add_flag("--print-scene", [](int64_t) { std::fputs(defaultSceneText().c_str(), stdout); throw CLI::Success(); },
                  "print the default scene file and exit");
   demo->add_option("--set", d->set, "override a key of the default scene, KEY.PATH=VALUE; repeatable");
-  addComputeOptions(demo, *d);
+  addComputeOptions(demo, *d, common.session);
   demo->callback([d, &common] { renderScene(parseSceneText(defaultSceneText(), "<default scene>", "", d->set), *d, common); });
 }
 

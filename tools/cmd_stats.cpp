@@ -10,8 +10,8 @@
 #include "commands.h"
 #include "core/error.h"
 #include "core/parallel.h"
-#include "stats/quality.h"
-#include "volume/off_surface.h"
+#include "particles/quality.h"
+#include "particles/swarm_stats.h"
 
 namespace vf::cli {
 
@@ -28,7 +28,7 @@ struct Row {
 // --json: one object per row. Units: surface_error_* in voxels, nn_mean and
 // nn_median in window units (the longest axis spans 0..1), nn_cv, nn_clumps,
 // nn_holes and lattice are ratios, off_surface a count of flies with no
-// surface within 1 voxel along their normal (lib/volume/off_surface.h), energy is the dimensionless cotangent
+// surface within 1 voxel along their normal (lib/particles/swarm_stats.h), energy is the dimensionless cotangent
 // energy per DistributeFloaters step, smoothness degrees (docs/redistribution.md).
 void printRows(const std::vector<Row>& rows, bool json) {
   if (json) {
@@ -77,12 +77,14 @@ void addStats(CLI::App& app, Common& common) {
   c->add_option("SCENE", a->scene, "scene file (.toml)")->required();
   c->add_flag("--json", *json, "machine-readable output");
   c->add_flag("--each-step", *each, "report after every script step, not only at the end");
-  addComputeOptions(c, *a);
+  addComputeOptions(c, *a, common.session);
   c->callback([a, json, each, &common] {
     Scene scene = parseSceneFile(a->scene);
-    Progress progress(common.quiet || *json);
+    Session& session = common.session;
+    Progress& progress = session.progress();
+    progress.setQuiet(common.quiet || *json);
     RunOptions opt = toRunOptions(*a);
-    Volume volume = loadSceneVolume(scene, progress);
+    Volume volume = loadSceneVolume(session, scene);
     const int threads = resolveThreads(a->threads);
     std::vector<Row> rows;
     auto measure = [&](const SwarmSpec& s, size_t k) {
@@ -100,7 +102,7 @@ void addStats(CLI::App& app, Common& common) {
       rows.push_back(std::move(r));
     };
     if (*each) opt.afterStep = measure;
-    runScripts(scene, volume, opt, progress);
+    runScripts(session, scene, volume, opt);
     if (!*each)
       for (const auto& s : scene.swarms) measure(s, s.script.empty() ? 0 : s.script.size() - 1);
     printRows(rows, *json);

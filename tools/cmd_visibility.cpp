@@ -2,20 +2,21 @@
 // compares cone splatting with the ray-cast truth on the meshed iso-surface
 // (Embree), printing counts, precision, recall and F1, and optionally a
 // picture that colours agreements and both kinds of disagreement.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <cstdio>
 #include <memory>
 #include <sstream>
 
-#include "drawing/compose.h"
+#include "output/compose.h"
 #include "commands.h"
 #include "core/error.h"
 #include "core/parallel.h"
 #include "json_output.h"
-#include "visibility/agreement.h"
-#include "visibility/ray_truth.h"
-#include "writers/writer.h"
+#include "view/agreement.h"
+#include "view/ray_truth.h"
+#include "output/writer.h"
 
 namespace vf::cli {
 
@@ -98,7 +99,7 @@ SwarmMarks agreementMarks(const Swarm& s, const std::vector<uint8_t>& labels, co
   return out;
 }
 
-void checkVisibility(const CheckArgs& a, const Common& common) {
+void validateArgs(const CheckArgs& a) {
   if (!a.png.empty() && !isDrawingFormat(a.png)) badInput(a.png, "--png must name a .png, .svg or .pdf file");
   if (!(a.toleranceVoxels >= 0) || !std::isfinite(a.toleranceVoxels)) badInput("--tolerance must be a finite, non-negative number of voxels");
   if (a.truth != "embree" && a.truth != "trilinear")
@@ -117,7 +118,11 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
     if (!(nf >= 0) || !std::isfinite(nf)) badInput("--near-field: near-field lengths must be finite, non-negative numbers of voxels");
   for (int res : a.resolutions)
     if (res < 16 || res > 16384) badInput("--resolution: ID-buffer sizes must be 16..16384 pixels");
-  Scene scene = parseSceneFile(a.run.scene);
+}
+
+// The swarms compared with the truth: every filtering one, all in one group,
+// since the truth is one ray-cast scene and the splatting one shared buffer.
+std::vector<size_t> filteringSwarms(const Scene& scene) {
   std::vector<size_t> filtering;
   for (size_t i = 0; i < scene.swarms.size(); ++i)
     if (scene.swarms[i].filter.enabled) filtering.push_back(i);
@@ -128,12 +133,11 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
       badInput(scene.file + ": swarms \"" + scene.swarms[filtering.front()].style.name + "\" and \"" +
                scene.swarms[i].style.name + "\" filter in different groups; check-visibility compares one "
                "shared ID buffer with one ray-cast scene: set filter = false on the swarms of the other groups");
-  Progress progress(common.quiet);
-  RunOptions opt = toRunOptions(a.run);
-  const int threads = resolveThreads(opt.threads);
-  Volume volume = loadSceneVolume(scene, progress);
-  runScripts(scene, volume, opt, progress);
+  return filtering;
+}
 
+// The distinct iso-values of the filtering swarms, the surfaces to mesh.
+std::vector<double> truthIsos(const Scene& scene, const std::vector<size_t>& filtering) {
   std::vector<double> isos;
   for (size_t i : filtering) {
     const double iso = scene.swarms[i].swarm.isoNormalised;
@@ -142,17 +146,12 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
                "\" has no iso-value to mesh (it was not located by InitIsoBruteforce or FindIsoHillclimber)");
     if (std::find(isos.begin(), isos.end(), iso) == isos.end()) isos.push_back(iso);
   }
-  progress.begin("mesh + BVH");
-  IsoSurfaceTruth truth(volume, isos, threads);
-  progress.end(std::to_string(truth.triangleCount()) + " triangles");
-  TruthRays rays = defaultTruthRays(volume);
-  rays.tolerance = a.toleranceVoxels * volume.meanVoxelInWindow();
-  if (a.truth == "trilinear") rays.nearField = std::numeric_limits<double>::infinity();
+  return isos;
+}
 
-  std::vector<CameraSettings> cams;
-  for (const auto& v : a.views) cams.push_back(parseViewSpec(v, scene.camera));
-  if (cams.empty()) cams.push_back(scene.camera);
-  // The sweep's combinations; zero keeps the scene's own value.
+// The sweep's combinations; zero (or -1 where zero is a setting) keeps the
+// scene's own value.
+std::vector<Setting> sweepSettings(const CheckArgs& a) {
   std::vector<Setting> settings;
   for (double r : a.radii.empty() ? std::vector<double>{0} : a.radii)
     for (double l : a.lengths.empty() ? std::vector<double>{0} : a.lengths)
@@ -160,55 +159,66 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
         for (double nf : a.nearFields.empty() ? std::vector<double>{-1} : a.nearFields)
           for (int res : a.resolutions.empty() ? std::vector<int>{0} : a.resolutions)
             settings.push_back({r, l, sl, nf, res});
-  std::vector<Row> rows;
-  for (const auto& cs : cams) {
-    const View view = makeView(viewName(cs), cs, scene.output.page(), volume);
-    progress.begin("view " + view.name);
-    std::vector<std::vector<uint8_t>> truthVisible(scene.swarms.size());
-    for (const Setting& set : settings) {
-      // Each combination splats with its own copies of the settings; the
-      // scene stays as written.
-      std::vector<const Swarm*> swarms;
-      std::vector<FilterSettings> filters;
-      for (const auto& spec : scene.swarms) {
-        swarms.push_back(&spec.swarm);
-        FilterSettings f = spec.filter;
-        if (set.radius > 0) f.radius = set.radius;
-        if (set.length > 0) f.length = set.length;
-        if (set.slack >= 0) f.slack = set.slack;
-        if (set.nearField >= 0) f.nearField = set.nearField;
-        filters.push_back(f);
-      }
-      BufferSettings buffer = scene.visibility;
-      if (set.resolution > 0) buffer.resolution = set.resolution;
-      const ViewVisibility seen = computeVisibility(swarms, filters, view, buffer, threads, &volume);
-      std::vector<SwarmMarks> picture;
-      for (size_t i : filtering) {
-        const auto& spec = scene.swarms[i];
-        const auto start = Clock::now();
-        // Front-facing flies on the page do not depend on the cones, so the
-        // truth is cast once per view.
-        if (truthVisible[i].empty())
-          truthVisible[i] = truth.visible(spec.swarm.position, truthCandidates(seen.labels[i]), view.camera,
-                                          rays, threads);
-        Row r{spec.style.name, view.name, compareVisibility(seen.labels[i], truthVisible[i]), seen.seconds,
-              std::chrono::duration<double>(Clock::now() - start).count(), filters[i].radius, filters[i].length,
-              filters[i].slack, filters[i].nearField, seen.width, seen.height};
-        rows.push_back(r);
-        if (!a.png.empty())
-          picture.push_back(agreementMarks(spec.swarm, seen.labels[i], truthVisible[i], view.camera));
-      }
-      if (!a.png.empty()) {
-        Composition c;
-        c.width = view.page.width;
-        c.height = view.page.height;
-        c.clip = view.page.printable();
-        writeDrawing(compose(picture, c), pngFor(a.png, view.name, cams.size() > 1), {view.page.dpi});
-      }
-    }
-    progress.end("done");
-  }
+  return settings;
+}
 
+// What one view compares: the scene's swarms, the filtering ones among
+// them, the truth and its rays.
+struct ViewCheck {
+  const CheckArgs& a;
+  const Scene& scene;
+  const Volume& volume;
+  const std::vector<size_t>& filtering;
+  const IsoSurfaceTruth& truth;
+  const TruthRays& rays;
+  int threads;
+  bool severalViews;
+};
+
+// One setting of the sweep in one view: its splatting against the truth
+// (cast on the first setting, since front-facing flies on the page do not
+// depend on the cones), a row a filtering swarm, and the picture when asked.
+void checkSetting(const ViewCheck& c, const View& view, const Setting& set,
+                  std::vector<std::vector<uint8_t>>& truthVisible, std::vector<Row>& rows) {
+  // Each combination splats with its own copies of the settings; the scene
+  // stays as written.
+  std::vector<const Swarm*> swarms;
+  std::vector<FilterSettings> filters;
+  for (const auto& spec : c.scene.swarms) {
+    swarms.push_back(&spec.swarm);
+    FilterSettings f = spec.filter;
+    if (set.radius > 0) f.radius = set.radius;
+    if (set.length > 0) f.length = set.length;
+    if (set.slack >= 0) f.slack = set.slack;
+    if (set.nearField >= 0) f.nearField = set.nearField;
+    filters.push_back(f);
+  }
+  BufferSettings buffer = c.scene.visibility;
+  if (set.resolution > 0) buffer.resolution = set.resolution;
+  const ViewVisibility seen = computeVisibility(swarms, filters, view, buffer, c.threads, &c.volume);
+  std::vector<SwarmMarks> picture;
+  for (size_t i : c.filtering) {
+    const auto& spec = c.scene.swarms[i];
+    const auto start = Clock::now();
+    if (truthVisible[i].empty())
+      truthVisible[i] = c.truth.visible(spec.swarm.position, truthCandidates(seen.labels[i]), view.camera, c.rays,
+                                        c.threads);
+    Row r{spec.style.name, view.name, compareVisibility(seen.labels[i], truthVisible[i]), seen.seconds,
+          std::chrono::duration<double>(Clock::now() - start).count(), filters[i].radius, filters[i].length,
+          filters[i].slack, filters[i].nearField, seen.width, seen.height};
+    rows.push_back(r);
+    if (!c.a.png.empty()) picture.push_back(agreementMarks(spec.swarm, seen.labels[i], truthVisible[i], view.camera));
+  }
+  if (!c.a.png.empty()) {
+    Composition comp;
+    comp.width = view.page.width;
+    comp.height = view.page.height;
+    comp.clip = view.page.printable();
+    writeDrawing(compose(picture, comp), pngFor(c.a.png, view.name, c.severalViews), {view.page.dpi});
+  }
+}
+
+void printRows(const CheckArgs& a, const Scene& scene, const IsoSurfaceTruth& truth, const std::vector<Row>& rows) {
   if (a.json) {
     Json j;
     j["scene"] = scene.file;
@@ -243,6 +253,42 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
               a.toleranceVoxels);
 }
 
+void checkVisibility(const CheckArgs& a, const Common& common) {
+  validateArgs(a);
+  Scene scene = parseSceneFile(a.run.scene);
+  const std::vector<size_t> filtering = filteringSwarms(scene);
+  Session& session = common.session;
+  Progress& progress = session.progress();
+  progress.setQuiet(common.quiet);
+  RunOptions opt = toRunOptions(a.run);
+  const int threads = resolveThreads(opt.threads);
+  Volume volume = loadSceneVolume(session, scene);
+  runScripts(session, scene, volume, opt);
+
+  const std::vector<double> isos = truthIsos(scene, filtering);
+  progress.begin("mesh + BVH");
+  IsoSurfaceTruth truth(session, volume, isos, threads);
+  progress.end(std::to_string(truth.triangleCount()) + " triangles");
+  TruthRays rays = defaultTruthRays(volume);
+  rays.tolerance = a.toleranceVoxels * volume.meanVoxelInWindow();
+  if (a.truth == "trilinear") rays.nearField = std::numeric_limits<double>::infinity();
+
+  std::vector<CameraSettings> cams;
+  for (const auto& v : a.views) cams.push_back(parseViewSpec(v, scene.camera));
+  if (cams.empty()) cams.push_back(scene.camera);
+  const std::vector<Setting> settings = sweepSettings(a);
+  const ViewCheck check{a, scene, volume, filtering, truth, rays, threads, cams.size() > 1};
+  std::vector<Row> rows;
+  for (const auto& cs : cams) {
+    const View view = makeView(viewName(cs), cs, scene.output.page(), volume);
+    progress.begin("view " + view.name);
+    std::vector<std::vector<uint8_t>> truthVisible(scene.swarms.size());
+    for (const Setting& set : settings) checkSetting(check, view, set, truthVisible, rows);
+    progress.end("done");
+  }
+  printRows(a, scene, truth, rows);
+}
+
 }  // namespace
 
 void addCheckVisibility(CLI::App& app, Common& common) {
@@ -264,7 +310,7 @@ void addCheckVisibility(CLI::App& app, Common& common) {
   c->add_option("--slack", a->slacks, "sweep: depth slacks (particle spacings)");
   c->add_option("--near-field", a->nearFields, "sweep: near-field check lengths (voxels; 0 = cones alone)");
   c->add_option("--resolution", a->resolutions, "sweep: ID-buffer sizes (pixels along the page's longer side)");
-  addComputeOptions(c, a->run);
+  addComputeOptions(c, a->run, common.session);
   c->callback([a, &common] { checkVisibility(*a, common); });
 }
 

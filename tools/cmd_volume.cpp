@@ -13,8 +13,8 @@
 #include "volume/loaders/dicom.h"
 #include "volume/loaders/loaders.h"
 #include "volume/phantom.h"
-#include "volume/vdb_writer.h"
-#include "writers/output_file.h"
+#include "output/vdb_writer.h"
+#include "output/output_file.h"
 
 namespace vf::cli {
 
@@ -33,14 +33,17 @@ void runInfo(const InfoArgs& a, const Common& common) {
   // when several are volumes and none is chosen.
   if (isDicomInput(a.file) && !a.json) {
     bool choiceNeeded = false;
-    std::printf("%s", dicomListingText(listDicomSeries(a.file), a.series, choiceNeeded).c_str());
+    std::printf("%s", dicomListingText(listDicomSeries(a.file, common.session.limits()), a.series, choiceNeeded).c_str());
     if (choiceNeeded) return;
   }
-  Progress progress(common.quiet || a.json);
+  Session& session = common.session;
+  Progress& progress = session.progress();
+  progress.setQuiet(common.quiet || a.json);
   progress.begin("load " + a.file);
   LoadOptions options{a.grid};
   options.allowOutsideData = a.allowOutsideData;
   options.series = a.series;
+  options.limits = session.limits();
   VoxelData v = loadVoxelData(a.file, options);
   progress.end("done");
   float lo = v.values.empty() ? 0.f : v.values[0], hi = lo;
@@ -110,7 +113,7 @@ void addInfo(CLI::App& app, Common& common) {
   c->add_option("--bins", a->bins, "histogram rows")->check(CLI::Range(4, 256));
   c->add_flag("--json", a->json, "machine-readable output");
   c->add_flag("--allow-outside-data", a->allowOutsideData, "let the header name data files outside its own folder");
-  addLimitOptions(c);
+  addLimitOptions(c, common.session);
   c->callback([a, &common] { runInfo(*a, common); });
 }
 
@@ -122,14 +125,17 @@ void addConvert(CLI::App& app, Common& common) {
   c->add_option("--grid", *grid, "grid name in a .vdb input");
   auto outside = std::make_shared<bool>(false);
   c->add_flag("--allow-outside-data", *outside, "let the header name data files outside its own folder");
-  addLimitOptions(c);
+  addLimitOptions(c, common.session);
   c->callback([in, out, grid, outside, &common] {
     if (out->size() < 4 || out->substr(out->size() - 4) != ".vdb") badInput(*out, "output must end in .vdb");
     refuseOverwritingInputs(*out, {*in});
-    Progress progress(common.quiet);
+    Session& session = common.session;
+    Progress& progress = session.progress();
+    progress.setQuiet(common.quiet);
     progress.begin("convert " + *in);
     LoadOptions options{*grid};
     options.allowOutsideData = *outside;
+    options.limits = session.limits();
     VoxelData v = loadVoxelData(*in, options);
     writeVdb(v, *out);
     progress.end("wrote " + *out);
@@ -147,7 +153,9 @@ void addPhantom(CLI::App& app, Common& common) {
   c->add_option("-o,--output", a->out, "output .vdb")->required();
   c->callback([a, &common] {
     if (a->out.size() < 4 || a->out.substr(a->out.size() - 4) != ".vdb") badInput(a->out, "output must end in .vdb");
-    Progress progress(common.quiet);
+    Session& session = common.session;
+    Progress& progress = session.progress();
+    progress.setQuiet(common.quiet);
     progress.begin("phantom " + a->shape);
     VoxelData v = makePhantom(parsePhantomShape(a->shape), a->size, a->seed, a->threads);
     writeVdb(v, a->out);

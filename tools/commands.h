@@ -5,13 +5,17 @@
 
 #include <chrono>
 
+#include "core/session.h"
 #include "scene/runner.h"
 
 namespace vf::cli {
 
 using Clock = std::chrono::steady_clock;
 
+// What every command gets: the one Session main() creates for the process
+// (limits, progress, devices, caches) and the top-level flags.
 struct Common {
+  Session& session;
   bool quiet = false;
 };
 
@@ -22,9 +26,9 @@ struct RenderArgs {
   int64_t seed = -1;
   std::vector<std::string> set;  // scene overrides, KEY.PATH=VALUE
 };
-void addComputeOptions(CLI::App* c, RenderArgs& a);
-// --max-memory and --max-particles (core/limits.h), applied as they are parsed.
-void addLimitOptions(CLI::App* c);
+void addComputeOptions(CLI::App* c, RenderArgs& a, Session& session);
+// --max-memory and --max-particles (core/limits.h), applied to the session as they are parsed.
+void addLimitOptions(CLI::App* c, Session& session);
 RunOptions toRunOptions(const RenderArgs& a);
 
 void addInfo(CLI::App& app, Common& common);

@@ -12,6 +12,7 @@
 #include "commands.h"
 #include "core/error.h"
 #include "core/interrupt.h"
+#include "core/session.h"
 
 namespace {
 // PoCL lists no device without a writable kernel cache.
@@ -83,7 +84,10 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.fallthrough();  // --quiet may follow the subcommand
   app.failure_message(failureMessage);
-  vf::cli::Common common;
+  // The one session of the process: every command runs in it, and it is
+  // released before main returns, ahead of the OpenCL runtime's own teardown.
+  vf::Session session;
+  vf::cli::Common common{session};
   app.add_flag("-q,--quiet", common.quiet, "no progress or summary lines on stderr");
   vf::cli::addInfo(app, common);
   vf::cli::addConvert(app, common);
@@ -96,6 +100,7 @@ int main(int argc, char** argv) {
   try {
     checkCommandName(app, argc, argv);
     app.parse(argc, argv);
+    session.release();
   } catch (const CLI::ParseError& e) {
     int code = app.exit(e);
     return code == 0 ? 0 : 2;

@@ -10,16 +10,20 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/limits.h"
+#include "core/session.h"
 #include "core/registry.h"
-#include "swarm/swarm.h"
+#include "particles/swarm.h"
 
 namespace vf {
 
 class Volume;
 enum class Backend;
 
-// What a behaviour runs with.
+// What a behaviour runs with: the session's shared resources (devices, blur
+// caches, limits, interruption) and the run's settings.
 struct RunContext {
+  Session& session;
   const Volume& volume;
   uint64_t seed = 1;
   int threads = 1;
@@ -64,8 +68,9 @@ class Behaviour {
   // Checks and resolves what depends on the volume (iso-values against its
   // range, lattice sizes). Called for every plugin of a scene once the volume
   // is loaded and before any script runs, so a bad value in the last swarm
-  // fails before the first one spends minutes.
-  virtual void prepare(const Volume&) {}
+  // fails before the first one spends minutes. `limits` are the session's,
+  // for behaviours that can tell early what they would allocate.
+  virtual void prepare(const Volume&, const ResourceLimits&) {}
   virtual void init(Swarm&, RunContext&) {}
   virtual void step(Swarm&, RunContext&) = 0;
   virtual bool done() const = 0;

@@ -19,11 +19,11 @@
 #include "behaviours/surface_following.h"
 #include "core/parallel.h"
 #include "core/random.h"
-#include "curvature/curvature.h"
-#include "population/population.h"
-#include "population/thin_pairs.h"
-#include "redistribution/floaters.h"
-#include "redistribution/random_walk.h"
+#include "surface/curvature.h"
+#include "particles/population.h"
+#include "particles/thin_pairs.h"
+#include "particles/floaters.h"
+#include "particles/random_walk.h"
 #include "volume/volume.h"
 
 namespace vf {
@@ -67,7 +67,7 @@ class ControlPopulation : public Behaviour {
     if (!(jitter_ >= 0 && jitter_ <= 2)) p.fail("jitter", "'jitter' must be 0..2 (times the spacing)");
   }
 
-  void prepare(const Volume& v) override { common_.prepare(v); }
+  void prepare(const Volume& v, const ResourceLimits&) override { common_.prepare(v); }
 
   void init(Swarm& swarm, RunContext& ctx) override {
     s_.iso = common_.isoFor(swarm);
@@ -89,7 +89,7 @@ class ControlPopulation : public Behaviour {
     floaters_.adaptive = true;
     floaters_.state.gain.clear();
     device_ = common_.device(ctx);
-    if (curvatureDensity_ > 0) field_ = std::make_unique<CurvatureField>(ctx.volume, curvatureScale_, ctx.threads);
+    if (curvatureDensity_ > 0) field_ = std::make_unique<CurvatureField>(ctx.session, ctx.volume, curvatureScale_, ctx.threads);
     round_ = 0;
     settled_ = false;
     finished_ = false;

@@ -13,7 +13,7 @@
 
 #include "behaviours/behaviour.h"
 #include "core/parallel.h"
-#include "curvature/curvature.h"
+#include "surface/curvature.h"
 #include "volume/volume.h"
 
 namespace vf {
@@ -33,7 +33,7 @@ class Curvature : public Behaviour {
   }
 
   void step(Swarm& swarm, RunContext& ctx) override {
-    const CurvatureField field(ctx.volume, scale_, ctx.threads);
+    const CurvatureField field(ctx.session, ctx.volume, scale_, ctx.threads);
     const auto blurred = std::chrono::steady_clock::now();
     blurSeconds_ = field.blurComputed() ? field.blurred().seconds() : 0.0;
     blurCached_ = !field.blurComputed();

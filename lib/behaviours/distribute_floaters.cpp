@@ -12,8 +12,8 @@
 #include <cmath>
 #include <sstream>
 
-#include "neighbours/cell_grid.h"
-#include "redistribution/floaters.h"
+#include "particles/cell_grid.h"
+#include "particles/floaters.h"
 #include "behaviours/surface_following.h"
 #include "behaviours/behaviour.h"
 #include "volume/volume.h"
@@ -59,7 +59,7 @@ class DistributeFloaters : public Behaviour {
     if (maxStepFraction_ < 0) p.fail("max_step", "'max_step' must not be negative");
   }
 
-  void prepare(const Volume& v) override { common_.prepare(v); }
+  void prepare(const Volume& v, const ResourceLimits&) override { common_.prepare(v); }
 
   void init(Swarm& swarm, RunContext& ctx) override {
     s_.iso = common_.isoFor(swarm);

@@ -12,8 +12,9 @@
 
 #include "behaviours/behaviour.h"
 #include "behaviours/surface_following.h"
-#include "linking/link_hatches.h"
-#include "neighbours/cell_grid.h"
+#include "behaviours/link_direction.h"
+#include "surface/hatch_links.h"
+#include "particles/cell_grid.h"
 #include "volume/volume.h"
 
 namespace vf {
@@ -53,7 +54,7 @@ class DistributeLinks : public Behaviour {
       if (!(w >= 0)) p.fail(k, std::string("'") + k + "' must not be negative");
   }
 
-  void prepare(const Volume& v) override { common_.prepare(v); }
+  void prepare(const Volume& v, const ResourceLimits&) override { common_.prepare(v); }
 
   void init(Swarm& swarm, RunContext& ctx) override {
     swarm.require("link", "DistributeLinks");

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "core/random.h"
-#include "redistribution/random_walk.h"
+#include "particles/random_walk.h"
 #include "behaviours/surface_following.h"
 #include "behaviours/behaviour.h"
 #include "volume/volume.h"
@@ -26,7 +26,7 @@ class DistributeRandom : public Behaviour {
     if (maxStepFraction_ < 0) p.fail("max_step", "'max_step' must not be negative");
   }
 
-  void prepare(const Volume& v) override {
+  void prepare(const Volume& v, const ResourceLimits&) override {
     common_.prepare(v);
     voxel_ = v.meanVoxelInWindow();
   }

@@ -10,6 +10,7 @@
 
 #include "core/parallel.h"
 #include "behaviours/behaviour.h"
+#include "behaviours/iso_param.h"
 #include "volume/volume.h"
 
 namespace vf {
@@ -30,7 +31,7 @@ class FindIsoHillclimber : public Behaviour {
     if (maxSteps_ <= 0) p.fail("max_steps", "'max_steps' must be positive");
   }
 
-  void prepare(const Volume& v) override { isoValue_ = iso_.resolve(v); }
+  void prepare(const Volume& v, const ResourceLimits&) override { isoValue_ = iso_.resolve(v); }
 
   void init(Swarm& swarm, RunContext& ctx) override {
     voxel_ = ctx.volume.meanVoxelInWindow();

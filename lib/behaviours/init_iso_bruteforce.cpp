@@ -23,6 +23,7 @@
 #include "core/parallel.h"
 #include "core/random.h"
 #include "behaviours/behaviour.h"
+#include "behaviours/iso_param.h"
 #include "volume/volume.h"
 
 namespace vf {
@@ -124,17 +125,17 @@ class InitIsoBruteforce : public Behaviour {
     stepSite_ = p.site(stepMm_ > 0 ? "step_mm" : "step");
   }
 
-  void prepare(const Volume& v) override {
+  void prepare(const Volume& v, const ResourceLimits& limits) override {
     iso_ = isoParam_.resolve(v);
     // A page step is known only with the view (init); its limits are
     // checked there, still before the lattice is walked.
-    if (stepMm_ == 0.0) checkLimits(v);
+    if (stepMm_ == 0.0) checkLimits(v, limits);
   }
 
   void init(Swarm& swarm, RunContext& ctx) override {
     if (stepMm_ > 0.0) {
       step_ = ctx.windowFromPageMm(stepMm_, stepSite_ + ": 'step_mm'");
-      checkLimits(ctx.volume);
+      checkLimits(ctx.volume, ctx.session.limits());
     }
     lattice_ = latticeFor(ctx.volume, step_);
     nextPlane_ = 0;
@@ -174,7 +175,7 @@ class InitIsoBruteforce : public Behaviour {
     for (const auto& p : parts) found += p.size();
     // The estimate is a scaling law; a real count far past it still stops
     // here, before the swarm grows by it.
-    checkParticles(stepSite_ + ": " + stepText(), double(created_ + found), "");
+    ctx.session.limits().checkParticles(stepSite_ + ": " + stepText(), double(created_ + found), "");
     for (const auto& part : parts)
       for (const auto& f : part) swarm.add(f.p, f.n, f.r);
     created_ += found;
@@ -199,11 +200,10 @@ class InitIsoBruteforce : public Behaviour {
 
   // Refuses a step whose flies or lattice would not fit, naming the step
   // (in the form the scene gave it) that would.
-  void checkLimits(const Volume& v) {
+  void checkLimits(const Volume& v, const ResourceLimits& lim) {
     Vec3d n = v.windowExtent() / step_ + Vec3d(1.0);
     const double points = n[0] * n[1] * n[2];
     constexpr double kMaxPoints = 4.0e9;
-    const ResourceLimits& lim = resourceLimits();
     const double fitting = std::min(double(lim.maxParticles), double(lim.maxMemory) / kBytesPerFly);
     // Each lattice point starts at most three edges, so when that bound
     // fits no estimate is needed.
@@ -218,8 +218,8 @@ class InitIsoBruteforce : public Behaviour {
         fitStep > 0 ? (stepMm_ > 0.0 ? "step_mm " : "step ") + shortNumber(fitStep * toGiven) + " or larger would fit"
                     : "";
     const std::string what = stepSite_ + ": " + stepText();
-    checkParticles(what, estimated_, fit);
-    checkMemory(what + " (about " + shortNumber(estimated_) + " flies at ~1 KiB each)", estimated_ * kBytesPerFly, fit);
+    lim.checkParticles(what, estimated_, fit);
+    lim.checkMemory(what + " (about " + shortNumber(estimated_) + " flies at ~1 KiB each)", estimated_ * kBytesPerFly, fit);
     if (points > kMaxPoints)
       badInput(what + " would sample " + shortNumber(points) + " lattice points (at most 4e9); " + fit);
   }

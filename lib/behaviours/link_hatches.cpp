@@ -3,16 +3,17 @@
 // the smoothed cross-field d1/d2 of SmoothField), with the error correction
 // of eqs. 5.15–5.16, and fills the swarm's `link` field with each fly's
 // {prev, next}. One step; the flies do not move. The algorithm is
-// lib/linking/link_hatches.h; draw the result with the Links visualiser.
+// lib/surface/hatch_links.h; draw the result with the Links visualiser.
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <sstream>
 
 #include "behaviours/behaviour.h"
-#include "linking/link_hatches.h"
-#include "neighbours/cell_grid.h"
-#include "visibility/visibility.h"
+#include "behaviours/link_direction.h"
+#include "surface/hatch_links.h"
+#include "particles/cell_grid.h"
+#include "particles/swarm_stats.h"
 #include "volume/volume.h"
 
 namespace vf {

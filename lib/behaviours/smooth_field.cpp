@@ -20,8 +20,8 @@
 #include "compute/opencl.h"
 #include "core/error.h"
 #include "core/parallel.h"
-#include "neighbours/cell_grid.h"
-#include "smoothing/smooth_field.h"
+#include "particles/cell_grid.h"
+#include "surface/smooth_field.h"
 #include "volume/volume.h"
 
 namespace vf {
@@ -124,7 +124,7 @@ class SmoothField : public Behaviour {
     swarm.fill(swarm.d2, Vec3f(0.0f));
     crossFieldSecond(swarm.normal, swarm.d1.values, swarm.d2.values, ctx.threads);
     grid_.build(swarm.position, float(s_.radius), ctx.threads);
-    ComputeDevice* dev = acquireDevice(backendName_.empty() ? ctx.backend : backend_, ctx.device);
+    ComputeDevice* dev = acquireDevice(ctx.session, backendName_.empty() ? ctx.backend : backend_, ctx.device);
     if (dev) {
       device_ = std::make_unique<SmoothFieldDevice>(*dev, s_, grid_, swarm.position, swarm.normal, rho_, ctx.threads);
       device_->setField(swarm.d1.values);

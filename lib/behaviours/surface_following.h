@@ -8,6 +8,7 @@
 #include "compute/opencl.h"
 #include "core/error.h"
 #include "behaviours/behaviour.h"
+#include "behaviours/iso_param.h"
 #include "volume/volume.h"
 
 namespace vf {
@@ -54,7 +55,7 @@ struct SurfaceFollowing {
 
   // The OpenCL device to run on, or null for the C++ reference path.
   ComputeDevice* device(const RunContext& ctx) const {
-    return acquireDevice(backendName.empty() ? ctx.backend : backend, ctx.device);
+    return acquireDevice(ctx.session, backendName.empty() ? ctx.backend : backend, ctx.device);
   }
 };
 

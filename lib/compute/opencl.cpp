@@ -1,5 +1,6 @@
 // OpenCL runtime: device choice, program building and caching with build
-// logs mapped to kernel source lines, buffers, and the backend rule.
+// logs mapped to kernel source lines (buffers: device_buffer.cpp; the
+// backend rule and the session's devices: backend.cpp).
 #include "compute/opencl.h"
 
 #include <algorithm>
@@ -223,8 +224,9 @@ std::string describeInventory(const Inventory& inv) {
 
 bool isAutoSpec(const std::string& spec) { return spec.empty() || spec == "auto"; }
 
-// The spec after VF_OPENCL_DEVICE, trimmed and lower-cased; "auto" for none.
-std::string effectiveSpec(const std::string& spec, bool* fromEnv) {
+}  // namespace
+
+std::string effectiveDeviceSpec(const std::string& spec, bool* fromEnv) {
   std::string s = lower(trim(spec));
   *fromEnv = false;
   if (isAutoSpec(s)) {
@@ -236,6 +238,8 @@ std::string effectiveSpec(const std::string& spec, bool* fromEnv) {
   }
   return isAutoSpec(s) ? "auto" : s;
 }
+
+namespace {
 
 const FoundDevice* firstWhere(const Inventory& inv, bool (*pred)(const FoundDevice&)) {
   for (const auto& d : inv.devices)
@@ -306,6 +310,7 @@ ComputeDevice::ComputeDevice(cl_device_id device, cl_context context, cl_command
 ComputeDevice::~ComputeDevice() {
   // Pending work may still use our kernels; buffers hold their own references.
   clFinish(queue_);
+  resources_.clear();
   for (auto& [key, k] : kernels_) clReleaseKernel(k);
   for (auto& [key, p] : programs_) clReleaseProgram(p);
   clReleaseCommandQueue(queue_);
@@ -315,7 +320,7 @@ ComputeDevice::~ComputeDevice() {
 std::unique_ptr<ComputeDevice> ComputeDevice::open(const std::string& spec, std::string* whyNot) {
   ensurePoclCacheDir();  // before the ICD loader initialises PoCL
   bool fromEnv = false;
-  std::string want = effectiveSpec(spec, &fromEnv);
+  std::string want = effectiveDeviceSpec(spec, &fromEnv);
   Inventory inv = takeInventory();
   const FoundDevice* found = choose(inv, want);
   if (!found) {
@@ -511,124 +516,5 @@ void ComputeDevice::run(cl_kernel k, size_t globalSize, size_t localSize) {
 }
 
 void ComputeDevice::finish() { checkCl(clFinish(queue_), "clFinish"); }
-
-// -------------------------------------------------------------- backend
-
-Backend parseBackend(const std::string& value) {
-  std::string v = lower(trim(value));
-  if (v == "auto") return Backend::Auto;
-  if (v == "opencl") return Backend::OpenCL;
-  if (v == "reference") return Backend::Reference;
-  badInput("unknown backend \"" + value + "\" (valid: auto, opencl, reference)");
-}
-
-const char* backendName(Backend b) {
-  switch (b) {
-    case Backend::Auto: return "auto";
-    case Backend::OpenCL: return "opencl";
-    case Backend::Reference: return "reference";
-  }
-  return "?";
-}
-
-ComputeDevice* acquireDevice(Backend b, const std::string& spec) {
-  if (b == Backend::Reference) return nullptr;
-  bool fromEnv = false;
-  std::string want = effectiveSpec(spec, &fromEnv);
-
-  struct Slot {
-    std::unique_ptr<ComputeDevice> device;
-    std::string whyNot;
-  };
-  static std::mutex mutex;
-  // Never destroyed: releasing OpenCL objects from static destructors races
-  // the ICD loader's and PoCL's own teardown at exit.
-  static auto* slots = new std::map<std::string, Slot>();
-  static bool noted = false;
-
-  std::lock_guard<std::mutex> lock(mutex);
-  auto it = slots->find(want);
-  if (it == slots->end()) {
-    Slot slot;
-    slot.device = ComputeDevice::open(spec, &slot.whyNot);
-    it = slots->emplace(want, std::move(slot)).first;
-  }
-  if (it->second.device) return it->second.device.get();
-  // A named device is an explicit request: a typo must not silently fall back.
-  if (b == Backend::OpenCL || want != "auto")
-    badInput("cannot use OpenCL: " + it->second.whyNot);
-  if (!noted) {
-    noted = true;
-    std::fprintf(stderr,
-                 "volumeflies: note: no OpenCL device (%s); using the slower C++ reference path\n",
-                 it->second.whyNot.c_str());
-  }
-  return nullptr;
-}
-
-// -------------------------------------------------------------- buffers
-
-DeviceBuffer::DeviceBuffer(ComputeDevice& device, size_t bytes, cl_mem_flags flags, void* host)
-    : queue_(device.queue()), size_(bytes) {
-  size_t allocate = bytes;
-  if (bytes == 0) {
-    // There is nothing to copy or alias, and OpenCL rejects empty buffers.
-    flags &= ~static_cast<cl_mem_flags>(CL_MEM_USE_HOST_PTR | CL_MEM_COPY_HOST_PTR);
-    host = nullptr;
-    allocate = 16;
-  }
-  cl_int err = CL_SUCCESS;
-  mem_ = clCreateBuffer(device.context(), flags, allocate, host, &err);
-  checkCl(err, ("clCreateBuffer(" + std::to_string(bytes) + " bytes)").c_str());
-  clRetainCommandQueue(queue_);
-}
-
-DeviceBuffer::~DeviceBuffer() { release(); }
-
-DeviceBuffer::DeviceBuffer(DeviceBuffer&& other) noexcept
-    : queue_(other.queue_), mem_(other.mem_), size_(other.size_) {
-  other.queue_ = nullptr;
-  other.mem_ = nullptr;
-  other.size_ = 0;
-}
-
-DeviceBuffer& DeviceBuffer::operator=(DeviceBuffer&& other) noexcept {
-  if (this != &other) {
-    release();
-    std::swap(queue_, other.queue_);
-    std::swap(mem_, other.mem_);
-    std::swap(size_, other.size_);
-  }
-  return *this;
-}
-
-void DeviceBuffer::release() {
-  if (mem_) clReleaseMemObject(mem_);
-  if (queue_) clReleaseCommandQueue(queue_);
-  mem_ = nullptr;
-  queue_ = nullptr;
-  size_ = 0;
-}
-
-void DeviceBuffer::checkRange(size_t bytes, size_t offset, const char* what) const {
-  if (!mem_) internalError(std::string("OpenCL ") + what + ": empty DeviceBuffer");
-  if (offset > size_ || bytes > size_ - offset)
-    internalError(std::string("OpenCL ") + what + ": " + std::to_string(bytes) + " bytes at " +
-                  std::to_string(offset) + " overrun a " + std::to_string(size_) + "-byte buffer");
-}
-
-void DeviceBuffer::write(const void* data, size_t bytes, size_t offset) {
-  checkRange(bytes, offset, "clEnqueueWriteBuffer");
-  if (bytes == 0) return;  // OpenCL rejects empty transfers
-  checkCl(clEnqueueWriteBuffer(queue_, mem_, CL_TRUE, offset, bytes, data, 0, nullptr, nullptr),
-          "clEnqueueWriteBuffer");
-}
-
-void DeviceBuffer::read(void* data, size_t bytes, size_t offset) const {
-  checkRange(bytes, offset, "clEnqueueReadBuffer");
-  if (bytes == 0) return;
-  checkCl(clEnqueueReadBuffer(queue_, mem_, CL_TRUE, offset, bytes, data, 0, nullptr, nullptr),
-          "clEnqueueReadBuffer");
-}
 
 }  // namespace vf

@@ -13,7 +13,11 @@
 #include <type_traits>
 #include <vector>
 
+#include "core/resource_store.h"
+
 namespace vf {
+
+class Session;
 
 // "CL_OUT_OF_RESOURCES" for -5; "unknown OpenCL error" for codes not in 1.2.
 const char* clErrorName(cl_int err);
@@ -76,6 +80,12 @@ class ComputeDevice {
   void run(cl_kernel k, size_t globalSize, size_t localSize = 0);
   void finish();  // waits for everything enqueued so far
 
+  // What a kernel's host code keeps on this device between calls (its
+  // buffers, the uploaded volumes, the lock on its shared kernel handle):
+  // one T per device, made on first use and released before the device.
+  template <class T>
+  T& resource() { return resources_.get<T>(); }
+
  private:
   ComputeDevice(cl_device_id device, cl_context context, cl_command_queue queue,
                 std::string description);
@@ -90,20 +100,26 @@ class ComputeDevice {
   // (names, options, sources) -> program; (file, options, kernel) -> kernel.
   std::map<std::tuple<std::string, std::string, std::string>, cl_program> programs_;
   std::map<std::tuple<std::string, std::string, std::string>, cl_kernel> kernels_;
+  ResourceStore resources_;  // last member: cleared first by the destructor
 };
+
+// The device spec after VF_OPENCL_DEVICE (which replaces an empty or "auto"
+// spec), trimmed and lower-cased; "auto" for none. *fromEnv tells whether the
+// variable chose it.
+std::string effectiveDeviceSpec(const std::string& spec, bool* fromEnv);
 
 // How a behaviour runs, from the user's setting.
 enum class Backend { Auto, OpenCL, Reference };
 Backend parseBackend(const std::string& value);  // badInput on unknown values
 const char* backendName(Backend b);              // "auto", "opencl", "reference"
 
-// The process-wide device for `spec` (opened lazily, once), or nullptr for
-// the C++ reference path: always for Reference; for Auto when no device opens
-// (with one note on stderr per process). badInput when OpenCL was asked for,
-// by Backend::OpenCL or by an explicit spec / VF_OPENCL_DEVICE, and no device
-// matches. The instance is process-wide because building programs is
-// expensive and its caches should serve every behaviour and frame.
-ComputeDevice* acquireDevice(Backend b, const std::string& spec = "");
+// The session's device for `spec` (opened on first use and kept, with its
+// built programs, until the session is released), or nullptr for the C++
+// reference path: always for Reference; for Auto when no device opens (with
+// one note on stderr per session). badInput when OpenCL was asked for, by
+// Backend::OpenCL or by an explicit spec / VF_OPENCL_DEVICE, and no device
+// matches.
+ComputeDevice* acquireDevice(Session& session, Backend b, const std::string& spec = "");
 
 // A device buffer that releases itself. Reads and writes block, so host
 // memory may be reused at once; failures throw internalError. A zero-sized

@@ -96,9 +96,9 @@ constexpr char kOk = 'K', kBadInput = 'B', kInternal = 'I', kInterrupted = 'C', 
 
 }  // namespace
 
-uint64_t childReadBudget(uint64_t inputBytes, uint64_t factor, uint64_t floor) {
+uint64_t childReadBudget(uint64_t inputBytes, uint64_t factor, uint64_t floor, const ResourceLimits& limits) {
   const uint64_t scaled = inputBytes > UINT64_MAX / factor ? UINT64_MAX : inputBytes * factor;
-  return std::min<uint64_t>(std::max(floor, scaled), resourceLimits().maxMemory);
+  return std::min<uint64_t>(std::max(floor, scaled), limits.resolved().maxMemory);
 }
 
 std::string readInChild(const std::string& path, const std::string& reader, uint64_t budget,
@@ -129,8 +129,8 @@ std::string readInChild(const std::string& path, const std::string& reader, uint
   ::close(fds[0]);
   int wstatus = 0;
   while (::waitpid(pid, &wstatus, 0) < 0 && errno == EINTR) {}
-  if (WIFSIGNALED(wstatus) && (WTERMSIG(wstatus) == SIGINT || WTERMSIG(wstatus) == SIGTERM || interrupted()))
-    throwIfInterrupted(("reading " + path).c_str());
+  if (WIFSIGNALED(wstatus) && (WTERMSIG(wstatus) == SIGINT || WTERMSIG(wstatus) == SIGTERM || signalled()))
+    throwIfSignalled(("reading " + path).c_str());
   if (WIFSIGNALED(wstatus) || !WIFEXITED(wstatus) || WEXITSTATUS(wstatus) != 0 || reply.empty())
     badInput(path, reader + " failed on it (" +
                        std::string(WIFSIGNALED(wstatus) ? strsignal(WTERMSIG(wstatus))

@@ -8,11 +8,13 @@
 #include <functional>
 #include <string>
 
+#include "core/limits.h"
+
 namespace vf {
 
 // What a reader in the child may allocate: `factor` times the input's size,
-// at least `floor`, at most --max-memory.
-uint64_t childReadBudget(uint64_t inputBytes, uint64_t factor, uint64_t floor);
+// at least `floor`, at most limits' --max-memory.
+uint64_t childReadBudget(uint64_t inputBytes, uint64_t factor, uint64_t floor, const ResourceLimits& limits);
 
 // Runs `read` in a child whose address space may grow by `budget` bytes (the
 // cap is off under AddressSanitizer, which reserves terabytes of shadow) and

@@ -32,22 +32,22 @@ void requireRegularFile(const std::string& path) {
   badInput(path, std::string("cannot open: ") + (ec ? ec.message() : "not a regular file"));
 }
 
-std::vector<uint8_t> readFileBytes(const std::string& path) {
+std::vector<uint8_t> readFileBytes(const std::string& path, const ResourceLimits& limits) {
   requireRegularFile(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) badInput(path, std::string("cannot open: ") + std::strerror(errno));
   in.seekg(0, std::ios::end);
   std::streamoff size = in.tellg();
   in.seekg(0, std::ios::beg);
-  if (size > 0) checkMemory(path + ": reading the file", double(size), "");
+  if (size > 0) limits.checkMemory(path + ": reading the file", double(size), "");
   std::vector<uint8_t> bytes(size > 0 ? static_cast<size_t>(size) : 0);
   if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), size))
     badInput(path, "read failed");
   return bytes;
 }
 
-std::string readFileText(const std::string& path) {
-  auto bytes = readFileBytes(path);
+std::string readFileText(const std::string& path, const ResourceLimits& limits) {
+  auto bytes = readFileBytes(path, limits);
   return std::string(bytes.begin(), bytes.end());
 }
 

@@ -7,13 +7,17 @@
 #include <string>
 #include <vector>
 
+#include "core/limits.h"
+
 namespace vf {
 
 // Only regular files are read: a device (/dev/zero), FIFO, socket or
 // directory is refused as such before anything is opened, since reading
-// one could block or never end.
-std::vector<uint8_t> readFileBytes(const std::string& path);
-std::string readFileText(const std::string& path);
+// one could block or never end. A file larger than limits.maxMemory is
+// refused before it is read.
+std::vector<uint8_t> readFileBytes(const std::string& path, const ResourceLimits& limits);
+// Small text files (scenes, .desc headers): the default limits unless given.
+std::string readFileText(const std::string& path, const ResourceLimits& limits = {});
 // Throws BadInput unless `path` is an existing regular file (following
 // symbolic links); says which of missing/directory/device/FIFO it is.
 void requireRegularFile(const std::string& path);

@@ -22,11 +22,11 @@ void installInterruptHandler() {
   std::signal(SIGTERM, onSignal);
 }
 
-bool interrupted() { return flag != 0; }
+bool signalled() { return flag != 0; }
 
-void setInterrupted(bool on) { flag = on ? 1 : 0; }
+void setSignalled(bool on) { flag = on ? 1 : 0; }
 
-void throwIfInterrupted(const char* during) {
+void throwIfSignalled(const char* during) {
   if (flag) throw Error(ErrorKind::Interrupted, std::string("interrupted during ") + during);
 }
 

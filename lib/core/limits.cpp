@@ -11,16 +11,6 @@
 namespace vf {
 
 namespace {
-ResourceLimits& current() {
-  static ResourceLimits limits = [] {
-    ResourceLimits l;
-    l.maxMemory = physicalMemory() / 2;
-    l.maxParticles = kDefaultMaxParticles;
-    return l;
-  }();
-  return limits;
-}
-
 std::string count(double n) {
   char buf[64];
   if (n >= 1e6) std::snprintf(buf, sizeof buf, "%.1fM", n / 1e6);
@@ -35,14 +25,12 @@ uint64_t physicalMemory() {
   return uint64_t(pages) * uint64_t(size);
 }
 
-const ResourceLimits& setResourceLimits(const ResourceLimits& limits) {
-  ResourceLimits& l = current();
-  l.maxMemory = limits.maxMemory ? limits.maxMemory : physicalMemory() / 2;
-  l.maxParticles = limits.maxParticles ? limits.maxParticles : kDefaultMaxParticles;
+ResourceLimits ResourceLimits::resolved() const {
+  ResourceLimits l;
+  l.maxMemory = maxMemory ? maxMemory : physicalMemory() / 2;
+  l.maxParticles = maxParticles ? maxParticles : kDefaultMaxParticles;
   return l;
 }
-
-const ResourceLimits& resourceLimits() { return current(); }
 
 std::string formatBytes(double bytes) {
   const char* units[] = {"bytes", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"};
@@ -74,15 +62,15 @@ uint64_t parseByteSize(const std::string& text, const std::string& option) {
   return uint64_t(v * scale);
 }
 
-void checkMemory(const std::string& what, double bytes, const std::string& fit) {
-  const double max = double(resourceLimits().maxMemory);
+void ResourceLimits::checkMemory(const std::string& what, double bytes, const std::string& fit) const {
+  const double max = double(resolved().maxMemory);
   if (bytes <= max) return;
   badInput(what + " would need " + formatBytes(bytes) + ", over the --max-memory limit of " + formatBytes(max) +
            (fit.empty() ? "" : "; " + fit) + " (or raise --max-memory)");
 }
 
-void checkParticles(const std::string& what, double n, const std::string& fit) {
-  const double max = double(resourceLimits().maxParticles);
+void ResourceLimits::checkParticles(const std::string& what, double n, const std::string& fit) const {
+  const double max = double(resolved().maxParticles);
   if (n <= max) return;
   badInput(what + " would make about " + count(n) + " flies, over the --max-particles limit of " + count(max) +
            (fit.empty() ? "" : "; " + fit) + " (or raise --max-particles)");

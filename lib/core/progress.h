@@ -11,6 +11,7 @@ namespace vf {
 class Progress {
  public:
   explicit Progress(bool quiet);
+  void setQuiet(bool quiet) { quiet_ = quiet; }
   void begin(const std::string& label);
   void update(double fraction);  // 0..1, throttled
   void end(const std::string& summary);

@@ -3,9 +3,22 @@
 // skin, which is density-stippled context without hidden-surface removal
 // (5.2.2, figure 5.10b). It needs no files, so `volumeflies demo` works on a
 // fresh machine.
+#include <string>
+
 #include "scene/scene.h"
 
 namespace vf {
+
+namespace {
+
+// Both swarms are located on the same lattice and evened out alike; only
+// their iso-values differ.
+std::string locateAndSpread(const std::string& iso) {
+  return "[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = " + iso +
+         "\nstep = 0.005\n\n[[swarm.script]]\ntype = \"DistributeFloaters\"\nsteps = 25\n";
+}
+
+}  // namespace
 
 const std::string& defaultSceneText() {
   static const std::string text = R"TOML(# VolumeFlies default scene: the phantom head, skull stippled under its skin.
@@ -35,15 +48,7 @@ name = "skull"
 colour = "#1a1a1a"
 filter = true                 # only the skull surface the eye sees
 
-[[swarm.script]]
-type = "InitIsoBruteforce"
-iso = 200
-step = 0.005
-
-[[swarm.script]]
-type = "DistributeFloaters"
-steps = 25
-
+)TOML" + locateAndSpread("200") + R"TOML(
 # Even spacing: no rings left from the locating lattice in the mid-tones
 # (docs/redistribution.md). Fewer rounds than the defaults: the phantom's
 # smooth skull settles in three, and the demo stays quick.
@@ -64,15 +69,7 @@ name = "skin"
 colour = "#8a5a44"
 filter = false                # transparent: neither hides nor is hidden
 
-[[swarm.script]]
-type = "InitIsoBruteforce"
-iso = 40
-step = 0.005
-
-[[swarm.script]]
-type = "DistributeFloaters"
-steps = 25
-
+)TOML" + locateAndSpread("40") + R"TOML(
 [swarm.visualiser]
 type = "StippleDensity"       # dots only where the skin turns away: its outline
 size = "0.12 mm"

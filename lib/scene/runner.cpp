@@ -7,15 +7,15 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
-#include "core/interrupt.h"
 #include "core/limits.h"
+#include "core/session.h"
 #include "core/parallel.h"
-#include "drawing/compose.h"
+#include "output/compose.h"
 #include "volume/loaders/loaders.h"
 #include "volume/phantom.h"
-#include "writers/output_file.h"
-#include "writers/ply_writer.h"
-#include "writers/writer.h"
+#include "output/output_file.h"
+#include "output/ply_writer.h"
+#include "output/writer.h"
 
 namespace vf {
 
@@ -45,7 +45,8 @@ void refuseEmpty(const SwarmSpec& spec, const Volume& volume) {
 
 }  // namespace
 
-Volume loadSceneVolume(const Scene& scene, Progress& progress) {
+Volume loadSceneVolume(Session& session, const Scene& scene) {
+  Progress& progress = session.progress();
   progress.begin("load volume");
   VoxelData data;
   if (!scene.volume.phantom.empty()) {
@@ -58,7 +59,7 @@ Volume loadSceneVolume(const Scene& scene, Progress& progress) {
     }
   } else {
     try {
-      data = loadVoxelData(scene.volume.file, scene.volume.loadOptions());
+      data = loadVoxelData(scene.volume.file, scene.volume.loadOptions(session.limits()));
     } catch (const Error& e) {
       // Say which scene line asked for the file, then what is wrong with it.
       if (e.kind() != ErrorKind::BadInput) throw;
@@ -71,11 +72,13 @@ Volume loadSceneVolume(const Scene& scene, Progress& progress) {
   return v;
 }
 
-void runScripts(Scene& scene, const Volume& volume, const RunOptions& opt, Progress& progress) {
+void runScripts(Session& session, Scene& scene, const Volume& volume, const RunOptions& opt) {
+  Progress& progress = session.progress();
+  const ResourceLimits& limits = session.limits();
   progress.begin("prepare scene");
-  prepareScene(scene, volume);
+  prepareScene(scene, volume, limits);
   progress.end(std::to_string(scene.swarms.size()) + " swarm(s)");
-  RunContext ctx{volume};
+  RunContext ctx{session, volume};
   ctx.seed = opt.seed ? *opt.seed : scene.seed;
   ctx.threads = resolveThreads(opt.threads);
   ctx.backend = opt.backend;
@@ -88,7 +91,7 @@ void runScripts(Scene& scene, const Volume& volume, const RunOptions& opt, Progr
     ctx.swarmIndex = i;
     if (spec.copyOf >= 0) {
       // Scripts run in scene order, so the source's flies are final here.
-      checkMemory(spec.site + ": copy_of", double(scene.swarms[size_t(spec.copyOf)].swarm.size()) * kBytesPerFly, "");
+      limits.checkMemory(spec.site + ": copy_of", double(scene.swarms[size_t(spec.copyOf)].swarm.size()) * kBytesPerFly, "");
       spec.swarm = scene.swarms[size_t(spec.copyOf)].swarm;
       spec.swarm.name = spec.style.name;
       progress.begin(spec.style.name + ": copy of " + scene.swarms[size_t(spec.copyOf)].style.name);
@@ -97,16 +100,16 @@ void runScripts(Scene& scene, const Volume& volume, const RunOptions& opt, Progr
     for (size_t k = 0; k < spec.script.size(); ++k) {
       auto& step = spec.script[k];
       progress.begin(spec.style.name + ": " + step.type);
-      throwIfInterrupted("the scripts");
+      session.throwIfInterrupted("the scripts");
       step.behaviour->init(spec.swarm, ctx);
       while (!step.behaviour->done()) {
         step.behaviour->step(spec.swarm, ctx);
-        throwIfInterrupted("the scripts");
+        session.throwIfInterrupted("the scripts");
         progress.update(step.behaviour->fractionDone());
       }
       std::string r = step.behaviour->report();
       progress.end(r.empty() ? std::to_string(spec.swarm.size()) + " flies" : r);
-      checkParticles(spec.site + " script step " + std::to_string(k + 1) + " (" + step.type + ")",
+      limits.checkParticles(spec.site + " script step " + std::to_string(k + 1) + " (" + step.type + ")",
                      double(spec.swarm.size()), "");
       if (opt.afterStep) opt.afterStep(spec, k);
     }
@@ -118,7 +121,8 @@ std::vector<View> sceneViews(const Scene& scene, const Volume& volume) {
   return {makeView("main", scene.camera, scene.output.page(), volume, scene.light)};
 }
 
-ViewVisibility sceneVisibility(const Scene& scene, const Volume& volume, const View& view, int threads) {
+ViewVisibility sceneVisibility(Session& session, const Scene& scene, const Volume& volume, const View& view,
+                               int threads) {
   std::vector<const Swarm*> swarms;
   std::vector<std::string> groups;
   for (const auto& spec : scene.swarms) {
@@ -148,10 +152,10 @@ ViewVisibility sceneVisibility(const Scene& scene, const Volume& volume, const V
     const double bytes = across * across * 16.0;
     std::ostringstream what;
     what << scene.file << ": [visibility] ID buffer of up to " << int(across) << "x" << int(across) << " pixels";
-    checkMemory(what.str(), bytes, "a smaller [visibility] resolution or oversample, or a lower [output] dpi");
+    session.limits().checkMemory(what.str(), bytes, "a smaller [visibility] resolution or oversample, or a lower [output] dpi");
   }
   for (const auto& g : groups) {
-    throwIfInterrupted("visibility");
+    session.throwIfInterrupted("visibility");
     std::vector<FilterSettings> filters;
     for (const auto& spec : scene.swarms) {
       filters.push_back(spec.filter);
@@ -179,21 +183,22 @@ ViewVisibility sceneVisibility(const Scene& scene, const Volume& volume, const V
   return out;
 }
 
-Drawing visualise(const Scene& scene, const Volume& volume, const View& view, const ViewVisibility& seen) {
+Drawing visualise(Session& session, const Scene& scene, const Volume& volume, const View& view,
+                  const ViewVisibility& seen) {
   std::vector<SwarmMarks> marks(scene.swarms.size());
   for (size_t i = 0; i < scene.swarms.size(); ++i) {
     const auto& spec = scene.swarms[i];
     const std::vector<uint8_t>* labels = spec.filter.enabled ? &seen.labels[i] : nullptr;
-    SwarmInView in{spec.swarm, spec.style, view, volume, labels, seen.cones[i]};
+    SwarmInView in{session, spec.swarm, spec.style, view, volume, labels, seen.cones[i]};
     in.spacing = seen.spacings.size() > i && seen.spacings[i] > 0 ? seen.spacings[i] : particleSpacing(spec.swarm);
     marks[i].name = spec.style.name;
     marks[i].order = spec.style.drawOrder;
     marks[i].depthTest = spec.style.depthTest;
     // Points and marks, drawn then composed: about twice a stroke's size.
-    checkMemory(spec.site + " visualiser (" + spec.visualiserType + ")",
+    session.limits().checkMemory(spec.site + " visualiser (" + spec.visualiserType + ")",
                 double(spec.swarm.size()) * 2.0 * (48.0 + 16.0 * (spec.segmentsPerFly + 1)),
                 "fewer 'segments' or flies");
-    throwIfInterrupted("drawing");
+    session.throwIfInterrupted("drawing");
     spec.visualiser->draw(in, marks[i].marks);
   }
   Composition c;
@@ -206,8 +211,8 @@ Drawing visualise(const Scene& scene, const Volume& volume, const View& view, co
   return compose(marks, c);
 }
 
-Drawing renderView(const Scene& scene, const Volume& volume, const View& view, int threads) {
-  return visualise(scene, volume, view, sceneVisibility(scene, volume, view, threads));
+Drawing renderView(Session& session, const Scene& scene, const Volume& volume, const View& view, int threads) {
+  return visualise(session, scene, volume, view, sceneVisibility(session, scene, volume, view, threads));
 }
 
 std::string outputPath(const Scene& scene, const std::string& file, const RunOptions& opt) {
@@ -235,13 +240,14 @@ void writeSceneParticles(const Scene& scene, const ParticleSource& particles, co
                     {"scene " + scene.file, "seed " + std::to_string(opt.seed ? *opt.seed : scene.seed)});
 }
 
-std::vector<std::string> writeOutputs(const Scene& scene, const Drawing& d, const RunOptions& opt,
+std::vector<std::string> writeOutputs(Session& session, const Scene& scene, const Drawing& d, const RunOptions& opt,
                                       const ParticleSource* particles) {
   std::vector<std::string> written;
   WriteOptions wo;
   wo.pngDpi = scene.output.dpi;
+  wo.limits = session.limits();
   for (const auto& f : scene.output.files) {
-    throwIfInterrupted("writing");
+    session.throwIfInterrupted("writing");
     std::string path = outputPath(scene, f, opt);
     if (isParticleFormat(path)) {
       if (!particles) internalError("writeOutputs: " + path + " needs the volume and the view's visibility");

@@ -2,7 +2,8 @@
 // plugins against it, run each swarm's script, then per view compute the
 // visibility, visualise the swarms in draw order and write the outputs. The
 // stages are separate functions so `stats`, `check-visibility` and the tests
-// can stop early or look in between.
+// can stop early or look in between. Every stage runs in the caller's
+// Session (core/session.h): its limits, progress, interruption and caches.
 #pragma once
 #include <functional>
 #include <optional>
@@ -10,11 +11,11 @@
 #include <vector>
 
 #include "compute/opencl.h"
-#include "core/progress.h"
-#include "drawing/drawing.h"
+#include "core/session.h"
+#include "styles/drawing.h"
 #include "scene/scene.h"
 #include "view/view.h"
-#include "visibility/visibility.h"
+#include "view/visibility.h"
 #include "volume/volume.h"
 
 namespace vf {
@@ -29,18 +30,20 @@ struct RunOptions {
   std::function<void(const SwarmSpec&, size_t step)> afterStep;
 };
 
-Volume loadSceneVolume(const Scene& scene, Progress& progress);
+Volume loadSceneVolume(Session& session, const Scene& scene);
 // Prepares the plugins against the volume, then runs every script.
-void runScripts(Scene& scene, const Volume& volume, const RunOptions& opt, Progress& progress);
+void runScripts(Session& session, Scene& scene, const Volume& volume, const RunOptions& opt);
 // The scene's views (one, from [camera], for now).
 std::vector<View> sceneViews(const Scene& scene, const Volume& volume);
 // Which flies of the filtering swarms this view sees, in scene swarm order.
-ViewVisibility sceneVisibility(const Scene& scene, const Volume& volume, const View& view, int threads);
+ViewVisibility sceneVisibility(Session& session, const Scene& scene, const Volume& volume, const View& view,
+                               int threads);
 // The scene's swarms as this view shows them.
-Drawing visualise(const Scene& scene, const Volume& volume, const View& view, const ViewVisibility& seen);
+Drawing visualise(Session& session, const Scene& scene, const Volume& volume, const View& view,
+                  const ViewVisibility& seen);
 // Visibility then visualisation of one view: what `render` draws.
-Drawing renderView(const Scene& scene, const Volume& volume, const View& view, int threads);
-// What particle outputs (.ply, writers/ply_writer.h) are written from: the
+Drawing renderView(Session& session, const Scene& scene, const Volume& volume, const View& view, int threads);
+// What particle outputs (.ply, output/ply_writer.h) are written from: the
 // volume, the first view and what it sees.
 struct ParticleSource {
   const Volume& volume;
@@ -49,7 +52,7 @@ struct ParticleSource {
 };
 // Writes the drawing to the .svg/.pdf/.png outputs and the swarms' flies to
 // the .ply ones (which need `particles`). Returns the paths written.
-std::vector<std::string> writeOutputs(const Scene& scene, const Drawing& d, const RunOptions& opt,
+std::vector<std::string> writeOutputs(Session& session, const Scene& scene, const Drawing& d, const RunOptions& opt,
                                       const ParticleSource* particles = nullptr);
 // The scene's flies as one PLY point cloud (every swarm, `visible` from
 // `seen`); opt.seed, when set, is the seed its header names.

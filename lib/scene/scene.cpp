@@ -361,9 +361,9 @@ Scene parseSceneFile(const std::string& path, const std::vector<std::string>& ov
   return parseSceneText(readFileText(path), path, directoryOf(path), overrides);
 }
 
-void prepareScene(Scene& scene, const Volume& volume) {
+void prepareScene(Scene& scene, const Volume& volume, const ResourceLimits& limits) {
   for (auto& spec : scene.swarms) {
-    for (auto& step : spec.script) step.behaviour->prepare(volume);
+    for (auto& step : spec.script) step.behaviour->prepare(volume, limits);
     spec.visualiser->prepare(volume);
   }
 }

@@ -11,12 +11,12 @@
 #include <vector>
 
 #include "behaviours/behaviour.h"
-#include "drawing/colour.h"
-#include "render/camera.h"
-#include "swarm/swarm.h"
+#include "core/colour.h"
+#include "view/camera.h"
+#include "particles/swarm.h"
 #include "view/view.h"
-#include "visibility/visibility.h"
-#include "visualisers/visualiser.h"
+#include "view/visibility.h"
+#include "styles/visualiser.h"
 #include "volume/loaders/loaders.h"
 
 namespace vf {
@@ -31,14 +31,15 @@ struct VolumeSpec {
   std::string phantom;  // head, sphere, cylinder, torus
   int phantomSize = 128;
   std::string location;  // file:line of [volume]
-  LoadOptions loadOptions() const { return {grid, series, allowOutsideData}; }
+  // What the loaders get; the runner adds the session's limits.
+  LoadOptions loadOptions(const ResourceLimits& limits) const { return {grid, series, allowOutsideData, limits}; }
 };
 
 struct OutputSpec {
   std::vector<std::string> files;  // as written in the scene
   double widthMm = 150, heightMm = 150, marginMm = 0, dpi = 200;
   Colour background{1, 1, 1, 1};  // alpha 0: transparent
-  bool interleave = true;         // drawing/compose.h
+  bool interleave = true;         // output/compose.h
   Page page() const;
 };
 
@@ -84,7 +85,7 @@ Scene parseSceneFile(const std::string& path, const std::vector<std::string>& ov
 Scene parseSceneText(const std::string& text, const std::string& name, const std::string& dir,
                      const std::vector<std::string>& overrides = {});
 // Checks every plugin against the loaded volume (Behaviour::prepare).
-void prepareScene(Scene& scene, const Volume& volume);
+void prepareScene(Scene& scene, const Volume& volume, const ResourceLimits& limits);
 
 // The embedded default scene (the phantom head), used by `volumeflies demo`.
 const std::string& defaultSceneText();

@@ -4,29 +4,15 @@
 // the swarms, and never stored in the swarms, so one scene can render several
 // views (a turntable) from the same flies.
 #pragma once
-#include <algorithm>
 #include <string>
 #include <vector>
 
-#include "drawing/colour.h"
-#include "drawing/drawing.h"
-#include "render/camera.h"
+#include "core/page.h"
+#include "view/camera.h"
 
 namespace vf {
 
 class Volume;
-
-// The page the view is drawn on, in points (1/72 inch). The camera frames
-// the data in the printable box inside the margins; per-view raster stages
-// tie their defaults to the PNG resolution.
-struct Page {
-  double width = 425.2, height = 425.2;
-  double margin = 0.0;  // on every side
-  double dpi = 200.0;
-  Colour background{1, 1, 1, 1};  // alpha 0: transparent
-  PageBox printable() const { return {margin, margin, width - 2 * margin, height - 2 * margin}; }
-  double pixelsAcross() const { return std::max(width, height) * dpi / 72.0 - 2 * margin * dpi / 72.0; }
-};
 
 // Where the light comes from, as the scene says it ([light]).
 struct LightSettings {

@@ -108,7 +108,7 @@ std::vector<float> gaussianBlurDense(const float* values, const Dims& d, const s
 }
 
 BlurredVolume::BlurredVolume(const Volume& v, double sigma, int threads)
-    : volumeId_(v.id()), sigma_(sigma), dims_(v.dims()) {
+    : sigma_(sigma), dims_(v.dims()) {
   if (!(sigma >= 0.0) || !std::isfinite(sigma)) {
     std::ostringstream o;
     o << "blur scale σ = " << sigma << " voxels: must be zero (no blur) or positive";
@@ -130,36 +130,42 @@ BlurredVolume::BlurredVolume(const Volume& v, double sigma, int threads)
 namespace {
 
 struct CacheEntry {
-  std::weak_ptr<const void> alive;  // the volume's grid: expires with the volume
   std::shared_future<std::shared_ptr<const BlurredVolume>> value;
 };
 
+}  // namespace
+
+// The session's blurred copies, by (volume, σ). Keys hold the volume's grid
+// weakly, so an entry never outlives the volume's identity and is dropped at
+// the next call once the volume has gone.
 struct BlurCache {
+  using Key = std::pair<std::weak_ptr<const void>, double>;
+  struct Less {
+    bool operator()(const Key& a, const Key& b) const {
+      if (a.first.owner_before(b.first)) return true;
+      if (b.first.owner_before(a.first)) return false;
+      return a.second < b.second;
+    }
+  };
   std::mutex mutex;
-  std::map<std::pair<uint64_t, double>, CacheEntry> entries;
+  std::map<Key, CacheEntry, Less> entries;
 
   void sweepLocked() {
     for (auto it = entries.begin(); it != entries.end();)
-      it = it->second.alive.expired() ? entries.erase(it) : std::next(it);
+      it = it->first.first.expired() ? entries.erase(it) : std::next(it);
   }
 };
 
-BlurCache& cache() {
-  static BlurCache c;
-  return c;
-}
-
-}  // namespace
-
-std::shared_ptr<const BlurredVolume> blurredVolume(const Volume& v, double sigma, int threads, bool* computed) {
+std::shared_ptr<const BlurredVolume> blurredVolume(Session& session, const Volume& v, double sigma, int threads,
+                                                   bool* computed) {
   if (!(sigma >= 0.0) || !std::isfinite(sigma)) {
     std::ostringstream o;
     o << "blur scale σ = " << sigma << " voxels: must be zero (no blur) or positive";
     badInput(o.str());
   }
   if (computed) *computed = false;
-  BlurCache& c = cache();
-  const auto key = std::make_pair(v.id(), sigma);
+  BlurCache& c = session.resource<BlurCache>();
+  const BlurCache::Key key{std::weak_ptr<const void>(v.gridHandle()), sigma};
   std::promise<std::shared_ptr<const BlurredVolume>> promise;
   std::shared_future<std::shared_ptr<const BlurredVolume>> pending;
   {
@@ -167,7 +173,7 @@ std::shared_ptr<const BlurredVolume> blurredVolume(const Volume& v, double sigma
     c.sweepLocked();
     auto it = c.entries.find(key);
     if (it != c.entries.end()) pending = it->second.value;
-    else c.entries[key] = CacheEntry{v.gridHandle(), promise.get_future().share()};
+    else c.entries[key] = CacheEntry{promise.get_future().share()};
   }
   // Cached, or being computed by another caller: wait outside the lock.
   if (pending.valid()) return pending.get();
@@ -184,14 +190,14 @@ std::shared_ptr<const BlurredVolume> blurredVolume(const Volume& v, double sigma
   }
 }
 
-void clearBlurCache() {
-  BlurCache& c = cache();
+void clearBlurCache(Session& session) {
+  BlurCache& c = session.resource<BlurCache>();
   std::lock_guard<std::mutex> lock(c.mutex);
   c.entries.clear();
 }
 
-size_t blurCacheSize() {
-  BlurCache& c = cache();
+size_t blurCacheSize(Session& session) {
+  BlurCache& c = session.resource<BlurCache>();
   std::lock_guard<std::mutex> lock(c.mutex);
   c.sweepLocked();
   return c.entries.size();

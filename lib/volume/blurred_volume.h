@@ -12,11 +12,11 @@
 // them. σ = 0 means no blur: the "blurred" copy then views the Volume's own
 // values. docs/curvature.md measures this against OpenVDB's tools::Filter.
 //
-// Cache: blurredVolume() keeps one copy per (Volume::id(), σ) for the whole
-// process, computed by the first caller (concurrent callers for the same key
-// wait for it; different keys blur in parallel). An entry lives until the
-// Volume it was made from is destroyed — entries whose volume has gone are
-// dropped at the next cache call — or until clearBlurCache(). The returned
+// Cache: blurredVolume() keeps one copy per (volume, σ) in the Session,
+// computed by the first caller (concurrent callers for the same key wait for
+// it; different keys blur in parallel). An entry lives until the Volume it
+// was made from is destroyed — entries whose volume has gone are dropped at
+// the next cache call — or until the session is released. The returned
 // shared_ptr keeps a σ > 0 copy alive by itself; a σ = 0 copy views the
 // Volume's values and is valid only while that Volume lives.
 #pragma once
@@ -25,6 +25,7 @@
 #include <memory>
 #include <vector>
 
+#include "core/session.h"
 #include "volume/volume.h"
 
 namespace vf {
@@ -38,14 +39,12 @@ class BlurredVolume {
   double sigma() const { return sigma_; }                         // as asked, voxels of the finest axis
   const std::array<double, 3>& axisSigma() const { return axisSigma_; }  // voxels along each axis
   const std::array<size_t, 3>& dims() const { return dims_; }
-  uint64_t volumeId() const { return volumeId_; }
   // x-fastest values, dims()[0] * dims()[1] * dims()[2] of them.
   const float* data() const { return data_; }
   float at(size_t i, size_t j, size_t k) const { return data_[i + dims_[0] * (j + dims_[1] * k)]; }
   double seconds() const { return seconds_; }  // time the blur took
 
  private:
-  uint64_t volumeId_ = 0;
   double sigma_ = 0.0, seconds_ = 0.0;
   std::array<double, 3> axisSigma_{};
   std::array<size_t, 3> dims_{};
@@ -66,11 +65,13 @@ std::vector<float> gaussianBlurDense(const float* values, const std::array<size_
 // above). `computed`, when given, is set to true when this call did the
 // blur and false when it found the copy cached (or waited for another
 // caller computing it). BadInput when σ is negative or not finite.
-std::shared_ptr<const BlurredVolume> blurredVolume(const Volume& volume, double sigmaVoxels,
+std::shared_ptr<const BlurredVolume> blurredVolume(Session& session, const Volume& volume, double sigmaVoxels,
                                                    int threads = 0, bool* computed = nullptr);
-// Drops every cached copy (held shared_ptrs stay valid).
-void clearBlurCache();
-// Number of cached copies (after dropping those of destroyed volumes).
-size_t blurCacheSize();
+// Number of the session's cached copies (after dropping those of destroyed
+// volumes). Releasing the session drops them all (held shared_ptrs stay valid).
+size_t blurCacheSize(Session& session);
+// Drops the session's blurred copies (held shared_ptrs stay valid): for
+// benchmarks that time the blur itself.
+void clearBlurCache(Session& session);
 
 }  // namespace vf

@@ -9,12 +9,11 @@
 #include <cmath>
 #include <vector>
 
+#include "core/geometry.h"
 #include "core/error.h"
 #include "core/parallel.h"
 
 namespace vf {
-
-using Vec3d = openvdb::math::Vec3d;
 
 namespace {
 

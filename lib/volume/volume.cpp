@@ -69,8 +69,6 @@ openvdb::FloatGrid::Ptr makeGrid(const VoxelData& data, const std::vector<float>
 }
 
 Volume::Volume(VoxelData data) {
-  static std::atomic<uint64_t> nextId{1};
-  id_ = nextId++;
   finaliseRanges(data);
   dims_ = data.dims;
   spacing_ = data.spacing;
@@ -200,24 +198,4 @@ Vec3d Volume::gradient(const Vec3d& w, double h) const {
   return g;
 }
 
-}  // namespace vf
-
-#include "core/params.h"
-
-namespace vf {
-IsoParam IsoParam::read(Params& p, const std::string& key, const std::string& help) {
-  IsoParam iso;
-  const std::string text = p.getIsoText(key, "", help);
-  iso.site = p.site(key);
-  if (text.empty()) return iso;
-  try {
-    iso.value = IsoValue::parse(text);
-  } catch (const Error& e) {
-    p.fail(key, e.what());
-  }
-  iso.given = true;
-  return iso;
-}
-
-double IsoParam::resolve(const Volume& v) const { return v.checkedIso(value, site); }
 }  // namespace vf

@@ -15,15 +15,10 @@
 #include <string>
 #include <vector>
 
-#include <openvdb/math/Vec3.h>
-
+#include "core/geometry.h"
 #include "volume/voxel_data.h"
 
-
 namespace vf {
-
-using Vec3d = openvdb::math::Vec3d;
-using Vec3f = openvdb::math::Vec3s;
 
 // An iso-value as the user wrote it: raw file units, normalised 0..1, or a
 // percentage of the format's range (thesis B.1.1).
@@ -43,7 +38,10 @@ class Volume {
   Volume& operator=(Volume&&) noexcept;
 
   // The grid type is opaque here so that including volume.h stays cheap;
-  // volume_grid.h gives the full type.
+  // volume_grid.h gives the full type. Also the volume's identity for
+  // caches of derived data (blurred copies, device uploads): shared by copies
+  // of one Volume, and a cache that keeps it as a weak_ptr (compared with
+  // std::owner_less) never mistakes a later volume for one that has gone.
   const std::shared_ptr<const void>& gridHandle() const { return grid_; }
 
   const std::array<size_t, 3>& dims() const { return dims_; }
@@ -91,11 +89,8 @@ class Volume {
   float valueIndex(double x, double y, double z) const;
 
   const std::vector<float>& dense() const { return dense_; }
-  // Unique per constructed volume, so device-side copies know when to refresh.
-  uint64_t id() const { return id_; }
 
  private:
-  uint64_t id_ = 0;
   std::shared_ptr<const void> grid_;
   std::vector<float> dense_;
   std::array<size_t, 3> dims_{};
@@ -108,20 +103,4 @@ class Volume {
   double windowLength_ = 1.0;
 };
 
-}  // namespace vf
-
-namespace vf {
-class Params;
-// An iso-value parameter: read and syntax-checked when the scene is parsed
-// (before any volume exists), checked against the volume's data range once
-// it is loaded. Errors carry the parameter's file:line.
-struct IsoParam {
-  IsoValue value;
-  std::string site;  // "file:line: table" for messages
-  bool given = false;
-  // Reads `key`; an absent key leaves given false.
-  static IsoParam read(Params& p, const std::string& key, const std::string& help);
-  // The normalised iso-value on `v`; BadInput when outside its data range.
-  double resolve(const Volume& v) const;
-};
 }  // namespace vf

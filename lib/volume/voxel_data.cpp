@@ -42,6 +42,14 @@ const char* scalarName(ScalarType t) {
   return "?";
 }
 
+bool parseScalarName(const std::string& name, ScalarType& out) {
+  for (ScalarType t : {ScalarType::UInt8, ScalarType::Int8, ScalarType::UInt16, ScalarType::Int16,
+                       ScalarType::UInt32, ScalarType::Int32, ScalarType::UInt64,
+                       ScalarType::Int64, ScalarType::Float32, ScalarType::Float64})
+    if (name == scalarName(t)) { out = t; return true; }
+  return false;
+}
+
 bool isInteger(ScalarType t) { return t != ScalarType::Float32 && t != ScalarType::Float64; }
 
 std::array<double, 2> integerRange(ScalarType t) {
@@ -82,13 +90,14 @@ void checkDimensions(const std::string& file, const std::array<uint64_t, 3>& dim
   }
 }
 
-void allocateSamples(std::vector<float>& values, size_t total, const std::string& file) {
-  checkMemory(file + ": " + std::to_string(total) + " samples as floats", 4.0 * double(total), "");
+void allocateSamples(std::vector<float>& values, size_t total, const std::string& file,
+                     const ResourceLimits& limits) {
+  limits.checkMemory(file + ": " + std::to_string(total) + " samples as floats", 4.0 * double(total), "");
   values.resize(total);
 }
 
 float* LazySamples::at(size_t offset) {
-  if (values.empty()) allocateSamples(values, total, file);
+  if (values.empty()) allocateSamples(values, total, file, limits);
   return values.data() + offset;
 }
 

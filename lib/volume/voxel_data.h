@@ -12,6 +12,8 @@
 #include <openvdb/math/Mat3.h>
 #include <openvdb/math/Vec3.h>
 
+#include "core/limits.h"
+
 namespace vf {
 
 enum class ScalarType { UInt8, Int8, UInt16, Int16, UInt32, Int32, UInt64, Int64, Float32, Float64 };
@@ -19,6 +21,8 @@ enum class Endian { Little, Big };
 
 size_t scalarSize(ScalarType t);
 const char* scalarName(ScalarType t);  // "uint8", "int16", "float32", ...
+// The type scalarName() calls `name`; false when it names none.
+bool parseScalarName(const std::string& name, ScalarType& out);
 bool isInteger(ScalarType t);
 // The representable range of an integer type (used for normalisation, as the
 // thesis's VolumeManager does); for floating types returns {0,0}.
@@ -110,12 +114,14 @@ struct LazySamples {
   std::vector<float>& values;
   size_t total;
   std::string file;  // named when the allocation is over --max-memory
+  const ResourceLimits& limits;
   float* at(size_t offset);
 };
 
 // Sizes `values` to `total` float samples after checking them against
-// --max-memory (BadInput naming `file` and the size when over it).
-void allocateSamples(std::vector<float>& values, size_t total, const std::string& file);
+// limits' --max-memory (BadInput naming `file` and the size when over it).
+void allocateSamples(std::vector<float>& values, size_t total, const std::string& file,
+                     const ResourceLimits& limits);
 
 // Sets v.direction to the unit columns of m and multiplies v.spacing by the
 // column lengths, so index-to-world stays exact while `direction` is a

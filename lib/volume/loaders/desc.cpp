@@ -116,20 +116,17 @@ openvdb::math::Vec3d parseVec3(const std::string& file, const std::string& key, 
   return v;
 }
 
+// The project's own type names, and C's names for the two floating types.
 ScalarType parseType(const std::string& file, const Entry& e) {
-  static const std::map<std::string, ScalarType> names = {
-      {"uint8", ScalarType::UInt8},     {"int8", ScalarType::Int8},
-      {"uint16", ScalarType::UInt16},   {"int16", ScalarType::Int16},
-      {"uint32", ScalarType::UInt32},   {"int32", ScalarType::Int32},
-      {"uint64", ScalarType::UInt64},   {"int64", ScalarType::Int64},
-      {"float32", ScalarType::Float32}, {"float", ScalarType::Float32},
-      {"float64", ScalarType::Float64}, {"double", ScalarType::Float64}};
-  auto it = names.find(lower(e.value));
-  if (it == names.end())
+  const std::string name = lower(e.value);
+  ScalarType t = ScalarType::UInt8;
+  if (name == "float") return ScalarType::Float32;
+  if (name == "double") return ScalarType::Float64;
+  if (!parseScalarName(name, t))
     badInput(file, where("type", e.line) + ": unknown type \"" + e.value +
                        "\" (known: uint8 int8 uint16 int16 uint32 int32 uint64 int64 "
                        "float32 float64 float double)");
-  return it->second;
+  return t;
 }
 
 Endian parseEndian(const std::string& file, const Entry& e) {
@@ -246,25 +243,26 @@ std::vector<uint8_t> inflatePayload(const std::string& raw, const std::vector<ui
   }
 }
 
-std::vector<uint8_t> readPayload(const std::string& descFile, const Desc& d, bool allowOutside) {
-  const std::string raw = resolveDataFile(descFile, where("file", d.fileLine), d.rawFile, allowOutside);
+std::vector<uint8_t> readPayload(const std::string& descFile, const Desc& d, const LoadOptions& options) {
+  const std::string raw =
+      resolveDataFile(descFile, where("file", d.fileLine), d.rawFile, options.allowOutsideData);
   if (d.compression == Compression::None) checkRawSize(descFile, raw, d);
-  std::vector<uint8_t> bytes = readFileBytes(raw);
+  std::vector<uint8_t> bytes = readFileBytes(raw, options.limits);
   return d.compression == Compression::None ? bytes : inflatePayload(raw, bytes, d);
 }
 
 }  // namespace
 
 VoxelData loadDesc(const std::string& path, const LoadOptions& options) {
-  const Desc d = interpret(path, parseLines(path, readFileText(path)));
-  const std::vector<uint8_t> bytes = readPayload(path, d, options.allowOutsideData);
+  const Desc d = interpret(path, parseLines(path, readFileText(path, options.limits)));
+  const std::vector<uint8_t> bytes = readPayload(path, d, options);
   VoxelData v;
   v.source = path;
   v.dims = {size_t(d.dims[0]), size_t(d.dims[1]), size_t(d.dims[2])};
   v.spacing = d.spacing;
   v.origin = d.origin;
   v.type = d.type;
-  allocateSamples(v.values, v.voxelCount(), v.source);
+  allocateSamples(v.values, v.voxelCount(), v.source, options.limits);
   decodeSamples(bytes.data() + d.header, v.voxelCount(), d.type, d.endian, v.values.data());
   return v;
 }

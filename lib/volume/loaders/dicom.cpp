@@ -105,9 +105,11 @@ struct Stack {
   double step = 1.0;
 };
 
-Stack stackFrames(const std::string& path, const Series& s) {
+// Every frame of the series, with the header of each frame's file for
+// messages; frames of another size than the first file's cannot share a grid.
+std::vector<const Frame*> seriesFrames(const std::string& path, const Series& s,
+                                       std::map<std::string, const FileHeader*>& headerOf) {
   std::vector<const Frame*> frames;
-  std::map<std::string, const FileHeader*> headerOf;
   const FileHeader& first = s.files.front();
   for (const FileHeader& h : s.files) {
     headerOf[h.path] = &h;
@@ -118,7 +120,11 @@ Stack stackFrames(const std::string& path, const Series& s) {
                          std::to_string(first.rows));
     for (const Frame& f : h.frameGeometry) frames.push_back(&f);
   }
-  const Frame& f0 = *frames.front();
+  return frames;
+}
+
+// The in-plane axes and pixel spacing every frame must share, from the first.
+Stack planeOf(const Frame& f0) {
   Stack st;
   st.row = f0.row;
   st.column = f0.column;
@@ -134,30 +140,35 @@ Stack stackFrames(const std::string& path, const Series& s) {
   if (!(st.pixelSpacing[0] > 0 && st.pixelSpacing[1] > 0))
     badInput(f0.file, "Pixel Spacing " + num(st.pixelSpacing[0]) + "\\" + num(st.pixelSpacing[1]) +
                           " must be positive");
+  return st;
+}
+
+void checkSamePlane(const std::string& path, const Series& s, const std::vector<const Frame*>& frames,
+                    const std::map<std::string, const FileHeader*>& headerOf, const Stack& st) {
+  const Frame& f0 = *frames.front();
+  auto at = [&](const Frame& f) { return where(f, headerOf.at(f.file)); };
   for (const Frame* f : frames) {
     const Vec3 r = f->row / f->row.length(), c = f->column / f->column.length();
     if ((r - st.row).length() > kDirectionTolerance || (c - st.column).length() > kDirectionTolerance)
-      badInput(path, "inconsistent orientation in series " + s.info.uid + ": " + where(*f, headerOf[f->file]) +
+      badInput(path, "inconsistent orientation in series " + s.info.uid + ": " + at(*f) +
                          " has Image Orientation (Patient) " + vec(f->row) + "\\" + vec(f->column) + ", " +
-                         where(f0, headerOf[f0.file]) + " has " + vec(f0.row) + "\\" + vec(f0.column));
+                         at(f0) + " has " + vec(f0.row) + "\\" + vec(f0.column));
     for (int i = 0; i < 2; ++i)
       if (std::abs(f->pixelSpacing[i] - st.pixelSpacing[i]) > kSpacingTolerance * st.pixelSpacing[i])
-        badInput(path, "inconsistent pixel spacing in series " + s.info.uid + ": " + where(*f, headerOf[f->file]) +
+        badInput(path, "inconsistent pixel spacing in series " + s.info.uid + ": " + at(*f) +
                            " has Pixel Spacing " + num(f->pixelSpacing[0]) + "\\" + num(f->pixelSpacing[1]) + ", " +
-                           where(f0, headerOf[f0.file]) + " has " + num(st.pixelSpacing[0]) + "\\" +
-                           num(st.pixelSpacing[1]));
+                           at(f0) + " has " + num(st.pixelSpacing[0]) + "\\" + num(st.pixelSpacing[1]));
   }
-  const Vec3 normal = st.normal;
-  std::stable_sort(frames.begin(), frames.end(), [&](const Frame* a, const Frame* b) {
-    return a->position.dot(normal) < b->position.dot(normal);
-  });
-  st.order = frames;
-  if (frames.size() == 1) {
-    // One slice has no step; its thickness only matters for the window's
-    // aspect, so a unit step is as good as any.
-    st.step = 1.0;
-    return st;
-  }
+}
+
+// The distance along the normal between neighbouring slices; two slices in
+// one place, or a step that also moves across the plane (gantry tilt), leave
+// no regular grid.
+std::vector<double> sliceSteps(const std::string& path, const Series& s, const Stack& st,
+                               const std::map<std::string, const FileHeader*>& headerOf) {
+  const std::vector<const Frame*>& frames = st.order;
+  const Vec3& normal = st.normal;
+  auto at = [&](const Frame& f) { return where(f, headerOf.at(f.file)); };
   std::vector<double> steps;
   for (size_t k = 0; k + 1 < frames.size(); ++k) {
     const Frame& a = *frames[k];
@@ -165,17 +176,23 @@ Stack stackFrames(const std::string& path, const Series& s) {
     const Vec3 d = b.position - a.position;
     const double along = d.dot(normal);
     if (along < 1e-3)
-      badInput(path, "two slices at the same position in series " + s.info.uid + ": " + where(a, headerOf[a.file]) +
-                         " and " + where(b, headerOf[b.file]) + " both lie at " + num(a.position.dot(normal)) +
-                         " mm along the slice normal");
+      badInput(path, "two slices at the same position in series " + s.info.uid + ": " + at(a) + " and " + at(b) +
+                         " both lie at " + num(a.position.dot(normal)) + " mm along the slice normal");
     const double across = (d - normal * along).length();
     if (across > kShearTolerance * along + 1e-3)
-      badInput(path, "gantry tilt (sheared stack) in series " + s.info.uid + ": from " + where(a, headerOf[a.file]) +
-                         " to " + where(b, headerOf[b.file]) + " the position moves " + num(along) +
-                         " mm along the slice normal and " + num(across) +
+      badInput(path, "gantry tilt (sheared stack) in series " + s.info.uid + ": from " + at(a) + " to " + at(b) +
+                         " the position moves " + num(along) + " mm along the slice normal and " + num(across) +
                          " mm across it; resample the series to an untilted grid first");
     steps.push_back(along);
   }
+  return steps;
+}
+
+// Steps must all be the median one; a step of a whole number of medians is
+// reported as missing slices (all such gaps in one message), any other as
+// uneven spacing.
+void checkEvenSteps(const std::string& path, const Series& s, const Stack& st, const std::vector<double>& steps) {
+  const std::vector<const Frame*>& frames = st.order;
   std::vector<double> sorted = steps;
   std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
   const double median = sorted[sorted.size() / 2];
@@ -184,7 +201,7 @@ Stack stackFrames(const std::string& path, const Series& s) {
   for (size_t k = 0; k < steps.size(); ++k) {
     const double ratio = steps[k] / median;
     if (std::abs(ratio - 1.0) <= kStepTolerance) continue;
-    const double s0 = frames[k]->position.dot(normal), s1 = frames[k + 1]->position.dot(normal);
+    const double s0 = frames[k]->position.dot(st.normal), s1 = frames[k + 1]->position.dot(st.normal);
     const long gaps = std::lround(ratio);
     if (gaps >= 2 && std::abs(ratio - double(gaps)) <= kStepTolerance * double(gaps)) {
       std::string at;
@@ -199,13 +216,28 @@ Stack stackFrames(const std::string& path, const Series& s) {
                        where(*frames[k]) + " (" + num(s0) + " mm along the normal) to " + where(*frames[k + 1]) +
                        " (" + num(s1) + " mm), but " + num(median) + " mm between most slices");
   }
-  if (!missing.empty()) {
-    std::string all;
-    for (size_t i = 0; i < missing.size() && i < 5; ++i) all += (i ? "; " : "") + missing[i];
-    if (missing.size() > 5) all += "; and " + std::to_string(missing.size() - 5) + " more gaps";
-    badInput(path, "missing slices in series " + s.info.uid + " (" + std::to_string(missingCount) + " of a " +
-                       num(median) + " mm step): " + all);
-  }
+  if (missing.empty()) return;
+  std::string all;
+  for (size_t i = 0; i < missing.size() && i < 5; ++i) all += (i ? "; " : "") + missing[i];
+  if (missing.size() > 5) all += "; and " + std::to_string(missing.size() - 5) + " more gaps";
+  badInput(path, "missing slices in series " + s.info.uid + " (" + std::to_string(missingCount) + " of a " +
+                     num(median) + " mm step): " + all);
+}
+
+Stack stackFrames(const std::string& path, const Series& s) {
+  std::map<std::string, const FileHeader*> headerOf;
+  std::vector<const Frame*> frames = seriesFrames(path, s, headerOf);
+  Stack st = planeOf(*frames.front());
+  checkSamePlane(path, s, frames, headerOf, st);
+  const Vec3 normal = st.normal;
+  std::stable_sort(frames.begin(), frames.end(), [&](const Frame* a, const Frame* b) {
+    return a->position.dot(normal) < b->position.dot(normal);
+  });
+  st.order = frames;
+  // One slice has no step; its thickness only matters for the window's
+  // aspect, so a unit step is as good as any.
+  if (frames.size() == 1) return st;
+  checkEvenSteps(path, s, st, sliceSteps(path, s, st, headerOf));
   st.step = (frames.back()->position.dot(normal) - frames.front()->position.dot(normal)) /
             double(frames.size() - 1);
   return st;
@@ -394,7 +426,8 @@ DicomListing listHere(const std::string& path) {
 
 // Notes (skipped series and files) are returned, not printed: this runs in
 // the reader's child, whose stderr is discarded.
-VoxelData loadHere(const std::string& path, const std::string& wanted, std::vector<std::string>& notes) {
+VoxelData loadHere(const std::string& path, const LoadOptions& options, std::vector<std::string>& notes) {
+  const std::string& wanted = options.series;
   auto note = [&](const std::string&, const std::string& text) { notes.push_back(text); };
   const dicom::Scan scan = dicom::scanInput(path);
   const size_t chosen = chooseSeries(path, scan, wanted);
@@ -438,7 +471,7 @@ VoxelData loadHere(const std::string& path, const std::string& wanted, std::vect
     }
   }
   v.formatRange = {lo, hi};
-  allocateSamples(v.values, v.voxelCount(), v.source);
+  allocateSamples(v.values, v.voxelCount(), v.source, options.limits);
   for (const FileHeader& h : s.files) decodeFile(h, sliceOf, v);
   return v;
 }
@@ -467,8 +500,9 @@ uint64_t inputBytes(const std::string& path) {
   return total;
 }
 
-std::string readDicom(const std::string& path, const std::function<std::string()>& read) {
-  const uint64_t budget = childReadBudget(inputBytes(path), 32, uint64_t(256) << 20);
+std::string readDicom(const std::string& path, const ResourceLimits& limits,
+                      const std::function<std::string()>& read) {
+  const uint64_t budget = childReadBudget(inputBytes(path), 32, uint64_t(256) << 20, limits);
   return readInChild(path, "cannot read DICOM: GDCM's reader", budget, read);
 }
 
@@ -493,8 +527,8 @@ DicomSeries seriesFromJson(const nlohmann::json& j) {
 
 }  // namespace
 
-DicomListing listDicomSeries(const std::string& path) {
-  const std::string reply = readDicom(path, [&] {
+DicomListing listDicomSeries(const std::string& path, const ResourceLimits& limits) {
+  const std::string reply = readDicom(path, limits, [&] {
     const DicomListing l = listHere(path);
     nlohmann::json j{{"non_dicom_files", l.nonDicomFiles}, {"series", nlohmann::json::array()}};
     for (const DicomSeries& s : l.series) j["series"].push_back(toJson(s));
@@ -509,10 +543,10 @@ DicomListing listDicomSeries(const std::string& path) {
 
 // The child sends a JSON header line (grid, type, range, notes) and then the
 // samples as raw floats.
-VoxelData loadDicom(const std::string& path, const std::string& wanted) {
-  const std::string reply = readDicom(path, [&] {
+VoxelData loadDicom(const std::string& path, const LoadOptions& options) {
+  const std::string reply = readDicom(path, options.limits, [&] {
     std::vector<std::string> notes;
-    const VoxelData v = loadHere(path, wanted, notes);
+    const VoxelData v = loadHere(path, options, notes);
     std::array<double, 9> direction{};
     for (int i = 0; i < 9; ++i) direction[size_t(i)] = v.direction[i / 3][i % 3];
     const nlohmann::json head{{"dims", v.dims},
@@ -543,7 +577,7 @@ VoxelData loadDicom(const std::string& path, const std::string& wanted) {
   v.space = head.at("space");
   const size_t bytes = reply.size() - eol - 1;
   if (bytes != v.voxelCount() * sizeof(float)) internalError(path + ": DICOM reader's child sent a short volume");
-  allocateSamples(v.values, v.voxelCount(), path);
+  allocateSamples(v.values, v.voxelCount(), path, options.limits);
   std::memcpy(v.values.data(), reply.data() + eol + 1, bytes);
   for (const nlohmann::json& n : head.at("notes")) printNote(path, n.get<std::string>());
   return v;

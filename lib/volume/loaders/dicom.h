@@ -7,7 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "volume/voxel_data.h"
+#include "core/limits.h"
+#include "volume/loaders/loaders.h"
 
 namespace vf {
 
@@ -32,11 +33,12 @@ struct DicomListing {
 // a .dcm file, or a file with the DICM magic at byte 128.
 bool isDicomInput(const std::string& path);
 
-DicomListing listDicomSeries(const std::string& path);
+// `limits` bound what GDCM's reader (in a child process) may allocate.
+DicomListing listDicomSeries(const std::string& path, const ResourceLimits& limits);
 
-// Loads the series chosen by `series` (a SeriesInstanceUID or a 1-based
-// index into listDicomSeries), or the only volume series when empty.
-VoxelData loadDicom(const std::string& path, const std::string& series);
+// Loads the series chosen by options.series (a SeriesInstanceUID or a
+// 1-based index into listDicomSeries), or the only volume series when empty.
+VoxelData loadDicom(const std::string& path, const LoadOptions& options);
 
 // One line per series for messages and `volumeflies info`.
 std::string describeSeries(const DicomSeries& s, size_t index);

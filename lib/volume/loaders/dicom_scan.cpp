@@ -405,13 +405,15 @@ void quietGdcm() {
   gdcm::Trace::SetError(false);
 }
 
-Scan scanInput(const std::string& path) {
-  quietGdcm();
-  Scan scan;
-  scan.input = path;
+namespace {
+
+// The files an input stands for: a folder's regular files (sorted, so the
+// scan does not depend on the directory order), a DICOMDIR's references, or
+// the file itself.
+std::vector<std::string> inputFiles(const std::string& path, bool& fromFolder) {
   std::error_code ec;
   std::vector<std::string> files;
-  bool fromFolder = false;
+  fromFolder = false;
   if (fs::is_directory(path, ec)) {
     fromFolder = true;
     for (fs::recursive_directory_iterator it(path, ec), end; it != end && !ec; it.increment(ec))
@@ -426,7 +428,14 @@ Scan scanInput(const std::string& path) {
   } else {
     files.push_back(path);
   }
+  return files;
+}
 
+// Reads the headers of `files` into series by SeriesInstanceUID. In a folder,
+// files that are not DICOM are counted and skipped; a file given on its own
+// must be DICOM. `files` may grow: a DICOMDIR given under another name
+// stands for the files it references.
+std::map<std::string, Series> readSeriesHeaders(std::vector<std::string>& files, bool fromFolder, Scan& scan) {
   std::map<std::string, Series> byUid;
   for (size_t i = 0; i < files.size(); ++i) {
     const std::string f = files[i];
@@ -447,37 +456,51 @@ Scan scanInput(const std::string& path) {
       continue;
     }
     if (isDicomdir) {
-      // A folder's DICOMDIR only indexes files the walk finds anyway; a
-      // DICOMDIR given under another name stands for the files it references.
       if (!fromFolder && i == 0) {
         const std::vector<std::string> referenced = dicomdirFiles(f);
         files.insert(files.end(), referenced.begin(), referenced.end());
       }
       continue;
     }
-    Series& s = byUid[h.seriesUid];
-    s.files.push_back(std::move(h));
+    byUid[h.seriesUid].files.push_back(std::move(h));
   }
+  return byUid;
+}
+
+// What the listing says about a series, from its first file and its count
+// of frames and transfer syntaxes.
+void describe(const std::string& uid, Series& s) {
+  const FileHeader& h = s.files.front();
+  s.info.uid = uid.empty() ? "(no SeriesInstanceUID)" : uid;
+  s.info.modality = h.modality;
+  s.info.description = h.description;
+  s.info.number = h.seriesNumber;
+  s.info.files = s.files.size();
+  s.info.dims = {h.columns, h.rows, 0};
+  std::set<std::string> syntaxes;
+  for (const FileHeader& f : s.files) {
+    s.info.dims[2] += f.image ? f.frames : 0;
+    syntaxes.insert(syntaxLabel(f.syntax));
+  }
+  s.info.syntaxes.assign(syntaxes.begin(), syntaxes.end());
+  classify(s);
+}
+
+}  // namespace
+
+Scan scanInput(const std::string& path) {
+  quietGdcm();
+  Scan scan;
+  scan.input = path;
+  bool fromFolder = false;
+  std::vector<std::string> files = inputFiles(path, fromFolder);
+  std::map<std::string, Series> byUid = readSeriesHeaders(files, fromFolder, scan);
   if (byUid.empty())
     badInput(path, fromFolder ? "folder holds no DICOM files (" + std::to_string(scan.nonDicomFiles) +
                                     " other files)"
                               : "holds no DICOM object");
-
   for (auto& [uid, s] : byUid) {
-    const FileHeader& h = s.files.front();
-    s.info.uid = uid.empty() ? "(no SeriesInstanceUID)" : uid;
-    s.info.modality = h.modality;
-    s.info.description = h.description;
-    s.info.number = h.seriesNumber;
-    s.info.files = s.files.size();
-    s.info.dims = {h.columns, h.rows, 0};
-    std::set<std::string> syntaxes;
-    for (const FileHeader& f : s.files) {
-      s.info.dims[2] += f.image ? f.frames : 0;
-      syntaxes.insert(syntaxLabel(f.syntax));
-    }
-    s.info.syntaxes.assign(syntaxes.begin(), syntaxes.end());
-    classify(s);
+    describe(uid, s);
     scan.series.push_back(std::move(s));
   }
   // Series number first (the order a radiology viewer shows), UID to break ties.

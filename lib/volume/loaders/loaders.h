@@ -15,18 +15,19 @@ struct LoadOptions {
   std::string grid;     // .vdb grid name; empty: the first float grid
   std::string series;   // DICOM SeriesInstanceUID or 1-based index; empty: the only series
   bool allowOutsideData = false;  // header-referenced data files outside the header's folder
+  ResourceLimits limits;  // what reading may allocate (the session's)
 };
 
-// Formats whose header may name other data files take the options for
+// Every loader takes the options for their limits (what reading may
+// allocate); formats whose header may name other data files also use
 // allowOutsideData (docs/robustness.md: confinement to the header's folder).
-VoxelData loadNrrd(const std::string& path, const LoadOptions& options = {});       // .nrrd, .nhdr (+ detached data)
-VoxelData loadMetaImage(const std::string& path, const LoadOptions& options = {});  // .mha, .mhd (+ data file)
-VoxelData loadVti(const std::string& path);        // VTK XML ImageData
-VoxelData loadNifti(const std::string& path);      // .nii, .nii.gz
-VoxelData loadDesc(const std::string& path, const LoadOptions& options = {});       // .desc + headerless raw
-// First float grid, or the grid named `gridName` when not empty.
-VoxelData loadVdb(const std::string& path, const std::string& gridName);
-
+VoxelData loadNrrd(const std::string& path, const LoadOptions& options);       // .nrrd, .nhdr (+ detached data)
+VoxelData loadMetaImage(const std::string& path, const LoadOptions& options);  // .mha, .mhd (+ data file)
+VoxelData loadVti(const std::string& path, const LoadOptions& options);        // VTK XML ImageData
+VoxelData loadNifti(const std::string& path, const LoadOptions& options);      // .nii, .nii.gz
+VoxelData loadDesc(const std::string& path, const LoadOptions& options);       // .desc + headerless raw
+// First float grid, or the grid named by options.grid when not empty.
+VoxelData loadVdb(const std::string& path, const LoadOptions& options);
 
 // Chooses the loader from the file name's extension.
 VoxelData loadVoxelData(const std::string& path, const LoadOptions& options = {});

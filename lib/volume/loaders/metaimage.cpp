@@ -440,18 +440,18 @@ SliceNames sliceFiles(const Header& h, const std::vector<uint8_t>& bytes, const 
 }
 
 std::vector<uint8_t> readDataFile(const Header& h, const Field& f, const std::string& name,
-                                  bool allowOutside, std::string& resolved) {
+                                  const LoadOptions& options, std::string& resolved) {
   resolved = resolveDataFile(h.path, "header line " + std::to_string(f.line) + ": ElementDataFile",
-                             name, allowOutside);
-  return readFileBytes(resolved);
+                             name, options.allowOutsideData);
+  return readFileBytes(resolved, options.limits);
 }
 
 void readElementData(const Header& h, const std::vector<uint8_t>& bytes, const Encoding& e,
-                     bool allowOutside, VoxelData& v) {
+                     const LoadOptions& options, VoxelData& v) {
   const Field& f = h.fields.back();  // ElementDataFile
   if (f.value.empty()) badField(h, f, "is empty");
   const std::vector<std::string> w = words(f.value);
-  LazySamples out{v.values, v.voxelCount(), h.path};
+  LazySamples out{v.values, v.voxelCount(), h.path, options.limits};
   std::string file;
   if (sameKey(f.value, "LOCAL")) {
     decodeChunk(h, h.path, bytes.data(), bytes.size(), h.dataStart, e, e.compressedSize,
@@ -460,12 +460,12 @@ void readElementData(const Header& h, const std::vector<uint8_t>& bytes, const E
     const size_t slice = v.dims[0] * v.dims[1];
     const SliceNames names = sliceFiles(h, bytes, f, v.dims[2]);
     for (size_t z = 0; z < v.dims[2]; ++z) {
-      const std::vector<uint8_t> data = readDataFile(h, f, names.name(h, f, z), allowOutside, file);
+      const std::vector<uint8_t> data = readDataFile(h, f, names.name(h, f, z), options, file);
       // CompressedDataSize describes a single data file, not each slice.
       decodeChunk(h, file, data.data(), data.size(), 0, e, 0, slice, out, z * slice);
     }
   } else {
-    const std::vector<uint8_t> data = readDataFile(h, f, f.value, allowOutside, file);
+    const std::vector<uint8_t> data = readDataFile(h, f, f.value, options, file);
     decodeChunk(h, file, data.data(), data.size(), 0, e, e.compressedSize, v.voxelCount(), out, 0);
   }
 }
@@ -473,7 +473,7 @@ void readElementData(const Header& h, const std::vector<uint8_t>& bytes, const E
 }  // namespace
 
 VoxelData loadMetaImage(const std::string& path, const LoadOptions& options) {
-  const std::vector<uint8_t> bytes = readFileBytes(path);
+  const std::vector<uint8_t> bytes = readFileBytes(path, options.limits);
   const Header h = parseHeader(path, bytes);
   VoxelData v;
   v.source = path;
@@ -484,7 +484,7 @@ VoxelData loadMetaImage(const std::string& path, const LoadOptions& options) {
   const Encoding e = readEncoding(h, v.type);
   checkDimensions(path, dims);
   for (int i = 0; i < 3; ++i) v.dims[i] = static_cast<size_t>(dims[i]);
-  readElementData(h, bytes, e, options.allowOutsideData, v);
+  readElementData(h, bytes, e, options, v);
   return v;
 }
 

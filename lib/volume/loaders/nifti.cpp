@@ -128,8 +128,9 @@ std::vector<uint8_t> inflateWhole(const std::string& file, const std::vector<uin
 
 // The file's bytes, inflated when gzipped; `expected` is the inflated size
 // the header promises.
-std::vector<uint8_t> readPossiblyGzipped(const std::string& path, size_t expected) {
-  std::vector<uint8_t> bytes = readFileBytes(path);
+std::vector<uint8_t> readPossiblyGzipped(const std::string& path, size_t expected,
+                                         const ResourceLimits& limits) {
+  std::vector<uint8_t> bytes = readFileBytes(path, limits);
   if (!looksGzipped(bytes.data(), bytes.size())) return bytes;
   return inflateWhole(path, bytes, expected);
 }
@@ -365,7 +366,7 @@ std::string headerPathFor(const std::string& path) {
 }
 
 void decodeInto(const std::string& file, const Header& h, const std::vector<uint8_t>& bytes,
-                VoxelData& v) {
+                const ResourceLimits& limits, VoxelData& v) {
   const size_t count = size_t(h.dims[0] * h.dims[1] * h.dims[2]);
   const size_t need = count * scalarSize(h.dataType.type);
   const size_t have = bytes.size() > h.voxOffset ? bytes.size() - h.voxOffset : 0;
@@ -377,7 +378,7 @@ void decodeInto(const std::string& file, const Header& h, const std::vector<uint
     badInput(file, "file is longer than the header says: expected " + std::to_string(need) +
                        " bytes of voxels from vox_offset " + std::to_string(h.voxOffset) +
                        ", found " + std::to_string(have) + " (dims or datatype wrong?)");
-  allocateSamples(v.values, count, file);
+  allocateSamples(v.values, count, file, limits);
   decodeSamples(bytes.data() + h.voxOffset, count, h.dataType.type,
                 h.bigEndian ? Endian::Big : Endian::Little, v.values.data(), h.slope, h.intercept);
 }
@@ -387,9 +388,9 @@ size_t dataBytes(const Header& h) {
 }
 
 // Header and voxel bytes of a single file (.nii, .nii.gz) or of a pair.
-void readSources(const std::string& path, Header& h, std::vector<uint8_t>& data,
-                 std::string& dataFile) {
-  std::vector<uint8_t> raw = readFileBytes(path);
+void readSources(const std::string& path, const ResourceLimits& limits, Header& h,
+                 std::vector<uint8_t>& data, std::string& dataFile) {
+  std::vector<uint8_t> raw = readFileBytes(path, limits);
   const bool gz = looksGzipped(raw.data(), raw.size());
   h = parseHeader(path, gz ? inflatePrefix(path, raw.data(), raw.size(), kHeaderSize) : raw);
   if (!h.pair) {
@@ -398,24 +399,24 @@ void readSources(const std::string& path, Header& h, std::vector<uint8_t>& data,
     return;
   }
   dataFile = pairedImagePath(path);
-  data = readPossiblyGzipped(dataFile, h.voxOffset + dataBytes(h));
+  data = readPossiblyGzipped(dataFile, h.voxOffset + dataBytes(h), limits);
 }
 
 }  // namespace
 
-VoxelData loadNifti(const std::string& path) {
+VoxelData loadNifti(const std::string& path, const LoadOptions& options) {
   const std::string headerPath = headerPathFor(path);
   Header h;
   std::vector<uint8_t> data;
   std::string dataFile;
-  readSources(headerPath, h, data, dataFile);
+  readSources(headerPath, options.limits, h, data, dataFile);
   VoxelData v;
   v.source = path;
   v.dims = {size_t(h.dims[0]), size_t(h.dims[1]), size_t(h.dims[2])};
   v.type = h.dataType.type;
   v.space = "RAS";
   applyGeometry(headerPath, chooseAffine(headerPath, h), v);
-  decodeInto(dataFile, h, data, v);
+  decodeInto(dataFile, h, data, options.limits, v);
   applyScalingRange(h, v);
   return v;
 }

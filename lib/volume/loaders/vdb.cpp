@@ -234,8 +234,9 @@ auto asBadInput(const std::string& path, F&& f) -> decltype(f()) {
 // gigabytes, which the cap turns into a prompt failure. Reading is serial,
 // so the child never needs TBB's workers.
 std::string readIsolated(const std::string& path, const std::vector<uint8_t>& bytes,
-                         const std::string& gridName) {
-  const uint64_t budget = childReadBudget(bytes.size(), 64, uint64_t(512) << 20);
+                         const LoadOptions& options) {
+  const std::string& gridName = options.grid;
+  const uint64_t budget = childReadBudget(bytes.size(), 64, uint64_t(512) << 20, options.limits);
   return readInChild(path, "cannot read VDB file: OpenVDB's reader", budget, [&] {
     return asBadInput(path, [&] {
       MemoryBuf buf(bytes.data(), bytes.size());
@@ -249,8 +250,9 @@ std::string readIsolated(const std::string& path, const std::vector<uint8_t>& by
 }
 
 template <typename GridT>
-void densify(const GridT& grid, const openvdb::CoordBBox& box, VoxelData& v) {
-  allocateSamples(v.values, v.voxelCount(), v.source);
+void densify(const GridT& grid, const openvdb::CoordBBox& box, const ResourceLimits& limits,
+             VoxelData& v) {
+  allocateSamples(v.values, v.voxelCount(), v.source, limits);
   openvdb::tools::Dense<float, openvdb::tools::LayoutXYZ> dense(box, v.values.data());
   openvdb::tools::copyToDense(grid, dense);
 }
@@ -289,14 +291,6 @@ void readTransform(const std::string& path, const openvdb::GridBase& grid,
   v.origin = xf.indexToWorld(box.min());
 }
 
-bool parseScalarName(const std::string& name, ScalarType& out) {
-  for (ScalarType t : {ScalarType::UInt8, ScalarType::Int8, ScalarType::UInt16, ScalarType::Int16,
-                       ScalarType::UInt32, ScalarType::Int32, ScalarType::UInt64,
-                       ScalarType::Int64, ScalarType::Float32, ScalarType::Float64})
-    if (name == scalarName(t)) { out = t; return true; }
-  return false;
-}
-
 // Restores what writeVdb recorded about the original file; absent metadata
 // leaves float32 with the range to be taken from the data.
 void readVfMetadata(const std::string& path, const openvdb::GridBase& grid, VoxelData& v) {
@@ -311,11 +305,11 @@ void readVfMetadata(const std::string& path, const openvdb::GridBase& grid, Voxe
   if (lo && hi) v.formatRange = {lo->value(), hi->value()};
 }
 
-VoxelData readGrid(const std::string& path, const std::string& gridName) {
+VoxelData readGrid(const std::string& path, const LoadOptions& options) {
   openvdb::initialize();
-  const std::vector<uint8_t> bytes = readFileBytes(path);
+  const std::vector<uint8_t> bytes = readFileBytes(path, options.limits);
   checkVdbLayout(path, bytes);
-  const std::string reply = readIsolated(path, bytes, gridName);
+  const std::string reply = readIsolated(path, bytes, options);
   MemoryBuf buf(reply.data(), reply.size());
   std::istream clean(&buf);
   const openvdb::GridBase::Ptr grid = readAllGrids(clean)->at(0);
@@ -324,15 +318,15 @@ VoxelData readGrid(const std::string& path, const std::string& gridName) {
   const openvdb::CoordBBox box = activeBox(path, *grid, v);
   readTransform(path, *grid, box, v);
   readVfMetadata(path, *grid, v);
-  if (auto f = openvdb::GridBase::grid<openvdb::FloatGrid>(grid)) densify(*f, box, v);
-  else densify(*openvdb::GridBase::grid<openvdb::DoubleGrid>(grid), box, v);
+  if (auto f = openvdb::GridBase::grid<openvdb::FloatGrid>(grid)) densify(*f, box, options.limits, v);
+  else densify(*openvdb::GridBase::grid<openvdb::DoubleGrid>(grid), box, options.limits, v);
   return v;
 }
 
 }  // namespace
 
-VoxelData loadVdb(const std::string& path, const std::string& gridName) {
-  return asBadInput(path, [&] { return readGrid(path, gridName); });
+VoxelData loadVdb(const std::string& path, const LoadOptions& options) {
+  return asBadInput(path, [&] { return readGrid(path, options); });
 }
 
 }  // namespace vf

@@ -1,0 +1,123 @@
+// PDF and PNG through Cairo. In PDF each run of one swarm's marks is its own
+// group (a form XObject): Cairo 1.16 cannot write optional-content groups,
+// so a PDF editor sees one drawing group per run rather than named layers.
+#include <cairo-pdf.h>
+#include <cairo.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+#include "core/file_io.h"
+#include "core/limits.h"
+#include "output/output_file.h"
+#include "output/writer.h"
+
+namespace vf {
+
+namespace {
+
+void setColour(cairo_t* cr, const Colour& c) { cairo_set_source_rgba(cr, c.r, c.g, c.b, c.a); }
+
+bool sameColour(const Colour& a, const Colour& b) {
+  return a.r == b.r && a.g == b.g && a.b == b.b && a.a == b.a;
+}
+
+void paintMarks(cairo_t* cr, const Drawing& d, size_t begin, size_t end) {
+  const MarkList& ml = d.marks;
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+  for (size_t i = begin; i < end;) {
+    const Mark& m = ml.marks[i];
+    setColour(cr, m.colour);
+    cairo_new_path(cr);
+    if (m.kind == Mark::Kind::Dot) {
+      // Opaque dots of one colour in a row are filled as one path: the same
+      // picture (their union), far fewer operators in the PDF.
+      size_t j = i;
+      do {
+        const auto& p = ml.point(ml.marks[j]);
+        cairo_new_sub_path(cr);
+        cairo_arc(cr, p[0], p[1], ml.marks[j].size, 0.0, 2.0 * M_PI);
+        ++j;
+      } while (m.colour.a >= 1.0 && j < end && ml.marks[j].kind == Mark::Kind::Dot &&
+               sameColour(ml.marks[j].colour, m.colour));
+      cairo_fill(cr);
+      i = j;
+      continue;
+    }
+    const auto& p0 = ml.point(m);
+    cairo_move_to(cr, p0[0], p0[1]);
+    for (size_t k = 1; k < m.count; ++k) cairo_line_to(cr, ml.point(m, k)[0], ml.point(m, k)[1]);
+    if (m.kind == Mark::Kind::Fill) {
+      cairo_close_path(cr);
+      cairo_fill(cr);
+    } else {
+      cairo_set_line_width(cr, m.size);
+      cairo_stroke(cr);
+    }
+    ++i;
+  }
+}
+
+void paint(cairo_t* cr, const Drawing& d, bool groups) {
+  if (d.background.a > 0) {
+    setColour(cr, d.background);
+    cairo_paint(cr);
+  }
+  cairo_rectangle(cr, d.clip.x, d.clip.y, d.clip.width, d.clip.height);
+  cairo_clip(cr);
+  for (const auto& run : d.runs()) {
+    if (groups) cairo_push_group(cr);
+    paintMarks(cr, d, run.begin, run.end);
+    if (groups) {
+      cairo_pop_group_to_source(cr);
+      cairo_paint(cr);
+    }
+  }
+}
+
+void check(cairo_status_t st, const std::string& path) {
+  if (st != CAIRO_STATUS_SUCCESS)
+    badInput(path, std::string("cannot write output: ") + cairo_status_to_string(st));
+}
+
+}  // namespace
+
+void writeCairo(const Drawing& d, const std::string& path, bool pdf, const WriteOptions& opt) {
+  writeOutputFile(path, [&](const std::string& temp) {
+    if (!pdf) {
+      const double k = opt.pngDpi / 72.0;
+      const double side = std::max(d.width, d.height) * k;
+      if (!(side <= 30000)) badInput(path, "PNG would be " + std::to_string(long(side)) + " pixels wide (at most 30000): lower dpi");
+      int w = std::max(1, int(std::lround(d.width * k))), h = std::max(1, int(std::lround(d.height * k)));
+      opt.limits.checkMemory(path + ": PNG of " + std::to_string(w) + "x" + std::to_string(h) + " pixels", 4.0 * w * h,
+                  "a lower [output] dpi");
+      cairo_surface_t* s = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, w, h);
+      check(cairo_surface_status(s), path);
+      cairo_t* cr = cairo_create(s);
+      cairo_scale(cr, k, k);
+      paint(cr, d, false);
+      cairo_destroy(cr);
+      cairo_status_t st = cairo_surface_write_to_png(s, temp.c_str());
+      cairo_surface_destroy(s);
+      check(st, path);
+      return;
+    }
+    cairo_surface_t* s = cairo_pdf_surface_create(temp.c_str(), d.width, d.height);
+    // Fixed dates: the same drawing must give the same bytes.
+    cairo_pdf_surface_set_metadata(s, CAIRO_PDF_METADATA_CREATE_DATE, "2000-01-01T00:00:00Z");
+    cairo_pdf_surface_set_metadata(s, CAIRO_PDF_METADATA_MOD_DATE, "2000-01-01T00:00:00Z");
+    cairo_pdf_surface_set_metadata(s, CAIRO_PDF_METADATA_CREATOR, "VolumeFlies");
+    check(cairo_surface_status(s), path);
+    cairo_t* cr = cairo_create(s);
+    paint(cr, d, true);
+    cairo_destroy(cr);
+    cairo_surface_finish(s);
+    cairo_status_t st = cairo_surface_status(s);
+    cairo_surface_destroy(s);
+    check(st, path);
+  });
+}
+
+}  // namespace vf

@@ -1,0 +1,169 @@
+// SVG written with pugixml rather than Cairo's SVG surface, for two reasons
+// measured on the demo head (19,332 dots): Cairo writes every dot as a
+// four-Bezier path with a full style string (262 bytes a dot, 26 MB per
+// 100k) and it cannot name groups, so its swarms could not become Inkscape
+// layers. Here a dot is one <circle> (about 40 bytes), consecutive marks of
+// one colour share a <g fill>, and every run of one swarm's marks is a group
+// Inkscape shows as a layer named after the swarm. Geometry and paint order
+// are exactly those Cairo paints into the PDF and PNG.
+#include <pugixml.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+
+#include "core/error.h"
+#include "core/file_io.h"
+#include "output/output_file.h"
+#include "output/writer.h"
+
+namespace vf {
+
+namespace {
+
+// Shortest fixed-point text with at most `decimals` decimals: 0.001 pt is
+// 0.35 µm on paper, far below any printer's dot.
+std::string num(double v, int decimals = 3) {
+  char buf[64];
+  if (std::abs(v) < 0.5 * std::pow(10.0, -decimals)) v = 0.0;
+  auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, decimals);
+  char* end = r.ptr;
+  if (decimals > 0) {
+    while (end[-1] == '0') --end;
+    if (end[-1] == '.') --end;
+  }
+  return std::string(buf, end);
+}
+
+std::string hexColour(const Colour& c) {
+  auto byte = [](double v) { return int(std::lround(std::clamp(v, 0.0, 1.0) * 255.0)); };
+  char buf[8];
+  std::snprintf(buf, sizeof buf, "#%02x%02x%02x", byte(c.r), byte(c.g), byte(c.b));
+  return buf;
+}
+
+bool sameColour(const Colour& a, const Colour& b) {
+  return a.r == b.r && a.g == b.g && a.b == b.b && a.a == b.a;
+}
+
+void setPaint(pugi::xml_node n, const char* what, const Colour& c) {
+  n.append_attribute(what) = hexColour(c).c_str();
+  if (c.a < 1.0) n.append_attribute((std::string(what) + "-opacity").c_str()) = num(c.a).c_str();
+}
+
+std::string pointsText(const MarkList& ml, const Mark& m, bool path) {
+  std::string s;
+  s.reserve(m.count * 16);
+  for (size_t k = 0; k < m.count; ++k) {
+    const auto& p = ml.point(m, k);
+    if (path) s += k == 0 ? "M" : "L";
+    else if (k) s += ' ';
+    s += num(p[0]);
+    s += path ? " " : ",";
+    s += num(p[1]);
+  }
+  return s;
+}
+
+void writeMarks(pugi::xml_node layer, const Drawing& d, size_t begin, size_t end) {
+  const MarkList& ml = d.marks;
+  for (size_t i = begin; i < end;) {
+    const Mark& m = ml.marks[i];
+    if (m.kind == Mark::Kind::Dot) {
+      size_t j = i + 1;
+      while (j < end && ml.marks[j].kind == Mark::Kind::Dot && sameColour(ml.marks[j].colour, m.colour)) ++j;
+      pugi::xml_node parent = layer;
+      if (j - i > 1) {
+        parent = layer.append_child("g");
+        setPaint(parent, "fill", m.colour);
+      }
+      for (size_t k = i; k < j; ++k) {
+        const auto& p = ml.point(ml.marks[k]);
+        pugi::xml_node c = parent.append_child("circle");
+        c.append_attribute("cx") = num(p[0]).c_str();
+        c.append_attribute("cy") = num(p[1]).c_str();
+        c.append_attribute("r") = num(ml.marks[k].size).c_str();
+        if (j - i == 1) setPaint(c, "fill", m.colour);
+      }
+      i = j;
+      continue;
+    }
+    if (m.kind == Mark::Kind::Fill) {
+      pugi::xml_node n = layer.append_child("polygon");
+      n.append_attribute("points") = pointsText(ml, m, false).c_str();
+      setPaint(n, "fill", m.colour);
+    } else {
+      pugi::xml_node n = layer.append_child("path");
+      n.append_attribute("d") = pointsText(ml, m, true).c_str();
+      n.append_attribute("fill") = "none";
+      setPaint(n, "stroke", m.colour);
+      n.append_attribute("stroke-width") = num(m.size).c_str();
+      n.append_attribute("stroke-linecap") = "round";
+      n.append_attribute("stroke-linejoin") = "round";
+    }
+    ++i;
+  }
+}
+
+// Layer ids must be XML names and unique: the swarm's name reduced to
+// letters, digits and '-', with the run number when a swarm has several, and
+// a further number when two names reduce to the same id ("a b", "a-b").
+std::string layerId(const std::string& name, int run, std::set<std::string>& used) {
+  std::string id = "layer-";
+  for (char ch : name) id += std::isalnum(static_cast<unsigned char>(ch)) ? ch : '-';
+  if (run > 1) id += "-" + std::to_string(run);
+  std::string unique = id;
+  for (int k = 2; !used.insert(unique).second; ++k) unique = id + "_" + std::to_string(k);
+  return unique;
+}
+
+}  // namespace
+
+void writeSvg(const Drawing& d, const std::string& path) {
+  pugi::xml_document doc;
+  pugi::xml_node decl = doc.append_child(pugi::node_declaration);
+  decl.append_attribute("version") = "1.0";
+  decl.append_attribute("encoding") = "UTF-8";
+  pugi::xml_node svg = doc.append_child("svg");
+  svg.append_attribute("xmlns") = "http://www.w3.org/2000/svg";
+  svg.append_attribute("xmlns:inkscape") = "http://www.inkscape.org/namespaces/inkscape";
+  svg.append_attribute("version") = "1.1";
+  svg.append_attribute("width") = (num(d.width) + "pt").c_str();
+  svg.append_attribute("height") = (num(d.height) + "pt").c_str();
+  svg.append_attribute("viewBox") = ("0 0 " + num(d.width) + " " + num(d.height)).c_str();
+  pugi::xml_node clip = svg.append_child("defs").append_child("clipPath");
+  clip.append_attribute("id") = "printable";
+  pugi::xml_node box = clip.append_child("rect");
+  box.append_attribute("x") = num(d.clip.x).c_str();
+  box.append_attribute("y") = num(d.clip.y).c_str();
+  box.append_attribute("width") = num(d.clip.width).c_str();
+  box.append_attribute("height") = num(d.clip.height).c_str();
+  if (d.background.a > 0) {
+    pugi::xml_node bg = svg.append_child("rect");
+    bg.append_attribute("width") = "100%";
+    bg.append_attribute("height") = "100%";
+    setPaint(bg, "fill", d.background);
+  }
+  std::map<uint16_t, int> runsOf;
+  std::set<std::string> ids{"printable"};
+  for (const auto& run : d.runs()) {
+    const int n = ++runsOf[run.layer];
+    const std::string& name = d.layers.at(run.layer).name;
+    pugi::xml_node g = svg.append_child("g");
+    g.append_attribute("id") = layerId(name, n, ids).c_str();
+    g.append_attribute("inkscape:groupmode") = "layer";
+    g.append_attribute("inkscape:label") = (n > 1 ? name + " " + std::to_string(n) : name).c_str();
+    g.append_attribute("clip-path") = "url(#printable)";
+    writeMarks(g, d, run.begin, run.end);
+  }
+  writeOutputFile(path, [&](const std::string& temp) {
+    if (!doc.save_file(temp.c_str(), "", pugi::format_indent | pugi::format_no_declaration, pugi::encoding_utf8))
+      badInput(path, "cannot write output");
+  });
+}
+
+}  // namespace vf

@@ -1,0 +1,88 @@
+#include "styles/contour_base.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/parallel.h"
+#include "styles/hatch_strokes.h"
+#include "surface/curvature.h"
+#include "styles/even_spacing.h"
+#include "volume/volume.h"
+
+namespace vf {
+
+ContourBase::ContourBase(Params& p, const BuildContext& c, HatchSettings::Direction direction)
+    : direction_(direction) {
+  threshold_ = p.getDouble("threshold", 0.4, "flies with n.e below this are contour flies (Table 6.2: 0.4); with constant_width, tau below this many particle spacings");
+  settings_.segments = int(p.getInt("segments", 10, 1, 1000, "segments per contour piece (Table 6.2: 10)"));
+  settings_.length = p.getDouble("length", 0.005, "segment length in window units (Table 6.2: 0.005)");
+  width_ = MarkSize::read(p, "width", "0.5 pt", "line width: points, \"N mm\", \"N pt\" or \"N spacing\"");
+  settings_.reproject = p.getBool("reproject", true, "pull every traced point back onto the iso-surface");
+  spacing_ = p.getDouble("spacing", 0.0, "drop contour pieces starting closer than this (window units) to a drawn one and cut them within half of it: fewer overlapping strokes; 0 = every piece");
+  if (c.documenting) return;
+  if (!(threshold_ > 0 && threshold_ <= 100)) p.fail("threshold", "'threshold' must be in (0, 100]");
+  if (settings_.segments < 1 || settings_.segments > 1000) p.fail("segments", "'segments' must be 1..1000");
+  if (!(settings_.length > 0 && settings_.length < 1)) p.fail("length", "'length' must be in (0, 1) window units");
+  if (!(spacing_ >= 0 && spacing_ < 1)) p.fail("spacing", "'spacing' must be in [0, 1) window units");
+}
+
+void ContourBase::draw(const SwarmInView& in, MarkList& out) const {
+  const Swarm& s = in.swarm;
+  if (s.size() == 0) return;
+  if (s.isoNormalised < 0)
+    badInput("swarm \"" + s.name + "\": contours need flies on an iso-surface (located by InitIsoBruteforce or FindIsoHillclimber)");
+  if (constantWidth_) {
+    for (const char* f : {"k1", "k2", "kappa1", "kappa2"}) s.require(f, "constant-width contours");
+  }
+  const Camera& cam = in.view.camera;
+  const int threads = resolveThreads(0);
+  HatchSettings hs = settings_;
+  hs.direction = direction_;
+  hs.camera = &cam;
+  std::unique_ptr<CurvatureField> field;
+  if (direction_ == HatchSettings::Direction::Silhouette) {
+    field = std::make_unique<CurvatureField>(in.session, in.volume, scale_, threads);
+    hs.curvature = field.get();
+  }
+  std::vector<uint8_t> facing(s.size());
+  for (size_t i = 0; i < s.size(); ++i) facing[i] = Vec3d(s.normal[i]).dot(cam.toEye(Vec3d(s.position[i]))) > 0.0;
+  hs.linkable = [&facing](uint32_t j) { return facing[j] != 0; };
+  const HatchTracer tracer(s, in.volume, s.isoNormalised, hs, in.spacing, threads);
+
+  std::vector<size_t> starts;
+  const double tauMax = threshold_ * in.spacing;
+  forEachShownFly(in, true, 0.0, [&](const ShownFly& f) {
+    const Vec3d e = cam.toEye(f.position);
+    const double ne = f.normal.dot(e);
+    if (!constantWidth_) {
+      if (ne < threshold_) starts.push_back(f.index);
+      return;
+    }
+    const double a = s.kappa1[f.index] * Vec3d(s.k1[f.index]).dot(e), b = s.kappa2[f.index] * Vec3d(s.k2[f.index]).dot(e);
+    const double den = std::sqrt(a * a + b * b);
+    if (den > 0 && ne / den < tauMax) starts.push_back(f.index);
+  });
+  std::vector<HatchTracer::Hatch> traced(starts.size());
+  parallelFor(starts.size(), threads, [&](size_t b, size_t e) {
+    for (size_t k = b; k < e; ++k) traced[k] = tracer.trace(starts[k], false);
+  });
+  if (spacing_ > 0) {
+    // Pieces nearest the silhouette first, so the ones kept lie on it.
+    std::vector<size_t> order(starts.size());
+    std::vector<double> ne(starts.size());
+    for (size_t k = 0; k < starts.size(); ++k) {
+      order[k] = k;
+      const Vec3d p(s.position[starts[k]]);
+      ne[k] = Vec3d(s.normal[starts[k]]).dot(cam.toEye(p));
+    }
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return ne[a] != ne[b] ? ne[a] < ne[b] : a < b; });
+    EvenSpacing even(spacing_);
+    for (size_t k : order) even.accept(traced[k]);
+  }
+  auto shown = [&](int32_t fly) { return fly >= 0 && (!in.filtered() || in.visible(size_t(fly))); };
+  const float width = float(width_.points(in));
+  std::vector<PagePoint> line;
+  for (const auto& hatch : traced) drawShownSegments(hatch, cam, shown, width, in.style.colour, out, line);
+}
+
+}  // namespace vf

@@ -1,0 +1,34 @@
+// What SilhouetteFollow and SilhouetteIsodepth share (thesis 5.3.4, A.1.3):
+// contours are hatches drawn only from the flies the view sees near the
+// silhouette — n·e below `threshold`, or with `constant_width` the
+// estimated distance τ to the contour (eq 5.23) below `threshold` particle
+// spacings — traced along a direction that follows the silhouette, and drawn
+// flat in the swarm's colour. A contour lies where the surface turns away, so
+// half the flies around it face away from the eye; each segment is therefore
+// linked to the nearest fly that faces the eye and drawn when the view sees
+// that fly.
+#pragma once
+#include "styles/hatch_tracer.h"
+#include "styles/mark_size.h"
+#include "styles/visualiser.h"
+
+namespace vf {
+
+class ContourBase : public Visualiser {
+ public:
+  ContourBase(Params& p, const BuildContext& c, HatchSettings::Direction direction);
+  void draw(const SwarmInView& in, MarkList& out) const override;
+
+ protected:
+  double scale_ = 1.5;  // blur for curvature along the trace (SilhouetteFollow)
+  bool constantWidth_ = false;
+
+ private:
+  HatchSettings::Direction direction_;
+  HatchSettings settings_;
+  double threshold_ = 0.4;
+  double spacing_ = 0.0;
+  MarkSize width_;
+};
+
+}  // namespace vf

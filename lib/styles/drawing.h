@@ -1,0 +1,71 @@
+// Backend-free drawing primitives: what visualisers produce and writers
+// consume. Units are page points (1/72 inch), y down.
+//
+// A visualiser writes its swarm's marks into a MarkList, each with the depth
+// of what it depicts. Composition (output/compose.h) then merges the swarms'
+// lists into one Drawing whose marks are in paint order — dots, strokes and
+// fills interleaved as depth demands, never "all dots, then all strokes" —
+// and every mark remembers the layer (swarm) it came from, so writers can
+// group them.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/colour.h"
+#include "core/page.h"
+
+namespace vf {
+
+using PagePoint = std::array<float, 2>;
+
+struct Mark {
+  enum class Kind : uint8_t { Dot, Stroke, Fill };
+  Kind kind = Kind::Dot;
+  uint16_t layer = 0;       // index into Drawing::layers (set by composition)
+  uint32_t first = 0;       // first point in the list's `points`
+  uint32_t count = 0;       // a dot has one point, its centre
+  float size = 0;           // dot radius or stroke width, points
+  float depth = 0;          // along the view direction, larger = farther
+  Colour colour;
+};
+
+// Marks in the order they were added, with their points in one array.
+struct MarkList {
+  std::vector<Mark> marks;
+  std::vector<PagePoint> points;
+
+  void dot(float x, float y, float radius, const Colour& c, float depth);
+  // Polylines need two points or more, polygons three; shorter ones are dropped.
+  void stroke(const std::vector<PagePoint>& pts, float width, const Colour& c, float depth);
+  void fill(const std::vector<PagePoint>& pts, const Colour& c, float depth);
+  // Appends m (with its points from `from`) unchanged but for its layer.
+  void append(const Mark& m, const MarkList& from, uint16_t layer);
+  void reserve(size_t marks, size_t points);
+
+  size_t size() const { return marks.size(); }
+  bool empty() const { return marks.empty(); }
+  const PagePoint& point(const Mark& m, size_t k = 0) const { return points[m.first + k]; }
+  size_t count(Mark::Kind k) const;
+};
+
+struct Layer {
+  std::string name;  // the swarm's name; SVG layer label
+};
+
+struct Drawing {
+  double width = 425.2, height = 425.2;  // points (150 mm)
+  Colour background{1, 1, 1, 1};         // alpha 0: transparent
+  PageBox clip{0, 0, 425.2, 425.2};      // the printable area inside the margins
+  std::vector<Layer> layers;
+  MarkList marks;  // paint order
+
+  // A maximal run of consecutive marks of one layer: what SVG and PDF group.
+  struct Run { uint16_t layer; size_t begin, end; };
+  std::vector<Run> runs() const;
+  size_t dotCount() const { return marks.count(Mark::Kind::Dot); }
+  size_t markCount() const { return marks.size(); }
+};
+
+}  // namespace vf

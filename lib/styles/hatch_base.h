@@ -1,0 +1,31 @@
+// What Hatch and HatchDensity share (thesis 5.3, A.1.3 VHatch): reading the
+// hatch parameters, choosing the flies to hatch, tracing their hatches over
+// the surface (styles/hatch_tracer.h) in parallel, and drawing each hatch
+// as polylines of the segments whose nearest fly this view shows. The two
+// differ only in how many hatches a fly gets for its light.
+#pragma once
+#include "styles/hatch_tracer.h"
+#include "styles/mark_size.h"
+#include "styles/visualiser.h"
+
+namespace vf {
+
+class HatchBase : public Visualiser {
+ public:
+  HatchBase(Params& p, const BuildContext& c);
+  void draw(const SwarmInView& in, MarkList& out) const override;
+
+ protected:
+  // 0, 1 or 2 hatches for fly i lit L (2 only when cross-hatching).
+  virtual int hatchesFor(const SwarmInView& in, size_t fly, double light) const = 0;
+  bool cross_ = false;
+
+ private:
+  HatchSettings settings_;
+  std::vector<double> worldDirection_;  // empty: the field
+  MarkSize width_;
+  bool cull_ = true;
+  double spacing_ = 0.0;
+};
+
+}  // namespace vf

@@ -1,0 +1,165 @@
+#include "styles/hatch_tracer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/error.h"
+#include "surface/curvature.h"
+
+namespace vf {
+
+HatchTracer::HatchTracer(const Swarm& swarm, const Volume& volume, double iso, const HatchSettings& s,
+                         double spacing, int threads)
+    : swarm_(swarm), volume_(volume), iso_(iso), s_(s) {
+  if (s_.useField) s_.direction = HatchSettings::Direction::Field;
+  s_.useField = s_.direction == HatchSettings::Direction::Field;
+  const bool view = s_.direction == HatchSettings::Direction::Silhouette || s_.direction == HatchSettings::Direction::IsoDepth;
+  if (view && !s_.camera) internalError("HatchTracer: contours need the camera");
+  if (s_.direction == HatchSettings::Direction::Silhouette && !s_.curvature)
+    internalError("HatchTracer: silhouettes need the curvature field");
+  if (s_.useField) {
+    swarm.require("d1", "hatching along the field");
+    swarm.require("d2", "hatching along the field");
+  }
+  radius_ = s_.fieldRadius > 0 ? s_.fieldRadius : 1.5 * (spacing > 0 ? spacing : s_.length);
+  grid_.build(swarm.position, float(radius_), threads);
+}
+
+bool HatchTracer::tangent(const Vec3d& p, const Vec3d& d, Vec3d& out) const {
+  Vec3d g = volume_.gradient(p);
+  const double gl = g.length();
+  if (!(gl > 0)) return false;
+  g /= gl;
+  out = d - g * d.dot(g);
+  const double l = out.length();
+  // A direction (nearly) along the normal has no tangent part to follow:
+  // the hatch stops there rather than scribble (figure 5.12's problem area).
+  if (!(l > 1e-3 * d.length())) return false;
+  out /= l;
+  return true;
+}
+
+Vec3d HatchTracer::pullToSurface(const Vec3d& p) const {
+  const Vec3d g = volume_.gradient(p);
+  const double g2 = g.lengthSqr();
+  if (!(g2 > 0)) return p;
+  // Values are normalised (Volume), like the iso-value.
+  const double f = double(volume_.value(p)) - iso_;
+  return p - g * (f / g2);
+}
+
+double HatchTracer::surfaceDistanceVoxels(const Vec3d& p) const {
+  const Vec3d g = volume_.gradient(p);
+  const double gl = g.length();
+  if (!(gl > 0)) return std::numeric_limits<double>::infinity();
+  const double f = double(volume_.value(p)) - iso_;
+  return std::abs(f) / gl / volume_.meanVoxelInWindow();
+}
+
+bool HatchTracer::fieldDirection(const Vec3d& p, const Vec3d& current, Vec3d& d) const {
+  Vec3d sum(0, 0, 0);
+  const float r2 = float(radius_ * radius_);
+  grid_.forEachNear(Vec3f(float(p.x()), float(p.y()), float(p.z())), [&](uint32_t j, const Vec3f& q) {
+    const float dist2 = (Vec3f(float(p.x()), float(p.y()), float(p.z())) - q).lengthSqr();
+    if (dist2 >= r2) return;
+    const double w = 1.0 - std::sqrt(double(dist2) / double(r2));
+    const Vec3d a(swarm_.d1[j]), b(swarm_.d2[j]);
+    const double da = a.dot(current), db = b.dot(current);
+    const Vec3d best = std::abs(da) >= std::abs(db) ? (da >= 0 ? a : -a) : (db >= 0 ? b : -b);
+    sum += best * w;
+  });
+  return tangent(p, sum, d);
+}
+
+bool HatchTracer::startDirection(size_t fly, bool second, Vec3d& d) const {
+  const Vec3d p(swarm_.position[fly]);
+  if (s_.useField) return tangent(p, second ? Vec3d(swarm_.d2[fly]) : Vec3d(swarm_.d1[fly]), d);
+  if (s_.direction != HatchSettings::Direction::Preferred) return viewDirection(p, d);
+  return fixedDirection(p, second, d);
+}
+
+bool HatchTracer::fixedDirection(const Vec3d& p, bool second, Vec3d& d) const {
+  Vec3d t;
+  if (!tangent(p, s_.preferred, t)) return false;
+  if (!second) {
+    d = t;
+    return true;
+  }
+  // The cross direction at this point: the normal × the projected preferred
+  // direction (5.3.1), already in the tangent plane.
+  const Vec3d g = volume_.gradient(p);
+  return tangent(p, g.cross(t), d);
+}
+
+bool HatchTracer::viewDirection(const Vec3d& p, Vec3d& d) const {
+  const Vec3d e = s_.camera->toEye(p);
+  Vec3d g = volume_.gradient(p);
+  const double gl = g.length();
+  if (!(gl > 0)) return false;
+  const Vec3d n = g / -gl;
+  if (s_.direction == HatchSettings::Direction::IsoDepth) return tangent(p, n.cross(e), d);
+  const CurvatureData c = s_.curvature->at(p, n, 1.0);
+  if (!c.valid) return false;
+  const Vec3d se = c.k1 * (c.kappa1 * c.k1.dot(e)) + c.k2 * (c.kappa2 * c.k2.dot(e));
+  return tangent(p, n.cross(se), d);
+}
+
+bool HatchTracer::direct(const Vec3d& p, bool second, const Vec3d& current, Vec3d& d) const {
+  switch (s_.direction) {
+    case HatchSettings::Direction::Field: return fieldDirection(p, current, d);
+    case HatchSettings::Direction::Preferred: return fixedDirection(p, second, d);
+    default: return viewDirection(p, d);
+  }
+}
+
+void HatchTracer::walk(Vec3d p, Vec3d d, bool second, int steps, std::vector<Vec3d>& out) const {
+  for (int k = 0; k < steps; ++k) {
+    Vec3d t;
+    if (!direct(p, second, d, t)) return;
+    // Keep heading the same way along an unoriented field or line.
+    if (t.dot(d) < 0) t = -t;
+    Vec3d q = p + t * s_.length;
+    if (s_.reproject) q = pullToSurface(q);
+    if (!std::isfinite(q.x() + q.y() + q.z())) return;
+    out.push_back(q);
+    d = t;
+    p = q;
+  }
+}
+
+int32_t HatchTracer::nearestFly(const Vec3d& p) const {
+  int32_t best = -1;
+  float bestD = float(radius_ * radius_);
+  const Vec3f pf(float(p.x()), float(p.y()), float(p.z()));
+  grid_.forEachNear(pf, [&](uint32_t j, const Vec3f& q) {
+    if (s_.linkable && !s_.linkable(j)) return;
+    const float d = (pf - q).lengthSqr();
+    if (d < bestD || (d == bestD && int32_t(j) < best)) {
+      bestD = d;
+      best = int32_t(j);
+    }
+  });
+  return best;
+}
+
+HatchTracer::Hatch HatchTracer::trace(size_t fly, bool second) const {
+  Hatch h;
+  Vec3d d;
+  if (!startDirection(fly, second, d)) return h;
+  const Vec3d start(swarm_.position[fly]);
+  const int back = s_.segments / 2, forward = s_.segments - back;
+  std::vector<Vec3d> fwd, bwd;
+  walk(start, d, second, forward, fwd);
+  walk(start, -d, second, back, bwd);
+  h.points.reserve(fwd.size() + bwd.size() + 1);
+  for (auto it = bwd.rbegin(); it != bwd.rend(); ++it) h.points.push_back(*it);
+  h.start = h.points.size();
+  h.points.push_back(start);
+  h.points.insert(h.points.end(), fwd.begin(), fwd.end());
+  for (size_t k = 0; k + 1 < h.points.size(); ++k)
+    h.segmentFly.push_back(nearestFly((h.points[k] + h.points[k + 1]) * 0.5));
+  return h;
+}
+
+}  // namespace vf

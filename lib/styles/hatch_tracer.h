@@ -1,0 +1,91 @@
+// Hatches traced over the iso-surface from the flies (thesis 5.3): choose a
+// direction, project it onto the tangent plane (⊥ the gradient at the current
+// point), step, repeat. Each hatch is centred on its fly — half its segments
+// each way — so it stays within reach of the fly's visibility cone, the
+// constraint 5.3 states; each segment is linked to the fly nearest its
+// midpoint, and a visualiser draws only the segments whose fly the view sees.
+//
+// Directions: one preferred direction for every hatch (the wood-engraving
+// look of figures 5.12-5.13), or the flies' smoothed cross-field d1/d2
+// (5.3.2): at each step the field is the distance-weighted average over the
+// flies around the current point of whichever of ±d1, ±d2 is most like the
+// current direction. The second direction of a cross-hatch is n × d for a
+// preferred direction, d2 for the field.
+//
+// The thesis does not pull traced points back onto the surface (errors "not
+// large enough to cause noticeable artifacts"); `reproject` does, with one
+// Newton step on the volume after every segment, and tests measure the
+// difference (docs/hatching.md).
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include <functional>
+
+#include "particles/cell_grid.h"
+#include "view/camera.h"
+#include "particles/swarm.h"
+#include "volume/volume.h"
+
+namespace vf {
+
+class CurvatureField;
+
+// Contours (5.3.4) are traced the same way, with a direction that depends on
+// the view: `Silhouette` keeps n·e constant using the curvature at every
+// point (eq 5.22, written as d = n × (κ1(k1·e)k1 + κ2(k2·e)k2), the same line
+// whatever the sign conventions of κ and the frame's handedness), `IsoDepth`
+// keeps the depth constant, d = n × e (eq 5.24).
+struct HatchSettings {
+  enum class Direction { Preferred, Field, Silhouette, IsoDepth };
+  int segments = 10;
+  double length = 0.005;        // per segment, window units (Table 6.2)
+  Direction direction = Direction::Preferred;
+  bool useField = false;        // d1/d2 (Direction::Field), kept for callers that set it
+  Vec3d preferred{0, 0, 1};     // window axes, unit
+  bool reproject = true;
+  double fieldRadius = 0.0;     // window units; 0 = 1.5 particle spacings
+  const Camera* camera = nullptr;            // Silhouette, IsoDepth
+  const CurvatureField* curvature = nullptr;  // Silhouette
+  // Which flies a segment may be linked to (default: any).
+  std::function<bool(uint32_t)> linkable;
+};
+
+class HatchTracer {
+ public:
+  // `iso` is the normalised iso-value the flies lie on (Swarm::isoNormalised).
+  HatchTracer(const Swarm& swarm, const Volume& volume, double iso, const HatchSettings& s, double spacing,
+              int threads);
+
+  struct Hatch {
+    std::vector<Vec3d> points;       // segments + 1 points, window coordinates (fewer if the field ran out)
+    std::vector<int32_t> segmentFly;  // per segment, the nearest fly; -1 if none within the field radius
+    size_t start = 0;                 // index of the fly's own position in points
+  };
+  // The hatch through fly i along its first (second = false) or second direction.
+  Hatch trace(size_t fly, bool second) const;
+
+  // |F(p) − iso| / |∇F(p)| in voxels: how far a point lies off the surface.
+  double surfaceDistanceVoxels(const Vec3d& p) const;
+  double radius() const { return radius_; }
+
+ private:
+  bool startDirection(size_t fly, bool second, Vec3d& d) const;
+  bool fieldDirection(const Vec3d& p, const Vec3d& current, Vec3d& d) const;
+  bool tangent(const Vec3d& p, const Vec3d& d, Vec3d& out) const;
+  Vec3d pullToSurface(const Vec3d& p) const;
+  int32_t nearestFly(const Vec3d& p) const;
+  bool fixedDirection(const Vec3d& p, bool second, Vec3d& d) const;
+  bool viewDirection(const Vec3d& p, Vec3d& d) const;
+  bool direct(const Vec3d& p, bool second, const Vec3d& current, Vec3d& d) const;
+  void walk(Vec3d p, Vec3d d, bool second, int steps, std::vector<Vec3d>& out) const;
+
+  const Swarm& swarm_;
+  const Volume& volume_;
+  double iso_;
+  HatchSettings s_;
+  double radius_;
+  CellGrid grid_;
+};
+
+}  // namespace vf

@@ -1,0 +1,27 @@
+// SilhouetteFollow (thesis 5.3.4, eqs 5.17-5.23, A.1.3 VSilhouetteFollow):
+// contours traced along the direction that keeps n·e = 0, from the
+// curvature of the volume blurred at `scale` voxels, recomputed at every
+// point of the trace. `constant_width` selects contour flies by τ, their
+// estimated distance to the contour (eq 5.23, from the Curvature step's
+// per-fly curvature), instead of by n·e, so contours come out about equally
+// wide in flat and curved parts (figure 5.20).
+#include "styles/contour_base.h"
+
+namespace vf {
+namespace {
+
+class SilhouetteFollow : public ContourBase {
+ public:
+  SilhouetteFollow(Params& p, const BuildContext& c) : ContourBase(p, c, HatchSettings::Direction::Silhouette) {
+    constantWidth_ = p.getBool("constant_width", false, "select contour flies by tau (eq 5.23, needs a Curvature step) instead of n.e");
+    scale_ = p.getDouble("scale", 1.5, "Gaussian blur (voxels) for the curvature along the trace");
+    if (c.documenting) return;
+    if (!(scale_ >= 0 && scale_ <= 16)) p.fail("scale", "'scale' must be 0..16 voxels");
+  }
+};
+
+}  // namespace
+
+VF_REGISTER_VISUALISER(SilhouetteFollow, "SilhouetteFollow", "contours that keep n.e = 0 by curvature (5.3.4, eq 5.22); constant width by tau");
+
+}  // namespace vf

@@ -1,0 +1,42 @@
+// The shading rules of the stipple visualisers (thesis 5.2), as plain
+// functions so the tests can check each equation on its own.
+#pragma once
+#include <algorithm>
+#include <cmath>
+
+#include "core/colour.h"
+
+namespace vf {
+
+// Eqs 5.6-5.8: the size factor f(L) = (√3/(2π)·(1 − L))^c. With c = ½ and
+// S_max = σ′ the dots of a hexagonal lattice leave exactly the fraction L of
+// the paper white.
+inline double scaledStippleFactor(double light, double power) {
+  const double x = std::sqrt(3.0) / (2.0 * M_PI) * (1.0 - std::clamp(light, 0.0, 1.0));
+  return std::pow(x, power);
+}
+
+// Eq 5.9: a fly with random value v is drawn when v > f(L) = L^c, so the
+// fraction of flies drawn is 1 − L^c and, for c = 1, the tone follows L.
+inline bool densityStippleKeeps(double random, double light, double power) {
+  return random > std::pow(std::clamp(light, 0.0, 1.0), power);
+}
+
+// Ink shading: the ink colour mixed towards the paper as the light rises, so
+// a fully lit dot vanishes into the page and an unlit one is pure ink.
+inline Colour inkTone(const Colour& ink, const Colour& paper, double light) {
+  const double l = std::clamp(light, 0.0, 1.0);
+  return {ink.r + (paper.r - ink.r) * l, ink.g + (paper.g - ink.g) * l, ink.b + (paper.b - ink.b) * l, ink.a};
+}
+
+// Diffuse shading: the ink colour darkened by the light, as a lit surface.
+inline Colour diffuseTone(const Colour& ink, double light) {
+  const double l = std::clamp(light, 0.0, 1.0);
+  return {ink.r * l, ink.g * l, ink.b * l, ink.a};
+}
+
+// Dots smaller than this (points; 0.35 µm across) are not written: nobody
+// can see them, and a lean file keeps only what prints.
+constexpr double kMinDotRadius = 0.001;
+
+}  // namespace vf

@@ -1,0 +1,116 @@
+// Visualisers turn a swarm into drawing primitives for one view (thesis
+// chapter 5). Each is a plugin in lib/visualisers/<name>.cpp, registered by
+// name with VF_REGISTER_VISUALISER and built from its [swarm.visualiser]
+// table when the scene is parsed. A visualiser sees the swarm, its style, the
+// view and this view's visibility labels; it never changes the swarm.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/registry.h"
+#include "core/colour.h"
+#include "styles/drawing.h"
+#include "particles/swarm.h"
+#include "view/view.h"
+#include "view/cone_splat.h"
+
+namespace vf {
+
+class Session;
+
+class Volume;
+
+// How a swarm is drawn: the settings of the thesis's Swarm pane (B.1) that
+// belong to drawing. Filtering itself is the visibility stage's setting.
+struct SwarmStyle {
+  std::string name;
+  Colour colour;
+  int drawOrder = 0;
+  bool depthTest = true;  // draw far to near so nearer marks cover farther ones
+};
+
+// What a visualiser gets for one swarm in one view.
+struct SwarmInView {
+  Session& session;  // shared resources (blur caches) and limits
+  const Swarm& swarm;
+  const SwarmStyle& style;
+  const View& view;
+  const Volume& volume;
+  // This view's visibility labels (view/cone_splat.h), or null when the
+  // swarm does not filter: then every fly may be drawn.
+  const std::vector<uint8_t>* labels = nullptr;
+  // The cone the swarm was filtered with (zero radius when it does not filter).
+  ConeShape cone{};
+  // The swarm's particle spacing σ′ (median nearest-neighbour distance),
+  // window units; 0 for fewer than two flies.
+  double spacing = 0.0;
+
+  // σ′ on the page, in points at the camera target's depth.
+  double pageSpacing() const { return spacing * view.camera.scale(); }
+
+  bool filtered() const { return labels != nullptr; }
+  // The fly's surface layer: 1 = seen, k = behind k-1 surfaces, 0 = not
+  // drawn (back-facing, off the page), kOccludedDeeper beyond the peeled
+  // layers. Unfiltered swarms report 1 for every fly.
+  uint8_t layer(size_t i) const { return labels ? (*labels)[i] : uint8_t(1); }
+  bool visible(size_t i) const { return layer(i) == 1; }
+};
+
+class Visualiser {
+ public:
+  virtual ~Visualiser() = default;
+  // Checks what depends on the volume, once it is loaded.
+  virtual void prepare(const Volume&) {}
+  // Appends this swarm's marks in this view to `out`, each with its depth;
+  // composition (output/compose.h) decides the paint order.
+  virtual void draw(const SwarmInView& in, MarkList& out) const = 0;
+};
+
+// A fly a visualiser may draw in this view, projected.
+struct ShownFly {
+  size_t index;
+  Vec3d position, normal;  // window units; unit normal
+  double x, y, depth;      // camera page coordinates (points) and depth
+};
+
+// Calls f(const ShownFly&) in fly order for every fly the view shows: when
+// the swarm filters, the flies the visibility stage saw; otherwise those
+// facing the eye (n·e > 0, thesis 5.1) unless cullBackFaces is false. Flies
+// behind the eye or more than `margin` points off the printable box are
+// skipped.
+template <class F>
+void forEachShownFly(const SwarmInView& in, bool cullBackFaces, double margin, F&& f) {
+  const Swarm& s = in.swarm;
+  const Camera& cam = in.view.camera;
+  for (size_t i = 0; i < s.size(); ++i) {
+    const Vec3d p(s.position[i]), n(s.normal[i]);
+    if (in.filtered()) {
+      if (!in.visible(i)) continue;
+    } else if (cullBackFaces && n.dot(cam.toEye(p)) <= 0.0) {
+      continue;
+    }
+    const auto q = cam.project(p);
+    if (!q.inFront || q.x < -margin || q.y < -margin || q.x > cam.pageWidth() + margin ||
+        q.y > cam.pageHeight() + margin)
+      continue;
+    f(ShownFly{i, p, n, q.x, q.y, q.depth});
+  }
+}
+
+using VisualiserRegistry = Registry<Visualiser>;
+VisualiserRegistry& visualiserRegistry();
+
+inline std::unique_ptr<Visualiser> makeVisualiser(const std::string& type, Params& p, const BuildContext& c = {}) {
+  return visualiserRegistry().make(type, p, c);
+}
+
+}  // namespace vf
+
+// Registers Class (constructible from (Params&, const BuildContext&)).
+#define VF_REGISTER_VISUALISER(Class, name, description)                                         \
+  static const bool VF_CONCAT(vfRegistered_, __LINE__) = ::vf::visualiserRegistry().add(         \
+      name, description, [](::vf::Params& p, const ::vf::BuildContext& c) {                      \
+        return std::unique_ptr<::vf::Visualiser>(new Class(p, c));                               \
+      })

@@ -1,0 +1,58 @@
+#include "view/trilinear_ray.h"
+
+#include "core/parallel.h"
+
+namespace vf {
+
+int surfacePoint(const Volume& vol, const TrilinearField& f, const std::vector<double>& iso, const Vec3d& p,
+                 double voxel, Vec3d& s) {
+  s = p;
+  if (iso.empty()) return -1;
+  const double value = f.at(p);
+  size_t own = 0;
+  for (size_t k = 1; k < iso.size(); ++k)
+    if (std::abs(value - iso[k]) < std::abs(value - iso[own])) own = k;
+  const Vec3d g = vol.gradient(p);
+  const double gl = g.length();
+  if (!(gl > 0.0) || !std::isfinite(gl)) return -1;
+  // Inside, the surface should lie down the gradient, outside up it; the
+  // nearer crossing either way wins.
+  const Vec3d dir = (value >= iso[own] ? -g : g) / gl;
+  double reach = kSurfaceReachVoxels * voxel, t;
+  bool found = false;
+  if (f.firstCrossing(p, dir, reach, iso[own], t)) {
+    s = p + dir * t;
+    reach = t;
+    found = true;
+  }
+  if (f.firstCrossing(p, -dir, reach, iso[own], t) && (!found || t < reach)) {
+    s = p - dir * t;
+    found = true;
+  }
+  return found ? int(own) : -1;
+}
+
+bool nearFieldWalk(const Volume& vol, const TrilinearField& f, const std::vector<double>& iso, const Vec3d& p,
+                   const Camera& cam, double length, double tolerance, uint8_t* scratch, Vec3d& s) {
+  const int own = surfacePoint(vol, f, iso, p, vol.meanVoxelInWindow(), s);
+  const Vec3d dir = cam.toEye(s);
+  const double far = cam.perspective() ? (cam.eye() - s).length() : length;
+  return f.hidden(s, dir, std::min(length, far), own, tolerance, scratch);
+}
+
+std::vector<uint8_t> nearFieldHidden(const Volume& vol, const std::vector<double>& iso,
+                                     const std::vector<Vec3f>& position, const std::vector<uint8_t>& candidate,
+                                     const Camera& cam, double length, double tolerance, int threads) {
+  std::vector<uint8_t> out(position.size(), 0);
+  const TrilinearField field(vol, iso);
+  if (!field.walkable() || !(length > 0.0) || iso.empty()) return out;
+  parallelFor(position.size(), resolveThreads(threads), [&](size_t b, size_t e) {
+    std::vector<uint8_t> scratch(iso.size() + 1);
+    Vec3d s;
+    for (size_t i = b; i < e; ++i)
+      if (candidate[i]) out[i] = nearFieldWalk(vol, field, iso, Vec3d(position[i]), cam, length, tolerance, scratch.data(), s);
+  });
+  return out;
+}
+
+}  // namespace vf

@@ -1,0 +1,307 @@
+// The trilinear iso-surfaces of a volume, walked exactly along rays: the
+// near field of the visibility truth (ray_truth.h) and the visibility
+// stage's near-field check (visibility.h) share this one walk, so the stage
+// and the truth it is measured against agree on what a thin sheet or a
+// speck is.
+#pragma once
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "view/camera.h"
+#include "volume/volume.h"
+
+namespace vf {
+
+// The trilinear field of Volume::valueIndex in double precision, walked
+// along rays cell by cell. Along a ray the interpolant in one cell is a
+// cubic in the ray parameter, so its range over the cell, and where it first
+// crosses a value, are found exactly (to rounding), not by sampling.
+class TrilinearField {
+ public:
+  TrilinearField(const Volume& v, const std::vector<double>& iso)
+      : data_(v.dense().data()), iso_(iso), ipw_(v.windowToIndex(Vec3d(1.0))) {
+    for (int a = 0; a < 3; ++a) {
+      n_[a] = v.dims()[a];
+      walkable_ = walkable_ && n_[a] >= 2;
+    }
+    stride_[0] = 1;
+    stride_[1] = n_[0];
+    stride_[2] = n_[0] * n_[1];
+  }
+  // False when an axis has a single voxel: no cells to walk.
+  bool walkable() const { return walkable_; }
+
+  // Value at window point w, clamped to the box like Volume::value.
+  double at(const Vec3d& w) const {
+    double q[3];
+    size_t c[3];
+    for (int a = 0; a < 3; ++a) {
+      q[a] = std::clamp(w[a] * ipw_[a], 0.0, double(n_[a] - 1));
+      c[a] = std::min(size_t(q[a]), n_[a] - 2);
+      q[a] -= double(c[a]);
+    }
+    const float* p = data_ + c[0] + stride_[1] * c[1] + stride_[2] * c[2];
+    const size_t sy = stride_[1], sz = stride_[2];
+    const double c00 = p[0] + q[0] * (p[1] - p[0]);
+    const double c10 = p[sy] + q[0] * (p[sy + 1] - p[sy]);
+    const double c01 = p[sz] + q[0] * (p[sz + 1] - p[sz]);
+    const double c11 = p[sz + sy] + q[0] * (p[sz + sy + 1] - p[sz + sy]);
+    const double c0 = c00 + q[1] * (c10 - c00), c1 = c01 + q[1] * (c11 - c01);
+    return c0 + q[2] * (c1 - c0);
+  }
+
+  // True when the ray s + t e (window units, e unit), t in [0, tEnd], meets
+  // a surface: for iso-value `own` (-1: none), value >= iso somewhere at
+  // t >= t0; for every other one, value - iso of another sign than where the
+  // ray enters the box. Only the part inside the box counts. `scratch` holds
+  // one byte per iso-value.
+  bool hidden(const Vec3d& s, const Vec3d& e, double tEnd, int own, double t0, uint8_t* scratch) const {
+    bool entered = false, hit = false;
+    walk(s, e, tEnd, [&](const Cell& c) {
+      if (!entered) {
+        // Classes (value >= iso) the other iso-values start in.
+        const double v0 = c.value(0.0);
+        for (size_t k = 0; k < iso_.size(); ++k) scratch[k] = v0 >= iso_[k];
+        entered = true;
+      }
+      bool open = false;
+      for (size_t k = 0; k < iso_.size() && !open; ++k) {
+        if (int(k) == own) open = c.tb >= t0 && c.hi >= iso_[k];
+        else open = scratch[k] ? c.lo < iso_[k] : c.hi >= iso_[k];
+      }
+      if (!open) return false;  // the corners' range bounds the interpolant
+      double poly[4], mn, mx;
+      c.cubic(poly);
+      cubicRange(poly, 0.0, c.tb - c.ta, mn, mx);
+      for (size_t k = 0; k < iso_.size(); ++k)
+        if (int(k) != own && (scratch[k] ? mn < iso_[k] : mx >= iso_[k])) return hit = true;
+      if (own < 0 || c.tb < t0) return false;
+      if (c.ta < t0) cubicRange(poly, t0 - c.ta, c.tb - c.ta, mn, mx);
+      return hit = mx >= iso_[size_t(own)];
+    });
+    return hit;
+  }
+
+  // Along the ray s + t e, t in [0, tEnd], the first crossing out of the
+  // class s is in for iso-value `iso` (inside: value >= iso): on success
+  // tOut is a parameter just on the outside (value < iso) of it, within
+  // 1e-12 window units.
+  bool firstCrossing(const Vec3d& s, const Vec3d& e, double tEnd, double iso, double& tOut) const {
+    const bool startInside = at(s) >= iso;
+    bool found = false;
+    walk(s, e, tEnd, [&](const Cell& c) {
+      if (startInside ? c.lo >= iso : c.hi < iso) return false;
+      double poly[4];
+      c.cubic(poly);
+      auto f = [&](double x) { return ((poly[3] * x + poly[2]) * x + poly[1]) * x + poly[0]; };
+      auto crossed = [&](double x) { return (f(x) >= iso) != startInside; };
+      double knots[4];
+      int nk = 0;
+      knots[nk++] = 0.0;
+      double roots[2];
+      const int nr = criticalPoints(poly, roots);
+      for (int r = 0; r < nr; ++r)
+        if (roots[r] > 0.0 && roots[r] < c.tb - c.ta) knots[nk++] = roots[r];
+      if (nk == 3 && knots[2] < knots[1]) std::swap(knots[1], knots[2]);
+      knots[nk++] = c.tb - c.ta;
+      for (int k = 0; k + 1 < nk; ++k) {
+        double a = knots[k], b = knots[k + 1];
+        if (crossed(a)) {
+          b = a;
+          a = std::max(0.0, a - 1e-12);
+        } else if (!crossed(b)) {
+          continue;
+        } else {
+          // Monotone between knots: bisect the one crossing.
+          for (int it = 0; it < 60 && b - a > 1e-13; ++it) {
+            const double m = 0.5 * (a + b);
+            (crossed(m) ? b : a) = m;
+          }
+        }
+        tOut = c.ta + (startInside ? b : a);
+        return found = true;
+      }
+      return false;
+    });
+    return found;
+  }
+
+ private:
+  // One cell of a walk: the ray's parameter range in it, its corners' value
+  // range, and the interpolant along the ray.
+  struct Cell {
+    const float* p;
+    size_t sy, sz;
+    double u, v, w;     // local coordinates at ta
+    double du, dv, dw;  // per unit of t
+    double ta, tb, lo, hi;
+    double value(double x) const {
+      const double a = u + du * x, b = v + dv * x, c = w + dw * x;
+      const double c00 = p[0] + a * (p[1] - p[0]), c10 = p[sy] + a * (p[sy + 1] - p[sy]);
+      const double c01 = p[sz] + a * (p[sz + 1] - p[sz]), c11 = p[sz + sy] + a * (p[sz + sy + 1] - p[sz + sy]);
+      const double c0 = c00 + b * (c10 - c00), c1 = c01 + b * (c11 - c01);
+      return c0 + c * (c1 - c0);
+    }
+    // The interpolant as poly[0] + poly[1] x + poly[2] x^2 + poly[3] x^3, x = t - ta.
+    void cubic(double poly[4]) const {
+      const double c000 = p[0], c100 = p[1], c010 = p[sy], c110 = p[sy + 1], c001 = p[sz], c101 = p[sz + 1],
+                   c011 = p[sz + sy], c111 = p[sz + sy + 1];
+      const double k1 = c100 - c000, k2 = c010 - c000, k3 = c001 - c000;
+      const double k4 = c110 - c100 - c010 + c000, k5 = c101 - c100 - c001 + c000,
+                   k6 = c011 - c010 - c001 + c000;
+      const double k7 = c111 - c110 - c101 - c011 + c100 + c010 + c001 - c000;
+      const double uv0 = u * v, uv1 = u * dv + v * du, uv2 = du * dv;
+      const double uw0 = u * w, uw1 = u * dw + w * du, uw2 = du * dw;
+      const double vw0 = v * w, vw1 = v * dw + w * dv, vw2 = dv * dw;
+      const double uvw0 = uv0 * w, uvw1 = uv1 * w + uv0 * dw, uvw2 = uv2 * w + uv1 * dw, uvw3 = uv2 * dw;
+      poly[0] = c000 + k1 * u + k2 * v + k3 * w + k4 * uv0 + k5 * uw0 + k6 * vw0 + k7 * uvw0;
+      poly[1] = k1 * du + k2 * dv + k3 * dw + k4 * uv1 + k5 * uw1 + k6 * vw1 + k7 * uvw1;
+      poly[2] = k4 * uv2 + k5 * uw2 + k6 * vw2 + k7 * uvw2;
+      poly[3] = k7 * uvw3;
+    }
+  };
+
+  // Calls visit(cell) for each cell the ray s + t e, t in [0, tEnd] ∩ the
+  // box, passes through, in order, until visit returns true. An Amanatides-
+  // Woo walk in index space; the parameter stays the window distance.
+  template <typename Visit>
+  void walk(const Vec3d& s, const Vec3d& e, double tEnd, Visit&& visit) const {
+    double o[3], d[3];
+    double tlo = 0.0, thi = tEnd;
+    for (int a = 0; a < 3; ++a) {
+      o[a] = s[a] * ipw_[a];
+      d[a] = e[a] * ipw_[a];
+      const double top = double(n_[a] - 1);
+      if (d[a] == 0.0) {
+        if (o[a] < 0.0 || o[a] > top) return;
+        continue;
+      }
+      double ta = (0.0 - o[a]) / d[a], tb = (top - o[a]) / d[a];
+      if (ta > tb) std::swap(ta, tb);
+      tlo = std::max(tlo, ta);
+      thi = std::min(thi, tb);
+    }
+    if (!(tlo <= thi)) return;
+    long cell[3], step[3];
+    double tMax[3], tDelta[3];
+    for (int a = 0; a < 3; ++a) {
+      cell[a] = std::clamp(long(std::floor(o[a] + d[a] * tlo)), 0L, long(n_[a]) - 2);
+      step[a] = d[a] > 0 ? 1 : d[a] < 0 ? -1 : 0;
+      tMax[a] = d[a] > 0   ? (double(cell[a] + 1) - o[a]) / d[a]
+                : d[a] < 0 ? (double(cell[a]) - o[a]) / d[a]
+                           : std::numeric_limits<double>::infinity();
+      tDelta[a] = d[a] != 0 ? 1.0 / std::abs(d[a]) : 0.0;
+    }
+    Cell c;
+    c.sy = stride_[1];
+    c.sz = stride_[2];
+    c.du = d[0];
+    c.dv = d[1];
+    c.dw = d[2];
+    double ta = tlo;
+    for (;;) {
+      const double tb = std::min({tMax[0], tMax[1], tMax[2], thi});
+      if (tb > ta || (tb == ta && ta == thi)) {
+        c.p = data_ + size_t(cell[0]) + stride_[1] * size_t(cell[1]) + stride_[2] * size_t(cell[2]);
+        c.ta = ta;
+        c.tb = tb;
+        c.u = o[0] + d[0] * ta - double(cell[0]);
+        c.v = o[1] + d[1] * ta - double(cell[1]);
+        c.w = o[2] + d[2] * ta - double(cell[2]);
+        const float* p = c.p;
+        const size_t sy = c.sy, sz = c.sz;
+        c.lo = std::min({p[0], p[1], p[sy], p[sy + 1], p[sz], p[sz + 1], p[sz + sy], p[sz + sy + 1]});
+        c.hi = std::max({p[0], p[1], p[sy], p[sy + 1], p[sz], p[sz + 1], p[sz + sy], p[sz + sy + 1]});
+        if (visit(static_cast<const Cell&>(c))) return;
+      }
+      if (tb >= thi) return;
+      const int a = tMax[0] <= tMax[1] ? (tMax[0] <= tMax[2] ? 0 : 2) : (tMax[1] <= tMax[2] ? 1 : 2);
+      cell[a] += step[a];
+      if (cell[a] < 0 || cell[a] > long(n_[a]) - 2) return;
+      tMax[a] += tDelta[a];
+      ta = std::max(ta, tb);
+    }
+  }
+
+  // Roots of the cubic's derivative, solved stably; returns their number.
+  static int criticalPoints(const double c[4], double roots[2]) {
+    const double A = 3.0 * c[3], B = 2.0 * c[2], C = c[1];
+    int nr = 0;
+    if (A == 0.0) {
+      if (B != 0.0) roots[nr++] = -C / B;
+    } else {
+      const double disc = B * B - 4.0 * A * C;
+      if (disc >= 0.0) {
+        const double q = -0.5 * (B + std::copysign(std::sqrt(disc), B));
+        roots[nr++] = q / A;
+        if (q != 0.0) roots[nr++] = C / q;
+      }
+    }
+    return nr;
+  }
+
+  // Range of the cubic over [lo, hi]: its ends and critical points.
+  static void cubicRange(const double c[4], double lo, double hi, double& mn, double& mx) {
+    auto f = [&](double x) { return ((c[3] * x + c[2]) * x + c[1]) * x + c[0]; };
+    mn = mx = f(lo);
+    const double fh = f(hi);
+    mn = std::min(mn, fh);
+    mx = std::max(mx, fh);
+    double roots[2];
+    const int nr = criticalPoints(c, roots);
+    for (int r = 0; r < nr; ++r)
+      if (roots[r] > lo && roots[r] < hi) {
+        const double fr = f(roots[r]);
+        mn = std::min(mn, fr);
+        mx = std::max(mx, fr);
+      }
+  }
+
+  const float* data_;
+  const std::vector<double>& iso_;
+  Vec3d ipw_;
+  size_t n_[3] = {0, 0, 0};
+  size_t stride_[3] = {0, 0, 0};
+  bool walkable_ = true;
+};
+
+
+// The particle's own iso-value (the one nearest the value at p) and its
+// surface point: along the gradient line through p (Volume::gradient),
+// within half a voxel either way, the nearest crossing of that iso-value,
+// just outside it (value < iso). Found exactly by the walk, so thin sheets
+// and specks count. Without such a crossing (the particle is farther from
+// its surface, or on a plateau of voxels exactly at the iso-value, which
+// count as inside), s = p and -1: no own iso-value. `voxel`: the volume's
+// mean voxel in window units.
+constexpr double kSurfaceReachVoxels = 0.5;
+int surfacePoint(const Volume& vol, const TrilinearField& f, const std::vector<double>& iso, const Vec3d& p,
+                 double voxel, Vec3d& s);
+
+// The near field of one fly at p: its surface point s (surfacePoint), and
+// whether the line of sight from s towards the eye meets one of the
+// iso-surfaces within `length` (window units; it also ends at a perspective
+// eye), own material within `tolerance` of s forgiven. `scratch` holds one
+// byte per iso-value.
+bool nearFieldWalk(const Volume& vol, const TrilinearField& f, const std::vector<double>& iso, const Vec3d& p,
+                   const Camera& cam, double length, double tolerance, uint8_t* scratch, Vec3d& s);
+
+// Own material this close to a surface point along its ray does not hide it
+// (voxels): the trilinear surface is only C0, and a ray leaving it at a
+// grazing angle can run just under it for a fraction of a voxel. Measured
+// for the truth (kTruthToleranceVoxels in ray_truth.h); the visibility
+// stage's near-field check uses the same number, so the two walks agree.
+constexpr double kOwnMaterialToleranceVoxels = 0.25;
+
+// Per fly with candidate[i] != 0: 1 when, from its surface point, the ray
+// towards the eye meets one of the iso-surfaces within `length` (window
+// units; own material within `tolerance` of the surface point forgiven, as
+// the truth does), else 0. The answer does not depend on `threads`.
+std::vector<uint8_t> nearFieldHidden(const Volume& vol, const std::vector<double>& iso,
+                                     const std::vector<Vec3f>& position, const std::vector<uint8_t>& candidate,
+                                     const Camera& cam, double length, double tolerance, int threads);
+
+}  // namespace vf

@@ -1,0 +1,145 @@
+#include "view/visibility.h"
+
+#include "volume/volume.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "core/error.h"
+#include "core/parallel.h"
+#include "particles/cell_grid.h"
+#include "particles/swarm_stats.h"
+#include "view/trilinear_ray.h"
+
+namespace vf {
+
+ConeShape coneFor(const FilterSettings& f, double spacing) {
+  ConeShape c;
+  c.radius = (f.radius > 0 ? f.radius : kDefaultConeRadius) * spacing;
+  c.length = (f.length > 0 ? f.length : kDefaultConeLength) * spacing;
+  c.slack = (f.slack >= 0 ? f.slack : kDefaultDepthSlack) * spacing;
+  c.triangles = f.triangles;
+  return c;
+}
+
+double nearFieldLength(const FilterSettings& f, double spacing, double voxel) {
+  const double voxels = f.nearField >= 0 ? f.nearField : kDefaultNearFieldVoxels;
+  if (!(voxels > 0)) return 0.0;
+  const double slack = f.slack >= 0 ? f.slack : kDefaultDepthSlack;
+  const double length = f.length > 0 ? f.length : kDefaultConeLength;
+  return std::max(voxels * voxel, (slack + length) * spacing);
+}
+
+std::array<int, 2> bufferSize(const BufferSettings& b, const View& view, double spacing) {
+  // The buffer covers the camera's page: the printable box inside the margins.
+  const PageBox page = view.page.printable();
+  const double longer = std::max(page.width, page.height);
+  double across = b.resolution > 0 ? double(b.resolution) : view.page.pixelsAcross() * b.oversample;
+  if (b.resolution == 0 && spacing > 0) {
+    // Page points per window unit at the target's depth, so pixels per
+    // spacing = across / longer · scale · spacing.
+    const double need = kMinPixelsPerSpacing * longer / (view.camera.scale() * spacing);
+    across = std::max(across, std::min(need, double(kMaxAutoBuffer)));
+  }
+  return {std::max(1, int(std::lround(across * page.width / longer))),
+          std::max(1, int(std::lround(across * page.height / longer)))};
+}
+
+std::vector<Vec3f> facingNormals(const Swarm& swarm, const Volume& volume, int threads) {
+  std::vector<Vec3f> out(swarm.size());
+  parallelFor(swarm.size(), threads, [&](size_t b, size_t e) {
+    for (size_t i = b; i < e; ++i) {
+      Vec3d g = volume.gradient(Vec3d(swarm.position[i]), kFacingHalfStep);
+      const double len = g.length();
+      // A flat spot (or a fly off the data) keeps its stored normal.
+      if (!(len > 0) || !std::isfinite(len)) {
+        out[i] = swarm.normal[i];
+        continue;
+      }
+      // Flies' normals are −g/|g| (behaviours/init_iso_bruteforce.cpp).
+      g /= -len;
+      out[i] = Vec3f(float(g.x()), float(g.y()), float(g.z()));
+    }
+  });
+  return out;
+}
+
+namespace {
+
+// Runs the near-field check on every filtering swarm that asks for it;
+// returns its seconds. A swarm's flies are walked through the iso-surfaces
+// of every filtering swarm of its group, its own included, so a surface
+// hides them whether or not its flies could.
+double nearFieldCheck(const std::vector<const Swarm*>& swarms, const std::vector<FilterSettings>& filters,
+                      const std::vector<size_t>& filtering, const Volume& volume, const View& view, int layers,
+                      int threads, ViewVisibility& out) {
+  const auto start = std::chrono::steady_clock::now();
+  const double voxel = volume.meanVoxelInWindow();
+  for (size_t i : filtering) {
+    const double length = nearFieldLength(filters[i], out.spacings[i], voxel);
+    if (!(length > 0)) continue;
+    std::vector<double> iso;
+    for (size_t j : filtering) {
+      const double v = swarms[j]->isoNormalised;
+      if (filters[j].group == filters[i].group && v >= 0 && std::find(iso.begin(), iso.end(), v) == iso.end())
+        iso.push_back(v);
+    }
+    if (iso.empty()) continue;
+    std::vector<uint8_t>& labels = out.labels[i];
+    std::vector<uint8_t> seen(labels.size());
+    for (size_t k = 0; k < labels.size(); ++k) seen[k] = labels[k] == 1;
+    const std::vector<uint8_t> hidden = nearFieldHidden(volume, iso, swarms[i]->position, seen, view.camera, length,
+                                                        kOwnMaterialToleranceVoxels * voxel, threads);
+    for (size_t k = 0; k < labels.size(); ++k)
+      if (hidden[k]) labels[k] = layers >= 2 ? 2 : kOccludedDeeper;
+  }
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const std::vector<FilterSettings>& filters,
+                                 const View& view, const BufferSettings& buffer, int threads,
+                                 const Volume* volume) {
+  const auto start = std::chrono::steady_clock::now();
+  ViewVisibility out;
+  out.labels.resize(swarms.size());
+  out.cones.resize(swarms.size());
+  out.spacings.assign(swarms.size(), 0.0);
+  std::vector<SplatSet> sets;
+  std::vector<size_t> setOf;
+  std::vector<std::vector<Vec3f>> facing(swarms.size());
+  int layers = 1;
+  double densest = 0.0;
+  for (size_t i = 0; i < swarms.size(); ++i) {
+    if (!filters[i].enabled) continue;
+    double spacing = particleSpacing(*swarms[i], threads);
+    out.spacings[i] = spacing;
+    // A lone fly has no spacing; any small cone still tells whether it faces the eye.
+    if (spacing <= 0.0) spacing = 1e-3;
+    densest = densest > 0 ? std::min(densest, spacing) : spacing;
+    out.cones[i] = coneFor(filters[i], spacing);
+    if (volume) facing[i] = facingNormals(*swarms[i], *volume, threads);
+    sets.push_back({&swarms[i]->position, volume ? &facing[i] : &swarms[i]->normal, out.cones[i]});
+    setOf.push_back(i);
+    layers = std::max(layers, filters[i].layers);
+  }
+  const auto size = bufferSize(buffer, view, densest);
+  out.width = size[0];
+  out.height = size[1];
+  if (!sets.empty()) {
+    SplatOptions opt;
+    opt.width = size[0];
+    opt.height = size[1];
+    opt.layers = layers;
+    opt.threads = threads;
+    auto labels = splatVisibility(sets, view.camera, opt);
+    for (size_t s = 0; s < sets.size(); ++s) out.labels[setOf[s]] = std::move(labels[s]);
+    if (volume) out.nearSeconds = nearFieldCheck(swarms, filters, setOf, *volume, view, layers, threads, out);
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+}  // namespace vf
