@@ -23,14 +23,14 @@ namespace {
 // blur cache (Curvature), the limits and the progress of their session.
 const char* kStipples =
     "seed = 3\n[volume]\nphantom = \"head\"\nsize = 48\n[camera]\nazimuth = 30\nzoom = 1.3\n"
-    "[output]\nwidth_mm = 60\nheight_mm = 60\ndpi = 100\n"
+    "[output]\nfiles = [\"a.svg\"]\nwidth_mm = 60\nheight_mm = 60\ndpi = 100\n"
     "[[swarm]]\nname = \"bone\"\nfilter = true\n"
     "[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = \"40%\"\nstep = 0.02\n"
     "[[swarm.script]]\ntype = \"DistributeFloaters\"\nsteps = 5\n"
     "[swarm.visualiser]\ntype = \"StippleScaled\"\n";
 const char* kHatches =
     "seed = 5\n[volume]\nphantom = \"torus\"\nsize = 40\n[camera]\nazimuth = 20\nelevation = 40\n"
-    "[output]\nwidth_mm = 60\nheight_mm = 60\ndpi = 100\n"
+    "[output]\nfiles = [\"a.svg\"]\nwidth_mm = 60\nheight_mm = 60\ndpi = 100\n"
     "[[swarm]]\nname = \"ring\"\nfilter = true\n"
     "[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 127.5\nstep = 0.02\n"
     "[[swarm.script]]\ntype = \"Curvature\"\nscale = 1.5\n"
