@@ -1,4 +1,4 @@
-// Curvature (lib/curvature, lib/volume/blurred_volume, the Curvature
+// Curvature (surface/curvature, lib/volume/blurred_volume, the Curvature
 // behaviour): the blur against a brute-force convolution and its cache; the
 // B-spline derivatives on polynomials; eqs 5.10 and 5.11; Kindlmann's
 // curvature on the analytic phantoms (sphere, cylinder, torus) against their

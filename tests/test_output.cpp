@@ -587,7 +587,7 @@ type = "Hide"
 }
 
 TEST(Output, AFilteringCopyOfAFilteringSwarmSeesWhatItsSourceSees) {
-  // Found by this test (lib/visibility + copy_of): a copy has exactly its source's
+  // Found by this test (view/visibility + copy_of): a copy has exactly its source's
   // flies, so when both filter in the same (common) group their cones
   // coincide in the shared ID buffer, the source wins every tie, and the copy
   // is hidden entirely: on this sphere the source draws 1257 dots and the

@@ -1,5 +1,5 @@
 // ControlPopulation (issue 12): rounds of population control (remove flies
-// where they crowd, add where they are sparse; lib/population) each followed
+// where they crowd, add where they are sparse; particles/population) each followed
 // by DistributeFloaters steps at the adaptive per-fly gain, until a round
 // changes almost nothing, then a few last steps. The target spacing h is in
 // window units, or by default the spacing at which a hexagonal packing holds

@@ -1,6 +1,6 @@
 // Curvature (thesis 5.3.1, 5.3.2): principal curvatures and directions of
 // the iso-surface at every fly, measured on the volume blurred with a
-// Gaussian of `scale` voxels (Kindlmann et al. 2003; lib/curvature). Fills
+// Gaussian of `scale` voxels (Kindlmann et al. 2003; surface/curvature). Fills
 // the swarm fields k1, k2 (unit directions in the fly's tangent plane),
 // kappa1 ≥ kappa2 (1/window units, positive where convex) and rho (field
 // reliability, eq 5.11, with `epsilon`). Flies do not move and keep their

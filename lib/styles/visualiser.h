@@ -1,5 +1,5 @@
 // Visualisers turn a swarm into drawing primitives for one view (thesis
-// chapter 5). Each is a plugin in lib/visualisers/<name>.cpp, registered by
+// chapter 5). Each is a plugin in lib/styles/<name>.cpp, registered by
 // name with VF_REGISTER_VISUALISER and built from its [swarm.visualiser]
 // table when the scene is parsed. A visualiser sees the swarm, its style, the
 // view and this view's visibility labels; it never changes the swarm.

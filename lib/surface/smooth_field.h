@@ -47,7 +47,7 @@ struct SmoothFieldStepResult {
 };
 
 // ---- Shared maths (the kernel's twins are in kernels/smooth_field.cl) ----
-// In their own namespace: lib/curvature has its own vf::fieldReliability
+// In their own namespace: surface/curvature has its own vf::fieldReliability
 // (the same eq. 5.11).
 namespace crossfield {
 
