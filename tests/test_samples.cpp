@@ -13,7 +13,7 @@ TEST(Samples, EverySampleSceneParses) {
   for (const auto& e : std::filesystem::directory_iterator(std::string(VF_SOURCE_DIR) + "/samples")) {
     if (e.path().extension() != ".toml") continue;
     ++n;
-    EXPECT_NO_THROW(parseSceneFile(e.path().string())) << e.path();
+    EXPECT_NO_THROW(parseSceneFile(e.path().string(), ResourceLimits{})) << e.path();
   }
   EXPECT_GE(n, 10u);
 }

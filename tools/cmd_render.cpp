@@ -118,7 +118,7 @@ void addRender(CLI::App& app, Common& common) {
   c->add_option("--out", a->out, "write the outputs into this folder instead of beside the scene");
   c->add_option("--set", a->set, "override a scene key, KEY.PATH=VALUE (TOML value), e.g. swarm.1.visualiser.threshold=0.8; repeatable");
   addComputeOptions(c, *a, common.session);
-  c->callback([a, &common] { renderScene(parseSceneFile(a->scene, a->set), *a, common); });
+  c->callback([a, &common] { renderScene(parseSceneFile(a->scene, common.session.limits(), a->set), *a, common); });
 
   auto d = std::make_shared<RenderArgs>();
   auto* demo = app.add_subcommand("demo", "render the embedded default scene (phantom head) to SVG, PDF and PNG");

@@ -79,7 +79,7 @@ void addStats(CLI::App& app, Common& common) {
   c->add_flag("--each-step", *each, "report after every script step, not only at the end");
   addComputeOptions(c, *a, common.session);
   c->callback([a, json, each, &common] {
-    Scene scene = parseSceneFile(a->scene);
+    Scene scene = parseSceneFile(a->scene, common.session.limits());
     Session& session = common.session;
     Progress& progress = session.progress();
     progress.setQuiet(common.quiet || *json);

@@ -255,7 +255,7 @@ void printRows(const CheckArgs& a, const Scene& scene, const IsoSurfaceTruth& tr
 
 void checkVisibility(const CheckArgs& a, const Common& common) {
   validateArgs(a);
-  Scene scene = parseSceneFile(a.run.scene);
+  Scene scene = parseSceneFile(a.run.scene, common.session.limits());
   const std::vector<size_t> filtering = filteringSwarms(scene);
   Session& session = common.session;
   Progress& progress = session.progress();

@@ -357,8 +357,8 @@ Scene parseSceneText(const std::string& text, const std::string& name, const std
   return s;
 }
 
-Scene parseSceneFile(const std::string& path, const std::vector<std::string>& overrides) {
-  return parseSceneText(readFileText(path), path, directoryOf(path), overrides);
+Scene parseSceneFile(const std::string& path, const ResourceLimits& limits, const std::vector<std::string>& overrides) {
+  return parseSceneText(readFileText(path, limits), path, directoryOf(path), overrides);
 }
 
 void prepareScene(Scene& scene, const Volume& volume, const ResourceLimits& limits) {

@@ -81,7 +81,9 @@ struct Scene {
 // `overrides` are "KEY.PATH=VALUE" settings applied to the file's tables
 // before they are read, e.g. "swarm.1.visualiser.threshold=0.8" (arrays of
 // tables are indexed from 1; VALUE is TOML: 0.8, true, "A4", [0, 1, 1]).
-Scene parseSceneFile(const std::string& path, const std::vector<std::string>& overrides = {});
+// `limits` bound reading the file (the session's).
+Scene parseSceneFile(const std::string& path, const ResourceLimits& limits,
+                     const std::vector<std::string>& overrides = {});
 Scene parseSceneText(const std::string& text, const std::string& name, const std::string& dir,
                      const std::vector<std::string>& overrides = {});
 // Checks every plugin against the loaded volume (Behaviour::prepare).
