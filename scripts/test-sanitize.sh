@@ -30,7 +30,12 @@ export LSAN_OPTIONS="suppressions=$root/fuzz/lsan.supp:print_suppressions=0"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 cd "$build"
-ctest --output-on-failure -j "$jobs" -R "$include" -E "$exclude"
+ctest --output-on-failure -j "$jobs" -R "$include" -E "$exclude|^Session\.TwoScenes"
+# The two-sessions test opens two PoCL devices; PoCL's worker threads live on
+# until the process exits, and LeakSanitizer's stop-the-world tracer at exit
+# has crashed on them (signal 11 after the test passed). ASan and UBSan still
+# check the whole run; only the exit-time leak scan is off for it.
+ASAN_OPTIONS="${ASAN_OPTIONS/detect_leaks=1/detect_leaks=0}" ctest --output-on-failure -R '^Session\.TwoScenes'
 
 if command -v clang++ >/dev/null; then
   "$root/scripts/fuzz.sh" --replay
