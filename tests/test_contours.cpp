@@ -8,7 +8,6 @@
 #include <array>
 #include <cmath>
 
-#include "core/progress.h"
 #include "surface/curvature.h"
 #include "styles/hatch_tracer.h"
 #include "scene/runner.h"

@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/progress.h"
 #include "styles/even_spacing.h"
 #include "styles/hatch_tracer.h"
 #include "scene/runner.h"

@@ -7,7 +7,6 @@
 #include <filesystem>
 
 #include "core/file_io.h"
-#include "core/progress.h"
 #include "scene/runner.h"
 #include "scene_support.h"
 #include "test_support.h"

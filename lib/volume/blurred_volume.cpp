@@ -133,8 +133,6 @@ struct CacheEntry {
   std::shared_future<std::shared_ptr<const BlurredVolume>> value;
 };
 
-}  // namespace
-
 // The session's blurred copies, by (volume, σ). Keys hold the volume's grid
 // weakly, so an entry never outlives the volume's identity and is dropped at
 // the next call once the volume has gone.
@@ -155,6 +153,8 @@ struct BlurCache {
       it = it->first.first.expired() ? entries.erase(it) : std::next(it);
   }
 };
+
+}  // namespace
 
 std::shared_ptr<const BlurredVolume> blurredVolume(Session& session, const Volume& v, double sigma, int threads,
                                                    bool* computed) {
