@@ -6,6 +6,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,9 @@ struct VoxelData {
   // default when a format says nothing), "RAS" (NIfTI) or "LAS". Pictures
   // are oriented in LPS, so +z is superior and -y anterior for every format.
   std::string space = "LPS";
+  // The file's own key/value pairs (NRRD "key:=value" lines, e.g. 3D
+  // Slicer's SegmentN_Name); empty for formats that have none.
+  std::map<std::string, std::string> metadata;
 
   size_t voxelCount() const { return dims[0] * dims[1] * dims[2]; }
 };

@@ -16,6 +16,10 @@ struct LoadOptions {
   std::string series;   // DICOM SeriesInstanceUID or 1-based index; empty: the only series
   bool allowOutsideData = false;  // header-referenced data files outside the header's folder
   ResourceLimits limits;  // what reading may allocate (the session's)
+  // Last, so positional initialisers of the fields above stay valid.
+  // Label layer of a layered segmentation (a 4-D .seg.nrrd whose first axis
+  // is a "list"); -1: none chosen, which is fine when the file has one layer.
+  int layer = -1;
 };
 
 // Every loader takes the options for their limits (what reading may

@@ -1,5 +1,6 @@
 // NRRD reader (teem's format, magic NRRD0001..NRRD0005). Reads 3D scalar
-// volumes (and 4D ones whose first axis has size 1) from attached .nrrd files
+// volumes (and 4D ones whose first axis has size 1, or is the "list" of label
+// layers of a 3D Slicer .seg.nrrd, one layer read) from attached .nrrd files
 // and detached .nhdr headers, whose data may be one file, a LIST of files or a
 // printf-style "%d" pattern of files. Encodings: raw, gzip (and zlib-wrapped
 // data labelled gzip), ascii and hex; bzip2 and zrl are refused. Geometry
@@ -12,7 +13,7 @@
 //
 // The header, geometry and detached-file list are read by nrrd_header.cpp,
 // nrrd_geometry.cpp and nrrd_data_files.cpp; this file decodes the four
-// encodings and assembles the volume.
+// encodings and assembles the volume; "key:=value" pairs become its metadata.
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -207,6 +208,26 @@ void readSamples(const Header& h, const Layout& l, const DataFiles& files,
   }
 }
 
+namespace {
+
+// The label layer to read: a layered segmentation (Layout::layers > 1) needs
+// one chosen when it has several; any file has its layer 0.
+int chooseLayer(const Header& h, const Layout& l, int wanted) {
+  const uint64_t n = l.layers;
+  const std::string range = "0.." + std::to_string(n - 1);
+  if (wanted < 0) {
+    if (n == 1) return 0;
+    badInput(h.path, "a layered segmentation with " + std::to_string(n) +
+                         " layers: choose one with layer = " + range);
+  }
+  if (static_cast<uint64_t>(wanted) >= n)
+    badInput(h.path, "layer " + std::to_string(wanted) + " is out of range: the file has " +
+                         (n == 1 ? std::string("one layer (0)") : std::to_string(n) + " layers (" + range + ")"));
+  return wanted;
+}
+
+}  // namespace
+
 }  // namespace nrrd
 
 VoxelData loadNrrd(const std::string& path, const LoadOptions& options) {
@@ -217,6 +238,11 @@ VoxelData loadNrrd(const std::string& path, const LoadOptions& options) {
   const std::array<uint64_t, 3> dims{layout.sizes[first], layout.sizes[first + 1],
                                      layout.sizes[first + 2]};
   checkDimensions(at(header, requireField(header, "sizes").line), dims);
+  if (layout.layers > kMaxVoxels / (dims[0] * dims[1] * dims[2]))
+    badInput(at(header, requireField(header, "sizes").line),
+             std::to_string(layout.layers) + " label layers of " + std::to_string(dims[0]) + " x " +
+                 std::to_string(dims[1]) + " x " + std::to_string(dims[2]) +
+                 " voxels are more samples than vf can hold");
   Geometry geometry = parseGeometry(header, layout);
   DataFiles files = findDataFiles(header, layout);
 
@@ -233,7 +259,18 @@ VoxelData loadNrrd(const std::string& path, const LoadOptions& options) {
   }
   v.type = layout.type;
   v.source = path;
-  readSamples(header, layout, files, v.values, v.voxelCount());
+  v.metadata = header.keyValues;
+  const int layer = chooseLayer(header, layout, options.layer);
+  if (layout.layers == 1) {
+    readSamples(header, layout, files, v.values, v.voxelCount());
+    return v;
+  }
+  // The layer axis is the fastest: layer l of voxel i is sample i * layers + l.
+  const size_t layers = static_cast<size_t>(layout.layers);
+  std::vector<float> all;
+  readSamples(header, layout, files, all, v.voxelCount() * layers);
+  allocateSamples(v.values, v.voxelCount(), path, options.limits);
+  for (size_t i = 0, n = v.voxelCount(); i < n; ++i) v.values[i] = all[i * layers + layer];
   return v;
 }
 

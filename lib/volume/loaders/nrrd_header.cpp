@@ -99,7 +99,37 @@ void addField(Header& h, const std::string& name, const std::string& value, int 
                               std::to_string(it->second.line) + ")");
 }
 
-// "name: value" is a field, "key:=value" a key/value pair we have no use for.
+// What a header may hold in "key:=value" lines: 3D Slicer writes a few
+// dozen per segment, so these bounds only stop a hostile header.
+constexpr size_t kMaxKeyValues = 100000;
+constexpr size_t kMaxKeyValueBytes = size_t(1) << 20;
+
+// NRRD escapes "\n" and "\\" in keys and values; other backslashes stay.
+std::string unescapeKeyValue(std::string_view s) {
+  std::string out;
+  out.reserve(s.size());
+  for (size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '\\' && i + 1 < s.size() && (s[i + 1] == 'n' || s[i + 1] == '\\')) {
+      out += s[++i] == 'n' ? '\n' : '\\';
+      continue;
+    }
+    out += s[i];
+  }
+  return out;
+}
+
+// Kept for VoxelData::metadata; a key given twice keeps its last value, as teem does.
+void addKeyValue(Header& h, std::string_view key, std::string_view value, int line) {
+  if (key.size() > kMaxKeyValueBytes || value.size() > kMaxKeyValueBytes)
+    badInput(at(h, line), "key/value pair " + quoteText(key, '"') + " is over 1 MiB");
+  if (key.empty()) badInput(at(h, line), "key/value pair with an empty key");
+  std::string k = unescapeKeyValue(key);
+  if (!h.keyValues.count(k) && h.keyValues.size() >= kMaxKeyValues)
+    badInput(at(h, line), "more than " + std::to_string(kMaxKeyValues) + " key/value pairs");
+  h.keyValues[k] = unescapeKeyValue(value);
+}
+
+// "name: value" is a field, "key:=value" a key/value pair (kept as metadata).
 // A key may itself contain ':', so ":=" wins unless a real field name precedes it.
 void parseHeaderLine(Header& h, const std::string& line, int lineNo) {
   size_t colon = line.find(':');
@@ -107,7 +137,10 @@ void parseHeaderLine(Header& h, const std::string& line, int lineNo) {
     badInput(at(h, lineNo), "expected \"field: value\", got " + quoteText(line, '"'));
   size_t kv = line.find(":=");
   std::string name = canonicalField(line.substr(0, colon));
-  if (kv != std::string::npos && (kv == colon || !knownFields().count(name))) return;
+  if (kv != std::string::npos && (kv == colon || !knownFields().count(name))) {
+    std::string_view l(line);
+    return addKeyValue(h, l.substr(0, kv), l.substr(kv + 2), lineNo);
+  }
   addField(h, name, trim(std::string_view(line).substr(colon + 1)), lineNo);
 }
 
@@ -172,6 +205,15 @@ const Field& requireField(const Header& h, const std::string& name) {
 
 namespace {
 
+// True when "kinds" gives `axis` the kind "list" (how 3D Slicer marks the
+// layer axis of a .seg.nrrd); the count of kinds is checked with the geometry.
+bool isListAxis(const Header& h, size_t axis) {
+  const Field* f = findField(h, "kinds");
+  if (!f) return false;
+  auto kinds = vf::words(f->value);
+  return axis < kinds.size() && lower(kinds[axis]) == "list";
+}
+
 int parseDimension(const Header& h) {
   const Field& f = requireField(h, "dimension");
   long long d = 0;
@@ -196,11 +238,13 @@ std::vector<uint64_t> parseSizes(const Header& h, int dimension) {
       badInput(at(h, f.line), "sizes: " + quoteText(w, '"') + " is not a positive integer");
     sizes.push_back(static_cast<uint64_t>(n));
   }
-  // A leading axis of size 1 is how many tools save a scalar volume as 4D.
-  if (dimension == 4 && sizes[0] != 1)
+  // A leading axis of size 1 is how many tools save a scalar volume as 4D;
+  // a leading "list" axis holds the label layers of a 3D Slicer segmentation.
+  if (dimension == 4 && sizes[0] != 1 && !isListAxis(h, 0))
     badInput(at(h, f.line), "4D data with " + std::to_string(sizes[0]) +
                                 " values per voxel is not supported: vf handles scalar "
-                                "volumes (4D is accepted only when the first axis has size 1)");
+                                "volumes (4D is accepted only when the first axis has size 1, "
+                                "or is a \"list\" of label layers)");
   return sizes;
 }
 
@@ -299,6 +343,7 @@ Layout parseLayout(const Header& h) {
   Layout l;
   l.dimension = parseDimension(h);
   l.sizes = parseSizes(h, l.dimension);
+  if (l.dimension == 4) l.layers = l.sizes[0];
   l.type = parseType(h);
   l.encoding = parseEncoding(h);
   l.endian = parseEndian(h, l.type, l.encoding);

@@ -22,6 +22,7 @@ struct Header {
   std::string path;
   std::vector<uint8_t> bytes;  // the whole header file; attached data lives here too
   std::map<std::string, Field> fields;
+  std::map<std::string, std::string> keyValues;  // "key:=value" lines, unescaped (last wins)
   std::vector<std::string> listedFiles;  // lines after "data file: LIST"
   std::optional<size_t> dataOffset;      // start of attached data, if a blank line ended the header
   int lastLine = 0;
@@ -34,6 +35,9 @@ enum class Encoding { Raw, Gzip, Ascii, Hex };
 struct Layout {
   int dimension = 0;
   std::vector<uint64_t> sizes;  // all NRRD axes, fastest first
+  // Label layers of a layered segmentation (4-D, first axis of kind "list",
+  // as 3D Slicer writes .seg.nrrd): sizes[0]; 1 for a scalar volume.
+  uint64_t layers = 1;
   ScalarType type = ScalarType::UInt8;
   Encoding encoding = Encoding::Raw;
   Endian endian = Endian::Little;
