@@ -8,6 +8,7 @@
 #include "commands.h"
 #include "core/error.h"
 #include "core/progress.h"
+#include "info_labels.h"
 #include "json_output.h"
 #include "volume/histogram.h"
 #include "volume/loaders/dicom.h"
@@ -26,6 +27,9 @@ struct InfoArgs {
   bool json = false;
   bool allowOutsideData = false;
   int bins = 32;
+  bool labels = false;      // list the values as a label map
+  std::string labelsFile;   // colour table naming them
+  int layer = -1;           // of a layered .seg.nrrd
 };
 
 void runInfo(const InfoArgs& a, const Common& common) {
@@ -44,7 +48,9 @@ void runInfo(const InfoArgs& a, const Common& common) {
   options.allowOutsideData = a.allowOutsideData;
   options.series = a.series;
   options.limits = session.limits();
+  options.layer = a.layer;
   VoxelData v = loadVoxelData(a.file, options);
+  const std::vector<LabelRow> labels = infoLabelRows(v, a.labels, a.labelsFile, a.layer, session.limits());
   progress.end("done");
   float lo = v.values.empty() ? 0.f : v.values[0], hi = lo;
   for (float x : v.values) { lo = std::min(lo, x); hi = std::max(hi, x); }
@@ -74,6 +80,7 @@ void runInfo(const InfoArgs& a, const Common& common) {
       j["suggested_iso"].push_back(
           {{"raw", s.value}, {"normalised", norm(s.value)}, {"percent", 100 * norm(s.value)}, {"separates", s.separates}});
     j["histogram"] = {{"lo", lo}, {"hi", hi}, {"counts", fine.counts}};
+    if (!labels.empty()) j["labels"] = labelRowsJson(labels);
     std::printf("%s\n", jsonText(j).c_str());
     return;
   }
@@ -100,6 +107,7 @@ void runInfo(const InfoArgs& a, const Common& common) {
   for (const auto& s : iso)
     std::printf("                   %10.4g   %10.4f  %7.2f%%   %s\n", s.value, norm(s.value), 100 * norm(s.value),
                 s.separates.c_str());
+  if (!labels.empty()) std::printf("%s", labelRowsText(labels).c_str());
 }
 
 }  // namespace
@@ -112,6 +120,9 @@ void addInfo(CLI::App& app, Common& common) {
   c->add_option("--series", a->series, "DICOM series: SeriesInstanceUID or 1-based index in the listing");
   c->add_option("--bins", a->bins, "histogram rows")->check(CLI::Range(4, 256));
   c->add_flag("--json", a->json, "machine-readable output");
+  c->add_flag("--labels", a->labels, "a label map: list each value's voxels, mL and bounding box (automatic for a .seg.nrrd)");
+  c->add_option("--labels-file", a->labelsFile, "colour table naming the labels (3D Slicer .ctbl/.txt or ITK-SNAP label file)");
+  c->add_option("--layer", a->layer, "label layer of a layered .seg.nrrd (0-based)")->check(CLI::Range(0, 1000000));
   c->add_flag("--allow-outside-data", a->allowOutsideData, "let the header name data files outside its own folder");
   addLimitOptions(c, common.session);
   c->callback([a, &common] { runInfo(*a, common); });
