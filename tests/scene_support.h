@@ -17,14 +17,15 @@ namespace vf::test {
 struct RanScene {
   std::unique_ptr<Session> session;
   Scene scene;
-  Volume volume;
+  SceneVolumes volumes;
+  const Volume& volume() const { return volumes.frame(); }
 };
 
 inline RanScene runSceneText(const std::string& text, int threads = 2, Backend backend = Backend::Reference,
                              const std::string& name = "test.toml", const ResourceLimits& limits = {}) {
   auto session = std::make_unique<Session>(limits);
   Scene s = parseSceneText(text, name, "");
-  Volume v = loadSceneVolume(*session, s);
+  SceneVolumes v = loadSceneVolumes(*session, s, threads);
   RunOptions opt;
   opt.threads = threads;
   opt.backend = backend;

@@ -62,7 +62,7 @@ TEST(Cli, DemoRendersTheHeadWithOneSvgCirclePerDot) {
   // The expected dots: the same scene through the library.
   Scene s = parseSceneText(defaultSceneText(), "<default scene>", "");
   Session session;
-  Volume vol = loadSceneVolume(session, s);
+  const SceneVolumes vol = loadSceneVolumes(session, s);
   runScripts(session, s, vol, RunOptions{});
   Drawing d = renderView(session, s, vol, sceneViews(s, vol).front(), 2);
   ASSERT_GT(d.dotCount(), 5000u);

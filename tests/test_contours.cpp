@@ -36,15 +36,15 @@ std::string torusScene(const std::string& visualiser) {
 struct Drift { double ne = 0, depth = 0; size_t traces = 0; };
 Drift drift(const Ran& r, HatchSettings::Direction dir) {
   const Swarm& s = r.scene.swarms[0].swarm;
-  const View view = sceneViews(r.scene, r.volume).front();
-  const CurvatureField field(*r.session, r.volume, 1.5, 2);
+  const View view = sceneViews(r.scene, r.volumes).front();
+  const CurvatureField field(*r.session, r.volume(), 1.5, 2);
   HatchSettings hs;
   hs.direction = dir;
   hs.camera = &view.camera;
   hs.curvature = &field;
   hs.length = 0.004;
   hs.segments = 10;
-  const HatchTracer t(s, r.volume, s.isoNormalised, hs, 0.012, 2);
+  const HatchTracer t(s, r.volume(), s.isoNormalised, hs, 0.012, 2);
   Drift d;
   for (size_t i = 0; i < s.size(); i += 3) {
     const Vec3d p(s.position[i]);
@@ -54,7 +54,7 @@ Drift drift(const Ran& r, HatchSettings::Direction dir) {
     if (h.points.size() < 11) continue;
     const double depth0 = view.camera.project(p).depth;
     for (const auto& q : h.points) {
-      Vec3d g = r.volume.gradient(q);
+      Vec3d g = r.volume().gradient(q);
       g.normalize();
       d.ne = std::max(d.ne, std::abs(-g.dot(view.camera.toEye(q)) - ne0));
       d.depth = std::max(d.depth, std::abs(view.camera.project(q).depth - depth0) / view.camera.scale());
@@ -81,15 +81,15 @@ TEST(Contours, SilhouetteFollowKeepsNDotEAlongTheTrace) {
 
 TEST(Contours, OnlySeenFliesNearTheSilhouetteStartContours) {
   Ran r = run(torusScene("type = \"SilhouetteIsodepth\"\nthreshold = 0.2\nsegments = 1\nlength = 0.001"));
-  const View view = sceneViews(r.scene, r.volume).front();
-  const ViewVisibility seen = sceneVisibility(*r.session, r.scene, r.volume, view, 2);
+  const View view = sceneViews(r.scene, r.volumes).front();
+  const ViewVisibility seen = sceneVisibility(*r.session, r.scene, r.volumes, view, 2);
   const Swarm& s = r.scene.swarms[0].swarm;
   size_t expected = 0;
   for (size_t i = 0; i < s.size(); ++i) {
     const Vec3d p(s.position[i]);
     if (seen.labels[0][i] == 1 && Vec3d(s.normal[i]).dot(view.camera.toEye(p)) < 0.2) ++expected;
   }
-  const Drawing d = visualise(*r.session, r.scene, r.volume, view, seen);
+  const Drawing d = visualise(*r.session, r.scene, r.volumes, view, seen);
   ASSERT_GT(expected, 20u);
   EXPECT_LE(d.markCount(), expected);
   EXPECT_GT(double(d.markCount()), 0.6 * double(expected)) << "most short contour pieces survive segment visibility";
@@ -99,14 +99,14 @@ TEST(Contours, ConstantWidthNeedsTheCurvatureStep) {
   std::string text = torusScene("type = \"SilhouetteFollow\"\nconstant_width = true\nthreshold = 1.5");
   text.erase(text.find("[[swarm.script]]\ntype = \"Curvature\"\n"), std::string("[[swarm.script]]\ntype = \"Curvature\"\n").size());
   Ran r = run(text);
-  const View view = sceneViews(r.scene, r.volume).front();
-  test::expectBadInput([&] { renderView(*r.session, r.scene, r.volume, view, 2); }, {"ring", "Curvature"});
+  const View view = sceneViews(r.scene, r.volumes).front();
+  test::expectBadInput([&] { renderView(*r.session, r.scene, r.volumes, view, 2); }, {"ring", "Curvature"});
 }
 
 TEST(Contours, ConstantWidthDrawsContours) {
   Ran r = run(torusScene("type = \"SilhouetteFollow\"\nconstant_width = true\nthreshold = 1.5"));
-  const View view = sceneViews(r.scene, r.volume).front();
-  EXPECT_GT(renderView(*r.session, r.scene, r.volume, view, 2).markCount(), 20u);
+  const View view = sceneViews(r.scene, r.volumes).front();
+  EXPECT_GT(renderView(*r.session, r.scene, r.volumes, view, 2).markCount(), 20u);
 }
 
 namespace {
@@ -123,8 +123,8 @@ CircleFit sphereContour(const std::string& extra) {
       "step = 0.01\n[[swarm.script]]\ntype = \"DistributeFloaters\"\nsteps = 10\nbackend = \"reference\"\n"
       "[swarm.visualiser]\ntype = \"SilhouetteFollow\"\nthreshold = 0.25\nsegments = 10\nlength = 0.004\n" + extra;
   Ran r = run(text);
-  const View view = sceneViews(r.scene, r.volume).front();
-  const Drawing d = renderView(*r.session, r.scene, r.volume, view, 2);
+  const View view = sceneViews(r.scene, r.volumes).front();
+  const Drawing d = renderView(*r.session, r.scene, r.volumes, view, 2);
   const auto centre = view.camera.project(Vec3d(0.5, 0.5, 0.5));
   const double radius = 0.35 * view.camera.scale();  // points
   CircleFit fit{0, 0, d.markCount()};
@@ -199,8 +199,8 @@ std::string twoSpheresScene(const std::string& dir) {
 std::array<double, 2> bandWidths(const test::RanScene& r, bool constantWidth, double threshold) {
   const TwoSpheres g;
   const Swarm& s = r.scene.swarms[0].swarm;
-  const View view = sceneViews(r.scene, r.volume).front();
-  const ViewVisibility seen = sceneVisibility(*r.session, r.scene, r.volume, view, 2);
+  const View view = sceneViews(r.scene, r.volumes).front();
+  const ViewVisibility seen = sceneVisibility(*r.session, r.scene, r.volumes, view, 2);
   std::vector<double> arc[2];
   for (size_t i = 0; i < s.size(); ++i) {
     if (seen.labels[0][i] != 1) continue;

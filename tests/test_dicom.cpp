@@ -222,7 +222,7 @@ TEST_F(DicomLidc, RendersTheSameFliesAsTheMetaImage) {
   EXPECT_LT(differ, a.size() / 100) << "of " << a.size() << " flies";
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
-      EXPECT_NEAR(ref.volume.patientRotation()(i, j), dcm.volume.patientRotation()(i, j), 1e-12);
+      EXPECT_NEAR(ref.volume().patientRotation()(i, j), dcm.volume().patientRotation()(i, j), 1e-12);
 }
 
 // ---- every transfer syntax the fixture writes, on a slab of the CT --------

@@ -54,7 +54,7 @@ TEST(HatchSpacing, LinkedTracedAndEvenlySpacedHatchesSideBySide) {
   hs.preferred = Vec3d(0, 0, 1);
   hs.segments = std::max(2, int(meanLen));
   hs.length = 0.015;
-  const HatchTracer t(s, linked.volume, s.isoNormalised, hs, 0.015, 2);
+  const HatchTracer t(s, linked.volume(), s.isoNormalised, hs, 0.015, 2);
   std::vector<size_t> order(s.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return s.random[a] < s.random[b]; });

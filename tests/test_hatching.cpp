@@ -36,8 +36,8 @@ size_t strokes(const Drawing& d, size_t layer = 0) {
 }
 
 Drawing render(const Ran& r) {
-  const View view = sceneViews(r.scene, r.volume).front();
-  return renderView(*r.session, r.scene, r.volume, view, 2);
+  const View view = sceneViews(r.scene, r.volumes).front();
+  return renderView(*r.session, r.scene, r.volumes, view, 2);
 }
 
 // The sphere hatched along the superior direction.
@@ -63,7 +63,7 @@ HatchTracer superiorTracer(const Ran& r, double length) {
   HatchSettings hs;
   hs.preferred = Vec3d(0, 0, 1);
   hs.length = length;
-  return HatchTracer(s, r.volume, s.isoNormalised, hs, 0.02, 2);
+  return HatchTracer(s, r.volume(), s.isoNormalised, hs, 0.02, 2);
 }
 
 }  // namespace
@@ -78,7 +78,7 @@ TEST(Hatching, TracedHatchesStayOnTheSurface) {
     hs.segments = 10;
     hs.length = 0.01;
     hs.reproject = reproject == 1;
-    const HatchTracer t(s, r.volume, s.isoNormalised, hs, 0.02, 2);
+    const HatchTracer t(s, r.volume(), s.isoNormalised, hs, 0.02, 2);
     for (size_t i = 0; i < s.size(); i += 7)
       for (const auto& p : t.trace(i, false).points) worst[reproject] = std::max(worst[reproject], t.surfaceDistanceVoxels(p));
   }
@@ -143,8 +143,8 @@ TEST(Hatching, DensityKeepsTheExpectedFractionAndCrossHatchesTheDark) {
   // One short segment per hatch, so one stroke per drawn hatch.
   const std::string base = "type = \"HatchDensity\"\ndirection = [0, 0, 1]\nsegments = 1\nlength = 0.002\n";
   Ran all = run(sphereScene("type = \"Hatch\"\ndirection = [0, 0, 1]\nsegments = 1\nlength = 0.002\n"));
-  const View view = sceneViews(all.scene, all.volume).front();
-  const ViewVisibility seen = sceneVisibility(*all.session, all.scene, all.volume, view, 2);
+  const View view = sceneViews(all.scene, all.volumes).front();
+  const ViewVisibility seen = sceneVisibility(*all.session, all.scene, all.volumes, view, 2);
   double expected = 0;
   const Swarm& s = all.scene.swarms[0].swarm;
   for (size_t i = 0; i < s.size(); ++i)

@@ -92,7 +92,7 @@ TEST(Interrupt, RunStopsAtTheNextStepBoundary) {
       "[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 127.5\n[swarm.visualiser]\ntype = \"Dots\"\n";
   auto expectInterrupted = [&](Session& session) {
     Scene s = parseSceneText(text, "test.toml", "");
-    const Volume v = loadSceneVolume(session, s);
+    const SceneVolumes v = loadSceneVolumes(session, s);
     try {
       runScripts(session, s, v, RunOptions{});
       ADD_FAILURE() << "expected an interruption";
@@ -107,7 +107,7 @@ TEST(Interrupt, RunStopsAtTheNextStepBoundary) {
     stopped.interrupt();
     expectInterrupted(stopped);
     Scene s = parseSceneText(text, "test.toml", "");
-    const Volume v = loadSceneVolume(running, s);
+    const SceneVolumes v = loadSceneVolumes(running, s);
     EXPECT_NO_THROW(runScripts(running, s, v, RunOptions{}));
   }
   {
@@ -123,16 +123,16 @@ TEST(Interrupt, EveryWriterKeepsThePreviousFileAndNoTemporary) {
   test::RanScene ran = test::runSceneText(
       "[volume]\nphantom = \"sphere\"\nsize = 24\n[output]\nfiles = [\"a.svg\"]\n[[swarm]]\n"
       "[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 127.5\nstep = 0.05\n[swarm.visualiser]\ntype = \"Dots\"\n");
-  const View view = sceneViews(ran.scene, ran.volume).front();
-  const ViewVisibility seen = sceneVisibility(*ran.session, ran.scene, ran.volume, view, 2);
-  const Drawing d = visualise(*ran.session, ran.scene, ran.volume, view, seen);
+  const View view = sceneViews(ran.scene, ran.volumes).front();
+  const ViewVisibility seen = sceneVisibility(*ran.session, ran.scene, ran.volumes, view, 2);
+  const Drawing d = visualise(*ran.session, ran.scene, ran.volumes, view, seen);
   const VoxelData vox = makePhantom(PhantomShape::Sphere, 16);
   for (const char* name : {"a.svg", "a.pdf", "a.png", "a.ply", "a.vdb"}) test::writeText(dir + "/" + name, "previous");
   {
     InterruptFlag flag;
     for (const char* name : {"a.svg", "a.pdf", "a.png"})
       EXPECT_THROW(writeDrawing(d, dir + "/" + name), Error) << name;
-    EXPECT_THROW(writeSceneParticles(ran.scene, ParticleSource{ran.volume, view, seen}, dir + "/a.ply"), Error);
+    EXPECT_THROW(writeSceneParticles(ran.scene, ParticleSource{ran.volume(), view, seen}, dir + "/a.ply"), Error);
     EXPECT_THROW(writeVdb(vox, dir + "/a.vdb"), Error);
   }
   for (const char* name : {"a.svg", "a.pdf", "a.png", "a.ply", "a.vdb"})
@@ -140,7 +140,7 @@ TEST(Interrupt, EveryWriterKeepsThePreviousFileAndNoTemporary) {
   EXPECT_EQ(filesIn(dir).size(), 5u) << "a temporary file was left behind";
   // Without the interruption each is replaced.
   for (const char* name : {"a.svg", "a.pdf", "a.png"}) writeDrawing(d, dir + "/" + name);
-  writeSceneParticles(ran.scene, ParticleSource{ran.volume, view, seen}, dir + "/a.ply");
+  writeSceneParticles(ran.scene, ParticleSource{ran.volume(), view, seen}, dir + "/a.ply");
   writeVdb(vox, dir + "/a.vdb");
   for (const char* name : {"a.svg", "a.pdf", "a.png", "a.ply", "a.vdb"})
     EXPECT_NE(readFileText(dir + "/" + name), "previous") << name;

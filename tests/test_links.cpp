@@ -322,8 +322,8 @@ TEST(Links, ResultsDoNotDependOnTheThreadCount) {
     ASSERT_EQ(sa.link[i], sb.link[i]) << "fly " << i;
     ASSERT_EQ(sa.position[i], sb.position[i]) << "fly " << i;
   }
-  const View va = sceneViews(a.scene, a.volume).front(), vb = sceneViews(b.scene, b.volume).front();
-  const Drawing da = renderView(*a.session, a.scene, a.volume, va, 1), db = renderView(*b.session, b.scene, b.volume, vb, 3);
+  const View va = sceneViews(a.scene, a.volumes).front(), vb = sceneViews(b.scene, b.volumes).front();
+  const Drawing da = renderView(*a.session, a.scene, a.volumes, va, 1), db = renderView(*b.session, b.scene, b.volumes, vb, 3);
   ASSERT_EQ(da.marks.marks.size(), db.marks.marks.size());
   ASSERT_EQ(da.marks.points.size(), db.marks.points.size());
   for (size_t i = 0; i < da.marks.points.size(); ++i) {
@@ -334,8 +334,8 @@ TEST(Links, ResultsDoNotDependOnTheThreadCount) {
 TEST(Links, TheVisualiserDrawsTheFrontHatchesAsPolylines) {
   Ran r = test::runSceneText(cylinderScene("", "type = \"Links\"\nwidth = \"0.3 pt\""), 2, Backend::Reference,
                              "links.toml");
-  const View view = sceneViews(r.scene, r.volume).front();
-  const Drawing d = renderView(*r.session, r.scene, r.volume, view, 2);
+  const View view = sceneViews(r.scene, r.volumes).front();
+  const Drawing d = renderView(*r.session, r.scene, r.volumes, view, 2);
   const Swarm& s = r.scene.swarms[0].swarm;
   size_t strokes = 0, points = 0;
   for (const auto& m : d.marks.marks)

@@ -37,7 +37,7 @@ Ran runScene(const std::string& text, int threads = 2) {
 }
 
 Drawing render(const Ran& r, int threads = 2) {
-  return renderView(*r.session, r.scene, r.volume, sceneViews(r.scene, r.volume).front(), threads);
+  return renderView(*r.session, r.scene, r.volumes, sceneViews(r.scene, r.volumes).front(), threads);
 }
 
 std::vector<std::string> write(const Ran& r, const Drawing& d, const std::string& dir) {
@@ -713,7 +713,7 @@ TEST(Output, ValidLightSettingsParse) {
   EXPECT_TRUE(l.directions.empty()) << "no [light]: one light at the eye";
   // The view resolves them.
   Ran r = runScene(test::replaceOnce(sphereScene("type = \"Dots\"", "", false), "dpi = 100", "dpi = 100\n[light]\ndirections = [1, 0, 0]"));
-  const View v = sceneViews(r.scene, r.volume).front();
+  const View v = sceneViews(r.scene, r.volumes).front();
   ASSERT_EQ(v.light.sources.size(), 1u);
   EXPECT_FALSE(v.light.sources[0].atEye);
   EXPECT_NEAR((v.light.sources[0].direction - v.camera.right()).length(), 0.0, 1e-12);
@@ -810,8 +810,8 @@ TEST(Orientation, ConvertKeepsThePatientFrameOfRasFiles) {
     // The same picture from either file.
     Ran a = test::runSceneText(markerScene(in));
     Ran b = test::runSceneText(markerScene(out));
-    const Drawing da = renderView(*a.session, a.scene, a.volume, sceneViews(a.scene, a.volume).front(), 2);
-    const Drawing db = renderView(*b.session, b.scene, b.volume, sceneViews(b.scene, b.volume).front(), 2);
+    const Drawing da = renderView(*a.session, a.scene, a.volumes, sceneViews(a.scene, a.volumes).front(), 2);
+    const Drawing db = renderView(*b.session, b.scene, b.volumes, sceneViews(b.scene, b.volumes).front(), 2);
     ASSERT_GT(da.dotCount(), 10u);
     ASSERT_EQ(da.marks.points.size(), db.marks.points.size());
     for (size_t i = 0; i < da.marks.points.size(); ++i) {

@@ -32,7 +32,7 @@ std::string sphereScene(double zoom, const std::string& script, const std::strin
 }
 
 double mmPerUnit(const test::RanScene& r) {
-  return sceneViews(r.scene, r.volume).front().camera.scale() * 25.4 / 72.0;
+  return sceneViews(r.scene, r.volumes).front().camera.scale() * 25.4 / 72.0;
 }
 
 // Flies per page mm² of the sphere's outline (orthographic: a disc of the

@@ -69,7 +69,7 @@ TEST(Phantom, ParsesShapeNames) {
   EXPECT_EQ(parsePhantomShape("TORUS"), PhantomShape::Torus);
   EXPECT_EQ(parsePhantomShape("box"), PhantomShape::Box);
   test::expectBadInput([] { parsePhantomShape("blob"); },
-                       {"blob", "head, sphere, cylinder, torus, box"});
+                       {"blob", "head, head-labels, sphere, cylinder, torus, box"});
 }
 
 TEST(Phantom, RejectsSizesOutOfRange) {

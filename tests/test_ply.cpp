@@ -40,12 +40,12 @@ Ran runScene(const std::string& text, int threads = 2) {
 
 // Renders and writes every output of r into dir, as `render` does.
 std::vector<std::string> writeAll(const Ran& r, const std::string& dir, int threads = 2) {
-  const View view = sceneViews(r.scene, r.volume).front();
-  const ViewVisibility seen = sceneVisibility(*r.session, r.scene, r.volume, view, threads);
-  const Drawing d = visualise(*r.session, r.scene, r.volume, view, seen);
+  const View view = sceneViews(r.scene, r.volumes).front();
+  const ViewVisibility seen = sceneVisibility(*r.session, r.scene, r.volumes, view, threads);
+  const Drawing d = visualise(*r.session, r.scene, r.volumes, view, seen);
   RunOptions opt;
   opt.outDir = dir;
-  const ParticleSource particles{r.volume, view, seen};
+  const ParticleSource particles{r.volume(), view, seen};
   return writeOutputs(*r.session, r.scene, d, opt, &particles);
 }
 
@@ -171,16 +171,16 @@ TEST(Ply, SceneOutputHoldsEveryFlyInWorldUnits) {
   EXPECT_TRUE(hasComment(p, "1/world unit"));
   EXPECT_TRUE(hasComment(p, "seed 3"));
 
-  const View view = sceneViews(r.scene, r.volume).front();
-  const ViewVisibility seen = sceneVisibility(*r.session, r.scene, r.volume, view, 2);
-  const double L = r.volume.windowLength();
+  const View view = sceneViews(r.scene, r.volumes).front();
+  const ViewVisibility seen = sceneVisibility(*r.session, r.scene, r.volumes, view, 2);
+  const double L = r.volume().windowLength();
   size_t v = 0, seenSkin = 0, fileSeen[2] = {0, 0}, frontBone = 0;
   for (uint8_t l : seen.labels[0]) seenSkin += l == 1;
   for (size_t s = 0; s < 2; ++s) {
     const Swarm& sw = r.scene.swarms[s].swarm;
     for (size_t i = 0; i < sw.size(); ++i, ++v) {
       ASSERT_EQ(p["swarm"][v], double(s));
-      const Vec3d w = r.volume.windowToWorld(Vec3d(sw.position[i]));
+      const Vec3d w = r.volume().windowToWorld(Vec3d(sw.position[i]));
       for (int a = 0; a < 3; ++a) {
         const double got = p[std::string(1, "xyz"[a])][v];
         ASSERT_NEAR(got, w[a], 1e-6 * (1.0 + std::abs(w[a]))) << "fly " << v << " axis " << a;

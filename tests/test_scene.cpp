@@ -41,7 +41,7 @@ radius = 1.0
 TEST(Scene, ValidSceneParsesAndRuns) {
   Scene s = parseSceneText(kValid, "valid.toml", "/tmp");
   EXPECT_EQ(s.seed, 7u);
-  EXPECT_EQ(s.volume.phantom, "sphere");
+  EXPECT_EQ(s.volumes.at(0).phantom, "sphere");
   EXPECT_DOUBLE_EQ(s.camera.azimuthDeg, 20.0);
   ASSERT_EQ(s.swarms.size(), 1u);
   EXPECT_EQ(s.swarms[0].style.name, "ball");
@@ -50,7 +50,7 @@ TEST(Scene, ValidSceneParsesAndRuns) {
   EXPECT_EQ(s.swarms[0].script[1].type, "Freeze");
   EXPECT_EQ(s.output.files.size(), 2u);
   Session session;
-  Volume vol = loadSceneVolume(session, s);
+  const SceneVolumes vol = loadSceneVolumes(session, s);
   runScripts(session, s, vol, RunOptions{});
   EXPECT_GT(s.swarms[0].swarm.size(), 500u);
   Drawing d = renderView(session, s, vol, sceneViews(s, vol).front(), 2);
@@ -95,7 +95,7 @@ TEST(Scene, MisspeltKeysNameTheKeyTheTableAndTheLine) {
 
 TEST(Scene, MissingAndInvalidFields) {
   test::expectBadInput([] { parseSceneText(test::replaceOnce(kValid, "[volume]\nphantom = \"sphere\"", "[volume]"), "s.toml", ""); },
-                       {"s.toml", "exactly one of 'file' or 'phantom'"});
+                       {"s.toml", "exactly one of 'file', 'phantom'"});
   test::expectBadInput([] { parseSceneText(test::replaceOnce(kValid, "files = [\"a.svg\", \"a.png\"]", "files = [\"a.gif\"]"), "s.toml", ""); },
                        {"s.toml:9", "must end in .svg, .pdf or .png"});
   test::expectBadInput([] { parseSceneText(test::replaceOnce(kValid, "[swarm.visualiser]\ntype = \"Dots\"\nradius = 1.0\n", ""), "s.toml", ""); },
@@ -107,19 +107,19 @@ TEST(Scene, MissingAndInvalidFields) {
                        {"s.toml:14", "colour"});
   Scene s = parseSceneText(test::replaceOnce(kValid, "iso = \"50%\"", "iso = \"150%\""), "s.toml", "");
   Session session;
-  Volume vol = loadSceneVolume(session, s);
+  const SceneVolumes vol = loadSceneVolumes(session, s);
   test::expectBadInput([&] { prepareScene(s, vol, session.limits()); }, {"s.toml:17", "outside the data range"});
 }
 
 TEST(Scene, MissingVolumeFileNamesTheSceneLineAndTheFile) {
   Scene s = parseSceneText(test::replaceOnce(kValid, "phantom = \"sphere\"\nsize = 32", "file = \"no/such.nrrd\""), "s.toml", "/tmp");
   Session session;
-  test::expectBadInput([&] { loadSceneVolume(session, s); }, {"s.toml:3", "/tmp/no/such.nrrd", "not found"});
+  test::expectBadInput([&] { loadSceneVolumes(session, s); }, {"s.toml:3", "/tmp/no/such.nrrd", "not found"});
 }
 
 TEST(Scene, DefaultSceneParses) {
   Scene s = parseSceneText(defaultSceneText(), "<default scene>", "");
-  EXPECT_EQ(s.volume.phantom, "head");
+  EXPECT_EQ(s.volumes.at(0).phantom, "head");
   EXPECT_EQ(s.output.files.size(), 3u);
 }
 
@@ -147,12 +147,12 @@ TEST(Scene, LocationNextToAFlatZeroBackgroundStaysOnTheSurface) {
                                             std::to_string(step) + "\n[swarm.visualiser]\ntype = \"Dots\"\n");
     const Swarm& s = ran.scene.swarms[0].swarm;
     ASSERT_GT(s.size(), 50u);
-    EXPECT_EQ(countOffSurface(s, ran.volume, s.isoNormalised, 0.25), 0u);
+    EXPECT_EQ(countOffSurface(s, ran.volume(), s.isoNormalised, 0.25), 0u);
     double worst = 0;
     for (size_t i = 0; i < s.size(); ++i) {
       const Vec3d p(s.position[i]);
-      const double g = ran.volume.gradient(p).length() * ran.volume.meanVoxelInWindow();
-      worst = std::max(worst, std::abs(ran.volume.value(p) - s.isoNormalised) / g);
+      const double g = ran.volume().gradient(p).length() * ran.volume().meanVoxelInWindow();
+      worst = std::max(worst, std::abs(ran.volume().value(p) - s.isoNormalised) / g);
     }
     EXPECT_LT(worst, 0.05) << "surface error in voxels";
   }
@@ -163,10 +163,10 @@ TEST(Scene, OffSurfaceCountFindsFliesStrandedOnAPlateau) {
       "[volume]\nphantom = \"sphere\"\nsize = 32\n[output]\nfiles = [\"a.svg\"]\n[[swarm]]\n[[swarm.script]]\n"
       "type = \"InitIsoBruteforce\"\niso = 127.5\nstep = 0.05\n[swarm.visualiser]\ntype = \"Dots\"\n");
   Swarm s = ran.scene.swarms[0].swarm;
-  EXPECT_EQ(countOffSurface(s, ran.volume, s.isoNormalised), 0u);
+  EXPECT_EQ(countOffSurface(s, ran.volume(), s.isoNormalised), 0u);
   s.add(Vec3f(0.02f, 0.02f, 0.02f), Vec3f(1, 0, 0), 0.5f);  // a corner of the window, far from the sphere
   s.add(Vec3f(0.5f, 0.5f, 0.5f), Vec3f(0, 0, 1), 0.5f);     // its centre
-  EXPECT_EQ(countOffSurface(s, ran.volume, s.isoNormalised), 2u);
+  EXPECT_EQ(countOffSurface(s, ran.volume(), s.isoNormalised), 2u);
 }
 
 // On the chest CT every located fly is on its surface (the sample's skin at
@@ -178,5 +178,5 @@ TEST(Scene, LocatedFliesOfARealScanAreAllOnTheSurface) {
                                           "step = 0.005\n[swarm.visualiser]\ntype = \"Dots\"\n");
   const Swarm& s = ran.scene.swarms[0].swarm;
   ASSERT_GT(s.size(), 500000u);
-  EXPECT_EQ(countOffSurface(s, ran.volume, s.isoNormalised, 1.0), 0u);
+  EXPECT_EQ(countOffSurface(s, ran.volume(), s.isoNormalised, 1.0), 0u);
 }

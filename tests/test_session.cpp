@@ -41,7 +41,7 @@ const char* kHatches =
 std::vector<std::vector<uint8_t>> render(const char* text, const std::string& dir) {
   Session session;
   Scene scene = parseSceneText(text, "scene.toml", "");
-  const Volume volume = loadSceneVolume(session, scene);
+  const SceneVolumes volume = loadSceneVolumes(session, scene);
   RunOptions opt;
   opt.threads = 2;
   runScripts(session, scene, volume, opt);

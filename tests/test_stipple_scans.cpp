@@ -54,12 +54,12 @@ struct SeenBonsai {
 
   SeenBonsai(const std::string& bonsai, const std::string& visualiser)
       : r(run(bonsaiScene(bonsai, visualiser))),
-        view(sceneViews(r.scene, r.volume).front()),
-        seen(sceneVisibility(*r.session, r.scene, r.volume, view, 2)),
+        view(sceneViews(r.scene, r.volumes).front()),
+        seen(sceneVisibility(*r.session, r.scene, r.volumes, view, 2)),
         light(seenLight(r, view, seen)) {}
 };
 
-Drawing draw(const SeenBonsai& b) { return visualise(*b.r.session, b.r.scene, b.r.volume, b.view, b.seen); }
+Drawing draw(const SeenBonsai& b) { return visualise(*b.r.session, b.r.scene, b.r.volumes, b.view, b.seen); }
 
 }  // namespace
 
@@ -95,8 +95,8 @@ TEST(StippleScans, RendersAreByteIdenticalAcrossRunsAndThreads) {
   std::string first[3];
   for (int threads : {1, 2}) {
     Ran r = run(text);
-    const View view = sceneViews(r.scene, r.volume).front();
-    const Drawing d = renderView(*r.session, r.scene, r.volume, view, threads);
+    const View view = sceneViews(r.scene, r.volumes).front();
+    const Drawing d = renderView(*r.session, r.scene, r.volumes, view, threads);
     const std::string dir = test::scratchDir() + "/t" + std::to_string(threads);
     std::filesystem::create_directories(dir);
     int k = 0;

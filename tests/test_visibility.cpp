@@ -46,32 +46,32 @@ double seenFraction(const std::vector<uint8_t>& labels) {
 
 TEST(Visibility, SkullIsHiddenBehindSkinWhenBothFilter) {
   Ran r = runScene(headScene(true, true));
-  const View view = sceneViews(r.scene, r.volume).front();
-  const ViewVisibility seen = sceneVisibility(*r.session, r.scene, r.volume, view, 2);
+  const View view = sceneViews(r.scene, r.volumes).front();
+  const ViewVisibility seen = sceneVisibility(*r.session, r.scene, r.volumes, view, 2);
   ASSERT_EQ(seen.labels.size(), 2u);
   EXPECT_GT(seenFraction(seen.labels[0]), 0.8) << "most front-facing skin is seen";
   EXPECT_LT(seenFraction(seen.labels[1]), 0.03) << "the skull lies inside the skin";
   // Drawn: the bone swarm contributes (almost) no dots.
-  Drawing d = visualise(*r.session, r.scene, r.volume, view, seen);
+  Drawing d = visualise(*r.session, r.scene, r.volumes, view, seen);
   ASSERT_EQ(d.layers.size(), 2u);
   EXPECT_LT(test::layerMarks(d, 1).size(), r.scene.swarms[1].swarm.size() / 50);
 }
 
 TEST(Visibility, SkullShowsThroughSkinThatDoesNotFilter) {
   Ran r = runScene(headScene(false, true));
-  const View view = sceneViews(r.scene, r.volume).front();
-  const ViewVisibility seen = sceneVisibility(*r.session, r.scene, r.volume, view, 2);
+  const View view = sceneViews(r.scene, r.volumes).front();
+  const ViewVisibility seen = sceneVisibility(*r.session, r.scene, r.volumes, view, 2);
   EXPECT_TRUE(seen.labels[0].empty()) << "an unfiltered swarm gets no labels";
   EXPECT_GT(seenFraction(seen.labels[1]), 0.5) << "the skull only hides itself now";
-  Drawing d = visualise(*r.session, r.scene, r.volume, view, seen);
+  Drawing d = visualise(*r.session, r.scene, r.volumes, view, seen);
   EXPECT_GT(test::layerMarks(d, 1).size(), r.scene.swarms[1].swarm.size() / 5);
 }
 
 TEST(Visibility, PeelingLabelsTheSkullAsTheSecondSurface) {
   Ran r = runScene(headScene(true, true, "[visibility]\nresolution = 512\n"));
   r.scene.swarms[0].filter.layers = 3;
-  const View view = sceneViews(r.scene, r.volume).front();
-  const ViewVisibility seen = sceneVisibility(*r.session, r.scene, r.volume, view, 2);
+  const View view = sceneViews(r.scene, r.volumes).front();
+  const ViewVisibility seen = sceneVisibility(*r.session, r.scene, r.volumes, view, 2);
   size_t second = 0, front = 0;
   for (uint8_t l : seen.labels[1]) {
     front += l != kNotDrawn;
@@ -86,8 +86,8 @@ TEST(Visibility, DotsDrawPeeledSurfacesFaintlyWhenAsked) {
   ASSERT_NE(text.rfind("type = \"Dots\""), std::string::npos);
   text.insert(text.rfind("type = \"Dots\"") + 13, "\nbehind_opacity = 0.25");
   Ran r = runScene(text);
-  const View view = sceneViews(r.scene, r.volume).front();
-  Drawing d = renderView(*r.session, r.scene, r.volume, view, 2);
+  const View view = sceneViews(r.scene, r.volumes).front();
+  Drawing d = renderView(*r.session, r.scene, r.volumes, view, 2);
   size_t faint = 0, full = 0;
   for (const Mark& dot : test::layerMarks(d, 1)) (std::abs(dot.colour.a - 0.25) < 1e-9 ? faint : full) += 1;
   EXPECT_GT(faint, r.scene.swarms[1].swarm.size() / 5) << "the skull behind the skin, faint";
@@ -98,15 +98,15 @@ TEST(Visibility, DotsDrawPeeledSurfacesFaintlyWhenAsked) {
 TEST(Visibility, AgreesWithTheEmbreeTruthOnThePhantom) {
   Ran r = runScene(headScene(true, true));
   std::vector<double> isos{r.scene.swarms[0].swarm.isoNormalised, r.scene.swarms[1].swarm.isoNormalised};
-  IsoSurfaceTruth truth(*r.session, r.volume, isos, 2);
+  IsoSurfaceTruth truth(*r.session, r.volume(), isos, 2);
   for (double az : {0.0, 120.0, 250.0}) {
     CameraSettings cs = r.scene.camera;
     cs.azimuthDeg = az;
-    const View view = makeView("v", cs, r.scene.output.page(), r.volume);
-    const ViewVisibility seen = sceneVisibility(*r.session, r.scene, r.volume, view, 2);
+    const View view = makeView("v", cs, r.scene.output.page(), r.volume());
+    const ViewVisibility seen = sceneVisibility(*r.session, r.scene, r.volumes, view, 2);
     const auto& skin = r.scene.swarms[0].swarm;
     const auto t = truth.visible(skin.position, truthCandidates(seen.labels[0]), view.camera,
-                                 defaultTruthTolerance(r.volume), 2);
+                                 defaultTruthTolerance(r.volume()), 2);
     const Agreement a = compareVisibility(seen.labels[0], t);
     std::printf("phantom skin, azimuth %.0f: precision %.4f recall %.4f (%zu front-facing)\n", az, a.precision(), a.recall(), a.frontFacing);
     EXPECT_GT(a.frontFacing, 1000u);
@@ -124,14 +124,14 @@ TEST(Visibility, NearFieldHidesWhatTooFewFliesCannotCover) {
   text.replace(text.find("step = 0.012"), 12, "step = 0.06");
   Ran r = runScene(text);
   ASSERT_LT(r.scene.swarms[0].swarm.size(), r.scene.swarms[1].swarm.size() / 4) << "the skin should be sparse";
-  const View view = sceneViews(r.scene, r.volume).front();
+  const View view = sceneViews(r.scene, r.volumes).front();
   for (auto& s : r.scene.swarms) {
     s.filter.nearField = 0.0;
     s.filter.slack = 0.0;
   }
-  const double conesAlone = seenFraction(sceneVisibility(*r.session, r.scene, r.volume, view, 2).labels[1]);
+  const double conesAlone = seenFraction(sceneVisibility(*r.session, r.scene, r.volumes, view, 2).labels[1]);
   for (auto& s : r.scene.swarms) s.filter.nearField = 64.0;  // reaches from the skull to the skin
-  const ViewVisibility seen = sceneVisibility(*r.session, r.scene, r.volume, view, 2);
+  const ViewVisibility seen = sceneVisibility(*r.session, r.scene, r.volumes, view, 2);
   const double checked = seenFraction(seen.labels[1]);
   std::printf("skull seen through a sparse skin: %.3f with cones alone, %.4f with the near-field check (%.3f s)\n",
               conesAlone, checked, seen.nearSeconds);
@@ -139,7 +139,7 @@ TEST(Visibility, NearFieldHidesWhatTooFewFliesCannotCover) {
   EXPECT_LT(checked, 0.002);
   // Peeling: what the check hides lies under one surface.
   for (auto& s : r.scene.swarms) s.filter.layers = 2;
-  const ViewVisibility peeled = sceneVisibility(*r.session, r.scene, r.volume, view, 2);
+  const ViewVisibility peeled = sceneVisibility(*r.session, r.scene, r.volumes, view, 2);
   size_t first = 0, hiddenByCheck = 0;
   for (size_t k = 0; k < peeled.labels[1].size(); ++k) first += peeled.labels[1][k] == 1;
   for (size_t k = 0; k < seen.labels[1].size(); ++k)
@@ -168,11 +168,11 @@ TEST(Visibility, RendersAreByteIdenticalAcrossRunsAndThreads) {
   std::vector<std::string> svgs;
   for (int threads : {1, 2, 2}) {
     Ran r = runScene(text, threads);
-    const View view = sceneViews(r.scene, r.volume).front();
+    const View view = sceneViews(r.scene, r.volumes).front();
     const std::string dir = test::scratchDir();
     RunOptions opt;
     opt.outDir = dir;
-    writeOutputs(*r.session, r.scene, renderView(*r.session, r.scene, r.volume, view, threads), opt);
+    writeOutputs(*r.session, r.scene, renderView(*r.session, r.scene, r.volumes, view, threads), opt);
     svgs.push_back(readFileText(dir + "/head.svg"));
   }
   EXPECT_GT(svgs[0].size(), 10000u);
@@ -185,8 +185,8 @@ TEST(Visibility, LabelsDoNotDependOnThreads) {
   for (size_t i = 0; i < 2; ++i) {
     ASSERT_TRUE(a.scene.swarms[i].swarm.position == b.scene.swarms[i].swarm.position) << "flies differ, swarm " << i;
   }
-  const View va = sceneViews(a.scene, a.volume).front();
-  const auto la = sceneVisibility(*a.session, a.scene, a.volume, va, 1), lb = sceneVisibility(*a.session, a.scene, a.volume, va, 2), lc = sceneVisibility(*a.session, a.scene, a.volume, va, 3);
+  const View va = sceneViews(a.scene, a.volumes).front();
+  const auto la = sceneVisibility(*a.session, a.scene, a.volumes, va, 1), lb = sceneVisibility(*a.session, a.scene, a.volumes, va, 2), lc = sceneVisibility(*a.session, a.scene, a.volumes, va, 3);
   EXPECT_TRUE(la.labels == lb.labels);
   EXPECT_TRUE(la.labels == lc.labels);
 }
@@ -212,6 +212,6 @@ TEST(Visibility, EyeInsideTheDataIsAClearError) {
   CameraSettings cs = r.scene.camera;
   cs.perspective = true;
   cs.distance = 0.1;  // the eye sits inside the head
-  const View view = makeView("inside", cs, r.scene.output.page(), r.volume);
-  test::expectBadInput([&] { sceneVisibility(*r.session, r.scene, r.volume, view, 2); }, {"eye"});
+  const View view = makeView("inside", cs, r.scene.output.page(), r.volume());
+  test::expectBadInput([&] { sceneVisibility(*r.session, r.scene, r.volumes, view, 2); }, {"eye"});
 }

@@ -52,17 +52,17 @@ void renderScene(Scene scene, const RenderArgs& a, const Common& common) {
   RunOptions opt = toRunOptions(a);
   // Resolve output paths first so a bad destination fails before the work.
   checkOutputPaths(scene, opt);
-  Volume volume = loadSceneVolume(session, scene);
-  runScripts(session, scene, volume, opt);
-  const View view = sceneViews(scene, volume).front();
+  const SceneVolumes volumes = loadSceneVolumes(session, scene, opt.threads);
+  runScripts(session, scene, volumes, opt);
+  const View view = sceneViews(scene, volumes).front();
   progress.begin("visibility");
-  const ViewVisibility seen = sceneVisibility(session, scene, volume, view, opt.threads);
+  const ViewVisibility seen = sceneVisibility(session, scene, volumes, view, opt.threads);
   progress.end(describeVisibility(scene, seen));
   progress.begin("visualise");
-  Drawing d = visualise(session, scene, volume, view, seen);
+  Drawing d = visualise(session, scene, volumes, view, seen);
   progress.end(describeMarks(d));
   progress.begin("write");
-  const ParticleSource particles{volume, view, seen};
+  const ParticleSource particles{volumes.frame(), view, seen};
   auto written = writeOutputs(session, scene, d, opt, &particles);
   progress.end(std::to_string(written.size()) + " file(s)");
   for (const auto& w : written) std::printf("%s\n", w.c_str());

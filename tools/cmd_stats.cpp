@@ -84,12 +84,13 @@ void addStats(CLI::App& app, Common& common) {
     Progress& progress = session.progress();
     progress.setQuiet(common.quiet || *json);
     RunOptions opt = toRunOptions(*a);
-    Volume volume = loadSceneVolume(session, scene);
+    const SceneVolumes volumes = loadSceneVolumes(session, scene, a->threads);
     const int threads = resolveThreads(a->threads);
     std::vector<Row> rows;
     auto measure = [&](const SwarmSpec& s, size_t k) {
       Row r{s.style.name, s.script.empty() ? std::string("copy") : std::to_string(k + 1) + ":" + s.script[k].type, {}, {}, {}};
       double iso = s.swarm.isoNormalised >= 0 ? s.swarm.isoNormalised : 0.5;
+      const Volume& volume = volumes.of(s);
       r.q = measureSwarm(s.swarm, volume, iso, threads);
       if (s.swarm.isoNormalised >= 0) r.offSurface = countOffSurface(s.swarm, volume, iso, 1.0, threads);
       // The energy of the latest step up to k that has one (a Freeze after
@@ -102,7 +103,7 @@ void addStats(CLI::App& app, Common& common) {
       rows.push_back(std::move(r));
     };
     if (*each) opt.afterStep = measure;
-    runScripts(session, scene, volume, opt);
+    runScripts(session, scene, volumes, opt);
     if (!*each)
       for (const auto& s : scene.swarms) measure(s, s.script.empty() ? 0 : s.script.size() - 1);
     printRows(rows, *json);

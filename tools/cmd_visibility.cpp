@@ -262,8 +262,16 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
   progress.setQuiet(common.quiet);
   RunOptions opt = toRunOptions(a.run);
   const int threads = resolveThreads(opt.threads);
-  Volume volume = loadSceneVolume(session, scene);
-  runScripts(session, scene, volume, opt);
+  const SceneVolumes volumes = loadSceneVolumes(session, scene, threads);
+  // The truth meshes one volume's iso-surfaces: the first, which every
+  // filtering swarm must then live on.
+  for (size_t i : filtering)
+    if (scene.swarms[i].volumeIndex != 0)
+      badInput(scene.swarms[i].site + ": check-visibility compares swarms of the first volume (\"" +
+               scene.volumes.front().name + "\"); this one lives on \"" +
+               scene.volumes[size_t(scene.swarms[i].volumeIndex)].name + "\"");
+  const Volume& volume = volumes.frame();
+  runScripts(session, scene, volumes, opt);
 
   const std::vector<double> isos = truthIsos(scene, filtering);
   progress.begin("mesh + BVH");

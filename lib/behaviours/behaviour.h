@@ -78,6 +78,11 @@ class Behaviour {
   virtual std::string report() const { return ""; }
   // 0..1 for progress displays; behaviours that finish in one step keep 0.
   virtual double fractionDone() const { return 0.0; }
+  // True for behaviours that only move flies along the surface (the
+  // redistributions): a fly one pushes out of its swarm's region or clip
+  // goes back to where it was. The other behaviours' flies outside are
+  // removed (scene/runner.cpp).
+  virtual bool movesAlongSurface() const { return false; }
   // Named per-step series for quality reports (e.g. "energy").
   virtual std::map<std::string, std::vector<double>> series() const { return {}; }
 };

@@ -87,6 +87,7 @@ class DistributeFloaters : public Behaviour {
     ++done_steps_;
   }
 
+  bool movesAlongSurface() const override { return true; }
   bool done() const override {
     if (steps_ > 0 && done_steps_ >= steps_) return true;
     if (steps_ < 0 && done_steps_ >= maxSteps_) return true;

@@ -90,6 +90,7 @@ class DistributeLinks : public Behaviour {
     if (done()) after_ = measure(swarm);
   }
 
+  bool movesAlongSurface() const override { return true; }
   bool done() const override { return doneSteps_ >= steps_; }
   double fractionDone() const override { return double(doneSteps_) / double(steps_); }
 

@@ -60,6 +60,7 @@ class DistributeRandom : public Behaviour {
     swarm.normal.swap(nextNormal_);
   }
 
+  bool movesAlongSurface() const override { return true; }
   bool done() const override { return done_ >= steps_; }
   double fractionDone() const override { return double(done_) / double(steps_); }
   std::string report() const override {

@@ -12,7 +12,8 @@
 #include "core/parallel.h"
 #include "output/compose.h"
 #include "volume/loaders/loaders.h"
-#include "volume/phantom.h"
+#include "scene/swarm_domains.h"
+#include "styles/clip_outline.h"
 #include "output/output_file.h"
 #include "output/ply_writer.h"
 #include "output/writer.h"
@@ -43,51 +44,68 @@ void refuseEmpty(const SwarmSpec& spec, const Volume& volume) {
   badInput(o.str());
 }
 
-}  // namespace
-
-Volume loadSceneVolume(Session& session, const Scene& scene) {
-  Progress& progress = session.progress();
-  progress.begin("load volume");
-  VoxelData data;
-  if (!scene.volume.phantom.empty()) {
-    PhantomShape shape;
-    try {
-      shape = parsePhantomShape(scene.volume.phantom);
-      data = makePhantom(shape, scene.volume.phantomSize, 1);
-    } catch (const Error& e) {
-      badInput(scene.volume.location + ": [volume]: " + e.what());
-    }
-  } else {
-    try {
-      data = loadVoxelData(scene.volume.file, scene.volume.loadOptions(session.limits()));
-    } catch (const Error& e) {
-      // Say which scene line asked for the file, then what is wrong with it.
-      if (e.kind() != ErrorKind::BadInput) throw;
-      badInput(scene.volume.location + ": [volume]: " + e.what());
-    }
-  }
-  Volume v(std::move(data));
-  progress.end(v.source() + " " + std::to_string(v.dims()[0]) + "x" + std::to_string(v.dims()[1]) + "x" +
-               std::to_string(v.dims()[2]));
-  return v;
+View volumeFramedView(const Scene& scene, const Volume& frame) {
+  return makeView("main", scene.camera, scene.output.page(), frame, scene.light);
 }
 
-void runScripts(Session& session, Scene& scene, const Volume& volume, const RunOptions& opt) {
+// The outlines of the clips that cut swarm `i` and ask for one.
+void drawClipOutlines(const Scene& scene, size_t i, const Volume& volume, const View& view, MarkList& out) {
+  const SwarmSpec& spec = scene.swarms[i];
+  if (spec.swarm.isoNormalised < 0) return;
+  // Window to patient is affine; a plane's normal goes back through its transpose.
+  const Vec3d origin = volume.windowToPatient(Vec3d(0.0));
+  openvdb::math::Mat3d a;
+  for (int c = 0; c < 3; ++c) {
+    Vec3d e(0.0);
+    e[c] = 1.0;
+    const Vec3d col = volume.windowToPatient(e) - origin;
+    for (int r = 0; r < 3; ++r) a[r][c] = col[r];
+  }
+  const double nudge = 0.25 * volume.meanVoxelInWindow();
+  for (const ClipSpec& c : scene.clips) {
+    if (!c.outline || !c.applies(spec.style.name)) continue;
+    for (size_t k = 0; k < c.normals.size(); ++k) {
+      Vec3d nw = a.transpose() * c.normals[k];
+      nw.normalize();
+      const CutPlane plane{volume.patientToWindow(c.point), nw};
+      // The plane's cut face: where the wedge's other planes remove, and
+      // where the rest of the swarm's domain holds.
+      auto keep = [&](const Vec3d& w) {
+        const Vec3d p = volume.windowToPatient(w);
+        for (size_t j = 0; j < c.normals.size(); ++j)
+          if (j != k && c.normals[j].dot(p - c.point) <= 0.0) return false;
+        return !spec.domain || spec.domain->contains(w - nw * nudge);
+      };
+      drawCutOutline(volume, spec.swarm.isoNormalised, plane, keep, view, spec.style.colour,
+                     float(c.outlineWidthMm * 72.0 / 25.4), out);
+    }
+  }
+}
+
+}  // namespace
+
+void runScripts(Session& session, Scene& scene, const SceneVolumes& volumes, const RunOptions& opt) {
   Progress& progress = session.progress();
   const ResourceLimits& limits = session.limits();
   progress.begin("prepare scene");
-  prepareScene(scene, volume, limits);
+  prepareScene(scene, volumes, limits);
+  applyLabelColours(scene, volumes);
+  const auto domains = swarmDomains(scene, volumes, limits.resolved());
+  for (size_t i = 0; i < scene.swarms.size(); ++i) scene.swarms[i].domain = domains[i];
   progress.end(std::to_string(scene.swarms.size()) + " swarm(s)");
-  RunContext ctx{session, volume};
-  ctx.seed = opt.seed ? *opt.seed : scene.seed;
-  ctx.threads = resolveThreads(opt.threads);
-  ctx.backend = opt.backend;
-  ctx.device = opt.device;
-  // Page lengths (step_mm, spacing_mm, sigma_mm) are measured in the first
-  // view: mm = window units · scale (pt per unit) · 25.4/72.
-  ctx.pageMmPerUnit = sceneViews(scene, volume).front().camera.scale() * 25.4 / 72.0;
+  // Page lengths (step_mm, spacing_mm, sigma_mm) are measured in the view
+  // framed on the first volume, before any fly exists (also with frame =
+  // "drawing", which needs the flies): mm = window units · scale · 25.4/72.
+  const double pageMmPerUnit = volumeFramedView(scene, volumes.frame()).camera.scale() * 25.4 / 72.0;
   for (size_t i = 0; i < scene.swarms.size(); ++i) {
     auto& spec = scene.swarms[i];
+    const Volume& volume = volumes.of(spec);
+    RunContext ctx{session, volume};
+    ctx.seed = opt.seed ? *opt.seed : scene.seed;
+    ctx.threads = resolveThreads(opt.threads);
+    ctx.backend = opt.backend;
+    ctx.device = opt.device;
+    ctx.pageMmPerUnit = pageMmPerUnit;
     ctx.swarmIndex = i;
     if (spec.copyOf >= 0) {
       // Scripts run in scene order, so the source's flies are final here.
@@ -95,15 +113,29 @@ void runScripts(Session& session, Scene& scene, const Volume& volume, const RunO
       spec.swarm = scene.swarms[size_t(spec.copyOf)].swarm;
       spec.swarm.name = spec.style.name;
       progress.begin(spec.style.name + ": copy of " + scene.swarms[size_t(spec.copyOf)].style.name);
+      if (spec.domain) keepInside(spec.swarm, *spec.domain);
       progress.end(std::to_string(spec.swarm.size()) + " flies");
     }
+    // A behaviour that moves flies along the surface gets back a fly it
+    // pushed out of the domain; any other step's flies outside are removed.
+    std::vector<Vec3f> before, beforeNormals;
+    auto runStep = [&](Behaviour& b, bool first) {
+      const bool revert = spec.domain && b.movesAlongSurface();
+      if (revert) {
+        before = spec.swarm.position;
+        beforeNormals = spec.swarm.normal;
+      }
+      if (first) b.init(spec.swarm, ctx);
+      else b.step(spec.swarm, ctx);
+      if (spec.domain) keepInside(spec.swarm, *spec.domain, revert ? &before : nullptr, revert ? &beforeNormals : nullptr);
+    };
     for (size_t k = 0; k < spec.script.size(); ++k) {
       auto& step = spec.script[k];
       progress.begin(spec.style.name + ": " + step.type);
       session.throwIfInterrupted("the scripts");
-      step.behaviour->init(spec.swarm, ctx);
+      runStep(*step.behaviour, true);
       while (!step.behaviour->done()) {
-        step.behaviour->step(spec.swarm, ctx);
+        runStep(*step.behaviour, false);
         session.throwIfInterrupted("the scripts");
         progress.update(step.behaviour->fractionDone());
       }
@@ -117,15 +149,24 @@ void runScripts(Session& session, Scene& scene, const Volume& volume, const RunO
   }
 }
 
-std::vector<View> sceneViews(const Scene& scene, const Volume& volume) {
-  return {makeView("main", scene.camera, scene.output.page(), volume, scene.light)};
+std::vector<View> sceneViews(const Scene& scene, const SceneVolumes& volumes) {
+  View view = volumeFramedView(scene, volumes.frame());
+  if (scene.frameDrawing) {
+    std::vector<const Swarm*> swarms;
+    for (const auto& spec : scene.swarms) swarms.push_back(&spec.swarm);
+    fitToDrawing(view, swarms);
+  }
+  return {view};
 }
 
-ViewVisibility sceneVisibility(Session& session, const Scene& scene, const Volume& volume, const View& view,
+ViewVisibility sceneVisibility(Session& session, const Scene& scene, const SceneVolumes& volumes, const View& view,
                                int threads) {
   std::vector<const Swarm*> swarms;
   std::vector<std::string> groups;
+  SwarmSurfaces surfaces;
   for (const auto& spec : scene.swarms) {
+    surfaces.perSwarm.push_back(&volumes.of(spec));
+    surfaces.domains.push_back(spec.domain.get());
     swarms.push_back(&spec.swarm);
     if (spec.filter.enabled && std::find(groups.begin(), groups.end(), spec.filter.group) == groups.end())
       groups.push_back(spec.filter.group);
@@ -161,7 +202,7 @@ ViewVisibility sceneVisibility(Session& session, const Scene& scene, const Volum
       filters.push_back(spec.filter);
       filters.back().enabled = spec.filter.enabled && spec.filter.group == g && !ridesOnSource(spec);
     }
-    ViewVisibility part = computeVisibility(swarms, filters, view, scene.visibility, resolveThreads(threads), &volume);
+    ViewVisibility part = computeVisibility(swarms, filters, view, scene.visibility, resolveThreads(threads), surfaces);
     for (size_t i = 0; i < swarms.size(); ++i) {
       if (!filters[i].enabled) continue;
       out.labels[i] = std::move(part.labels[i]);
@@ -183,13 +224,17 @@ ViewVisibility sceneVisibility(Session& session, const Scene& scene, const Volum
   return out;
 }
 
-Drawing visualise(Session& session, const Scene& scene, const Volume& volume, const View& view,
+Drawing visualise(Session& session, const Scene& scene, const SceneVolumes& volumes, const View& view,
                   const ViewVisibility& seen) {
   std::vector<SwarmMarks> marks(scene.swarms.size());
   for (size_t i = 0; i < scene.swarms.size(); ++i) {
     const auto& spec = scene.swarms[i];
+    const Volume& volume = volumes.of(spec);
     const std::vector<uint8_t>* labels = spec.filter.enabled ? &seen.labels[i] : nullptr;
-    SwarmInView in{session, spec.swarm, spec.style, view, volume, labels, seen.cones[i]};
+    View lit = view;
+    if (spec.ownLight) lit.light = resolveLighting(spec.light, view.camera, volume);
+    SwarmInView in{session, spec.swarm, spec.style, lit, volume, labels, seen.cones[i]};
+    in.domain = spec.domain.get();
     in.spacing = seen.spacings.size() > i && seen.spacings[i] > 0 ? seen.spacings[i] : particleSpacing(spec.swarm);
     marks[i].name = spec.style.name;
     marks[i].order = spec.style.drawOrder;
@@ -200,6 +245,7 @@ Drawing visualise(Session& session, const Scene& scene, const Volume& volume, co
                 "fewer 'segments' or flies");
     session.throwIfInterrupted("drawing");
     spec.visualiser->draw(in, marks[i].marks);
+    drawClipOutlines(scene, i, volume, lit, marks[i].marks);
   }
   Composition c;
   c.width = view.page.width;
@@ -211,8 +257,8 @@ Drawing visualise(Session& session, const Scene& scene, const Volume& volume, co
   return compose(marks, c);
 }
 
-Drawing renderView(Session& session, const Scene& scene, const Volume& volume, const View& view, int threads) {
-  return visualise(session, scene, volume, view, sceneVisibility(session, scene, volume, view, threads));
+Drawing renderView(Session& session, const Scene& scene, const SceneVolumes& volumes, const View& view, int threads) {
+  return visualise(session, scene, volumes, view, sceneVisibility(session, scene, volumes, view, threads));
 }
 
 std::string outputPath(const Scene& scene, const std::string& file, const RunOptions& opt) {
@@ -223,7 +269,11 @@ std::string outputPath(const Scene& scene, const std::string& file, const RunOpt
 }
 
 void checkOutputPaths(const Scene& scene, const RunOptions& opt) {
-  std::vector<std::string> inputs{scene.volume.file};
+  std::vector<std::string> inputs;
+  for (const auto& v : scene.volumes) {
+    if (!v.file.empty()) inputs.push_back(v.file);
+    if (!v.labelsFile.empty()) inputs.push_back(v.labelsFile);
+  }
   if (scene.file.empty() || scene.file.front() != '<') inputs.push_back(scene.file);
   for (const auto& f : scene.output.files) refuseOverwritingInputs(outputPath(scene, f, opt), inputs);
 }

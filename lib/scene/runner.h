@@ -1,5 +1,5 @@
-// Runs a parsed scene along the one-way flow: load the volume, prepare the
-// plugins against it, run each swarm's script, then per view compute the
+// Runs a parsed scene along the one-way flow: load the volumes, prepare the
+// plugins against them, run each swarm's script, then per view compute the
 // visibility, visualise the swarms in draw order and write the outputs. The
 // stages are separate functions so `stats`, `check-visibility` and the tests
 // can stop early or look in between. Every stage runs in the caller's
@@ -14,6 +14,7 @@
 #include "core/session.h"
 #include "styles/drawing.h"
 #include "scene/scene.h"
+#include "scene/scene_volumes.h"
 #include "view/view.h"
 #include "view/visibility.h"
 #include "volume/volume.h"
@@ -30,19 +31,21 @@ struct RunOptions {
   std::function<void(const SwarmSpec&, size_t step)> afterStep;
 };
 
-Volume loadSceneVolume(Session& session, const Scene& scene);
-// Prepares the plugins against the volume, then runs every script.
-void runScripts(Session& session, Scene& scene, const Volume& volume, const RunOptions& opt);
-// The scene's views (one, from [camera], for now).
-std::vector<View> sceneViews(const Scene& scene, const Volume& volume);
+// loadSceneVolumes (scene/scene_volumes.h) loads every [[volume]] first.
+// Prepares the plugins against their volumes, builds each swarm's domain
+// (region and clips), then runs every script, keeping the flies inside.
+void runScripts(Session& session, Scene& scene, const SceneVolumes& volumes, const RunOptions& opt);
+// The scene's views (one, from [camera], for now). With frame = "drawing"
+// the camera fits the flies the scripts made, so call it after runScripts.
+std::vector<View> sceneViews(const Scene& scene, const SceneVolumes& volumes);
 // Which flies of the filtering swarms this view sees, in scene swarm order.
-ViewVisibility sceneVisibility(Session& session, const Scene& scene, const Volume& volume, const View& view,
+ViewVisibility sceneVisibility(Session& session, const Scene& scene, const SceneVolumes& volumes, const View& view,
                                int threads);
 // The scene's swarms as this view shows them.
-Drawing visualise(Session& session, const Scene& scene, const Volume& volume, const View& view,
+Drawing visualise(Session& session, const Scene& scene, const SceneVolumes& volumes, const View& view,
                   const ViewVisibility& seen);
 // Visibility then visualisation of one view: what `render` draws.
-Drawing renderView(Session& session, const Scene& scene, const Volume& volume, const View& view, int threads);
+Drawing renderView(Session& session, const Scene& scene, const SceneVolumes& volumes, const View& view, int threads);
 // What particle outputs (.ply, output/ply_writer.h) are written from: the
 // volume, the first view and what it sees.
 struct ParticleSource {

@@ -9,15 +9,23 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "scene/scene_parse.h"
+#include "scene/scene_volumes.h"
 #include "volume/volume.h"
 
 namespace vf {
 
-namespace {
+namespace scene_parse {
 
 std::string lineOf(const std::string& file, const toml::node& n) {
   return n.source().begin.line ? file + ":" + std::to_string(n.source().begin.line) : file;
 }
+
+}  // namespace scene_parse
+
+namespace {
+
+using scene_parse::lineOf;
 
 const toml::table* subTable(Params& parent, const toml::table& root, const std::string& key,
                             const std::string& file) {
@@ -25,23 +33,6 @@ const toml::table* subTable(Params& parent, const toml::table& root, const std::
   if (!n) return nullptr;
   if (!n->is_table()) badInput(lineOf(file, *n) + ": '" + key + "' must be a table ([" + key + "])");
   return n->as_table();
-}
-
-void parseVolume(Scene& s, const toml::table* t) {
-  if (!t) badInput(s.file + ": missing [volume] table (give file = \"...\" or phantom = \"head\")");
-  Params p(t, s.file, "[volume]");
-  std::string file = p.getString("file", "", "volume file (.vdb .nrrd .nhdr .mha .mhd .vti .nii .nii.gz .desc)");
-  s.volume.grid = p.getString("grid", "", "grid name inside a .vdb file");
-  s.volume.series = p.getString("series", "", "DICOM series: SeriesInstanceUID or 1-based index");
-  s.volume.allowOutsideData =
-      p.getBool("allow_outside_data", false, "let a header name a data file outside its own folder");
-  s.volume.phantom = p.getString("phantom", "", "synthetic volume: head, sphere, cylinder, torus, box");
-  s.volume.phantomSize = int(p.getInt("size", 128, 16, 1024, "phantom resolution (voxels per side)"));
-  s.volume.location = p.location(t && t->contains("file") ? "file" : "phantom");
-  p.checkAllUsed();
-  if (file.empty() == s.volume.phantom.empty())
-    p.fail(file.empty() ? "" : "phantom", "give exactly one of 'file' or 'phantom'");
-  if (!file.empty()) s.volume.file = resolveRelative(s.dir, file);
 }
 
 void parseCamera(Scene& s, const toml::table* t) {
@@ -53,7 +44,10 @@ void parseCamera(Scene& s, const toml::table* t) {
   s.camera.rollDeg = p.getDouble("roll", 0.0, "degrees the picture turns counter-clockwise about the view axis");
   s.camera.fovDeg = p.getDouble("fov", 30.0, "perspective field of view in degrees");
   s.camera.distance = p.getDouble("distance", 0.0, "perspective eye distance from the centre, window units; 0 = frame the data");
+  const std::string frame = p.getString("frame", "volume", "volume: fit the first volume's bounding sphere; drawing: fit what the swarms draw (after regions and clips)");
   p.checkAllUsed();
+  if (frame != "volume" && frame != "drawing") p.fail("frame", "'frame' must be \"volume\" or \"drawing\", got \"" + frame + "\"");
+  s.frameDrawing = frame == "drawing";
   if (proj != "orthographic" && proj != "perspective")
     p.fail("projection", "'projection' must be \"orthographic\" or \"perspective\", got \"" + proj + "\"");
   s.camera.perspective = proj == "perspective";
@@ -129,10 +123,13 @@ void parseOutput(Scene& s, const toml::table* t) {
   if (!(s.output.dpi >= 10 && s.output.dpi <= 2400)) p.fail("dpi", "'dpi' must be between 10 and 2400");
 }
 
-// [light]: where the light of every view comes from (docs/scene-format.md).
-void parseLight(Scene& s, const toml::table* t) {
-  Params p(t, s.file, "[light]");
-  LightSettings& l = s.light;
+}  // namespace
+
+// [light]: where the light of every view comes from (docs/scene-format.md);
+// [swarm.light] the same for one swarm.
+void scene_parse::parseLightTable(const std::string& file, const std::string& where, const toml::table* t,
+                                  LightSettings& l) {
+  Params p(t, file, where);
   p.declare("directions", "array", "[x, y, z] or a list of them, each pointing towards a light; absent = one light at the eye");
   p.declare("weights", "array of numbers", "per direction; default equal, summing to 1");
   const std::string space = p.getString("space", "camera", "camera: x right, y up, z towards the viewer; world: patient axes (x left, y posterior, z superior)");
@@ -174,6 +171,8 @@ void parseLight(Scene& s, const toml::table* t) {
   }
 }
 
+namespace {
+
 void parseFilter(SwarmSpec& spec, const toml::table& swarm, const std::string& file, const std::string& where) {
   const toml::node* n = swarm.get("visibility");
   if (n && !n->is_table()) badInput(lineOf(file, *n) + ": " + where + ": 'visibility' must be a table ([swarm.visibility])");
@@ -204,18 +203,27 @@ void parseSwarm(Scene& s, const toml::table& t, size_t index) {
   where = "swarm \"" + spec.style.name + "\"";
   Params named(&t, s.file, where);
   named.getString("name", "");
-  spec.style.colour = parseColour(named, "colour", "#000000", "ink colour");
+  if (const toml::node* c = t.get("colour"); c && c->value<std::string>() == std::string("label")) {
+    named.getString("colour", "", "");
+    spec.colourFromLabel = true;
+  } else {
+    spec.style.colour = parseColour(named, "colour", "#000000", "ink colour: \"#rrggbb\", a name, or \"label\" (the colour of the label it shows)");
+  }
   spec.style.drawOrder = int(named.getInt("order", int64_t(index), "draw order; higher draws on top"));
   spec.filter.enabled = named.getBool("filter", false, "cone-splat hidden-surface removal (thesis 5.1)");
   const std::string copyOf = named.getString("copy_of", "", "start from a copy of the named earlier swarm's flies (thesis B.1 \"x2\")");
   spec.style.depthTest = named.getBool("depth_test", true, "draw far to near so nearer marks cover farther ones");
+  const std::string volumeName = named.getString("volume", "", "the volume its flies live on (a [[volume]] name); default the first");
   spec.allowEmpty = named.getBool("allow_empty", false, "no flies after the script is fine (otherwise an error naming the iso-value and data range)");
   spec.site = named.site("name");
   named.declare("visibility", "table", "[swarm.visibility]: the filter's cone radius, length, triangles, layers");
   named.declare("script", "array of tables", "[[swarm.script]]: the behaviours, in order");
   named.declare("visualiser", "table", "[swarm.visualiser]");
+  named.declare("region", "table", "[swarm.region]: where its flies may live (labels, box, sphere)");
+  named.declare("light", "table", "[swarm.light]: its own light, the keys of [light]");
   named.checkAllUsed();
   parseFilter(spec, t, s.file, where);
+  scene_parse::parseSwarmAnatomy(s, spec, t, volumeName, where, named);
   if (!copyOf.empty()) {
     for (size_t k = 0; k < s.swarms.size(); ++k)
       if (s.swarms[k].style.name == copyOf) spec.copyOf = int(k);
@@ -337,23 +345,25 @@ Scene parseSceneText(const std::string& text, const std::string& name, const std
   for (const auto& o : overrides) applyOverride(root, o, name);
   Params top(&root, s.file, "scene");
   s.seed = uint64_t(top.getInt("seed", 1, 0, INT64_MAX, "random seed for every behaviour"));
-  top.declare("volume", "table", "[volume]");
+  top.declare("volume", "table or array of tables", "[volume], or [[volume]] tables each with a name");
+  top.declare("clip", "array of tables", "[[clip]]: cutaway planes");
   top.declare("camera", "table", "[camera]");
   top.declare("output", "table", "[output]");
   top.declare("light", "table", "[light]: where the light comes from");
   top.declare("visibility", "table", "[visibility]: the ID buffer of hidden-surface removal");
   top.declare("swarm", "array of tables", "[[swarm]]");
   top.checkAllUsed();
-  parseVolume(s, subTable(top, root, "volume", s.file));
+  scene_parse::parseVolumes(s, root.get("volume"));
   parseCamera(s, subTable(top, root, "camera", s.file));
   parseOutput(s, subTable(top, root, "output", s.file));
-  parseLight(s, subTable(top, root, "light", s.file));
+  scene_parse::parseLightTable(s.file, "[light]", subTable(top, root, "light", s.file), s.light);
   parseVisibility(s, subTable(top, root, "visibility", s.file));
   const toml::node* swarms = root.get("swarm");
   if (!swarms || !swarms->is_array_of_tables() || swarms->as_array()->empty())
     badInput(s.file + ": no swarms: add at least one [[swarm]] table");
   size_t i = 0;
   for (const auto& t : *swarms->as_array()) parseSwarm(s, *t.as_table(), i++);
+  scene_parse::parseClips(s, root.get("clip"));
   return s;
 }
 
@@ -361,11 +371,25 @@ Scene parseSceneFile(const std::string& path, const ResourceLimits& limits, cons
   return parseSceneText(readFileText(path, limits), path, directoryOf(path), overrides);
 }
 
-void prepareScene(Scene& scene, const Volume& volume, const ResourceLimits& limits) {
+void prepareScene(Scene& scene, const SceneVolumes& volumes, const ResourceLimits& limits) {
   for (auto& spec : scene.swarms) {
+    const Volume& volume = volumes.of(spec);
     for (auto& step : spec.script) step.behaviour->prepare(volume, limits);
     spec.visualiser->prepare(volume);
   }
+}
+
+int Scene::volumeIndex(const std::string& name) const {
+  for (size_t i = 0; i < volumes.size(); ++i)
+    if (volumes[i].name == name) return int(i);
+  return -1;
+}
+
+bool ClipSpec::applies(const std::string& swarm) const {
+  if (swarms.empty()) return true;
+  for (const auto& s : swarms)
+    if (s == swarm) return true;
+  return false;
 }
 
 Page OutputSpec::page() const {

@@ -12,6 +12,7 @@
 
 #include "behaviours/behaviour.h"
 #include "core/colour.h"
+#include "particles/domain.h"
 #include "view/camera.h"
 #include "particles/swarm.h"
 #include "view/view.h"
@@ -23,14 +24,28 @@ namespace vf {
 
 class Volume;
 
+// One [[volume]] table (a lone [volume] is the volume named "main"). A
+// volume is read from a file or made (a phantom), or derived from a label
+// map (`from`): the indicator of the chosen labels, blurred by `smooth`.
 struct VolumeSpec {
+  std::string name = "main";
   std::string file;     // resolved against the scene's folder; empty for a phantom
   std::string grid;     // .vdb grid name
   std::string series;   // DICOM series (UID or 1-based index)
   bool allowOutsideData = false;  // header data files outside the header's folder
   std::string phantom;  // head, sphere, cylinder, torus
   int phantomSize = 128;
-  std::string location;  // file:line of [volume]
+  bool labels = false;     // kind = "labels": an integer label map
+  std::string labelsFile;  // a colour table naming the labels (resolved)
+  int layer = -1;          // layer of a layered .seg.nrrd; -1 = the only one
+  // Derived volumes: the label map they select from, and what they select.
+  std::string from;
+  int fromIndex = -1;
+  std::vector<std::string> select;  // label values or names as written
+  double smoothVoxels = 1.0;        // σ of the blur, in voxels of the label grid
+  double smoothMm = 0.0;            // σ in mm when given (wins over smoothVoxels)
+  std::string location;  // file:line of the table
+  bool derived() const { return !from.empty(); }
   // What the loaders get; the runner adds the session's limits.
   LoadOptions loadOptions(const ResourceLimits& limits) const { return {grid, series, allowOutsideData, limits}; }
 };
@@ -41,6 +56,33 @@ struct OutputSpec {
   Colour background{1, 1, 1, 1};  // alpha 0: transparent
   bool interleave = true;         // output/compose.h
   Page page() const;
+};
+
+// [swarm.region]: where a swarm's flies may live (particles/domain.h).
+struct RegionSpec {
+  enum class Kind { None, Labels, Box, Sphere } kind = Kind::None;
+  std::string volume;  // Labels: the label map, or a derived volume (its value >= 0.5)
+  int volumeIndex = -1;
+  std::vector<std::string> labels;
+  Vec3d lo{0.0}, hi{0.0};  // Box, patient mm
+  Vec3d centre{0.0};       // Sphere, patient mm
+  double radiusMm = 0.0;
+  bool inside = true;
+  double marginMm = 0.0;  // grows the region (shrinks it when negative)
+  std::string location;
+};
+
+// [[clip]]: removes the side its normals point to. Several normals through
+// one point remove only where every one of them points (a wedge: a quarter
+// cut with two).
+struct ClipSpec {
+  Vec3d point{0.0};
+  std::vector<Vec3d> normals;         // unit, patient frame
+  std::vector<std::string> swarms;    // empty: every swarm
+  bool outline = false;               // draw the cut's edge
+  double outlineWidthMm = 0.25;
+  std::string location;
+  bool applies(const std::string& swarm) const;
 };
 
 struct ScriptStep {
@@ -64,18 +106,30 @@ struct SwarmSpec {
   // No flies after the script is an error unless the scene allows it.
   bool allowEmpty = false;
   std::string site;  // "file:line: swarm \"name\"" for messages
+  int volumeIndex = 0;  // the scene volume its flies live on
+  RegionSpec region;
+  bool colourFromLabel = false;  // colour = "label" (scene/scene_volumes.h)
+  bool ownLight = false;  // [swarm.light] replaces the scene's light
+  LightSettings light;
+  // Its region and clips in the scene frame, once the volumes are loaded
+  // (runScripts); null: everywhere.
+  std::shared_ptr<const FlyDomain> domain;
 };
 
 struct Scene {
   std::string file;  // for messages ("<default scene>" when embedded)
   std::string dir;   // folder relative paths resolve against
   uint64_t seed = 1;
-  VolumeSpec volume;
+  std::vector<VolumeSpec> volumes;  // the first sets the frame (volume/resample.h)
   CameraSettings camera;
+  bool frameDrawing = false;  // [camera] frame = "drawing": fit what is drawn
   OutputSpec output;
   LightSettings light;
   BufferSettings visibility;
   std::vector<SwarmSpec> swarms;
+  std::vector<ClipSpec> clips;
+  // The volume called `name`, or -1.
+  int volumeIndex(const std::string& name) const;
 };
 
 // `overrides` are "KEY.PATH=VALUE" settings applied to the file's tables
@@ -86,8 +140,9 @@ Scene parseSceneFile(const std::string& path, const ResourceLimits& limits,
                      const std::vector<std::string>& overrides = {});
 Scene parseSceneText(const std::string& text, const std::string& name, const std::string& dir,
                      const std::vector<std::string>& overrides = {});
-// Checks every plugin against the loaded volume (Behaviour::prepare).
-void prepareScene(Scene& scene, const Volume& volume, const ResourceLimits& limits);
+class SceneVolumes;
+// Checks every plugin against its swarm's volume (Behaviour::prepare).
+void prepareScene(Scene& scene, const SceneVolumes& volumes, const ResourceLimits& limits);
 
 // The embedded default scene (the phantom head), used by `volumeflies demo`.
 const std::string& defaultSceneText();

@@ -18,6 +18,8 @@
 
 namespace vf {
 
+class FlyDomain;
+
 class Session;
 
 class Volume;
@@ -46,6 +48,9 @@ struct SwarmInView {
   // The swarm's particle spacing σ′ (median nearest-neighbour distance),
   // window units; 0 for fewer than two flies.
   double spacing = 0.0;
+  // Where the swarm lives (its region and clips); null: everywhere. Line
+  // styles stop their traces where it ends.
+  const FlyDomain* domain = nullptr;
 
   // σ′ on the page, in points at the camera target's depth.
   double pageSpacing() const { return spacing * view.camera.scale(); }

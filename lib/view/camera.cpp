@@ -59,6 +59,13 @@ Camera::Projected Camera::project(const Vec3d& p) const {
   return {0.5 * width_ + x * scale_, 0.5 * height_ - y * scale_, depth, depth > 0};
 }
 
+void Camera::reframe(double x, double y, double factor) {
+  const Vec3d shift = right_ * ((x - 0.5 * width_) / scale_) - up_ * ((y - 0.5 * height_) / scale_);
+  target_ += shift;
+  eye_ += shift;
+  if (factor > 0 && std::isfinite(factor)) scale_ *= factor;
+}
+
 Vec3d Camera::toEye(const Vec3d& p) const {
   if (!s_.perspective) return -forward_;
   Vec3d e = eye_ - p;

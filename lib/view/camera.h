@@ -46,6 +46,9 @@ class Camera {
   const CameraSettings& settings() const { return s_; }
   double pageWidth() const { return width_; }
   double pageHeight() const { return height_; }
+  // Brings page point (x, y) to the page's centre and scales the picture
+  // about it by `factor` (a lateral move of eye and target, then a zoom).
+  void reframe(double x, double y, double factor);
 
  private:
   CameraSettings s_;

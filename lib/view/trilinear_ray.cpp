@@ -1,5 +1,7 @@
 #include "view/trilinear_ray.h"
 
+#include "particles/domain.h"
+
 #include "core/parallel.h"
 
 namespace vf {
@@ -42,15 +44,21 @@ bool nearFieldWalk(const Volume& vol, const TrilinearField& f, const std::vector
 
 std::vector<uint8_t> nearFieldHidden(const Volume& vol, const std::vector<double>& iso,
                                      const std::vector<Vec3f>& position, const std::vector<uint8_t>& candidate,
-                                     const Camera& cam, double length, double tolerance, int threads) {
+                                     const Camera& cam, double length, double tolerance, int threads,
+                                     const FlyDomain* domain) {
   std::vector<uint8_t> out(position.size(), 0);
   const TrilinearField field(vol, iso);
   if (!field.walkable() || !(length > 0.0) || iso.empty()) return out;
   parallelFor(position.size(), resolveThreads(threads), [&](size_t b, size_t e) {
     std::vector<uint8_t> scratch(iso.size() + 1);
     Vec3d s;
-    for (size_t i = b; i < e; ++i)
-      if (candidate[i]) out[i] = nearFieldWalk(vol, field, iso, Vec3d(position[i]), cam, length, tolerance, scratch.data(), s);
+    const double step = 0.5 * vol.meanVoxelInWindow();
+    for (size_t i = b; i < e; ++i) {
+      if (!candidate[i]) continue;
+      const Vec3d p(position[i]);
+      const double reach = domain ? domain->reach(p, cam.toEye(p), length, step) : length;
+      if (reach > 0.0) out[i] = nearFieldWalk(vol, field, iso, p, cam, reach, tolerance, scratch.data(), s);
+    }
   });
   return out;
 }

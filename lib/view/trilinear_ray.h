@@ -15,6 +15,8 @@
 
 namespace vf {
 
+class FlyDomain;
+
 // The trilinear field of Volume::valueIndex in double precision, walked
 // along rays cell by cell. Along a ray the interpolant in one cell is a
 // cubic in the ray parameter, so its range over the cell, and where it first
@@ -300,8 +302,11 @@ constexpr double kOwnMaterialToleranceVoxels = 0.25;
 // towards the eye meets one of the iso-surfaces within `length` (window
 // units; own material within `tolerance` of the surface point forgiven, as
 // the truth does), else 0. The answer does not depend on `threads`.
+// With a `domain`, the surfaces count only as far as the domain reaches from
+// the fly towards the eye: a surface a clip or region took away hides nothing.
 std::vector<uint8_t> nearFieldHidden(const Volume& vol, const std::vector<double>& iso,
                                      const std::vector<Vec3f>& position, const std::vector<uint8_t>& candidate,
-                                     const Camera& cam, double length, double tolerance, int threads);
+                                     const Camera& cam, double length, double tolerance, int threads,
+                                     const FlyDomain* domain = nullptr);
 
 }  // namespace vf

@@ -1,5 +1,9 @@
 #include "view/view.h"
 
+#include <algorithm>
+
+#include "particles/swarm.h"
+
 #include "volume/volume.h"
 
 namespace vf {
@@ -27,6 +31,23 @@ View makeView(const std::string& name, const CameraSettings& camera, const Page&
   const PageBox box = page.printable();
   Camera cam(camera, volume.windowExtent(), box.width, box.height, volume.patientRotation());
   return View{name, page, cam, resolveLighting(light, cam, volume)};
+}
+
+void fitToDrawing(View& view, const std::vector<const Swarm*>& swarms) {
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (const Swarm* s : swarms)
+    for (const Vec3f& p : s->position) {
+      const Camera::Projected q = view.camera.project(Vec3d(p));
+      if (!q.inFront) continue;
+      x0 = std::min(x0, q.x);
+      x1 = std::max(x1, q.x);
+      y0 = std::min(y0, q.y);
+      y1 = std::max(y1, q.y);
+    }
+  if (!(x1 > x0) && !(y1 > y0)) return;
+  const double w = view.camera.pageWidth(), h = view.camera.pageHeight();
+  const double fit = 0.98 * std::min(x1 > x0 ? w / (x1 - x0) : 1e300, y1 > y0 ? h / (y1 - y0) : 1e300);
+  view.camera.reframe(0.5 * (x0 + x1), 0.5 * (y0 + y1), fit * view.camera.settings().zoom);
 }
 
 }  // namespace vf

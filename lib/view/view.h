@@ -13,6 +13,7 @@
 namespace vf {
 
 class Volume;
+struct Swarm;
 
 // Where the light comes from, as the scene says it ([light]).
 struct LightSettings {
@@ -55,6 +56,10 @@ struct View {
 // The camera framed on the volume's window and oriented in its patient frame.
 View makeView(const std::string& name, const CameraSettings& camera, const Page& page, const Volume& volume,
               const LightSettings& light = {});
+// Moves and scales the camera so the flies' projected bounding box fills
+// the printable page (2 % kept free for the marks' own size), times the
+// camera's zoom: [camera] frame = "drawing". No flies: unchanged.
+void fitToDrawing(View& view, const std::vector<const Swarm*>& swarms);
 // The lights of `s` for this camera (window axes).
 Lighting resolveLighting(const LightSettings& s, const Camera& cam, const Volume& volume);
 

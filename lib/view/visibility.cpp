@@ -72,27 +72,39 @@ namespace {
 // of every filtering swarm of its group, its own included, so a surface
 // hides them whether or not its flies could.
 double nearFieldCheck(const std::vector<const Swarm*>& swarms, const std::vector<FilterSettings>& filters,
-                      const std::vector<size_t>& filtering, const Volume& volume, const View& view, int layers,
+                      const std::vector<size_t>& filtering, const SwarmSurfaces& surfaces, const View& view, int layers,
                       int threads, ViewVisibility& out) {
   const auto start = std::chrono::steady_clock::now();
-  const double voxel = volume.meanVoxelInWindow();
   for (size_t i : filtering) {
-    const double length = nearFieldLength(filters[i], out.spacings[i], voxel);
+    const Volume* own = surfaces.of(i);
+    const double length = nearFieldLength(filters[i], out.spacings[i], own->meanVoxelInWindow());
     if (!(length > 0)) continue;
-    std::vector<double> iso;
+    // The group's surfaces, by the volume and domain they live in: a surface
+    // hides only inside its own swarm's domain.
+    struct Surfaces { const Volume* volume; const FlyDomain* domain; std::vector<double> iso; };
+    std::vector<Surfaces> walks;
     for (size_t j : filtering) {
       const double v = swarms[j]->isoNormalised;
-      if (filters[j].group == filters[i].group && v >= 0 && std::find(iso.begin(), iso.end(), v) == iso.end())
-        iso.push_back(v);
+      if (filters[j].group != filters[i].group || v < 0) continue;
+      auto w = std::find_if(walks.begin(), walks.end(), [&](const Surfaces& x) {
+        return x.volume == surfaces.of(j) && x.domain == surfaces.domain(j);
+      });
+      if (w == walks.end()) w = walks.insert(walks.end(), Surfaces{surfaces.of(j), surfaces.domain(j), {}});
+      if (std::find(w->iso.begin(), w->iso.end(), v) == w->iso.end()) w->iso.push_back(v);
     }
-    if (iso.empty()) continue;
     std::vector<uint8_t>& labels = out.labels[i];
     std::vector<uint8_t> seen(labels.size());
     for (size_t k = 0; k < labels.size(); ++k) seen[k] = labels[k] == 1;
-    const std::vector<uint8_t> hidden = nearFieldHidden(volume, iso, swarms[i]->position, seen, view.camera, length,
-                                                        kOwnMaterialToleranceVoxels * voxel, threads);
-    for (size_t k = 0; k < labels.size(); ++k)
-      if (hidden[k]) labels[k] = layers >= 2 ? 2 : kOccludedDeeper;
+    for (const Surfaces& w : walks) {
+      const double voxel = w.volume->meanVoxelInWindow();
+      const std::vector<uint8_t> hidden = nearFieldHidden(*w.volume, w.iso, swarms[i]->position, seen, view.camera,
+                                                          length, kOwnMaterialToleranceVoxels * voxel, threads, w.domain);
+      for (size_t k = 0; k < labels.size(); ++k)
+        if (hidden[k]) {
+          labels[k] = layers >= 2 ? 2 : kOccludedDeeper;
+          seen[k] = 0;
+        }
+    }
   }
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -101,7 +113,7 @@ double nearFieldCheck(const std::vector<const Swarm*>& swarms, const std::vector
 
 ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const std::vector<FilterSettings>& filters,
                                  const View& view, const BufferSettings& buffer, int threads,
-                                 const Volume* volume) {
+                                 const SwarmSurfaces& surfaces) {
   const auto start = std::chrono::steady_clock::now();
   ViewVisibility out;
   out.labels.resize(swarms.size());
@@ -120,6 +132,7 @@ ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const 
     if (spacing <= 0.0) spacing = 1e-3;
     densest = densest > 0 ? std::min(densest, spacing) : spacing;
     out.cones[i] = coneFor(filters[i], spacing);
+    const Volume* volume = surfaces.of(i);
     if (volume) facing[i] = facingNormals(*swarms[i], *volume, threads);
     sets.push_back({&swarms[i]->position, volume ? &facing[i] : &swarms[i]->normal, out.cones[i]});
     setOf.push_back(i);
@@ -136,7 +149,9 @@ ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const 
     opt.threads = threads;
     auto labels = splatVisibility(sets, view.camera, opt);
     for (size_t s = 0; s < sets.size(); ++s) out.labels[setOf[s]] = std::move(labels[s]);
-    if (volume) out.nearSeconds = nearFieldCheck(swarms, filters, setOf, *volume, view, layers, threads, out);
+    bool walkable = true;
+    for (size_t i : setOf) walkable = walkable && surfaces.of(i);
+    if (walkable) out.nearSeconds = nearFieldCheck(swarms, filters, setOf, surfaces, view, layers, threads, out);
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;

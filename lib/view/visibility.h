@@ -22,6 +22,8 @@
 
 namespace vf {
 
+class FlyDomain;
+
 class Volume;
 
 // Per swarm, from its [swarm.visibility] table. Radius and length are in
@@ -97,9 +99,21 @@ std::array<int, 2> bufferSize(const BufferSettings& b, const View& view, double 
 // it (synthetic tests), the stored normals and cones alone. A fly the check
 // hides is labelled as under one surface (2) when peeling, else
 // kOccludedDeeper.
+// What the facing normals and the near-field walk read: one volume for
+// every swarm, or each swarm its own (scenes with several volumes) with the
+// domain it lives in (particles/domain.h).
+struct SwarmSurfaces {
+  SwarmSurfaces(const Volume* all = nullptr) : all(all) {}  // NOLINT: one volume converts
+  const Volume* all = nullptr;
+  std::vector<const Volume*> perSwarm;     // overrides `all` when not empty
+  std::vector<const FlyDomain*> domains;   // per swarm; null or absent = everywhere
+  const Volume* of(size_t i) const { return perSwarm.empty() ? all : perSwarm[i]; }
+  const FlyDomain* domain(size_t i) const { return i < domains.size() ? domains[i] : nullptr; }
+};
+
 ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const std::vector<FilterSettings>& filters,
                                  const View& view, const BufferSettings& buffer, int threads,
-                                 const Volume* volume = nullptr);
+                                 const SwarmSurfaces& surfaces = {});
 
 // The normal a fly's surface has right where it lies: the gradient of the
 // interpolated field over ±kFacingHalfStep voxels, −g/|g| like the stored

@@ -167,6 +167,8 @@ Tube bentTube(const Vec3d& p0, const Vec3d& p1, const Vec3d& p2, double radius, 
 // is 2/127 = 0.0157).
 
 constexpr double kAir = 4.0, kSoft = 80.0, kBone = 222.0, kVessel = 170.0;
+constexpr int kLabelAir = 0, kLabelSkin = int(HeadLabel::Skin), kLabelBrain = int(HeadLabel::Brain),
+              kLabelVessels = int(HeadLabel::Vessels), kLabelBone = int(HeadLabel::Bone);
 constexpr double kCortex = 114.0, kDeepBrain = 104.0;
 constexpr double kNoiseSigma = 2.5;
 
@@ -213,6 +215,12 @@ class HeadModel {
     const uint64_t index = (uint64_t(k) * n_ + uint64_t(j)) * n_ + uint64_t(i);
     const Vec3d p(i * voxel_ - 1.0, j * voxel_ - 1.0, k * voxel_ - 1.0);
     return tissue(p) + kNoiseSigma * gaussianNoise(seedKey_, index);
+  }
+  // The tissue label of voxel (i, j, k), noise-free.
+  int label(int i, int j, int k) const {
+    int l = kLabelAir;
+    tissue(Vec3d(i * voxel_ - 1.0, j * voxel_ - 1.0, k * voxel_ - 1.0), &l);
+    return l;
   }
 
  private:
@@ -299,7 +307,16 @@ class HeadModel {
     return d;
   }
 
-  double tissue(const Vec3d& p) const {
+  // `label`, when given, gets the tissue that covers most of the voxel
+  // (HeadLabel), following the same mixes as the value.
+  static void mark(int& l, double cover, int label) {
+    if (cover >= 0.5) l = label;
+  }
+
+  double tissue(const Vec3d& p, int* label = nullptr) const {
+    int dummy = 0;
+    int& l = label ? *label : dummy;
+    l = kLabelAir;
     for (int a = 0; a < 3; ++a)
       if (p[a] < headLo_[a] || p[a] > headHi_[a]) return kAir;
     const double w = voxel_;
@@ -308,6 +325,7 @@ class HeadModel {
     const double inBody = coverage(body, w);
     if (inBody == 0.0) return kAir;
     double v = mix(kAir, kSoft, inBody);
+    mark(l, inBody, kLabelSkin);
 
     // Internal structures are clipped to stay under the skin. Smooth unions
     // never exceed either input, so with no room under the skin there is no
@@ -316,13 +334,16 @@ class HeadModel {
     if (underSkin == 0.0) return v;
     const double air = std::min(nearest(airway_, p), nasalCavity_.distance(p));
     v = mix(v, kAir, coverage(air, w) * underSkin);
+    mark(l, coverage(air, w) * underSkin, kLabelAir);
     const double otherBone = std::min(nearest(facialBones_, p), spineDistance(p));
     v = mix(v, kBone, coverage(otherBone, w) * underSkin);
+    mark(l, coverage(otherBone, w) * underSkin, kLabelBone);
     if (cranium + kSkin >= w) return v;  // outside the skull
 
     const double below = belowBase(p);
     const double skullOuter = smoothIntersection(cranium + kSkin, below, 0.03);
     v = mix(v, kBone, coverage(skullOuter, w));
+    mark(l, coverage(skullOuter, w), kLabelBone);
     const double sinus = sinus_.distance(p);
     double brain = smoothIntersection(cranium + kSkin + skullThickness(p), below + kBase, 0.03);
     brain = std::max(brain, kSinusWall - sinus);
@@ -331,8 +352,11 @@ class HeadModel {
       // Cortex slightly brighter than the deep (white) matter.
       const double depth = smoothstep01((-brain - 0.06) / 0.12);
       v = mix(v, mix(kCortex, kDeepBrain, depth), inBrain);
+      mark(l, inBrain, kLabelBrain);
       v = mix(v, kVessel, coverage(nearest(vessels_, p), w) * inBrain);
+      mark(l, coverage(nearest(vessels_, p), w) * inBrain, kLabelVessels);
     }
+    mark(l, coverage(sinus, w), kLabelAir);
     return mix(v, kAir, coverage(sinus, w));
   }
 };
@@ -376,7 +400,7 @@ void fillParallel(std::vector<float>& out, int n, int threads, const ValueFn& fn
 PhantomShape parsePhantomShape(const std::string& name) {
   std::string lower;
   for (char c : name) lower += char(std::tolower(static_cast<unsigned char>(c)));
-  for (PhantomShape s : {PhantomShape::Head, PhantomShape::Sphere, PhantomShape::Cylinder,
+  for (PhantomShape s : {PhantomShape::Head, PhantomShape::HeadLabels, PhantomShape::Sphere, PhantomShape::Cylinder,
                          PhantomShape::Torus, PhantomShape::Box})
     if (lower == phantomShapeName(s)) return s;
   badInput("unknown phantom shape \"" + name + "\" (valid: " + phantomShapeNames() + ")");
@@ -385,6 +409,7 @@ PhantomShape parsePhantomShape(const std::string& name) {
 const char* phantomShapeName(PhantomShape shape) {
   switch (shape) {
     case PhantomShape::Head: return "head";
+    case PhantomShape::HeadLabels: return "head-labels";
     case PhantomShape::Sphere: return "sphere";
     case PhantomShape::Cylinder: return "cylinder";
     case PhantomShape::Torus: return "torus";
@@ -393,7 +418,7 @@ const char* phantomShapeName(PhantomShape shape) {
   return "?";
 }
 
-std::string phantomShapeNames() { return "head, sphere, cylinder, torus, box"; }
+std::string phantomShapeNames() { return "head, head-labels, sphere, cylinder, torus, box"; }
 
 VoxelData makePhantom(PhantomShape shape, int size, uint64_t seed, int threads) {
   checkSize(size);
@@ -404,7 +429,10 @@ VoxelData makePhantom(PhantomShape shape, int size, uint64_t seed, int threads) 
   data.formatRange = {0.0, 255.0};
   data.source = std::string("phantom:") + phantomShapeName(shape);
   data.values.assign(n * n * n, 0.0f);
-  if (shape == PhantomShape::Head) {
+  if (shape == PhantomShape::HeadLabels) {
+    const HeadModel head(size, seed);
+    fillParallel(data.values, size, threads, [&](int i, int j, int k) { return double(head.label(i, j, k)); });
+  } else if (shape == PhantomShape::Head) {
     const HeadModel head(size, seed);
     fillParallel(data.values, size, threads, [&](int i, int j, int k) { return head.value(i, j, k); });
   } else {
@@ -421,7 +449,8 @@ AnalyticShape analyticShape(PhantomShape shape, int size) {
   checkSize(size);
   AnalyticShape g;
   switch (shape) {
-    case PhantomShape::Head: badInput("the head phantom has no analytic surface");
+    case PhantomShape::Head:
+    case PhantomShape::HeadLabels: badInput("the head phantom has no analytic surface");
     case PhantomShape::Sphere: g.radius = 0.35; break;
     case PhantomShape::Cylinder: g.radius = 0.3; break;
     case PhantomShape::Torus: g.radius = 0.12; g.majorRadius = 0.28; break;
@@ -447,7 +476,8 @@ double analyticSignedDistance(PhantomShape shape, const AnalyticShape& g, const 
       const double out = std::sqrt(square(std::max(ax, 0.0)) + square(std::max(ay, 0.0)) + square(std::max(az, 0.0)));
       return out + std::min(std::max({ax, ay, az}), 0.0) - g.radius;
     }
-    case PhantomShape::Head: break;
+    case PhantomShape::Head:
+    case PhantomShape::HeadLabels: break;
   }
   badInput("the head phantom has no analytic surface");
 }
@@ -474,7 +504,8 @@ std::array<double, 2> principalCurvatures(PhantomShape shape, const AnalyticShap
       if (rounded <= 1) return {0.0, 0.0};
       return {1.0 / g.radius, rounded == 3 ? 1.0 / g.radius : 0.0};
     }
-    case PhantomShape::Head: break;
+    case PhantomShape::Head:
+    case PhantomShape::HeadLabels: break;
   }
   badInput("the head phantom has no analytic surface");
 }

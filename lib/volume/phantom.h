@@ -21,6 +21,8 @@
 // forehead and ~0.035 at the temples. Edges are smoothsteps about one voxel
 // either side of each interface, so iso-surfaces are smooth.
 //
+// head-labels is the same head as a label map (HeadLabel below), for scenes
+// that draw a scan with its segmentation.
 // Analytic shapes (noise-free; the seed is ignored):
 //   value = 255 * clamp(0.5 - d / w, 0, 1), d the signed distance in voxels
 //   and w = 4 voxels, so the 127.5 iso-surface is the exact shape.
@@ -43,7 +45,12 @@
 
 namespace vf {
 
-enum class PhantomShape { Head, Sphere, Cylinder, Torus, Box };
+enum class PhantomShape { Head, HeadLabels, Sphere, Cylinder, Torus, Box };
+
+// HeadLabels: the head's tissues as a label map (uint8, noise-free, each
+// voxel the tissue that covers most of it): 0 air, and these.
+enum class HeadLabel { Skin = 1, Brain = 2, Vessels = 3, Bone = 4 };
+constexpr const char* kHeadLabelNames[] = {"air", "skin", "brain", "vessels", "bone"};
 
 // "head", "sphere", "cylinder", "torus", "box" (case-insensitive). BadInput listing
 // the valid names otherwise.

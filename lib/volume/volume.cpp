@@ -75,6 +75,7 @@ Volume::Volume(VoxelData data) {
   origin_ = data.origin;
   direction_ = data.direction;
   patient_ = spaceToLps(data.space) * direction_;
+  space_ = data.space;
   type_ = data.type;
   source_ = data.source;
   formatRange_ = data.formatRange;
@@ -157,6 +158,15 @@ Vec3d Volume::windowToWorld(const Vec3d& w) const {
 
 Vec3d Volume::worldToWindow(const Vec3d& world) const {
   return indexToWindow(volumeGrid(*this)->worldToIndex(world));
+}
+
+Vec3d Volume::windowToPatient(const Vec3d& w) const { return spaceToLps(space_) * windowToWorld(w); }
+// spaceToLps only flips axes, so it is its own inverse.
+Vec3d Volume::patientToWindow(const Vec3d& lps) const { return worldToWindow(spaceToLps(space_) * lps); }
+
+double Volume::bytes() const {
+  // The dense copy, and the OpenVDB grid's leaves (4 bytes a voxel plus masks).
+  return double(dense_.size()) * (4.0 + 4.2);
 }
 
 float Volume::valueIndex(double x, double y, double z) const {

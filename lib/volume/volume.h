@@ -75,6 +75,14 @@ class Volume {
   Vec3d windowToWorld(const Vec3d& w) const;
   // Through the grid's index-to-world transform (spacing, origin, orientation).
   Vec3d worldToWindow(const Vec3d& world) const;
+  // The patient frame (LPS, mm) every volume of a scene shares: the file's
+  // world frame converted to LPS. Regions, clips and labels are given here.
+  Vec3d windowToPatient(const Vec3d& w) const;
+  Vec3d patientToWindow(const Vec3d& lps) const;
+  // The file's world frame ("LPS", "RAS", "LAS").
+  const std::string& space() const { return space_; }
+  // Bytes this volume holds (dense copy and OpenVDB grid), for memory checks.
+  double bytes() const;
 
   // Trilinear sampling in window coordinates, clamped to the grid so any
   // position is safe. gradient() is d(value)/d(window) by central differences
@@ -97,7 +105,7 @@ class Volume {
   Vec3d spacing_, origin_;
   openvdb::math::Mat3d direction_, patient_;
   ScalarType type_ = ScalarType::Float32;
-  std::string source_;
+  std::string source_, space_ = "LPS";
   std::array<double, 2> rawRange_{}, formatRange_{};
   Vec3d windowExtent_, voxelWindow_, indexPerWindow_;
   double windowLength_ = 1.0;

@@ -1,0 +1,39 @@
+// The signed distance (mm) to a set of labels of a label map, on the label
+// map's own grid: negative inside (to the nearest voxel outside), positive
+// outside (to the nearest voxel inside), so its trilinear zero lies halfway
+// between the voxels, where the indicator's 0.5 does. Regions with a margin
+// keep the points where it is at most the margin. Computed only over the
+// labels' bounding box grown by what a margin can reach, by the exact
+// separable squared-distance transform (Felzenszwalb & Huttenlocher) with
+// the grid's own spacing per axis.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "core/geometry.h"
+#include "core/limits.h"
+#include "volume/voxel_data.h"
+
+namespace vf {
+
+class LabelDistance {
+ public:
+  // `reachMm`: how far from the labels the distance must be right (the
+  // largest |margin| asked for); farther points report +reachMm + a voxel.
+  LabelDistance(const VoxelData& labels, const std::vector<int64_t>& values, double reachMm,
+                const ResourceLimits& limits, const std::string& what);
+  // At a patient point (LPS mm), trilinear.
+  double at(const Vec3d& lps) const;
+  bool empty() const { return values_.empty(); }
+
+ private:
+  std::array<size_t, 3> lo_{}, dims_{};  // the computed box within the label grid
+  Vec3d spacing_, origin_;
+  openvdb::math::Mat3d toVoxel_;  // patient offset -> scaled index
+  Vec3d patientOrigin_;
+  double far_ = 0.0;
+  std::vector<float> values_;
+};
+
+}  // namespace vf
