@@ -28,11 +28,14 @@ void parseOne(Scene& s, const toml::table& t, const std::string& where, bool nam
   v.from = p.getString("from", "", "derive from this label map: the indicator of `labels`, blurred by `smooth`");
   v.smoothVoxels = p.getDouble("smooth", 1.0, "derived: Gaussian sigma in voxels of the label grid (0 = the raw, terraced indicator)");
   v.smoothMm = p.getDouble("smooth_mm", 0.0, "derived: the same sigma in mm (wins over smooth)");
+  const std::string method = p.getString("smoothing", "constrained", "derived: constrained (signed distance smoothed, kept to the labels) or blur (the indicator blurred)");
   p.declare("labels", "array", "derived: label values or names to select, e.g. [6] or [\"liver\", \"spleen\"]");
   v.location = p.location(t.contains("file") ? "file" : t.contains("phantom") ? "phantom" : t.contains("from") ? "from" : "name");
   p.checkAllUsed();
   if (kind != "scan" && kind != "labels") p.fail("kind", "'kind' must be \"scan\" or \"labels\", got \"" + kind + "\"");
   v.labels = kind == "labels";
+  if (method != "constrained" && method != "blur") p.fail("smoothing", "'smoothing' must be \"constrained\" or \"blur\", got \"" + method + "\"");
+  v.smoothing = method == "blur" ? LabelSmoothing::Blur : LabelSmoothing::Constrained;
   if (!std::isfinite(v.smoothVoxels) || v.smoothVoxels < 0) p.fail("smooth", "'smooth' must be a finite sigma >= 0 voxels");
   if (!std::isfinite(v.smoothMm) || v.smoothMm < 0) p.fail("smooth_mm", "'smooth_mm' must be a finite sigma >= 0 mm");
   if (!v.from.empty()) {

@@ -18,6 +18,7 @@
 #include "view/view.h"
 #include "view/visibility.h"
 #include "styles/visualiser.h"
+#include "volume/label_surface.h"
 #include "volume/loaders/loaders.h"
 
 namespace vf {
@@ -44,6 +45,7 @@ struct VolumeSpec {
   std::vector<std::string> select;  // label values or names as written
   double smoothVoxels = 1.0;        // σ of the blur, in voxels of the label grid
   double smoothMm = 0.0;            // σ in mm when given (wins over smoothVoxels)
+  LabelSmoothing smoothing = LabelSmoothing::Constrained;  // volume/label_surface.h
   std::string location;  // file:line of the table
   bool derived() const { return !from.empty(); }
   // What the loaders get; the runner adds the session's limits.

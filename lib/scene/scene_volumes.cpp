@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/parallel.h"
 #include "volume/blurred_volume.h"
+#include "volume/label_surface.h"
 #include "volume/loaders/loaders.h"
 #include "volume/phantom.h"
 #include "volume/resample.h"
@@ -48,7 +49,7 @@ LabelTable phantomLabels() {
 
 std::shared_ptr<LabelMap> makeLabelMap(VoxelData data, const VolumeSpec& spec, const ResourceLimits& limits,
                                        const std::string& where) {
-  checkLabelData(data, spec.location + ": " + where + " (kind = \"labels\")");
+  checkLabelData(data, spec.location + ": " + where + " (kind = \"labels\", " + data.source + ")");
   auto map = std::make_shared<LabelMap>();
   map->name = spec.name;
   if (!spec.labelsFile.empty()) {
@@ -71,7 +72,6 @@ std::shared_ptr<LabelMap> makeLabelMap(VoxelData data, const VolumeSpec& spec, c
 VoxelData indicator(const LabelMap& map, const std::vector<int64_t>& values, const VolumeSpec& spec,
                     const ResourceLimits& limits, int threads, const std::string& where) {
   const VoxelData& d = map.data;
-  limits.checkMemory(where + ": the indicator of its labels", double(d.voxelCount()) * 8.0, "a smaller label map");
   std::unordered_set<int64_t> want(values.begin(), values.end());
   VoxelData out;
   out.dims = d.dims;
@@ -86,18 +86,12 @@ VoxelData indicator(const LabelMap& map, const std::vector<int64_t>& values, con
     for (int64_t v : values) s += (s.empty() ? "" : ",") + std::to_string(v);
     return s;
   }();
-  out.values.resize(d.voxelCount());
   size_t inside = 0;
-  for (size_t i = 0; i < d.values.size(); ++i) {
-    const bool in = want.count(int64_t(std::llround(d.values[i]))) != 0;
-    out.values[i] = in ? 1.0f : 0.0f;
-    inside += in;
-  }
+  for (float v : d.values) inside += want.count(int64_t(std::llround(v))) != 0;
   if (inside == 0) badInput(spec.location + ": " + where + ": its labels select no voxel of \"" + map.name + "\"");
   std::array<double, 3> sigma{};
   for (int a = 0; a < 3; ++a) sigma[size_t(a)] = spec.smoothMm > 0 ? spec.smoothMm / d.spacing[a] : spec.smoothVoxels;
-  if (sigma[0] > 0 || sigma[1] > 0 || sigma[2] > 0)
-    out.values = gaussianBlurDense(out.values.data(), out.dims, sigma, threads);
+  out.values = labelSurfaceField(d, values, sigma, spec.smoothing, limits, spec.location + ": " + where, threads);
   return out;
 }
 

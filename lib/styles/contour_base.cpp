@@ -47,6 +47,7 @@ void ContourBase::draw(const SwarmInView& in, MarkList& out) const {
   std::vector<uint8_t> facing(s.size());
   for (size_t i = 0; i < s.size(); ++i) facing[i] = Vec3d(s.normal[i]).dot(cam.toEye(Vec3d(s.position[i]))) > 0.0;
   hs.linkable = [&facing](uint32_t j) { return facing[j] != 0; };
+  hs.domain = in.domain;
   const HatchTracer tracer(s, in.volume, s.isoNormalised, hs, in.spacing, threads);
 
   std::vector<size_t> starts;

@@ -48,6 +48,7 @@ void HatchBase::draw(const SwarmInView& in, MarkList& out) const {
     hs.preferred = v / v.length();
   }
   const int threads = resolveThreads(0);
+  hs.domain = in.domain;
   const HatchTracer tracer(s, in.volume, s.isoNormalised, hs, in.spacing, threads);
   const Camera& cam = in.view.camera;
   const float width = float(width_.points(in));

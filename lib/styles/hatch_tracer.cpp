@@ -1,5 +1,7 @@
 #include "styles/hatch_tracer.h"
 
+#include "particles/domain.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -122,6 +124,7 @@ void HatchTracer::walk(Vec3d p, Vec3d d, bool second, int steps, std::vector<Vec
     Vec3d q = p + t * s_.length;
     if (s_.reproject) q = pullToSurface(q);
     if (!std::isfinite(q.x() + q.y() + q.z())) return;
+    if (s_.domain && !s_.domain->contains(q)) return;
     out.push_back(q);
     d = t;
     p = q;

@@ -29,6 +29,8 @@
 
 namespace vf {
 
+class FlyDomain;
+
 class CurvatureField;
 
 // Contours (5.3.4) are traced the same way, with a direction that depends on
@@ -49,6 +51,8 @@ struct HatchSettings {
   const CurvatureField* curvature = nullptr;  // Silhouette
   // Which flies a segment may be linked to (default: any).
   std::function<bool(uint32_t)> linkable;
+  // The swarm's region and clips: a trace stops where it would leave them.
+  const FlyDomain* domain = nullptr;
 };
 
 class HatchTracer {

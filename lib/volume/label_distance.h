@@ -26,6 +26,12 @@ class LabelDistance {
   // At a patient point (LPS mm), trilinear.
   double at(const Vec3d& lps) const;
   bool empty() const { return values_.empty(); }
+  // The box the distance was computed over (voxels of the label grid), its
+  // values x fastest, and what points beyond it report.
+  const std::array<size_t, 3>& boxLow() const { return lo_; }
+  const std::array<size_t, 3>& boxDims() const { return dims_; }
+  const std::vector<float>& boxValues() const { return values_; }
+  double farValue() const { return far_; }
 
  private:
   std::array<size_t, 3> lo_{}, dims_{};  // the computed box within the label grid
