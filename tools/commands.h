@@ -39,5 +39,6 @@ void addList(CLI::App& app, Common& common);
 void addStats(CLI::App& app, Common& common);
 void addBench(CLI::App& app, Common& common);
 void addCheckVisibility(CLI::App& app, Common& common);
+void addLabels(CLI::App& app, Common& common);
 
 }  // namespace vf::cli
