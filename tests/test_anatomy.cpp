@@ -210,6 +210,29 @@ TEST(Anatomy, SwarmLightAndDrawingFrame) {
   EXPECT_GT(std::abs(front - back), 0.3 * std::max(front, back)) << front << " vs " << back;
 }
 
+TEST(Anatomy, SegNrrdNamesAndColoursReachTheScene) {
+  const std::string dir = test::scratchDir();
+  const std::string make = "python3 -S " + std::string(VF_SOURCE_DIR) + "/tests/make_label_files.py " + dir + " > /dev/null 2>&1";
+  if (std::system(make.c_str()) != 0) GTEST_SKIP() << "python3 could not run tests/make_label_files.py";
+  // 3D Slicer's segment metadata: the liver picked by name, its colour taken.
+  const std::string text = "seed = 1\n[[volume]]\nname = \"seg\"\nkind = \"labels\"\nfile = \"" + dir +
+                           "/seg.seg.nrrd\"\n[[volume]]\nname = \"liver\"\nfrom = \"seg\"\nlabels = [\"Liver\"]\n" +
+                           kCameraAndOutput + test::replaceOnce(swarmText("liver", "liver", "\"0.5 normalised\""), "filter = true\n",
+                                                                "filter = true\ncolour = \"label\"\n");
+  const test::RanScene r = test::runSceneText(text);
+  EXPECT_GT(r.scene.swarms[0].swarm.size(), 100u);
+  const Colour c = r.scene.swarms[0].style.colour;
+  EXPECT_NEAR(c.r, 221 / 255.0, 0.005);
+  EXPECT_NEAR(c.g, 130 / 255.0, 0.005);
+  EXPECT_NEAR(c.b, 101 / 255.0, 0.005);
+  // A NIfTI label map named by the colour table beside it; an unknown name lists the table's.
+  test::expectBadInput([&] {
+    test::runSceneText("seed = 1\n[[volume]]\nname = \"seg\"\nkind = \"labels\"\nfile = \"" + dir + "/labels.nii\"\nlabels_file = \"" +
+                           dir + "/labels.ctbl\"\n[[volume]]\nname = \"x\"\nfrom = \"seg\"\nlabels = [\"pancreas\"]\n" +
+                           kCameraAndOutput + swarmText("x", "x", "0.5"), 2, Backend::Reference, "nii.toml");
+  }, {"nii.toml", "no label named \"pancreas\"", "liver"});
+}
+
 TEST(Anatomy, BadInputNamesTheKey) {
   const std::string dir = test::scratchDir();
   const std::string seg = writeLabelSphere(dir);
