@@ -263,5 +263,7 @@ void addSmoothingBench(CLI::App* bench, Common& common);
 void addHatchingBench(CLI::App* bench, Common& common);
 // bench contours (tools/cmd_bench_contours.cpp), a subcommand of bench.
 void addContourBench(CLI::App* bench, Common& common);
+// bench labels (tools/cmd_bench_labels.cpp), a subcommand of bench.
+void addLabelsBench(CLI::App* bench, Common& common);
 
 }  // namespace vf::cli
