@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "volume/resample.h"
+#include "volume/trilinear.h"
 
 namespace vf {
 
@@ -148,16 +149,7 @@ double LabelDistance::at(const Vec3d& lps) const {
   const Vec3d q = toVoxel_ * (lps - patientOrigin_);
   for (int a = 0; a < 3; ++a)
     if (q[a] < 0.0 || q[a] > double(dims_[size_t(a)] - 1)) return far_;
-  const size_t nx = dims_[0], ny = dims_[1], nz = dims_[2];
-  const size_t i = std::min(size_t(q[0]), nx > 1 ? nx - 2 : 0), j = std::min(size_t(q[1]), ny > 1 ? ny - 2 : 0),
-               k = std::min(size_t(q[2]), nz > 1 ? nz - 2 : 0);
-  const double fx = q[0] - double(i), fy = q[1] - double(j), fz = q[2] - double(k);
-  const size_t sx = nx > 1 ? 1 : 0, sy = ny > 1 ? nx : 0, sz = nz > 1 ? nx * ny : 0;
-  const float* p = values_.data() + i + nx * (j + ny * k);
-  const double c00 = p[0] + fx * (p[sx] - p[0]), c10 = p[sy] + fx * (p[sy + sx] - p[sy]);
-  const double c01 = p[sz] + fx * (p[sz + sx] - p[sz]), c11 = p[sz + sy] + fx * (p[sz + sy + sx] - p[sz + sy]);
-  const double c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
-  return c0 + fz * (c1 - c0);
+  return trilinearAt(values_.data(), dims_, q[0], q[1], q[2]);
 }
 
 }  // namespace vf

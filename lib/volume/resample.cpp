@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "core/parallel.h"
+#include "volume/trilinear.h"
 #include "volume/volume.h"
 
 namespace vf {
@@ -111,19 +112,13 @@ VoxelData resampleOnto(const VoxelData& data, const Volume& frame, Interpolation
   auto sample = [&](const Vec3d& q) -> float {
     for (int a = 0; a < 3; ++a)
       if (q[a] < -tol || q[a] > double(src.dims[a] - 1) + tol) return outside;
-    const double x = std::clamp(q[0], 0.0, double(nx - 1)), y = std::clamp(q[1], 0.0, double(ny - 1)),
-                 z = std::clamp(q[2], 0.0, double(nz - 1));
-    if (how == Interpolation::Nearest)
-      return data.values[size_t(std::lround(x)) + nx * (size_t(std::lround(y)) + ny * size_t(std::lround(z)))];
-    const size_t i = std::min(size_t(x), nx > 1 ? nx - 2 : 0), j = std::min(size_t(y), ny > 1 ? ny - 2 : 0),
-                 k = std::min(size_t(z), nz > 1 ? nz - 2 : 0);
-    const double fx = x - double(i), fy = y - double(j), fz = z - double(k);
-    const size_t sx = nx > 1 ? 1 : 0, sy = ny > 1 ? nx : 0, sz = nz > 1 ? nx * ny : 0;
-    const float* p = data.values.data() + i + nx * (j + ny * k);
-    const double c00 = p[0] + fx * (p[sx] - p[0]), c10 = p[sy] + fx * (p[sy + sx] - p[sy]);
-    const double c01 = p[sz] + fx * (p[sz + sx] - p[sz]), c11 = p[sz + sy] + fx * (p[sz + sy + sx] - p[sz + sy]);
-    const double c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
-    return float(c0 + fz * (c1 - c0));
+    if (how == Interpolation::Nearest) {
+      const size_t i = size_t(std::lround(std::clamp(q[0], 0.0, double(nx - 1))));
+      const size_t j = size_t(std::lround(std::clamp(q[1], 0.0, double(ny - 1))));
+      const size_t k = size_t(std::lround(std::clamp(q[2], 0.0, double(nz - 1))));
+      return data.values[i + nx * (j + ny * k)];
+    }
+    return float(trilinearAt(data.values.data(), src.dims, q[0], q[1], q[2]));
   };
   parallelFor(dst.dims[2], resolveThreads(threads), [&](size_t b, size_t e) {
     for (size_t k = b; k < e; ++k)

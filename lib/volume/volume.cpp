@@ -10,6 +10,7 @@
 #include <openvdb/tools/Dense.h>
 
 #include "core/error.h"
+#include "volume/trilinear.h"
 #include "volume/volume_grid.h"
 
 namespace vf {
@@ -170,25 +171,7 @@ double Volume::bytes() const {
 }
 
 float Volume::valueIndex(double x, double y, double z) const {
-  const double mx = double(dims_[0] - 1), my = double(dims_[1] - 1), mz = double(dims_[2] - 1);
-  x = std::clamp(x, 0.0, mx);
-  y = std::clamp(y, 0.0, my);
-  z = std::clamp(z, 0.0, mz);
-  size_t i = std::min(size_t(x), dims_[0] > 1 ? dims_[0] - 2 : 0);
-  size_t j = std::min(size_t(y), dims_[1] > 1 ? dims_[1] - 2 : 0);
-  size_t k = std::min(size_t(z), dims_[2] > 1 ? dims_[2] - 2 : 0);
-  const double fx = x - double(i), fy = y - double(j), fz = z - double(k);
-  const size_t sx = dims_[0] > 1 ? 1 : 0;
-  const size_t sy = dims_[1] > 1 ? dims_[0] : 0;
-  const size_t sz = dims_[2] > 1 ? dims_[0] * dims_[1] : 0;
-  const float* p = dense_.data() + i + dims_[0] * (j + dims_[1] * k);
-  const double c00 = p[0] + fx * (p[sx] - p[0]);
-  const double c10 = p[sy] + fx * (p[sy + sx] - p[sy]);
-  const double c01 = p[sz] + fx * (p[sz + sx] - p[sz]);
-  const double c11 = p[sz + sy] + fx * (p[sz + sy + sx] - p[sz + sy]);
-  const double c0 = c00 + fy * (c10 - c00);
-  const double c1 = c01 + fy * (c11 - c01);
-  return static_cast<float>(c0 + fz * (c1 - c0));
+  return static_cast<float>(trilinearAt(dense_.data(), dims_, x, y, z));
 }
 
 float Volume::value(const Vec3d& w) const {
