@@ -65,6 +65,8 @@ TEST(Anatomy, VolumesOnDifferentGridsGiveTheSameSurface) {
   for (const Vec3f& p : r.scene.swarms[0].swarm.position) ma += (r.volume().windowToPatient(Vec3d(p)) - kCentre).length();
   for (const Vec3f& p : r.scene.swarms[1].swarm.position) mb += (r.volume().windowToPatient(Vec3d(p)) - kCentre).length();
   EXPECT_NEAR(ma / double(ea.size()), mb / double(eb.size()), 0.05);
+  std::printf("sphere on the frame grid: p95 %.4f voxel; on the oblique grid, resampled: p95 %.4f; mean radii %.4f / %.4f\n",
+              quantile(ea, 0.95), quantile(eb, 0.95), ma / double(ea.size()), mb / double(eb.size()));
 }
 
 // A 64³ label map: a sphere of label 1 (radius 20 voxels), a box of label 2.
