@@ -82,7 +82,10 @@ LabelTable labelTableFromMetadata(const std::map<std::string, std::string>& meta
   for (const auto& [key, value] : metadata)
     if (splitSegmentKey(key, index, field)) segments[index][field] = trim(value);
   LabelTable table;
-  for (const auto& [n, fields] : segments) {
+  for (const auto& segment : segments) {
+    // Named, not a structured binding: lambdas may not capture those before C++20.
+    const int64_t n = segment.first;
+    const std::map<std::string, std::string>& fields = segment.second;
     const std::string prefix = "Segment" + std::to_string(n) + "_";
     auto get = [&](const char* name) -> const std::string* {
       auto it = fields.find(name);
