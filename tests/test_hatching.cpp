@@ -165,9 +165,21 @@ TEST(Hatching, RendersAreIdenticalRunToRun) {
   EXPECT_TRUE(a.marks.points == b.marks.points);
 }
 
-TEST(Hatching, AFieldNobodyFilledNamesTheBehaviour) {
-  Ran r = run(sphereScene("type = \"Hatch\"\ndirection = \"field\""));
-  test::expectBadInput([&] { render(r); }, {"ball", "d1", "SmoothField"});
+TEST(Hatching, AFieldNobodyFilledIsRefusedBeforeAnyWork) {
+  // Refused when the scene is read, before the volume loads or any fly is made.
+  test::expectBadInput([] { parseSceneText(sphereScene("type = \"Hatch\"\ndirection = \"field\""), "h.toml", ""); },
+                       {"h.toml:14", "ball", "visualiser (Hatch)", "d1", "SmoothField"});
+  // A step's own needs name the step's line: SmoothField with no Curvature before it.
+  const std::string noCurvature = "seed = 1\n[volume]\nphantom = \"sphere\"\nsize = 32\n[output]\nfiles = [\"x.svg\"]\n"
+                                  "[[swarm]]\nname = \"ball\"\n[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 127.5\n"
+                                  "[[swarm.script]]\ntype = \"SmoothField\"\n[swarm.visualiser]\ntype = \"Dots\"\n";
+  test::expectBadInput([&] { parseSceneText(noCurvature, "s.toml", ""); },
+                       {"s.toml:13", "script step 2 (SmoothField)", "needs k1, which Curvature fills"});
+  // Links a ControlPopulation step dropped must be made again.
+  const std::string dropped = test::replaceOnce(noCurvature, "type = \"SmoothField\"\n",
+                                                "type = \"LinkHatches\"\ndirection = [0, 0, 1]\n[[swarm.script]]\ntype = \"ControlPopulation\"\n"
+                                                "[[swarm.script]]\ntype = \"DistributeLinks\"\ndirection = [0, 0, 1]\n");
+  test::expectBadInput([&] { parseSceneText(dropped, "s.toml", ""); }, {"DistributeLinks needs link", "link again"});
 }
 
 TEST(Hatching, BadParametersNameFileAndLine) {

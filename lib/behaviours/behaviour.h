@@ -83,6 +83,13 @@ class Behaviour {
   // goes back to where it was. The other behaviours' flies outside are
   // removed (scene/runner.cpp).
   virtual bool movesAlongSurface() const { return false; }
+  // The per-fly fields this step reads and those it fills, as its table set
+  // them: the scene checks every script against them before any work.
+  virtual std::vector<FieldNeed> needs() const { return {}; }
+  virtual std::vector<std::string> fills() const { return {}; }
+  // True when the step may remove flies, which drops their links
+  // (Swarm::compact), so a later step needing "link" must link again.
+  virtual bool removesFlies() const { return false; }
   // Named per-step series for quality reports (e.g. "energy").
   virtual std::map<std::string, std::vector<double>> series() const { return {}; }
 };

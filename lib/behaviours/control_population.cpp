@@ -69,6 +69,8 @@ class ControlPopulation : public Behaviour {
 
   void prepare(const Volume& v, const ResourceLimits&) override { common_.prepare(v); }
 
+  bool removesFlies() const override { return true; }
+
   void init(Swarm& swarm, RunContext& ctx) override {
     s_.iso = common_.isoFor(swarm);
     double h = spacingMm_ > 0 ? ctx.windowFromPageMm(spacingMm_, spacingMmSite_) : spacing_;

@@ -32,6 +32,8 @@ class Curvature : public Behaviour {
     if (!(epsilon_ >= 0.0) || !std::isfinite(epsilon_)) p.fail("epsilon", "'epsilon' must be zero or positive");
   }
 
+  std::vector<std::string> fills() const override { return {"k1", "k2", "kappa1", "kappa2", "rho"}; }
+
   void step(Swarm& swarm, RunContext& ctx) override {
     const CurvatureField field(ctx.session, ctx.volume, scale_, ctx.threads);
     const auto blurred = std::chrono::steady_clock::now();

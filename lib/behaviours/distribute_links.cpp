@@ -56,6 +56,12 @@ class DistributeLinks : public Behaviour {
 
   void prepare(const Volume& v, const ResourceLimits&) override { common_.prepare(v); }
 
+  std::vector<FieldNeed> needs() const override {
+    std::vector<FieldNeed> n{{"link", "DistributeLinks"}};
+    if (direction_.field && s_.alignment != 0.0) n.push_back({"d1", "DistributeLinks with direction = \"field\""});
+    return n;
+  }
+
   void init(Swarm& swarm, RunContext& ctx) override {
     swarm.require("link", "DistributeLinks");
     if (direction_.field && s_.alignment != 0.0) swarm.require("d1", "DistributeLinks with direction = \"field\"");

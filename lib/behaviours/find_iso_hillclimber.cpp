@@ -33,6 +33,8 @@ class FindIsoHillclimber : public Behaviour {
 
   void prepare(const Volume& v, const ResourceLimits&) override { isoValue_ = iso_.resolve(v); }
 
+  bool removesFlies() const override { return removeStuck_; }
+
   void init(Swarm& swarm, RunContext& ctx) override {
     voxel_ = ctx.volume.meanVoxelInWindow();
     state_.assign(swarm.size(), kMoving);

@@ -52,6 +52,12 @@ class LinkHatches : public Behaviour {
     if (order_ != "random" && order_ != "index") p.fail("order", "'order' must be \"random\" or \"index\"");
   }
 
+  std::vector<FieldNeed> needs() const override {
+    if (direction_.field) return {{"d1", "LinkHatches with direction = \"field\""}};
+    return {};
+  }
+  std::vector<std::string> fills() const override { return {"link"}; }
+
   void init(Swarm& swarm, RunContext& ctx) override {
     done_ = false;
     s_.direction = direction_.resolve(ctx.volume);

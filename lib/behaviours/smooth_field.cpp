@@ -60,6 +60,20 @@ class SmoothField : public Behaviour {
     }
   }
 
+  std::vector<FieldNeed> needs() const override {
+    std::vector<FieldNeed> n;
+    if (initialise_) n.push_back({"k1", "SmoothField"});
+    else n.push_back({"d1", "SmoothField with initialise = false"});
+    if (epsilon_ > 0) {
+      n.push_back({"kappa1", "SmoothField with its own epsilon"});
+      n.push_back({"kappa2", "SmoothField with its own epsilon"});
+    } else {
+      n.push_back({"rho", "SmoothField"});
+    }
+    return n;
+  }
+  std::vector<std::string> fills() const override { return {"d1", "d2"}; }
+
   void init(Swarm& swarm, RunContext& ctx) override {
     const size_t n = swarm.size();
     figures_.clear();

@@ -68,6 +68,14 @@ void Swarm::require(const std::string& fieldName, const std::string& neededBy) c
              " step before it in the swarm's script");
 }
 
+std::string Swarm::filledBy(const std::string& name) {
+#define VF_FILLED_BY(T, member, fieldName, by, def) \
+  if (name == fieldName) return by;
+  VF_SWARM_FIELDS(VF_FILLED_BY)
+#undef VF_FILLED_BY
+  return "";
+}
+
 std::vector<std::string> Swarm::filledFields() const {
   std::vector<std::string> out;
   forEachField([&](const char* n, const char*, const auto& f) {

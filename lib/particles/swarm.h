@@ -21,6 +21,13 @@ namespace vf {
 
 using LinkPair = std::array<int32_t, 2>;
 
+// A per-fly field a plugin reads, and who reads it for messages
+// ("SmoothField", "hatching along the field"): checked against the script
+// when the scene is read, before any volume loads (scene/scene.cpp).
+struct FieldNeed {
+  std::string field, neededBy;
+};
+
 // X(type, member, "name", "filled by", default value)
 #define VF_SWARM_FIELDS(X)                                                                \
   X(Vec3f, k1, "k1", "Curvature", Vec3f(0.0f))        /* first principal direction */   \
@@ -80,6 +87,8 @@ struct Swarm {
   void require(const std::string& fieldName, const std::string& neededBy) const;
   // Names of the filled fields, in list order.
   std::vector<std::string> filledFields() const;
+  // The behaviour that fills the field called `name` ("" for no such field).
+  static std::string filledBy(const std::string& name);
 
   // Calls f(name, filledBy, field) for every optional field.
   template <typename F>

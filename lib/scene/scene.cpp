@@ -248,7 +248,7 @@ void parseSwarm(Scene& s, const toml::table& t, size_t index) {
     if (type.empty()) sp.fail("type", "missing 'type' (a behaviour name; see `volumeflies list`)");
     Params bp(&st, s.file, where + " script step " + std::to_string(n) + " (" + type + ")");
     bp.getString("type", "");
-    spec.script.push_back({type, makeBehaviour(type, bp)});
+    spec.script.push_back({type, bp.site("type"), makeBehaviour(type, bp)});
   }
   const toml::node* vis = t.get("visualiser");
   if (!vis || !vis->is_table())
@@ -266,6 +266,33 @@ void parseSwarm(Scene& s, const toml::table& t, size_t index) {
       spec.segmentsPerFly = int(seg && seg->is_integer() ? *seg->value<int64_t>() : std::atoll(q.defaultValue.c_str()));
     }
   s.swarms.push_back(std::move(spec));
+}
+
+// Every per-fly field a step or visualiser reads must be filled by a step
+// before it (or the swarm copied): checked here, before any volume loads,
+// with the message a run would give later (Swarm::require).
+void checkScriptFields(const Scene& s) {
+  std::vector<std::vector<std::string>> finalFields(s.swarms.size());
+  for (size_t i = 0; i < s.swarms.size(); ++i) {
+    const SwarmSpec& spec = s.swarms[i];
+    std::vector<std::string> have;
+    if (spec.copyOf >= 0) have = finalFields[size_t(spec.copyOf)];
+    auto need = [&](const FieldNeed& n, const std::string& site) {
+      if (std::find(have.begin(), have.end(), n.field) != have.end()) return;
+      const std::string by = Swarm::filledBy(n.field);
+      badInput(site + ": " + n.neededBy + " needs " + n.field + ", which " + by + " fills: add a " + by +
+               " step before it in the swarm's script" +
+               (n.field == "link" ? " (or link again after a step that removes flies)" : ""));
+    };
+    for (const auto& step : spec.script) {
+      for (const FieldNeed& n : step.behaviour->needs()) need(n, step.site);
+      for (const std::string& f : step.behaviour->fills())
+        if (std::find(have.begin(), have.end(), f) == have.end()) have.push_back(f);
+      if (step.behaviour->removesFlies()) have.erase(std::remove(have.begin(), have.end(), "link"), have.end());
+    }
+    for (const FieldNeed& n : spec.visualiser->needs()) need(n, spec.site + " visualiser (" + spec.visualiserType + ")");
+    finalFields[i] = have;
+  }
 }
 
 void parseVisibility(Scene& s, const toml::table* t) {
@@ -364,6 +391,7 @@ Scene parseSceneText(const std::string& text, const std::string& name, const std
   size_t i = 0;
   for (const auto& t : *swarms->as_array()) parseSwarm(s, *t.as_table(), i++);
   scene_parse::parseClips(s, root.get("clip"));
+  checkScriptFields(s);
   return s;
 }
 

@@ -89,6 +89,7 @@ struct ClipSpec {
 
 struct ScriptStep {
   std::string type;
+  std::string site;  // "file:line: swarm ... script step N (Type)" for messages
   std::unique_ptr<Behaviour> behaviour;
 };
 

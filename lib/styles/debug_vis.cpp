@@ -30,6 +30,8 @@ class DebugVis : public Visualiser {
     if (!(threshold2_ >= 0 && threshold2_ <= 1)) p.fail("threshold2", "'threshold2' must be in 0..1");
   }
 
+  std::vector<FieldNeed> needs() const override { return {{"d1", "DebugVis"}, {"d2", "DebugVis"}}; }
+
   void draw(const SwarmInView& in, MarkList& out) const override {
     const Swarm& s = in.swarm;
     s.require("d1", "DebugVis");

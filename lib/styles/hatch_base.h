@@ -14,6 +14,10 @@ class HatchBase : public Visualiser {
  public:
   HatchBase(Params& p, const BuildContext& c);
   void draw(const SwarmInView& in, MarkList& out) const override;
+  std::vector<FieldNeed> needs() const override {
+    if (!worldDirection_.empty()) return {};
+    return {{"d1", "hatching along the field"}, {"d2", "hatching along the field"}};
+  }
 
  protected:
   // 0, 1 or 2 hatches for fly i lit L (2 only when cross-hatching).

@@ -42,13 +42,17 @@ bool HatchTracer::tangent(const Vec3d& p, const Vec3d& d, Vec3d& out) const {
   return true;
 }
 
-Vec3d HatchTracer::pullToSurface(const Vec3d& p) const {
+bool HatchTracer::pullToSurface(const Vec3d& p, double gradientFloor, Vec3d& out) const {
   const Vec3d g = volume_.gradient(p);
   const double g2 = g.lengthSqr();
-  if (!(g2 > 0)) return p;
+  // A low-gradient speck: one Newton step from here can land anywhere.
+  if (!(g2 > gradientFloor * gradientFloor)) return false;
   // Values are normalised (Volume), like the iso-value.
   const double f = double(volume_.value(p)) - iso_;
-  return p - g * (f / g2);
+  const Vec3d move = g * (f / g2);
+  if (!(move.length() <= kMaxReprojectStep * s_.length)) return false;
+  out = p - move;
+  return surfaceDistanceVoxels(out) <= kReprojectToleranceVoxels;
 }
 
 double HatchTracer::surfaceDistanceVoxels(const Vec3d& p) const {
@@ -115,14 +119,16 @@ bool HatchTracer::direct(const Vec3d& p, bool second, const Vec3d& current, Vec3
   }
 }
 
-void HatchTracer::walk(Vec3d p, Vec3d d, bool second, int steps, std::vector<Vec3d>& out) const {
+void HatchTracer::walk(Vec3d p, Vec3d d, bool second, int steps, double gradientFloor, std::vector<Vec3d>& out) const {
   for (int k = 0; k < steps; ++k) {
     Vec3d t;
     if (!direct(p, second, d, t)) return;
     // Keep heading the same way along an unoriented field or line.
     if (t.dot(d) < 0) t = -t;
     Vec3d q = p + t * s_.length;
-    if (s_.reproject) q = pullToSurface(q);
+    // Where reprojection fails the trace ends: better a short hatch than a
+    // long straight stroke to wherever the step flung the point.
+    if (s_.reproject && !pullToSurface(q, gradientFloor, q)) return;
     if (!std::isfinite(q.x() + q.y() + q.z())) return;
     if (s_.domain && !s_.domain->contains(q)) return;
     out.push_back(q);
@@ -153,8 +159,9 @@ HatchTracer::Hatch HatchTracer::trace(size_t fly, bool second) const {
   const Vec3d start(swarm_.position[fly]);
   const int back = s_.segments / 2, forward = s_.segments - back;
   std::vector<Vec3d> fwd, bwd;
-  walk(start, d, second, forward, fwd);
-  walk(start, -d, second, back, bwd);
+  const double floor = kGradientFloor * volume_.gradient(start).length();
+  walk(start, d, second, forward, floor, fwd);
+  walk(start, -d, second, back, floor, bwd);
   h.points.reserve(fwd.size() + bwd.size() + 1);
   for (auto it = bwd.rbegin(); it != bwd.rend(); ++it) h.points.push_back(*it);
   h.start = h.points.size();

@@ -55,6 +55,16 @@ struct HatchSettings {
   const FlyDomain* domain = nullptr;
 };
 
+// Reprojection is refused, and the trace ends, where the gradient is below
+// kGradientFloor of the gradient at the hatch's own fly, where the Newton
+// step would move the point by more than kMaxReprojectStep segment lengths,
+// or where the point is still more than kReprojectToleranceVoxels off the
+// surface after it: on noisy scans low-gradient specks otherwise fling a
+// point far away and the hatch draws a long straight stroke there.
+constexpr double kGradientFloor = 0.1;
+constexpr double kMaxReprojectStep = 0.5;
+constexpr double kReprojectToleranceVoxels = 0.5;
+
 class HatchTracer {
  public:
   // `iso` is the normalised iso-value the flies lie on (Swarm::isoNormalised).
@@ -77,12 +87,14 @@ class HatchTracer {
   bool startDirection(size_t fly, bool second, Vec3d& d) const;
   bool fieldDirection(const Vec3d& p, const Vec3d& current, Vec3d& d) const;
   bool tangent(const Vec3d& p, const Vec3d& d, Vec3d& out) const;
-  Vec3d pullToSurface(const Vec3d& p) const;
+  // One Newton step onto the surface into `out`; false where it is no
+  // step onto the surface (see kMaxReprojectStep).
+  bool pullToSurface(const Vec3d& p, double gradientFloor, Vec3d& out) const;
   int32_t nearestFly(const Vec3d& p) const;
   bool fixedDirection(const Vec3d& p, bool second, Vec3d& d) const;
   bool viewDirection(const Vec3d& p, Vec3d& d) const;
   bool direct(const Vec3d& p, bool second, const Vec3d& current, Vec3d& d) const;
-  void walk(Vec3d p, Vec3d d, bool second, int steps, std::vector<Vec3d>& out) const;
+  void walk(Vec3d p, Vec3d d, bool second, int steps, double gradientFloor, std::vector<Vec3d>& out) const;
 
   const Swarm& swarm_;
   const Volume& volume_;

@@ -27,6 +27,8 @@ class Links : public Visualiser {
     (void)c;
   }
 
+  std::vector<FieldNeed> needs() const override { return {{"link", "the Links visualiser"}}; }
+
   void draw(const SwarmInView& in, MarkList& out) const override {
     const Swarm& s = in.swarm;
     if (s.size() == 0) return;

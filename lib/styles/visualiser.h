@@ -71,6 +71,9 @@ class Visualiser {
   // Appends this swarm's marks in this view to `out`, each with its depth;
   // composition (output/compose.h) decides the paint order.
   virtual void draw(const SwarmInView& in, MarkList& out) const = 0;
+  // The per-fly fields it reads, checked against the script when the scene
+  // is read (Behaviour::needs).
+  virtual std::vector<FieldNeed> needs() const { return {}; }
 };
 
 // A fly a visualiser may draw in this view, projected.

@@ -1,0 +1,84 @@
+// Clean lines on noisy data: with reprojection on, no traced point is flung
+// far by a Newton step from a low-gradient speck, so no drawn segment is
+// longer than the tracing step allows (issue 21 §1).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "anatomy_support.h"
+#include "scene_support.h"
+#include "test_support.h"
+
+namespace vf {
+namespace {
+
+// A 64³ sphere (radius 20 voxels) with noise of σ 10 grey levels and 60
+// flat low-contrast specks on its surface: the kind of field whose flat spots
+// threw one Newton step 50 mm on a brain MRI.
+std::string writeNoisySphere(const std::string& dir) {
+  const test::TestGrid g = test::TestGrid::centredOn(Vec3d(31.5), {64, 64, 64}, Vec3d(1.0), openvdb::math::Mat3d::identity());
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 10.0);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Vec3d> specks;
+  while (specks.size() < 60) {
+    Vec3d d(u(rng), u(rng), u(rng));
+    if (d.length() < 0.2 || d.length() > 1.0) continue;
+    specks.push_back(Vec3d(31.5) + d * ((20.0 + 3.0 * u(rng)) / d.length()));
+  }
+  test::writeNrrd(dir + "/noisy.nhdr", g, "float", [&](const Vec3d& p) {
+    double v = test::sphereField(p, Vec3d(31.5), 20.0, 6.0) + noise(rng);
+    // A speck is a flat plateau just off the iso-value: the gradient
+    // vanishes inside it while the value stays near the surface's.
+    for (const Vec3d& s : specks) {
+      const double r = (p - s).length();
+      const double t = std::clamp((4.0 - r) / 1.5, 0.0, 1.0);
+      const double w = t * t * (3.0 - 2.0 * t);
+      v = v * (1.0 - w) + 129.0 * w;
+    }
+    return v;
+  });
+  return dir + "/noisy.nhdr";
+}
+
+// The longest segment of the drawing's strokes, in points.
+double longestSegment(const Drawing& d) {
+  double worst = 0.0;
+  for (const Mark& m : d.marks.marks) {
+    if (m.kind != Mark::Kind::Stroke) continue;
+    for (uint32_t k = 0; k + 1 < m.count; ++k) {
+      const PagePoint& a = d.marks.point(m, k);
+      const PagePoint& b = d.marks.point(m, k + 1);
+      worst = std::max(worst, double(std::hypot(a[0] - b[0], a[1] - b[1])));
+    }
+  }
+  return worst;
+}
+
+TEST(CleanLines, NoLongSegmentsOnNoisyDataWithReprojection) {
+  const std::string file = writeNoisySphere(test::scratchDir());
+  const double length = 0.006;
+  const std::string head = "seed = 1\n[volume]\nfile = \"" + file + "\"\n[camera]\nazimuth = 20\nelevation = 25\n"
+                           "[output]\nfiles = [\"x.svg\"]\nwidth_mm = 80\nheight_mm = 80\ndpi = 100\n"
+                           "[[swarm]]\nname = \"s\"\nfilter = true\n"
+                           "[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 127.5\nstep = 0.008\n"
+                           "[[swarm.script]]\ntype = \"DistributeFloaters\"\nsteps = 10\n"
+                           "[[swarm.script]]\ntype = \"Curvature\"\nscale = 1.5\n";
+  const std::string hatch = "[swarm.visualiser]\ntype = \"Hatch\"\ndirection = [0, 0, 1]\nsegments = 10\nlength = 0.006\n";
+  const std::string contour = "[swarm.visualiser]\ntype = \"SilhouetteFollow\"\nthreshold = 0.5\nsegments = 10\nlength = 0.006\nscale = 1.5\n";
+  for (const std::string& vis : {hatch, contour}) {
+    const test::RanScene r = test::runSceneText(head + vis);
+    const View view = sceneViews(r.scene, r.volumes).front();
+    const Drawing d = renderView(*r.session, r.scene, r.volumes, view, 2);
+    size_t strokes = 0;
+    for (const Mark& m : d.marks.marks) strokes += m.kind == Mark::Kind::Stroke;
+    ASSERT_GT(strokes, 100u) << vis;
+    const double step = length * view.camera.scale();
+    EXPECT_LE(longestSegment(d), 2.0 * step) << vis << "step on the page " << step << " pt";
+  }
+}
+
+}  // namespace
+}  // namespace vf
