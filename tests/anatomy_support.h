@@ -34,7 +34,7 @@ struct TestGrid {
 };
 
 // An NRRD file (LPS, raw attached data) with f(patient point) at every voxel,
-// stored as `type` ("float" or "uint8").
+// stored as `type` ("float", "uint8" or "short").
 inline void writeNrrd(const std::string& path, const TestGrid& g, const std::string& type,
                       const std::function<double(const Vec3d&)>& f) {
   std::ostringstream h;
@@ -50,7 +50,9 @@ inline void writeNrrd(const std::string& path, const TestGrid& g, const std::str
     for (size_t j = 0; j < g.dims[1]; ++j)
       for (size_t i = 0; i < g.dims[0]; ++i) v.push_back(f(g.patient(i, j, k)));
   writeText(path, h.str());
-  const auto bytes = type == "uint8" ? encodeSamples<uint8_t>(v, false) : encodeSamples<float>(v, false);
+  const auto bytes = type == "uint8"   ? encodeSamples<uint8_t>(v, false)
+                     : type == "short" ? encodeSamples<int16_t>(v, false)
+                                       : encodeSamples<float>(v, false);
   appendBytes(path, bytes.data(), bytes.size());
 }
 

@@ -80,5 +80,24 @@ TEST(CleanLines, NoLongSegmentsOnNoisyDataWithReprojection) {
   }
 }
 
+// Issue 21 §7: messages that quote what the user wrote and say what would do.
+TEST(CleanLines, MessagesQuoteTheValueAndSuggestTheFix) {
+  const std::string dir = test::scratchDir();
+  const test::TestGrid g = test::TestGrid::centredOn(Vec3d(8.0), {16, 16, 16}, Vec3d(1.0), openvdb::math::Mat3d::identity());
+  test::writeNrrd(dir + "/i16.nhdr", g, "short", [](const Vec3d& p) { return std::clamp(p[0] * 16.0, 0.0, 255.0); });
+  const std::string scene = "seed = 1\n[volume]\nfile = \"" + dir + "/i16.nhdr\"\n[output]\nfiles = [\"x.svg\"]\n"
+                            "[[swarm]]\nname = \"s\"\n[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = \"10%\"\nstep = 0.05\n"
+                            "[swarm.visualiser]\ntype = \"Dots\"\n";
+  test::expectBadInput([&] { parseSceneText(test::replaceOnce(scene, "step = 0.05", "step = 0"), "s.toml", ""); },
+                       {"s.toml:11", "'step' must be positive, got 0"});
+  test::expectBadInput([&] { parseSceneText(test::replaceOnce(scene, "step = 0.05", "step = -0.0000001"), "s.toml", ""); },
+                       {"got -1e-07"});
+  test::expectBadInput([&] { parseSceneText(test::replaceOnce(scene, "name = \"s\"", "name = \"s\"\ncolour = \"reed\""), "s.toml", ""); },
+                       {"s.toml:8", "\"reed\"", "black, white, red"});
+  // 10 % of int16's range is raw -26214.5; the message gives 10 % of the data's.
+  test::expectBadInput([&] { test::runSceneText(scene, 2, Backend::Reference, "s.toml"); },
+                       {"s.toml:10", "raw -26214.5", "format's range -32768..32767", "iso = 32"});
+}
+
 }  // namespace
 }  // namespace vf

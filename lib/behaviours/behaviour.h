@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/text.h"
 #include "core/limits.h"
 #include "core/session.h"
 #include "core/registry.h"
@@ -58,7 +59,7 @@ inline std::string checkPageLength(Params& p, const std::string& key, double mm)
   if (p.has(key) && p.has(pageKey))
     p.fail(pageKey, "give '" + key + "' (window units) or '" + pageKey + "' (page mm), not both");
   if (p.has(pageKey) && !(mm > 0))
-    p.fail(pageKey, "'" + pageKey + "' must be positive, got " + std::to_string(mm));
+    p.fail(pageKey, "'" + pageKey + "' must be positive, got " + formatNumber(mm));
   return p.site(pageKey) + ": '" + pageKey + "'";
 }
 

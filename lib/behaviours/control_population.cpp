@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "behaviours/behaviour.h"
+#include "core/text.h"
 #include "behaviours/surface_following.h"
 #include "core/parallel.h"
 #include "core/random.h"
@@ -51,7 +52,7 @@ class ControlPopulation : public Behaviour {
     curvatureDensity_ = p.getDouble("curvature_density", 0.0, 0.0, 100.0, "α: denser where the surface curves (Meyer et al. 2005): h_i = h / (1 + α·h·|κ|max), at least h/4; 0 = off. Above 0 the survey runs on the host; the floater steps keep σ = sigma·h");
     curvatureScale_ = p.getDouble("curvature_scale", 1.5, 0.0, 20.0, "curvature_density: Gaussian blur of the curvature field, voxels (as Curvature's 'scale')");
     if (c.documenting) return;
-    if (spacing_ < 0) p.fail("spacing", "'spacing' must be positive (or 0 for the default), got " + std::to_string(spacing_));
+    if (spacing_ < 0) p.fail("spacing", "'spacing' must be positive (or 0 for the default), got " + formatNumber(spacing_));
     spacingMmSite_ = checkPageLength(p, "spacing", spacingMm_);
     if (rounds_ < 1 || rounds_ > 1000) p.fail("rounds", "'rounds' must be 1..1000");
     if (steps_ < 0 || steps_ > 10000) p.fail("steps", "'steps' must be 0..10000");

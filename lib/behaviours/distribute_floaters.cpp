@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "particles/cell_grid.h"
+#include "core/text.h"
 #include "particles/floaters.h"
 #include "behaviours/surface_following.h"
 #include "behaviours/behaviour.h"
@@ -41,7 +42,7 @@ class DistributeFloaters : public Behaviour {
     maxStepFraction_ = p.getDouble("max_step", 0.0, "longest move per step, fraction of the window; 0 = 0.25·σ");
     s_.sameSideOnly = p.getBool("same_side_only", false, "ignore neighbours whose normal faces away (other side of a thin sheet)");
     if (c.documenting) return;
-    if (sigma_ < 0) p.fail("sigma", "'sigma' must be positive (or 0 for the default), got " + std::to_string(sigma_));
+    if (sigma_ < 0) p.fail("sigma", "'sigma' must be positive (or 0 for the default), got " + formatNumber(sigma_));
     sigmaMmSite_ = checkPageLength(p, "sigma", sigmaMm_);
     if (steps_ == 0) p.fail("steps", "'steps' must not be 0 (positive = that many, negative = until max_steps)");
     if (maxSteps_ <= 0) p.fail("max_steps", "'max_steps' must be positive");

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/text.h"
 #include "core/limits.h"
 #include "core/parallel.h"
 #include "core/random.h"
@@ -121,7 +122,7 @@ class InitIsoBruteforce : public Behaviour {
     if (c.documenting) return;
     if (!isoParam_.given) p.fail("iso", "missing required key 'iso'");
     checkPageLength(p, "step", stepMm_);
-    if (!(step_ > 0.0)) p.fail("step", "'step' must be positive, got " + std::to_string(step_));
+    if (!(step_ > 0.0)) p.fail("step", "'step' must be positive, got " + formatNumber(step_));
     stepSite_ = p.site(stepMm_ > 0 ? "step_mm" : "step");
   }
 

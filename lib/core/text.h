@@ -1,6 +1,7 @@
 // The small text helpers every header parser needs, in one place so they
 // agree on what whitespace is and on how untrusted text reaches a message.
 #pragma once
+#include <charconv>
 #include <algorithm>
 #include <cctype>
 #include <string>
@@ -47,6 +48,15 @@ inline bool endsWith(std::string_view s, std::string_view suffix) {
 // Header text can be arbitrary bytes (a binary file given by mistake), and
 // messages must stay one printable line, so quote a cleaned copy of at most
 // 60 characters.
+// A number as briefly as it reads back exactly ("0", "0.0005", "1e-12"),
+// for messages that quote what the user wrote: std::to_string's fixed six
+// decimals print 0.0000001 as "0.000000".
+inline std::string formatNumber(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
 inline std::string quoteText(std::string_view s, char quote = '\'') {
   std::string out(1, quote);
   for (size_t i = 0; i < s.size() && i < 60; ++i) {

@@ -62,7 +62,7 @@ Colour parseColour(Params& p, const std::string& key, const std::string& def, co
   std::string text = p.getString(key, def, help);
   Colour c;
   if (!Colour::parse(text, c))
-    p.fail(key, "'" + key + "' must be \"#rrggbb\", \"#rrggbbaa\" or a colour name, got \"" + text + "\"");
+    p.fail(key, "'" + key + "' must be \"#rrggbb\", \"#rrggbbaa\" or a colour name (" + Colour::names() + "), got \"" + text + "\"");
   return c;
 }
 
@@ -99,7 +99,7 @@ void parseOutput(Scene& s, const toml::table* t) {
   if (bg == "transparent" || bg == "none") {
     s.output.background = {1, 1, 1, 0};
   } else if (!Colour::parse(bg, s.output.background)) {
-    p.fail("background", "'background' must be \"#rrggbb\", \"#rrggbbaa\", a colour name or \"transparent\", got \"" + bg + "\"");
+    p.fail("background", "'background' must be \"#rrggbb\", \"#rrggbbaa\", a colour name (" + Colour::names() + ") or \"transparent\", got \"" + bg + "\"");
   }
   if (orient != "portrait" && orient != "landscape")
     p.fail("orientation", "'orientation' must be \"portrait\" or \"landscape\", got \"" + orient + "\"");

@@ -136,9 +136,22 @@ double Volume::checkedIso(const IsoValue& iso, const std::string& where) const {
         << ".." << rawRange_[1] << " of " << source_ << "): no voxel lies "
         << (std::abs(n - lo) <= eps ? "below" : "above") << " it, so there is no surface; choose a value strictly between "
         << rawRange_[0] << " and " << rawRange_[1];
-    else
+    else {
       o << " lies outside the data range " << rawRange_[0] << ".." << rawRange_[1] << " of " << source_
         << ", so there is no surface";
+      // Percentages and normalised values are of the format's range (the
+      // whole int16 range for an int16 file), not of the data's: say what
+      // the same fraction of the data's range would be.
+      if (iso.unit != IsoValue::Unit::Raw) {
+        const double f = iso.unit == IsoValue::Unit::Percent ? iso.value / 100.0 : iso.value;
+        if (f > 0.0 && f < 1.0)
+          o << "; " << iso.describe() << " is of the format's range " << formatRange_[0] << ".." << formatRange_[1]
+            << ": the same fraction of the data's range is raw " << rawRange_[0] + f * (rawRange_[1] - rawRange_[0])
+            << " (iso = " << rawRange_[0] + f * (rawRange_[1] - rawRange_[0]) << ")";
+        else
+          o << "; give a raw value between " << rawRange_[0] << " and " << rawRange_[1];
+      }
+    }
     badInput(o.str());
   }
   return n;

@@ -294,7 +294,7 @@ void finaliseRanges(VoxelData& v) {
   for (int i = 0; i < 3; ++i)
     if (!(v.spacing[i] > 0.0) || !std::isfinite(v.spacing[i]))
       badInput(v.source, "voxel spacing along axis " + std::to_string(i) +
-                             " must be positive, got " + std::to_string(v.spacing[i]));
+                             " must be positive, got " + formatNumber(v.spacing[i]));
   if (v.formatRange[0] == 0.0 && v.formatRange[1] == 0.0) {
     if (isInteger(v.type)) {
       v.formatRange = integerRange(v.type);
