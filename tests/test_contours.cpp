@@ -80,7 +80,8 @@ TEST(Contours, SilhouetteFollowKeepsNDotEAlongTheTrace) {
 }
 
 TEST(Contours, OnlySeenFliesNearTheSilhouetteStartContours) {
-  Ran r = run(torusScene("type = \"SilhouetteIsodepth\"\nthreshold = 0.2\nsegments = 1\nlength = 0.001"));
+  // One piece per start fly: unchained, so they can be counted.
+  Ran r = run(torusScene("type = \"SilhouetteIsodepth\"\nthreshold = 0.2\nsegments = 1\nlength = 0.001\nchain = false"));
   const View view = sceneViews(r.scene, r.volumes).front();
   const ViewVisibility seen = sceneVisibility(*r.session, r.scene, r.volumes, view, 2);
   const Swarm& s = r.scene.swarms[0].swarm;
@@ -143,10 +144,17 @@ CircleFit sphereContour(const std::string& extra) {
 }  // namespace
 
 TEST(Contours, ASphereSeenOrthographicallyIsOutlinedByItsSilhouetteCircle) {
-  const CircleFit all = sphereContour(""), spaced = sphereContour("spacing = 0.01\n");
+  const CircleFit all = sphereContour("chain = false\n"), spaced = sphereContour("chain = false\nspacing = 0.01\n"),
+                  chained = sphereContour("");
   std::printf("sphere contour: worst distance from the silhouette circle %.1f%% of the radius, %zu of 72 5-degree arcs "
-              "covered, %zu strokes; with spacing 0.01: %.1f%%, %zu arcs, %zu strokes\n",
-              100 * all.worst, all.arcs, all.marks, 100 * spaced.worst, spaced.arcs, spaced.marks);
+              "covered, %zu strokes; with spacing 0.01: %.1f%%, %zu arcs, %zu strokes; chained (the default): %.1f%%, "
+              "%zu arcs, %zu strokes\n",
+              100 * all.worst, all.arcs, all.marks, 100 * spaced.worst, spaced.arcs, spaced.marks, 100 * chained.worst,
+              chained.arcs, chained.marks);
+  // Chained, the silhouette is one closed stroke (issue 21 §2: at most 2).
+  EXPECT_LE(chained.marks, 2u);
+  EXPECT_GE(chained.arcs, 70u);
+  EXPECT_LT(chained.worst, 0.03);
   ASSERT_GT(all.marks, 10u);
   EXPECT_LT(all.worst, 0.06) << "every contour point near the silhouette circle";
   EXPECT_GE(all.arcs, 68u) << "the circle is drawn nearly all round";

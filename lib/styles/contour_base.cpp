@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 #include "core/parallel.h"
 #include "styles/hatch_strokes.h"
 #include "surface/curvature.h"
 #include "styles/even_spacing.h"
+#include "styles/stroke_chains.h"
 #include "volume/volume.h"
 
 namespace vf {
@@ -18,6 +20,8 @@ ContourBase::ContourBase(Params& p, const BuildContext& c, HatchSettings::Direct
   settings_.length = p.getDouble("length", 0.005, "segment length in window units (Table 6.2: 0.005)");
   width_ = MarkSize::read(p, "width", "0.5 pt", "line width: points, \"N mm\", \"N pt\" or \"N spacing\"");
   settings_.reproject = p.getBool("reproject", true, "pull every traced point back onto the iso-surface");
+  chain_ = p.getBool("chain", true, "draw the pieces as long strokes: a piece keeps only what no nearer-to-the-silhouette piece covers (half a particle spacing, or 'spacing'), and pieces meeting end to end join (styles/stroke_chains.h)");
+  snap_ = p.getBool("snap", true, "SilhouetteFollow with chain: start each piece on the silhouette itself (n.e = 0), reached along the surface, so one silhouette is one line, not a band of parallel ones; false = the pieces start at their flies (the thesis)");
   spacing_ = p.getDouble("spacing", 0.0, "drop contour pieces starting closer than this (window units) to a drawn one and cut them within half of it: fewer overlapping strokes; 0 = every piece");
   if (c.documenting) return;
   if (!(threshold_ > 0 && threshold_ <= 100)) p.fail("threshold", "'threshold' must be in (0, 100]");
@@ -46,8 +50,14 @@ void ContourBase::draw(const SwarmInView& in, MarkList& out) const {
   }
   std::vector<uint8_t> facing(s.size());
   for (size_t i = 0; i < s.size(); ++i) facing[i] = Vec3d(s.normal[i]).dot(cam.toEye(Vec3d(s.position[i]))) > 0.0;
-  hs.linkable = [&facing](uint32_t j) { return facing[j] != 0; };
+  // A piece on the silhouette itself lies among grazing flies the view
+  // often hides; snapped, a segment links to the nearest facing fly the view
+  // shows (within the field radius), so it is drawn where the silhouette is
+  // seen and not where none of its flies is.
+  if (snap_ && in.filtered()) hs.linkable = [&facing, &in](uint32_t j) { return facing[j] != 0 && in.visible(j); };
+  else hs.linkable = [&facing](uint32_t j) { return facing[j] != 0; };
   hs.domain = in.domain;
+  hs.snapToSilhouette = chain_ && snap_;
   const HatchTracer tracer(s, in.volume, s.isoNormalised, hs, in.spacing, threads);
 
   std::vector<size_t> starts;
@@ -67,23 +77,51 @@ void ContourBase::draw(const SwarmInView& in, MarkList& out) const {
   parallelFor(starts.size(), threads, [&](size_t b, size_t e) {
     for (size_t k = b; k < e; ++k) traced[k] = tracer.trace(starts[k], false);
   });
+  // Pieces nearest the silhouette first, so the ones kept lie on it.
+  std::vector<size_t> order(starts.size());
+  std::vector<double> ne(starts.size());
+  for (size_t k = 0; k < starts.size(); ++k) {
+    order[k] = k;
+    const Vec3d p(s.position[starts[k]]);
+    ne[k] = Vec3d(s.normal[starts[k]]).dot(cam.toEye(p));
+  }
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return ne[a] != ne[b] ? ne[a] < ne[b] : a < b; });
   if (spacing_ > 0) {
-    // Pieces nearest the silhouette first, so the ones kept lie on it.
-    std::vector<size_t> order(starts.size());
-    std::vector<double> ne(starts.size());
-    for (size_t k = 0; k < starts.size(); ++k) {
-      order[k] = k;
-      const Vec3d p(s.position[starts[k]]);
-      ne[k] = Vec3d(s.normal[starts[k]]).dot(cam.toEye(p));
-    }
-    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return ne[a] != ne[b] ? ne[a] < ne[b] : a < b; });
     EvenSpacing even(spacing_);
     for (size_t k : order) even.accept(traced[k]);
   }
   auto shown = [&](int32_t fly) { return fly >= 0 && (!in.filtered() || in.visible(size_t(fly))); };
   const float width = float(width_.points(in));
   std::vector<PagePoint> line;
-  for (const auto& hatch : traced) drawShownSegments(hatch, cam, shown, width, in.style.colour, out, line);
+  if (!chain_) {
+    for (const auto& hatch : traced) drawShownSegments(hatch, cam, shown, width, in.style.colour, out, line);
+    return;
+  }
+  // A piece moved onto the silhouette that the view does not show (the
+  // silhouette point behind something, or the grazing flies around it
+  // hidden) is traced from its fly instead, as without chaining.
+  std::vector<uint8_t> retrace(traced.size(), 0);
+  for (size_t k = 0; k < traced.size(); ++k) {
+    size_t seen = 0;
+    for (int32_t f : traced[k].segmentFly) seen += shown(f);
+    retrace[k] = !(snap_ && in.filtered()) && !traced[k].segmentFly.empty() && 2 * seen < traced[k].segmentFly.size();
+  }
+  parallelFor(traced.size(), threads, [&](size_t b, size_t e) {
+    for (size_t k = b; k < e; ++k)
+      if (retrace[k]) traced[k] = tracer.traceAtFly(starts[k], false);
+  });
+  MarkList pieces;
+  for (size_t k : order) drawShownSegments(traced[k], cam, shown, width, in.style.colour, pieces, line);
+  std::vector<PagePolyline> polylines;
+  for (const Mark& m : pieces.marks) {
+    PagePolyline pl{{}, m.depth};
+    for (uint32_t k = 0; k < m.count; ++k) pl.points.push_back(pieces.point(m, k));
+    polylines.push_back(std::move(pl));
+  }
+  const double pageSpacing = in.pageSpacing() > 0 ? in.pageSpacing() : settings_.length * cam.scale();
+  const double cover = std::max(0.5 * pageSpacing, spacing_ * cam.scale() * 0.5);
+  const double join = cover + 1.5 * settings_.length * cam.scale();
+  for (const PagePolyline& pl : chainStrokes(polylines, cover, join)) out.stroke(pl.points, width, in.style.colour, pl.depth);
 }
 
 }  // namespace vf

@@ -28,6 +28,8 @@ class ContourBase : public Visualiser {
   HatchSettings settings_;
   double threshold_ = 0.4;
   double spacing_ = 0.0;
+  bool chain_ = true;
+  bool snap_ = true;
   MarkSize width_;
 };
 

@@ -152,11 +152,73 @@ int32_t HatchTracer::nearestFly(const Vec3d& p) const {
   return best;
 }
 
+HatchTracer::Snap HatchTracer::silhouettePoint(const Vec3d& p0, double reach, Vec3d& out) const {
+  auto facing = [&](const Vec3d& q, Vec3d& n) {
+    const Vec3d g = volume_.gradient(q);
+    const double gl = g.length();
+    if (!(gl > 0)) return false;
+    n = g / -gl;
+    return true;
+  };
+  const double step = 0.25 * s_.length;
+  const double floor = kGradientFloor * volume_.gradient(p0).length();
+  Vec3d p = p0, n;
+  if (!facing(p, n)) return Snap::Failed;
+  double f = n.dot(s_.camera->toEye(p));
+  const double sign = f >= 0 ? 1.0 : -1.0;
+  for (double walked = 0; walked < reach; walked += step) {
+    // Along the surface, the way n·e falls towards 0: against e's tangent
+    // part when the fly faces the eye, with it when it faces away.
+    const Vec3d e = s_.camera->toEye(p);
+    Vec3d t = e - n * e.dot(n);
+    const double tl = t.length();
+    if (!(tl > 1e-12)) return Snap::Failed;
+    Vec3d q = p - t * (sign * step / tl);
+    if (!pullToSurface(q, floor, q)) return Snap::Failed;
+    Vec3d nq;
+    if (!facing(q, nq)) return Snap::Failed;
+    const double fq = nq.dot(s_.camera->toEye(q));
+    if ((fq >= 0 ? 1.0 : -1.0) != sign) {
+      const double a = f / (f - fq);  // where n·e crosses 0 between p and q
+      out = p + (q - p) * a;
+      if (!pullToSurface(out, floor, out)) out = p + (q - p) * a;
+      return Snap::Found;
+    }
+    p = q;
+    n = nq;
+    f = fq;
+  }
+  return Snap::OutOfReach;
+}
+
 HatchTracer::Hatch HatchTracer::trace(size_t fly, bool second) const {
-  Hatch h;
   Vec3d d;
-  if (!startDirection(fly, second, d)) return h;
+  if (!startDirection(fly, second, d)) return {};
   const Vec3d start(swarm_.position[fly]);
+  if (s_.snapToSilhouette && s_.direction == HatchSettings::Direction::Silhouette) {
+    // A fly farther than a few pieces from any silhouette draws nothing:
+    // the pieces near it cover the line.
+    Vec3d on, don;
+    const Snap snap = silhouettePoint(start, 10.0 * s_.length * double(s_.segments), on);
+    if (snap == Snap::OutOfReach) return {};
+    if (snap == Snap::Found && viewDirection(on, don)) {
+      Hatch h = traceFrom(on, don, second);
+      // Where the line cannot be followed from the silhouette point (a
+      // crease), the piece starts at its fly as before.
+      if (h.points.size() > size_t(s_.segments / 2)) return h;
+    }
+  }
+  return traceFrom(start, d, second);
+}
+
+HatchTracer::Hatch HatchTracer::traceAtFly(size_t fly, bool second) const {
+  Vec3d d;
+  if (!startDirection(fly, second, d)) return {};
+  return traceFrom(Vec3d(swarm_.position[fly]), d, second);
+}
+
+HatchTracer::Hatch HatchTracer::traceFrom(const Vec3d& start, const Vec3d& d, bool second) const {
+  Hatch h;
   const int back = s_.segments / 2, forward = s_.segments - back;
   std::vector<Vec3d> fwd, bwd;
   const double floor = kGradientFloor * volume_.gradient(start).length();

@@ -53,6 +53,10 @@ struct HatchSettings {
   std::function<bool(uint32_t)> linkable;
   // The swarm's region and clips: a trace stops where it would leave them.
   const FlyDomain* domain = nullptr;
+  // Silhouette: start each piece on the silhouette itself (n·e = 0),
+  // reached along the surface from its fly, so the pieces of one silhouette
+  // lie on one line instead of a band of parallel ones.
+  bool snapToSilhouette = false;
 };
 
 // Reprojection is refused, and the trace ends, where the gradient is below
@@ -78,6 +82,8 @@ class HatchTracer {
   };
   // The hatch through fly i along its first (second = false) or second direction.
   Hatch trace(size_t fly, bool second) const;
+  // The same from the fly itself, whatever snapToSilhouette says.
+  Hatch traceAtFly(size_t fly, bool second) const;
 
   // |F(p) − iso| / |∇F(p)| in voxels: how far a point lies off the surface.
   double surfaceDistanceVoxels(const Vec3d& p) const;
@@ -85,6 +91,11 @@ class HatchTracer {
 
  private:
   bool startDirection(size_t fly, bool second, Vec3d& d) const;
+  // The point where n·e = 0 reached from p along the surface (within
+  // `reach`); Failed when the walk cannot follow the surface (a crease).
+  enum class Snap { Found, OutOfReach, Failed };
+  Snap silhouettePoint(const Vec3d& p, double reach, Vec3d& out) const;
+  Hatch traceFrom(const Vec3d& start, const Vec3d& d, bool second) const;
   bool fieldDirection(const Vec3d& p, const Vec3d& current, Vec3d& d) const;
   bool tangent(const Vec3d& p, const Vec3d& d, Vec3d& out) const;
   // One Newton step onto the surface into `out`; false where it is no
