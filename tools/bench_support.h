@@ -220,15 +220,20 @@ inline double refRatio(double ref, double ocl) { return ocl > 0 && ref > 0 ? ref
 
 // One visualiser's marks for a filtering swarm in one view (no composition):
 // what the hatching and contour benches time.
-inline size_t drawSwarmMarks(Session& session, const Visualiser& vis, const Swarm& s, const View& view,
-                             const Volume& vol, const ViewVisibility& seen) {
+inline MarkList swarmMarks(Session& session, const Visualiser& vis, const Swarm& s, const View& view,
+                           const Volume& vol, const ViewVisibility& seen) {
   SwarmStyle style;
   style.name = s.name;
   SwarmInView in{session, s, style, view, vol, &seen.labels[0], seen.cones[0]};
   in.spacing = seen.spacings[0];
   MarkList marks;
   vis.draw(in, marks);
-  return marks.size();
+  return marks;
+}
+// Their count.
+inline size_t drawSwarmMarks(Session& session, const Visualiser& vis, const Swarm& s, const View& view,
+                             const Volume& vol, const ViewVisibility& seen) {
+  return swarmMarks(session, vis, s, view, vol, seen).size();
 }
 
 // The median time of drawSwarmMarks() over the runs; `marks` gets its count.

@@ -36,12 +36,7 @@ struct Row {
 // pixel, across its width) falls in it.
 void strokeFigures(Session& session, const Visualiser& vis, const Swarm& s, const View& view, const Volume& vol,
                    const ViewVisibility& seen, Row& r) {
-  SwarmStyle style;
-  style.name = s.name;
-  SwarmInView in{session, s, style, view, vol, &seen.labels[0], seen.cones[0]};
-  in.spacing = seen.spacings[0];
-  MarkList marks;
-  vis.draw(in, marks);
+  const MarkList marks = swarmMarks(session, vis, s, view, vol, seen);
   const double px = view.page.dpi / 72.0;
   const int w = int(std::ceil(view.page.width * px)), h = int(std::ceil(view.page.height * px));
   std::vector<uint8_t> inked(size_t(w) * size_t(h), 0);

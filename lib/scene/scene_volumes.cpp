@@ -74,11 +74,7 @@ VoxelData indicator(const LabelMap& map, const std::vector<int64_t>& values, con
   const VoxelData& d = map.data;
   std::unordered_set<int64_t> want(values.begin(), values.end());
   VoxelData out;
-  out.dims = d.dims;
-  out.spacing = d.spacing;
-  out.origin = d.origin;
-  out.direction = d.direction;
-  out.space = d.space;
+  out.copyGrid(d);
   out.type = ScalarType::Float32;
   out.formatRange = {0.0, 1.0};
   out.source = d.source + " labels " + [&] {

@@ -163,11 +163,7 @@ ComponentResult labelComponents(const VoxelData& data, const ComponentOptions& o
   }
 
   VoxelData& out = result.labels;
-  out.dims = data.dims;
-  out.spacing = data.spacing;
-  out.origin = data.origin;
-  out.direction = data.direction;
-  out.space = data.space;
+  out.copyGrid(data);
   out.source = data.source;
   out.type = ScalarType::UInt16;
   out.formatRange = integerRange(ScalarType::UInt16);

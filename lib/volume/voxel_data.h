@@ -52,6 +52,15 @@ struct VoxelData {
   std::map<std::string, std::string> metadata;
 
   size_t voxelCount() const { return dims[0] * dims[1] * dims[2]; }
+  // The same grid as `o` (dims, spacing, origin, direction, frame), for a
+  // volume made from another: its labels, their indicator.
+  void copyGrid(const VoxelData& o) {
+    dims = o.dims;
+    spacing = o.spacing;
+    origin = o.origin;
+    direction = o.direction;
+    space = o.space;
+  }
 };
 
 // The rotation taking coordinates of `space` ("LPS", "RAS", "LAS") to LPS.
