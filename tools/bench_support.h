@@ -253,7 +253,7 @@ inline double timeSwarmMarks(int runs, Session& session, const Visualiser& vis, 
 inline ViewVisibility benchVisibility(const BenchSetup& b, const View& view, const Swarm& s, size_t& visible) {
   FilterSettings filter;
   filter.enabled = true;
-  ViewVisibility seen = computeVisibility({&s}, {filter}, view, BufferSettings{}, b.ctx.threads, &b.vol);
+  ViewVisibility seen = computeVisibility({&s}, {filter}, view, BufferSettings{}, b.ctx.threads, {&b.vol, &b.session});
   for (uint8_t l : seen.labels[0]) visible += l == 1;
   return seen;
 }

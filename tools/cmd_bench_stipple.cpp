@@ -132,7 +132,7 @@ Row measureRow(const StippleBenchArgs& a, double dx, BenchSetup& b, const Stippl
   ViewVisibility seen;
   for (int run = 0; run < a.runs; ++run) {
     const auto t0 = Clock::now();
-    seen = computeVisibility({&s}, {filter}, sb.view, buffer, b.ctx.threads, &b.vol);
+    seen = computeVisibility({&s}, {filter}, sb.view, buffer, b.ctx.threads, {&b.vol, &b.session});
     tVis.push_back(secondsSince(t0));
   }
   r.buffer = seen.width;

@@ -39,7 +39,7 @@ ViewVisibility timeSplatting(const VisibilityBenchArgs& a, BenchSetup& b, const 
   std::vector<double> times, nearTimes, spacingTimes;
   ViewVisibility seen;
   for (int run = 0; run < a.runs; ++run) {
-    seen = computeVisibility({&s}, {filter}, view, buffer, b.ctx.threads, &b.vol);
+    seen = computeVisibility({&s}, {filter}, view, buffer, b.ctx.threads, {&b.vol, &b.session});
     times.push_back(seen.seconds);
     nearTimes.push_back(seen.nearSeconds);
   }

@@ -115,7 +115,7 @@ void validateArgs(const CheckArgs& a) {
   for (double sl : a.slacks)
     if (!(sl >= 0)) badInput("--slack: depth slacks must not be negative");
   for (double nf : a.nearFields)
-    if (!(nf >= 0) || !std::isfinite(nf)) badInput("--near-field: near-field lengths must be finite, non-negative numbers of voxels");
+    if (!(nf >= 0)) badInput("--near-field: near-field lengths must be non-negative numbers of voxels, or inf");
   for (int res : a.resolutions)
     if (res < 16 || res > 16384) badInput("--resolution: ID-buffer sizes must be 16..16384 pixels");
 }
@@ -173,6 +173,7 @@ struct ViewCheck {
   const TruthRays& rays;
   int threads;
   bool severalViews;
+  Session& session;
 };
 
 // One setting of the sweep in one view: its splatting against the truth
@@ -195,7 +196,7 @@ void checkSetting(const ViewCheck& c, const View& view, const Setting& set,
   }
   BufferSettings buffer = c.scene.visibility;
   if (set.resolution > 0) buffer.resolution = set.resolution;
-  const ViewVisibility seen = computeVisibility(swarms, filters, view, buffer, c.threads, &c.volume);
+  const ViewVisibility seen = computeVisibility(swarms, filters, view, buffer, c.threads, {&c.volume, &c.session});
   std::vector<SwarmMarks> picture;
   for (size_t i : c.filtering) {
     const auto& spec = c.scene.swarms[i];
@@ -285,7 +286,7 @@ void checkVisibility(const CheckArgs& a, const Common& common) {
   for (const auto& v : a.views) cams.push_back(parseViewSpec(v, scene.camera));
   if (cams.empty()) cams.push_back(scene.camera);
   const std::vector<Setting> settings = sweepSettings(a);
-  const ViewCheck check{a, scene, volume, filtering, truth, rays, threads, cams.size() > 1};
+  const ViewCheck check{a, scene, volume, filtering, truth, rays, threads, cams.size() > 1, session};
   std::vector<Row> rows;
   for (const auto& cs : cams) {
     const View view = makeView(viewName(cs), cs, scene.output.page(), volume);
@@ -316,7 +317,7 @@ void addCheckVisibility(CLI::App& app, Common& common) {
   c->add_option("--radius", a->radii, "sweep: cone radii (particle spacings) replacing the swarms' own");
   c->add_option("--length", a->lengths, "sweep: cone lengths (particle spacings)");
   c->add_option("--slack", a->slacks, "sweep: depth slacks (particle spacings)");
-  c->add_option("--near-field", a->nearFields, "sweep: near-field check lengths (voxels; 0 = cones alone)");
+  c->add_option("--near-field", a->nearFields, "sweep: near-field check lengths (voxels; inf = the whole line of sight, 0 = cones alone)");
   c->add_option("--resolution", a->resolutions, "sweep: ID-buffer sizes (pixels along the page's longer side)");
   addComputeOptions(c, a->run, common.session);
   c->callback([a, &common] { checkVisibility(*a, common); });

@@ -163,7 +163,7 @@ ViewVisibility sceneVisibility(Session& session, const Scene& scene, const Scene
                                int threads) {
   std::vector<const Swarm*> swarms;
   std::vector<std::string> groups;
-  SwarmSurfaces surfaces;
+  SwarmSurfaces surfaces(nullptr, &session);
   for (const auto& spec : scene.swarms) {
     surfaces.perSwarm.push_back(&volumes.of(spec));
     surfaces.domains.push_back(spec.domain.get());

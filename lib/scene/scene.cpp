@@ -181,7 +181,7 @@ void parseFilter(SwarmSpec& spec, const toml::table& swarm, const std::string& f
   f.radius = p.getDouble("radius", kDefaultConeRadius, "cone radius r in particle spacings (eqs 5.1-5.4)");
   f.length = p.getDouble("length", kDefaultConeLength, "cone length l in particle spacings");
   f.slack = p.getDouble("slack", kDefaultDepthSlack, "depth slack in particle spacings: a fly this close behind its apex pixel's nearest cone is seen too (0 = pure ID scan)");
-  f.nearField = p.getDouble("near_field", kDefaultNearFieldVoxels, "near-field check in voxels: flies the cones show are walked this far towards the eye through the trilinear surfaces, at least (slack + length) spacings (0 = cones alone, the thesis's method)");
+  f.nearField = p.getDouble("near_field", kDefaultNearFieldVoxels, "near-field check in voxels: flies the cones show are walked this far towards the eye through the trilinear surfaces, at least (slack + length) spacings (inf = to where the line of sight leaves the data; 0 = cones alone, the thesis's method)");
   f.triangles = int(p.getInt("triangles", 8, 3, 64, "triangles per cone fan"));
   f.layers = int(p.getInt("layers", 1, 1, 254, "peeling passes: 2 or more also labels the surfaces behind the first"));
   f.group = p.getString("group", "", "filtering swarms of one group hide each other, not those of other groups; \"\" = the common group");
@@ -189,7 +189,7 @@ void parseFilter(SwarmSpec& spec, const toml::table& swarm, const std::string& f
   if (!(f.radius > 0)) p.fail("radius", "'radius' must be positive");
   if (!(f.length >= 0)) p.fail("length", "'length' must not be negative");
   if (!(f.slack >= 0)) p.fail("slack", "'slack' must not be negative");
-  if (!(f.nearField >= 0) || !std::isfinite(f.nearField)) p.fail("near_field", "'near_field' must be a finite, non-negative number of voxels");
+  if (!(f.nearField >= 0)) p.fail("near_field", "'near_field' must be a non-negative number of voxels, or inf (the whole line of sight)");
   if (f.triangles < 3 || f.triangles > 64) p.fail("triangles", "'triangles' must be 3..64");
   if (f.layers < 1 || f.layers > 254) p.fail("layers", "'layers' must be 1..254");
 }

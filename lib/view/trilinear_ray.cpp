@@ -45,9 +45,9 @@ bool nearFieldWalk(const Volume& vol, const TrilinearField& f, const std::vector
 std::vector<uint8_t> nearFieldHidden(const Volume& vol, const std::vector<double>& iso,
                                      const std::vector<Vec3f>& position, const std::vector<uint8_t>& candidate,
                                      const Camera& cam, double length, double tolerance, int threads,
-                                     const FlyDomain* domain) {
+                                     const FlyDomain* domain, const CellRanges* ranges) {
   std::vector<uint8_t> out(position.size(), 0);
-  const TrilinearField field(vol, iso);
+  const TrilinearField field(vol, iso, ranges);
   if (!field.walkable() || !(length > 0.0) || iso.empty()) return out;
   parallelFor(position.size(), resolveThreads(threads), [&](size_t b, size_t e) {
     std::vector<uint8_t> scratch(iso.size() + 1);
@@ -56,7 +56,11 @@ std::vector<uint8_t> nearFieldHidden(const Volume& vol, const std::vector<double
     for (size_t i = b; i < e; ++i) {
       if (!candidate[i]) continue;
       const Vec3d p(position[i]);
-      const double reach = domain ? domain->reach(p, cam.toEye(p), length, step) : length;
+      const Vec3d dir = cam.toEye(p);
+      // The domain is marched in steps: bound an unbounded walk by the box
+      // (a voxel past it, as the walk starts from the surface point).
+      const double reach =
+          domain ? domain->reach(p, dir, std::min(length, field.exitDistance(p, dir) + 2.0 * step), step) : length;
       if (reach > 0.0) out[i] = nearFieldWalk(vol, field, iso, p, cam, reach, tolerance, scratch.data(), s);
     }
   });

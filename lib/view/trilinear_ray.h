@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "view/camera.h"
+#include "view/cell_ranges.h"
 #include "volume/volume.h"
 
 namespace vf {
@@ -20,11 +21,14 @@ class FlyDomain;
 // The trilinear field of Volume::valueIndex in double precision, walked
 // along rays cell by cell. Along a ray the interpolant in one cell is a
 // cubic in the ray parameter, so its range over the cell, and where it first
-// crosses a value, are found exactly (to rounding), not by sampling.
+// crosses a value, are found exactly (to rounding), not by sampling. With
+// `ranges` (the volume's own), blocks of cells no surface of the walk
+// crosses are stepped over whole: the same answers, at a cost that follows
+// the surfaces a ray passes rather than its length.
 class TrilinearField {
  public:
-  TrilinearField(const Volume& v, const std::vector<double>& iso)
-      : data_(v.dense().data()), iso_(iso), ipw_(v.windowToIndex(Vec3d(1.0))) {
+  TrilinearField(const Volume& v, const std::vector<double>& iso, const CellRanges* ranges = nullptr)
+      : data_(v.dense().data()), iso_(iso), ipw_(v.windowToIndex(Vec3d(1.0))), ranges_(ranges) {
     for (int a = 0; a < 3; ++a) {
       n_[a] = v.dims()[a];
       walkable_ = walkable_ && n_[a] >= 2;
@@ -35,6 +39,24 @@ class TrilinearField {
   }
   // False when an axis has a single voxel: no cells to walk.
   bool walkable() const { return walkable_; }
+
+  // Where the ray s + t e (t >= 0) leaves the data's box: 0 when it never
+  // meets it.
+  double exitDistance(const Vec3d& s, const Vec3d& e) const {
+    double tlo = 0.0, thi = std::numeric_limits<double>::infinity();
+    for (int a = 0; a < 3; ++a) {
+      const double o = s[a] * ipw_[a], d = e[a] * ipw_[a], top = double(n_[a] - 1);
+      if (d == 0.0) {
+        if (o < 0.0 || o > top) return 0.0;
+        continue;
+      }
+      double ta = -o / d, tb = (top - o) / d;
+      if (ta > tb) std::swap(ta, tb);
+      tlo = std::max(tlo, ta);
+      thi = std::min(thi, tb);
+    }
+    return tlo <= thi ? thi : 0.0;
+  }
 
   // Value at window point w, clamped to the box like Volume::value.
   double at(const Vec3d& w) const {
@@ -62,19 +84,30 @@ class TrilinearField {
   // one byte per iso-value.
   bool hidden(const Vec3d& s, const Vec3d& e, double tEnd, int own, double t0, uint8_t* scratch) const {
     bool entered = false, hit = false;
+    auto enter = [&](double v0) {
+      // Classes (value >= iso) the other iso-values start in.
+      for (size_t k = 0; k < iso_.size(); ++k) scratch[k] = v0 >= iso_[k];
+      entered = true;
+    };
+    // A block (or cell) whose corner range lies on the ray's entry side of
+    // every other iso-value, and below its own one, holds no crossing.
+    auto closed = [&](double lo, double hi, double tb) {
+      for (size_t k = 0; k < iso_.size(); ++k) {
+        if (int(k) == own) {
+          if (tb >= t0 && hi >= iso_[k]) return false;
+        } else if (scratch[k] ? lo < iso_[k] : hi >= iso_[k]) {
+          return false;
+        }
+      }
+      return true;
+    };
+    auto skip = [&](double lo, double hi, double ta, double tb) {
+      if (!entered) enter(at(s + e * ta));
+      return closed(lo, hi, tb);
+    };
     walk(s, e, tEnd, [&](const Cell& c) {
-      if (!entered) {
-        // Classes (value >= iso) the other iso-values start in.
-        const double v0 = c.value(0.0);
-        for (size_t k = 0; k < iso_.size(); ++k) scratch[k] = v0 >= iso_[k];
-        entered = true;
-      }
-      bool open = false;
-      for (size_t k = 0; k < iso_.size() && !open; ++k) {
-        if (int(k) == own) open = c.tb >= t0 && c.hi >= iso_[k];
-        else open = scratch[k] ? c.lo < iso_[k] : c.hi >= iso_[k];
-      }
-      if (!open) return false;  // the corners' range bounds the interpolant
+      if (!entered) enter(c.value(0.0));
+      if (closed(c.lo, c.hi, c.tb)) return false;  // the corners' range bounds the interpolant
       double poly[4], mn, mx;
       c.cubic(poly);
       cubicRange(poly, 0.0, c.tb - c.ta, mn, mx);
@@ -83,7 +116,7 @@ class TrilinearField {
       if (own < 0 || c.tb < t0) return false;
       if (c.ta < t0) cubicRange(poly, t0 - c.ta, c.tb - c.ta, mn, mx);
       return hit = mx >= iso_[size_t(own)];
-    });
+    }, skip);
     return hit;
   }
 
@@ -117,17 +150,33 @@ class TrilinearField {
         } else if (!crossed(b)) {
           continue;
         } else {
-          // Monotone between knots: bisect the one crossing.
-          for (int it = 0; it < 60 && b - a > 1e-13; ++it) {
-            const double m = 0.5 * (a + b);
-            (crossed(m) ? b : a) = m;
+          // Monotone between knots: one crossing, bracketed by [a, b]. The
+          // Illinois form of regula falsi keeps the bracket and converges
+          // superlinearly; a step that lands outside its interior bisects.
+          double fa = f(a) - iso, fb = f(b) - iso;
+          int side = 0;
+          for (int it = 0; it < 100 && b - a > 1e-13; ++it) {
+            double m = fb != fa ? b - fb * (b - a) / (fb - fa) : 0.5 * (a + b);
+            if (!(m > a && m < b)) m = 0.5 * (a + b);
+            const double fm = f(m) - iso;
+            if (crossed(m)) {
+              b = m;
+              fb = fm;
+              if (side == -1) fa *= 0.5;
+              side = -1;
+            } else {
+              a = m;
+              fa = fm;
+              if (side == 1) fb *= 0.5;
+              side = 1;
+            }
           }
         }
         tOut = c.ta + (startInside ? b : a);
         return found = true;
       }
       return false;
-    });
+    }, [&](double lo, double hi, double, double) { return startInside ? lo >= iso : hi < iso; });
     return found;
   }
 
@@ -168,9 +217,12 @@ class TrilinearField {
 
   // Calls visit(cell) for each cell the ray s + t e, t in [0, tEnd] ∩ the
   // box, passes through, in order, until visit returns true. An Amanatides-
-  // Woo walk in index space; the parameter stays the window distance.
-  template <typename Visit>
-  void walk(const Vec3d& s, const Vec3d& e, double tEnd, Visit&& visit) const {
+  // Woo walk in index space; the parameter stays the window distance. With
+  // ranges, the walk goes block by block and skip(lo, hi, ta, tb) — the
+  // block's corner range and the ray's span in it — may pass a block by
+  // whole; visit then sees only the cells of the blocks it keeps.
+  template <typename Visit, typename Skip>
+  void walk(const Vec3d& s, const Vec3d& e, double tEnd, Visit&& visit, Skip&& skip) const {
     double o[3], d[3];
     double tlo = 0.0, thi = tEnd;
     for (int a = 0; a < 3; ++a) {
@@ -187,10 +239,57 @@ class TrilinearField {
       thi = std::min(thi, tb);
     }
     if (!(tlo <= thi)) return;
+    const long all[2][3] = {{0, 0, 0}, {long(n_[0]) - 2, long(n_[1]) - 2, long(n_[2]) - 2}};
+    if (!ranges_) {
+      walkCells(o, d, tlo, thi, all[0], all[1], visit);
+      return;
+    }
+    const double B = double(CellRanges::kBlock);
+    const auto& nb = ranges_->blocks();
+    long block[3], step[3];
+    double tMax[3], tDelta[3];
+    for (int a = 0; a < 3; ++a) {
+      const double ob = o[a] / B, db = d[a] / B;
+      block[a] = std::clamp(long(std::floor(ob + db * tlo)), 0L, long(nb[a]) - 1);
+      step[a] = db > 0 ? 1 : db < 0 ? -1 : 0;
+      tMax[a] = db > 0   ? (double(block[a] + 1) - ob) / db
+                : db < 0 ? (double(block[a]) - ob) / db
+                         : std::numeric_limits<double>::infinity();
+      tDelta[a] = db != 0 ? 1.0 / std::abs(db) : 0.0;
+    }
+    double ta = tlo;
+    for (;;) {
+      const double tb = std::min({tMax[0], tMax[1], tMax[2], thi});
+      if (tb > ta || (tb == ta && ta == thi)) {
+        const size_t i = size_t(block[0]), j = size_t(block[1]), k = size_t(block[2]);
+        if (!skip(double(ranges_->lo(i, j, k)), double(ranges_->hi(i, j, k)), ta, tb)) {
+          long lo[3], hi[3];
+          for (int a = 0; a < 3; ++a) {
+            lo[a] = block[a] * long(CellRanges::kBlock);
+            hi[a] = std::min(lo[a] + long(CellRanges::kBlock) - 1, all[1][a]);
+          }
+          if (walkCells(o, d, ta, tb, lo, hi, visit)) return;
+        }
+      }
+      if (tb >= thi) return;
+      const int a = tMax[0] <= tMax[1] ? (tMax[0] <= tMax[2] ? 0 : 2) : (tMax[1] <= tMax[2] ? 1 : 2);
+      block[a] += step[a];
+      if (block[a] < 0 || block[a] > long(nb[a]) - 1) return;
+      tMax[a] += tDelta[a];
+      ta = std::max(ta, tb);
+    }
+  }
+
+  // The cell walk over t in [tlo, thi], cells clamped to [lo, hi] per axis
+  // (the whole grid, or one block, whose span the caller gives); true when
+  // visit stopped it.
+  template <typename Visit>
+  bool walkCells(const double o[3], const double d[3], double tlo, double thi, const long lo[3], const long hi[3],
+                 Visit&& visit) const {
     long cell[3], step[3];
     double tMax[3], tDelta[3];
     for (int a = 0; a < 3; ++a) {
-      cell[a] = std::clamp(long(std::floor(o[a] + d[a] * tlo)), 0L, long(n_[a]) - 2);
+      cell[a] = std::clamp(long(std::floor(o[a] + d[a] * tlo)), lo[a], hi[a]);
       step[a] = d[a] > 0 ? 1 : d[a] < 0 ? -1 : 0;
       tMax[a] = d[a] > 0   ? (double(cell[a] + 1) - o[a]) / d[a]
                 : d[a] < 0 ? (double(cell[a]) - o[a]) / d[a]
@@ -217,12 +316,12 @@ class TrilinearField {
         const size_t sy = c.sy, sz = c.sz;
         c.lo = std::min({p[0], p[1], p[sy], p[sy + 1], p[sz], p[sz + 1], p[sz + sy], p[sz + sy + 1]});
         c.hi = std::max({p[0], p[1], p[sy], p[sy + 1], p[sz], p[sz + 1], p[sz + sy], p[sz + sy + 1]});
-        if (visit(static_cast<const Cell&>(c))) return;
+        if (visit(static_cast<const Cell&>(c))) return true;
       }
-      if (tb >= thi) return;
+      if (tb >= thi) return false;
       const int a = tMax[0] <= tMax[1] ? (tMax[0] <= tMax[2] ? 0 : 2) : (tMax[1] <= tMax[2] ? 1 : 2);
       cell[a] += step[a];
-      if (cell[a] < 0 || cell[a] > long(n_[a]) - 2) return;
+      if (cell[a] < lo[a] || cell[a] > hi[a]) return false;
       tMax[a] += tDelta[a];
       ta = std::max(ta, tb);
     }
@@ -265,6 +364,7 @@ class TrilinearField {
   const float* data_;
   const std::vector<double>& iso_;
   Vec3d ipw_;
+  const CellRanges* ranges_ = nullptr;
   size_t n_[3] = {0, 0, 0};
   size_t stride_[3] = {0, 0, 0};
   bool walkable_ = true;
@@ -300,13 +400,15 @@ constexpr double kOwnMaterialToleranceVoxels = 0.25;
 
 // Per fly with candidate[i] != 0: 1 when, from its surface point, the ray
 // towards the eye meets one of the iso-surfaces within `length` (window
-// units; own material within `tolerance` of the surface point forgiven, as
-// the truth does), else 0. The answer does not depend on `threads`.
+// units, infinity = to where the ray leaves the data; own material within
+// `tolerance` of the surface point forgiven, as the truth does), else 0.
+// The answer does not depend on `threads`, nor on `ranges` (the volume's
+// CellRanges, which only make long walks cheap).
 // With a `domain`, the surfaces count only as far as the domain reaches from
 // the fly towards the eye: a surface a clip or region took away hides nothing.
 std::vector<uint8_t> nearFieldHidden(const Volume& vol, const std::vector<double>& iso,
                                      const std::vector<Vec3f>& position, const std::vector<uint8_t>& candidate,
                                      const Camera& cam, double length, double tolerance, int threads,
-                                     const FlyDomain* domain = nullptr);
+                                     const FlyDomain* domain = nullptr, const CellRanges* ranges = nullptr);
 
 }  // namespace vf

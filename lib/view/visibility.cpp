@@ -10,6 +10,7 @@
 #include "core/parallel.h"
 #include "particles/cell_grid.h"
 #include "particles/swarm_stats.h"
+#include "view/cell_ranges.h"
 #include "view/trilinear_ray.h"
 
 namespace vf {
@@ -97,8 +98,14 @@ double nearFieldCheck(const std::vector<const Swarm*>& swarms, const std::vector
     for (size_t k = 0; k < labels.size(); ++k) seen[k] = labels[k] == 1;
     for (const Surfaces& w : walks) {
       const double voxel = w.volume->meanVoxelInWindow();
-      const std::vector<uint8_t> hidden = nearFieldHidden(*w.volume, w.iso, swarms[i]->position, seen, view.camera,
-                                                          length, kOwnMaterialToleranceVoxels * voxel, threads, w.domain);
+      // Block ranges pay only on long walks; kept in the session across views.
+      std::shared_ptr<const CellRanges> ranges;
+      if (length > 4.0 * CellRanges::kBlock * voxel)
+        ranges = surfaces.session ? cellRanges(*surfaces.session, *w.volume, threads)
+                                  : std::make_shared<const CellRanges>(*w.volume, threads);
+      const std::vector<uint8_t> hidden =
+          nearFieldHidden(*w.volume, w.iso, swarms[i]->position, seen, view.camera, length,
+                          kOwnMaterialToleranceVoxels * voxel, threads, w.domain, ranges.get());
       for (size_t k = 0; k < labels.size(); ++k)
         if (hidden[k]) {
           labels[k] = layers >= 2 ? 2 : kOccludedDeeper;

@@ -12,6 +12,7 @@
 // rasterised on all cores.
 #pragma once
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,7 @@ namespace vf {
 
 class FlyDomain;
 
+class Session;
 class Volume;
 
 // Per swarm, from its [swarm.visibility] table. Radius and length are in
@@ -36,7 +38,8 @@ struct FilterSettings {
   int triangles = 8;
   int layers = 1;  // peeling passes; >1 labels the 2nd, 3rd... surfaces
   // The near-field check, in voxels (negative = kDefaultNearFieldVoxels,
-  // 0 = none: the thesis's pure cone splatting); see nearFieldLength.
+  // infinity = the whole line of sight, 0 = none: the thesis's pure cone
+  // splatting); see nearFieldLength.
   double nearField = -1.0;
   // Filtering swarms of one group share an ID buffer and hide each other;
   // swarms of different groups do not. "" is the scene's common group.
@@ -46,10 +49,13 @@ struct FilterSettings {
 // Embree ray-cast truth on bonsai and LIDC2, precision and recall above the
 // issue's 0.97 and 0.95 at every view). Without the near-field check the
 // best cones were radius 1.25, length 4, slack 0.
-constexpr double kDefaultConeRadius = 1.25;
+constexpr double kDefaultConeRadius = 0.75;
 constexpr double kDefaultConeLength = 8.0;
-constexpr double kDefaultDepthSlack = 8.0;
-constexpr double kDefaultNearFieldVoxels = 24.0;
+constexpr double kDefaultDepthSlack = 16.0;
+// The walk runs to where the line of sight leaves the data: cones cannot
+// hide a fly behind a sheet the Δx lattice barely sampled, however far it
+// lies (bonsai seen from below its pot: precision 0.77 with a 24-voxel walk).
+constexpr double kDefaultNearFieldVoxels = std::numeric_limits<double>::infinity();
 
 // The near-field check: every fly the cones call visible is also walked
 // towards the eye through the trilinear field of the group's iso-values
@@ -59,8 +65,8 @@ constexpr double kDefaultNearFieldVoxels = 24.0;
 // occluder that a slack admits a fly behind always lies within it. Cones
 // cannot hide a fly behind a surface that has too few flies of its own to
 // splat (thin sheets with flies on one side, rims, specks the Δx lattice
-// never sampled); those lie close to it, where this walk is cheap, and the
-// cones settle everything farther away.
+// never sampled). By default the walk is unbounded and the cones only pick
+// the candidates; the volume's CellRanges keep the long walk cheap.
 double nearFieldLength(const FilterSettings& f, double spacing, double voxel);
 
 // Per scene, from [visibility]: the ID buffer all filtering swarms share.
@@ -103,8 +109,12 @@ std::array<int, 2> bufferSize(const BufferSettings& b, const View& view, double 
 // every swarm, or each swarm its own (scenes with several volumes) with the
 // domain it lives in (particles/domain.h).
 struct SwarmSurfaces {
-  SwarmSurfaces(const Volume* all = nullptr) : all(all) {}  // NOLINT: one volume converts
+  SwarmSurfaces(const Volume* all = nullptr, Session* session = nullptr)  // NOLINT: one volume converts
+      : all(all), session(session) {}
   const Volume* all = nullptr;
+  // Keeps each volume's CellRanges for the walk across views; without it,
+  // every view makes its own.
+  Session* session = nullptr;
   std::vector<const Volume*> perSwarm;     // overrides `all` when not empty
   std::vector<const FlyDomain*> domains;   // per swarm; null or absent = everywhere
   const Volume* of(size_t i) const { return perSwarm.empty() ? all : perSwarm[i]; }

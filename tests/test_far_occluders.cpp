@@ -1,0 +1,136 @@
+// Issue 21 §5: a surface with no flies of its own still hides what lies
+// behind it, however far away it is, and the block ranges that keep the long
+// walk cheap never change its answer.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "anatomy_support.h"
+#include "view/cell_ranges.h"
+#include "view/trilinear_ray.h"
+#include "view/view.h"
+#include "view/visibility.h"
+#include "volume/volume.h"
+
+using namespace vf;
+
+namespace {
+
+// A sphere of radius 10 voxels at (32, 44, 32) in a 64³ box and, 30 voxels
+// in front of it as seen from azimuth 0 (the eye at −y), a sheet one voxel
+// thick: the shape of the bonsai's pot bottom seen from below.
+Volume sphereBehindSheet() {
+  VoxelData d;
+  d.dims = {64, 64, 64};
+  d.values.resize(d.voxelCount());
+  const Vec3d c(32, 44, 32);
+  for (size_t k = 0; k < 64; ++k)
+    for (size_t j = 0; j < 64; ++j)
+      for (size_t i = 0; i < 64; ++i) {
+        double v = test::sphereField(Vec3d(double(i), double(j), double(k)), c, 10.0) / 255.0;
+        if (j == 3 && i >= 8 && i <= 56 && k >= 8 && k <= 56) v = 1.0;
+        d.values[i + 64 * (j + 64 * k)] = float(v);
+      }
+  d.formatRange = {0.0, 1.0};
+  return Volume(std::move(d));
+}
+
+// Flies on the sphere only (a Fibonacci spiral), normals outwards.
+Swarm sphereFlies(const Volume& vol, size_t n) {
+  Swarm s;
+  s.isoNormalised = 0.5;
+  const double golden = M_PI * (3.0 - std::sqrt(5.0));
+  for (size_t i = 0; i < n; ++i) {
+    const double z = 1.0 - 2.0 * (double(i) + 0.5) / double(n), r = std::sqrt(1.0 - z * z);
+    const Vec3d dir(r * std::cos(golden * double(i)), r * std::sin(golden * double(i)), z);
+    s.add(Vec3f(vol.indexToWindow(Vec3d(32, 44, 32) + dir * 10.0)), Vec3f(dir), 0.0f);
+  }
+  return s;
+}
+
+double seenFraction(const std::vector<uint8_t>& labels) {
+  size_t front = 0, seen = 0;
+  for (uint8_t l : labels) {
+    front += l != kNotDrawn;
+    seen += l == 1;
+  }
+  return front ? double(seen) / double(front) : 0.0;
+}
+
+}  // namespace
+
+TEST(FarOccluders, ASheetWithoutFliesHidesWhatLiesFarBehindIt) {
+  const Volume vol = sphereBehindSheet();
+  const Swarm flies = sphereFlies(vol, 6000);
+  FilterSettings f;
+  f.enabled = true;
+  CameraSettings cs;
+  Page page;
+  page.width = page.height = 200;
+  auto seen = [&](double azimuth, double nearField) {
+    cs.azimuthDeg = azimuth;
+    f.nearField = nearField;
+    const View view = makeView("v", cs, page, vol);
+    return seenFraction(computeVisibility({&flies}, {f}, view, BufferSettings{}, 2, &vol).labels[0]);
+  };
+  const double bounded = seen(0, 24), whole = seen(0, -1), side = seen(90, -1);
+  std::printf("sphere behind a fly-less sheet 30 voxels away: seen %.3f with a 24-voxel walk, %.4f walking to the "
+              "eye; %.3f from the side\n", bounded, whole, side);
+  EXPECT_GT(bounded, 0.9) << "a 24-voxel walk stops short of the sheet and cones need flies on it";
+  EXPECT_EQ(whole, 0.0) << "the whole line of sight meets the sheet";
+  EXPECT_GT(side, 0.9) << "from the side nothing is in the way";
+}
+
+// The block ranges only skip blocks no surface crosses: the answers with and
+// without them are the same, fly for fly, on noisy data with specks, for
+// orthographic and perspective cameras and several iso-values.
+TEST(FarOccluders, BlockRangesNeverChangeTheWalk) {
+  VoxelData d;
+  d.dims = {41, 37, 29};
+  d.spacing = {1.0, 1.2, 1.5};
+  d.values.resize(d.voxelCount());
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> noise(0.0f, 1.0f);
+  // Specks of 2×2×2 voxels barely above the top iso-value, far from the
+  // blob, on a background just under the lowest: what the ranges must not
+  // skip, and thin enough that a range off by a little would.
+  std::vector<uint8_t> speck(21 * 19 * 15);
+  for (auto& x : speck) x = noise(rng) > 0.97f;
+  for (size_t k = 0; k < d.dims[2]; ++k)
+    for (size_t j = 0; j < d.dims[1]; ++j)
+      for (size_t i = 0; i < d.dims[0]; ++i) {
+        const double blob = test::sphereField(Vec3d(double(i), double(j), double(k)), Vec3d(20, 18, 14), 9.0) / 255;
+        const float other = speck[i / 2 + 21 * (j / 2 + 19 * (k / 2))] ? 0.71f : 0.28f * noise(rng);
+        d.values[i + d.dims[0] * (j + d.dims[1] * k)] = float(std::max<double>(blob, other));
+      }
+  d.formatRange = {0.0, 1.0};
+  const Volume vol(std::move(d));
+  const CellRanges ranges(vol, 2);
+  std::vector<Vec3f> pos;
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const Vec3d extent = vol.windowExtent();
+  for (int i = 0; i < 4000; ++i) {
+    const Vec3d q(u(rng), u(rng), u(rng));
+    pos.emplace_back(Vec3f(Vec3d(q[0] * extent[0], q[1] * extent[1], q[2] * extent[2])));
+  }
+  const std::vector<uint8_t> all(pos.size(), 1);
+  size_t hidden = 0;
+  for (bool perspective : {false, true})
+    for (double az : {0.0, 137.0, 250.0}) {
+      CameraSettings cs;
+      cs.azimuthDeg = az;
+      cs.elevationDeg = az / 5 - 20;
+      cs.perspective = perspective;
+      const Camera cam(cs, extent, 200, 200);
+      for (const std::vector<double>& iso : {std::vector<double>{0.5}, std::vector<double>{0.3, 0.7}}) {
+        const double inf = std::numeric_limits<double>::infinity();
+        const auto plain = nearFieldHidden(vol, iso, pos, all, cam, inf, 0.25, 2);
+        const auto fast = nearFieldHidden(vol, iso, pos, all, cam, inf, 0.25, 2, nullptr, &ranges);
+        ASSERT_EQ(plain, fast) << "azimuth " << az << (perspective ? " perspective" : "");
+        for (uint8_t h : plain) hidden += h;
+      }
+    }
+  EXPECT_GT(hidden, 4000u) << "the walks should meet surfaces often enough to mean something";
+  EXPECT_LT(hidden, 4000u * 12 - 4000u);
+}
