@@ -107,7 +107,12 @@ TEST(Contours, ConstantWidthNeedsTheCurvatureStep) {
 TEST(Contours, ConstantWidthDrawsContours) {
   Ran r = run(torusScene("type = \"SilhouetteFollow\"\nconstant_width = true\nthreshold = 1.5"));
   const View view = sceneViews(r.scene, r.volumes).front();
-  EXPECT_GT(renderView(*r.session, r.scene, r.volumes, view, 2).markCount(), 20u);
+  // Chained into a few long strokes: count their points, not the strokes.
+  const Drawing d = renderView(*r.session, r.scene, r.volumes, view, 2);
+  size_t points = 0;
+  for (const Mark& m : d.marks.marks) points += m.count;
+  EXPECT_GT(d.markCount(), 0u);
+  EXPECT_GT(points, 100u);
 }
 
 namespace {

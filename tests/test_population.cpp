@@ -134,12 +134,25 @@ TEST(Population, EvensTheHeadSkinAndErasesTheBoxLattice) {
   }
   const Volume& vol = phantom(PhantomShape::Box, 96);
   Swarm start;
-  apply("InitIsoBruteforce", toml::table{{"iso", 127.5}, {"step", 0.01}}, vol, start);
+  apply("InitIsoBruteforce", toml::table{{"iso", 127.5}, {"step", 0.01}, {"jitter", 0.0}}, vol, start);
   Swarm floaters = start;
   apply("DistributeFloaters", toml::table{{"steps", 25}}, vol, floaters);
-  // The moiré of the issue: the lattice survives the floaters on the faces.
+  // The moiré of the issue: the exact lattice survives the floaters on the faces.
   EXPECT_GT(measureSwarm(start, vol, start.isoNormalised, 2).lattice, 5.0);
   EXPECT_GT(measureSwarm(floaters, vol, floaters.isoNormalised, 2).lattice, 5.0);
+  {
+    // Issue 21 §6: the default jitter leaves the typical script
+    // (InitIsoBruteforce, then DistributeFloaters 25) no lattice to see.
+    Swarm jittered;
+    apply("InitIsoBruteforce", toml::table{{"iso", 127.5}, {"step", 0.01}}, vol, jittered);
+    ASSERT_EQ(jittered.size(), start.size());
+    apply("DistributeFloaters", toml::table{{"steps", 25}}, vol, jittered);
+    const SwarmQuality j = measureSwarm(jittered, vol, jittered.isoNormalised, 2);
+    std::printf("box faces after the typical script: lattice %.3f exact start, %.3f jittered\n",
+                measureSwarm(floaters, vol, floaters.isoNormalised, 2).lattice, j.lattice);
+    EXPECT_LT(j.lattice, 1.2);
+    EXPECT_LT(j.surfaceErrorP99, 0.05);  // voxels
+  }
   Swarm s = floaters;
   apply("ControlPopulation", toml::table{}, vol, s);
   const SwarmQuality q = measureSwarm(s, vol, s.isoNormalised, 2);

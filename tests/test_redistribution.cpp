@@ -29,9 +29,11 @@ void apply(const std::string& type, toml::table t, const Volume& vol, Swarm& s, 
   if (out) out->series = b->series();
 }
 
+// The thesis's brute-force start, unjittered: what redistribution is
+// measured from.
 Swarm located(const Volume& vol, double step, const std::string& iso = "127.5") {
   Swarm s;
-  apply("InitIsoBruteforce", toml::table{{"iso", iso}, {"step", step}}, vol, s);
+  apply("InitIsoBruteforce", toml::table{{"iso", iso}, {"step", step}, {"jitter", 0.0}}, vol, s);
   return s;
 }
 

@@ -13,6 +13,15 @@
 // run past --max-particles or --max-memory is refused with the step that
 // would fit. The lattice is then walked a slab of planes per step() call, so
 // the runner shows progress and answers Ctrl-C while a long location runs.
+//
+// Jitter (issue 21 §6): flies on lattice edges sit in the lattice's rows and
+// columns, and 25 floater steps leave that pattern plainly visible (`stats`
+// lattice 2.0-2.6 on the scans and phantoms, 8.5 on the box's flat faces).
+// By default each fly is moved once by a random offset in its tangent plane,
+// uniform over a disc of radius `jitter`·Δx, and brought back onto the
+// surface by Newton steps; one such move costs about a lattice sample per
+// fly and leaves the floaters nothing to undo. `jitter = 0` is the thesis's
+// exact lattice crossings (figure 4.3a).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -25,6 +34,7 @@
 #include "core/random.h"
 #include "behaviours/behaviour.h"
 #include "behaviours/iso_param.h"
+#include "particles/surface_moves.h"
 #include "volume/volume.h"
 
 namespace vf {
@@ -104,6 +114,75 @@ double crossingAlongEdge(const Volume& vol, const Lattice& l, size_t i, size_t j
   return lo + (hi - lo) * fa / (fa - fb);
 }
 
+// A jittered fly must find a crossing again within this reach (voxels) of
+// where kJitterNewtonSteps full Newton steps leave it; one that does not (a
+// plateau, a speck or sheet that only touches the iso-value) stays on its
+// lattice edge.
+constexpr double kJitterReachVoxels = 0.5;
+constexpr int kJitterNewtonSteps = 3;
+
+// The crossing nearest q along the gradient line through it, within
+// `reach` either way, bracketed by samples and bisected as finely as the
+// lattice crossings are (1/64 voxel, then linear): Newton steps alone can
+// stop beside a local extremum that only touches the iso-value.
+bool crossingNear(const Volume& vol, double iso, const Vec3d& dir, double reach, Vec3d& q) {
+  auto f = [&](const Vec3d& x) { return double(vol.value(x)) - iso; };
+  const double f0 = f(q);
+  if (f0 == 0.0) return true;
+  const double fractions[] = {1.0 / 64, 1.0 / 16, 1.0 / 8, 0.25, 0.5, 0.75, 1.0};
+  double last = 0.0;
+  for (double t : fractions) {
+    for (double side : {1.0, -1.0}) {
+      const double ft = f(q + dir * (side * t * reach));
+      if ((ft >= 0.0) == (f0 >= 0.0)) continue;
+      double lo = side * last * reach, hi = side * t * reach, flo = f(q + dir * lo), fhi = ft;
+      for (int k = 0; k < 10 && std::abs(hi - lo) > reach / 64.0; ++k) {
+        const double mid = 0.5 * (lo + hi), fm = f(q + dir * mid);
+        if ((fm >= 0.0) == (flo >= 0.0)) lo = mid, flo = fm;
+        else hi = mid, fhi = fm;
+      }
+      q += dir * (lo + (hi - lo) * flo / (flo - fhi));
+      return true;
+    }
+    last = t;
+  }
+  return false;
+}
+
+// Where the scan's cut faces meet the window, the clamped field mirrors
+// itself and Newton steps slide along the face: such flies keep their edge.
+bool onWindowFace(const Vec3d& q, const Vec3d& extent) {
+  for (int a = 0; a < 3; ++a)
+    if (q[a] <= 0.0 || q[a] >= extent[a]) return true;
+  return false;
+}
+
+// Moves the fly at w (normal n) by the offset the two uniform numbers u1, u2
+// pick on the disc of `radius` in its tangent plane, then back onto the
+// surface; where the surface cannot be found again from there (noise, thin
+// parts), from half and then a quarter of the offset. False (w, n untouched)
+// when none comes back.
+bool jitterOnSurface(const Volume& vol, double iso, double radius, double u1, double u2, Vec3d& w, Vec3d& n) {
+  Vec3d t1, t2;
+  randomWalkTangents(n, t1, t2);
+  const double angle = 2.0 * M_PI * u1;
+  const Vec3d offset = (t1 * std::cos(angle) + t2 * std::sin(angle)) * (radius * std::sqrt(u2));
+  const double reach = kJitterReachVoxels * vol.meanVoxelInWindow();
+  for (double scale : {1.0, 0.5, 0.25}) {
+    Vec3d q = clampToWindow(w + offset * scale, vol.windowExtent());
+    Vec3d g = reproject(vol, q, iso, 1.0, kJitterNewtonSteps, radius);
+    const double gl = g.length();
+    if (!(gl > 0.0) || !crossingNear(vol, iso, g / gl, reach, q)) continue;
+    if ((q - w).length() > 2.0 * radius || onWindowFace(q, vol.windowExtent())) continue;
+    g = vol.gradient(q);
+    if (!(g.length() > 0.0)) continue;
+    w = q;
+    n = -g / g.length();
+    return true;
+  }
+  return false;
+}
+
 std::string shortNumber(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3g", v);
@@ -119,10 +198,14 @@ class InitIsoBruteforce : public Behaviour {
     append_ = p.getBool("append", false, "keep existing flies instead of replacing them");
     stepMm_ = p.getDouble("step_mm", 0.0, "Δx on the page instead, in mm at the scene's view and page (0 = off; not "
                           "with 'step'): the stipple tone then stays when the camera zooms");
+    jitter_ = p.getDouble("jitter", kDefaultJitter, "each fly moved once by a random offset in its tangent plane, within "
+                          "this many Δx, and back onto the surface: no lattice rows left after redistribution (0 = the "
+                          "exact lattice crossings of thesis figure 4.3a)");
     if (c.documenting) return;
     if (!isoParam_.given) p.fail("iso", "missing required key 'iso'");
     checkPageLength(p, "step", stepMm_);
     if (!(step_ > 0.0)) p.fail("step", "'step' must be positive, got " + formatNumber(step_));
+    if (!(jitter_ >= 0.0 && jitter_ <= 4.0)) p.fail("jitter", "'jitter' must be 0..4 (times Δx), got " + formatNumber(jitter_));
     stepSite_ = p.site(stepMm_ > 0 ? "step_mm" : "step");
   }
 
@@ -142,6 +225,7 @@ class InitIsoBruteforce : public Behaviour {
     nextPlane_ = 0;
     done_ = false;
     created_ = 0;
+    stayed_ = 0;
     if (!append_) swarm.clear();
     // The estimate passed the limits in prepare(); growth past it is geometric.
     swarm.reserve(swarm.size() + size_t(estimated_ * 1.05));
@@ -154,8 +238,10 @@ class InitIsoBruteforce : public Behaviour {
     const size_t kb = nextPlane_, ke = std::min(l.nz, kb + slab);
     const float iso = float(iso_);
     const uint64_t stream = streamId("InitIsoBruteforce", ctx.swarmIndex);
+    const uint64_t jitterStream = streamId("InitIsoBruteforce jitter", ctx.swarmIndex);
+    const double radius = jitter_ * step_;
 
-    struct Found { Vec3f p, n; float r; };
+    struct Found { Vec3f p, n; float r; bool stayed; };
     const size_t planes = ke - kb;
     const size_t chunks = std::min(planes, size_t(ctx.threads) * 4);
     std::vector<std::vector<Found>> parts(std::max<size_t>(chunks, 1));
@@ -169,7 +255,9 @@ class InitIsoBruteforce : public Behaviour {
         Vec3d n = len > 0.0 ? -g / len : Vec3d(0.0);
         if (len == 0.0) n[axis] = a < bv ? -1.0 : 1.0;
         const uint64_t edge = ((uint64_t(k) * l.ny + j) * l.nx + i) * 3 + uint64_t(axis);
-        out.push_back({Vec3f(w), Vec3f(n), float(uniform01(ctx.seed, stream, edge))});
+        const bool stayed = radius > 0.0 && !jitterOnSurface(vol, iso, radius, uniform01(ctx.seed, jitterStream, 2 * edge),
+                                                               uniform01(ctx.seed, jitterStream, 2 * edge + 1), w, n);
+        out.push_back({Vec3f(w), Vec3f(n), float(uniform01(ctx.seed, stream, edge)), stayed});
       });
     });
     size_t found = 0;
@@ -178,7 +266,10 @@ class InitIsoBruteforce : public Behaviour {
     // here, before the swarm grows by it.
     ctx.session.limits().checkParticles(stepSite_ + ": " + stepText(), double(created_ + found), "");
     for (const auto& part : parts)
-      for (const auto& f : part) swarm.add(f.p, f.n, f.r);
+      for (const auto& f : part) {
+        swarm.add(f.p, f.n, f.r);
+        stayed_ += f.stayed;
+      }
     created_ += found;
     nextPlane_ = ke;
     if (nextPlane_ >= l.nz) {
@@ -190,7 +281,11 @@ class InitIsoBruteforce : public Behaviour {
 
   bool done() const override { return done_; }
   double fractionDone() const override { return lattice_.nz ? double(nextPlane_) / double(lattice_.nz) : 0.0; }
-  std::string report() const override { return std::to_string(created_) + " flies"; }
+  std::string report() const override {
+    std::string r = std::to_string(created_) + " flies";
+    if (jitter_ > 0.0) r += ", jittered (" + std::to_string(stayed_) + " kept on their lattice edge)";
+    return r;
+  }
 
  private:
   // "'step' 0.01", or "'step_mm' 0.5 (0.004 window units)".
@@ -244,9 +339,10 @@ class InitIsoBruteforce : public Behaviour {
 
   IsoParam isoParam_;
   std::string stepSite_;
-  double iso_ = 0.5, step_ = 0.01, stepMm_ = 0.0, estimated_ = 0;
+  static constexpr double kDefaultJitter = 1.0;
+  double iso_ = 0.5, step_ = 0.01, stepMm_ = 0.0, estimated_ = 0, jitter_ = kDefaultJitter;
   bool append_ = false, done_ = false;
-  size_t created_ = 0, nextPlane_ = 0;
+  size_t created_ = 0, nextPlane_ = 0, stayed_ = 0;
   Lattice lattice_;
 };
 

@@ -14,14 +14,6 @@ void randomWalkDraw(const RandomWalkSettings& s, uint64_t i, double& angle, doub
   fraction = double(uniform01f(s.seed, s.stream, 2 * i + 1));
 }
 
-// A tangent basis that depends only on the normal, so both paths agree.
-static void tangentBasis(const Vec3d& n, Vec3d& t1, Vec3d& t2) {
-  const Vec3d a = std::abs(n[0]) < 0.9 ? Vec3d(1, 0, 0) : Vec3d(0, 1, 0);
-  t1 = n.cross(a);
-  t1.normalize();
-  t2 = n.cross(t1);
-}
-
 double randomStepReference(const RandomWalkSettings& s, const Volume& vol, const std::vector<Vec3f>& pos,
                            const std::vector<Vec3f>& normal, std::vector<Vec3f>& newPos,
                            std::vector<Vec3f>& newNormal, int threads) {
@@ -37,7 +29,7 @@ double randomStepReference(const RandomWalkSettings& s, const Volume& vol, const
       randomWalkDraw(s, i, angle, fraction);
       Vec3d nrm(normal[i]), t1, t2;
       if (nrm.lengthSqr() == 0.0) nrm = Vec3d(0, 0, 1);
-      tangentBasis(nrm, t1, t2);
+      randomWalkTangents(nrm, t1, t2);
       const Vec3d p(pos[i]);
       Vec3d q = clampToWindow(p + (t1 * std::cos(angle) + t2 * std::sin(angle)) * (fraction * s.maxStep),
                               vol.windowExtent());

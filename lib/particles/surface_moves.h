@@ -4,6 +4,7 @@
 // necessary against oscillation).
 #pragma once
 #include <algorithm>
+#include <cmath>
 
 #include <openvdb/math/Vec3.h>
 
@@ -43,6 +44,16 @@ inline Vec3d reproject(const Volume& vol, Vec3d& p, double iso, double damping, 
     p = clampToWindow(p - d, vol.windowExtent());
   }
   return g;
+}
+
+// A tangent pair (t1, t2) at normal n that depends only on n: the random
+// walk's C++ reference and its OpenCL kernel (kernels/random_walk.cl) build
+// the same one, and the jitter of brute-force location uses it too.
+inline void randomWalkTangents(const Vec3d& n, Vec3d& t1, Vec3d& t2) {
+  const Vec3d a = std::abs(n[0]) < 0.9 ? Vec3d(1, 0, 0) : Vec3d(0, 1, 0);
+  t1 = n.cross(a);
+  t1.normalize();
+  t2 = n.cross(t1);
 }
 
 inline Vec3d normalFromGradient(const Vec3d& g, const Vec3d& fallback) {

@@ -25,7 +25,12 @@ HatchTracer::HatchTracer(const Swarm& swarm, const Volume& volume, double iso, c
     swarm.require("d2", "hatching along the field");
   }
   radius_ = s_.fieldRadius > 0 ? s_.fieldRadius : 1.5 * (spacing > 0 ? spacing : s_.length);
-  grid_.build(swarm.position, float(radius_), threads);
+  // A segment on the silhouette links to a shown fly beside it; where the
+  // view hides a run of grazing flies (the trilinear surface's facets turn
+  // single ones away) a wider reach keeps the stroke whole.
+  linkRadius_ = s_.snapToSilhouette ? std::max(radius_, kSilhouetteLinkSpacings * (spacing > 0 ? spacing : s_.length))
+                                    : radius_;
+  grid_.build(swarm.position, float(linkRadius_), threads);
 }
 
 bool HatchTracer::tangent(const Vec3d& p, const Vec3d& d, Vec3d& out) const {
@@ -139,7 +144,7 @@ void HatchTracer::walk(Vec3d p, Vec3d d, bool second, int steps, double gradient
 
 int32_t HatchTracer::nearestFly(const Vec3d& p) const {
   int32_t best = -1;
-  float bestD = float(radius_ * radius_);
+  float bestD = float(linkRadius_ * linkRadius_);
   const Vec3f pf(float(p.x()), float(p.y()), float(p.z()));
   grid_.forEachNear(pf, [&](uint32_t j, const Vec3f& q) {
     if (s_.linkable && !s_.linkable(j)) return;

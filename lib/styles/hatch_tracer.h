@@ -69,6 +69,10 @@ constexpr double kGradientFloor = 0.1;
 constexpr double kMaxReprojectStep = 0.5;
 constexpr double kReprojectToleranceVoxels = 0.5;
 
+// Snapped silhouette segments link to a shown fly within this many particle
+// spacings (the field and everything else use the field radius).
+constexpr double kSilhouetteLinkSpacings = 3.0;
+
 class HatchTracer {
  public:
   // `iso` is the normalised iso-value the flies lie on (Swarm::isoNormalised).
@@ -112,6 +116,7 @@ class HatchTracer {
   double iso_;
   HatchSettings s_;
   double radius_;
+  double linkRadius_ = 0;  // nearestFly's reach: radius_, wider for snapped silhouettes
   CellGrid grid_;
 };
 

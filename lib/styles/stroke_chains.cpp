@@ -65,13 +65,23 @@ std::vector<PagePolyline> chainStrokes(const std::vector<PagePolyline>& pieces, 
   for (const PagePolyline& piece : pieces) {
     std::vector<PagePolyline> runs;
     PagePolyline run{{}, piece.depth};
+    // A run reaches one point into the cover on either side, so that its
+    // end lies within a step of the stroke that covers the rest and chains
+    // onto it without a gap wider than the trace's own steps.
+    const PagePoint* lastCovered = nullptr;
     for (const PagePoint& p : piece.points) {
       if (!grid.near(p, cover)) {
+        if (run.points.empty() && lastCovered) run.points.push_back(*lastCovered);
         run.points.push_back(p);
+        lastCovered = nullptr;
         continue;
       }
-      if (run.points.size() >= 2) runs.push_back(run);
+      if (!run.points.empty()) {
+        run.points.push_back(p);
+        if (run.points.size() >= 3) runs.push_back(run);
+      }
       run.points.clear();
+      lastCovered = &p;
     }
     if (run.points.size() >= 2) runs.push_back(run);
     for (const PagePolyline& r : runs) {
