@@ -18,10 +18,11 @@
 // columns, and 25 floater steps leave that pattern plainly visible (`stats`
 // lattice 2.0-2.6 on the scans and phantoms, 8.5 on the box's flat faces).
 // By default each fly is moved once by a random offset in its tangent plane,
-// uniform over a disc of radius `jitter`·Δx, and brought back onto the
-// surface by Newton steps; one such move costs about a lattice sample per
-// fly and leaves the floaters nothing to undo. `jitter = 0` is the thesis's
-// exact lattice crossings (figure 4.3a).
+// uniform over a disc of radius `jitter`·Δx, and brought back onto a
+// crossing of the surface (Newton steps, then a bracketed search along the
+// gradient); some thirty samples per fly, a few percent of the typical
+// script (docs/redistribution.md). `jitter = 0` is the thesis's exact
+// lattice crossings (figure 4.3a).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>

@@ -3,7 +3,8 @@
 // apart — so drawn as they come they are many short, parallel, overlapping
 // strokes. Here, in page space and in the pieces' priority order, each
 // piece keeps only its points farther than `cover` from the strokes already
-// kept (one piece where several run side by side), and then the kept pieces
+// kept, and one point into the cover at each end of what it keeps (one
+// piece where several run side by side, ending a step from the next), and then the kept pieces
 // are chained end to end where their ends lie within `join` and their
 // directions agree within `maxTurnDeg`, as Freestyle chains its view edges.
 #pragma once
