@@ -7,6 +7,7 @@
 #include <random>
 
 #include "anatomy_support.h"
+#include "test_support.h"
 #include "view/cell_ranges.h"
 #include "view/trilinear_ray.h"
 #include "view/view.h"
@@ -49,14 +50,6 @@ Swarm sphereFlies(const Volume& vol, size_t n) {
   return s;
 }
 
-double seenFraction(const std::vector<uint8_t>& labels) {
-  size_t front = 0, seen = 0;
-  for (uint8_t l : labels) {
-    front += l != kNotDrawn;
-    seen += l == 1;
-  }
-  return front ? double(seen) / double(front) : 0.0;
-}
 
 }  // namespace
 
@@ -72,7 +65,7 @@ TEST(FarOccluders, ASheetWithoutFliesHidesWhatLiesFarBehindIt) {
     cs.azimuthDeg = azimuth;
     f.nearField = nearField;
     const View view = makeView("v", cs, page, vol);
-    return seenFraction(computeVisibility({&flies}, {f}, view, BufferSettings{}, 2, &vol).labels[0]);
+    return test::seenFraction(computeVisibility({&flies}, {f}, view, BufferSettings{}, 2, &vol).labels[0]);
   };
   const double bounded = seen(0, 24), whole = seen(0, -1), side = seen(90, -1);
   std::printf("sphere behind a fly-less sheet 30 voxels away: seen %.3f with a 24-voxel walk, %.4f walking to the "

@@ -21,8 +21,19 @@
 
 #include "core/error.h"
 #include "styles/drawing.h"
+#include "view/cone_splat.h"
 
 namespace vf::test {
+
+// Of a view's front-facing flies (visibility labels), the fraction seen.
+inline double seenFraction(const std::vector<uint8_t>& labels) {
+  size_t front = 0, seen = 0;
+  for (uint8_t l : labels) {
+    front += l != kNotDrawn;
+    seen += l == 1;
+  }
+  return front ? double(seen) / double(front) : 0.0;
+}
 
 // A fresh, empty scratch folder per test, under the build tree's temp dir.
 // The marks of one layer (swarm) of a drawing, in paint order.

@@ -33,14 +33,6 @@ Ran runScene(const std::string& text, int threads = 2) {
   return test::runSceneText(text, threads, Backend::Auto, "head.toml");
 }
 
-double seenFraction(const std::vector<uint8_t>& labels) {
-  size_t front = 0, seen = 0;
-  for (uint8_t l : labels) {
-    front += l != kNotDrawn;
-    seen += l == 1;
-  }
-  return front ? double(seen) / double(front) : 0.0;
-}
 
 }  // namespace
 
@@ -49,8 +41,8 @@ TEST(Visibility, SkullIsHiddenBehindSkinWhenBothFilter) {
   const View view = sceneViews(r.scene, r.volumes).front();
   const ViewVisibility seen = sceneVisibility(*r.session, r.scene, r.volumes, view, 2);
   ASSERT_EQ(seen.labels.size(), 2u);
-  EXPECT_GT(seenFraction(seen.labels[0]), 0.8) << "most front-facing skin is seen";
-  EXPECT_LT(seenFraction(seen.labels[1]), 0.03) << "the skull lies inside the skin";
+  EXPECT_GT(test::seenFraction(seen.labels[0]), 0.8) << "most front-facing skin is seen";
+  EXPECT_LT(test::seenFraction(seen.labels[1]), 0.03) << "the skull lies inside the skin";
   // Drawn: the bone swarm contributes (almost) no dots.
   Drawing d = visualise(*r.session, r.scene, r.volumes, view, seen);
   ASSERT_EQ(d.layers.size(), 2u);
@@ -62,7 +54,7 @@ TEST(Visibility, SkullShowsThroughSkinThatDoesNotFilter) {
   const View view = sceneViews(r.scene, r.volumes).front();
   const ViewVisibility seen = sceneVisibility(*r.session, r.scene, r.volumes, view, 2);
   EXPECT_TRUE(seen.labels[0].empty()) << "an unfiltered swarm gets no labels";
-  EXPECT_GT(seenFraction(seen.labels[1]), 0.5) << "the skull only hides itself now";
+  EXPECT_GT(test::seenFraction(seen.labels[1]), 0.5) << "the skull only hides itself now";
   Drawing d = visualise(*r.session, r.scene, r.volumes, view, seen);
   EXPECT_GT(test::layerMarks(d, 1).size(), r.scene.swarms[1].swarm.size() / 5);
 }
@@ -129,10 +121,10 @@ TEST(Visibility, NearFieldHidesWhatTooFewFliesCannotCover) {
     s.filter.nearField = 0.0;
     s.filter.slack = 0.0;
   }
-  const double conesAlone = seenFraction(sceneVisibility(*r.session, r.scene, r.volumes, view, 2).labels[1]);
+  const double conesAlone = test::seenFraction(sceneVisibility(*r.session, r.scene, r.volumes, view, 2).labels[1]);
   for (auto& s : r.scene.swarms) s.filter.nearField = 64.0;  // reaches from the skull to the skin
   const ViewVisibility seen = sceneVisibility(*r.session, r.scene, r.volumes, view, 2);
-  const double checked = seenFraction(seen.labels[1]);
+  const double checked = test::seenFraction(seen.labels[1]);
   std::printf("skull seen through a sparse skin: %.3f with cones alone, %.4f with the near-field check (%.3f s)\n",
               conesAlone, checked, seen.nearSeconds);
   EXPECT_GT(conesAlone, 0.05) << "the sparse skin's cones should leave gaps";
