@@ -193,6 +193,12 @@ TEST(Hatching, BadParametersNameFileAndLine) {
                        {"h.toml:", "segments"});
   test::expectBadInput([] { parseSceneText(sphereScene("type = \"HatchDensity\"\nthreshold2 = 2"), "h.toml", ""); },
                        {"h.toml:", "threshold2"});
+  test::expectBadInput([] { parseSceneText(sphereScene("type = \"Hatch\"\ndirection = [0, 0, 1]\nfallback = [1, 0, 0]"), "h.toml", ""); },
+                       {"h.toml:", "'fallback' only applies to direction = \"field\""});
+  test::expectBadInput([] { parseSceneText(sphereScene("type = \"Hatch\"\ndirection = [0, 0, 1]\nfallback = \"up\""), "h.toml", ""); },
+                       {"h.toml:", "\"view_up\""});
+  test::expectBadInput([] { parseSceneText(sphereScene("type = \"Hatch\"\nmax_turn = -5"), "h.toml", ""); },
+                       {"h.toml:", "max_turn"});
 }
 
 TEST(Hatching, EvenSpacingMakesTheGapsBetweenHatchesMoreUniform) {

@@ -20,6 +20,12 @@ HatchBase::HatchBase(Params& p, const BuildContext& c) {
   settings_.reproject = p.getBool("reproject", true, "pull every traced point back onto the iso-surface (one Newton step)");
   settings_.fieldRadius = p.getDouble("field_radius", 0.0, "flies averaged into the field and linked to segments within this, window units; 0 = 1.5 particle spacings");
   cull_ = p.getBool("cull_back_faces", true, "drop flies facing away from the eye (unfiltered swarms)");
+  const std::string fallback = p.getTextOrNumbers(
+      "fallback", "none", 3, fallbackDirection_, "\"none\", \"view_up\" or [x, y, z]",
+      "direction = \"field\": where the field's reliability rho is low (flat faces, spheres) blend towards this "
+      "direction projected onto the surface: a vector in patient axes, or the view's up; \"none\" = the thesis");
+  settings_.fallback.rhoFull = p.getDouble("fallback_rho", 0.25, "with a fallback: the mean rho at and above which the field is used alone; below it the hatches blend linearly towards the fallback, reaching it at rho = 0");
+  settings_.maxTurnDegrees = p.getDouble("max_turn", kDefaultMaxTurnDegrees, "a hatch stops where the surface normal has turned by more than this many degrees from its fly's (no fringe over an edge); 0 = no limit");
   spacing_ = p.getDouble("spacing", 0.0, "evenly spaced hatches: drop hatches whose fly is closer than this (window units) to a drawn one, cut them within half of it; 0 = every hatch");
   if (c.documenting) return;
   if (!(spacing_ >= 0 && spacing_ < 1)) p.fail("spacing", "'spacing' must be in [0, 1) window units");
@@ -30,6 +36,19 @@ HatchBase::HatchBase(Params& p, const BuildContext& c) {
     p.fail("direction", "'direction' must be \"field\" or [x, y, z], got \"" + dir + "\"");
   }
   settings_.useField = dir == "field";
+  if (fallbackDirection_.size() == 3) {
+    const Vec3d v(fallbackDirection_[0], fallbackDirection_[1], fallbackDirection_[2]);
+    if (!(v.length() > 1e-9) || !std::isfinite(v.length())) p.fail("fallback", "'fallback' must be a non-zero vector");
+    settings_.fallback.kind = HatchSettings::Fallback::Kind::Vector;
+  } else if (fallback == "view_up") {
+    settings_.fallback.kind = HatchSettings::Fallback::Kind::ViewUp;
+  } else if (fallback != "none") {
+    p.fail("fallback", "'fallback' must be \"none\", \"view_up\" or [x, y, z], got \"" + fallback + "\"");
+  }
+  if (settings_.fallback.kind != HatchSettings::Fallback::Kind::None && !settings_.useField)
+    p.fail("fallback", "'fallback' only applies to direction = \"field\" (a preferred direction is its own fallback)");
+  if (!(settings_.fallback.rhoFull > 0 && settings_.fallback.rhoFull <= 1)) p.fail("fallback_rho", "'fallback_rho' must be in (0, 1]");
+  if (!(settings_.maxTurnDegrees >= 0 && settings_.maxTurnDegrees <= 180)) p.fail("max_turn", "'max_turn' must be in 0..180 degrees");
   if (settings_.segments < 1 || settings_.segments > 1000) p.fail("segments", "'segments' must be 1..1000");
   if (!(settings_.length > 0 && settings_.length < 1)) p.fail("length", "'length' must be in (0, 1) window units");
   if (settings_.fieldRadius < 0 || settings_.fieldRadius >= 1) p.fail("field_radius", "'field_radius' must be in [0, 1)");
@@ -47,6 +66,20 @@ void HatchBase::draw(const SwarmInView& in, MarkList& out) const {
     v = in.volume.patientRotation().transpose() * v;
     hs.preferred = v / v.length();
   }
+  if (hs.fallback.kind == HatchSettings::Fallback::Kind::Vector) {
+    // The second axis is the patient axis least aligned with the first,
+    // so an axis-aligned block gets hatches along its edges on every face.
+    const Vec3d f(fallbackDirection_[0], fallbackDirection_[1], fallbackDirection_[2]);
+    const Vec3d af(std::abs(f[0]), std::abs(f[1]), std::abs(f[2]));
+    const Vec3d g = af[0] <= af[1] && af[0] <= af[2] ? Vec3d(1, 0, 0) : af[1] <= af[2] ? Vec3d(0, 1, 0) : Vec3d(0, 0, 1);
+    const openvdb::math::Mat3d toWindow = in.volume.patientRotation().transpose();
+    const Vec3d fw = toWindow * (f / f.length());
+    Vec3d gw = toWindow * g;
+    gw = gw - fw * fw.dot(gw);
+    hs.fallback.vector = fw;
+    hs.fallback.second = gw / gw.length();
+  }
+  hs.camera = &in.view.camera;
   const int threads = resolveThreads(0);
   hs.domain = in.domain;
   const HatchTracer tracer(s, in.volume, s.isoNormalised, hs, in.spacing, threads);

@@ -16,7 +16,9 @@ class HatchBase : public Visualiser {
   void draw(const SwarmInView& in, MarkList& out) const override;
   std::vector<FieldNeed> needs() const override {
     if (!worldDirection_.empty()) return {};
-    return {{"d1", "hatching along the field"}, {"d2", "hatching along the field"}};
+    std::vector<FieldNeed> n = {{"d1", "hatching along the field"}, {"d2", "hatching along the field"}};
+    if (settings_.fallback.kind != HatchSettings::Fallback::Kind::None) n.push_back({"rho", "hatching with a fallback direction"});
+    return n;
   }
 
  protected:
@@ -27,6 +29,7 @@ class HatchBase : public Visualiser {
  private:
   HatchSettings settings_;
   std::vector<double> worldDirection_;  // empty: the field
+  std::vector<double> fallbackDirection_;  // patient axes; empty: none or the view's up
   MarkSize width_;
   bool cull_ = true;
   double spacing_ = 0.0;

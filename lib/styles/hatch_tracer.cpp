@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "surface/curvature.h"
+#include "surface/smooth_field.h"
 
 namespace vf {
 
@@ -31,6 +32,18 @@ HatchTracer::HatchTracer(const Swarm& swarm, const Volume& volume, double iso, c
   linkRadius_ = s_.snapToSilhouette ? std::max(radius_, kSilhouetteLinkSpacings * (spacing > 0 ? spacing : s_.length))
                                     : radius_;
   grid_.build(swarm.position, float(linkRadius_), threads);
+  const bool hatching = s_.direction == HatchSettings::Direction::Preferred || s_.useField;
+  if (hatching && s_.maxTurnDegrees > 0 && s_.maxTurnDegrees < 180)
+    minTurnCosine_ = std::cos(s_.maxTurnDegrees * M_PI / 180.0);
+  if (s_.useField && s_.fallback.kind != HatchSettings::Fallback::Kind::None) {
+    swarm.require("rho", "hatching with a fallback direction");
+    if (s_.fallback.kind == HatchSettings::Fallback::Kind::ViewUp) {
+      if (!s_.camera) internalError("HatchTracer: the view-up fallback needs the camera");
+      s_.fallback.vector = s_.camera->up();
+      s_.fallback.second = s_.camera->right();
+    }
+    if (!(s_.fallback.rhoFull > 0)) internalError("HatchTracer: fallback.rhoFull must be positive");
+  }
 }
 
 bool HatchTracer::tangent(const Vec3d& p, const Vec3d& d, Vec3d& out) const {
@@ -68,7 +81,34 @@ double HatchTracer::surfaceDistanceVoxels(const Vec3d& p) const {
   return std::abs(f) / gl / volume_.meanVoxelInWindow();
 }
 
-bool HatchTracer::fieldDirection(const Vec3d& p, const Vec3d& current, Vec3d& d) const {
+Vec3d HatchTracer::fallbackDirection(const Vec3d& n) const {
+  // Where the surface faces within 45° of along the vector its projection
+  // is short and turns fast: `second` takes over there. The switch is hard,
+  // not a blend: a blend would run diagonal to both (a box's bottom face
+  // would meet its sides in a band of hatches at 45° to either).
+  const Vec3d fixed = crossfield::fixedTangent(n);
+  const Vec3d a = s_.fallback.vector - n * n.dot(s_.fallback.vector);
+  if (a.length() >= M_SQRT1_2) return a / a.length();
+  return crossfield::tangentUnit(s_.fallback.second, n, fixed);
+}
+
+double HatchTracer::fieldTrust(const Vec3d& p) const {
+  const Vec3f pf(float(p.x()), float(p.y()), float(p.z()));
+  const float r2 = float(radius_ * radius_);
+  double wsum = 0, rsum = 0;
+  grid_.forEachNear(pf, [&](uint32_t j, const Vec3f& q) {
+    const float dist2 = (pf - q).lengthSqr();
+    if (dist2 >= r2) return;
+    const double w = 1.0 - std::sqrt(double(dist2) / double(r2));
+    const float rho = swarm_.rho[j];
+    wsum += w;
+    rsum += w * (std::isfinite(rho) ? std::clamp(double(rho), 0.0, 1.0) : 0.0);
+  });
+  if (!(wsum > 0)) return -1.0;
+  return std::min(1.0, rsum / wsum / s_.fallback.rhoFull);
+}
+
+bool HatchTracer::fieldDirection(const Vec3d& p, bool second, const Vec3d& current, Vec3d& d) const {
   Vec3d sum(0, 0, 0);
   const float r2 = float(radius_ * radius_);
   grid_.forEachNear(Vec3f(float(p.x()), float(p.y()), float(p.z())), [&](uint32_t j, const Vec3f& q) {
@@ -80,12 +120,52 @@ bool HatchTracer::fieldDirection(const Vec3d& p, const Vec3d& current, Vec3d& d)
     const Vec3d best = std::abs(da) >= std::abs(db) ? (da >= 0 ? a : -a) : (db >= 0 ? b : -b);
     sum += best * w;
   });
-  return tangent(p, sum, d);
+  if (s_.fallback.kind == HatchSettings::Fallback::Kind::None) return tangent(p, sum, d);
+  const double trust = fieldTrust(p);
+  if (trust < 0) return false;
+  Vec3d field(0, 0, 0);
+  if (!tangent(p, sum, field)) field = Vec3d(0, 0, 0);  // a swirl's average cancels: the fallback decides
+  if (trust >= 1 && field.lengthSqr() > 0) {
+    d = field;
+    return true;
+  }
+  const Vec3d g = volume_.gradient(p);
+  if (!(g.length() > 0)) return false;
+  const Vec3d n = g / g.length();
+  // The fallback's family nearest the way the hatch is heading. Where the
+  // fallback leads that must be the hatch's own (its first direction for a
+  // first hatch): a hatch that brings the field's other family onto a flat
+  // face stops there, so a face's single hatches all run one way.
+  const Vec3d first = fallbackDirection(n);
+  const Vec3d own = second ? n.cross(first) : first, other = second ? first : n.cross(first);
+  if (trust < 0.5 && std::abs(current.dot(own)) < std::abs(current.dot(other))) return false;
+  double cosine;
+  const Vec3d fb = crossfield::closestOfCross(current, first, n, &cosine);
+  return tangent(p, field * trust + fb * (1.0 - trust), d);
 }
 
 bool HatchTracer::startDirection(size_t fly, bool second, Vec3d& d) const {
   const Vec3d p(swarm_.position[fly]);
-  if (s_.useField) return tangent(p, second ? Vec3d(swarm_.d2[fly]) : Vec3d(swarm_.d1[fly]), d);
+  if (s_.useField) {
+    const Vec3d own = second ? Vec3d(swarm_.d2[fly]) : Vec3d(swarm_.d1[fly]);
+    if (s_.fallback.kind == HatchSettings::Fallback::Kind::None) return tangent(p, own, d);
+    const Vec3d g = volume_.gradient(p);
+    Vec3d field;
+    if (!(g.length() > 0) || !tangent(p, own, field)) return false;
+    const Vec3d n = g / g.length();
+    Vec3d fb = fallbackDirection(n);
+    if (second) fb = n.cross(fb);
+    const double trust = std::max(0.0, fieldTrust(p));
+    // The fallback also says which of the field's two families a first
+    // hatch follows: the one nearest the fallback's first direction (a
+    // second hatch the other). Curvature gives no order worth keeping on a
+    // flat face, and the blur carries the edges' ρ a little way onto it,
+    // where d1 is the direction across the edge: taking d1 there would
+    // fringe every face with hatches across its own.
+    double cosine;
+    field = crossfield::closestOfCross(fb, field, n, &cosine);
+    return tangent(p, field * trust + fb * (1.0 - trust), d);
+  }
   if (s_.direction != HatchSettings::Direction::Preferred) return viewDirection(p, d);
   return fixedDirection(p, second, d);
 }
@@ -118,13 +198,14 @@ bool HatchTracer::viewDirection(const Vec3d& p, Vec3d& d) const {
 
 bool HatchTracer::direct(const Vec3d& p, bool second, const Vec3d& current, Vec3d& d) const {
   switch (s_.direction) {
-    case HatchSettings::Direction::Field: return fieldDirection(p, current, d);
+    case HatchSettings::Direction::Field: return fieldDirection(p, second, current, d);
     case HatchSettings::Direction::Preferred: return fixedDirection(p, second, d);
     default: return viewDirection(p, d);
   }
 }
 
-void HatchTracer::walk(Vec3d p, Vec3d d, bool second, int steps, double gradientFloor, std::vector<Vec3d>& out) const {
+void HatchTracer::walk(Vec3d p, Vec3d d, bool second, int steps, double gradientFloor, const Vec3d& startNormal,
+                       std::vector<Vec3d>& out) const {
   for (int k = 0; k < steps; ++k) {
     Vec3d t;
     if (!direct(p, second, d, t)) return;
@@ -136,6 +217,11 @@ void HatchTracer::walk(Vec3d p, Vec3d d, bool second, int steps, double gradient
     if (s_.reproject && !pullToSurface(q, gradientFloor, q)) return;
     if (!std::isfinite(q.x() + q.y() + q.z())) return;
     if (s_.domain && !s_.domain->contains(q)) return;
+    if (minTurnCosine_ >= -1) {
+      const Vec3d g = volume_.gradient(q);
+      const double gl = g.length();
+      if (!(gl > 0) || g.dot(startNormal) < minTurnCosine_ * gl) return;
+    }
     out.push_back(q);
     d = t;
     p = q;
@@ -226,9 +312,11 @@ HatchTracer::Hatch HatchTracer::traceFrom(const Vec3d& start, const Vec3d& d, bo
   Hatch h;
   const int back = s_.segments / 2, forward = s_.segments - back;
   std::vector<Vec3d> fwd, bwd;
-  const double floor = kGradientFloor * volume_.gradient(start).length();
-  walk(start, d, second, forward, floor, fwd);
-  walk(start, -d, second, back, floor, bwd);
+  const Vec3d g0 = volume_.gradient(start);
+  const double floor = kGradientFloor * g0.length();
+  const Vec3d n0 = g0.length() > 0 ? g0 / g0.length() : Vec3d(0, 0, 0);
+  walk(start, d, second, forward, floor, n0, fwd);
+  walk(start, -d, second, back, floor, n0, bwd);
   h.points.reserve(fwd.size() + bwd.size() + 1);
   for (auto it = bwd.rbegin(); it != bwd.rend(); ++it) h.points.push_back(*it);
   h.start = h.points.size();

@@ -57,7 +57,27 @@ struct HatchSettings {
   // reached along the surface from its fly, so the pieces of one silhouette
   // lie on one line instead of a band of parallel ones.
   bool snapToSilhouette = false;
+  // Direction::Field: where the flies' field reliability ρ is low (flat
+  // faces, spheres, saddles) the curvature directions are noise and the
+  // smoothed field swirls; there the field blends towards this direction,
+  // projected onto the tangent plane, so a flat face gets parallel hatches.
+  struct Fallback {
+    enum class Kind { None, Vector, ViewUp };
+    Kind kind = Kind::None;
+    // Vector: window axes, unit; `second` (⟂ vector) takes over where the
+    // surface faces along `vector`. ViewUp reads the camera's up and right.
+    Vec3d vector{0, 0, 1}, second{1, 0, 0};
+    // The neighbourhood's mean ρ at and above which the field is used
+    // alone; below it the blend falls linearly to the fallback at ρ = 0.
+    double rhoFull = 0.25;
+  } fallback;
+  // Preferred and Field: a hatch stops where the surface normal has turned
+  // by more than this from its fly's (degrees; 0 = no limit), so hatches
+  // near an edge end at it instead of growing a fringe over it.
+  double maxTurnDegrees = 0.0;
 };
+
+constexpr double kDefaultMaxTurnDegrees = 30.0;
 
 // Reprojection is refused, and the trace ends, where the gradient is below
 // kGradientFloor of the gradient at the hatch's own fly, where the Newton
@@ -100,7 +120,13 @@ class HatchTracer {
   enum class Snap { Found, OutOfReach, Failed };
   Snap silhouettePoint(const Vec3d& p, double reach, Vec3d& out) const;
   Hatch traceFrom(const Vec3d& start, const Vec3d& d, bool second) const;
-  bool fieldDirection(const Vec3d& p, const Vec3d& current, Vec3d& d) const;
+  bool fieldDirection(const Vec3d& p, bool second, const Vec3d& current, Vec3d& d) const;
+  // The fallback direction (unit, tangent) at a point of unit normal n.
+  Vec3d fallbackDirection(const Vec3d& n) const;
+  // How far the field may be trusted at p: the distance-weighted mean ρ of
+  // the flies within the field radius over fallback.rhoFull, at most 1;
+  // negative where no fly is near.
+  double fieldTrust(const Vec3d& p) const;
   bool tangent(const Vec3d& p, const Vec3d& d, Vec3d& out) const;
   // One Newton step onto the surface into `out`; false where it is no
   // step onto the surface (see kMaxReprojectStep).
@@ -109,7 +135,8 @@ class HatchTracer {
   bool fixedDirection(const Vec3d& p, bool second, Vec3d& d) const;
   bool viewDirection(const Vec3d& p, Vec3d& d) const;
   bool direct(const Vec3d& p, bool second, const Vec3d& current, Vec3d& d) const;
-  void walk(Vec3d p, Vec3d d, bool second, int steps, double gradientFloor, std::vector<Vec3d>& out) const;
+  void walk(Vec3d p, Vec3d d, bool second, int steps, double gradientFloor, const Vec3d& startNormal,
+            std::vector<Vec3d>& out) const;
 
   const Swarm& swarm_;
   const Volume& volume_;
@@ -117,6 +144,7 @@ class HatchTracer {
   HatchSettings s_;
   double radius_;
   double linkRadius_ = 0;  // nearestFly's reach: radius_, wider for snapped silhouettes
+  double minTurnCosine_ = -2;  // cos(maxTurnDegrees); below −1 = no limit
   CellGrid grid_;
 };
 
