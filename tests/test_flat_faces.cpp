@@ -177,3 +177,35 @@ TEST(FlatFaces, NoHatchRunsOverAnEdge) {
   EXPECT_EQ(stopped.crossing, 0u);
   EXPECT_GT(stopped.hatches, free.hatches * 9 / 10);
 }
+
+TEST(FlatFaces, TheViewUpFallbackFollowsTheCamera) {
+  // From the front (azimuth 0, elevation 0) the view's up is z and its
+  // right x: the same hatches as the vector fallback z. Rolled a quarter
+  // turn, the side faces' hatches turn with it.
+  const Ran& r = fieldOn("box");
+  const Swarm& s = r.scene.swarms[0].swarm;
+  CameraSettings cs;
+  const Camera front(cs, r.volume().windowExtent(), 200, 200);
+  cs.rollDeg = 90;
+  const Camera rolled(cs, r.volume().windowExtent(), 200, 200);
+  HatchSettings up = fieldHatches();
+  up.fallback.kind = HatchSettings::Fallback::Kind::ViewUp;
+  up.camera = &front;
+  HatchSettings upRolled = up;
+  upRolled.camera = &rolled;
+  const HatchTracer byVector(s, r.volume(), s.isoNormalised, withFallback(fieldHatches()), 0.018, 2);
+  const HatchTracer byView(s, r.volume(), s.isoNormalised, up, 0.018, 2);
+  const HatchTracer byRolled(s, r.volume(), s.isoNormalised, upRolled, 0.018, 2);
+  size_t same = 0, turned = 0, onFront = 0;
+  for (size_t i = 0; i < s.size(); ++i) {
+    const HatchTracer::Hatch a = byVector.trace(i, false), b = byView.trace(i, false), c = byRolled.trace(i, false);
+    same += a.points == b.points;
+    if (faceOf(unitNormal(r.volume(), Vec3d(s.position[i])), 5.0) / 2 != 1 || c.points.size() < 2) continue;
+    ++onFront;  // a ±y face, seen face on
+    const Vec3d d = c.points.back() - c.points.front();
+    turned += std::abs(d.x()) > 0.98 * d.length();
+  }
+  EXPECT_EQ(same, s.size());
+  ASSERT_GT(onFront, 500u);
+  EXPECT_GE(double(turned) / double(onFront), 0.95);
+}
