@@ -257,3 +257,84 @@ TEST(Contours, ConstantWidthBandsKeepTheirWidthAcrossCurvature) {
   EXPECT_GT(byNe[1] / byNe[0], 2.4) << "n.e bands should scale with the radius (x3)";
   EXPECT_LT(std::abs(std::log(byTau[1] / byTau[0])), std::log(1.5)) << "tau bands should keep their width";
 }
+
+namespace {
+
+// SilhouetteFollow's strokes of a phantom located at Δx 0.015 (no floaters:
+// the lattice is fine for outlines), for the camera and extra keys given.
+struct Outlined {
+  Drawing drawing;
+  Camera camera;
+};
+
+Outlined phantomContours(const std::string& shape, const std::string& camera, const std::string& extra) {
+  const std::string text = "seed = 1\n[volume]\nphantom = \"" + shape + "\"\nsize = 64\n[camera]\n" + camera +
+                           "\n[output]\nfiles = [\"c.svg\"]\nwidth_mm = 80\nheight_mm = 80\ndpi = 100\n"
+                           "[[swarm]]\nname = \"solid\"\nfilter = true\n[[swarm.script]]\ntype = \"InitIsoBruteforce\"\n"
+                           "iso = 127.5\nstep = 0.015\n[swarm.visualiser]\ntype = \"SilhouetteFollow\"\n" + extra;
+  Ran r = run(text);
+  const View view = sceneViews(r.scene, r.volumes).front();
+  return {renderView(*r.session, r.scene, r.volumes, view, 2), view.camera};
+}
+
+// The fraction of `samples` points (page) within `tolerance` points of a
+// drawn segment.
+double coverage(const Drawing& d, const std::vector<std::array<double, 2>>& samples, double tolerance) {
+  size_t hit = 0;
+  for (const auto& s : samples) {
+    bool near = false;
+    for (const auto& m : d.marks.marks) {
+      for (uint32_t k = 0; k + 1 < m.count && !near; ++k) {
+        const auto &a = d.marks.point(m, k), &b = d.marks.point(m, k + 1);
+        const double ux = b[0] - a[0], uy = b[1] - a[1], l2 = ux * ux + uy * uy;
+        const double t = l2 > 0 ? std::clamp(((s[0] - a[0]) * ux + (s[1] - a[1]) * uy) / l2, 0.0, 1.0) : 0.0;
+        near = std::hypot(s[0] - a[0] - t * ux, s[1] - a[1] - t * uy) < tolerance;
+      }
+      if (near) break;
+    }
+    hit += near;
+  }
+  return double(hit) / double(samples.size());
+}
+
+}  // namespace
+
+TEST(Contours, ABoxOutlineIsOneStrokeWithOrWithoutSpacing) {
+  // The box phantom's outline from a corner: six straight edges and their
+  // rounded corners, one closed silhouette. With spacing its pieces were
+  // cut against each other along the line into dashes.
+  const std::string camera = "azimuth = 35\nelevation = 25";
+  for (const std::string spacing : {"0", "0.02", "0.04"}) {
+    const Drawing d = phantomContours("box", camera, "spacing = " + spacing + "\n").drawing;
+    size_t points = 0;
+    for (const auto& m : d.marks.marks) points += m.count;
+    EXPECT_LE(d.markCount(), 2u) << "spacing " << spacing;
+    EXPECT_GT(points, 300u) << "spacing " << spacing;
+  }
+}
+
+TEST(Contours, WhereTheScanCutsTheSurfaceTheCutIsTheOutline) {
+  // The cylinder phantom runs through the whole volume: its ends are cuts.
+  // Seen from above, the bottom cut's front half is the outline of the
+  // tube as if closed; walks towards the silhouette there used to follow
+  // the clamped values out of the data and draw nothing.
+  const std::string camera = "azimuth = 20\nelevation = 30";
+  const Outlined with = phantomContours("cylinder", camera, ""), without = phantomContours("cylinder", camera, "cuts = false\n");
+  const Camera& cam = with.camera;
+  // The front half of the bottom rim (radius 0.3 about the axis, z = 0):
+  // the half nearer the eye, less its ends where the sides' silhouettes take over.
+  std::vector<std::array<double, 2>> rim;
+  const Vec3d e = cam.toEye(Vec3d(0.5, 0.5, 0.0));
+  const double towards = std::atan2(e.y(), e.x());
+  for (int k = -30; k <= 30; ++k) {
+    const double a = towards + k * (M_PI / 2 * 0.8) / 30;
+    const auto p = cam.project(Vec3d(0.5 + 0.3 * std::cos(a), 0.5 + 0.3 * std::sin(a), 0.0));
+    rim.push_back({p.x, p.y});
+  }
+  const double covered = coverage(with.drawing, rim, 1.0), before = coverage(without.drawing, rim, 1.0);
+  std::printf("cylinder bottom cut: %.0f%% of its front half drawn (%.0f%% with cuts = false), %zu strokes\n",
+              100 * covered, 100 * before, with.drawing.markCount());
+  EXPECT_GE(covered, 0.95);
+  EXPECT_LT(before, 0.2);
+  EXPECT_LE(with.drawing.markCount(), 3u);
+}

@@ -26,8 +26,9 @@ struct Row {
   size_t particles = 0, visible = 0, curvatureMarks = 0, isodepthMarks = 0;
   double curvature = 0, isodepth = 0, links = 0, distribute = 0, peak = 0;
   // SilhouetteFollow's strokes: how many, their median length in PNG pixels
-  // (200 dpi), and overdraw = ink laid (length x width) over the pixels inked.
-  size_t paths = 0;
+  // (200 dpi), the pixels inked, and overdraw = ink laid (length x width)
+  // over them.
+  size_t paths = 0, inkedPx = 0;
   double medianPathPx = 0, overdraw = 0;
 };
 
@@ -67,6 +68,7 @@ void strokeFigures(Session& session, const Visualiser& vis, const Swarm& s, cons
   size_t area = 0;
   for (uint8_t v : inked) area += v;
   r.paths = lengths.size();
+  r.inkedPx = area;
   r.medianPathPx = lengths.empty() ? 0 : median(lengths);
   r.overdraw = area ? laid / double(area) : 0;
 }
@@ -133,7 +135,8 @@ void runContourBench(const ContourBenchArgs& a, const Common& common) {
       return Json{{"dx", r.dx}, {"particles", r.particles}, {"visible", r.visible},
                   {"contour_curvature_s", r.curvature}, {"contour_isodepth_s", r.isodepth},
                   {"curvature_marks", r.curvatureMarks}, {"isodepth_marks", r.isodepthMarks},
-                  {"paths", r.paths}, {"median_path_px", r.medianPathPx}, {"overdraw", r.overdraw},
+                  {"paths", r.paths}, {"median_path_px", r.medianPathPx}, {"inked_px", r.inkedPx},
+                  {"overdraw", r.overdraw},
                   {"links_s", r.links}, {"distribute_links25_s", r.distribute}, {"peak_mb", r.peak}};
     });
     return;
@@ -143,11 +146,11 @@ void runContourBench(const ContourBenchArgs& a, const Common& common) {
                 "median of %d runs, %d threads",
                 b.file.c_str(), a.iso.c_str(), a.runs, b.ctx.threads),
       {{8, "dx"}, {10, "particles"}, {9, "visible"}, {20, "contour_curvature_s"}, {19, "contour_isodepth_s"},
-       {7, "paths"}, {15, "median_path_px"}, {9, "overdraw"}, {8, "links_s"}, {21, "distribute_links25_s"},
+       {7, "paths"}, {15, "median_path_px"}, {9, "inked_px"}, {9, "overdraw"}, {8, "links_s"}, {21, "distribute_links25_s"},
        {8, "peak_mb"}},
       rows, [](const Row& r) {
-        std::printf("%8g %10zu %9zu %20.3f %19.3f %7zu %15.1f %9.2f %8.3f %21.3f %8.0f\n", r.dx, r.particles, r.visible,
-                    r.curvature, r.isodepth, r.paths, r.medianPathPx, r.overdraw, r.links, r.distribute, r.peak);
+        std::printf("%8g %10zu %9zu %20.3f %19.3f %7zu %15.1f %9zu %9.2f %8.3f %21.3f %8.0f\n", r.dx, r.particles,
+                    r.visible, r.curvature, r.isodepth, r.paths, r.medianPathPx, r.inkedPx, r.overdraw, r.links, r.distribute, r.peak);
       });
 }
 

@@ -22,7 +22,8 @@ ContourBase::ContourBase(Params& p, const BuildContext& c, HatchSettings::Direct
   settings_.reproject = p.getBool("reproject", true, "pull every traced point back onto the iso-surface");
   chain_ = p.getBool("chain", true, "draw the pieces as long strokes: a piece keeps only what no nearer-to-the-silhouette piece covers (half a particle spacing, or 'spacing'), and pieces meeting end to end join (styles/stroke_chains.h)");
   snap_ = p.getBool("snap", true, "SilhouetteFollow with chain: start each piece on the silhouette itself (n.e = 0), reached along the surface, so one silhouette is one line, not a band of parallel ones; false = the pieces start at their flies (the thesis)");
-  spacing_ = p.getDouble("spacing", 0.0, "drop contour pieces starting closer than this (window units) to a drawn one and cut them within half of it: fewer overlapping strokes; 0 = every piece");
+  cuts_ = p.getBool("cuts", true, "SilhouetteFollow with snap: where a face of the data box cuts the surface (a scan ending inside the body) and looks away from the eye, draw the cut as outline, as if the surface were closed there; false = silhouettes only");
+  spacing_ = p.getDouble("spacing", 0.0, "fewer overlapping strokes (window units): with chain, of pieces running side by side within this one is drawn; without, pieces starting closer than this to a drawn one are dropped and the rest cut within half of it; 0 = half a particle spacing with chain, every piece without");
   if (c.documenting) return;
   if (!(threshold_ > 0 && threshold_ <= 100)) p.fail("threshold", "'threshold' must be in (0, 100]");
   if (settings_.segments < 1 || settings_.segments > 1000) p.fail("segments", "'segments' must be 1..1000");
@@ -58,6 +59,7 @@ void ContourBase::draw(const SwarmInView& in, MarkList& out) const {
   else hs.linkable = [&facing](uint32_t j) { return facing[j] != 0; };
   hs.domain = in.domain;
   hs.snapToSilhouette = chain_ && snap_;
+  hs.cutOutlines = hs.snapToSilhouette && cuts_;
   const HatchTracer tracer(s, in.volume, s.isoNormalised, hs, in.spacing, threads);
 
   std::vector<size_t> starts;
@@ -86,7 +88,11 @@ void ContourBase::draw(const SwarmInView& in, MarkList& out) const {
     ne[k] = Vec3d(s.normal[starts[k]]).dot(cam.toEye(p));
   }
   std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return ne[a] != ne[b] ? ne[a] < ne[b] : a < b; });
-  if (spacing_ > 0) {
+  // Unchained pieces are thinned as hatches are. Chained ones are not: cut
+  // against each other where they lie end to end on one line, pieces of a
+  // straight edge became dashes; chaining keeps one of pieces side by side
+  // within the spacing and joins the rest end to end.
+  if (spacing_ > 0 && !chain_) {
     EvenSpacing even(spacing_);
     for (size_t k : order) even.accept(traced[k]);
   }
@@ -111,6 +117,18 @@ void ContourBase::draw(const SwarmInView& in, MarkList& out) const {
       if (retrace[k]) traced[k] = tracer.traceAtFly(starts[k], false);
   });
   MarkList pieces;
+  if (hs.cutOutlines && direction_ == HatchSettings::Direction::Silhouette) {
+    // Where the scan cuts the surface the cut is the outline: the pieces
+    // along it go first, so the grazing pieces beside them give way.
+    std::vector<size_t> near;
+    const double reach = in.spacing > 0 ? in.spacing : settings_.length;
+    forEachShownFly(in, true, 0.0, [&](const ShownFly& f) { near.push_back(f.index); });
+    std::vector<HatchTracer::Hatch> cuts(near.size());
+    parallelFor(near.size(), threads, [&](size_t b, size_t e) {
+      for (size_t k = b; k < e; ++k) cuts[k] = tracer.traceCut(near[k], reach);
+    });
+    for (const auto& h : cuts) drawShownSegments(h, cam, shown, width, in.style.colour, pieces, line);
+  }
   for (size_t k : order) drawShownSegments(traced[k], cam, shown, width, in.style.colour, pieces, line);
   std::vector<PagePolyline> polylines;
   for (const Mark& m : pieces.marks) {
@@ -119,7 +137,7 @@ void ContourBase::draw(const SwarmInView& in, MarkList& out) const {
     polylines.push_back(std::move(pl));
   }
   const double pageSpacing = in.pageSpacing() > 0 ? in.pageSpacing() : settings_.length * cam.scale();
-  const double cover = std::max(0.5 * pageSpacing, spacing_ * cam.scale() * 0.5);
+  const double cover = std::max(0.5 * pageSpacing, spacing_ * cam.scale());
   const double join = cover + 1.5 * settings_.length * cam.scale();
   for (const PagePolyline& pl : chainStrokes(polylines, cover, join)) out.stroke(pl.points, width, in.style.colour, pl.depth);
 }

@@ -30,6 +30,7 @@ class ContourBase : public Visualiser {
   double spacing_ = 0.0;
   bool chain_ = true;
   bool snap_ = true;
+  bool cuts_ = true;  // SilhouetteFollow: the outline where the data box cuts the surface
   MarkSize width_;
 };
 

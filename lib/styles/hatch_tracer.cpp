@@ -73,6 +73,13 @@ bool HatchTracer::pullToSurface(const Vec3d& p, double gradientFloor, Vec3d& out
   return surfaceDistanceVoxels(out) <= kReprojectToleranceVoxels;
 }
 
+bool HatchTracer::insideData(const Vec3d& p) const {
+  const Vec3d& e = volume_.windowExtent();
+  for (int k = 0; k < 3; ++k)
+    if (!(p[k] >= 0.0 && p[k] <= e[k])) return false;
+  return true;
+}
+
 double HatchTracer::surfaceDistanceVoxels(const Vec3d& p) const {
   const Vec3d g = volume_.gradient(p);
   const double gl = g.length();
@@ -217,6 +224,7 @@ void HatchTracer::walk(Vec3d p, Vec3d d, bool second, int steps, double gradient
     if (s_.reproject && !pullToSurface(q, gradientFloor, q)) return;
     if (!std::isfinite(q.x() + q.y() + q.z())) return;
     if (s_.domain && !s_.domain->contains(q)) return;
+    if (!insideData(q)) return;
     if (minTurnCosine_ >= -1) {
       const Vec3d g = volume_.gradient(q);
       const double gl = g.length();
@@ -243,7 +251,7 @@ int32_t HatchTracer::nearestFly(const Vec3d& p) const {
   return best;
 }
 
-HatchTracer::Snap HatchTracer::silhouettePoint(const Vec3d& p0, double reach, Vec3d& out) const {
+HatchTracer::Snap HatchTracer::silhouettePoint(const Vec3d& p0, double reach, Vec3d& out, int& cutAxis) const {
   auto facing = [&](const Vec3d& q, Vec3d& n) {
     const Vec3d g = volume_.gradient(q);
     const double gl = g.length();
@@ -266,6 +274,20 @@ HatchTracer::Snap HatchTracer::silhouettePoint(const Vec3d& p0, double reach, Ve
     if (!(tl > 1e-12)) return Snap::Failed;
     Vec3d q = p - t * (sign * step / tl);
     if (!pullToSurface(q, floor, q)) return Snap::Failed;
+    if (!insideData(q)) {
+      // The surface runs out of the data here (a scan cut through the
+      // object). Capped, it would turn onto the face of the data box at the
+      // cut; where that face looks away from the eye the cut is the
+      // outline. Elsewhere the clamped values beyond carry the surface on
+      // and the walk goes on with them (a tube cut across still has its
+      // sides' silhouettes out there).
+      const int axis = exitAxis(p, q);
+      if (s_.cutOutlines && axis >= 0 && sign > 0 && outwardNormal(q, axis).dot(s_.camera->toEye(p)) <= 0.0) {
+        out = onPlane(p, q, axis);
+        cutAxis = axis;
+        return Snap::AtCut;
+      }
+    }
     Vec3d nq;
     if (!facing(q, nq)) return Snap::Failed;
     const double fq = nq.dot(s_.camera->toEye(q));
@@ -282,6 +304,122 @@ HatchTracer::Snap HatchTracer::silhouettePoint(const Vec3d& p0, double reach, Ve
   return Snap::OutOfReach;
 }
 
+int HatchTracer::exitAxis(const Vec3d& inside, const Vec3d& outside) const {
+  const Vec3d& e = volume_.windowExtent();
+  int best = -1;
+  double first = 2.0;
+  for (int k = 0; k < 3; ++k) {
+    const double bound = outside[k] < 0 ? 0.0 : outside[k] > e[k] ? e[k] : -1.0;
+    if (bound < 0 || outside[k] == inside[k]) continue;
+    const double t = (bound - inside[k]) / (outside[k] - inside[k]);
+    if (t < first) {
+      first = t;
+      best = k;
+    }
+  }
+  return best;
+}
+
+Vec3d HatchTracer::outwardNormal(const Vec3d& p, int axis) const {
+  Vec3d c(0, 0, 0);
+  c[axis] = p[axis] >= 0.5 * volume_.windowExtent()[axis] ? 1.0 : -1.0;
+  return c;
+}
+
+Vec3d HatchTracer::onPlane(const Vec3d& inside, const Vec3d& outside, int axis) const {
+  const double bound = outside[axis] < 0 ? 0.0 : volume_.windowExtent()[axis];
+  const double t = (bound - inside[axis]) / (outside[axis] - inside[axis]);
+  Vec3d p = inside + (outside - inside) * t;
+  p[axis] = bound;
+  return p;
+}
+
+bool HatchTracer::pullInPlane(const Vec3d& p, int axis, double gradientFloor, Vec3d& out) const {
+  Vec3d g = volume_.gradient(p);
+  g[axis] = 0.0;
+  const double g2 = g.lengthSqr();
+  if (!(g2 > gradientFloor * gradientFloor)) return false;
+  const double f = double(volume_.value(p)) - iso_;
+  const Vec3d move = g * (f / g2);
+  if (!(move.length() <= kMaxReprojectStep * s_.length)) return false;
+  out = p - move;
+  out[axis] = p[axis];
+  return insideData(out) && surfaceDistanceVoxels(out) <= kReprojectToleranceVoxels;
+}
+
+HatchTracer::Hatch HatchTracer::traceAlongCut(const Vec3d& at, int axis) const {
+  // The outline where a face of the data box cuts the surface: the curve
+  // in the face's plane, stepped along n × c (c the face's outward normal)
+  // and pulled back onto the surface within the plane, for as long as the
+  // surface there faces the eye (beyond, the cut is behind the object).
+  const Vec3d c = outwardNormal(at, axis);
+  const double floor = kGradientFloor * volume_.gradient(at).length();
+  Vec3d start;
+  if (!pullInPlane(at, axis, floor, start)) return {};
+  auto along = [&](const Vec3d& p, const Vec3d& heading, Vec3d& t) {
+    const Vec3d g = volume_.gradient(p);
+    if (!(g.length() > 0)) return false;
+    const Vec3d n = g / -g.length();
+    if (!(n.dot(s_.camera->toEye(p)) > 0.0)) return false;
+    t = n.cross(c);
+    const double l = t.length();
+    if (!(l > 1e-6)) return false;
+    t /= l;
+    if (t.dot(heading) < 0) t = -t;
+    return true;
+  };
+  Vec3d d;
+  if (!along(start, Vec3d(0, 0, 0), d)) return {};
+  auto walkCut = [&](Vec3d p, Vec3d heading, int steps, std::vector<Vec3d>& out) {
+    for (int k = 0; k < steps; ++k) {
+      Vec3d t;
+      if (!along(p, heading, t)) return;
+      Vec3d q = p + t * s_.length;
+      if (!pullInPlane(q, axis, floor, q)) return;
+      if (s_.domain && !s_.domain->contains(q)) return;
+      out.push_back(q);
+      heading = t;
+      p = q;
+    }
+  };
+  Hatch h;
+  const int back = s_.segments / 2, forward = s_.segments - back;
+  std::vector<Vec3d> fwd, bwd;
+  walkCut(start, d, forward, fwd);
+  walkCut(start, -d, back, bwd);
+  for (auto it = bwd.rbegin(); it != bwd.rend(); ++it) h.points.push_back(*it);
+  h.start = h.points.size();
+  h.points.push_back(start);
+  h.points.insert(h.points.end(), fwd.begin(), fwd.end());
+  if (h.points.size() < 2) return {};
+  for (size_t k = 0; k + 1 < h.points.size(); ++k)
+    h.segmentFly.push_back(nearestFly((h.points[k] + h.points[k + 1]) * 0.5));
+  return h;
+}
+
+HatchTracer::Hatch HatchTracer::traceCut(size_t fly, double reach) const {
+  // A fly within reach of a face of the data box that looks away from the
+  // eye, the fly facing it: its piece is the cut outline there, if the
+  // surface meets that face.
+  const Vec3d p(swarm_.position[fly]);
+  const Vec3d e = s_.camera->toEye(p);
+  if (!(Vec3d(swarm_.normal[fly]).dot(e) > 0.0)) return {};
+  const Vec3d& ext = volume_.windowExtent();
+  int best = -1;
+  double nearest = reach;
+  for (int k = 0; k < 3; ++k) {
+    const double d = std::min(p[k], ext[k] - p[k]);
+    if (d <= nearest && outwardNormal(p, k).dot(e) <= 0.0) {
+      nearest = d;
+      best = k;
+    }
+  }
+  if (best < 0) return {};
+  Vec3d at = p;
+  at[best] = p[best] >= 0.5 * ext[best] ? ext[best] : 0.0;
+  return traceAlongCut(at, best);
+}
+
 HatchTracer::Hatch HatchTracer::trace(size_t fly, bool second) const {
   Vec3d d;
   if (!startDirection(fly, second, d)) return {};
@@ -290,8 +428,14 @@ HatchTracer::Hatch HatchTracer::trace(size_t fly, bool second) const {
     // A fly farther than a few pieces from any silhouette draws nothing:
     // the pieces near it cover the line.
     Vec3d on, don;
-    const Snap snap = silhouettePoint(start, 10.0 * s_.length * double(s_.segments), on);
+    int cutAxis = -1;
+    const Snap snap = silhouettePoint(start, 10.0 * s_.length * double(s_.segments), on, cutAxis);
     if (snap == Snap::OutOfReach) return {};
+    if (snap == Snap::AtCut) {
+      Hatch h = traceAlongCut(on, cutAxis);
+      if (h.points.size() > size_t(s_.segments / 2)) return h;
+      return {};
+    }
     if (snap == Snap::Found && viewDirection(on, don)) {
       Hatch h = traceFrom(on, don, second);
       // Where the line cannot be followed from the silhouette point (a

@@ -57,6 +57,9 @@ struct HatchSettings {
   // reached along the surface from its fly, so the pieces of one silhouette
   // lie on one line instead of a band of parallel ones.
   bool snapToSilhouette = false;
+  // Snapped silhouettes: where a face of the data box cuts the surface and
+  // looks away from the eye, the cut is the outline (traceCut).
+  bool cutOutlines = false;
   // Direction::Field: where the flies' field reliability ρ is low (flat
   // faces, spheres, saddles) the curvature directions are noise and the
   // smoothed field swirls; there the field blends towards this direction,
@@ -108,6 +111,11 @@ class HatchTracer {
   Hatch trace(size_t fly, bool second) const;
   // The same from the fly itself, whatever snapToSilhouette says.
   Hatch traceAtFly(size_t fly, bool second) const;
+  // Silhouettes: where a face of the data box within `reach` of fly i cuts
+  // the surface and looks away from the eye, the cut is the outline (a
+  // capped surface turns onto the face there); the piece along it through
+  // the fly's nearest point of the cut. Empty where there is none.
+  Hatch traceCut(size_t fly, double reach) const;
 
   // |F(p) − iso| / |∇F(p)| in voxels: how far a point lies off the surface.
   double surfaceDistanceVoxels(const Vec3d& p) const;
@@ -117,8 +125,19 @@ class HatchTracer {
   bool startDirection(size_t fly, bool second, Vec3d& d) const;
   // The point where n·e = 0 reached from p along the surface (within
   // `reach`); Failed when the walk cannot follow the surface (a crease).
-  enum class Snap { Found, OutOfReach, Failed };
-  Snap silhouettePoint(const Vec3d& p, double reach, Vec3d& out) const;
+  // AtCut: the walk reached a face of the data box where the cut is the
+  // outline (`out` on the face, `cutAxis` its axis).
+  enum class Snap { Found, OutOfReach, Failed, AtCut };
+  Snap silhouettePoint(const Vec3d& p, double reach, Vec3d& out, int& cutAxis) const;
+  Hatch traceAlongCut(const Vec3d& at, int axis) const;
+  // The axis of the data box's face the segment inside → outside leaves
+  // through (-1: none); that face's outward normal at p; where the segment
+  // meets its plane.
+  int exitAxis(const Vec3d& inside, const Vec3d& outside) const;
+  Vec3d outwardNormal(const Vec3d& p, int axis) const;
+  Vec3d onPlane(const Vec3d& inside, const Vec3d& outside, int axis) const;
+  // A Newton step onto the surface that keeps p's coordinate `axis`.
+  bool pullInPlane(const Vec3d& p, int axis, double gradientFloor, Vec3d& out) const;
   Hatch traceFrom(const Vec3d& start, const Vec3d& d, bool second) const;
   bool fieldDirection(const Vec3d& p, bool second, const Vec3d& current, Vec3d& d) const;
   // The fallback direction (unit, tangent) at a point of unit normal n.
@@ -132,6 +151,7 @@ class HatchTracer {
   // step onto the surface (see kMaxReprojectStep).
   bool pullToSurface(const Vec3d& p, double gradientFloor, Vec3d& out) const;
   int32_t nearestFly(const Vec3d& p) const;
+  bool insideData(const Vec3d& p) const;  // within the volume's window box
   bool fixedDirection(const Vec3d& p, bool second, Vec3d& d) const;
   bool viewDirection(const Vec3d& p, Vec3d& d) const;
   bool direct(const Vec3d& p, bool second, const Vec3d& current, Vec3d& d) const;

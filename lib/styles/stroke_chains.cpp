@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <unordered_map>
 
 namespace vf {
@@ -12,9 +13,13 @@ namespace {
 class SegmentGrid {
  public:
   explicit SegmentGrid(double cell) : cell_(cell) {}
-  void add(const PagePoint& a, const PagePoint& b) {
+  // A point past one of a stroke's ends is not beside the stroke but along
+  // it, where the next piece carries on: the segments within two covers of
+  // an end (arc length) do not cover what lies beyond that end's half-plane.
+  struct End { bool near = false; PagePoint at{}; std::array<double, 2> out{}; };
+  void add(const PagePoint& a, const PagePoint& b, const End& start, const End& end) {
     const size_t id = segs_.size();
-    segs_.push_back({a, b});
+    segs_.push_back({a, b, start, end});
     const long x0 = key(std::min(a[0], b[0])), x1 = key(std::max(a[0], b[0]));
     const long y0 = key(std::min(a[1], b[1])), y1 = key(std::max(a[1], b[1]));
     for (long x = x0; x <= x1; ++x)
@@ -28,7 +33,7 @@ class SegmentGrid {
         auto it = cells_.find(pack(x, y));
         if (it == cells_.end()) continue;
         for (size_t id : it->second)
-          if (distance(p, segs_[id].first, segs_[id].second) < r) return true;
+          if (distance(p, segs_[id]) < r) return true;
       }
     return false;
   }
@@ -36,14 +41,19 @@ class SegmentGrid {
  private:
   long key(double v) const { return long(std::floor(v / cell_)); }
   static long long pack(long x, long y) { return (static_cast<long long>(x) << 32) ^ static_cast<long long>(uint32_t(y)); }
-  static double distance(const PagePoint& p, const PagePoint& a, const PagePoint& b) {
-    const double ux = b[0] - a[0], uy = b[1] - a[1], vx = p[0] - a[0], vy = p[1] - a[1];
+  struct Seg { PagePoint a, b; End start, end; };
+  static bool beyond(const PagePoint& p, const End& e) {
+    return e.near && (p[0] - e.at[0]) * e.out[0] + (p[1] - e.at[1]) * e.out[1] > 0;
+  }
+  static double distance(const PagePoint& p, const Seg& s) {
+    if (beyond(p, s.start) || beyond(p, s.end)) return std::numeric_limits<double>::infinity();
+    const double ux = s.b[0] - s.a[0], uy = s.b[1] - s.a[1], vx = p[0] - s.a[0], vy = p[1] - s.a[1];
     const double l2 = ux * ux + uy * uy;
     const double t = l2 > 0 ? std::clamp((ux * vx + uy * vy) / l2, 0.0, 1.0) : 0.0;
     return std::hypot(vx - t * ux, vy - t * uy);
   }
   double cell_;
-  std::vector<std::pair<PagePoint, PagePoint>> segs_;
+  std::vector<Seg> segs_;
   std::unordered_map<long long, std::vector<size_t>> cells_;
 };
 
@@ -85,7 +95,17 @@ std::vector<PagePolyline> chainStrokes(const std::vector<PagePolyline>& pieces, 
     }
     if (run.points.size() >= 2) runs.push_back(run);
     for (const PagePolyline& r : runs) {
-      for (size_t k = 0; k + 1 < r.points.size(); ++k) grid.add(r.points[k], r.points[k + 1]);
+      const size_t m = r.points.size();
+      std::vector<double> arc(m, 0.0);
+      for (size_t k = 1; k < m; ++k)
+        arc[k] = arc[k - 1] + std::hypot(r.points[k][0] - r.points[k - 1][0], r.points[k][1] - r.points[k - 1][1]);
+      const SegmentGrid::End first{true, r.points.front(), outward(r.points, false)},
+          last{true, r.points.back(), outward(r.points, true)};
+      for (size_t k = 0; k + 1 < m; ++k) {
+        const bool nearStart = arc[k] <= 2 * cover, nearEnd = arc[m - 1] - arc[k + 1] <= 2 * cover;
+        grid.add(r.points[k], r.points[k + 1], nearStart ? first : SegmentGrid::End{},
+                 nearEnd ? last : SegmentGrid::End{});
+      }
       kept.push_back(r);
     }
   }
@@ -175,7 +195,29 @@ std::vector<PagePolyline> chainStrokes(const std::vector<PagePolyline>& pieces, 
     if (!used[k] && (partner[2 * k] < 0 || partner[2 * k + 1] < 0)) walk(k, partner[2 * k] >= 0);
   for (size_t k = 0; k < kept.size(); ++k)
     if (!used[k]) walk(k, false);
-  return out;
+  // 4. A short run kept past the end of a stroke that later pieces carried
+  // on along the same line now lies on the chain: drop any chain that a
+  // longer one covers all along (longest first, ties in chain order).
+  std::vector<size_t> byLength(out.size());
+  std::vector<double> length(out.size(), 0.0);
+  for (size_t k = 0; k < out.size(); ++k) {
+    byLength[k] = k;
+    const auto& pts = out[k].points;
+    for (size_t i = 1; i < pts.size(); ++i) length[k] += std::hypot(pts[i][0] - pts[i - 1][0], pts[i][1] - pts[i - 1][1]);
+  }
+  std::stable_sort(byLength.begin(), byLength.end(), [&](size_t a, size_t b) { return length[a] > length[b]; });
+  SegmentGrid chains(std::max(cover, 1e-3));
+  std::vector<uint8_t> drop(out.size(), 0);
+  for (size_t k : byLength) {
+    const auto& pts = out[k].points;
+    drop[k] = std::all_of(pts.begin(), pts.end(), [&](const PagePoint& p) { return chains.near(p, cover); });
+    if (drop[k]) continue;
+    for (size_t i = 0; i + 1 < pts.size(); ++i) chains.add(pts[i], pts[i + 1], {}, {});
+  }
+  std::vector<PagePolyline> shown;
+  for (size_t k = 0; k < out.size(); ++k)
+    if (!drop[k]) shown.push_back(std::move(out[k]));
+  return shown;
 }
 
 }  // namespace vf
