@@ -18,6 +18,14 @@ using namespace vf;
 
 namespace {
 
+// These tests are about the depth-order rule across swarms: interleave on
+// (the scene default is one layer per swarm).
+Composition interleaved() {
+  Composition c;
+  c.interleave = true;
+  return c;
+}
+
 // A swarm whose dots are tagged by their colour, so a mark's origin can be
 // read back after composition: red = the swarm's tag, green = the order its
 // visualiser wrote it. All dots lie on one spot unless told otherwise, so they
@@ -50,7 +58,7 @@ std::vector<std::pair<uint16_t, size_t>> runShape(const Drawing& d) {
 }  // namespace
 
 TEST(Compose, DepthTestedSwarmsInterleaveFarToNear) {
-  const Drawing d = compose({swarm("A", 0, true, {5, 3, 1}, 0), swarm("B", 1, true, {4, 2, 6}, 1)}, Composition{});
+  const Drawing d = compose({swarm("A", 0, true, {5, 3, 1}, 0), swarm("B", 1, true, {4, 2, 6}, 1)}, interleaved());
   EXPECT_EQ(paintOrder(d), (Strings{"B2", "A0", "B0", "A1", "B1", "A2"}));
   ASSERT_EQ(d.layers.size(), 2u);
   EXPECT_EQ(d.layers[0].name, "A");
@@ -63,7 +71,7 @@ TEST(Compose, DepthTestedSwarmsInterleaveFarToNear) {
 TEST(Compose, DrawOrderDoesNotOverrideDepthWithinTheBlock) {
   // B draws "on top" (higher order) but both are depth-tested: its far marks
   // still go under A's near ones.
-  const Drawing d = compose({swarm("A", 9, true, {1}, 0), swarm("B", 0, true, {2, 0.5f}, 1)}, Composition{});
+  const Drawing d = compose({swarm("A", 9, true, {1}, 0), swarm("B", 0, true, {2, 0.5f}, 1)}, interleaved());
   EXPECT_EQ(paintOrder(d), (Strings{"B0", "A0", "B1"}));
 }
 
@@ -71,7 +79,7 @@ TEST(Compose, SwarmWithoutDepthTestIsPaintedWholeUnderTheBlockWhenItComesFirst) 
   // C (no depth test) draws before the first depth-tested swarm: under the
   // block, its marks in the order written however deep they are.
   const Drawing d = compose({swarm("A", 1, true, {5, 1}, 0), swarm("B", 2, true, {3}, 1), swarm("C", 0, false, {0, 9, 4}, 2)},
-                            Composition{});
+                            interleaved());
   EXPECT_EQ(paintOrder(d), (Strings{"C0", "C1", "C2", "A0", "B0", "A1"}));
   EXPECT_EQ(runShape(d), (std::vector<std::pair<uint16_t, size_t>>{{2, 3}, {0, 1}, {1, 1}, {0, 1}}));
 }
@@ -79,40 +87,40 @@ TEST(Compose, SwarmWithoutDepthTestIsPaintedWholeUnderTheBlockWhenItComesFirst) 
 TEST(Compose, SwarmWithoutDepthTestIsPaintedWholeOverTheBlockOtherwise) {
   // Last in draw order: over everything.
   Drawing d = compose({swarm("C", 5, false, {0, 9, 4}, 2), swarm("A", 1, true, {5, 1}, 0), swarm("B", 2, true, {3}, 1)},
-                      Composition{});
+                      interleaved());
   EXPECT_EQ(paintOrder(d), (Strings{"A0", "B0", "A1", "C0", "C1", "C2"}));
   // Between two depth-tested swarms in draw order: still over the whole block,
   // which is painted at the place of the first depth-tested swarm.
-  d = compose({swarm("A", 0, true, {5, 1}, 0), swarm("C", 1, false, {0, 9}, 2), swarm("B", 2, true, {3}, 1)}, Composition{});
+  d = compose({swarm("A", 0, true, {5, 1}, 0), swarm("C", 1, false, {0, 9}, 2), swarm("B", 2, true, {3}, 1)}, interleaved());
   EXPECT_EQ(paintOrder(d), (Strings{"A0", "B0", "A1", "C0", "C1"}));
   // Equal order with the first depth-tested swarm: scene position decides.
-  d = compose({swarm("A", 0, true, {5, 1}, 0), swarm("C", 0, false, {0}, 2)}, Composition{});
+  d = compose({swarm("A", 0, true, {5, 1}, 0), swarm("C", 0, false, {0}, 2)}, interleaved());
   EXPECT_EQ(paintOrder(d), (Strings{"A0", "A1", "C0"}));
-  d = compose({swarm("C", 0, false, {0}, 2), swarm("A", 0, true, {5, 1}, 0)}, Composition{});
+  d = compose({swarm("C", 0, false, {0}, 2), swarm("A", 0, true, {5, 1}, 0)}, interleaved());
   EXPECT_EQ(paintOrder(d), (Strings{"C0", "A0", "A1"}));
 }
 
 TEST(Compose, SeveralSwarmsWithoutDepthTestKeepDrawOrderAroundTheBlock) {
   const Drawing d = compose({swarm("A", 2, true, {1, 2}, 0), swarm("X", 3, false, {7}, 1), swarm("Y", 1, false, {8}, 2),
                              swarm("Z", 0, false, {9}, 3), swarm("W", 4, false, {6}, 4)},
-                            Composition{});
+                            interleaved());
   EXPECT_EQ(paintOrder(d), (Strings{"Z0", "Y0", "A1", "A0", "X0", "W0"}));
 }
 
 TEST(Compose, TiesKeepDrawOrderThenWriteOrder) {
   // All depths equal: B draws first (order 0), then A; each in write order.
-  Drawing d = compose({swarm("A", 1, true, {2, 2, 2}, 0), swarm("B", 0, true, {2, 2}, 1)}, Composition{});
+  Drawing d = compose({swarm("A", 1, true, {2, 2, 2}, 0), swarm("B", 0, true, {2, 2}, 1)}, interleaved());
   EXPECT_EQ(paintOrder(d), (Strings{"B0", "B1", "A0", "A1", "A2"}));
   // Equal order: scene position is the draw order.
-  d = compose({swarm("A", 0, true, {2, 2}, 0), swarm("B", 0, true, {2, 2}, 1)}, Composition{});
+  d = compose({swarm("A", 0, true, {2, 2}, 0), swarm("B", 0, true, {2, 2}, 1)}, interleaved());
   EXPECT_EQ(paintOrder(d), (Strings{"A0", "A1", "B0", "B1"}));
   // Mixed: ties broken only among equal depths.
-  d = compose({swarm("A", 1, true, {3, 1, 3}, 0), swarm("B", 0, true, {1, 3}, 1)}, Composition{});
+  d = compose({swarm("A", 1, true, {3, 1, 3}, 0), swarm("B", 0, true, {1, 3}, 1)}, interleaved());
   EXPECT_EQ(paintOrder(d), (Strings{"B1", "A0", "A2", "B0", "A1"}));
 }
 
 TEST(Compose, WithoutInterleaveEachSwarmIsOneRun) {
-  Composition c;
+  Composition c = interleaved();
   c.interleave = false;
   const Drawing d = compose({swarm("A", 1, true, {5, 3, 1}, 0), swarm("B", 0, true, {4, 2, 6}, 1),
                              swarm("C", 2, false, {0, 9}, 2)},
@@ -128,14 +136,14 @@ TEST(Compose, WithoutInterleaveEachSwarmIsOneRun) {
 
 TEST(Compose, LayersFollowSceneOrderAndEmptySwarmsKeepTheirLayer) {
   const Drawing d = compose({swarm("first", 3, true, {}, 0), swarm("second", 0, true, {1}, 1), swarm("third", 1, false, {}, 2)},
-                            Composition{});
+                            interleaved());
   ASSERT_EQ(d.layers.size(), 3u);
   EXPECT_EQ(d.layers[0].name, "first");
   EXPECT_EQ(d.layers[2].name, "third");
   ASSERT_EQ(d.marks.size(), 1u);
   EXPECT_EQ(d.marks.marks[0].layer, 1);
-  EXPECT_TRUE(compose({}, Composition{}).marks.empty());
-  EXPECT_TRUE(compose({}, Composition{}).runs().empty());
+  EXPECT_TRUE(compose({}, interleaved()).marks.empty());
+  EXPECT_TRUE(compose({}, interleaved()).runs().empty());
 }
 
 TEST(Compose, MarksMoveByTheClipBoxCornerAndKeepTheirGeometry) {
@@ -147,7 +155,7 @@ TEST(Compose, MarksMoveByTheClipBoxCornerAndKeepTheirGeometry) {
   SwarmMarks b;
   b.name = "b";
   b.marks.dot(30, 40, 2.0f, Colour{}, 2.5f);
-  Composition c;
+  Composition c = interleaved();
   c.width = 300;
   c.height = 200;
   c.clip = {25, 12.5, 250, 175};
@@ -190,14 +198,14 @@ TEST(Compose, MarksMoveByTheClipBoxCornerAndKeepTheirGeometry) {
   EXPECT_DOUBLE_EQ(fill.colour.a, 0.5);
   EXPECT_EQ(d.marks.points.size(), 8u);
   // Without margins nothing moves.
-  const Drawing z = compose({a}, Composition{});
+  const Drawing z = compose({a}, interleaved());
   EXPECT_FLOAT_EQ(z.marks.point(z.marks.marks[0])[0], 10);
   EXPECT_FLOAT_EQ(z.marks.point(z.marks.marks[0])[1], 20);
 }
 
 TEST(Compose, TheInputsAreLeftUntouched) {
   const std::vector<SwarmMarks> in{swarm("A", 0, true, {1, 2}, 0), swarm("B", 0, true, {3}, 1)};
-  Composition c;
+  Composition c = interleaved();
   c.clip = {10, 10, 100, 100};
   compose(in, c);
   EXPECT_FLOAT_EQ(in[0].marks.point(in[0].marks.marks[0])[0], 50.0f);
@@ -339,7 +347,7 @@ TEST(Compose, SwarmsThatDoNotOverlapBecomeOneRunEach) {
   SplitMix rng{11};
   // Depths interleave completely, but A lies on the left of the page and B on the right.
   const std::vector<SwarmMarks> in{scattered("A", 0, 0, 200, 0, 35, rng), scattered("B", 1, 1, 200, 65, 100, rng)};
-  Composition c;
+  Composition c = interleaved();
   c.clip = {0, 0, 100, 100};
   const Drawing d = compose(in, c);
   ASSERT_EQ(d.runs().size(), 2u) << "one run per swarm";
@@ -356,7 +364,7 @@ TEST(Compose, OverlappingMarksKeepTheStrictDepthOrder) {
     // one that only reaches into part of it.
     const std::vector<SwarmMarks> in{scattered("A", 1, 0, 150, 0, 100, rng), scattered("B", 0, 1, 150, 0, 100, rng),
                                      scattered("C", 1, 2, 150, 40, 60, rng)};
-    Composition c;
+    Composition c = interleaved();
     c.clip = {0, 0, 100, 100};
     const Drawing d = compose(in, c);
     expectStrictWhereOverlapping(in, d);
@@ -384,7 +392,7 @@ TEST(Compose, StrokesAndFillsKeepTheirOrderWithTheDotsTheyCross) {
   for (int k = 0; k < 10; ++k) b.marks.dot(float(5 + 10 * k), 50.5f, 0.8f, Colour{1, double(k), 0, 1}, k % 2 ? 6.0f : 4.0f);
   b.marks.dot(50, 88, 1, Colour{1, 10, 0, 1}, 3);  // on the fill, farther than it
   b.marks.dot(5, 10, 1, Colour{1, 11, 0, 1}, 1);   // far from everything
-  Composition c;
+  Composition c = interleaved();
   c.clip = {0, 0, 100, 100};
   const Drawing d = compose({a, b}, c);
   long strokeAt = -1, fillAt = -1;
@@ -421,7 +429,7 @@ AdjacentPair adjacentPair(float gap) {
   r.b.order = 1;
   r.b.marks.dot(80, 50, 1, Colour{1, 0, 0, 1}, 3);
   r.b.marks.dot(38.45f + gap + 1, 50, 1, Colour{1, 0, 0, 1}, 1);
-  Composition c;
+  Composition c = interleaved();
   c.width = c.height = 100;
   c.clip = {0, 0, 100, 100};
   r.regrouped = compose({r.a, r.b}, c);

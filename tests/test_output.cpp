@@ -227,7 +227,7 @@ TEST(Output, TwoSwarmSvgHasAnInkscapeLayerPerRunInPaintOrder) {
 }
 
 TEST(Output, TheDepthOrderRuleIsVisibleInTheSvg) {
-  Ran r = runScene(headScene());
+  Ran r = runScene(headScene("interleave = true\n"));
   const std::string dir = test::scratchDir();
   auto layersOf = [&](const Drawing& d) {
     writeDrawing(d, dir + "/x.svg");
@@ -285,10 +285,10 @@ TEST(Output, TheDepthOrderRuleIsVisibleInTheSvg) {
   EXPECT_EQ(layersOf(render(r)), (std::vector<std::string>{"skin", "skull"}));
 }
 
-TEST(Output, InterleaveFalseFromTheSceneText) {
-  Scene s = parseSceneText(headScene("interleave = false\n"), "h.toml", "");
-  EXPECT_FALSE(s.output.interleave);
-  EXPECT_TRUE(parseSceneText(headScene(), "h.toml", "").output.interleave);
+TEST(Output, OneLayerPerSwarmUnlessInterleaveIsAskedFor) {
+  Scene s = parseSceneText(headScene("interleave = true\n"), "h.toml", "");
+  EXPECT_TRUE(s.output.interleave);
+  EXPECT_FALSE(parseSceneText(headScene(), "h.toml", "").output.interleave);
 }
 
 TEST(Output, SvgLayerIdsAreUniqueForEveryPairOfSwarmNames) {

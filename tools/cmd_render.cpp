@@ -41,7 +41,7 @@ std::string describeMarks(const Drawing& d) {
   }
   if (split)
     out += "; depth order interleaves the swarms in " + std::to_string(d.runs().size()) +
-           " layer groups ([output] interleave = false keeps one per swarm)";
+           " layer groups ([output] interleave = true; false keeps one per swarm)";
   return out;
 }
 

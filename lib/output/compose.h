@@ -19,9 +19,13 @@
 //     otherwise. This is how contours stay uninterrupted by the stipples
 //     around them.
 //
-// With `interleave` off, rule 2 sorts each depth-tested swarm by depth on its
-// own and paints the swarms one after another in draw order instead: exact
-// occlusion between swarms is given up for one unbroken layer per swarm.
+// That is `interleave` on. Off (the default: what the thesis does, swarms
+// drawn in order with the depth test deciding what shows), rule 2 sorts each
+// depth-tested swarm by depth on its own and paints the swarms one after
+// another in draw order: one unbroken layer per swarm, which is what a user
+// recolouring a swarm in Inkscape needs; where marks of two swarms overlap
+// on the page the later swarm's are on top whatever their depths (hidden
+// flies are already gone: the visibility stage decided what shows).
 #pragma once
 #include <string>
 #include <vector>
@@ -41,7 +45,7 @@ struct Composition {
   double width = 425.2, height = 425.2;  // page, points
   PageBox clip{0, 0, 425.2, 425.2};
   Colour background{1, 1, 1, 1};
-  bool interleave = true;
+  bool interleave = false;
   // Overlap is judged with every mark grown by this much (points): one pixel
   // of the PNG, where antialiasing spreads a mark into its neighbours.
   double pixel = 72.0 / 200.0;

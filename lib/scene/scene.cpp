@@ -81,7 +81,7 @@ void parseOutput(Scene& s, const toml::table* t) {
   s.output.marginMm = p.getDouble("margin_mm", 0.0, "empty border on every side; the view is fitted inside it");
   s.output.dpi = p.getDouble("dpi", 200.0, "PNG resolution in pixels per inch");
   const std::string bg = p.getString("background", "#ffffff", "page colour, or \"transparent\"");
-  s.output.interleave = p.getBool("interleave", true, "depth-tested swarms interleave by depth (exact); false = one unbroken layer per swarm");
+  s.output.interleave = p.getBool("interleave", false, "false = one layer per swarm, in swarm order, each sorted far to near (the thesis); true = depth-tested swarms interleave by depth where their marks overlap (exact occlusion between swarms, but a swarm's marks split over many layers)");
   p.declare("files", "array of strings", "output files; .svg, .pdf or .png each, or .ply for the flies");
   const toml::node* files = t->get("files");
   if (!files || !files->is_array() || files->as_array()->empty())

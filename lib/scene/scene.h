@@ -56,7 +56,7 @@ struct OutputSpec {
   std::vector<std::string> files;  // as written in the scene
   double widthMm = 150, heightMm = 150, marginMm = 0, dpi = 200;
   Colour background{1, 1, 1, 1};  // alpha 0: transparent
-  bool interleave = true;         // output/compose.h
+  bool interleave = false;        // output/compose.h
   Page page() const;
 };
 
