@@ -107,3 +107,8 @@ gtest_discover_tests(vf_tests DISCOVERY_TIMEOUT 60
 # The layout's rules (README, Layout): includes follow the stages, no hidden
 # mutable statics, no file over 600 lines.
 add_test(NAME Layout.FollowsTheHouseRules COMMAND python3 ${CMAKE_SOURCE_DIR}/scripts/check-layout.py)
+# The marks render alike in rsvg-convert, pdftocairo and headless Chromium
+# (each skipped when absent; the whole test when all are).
+add_test(NAME Viewers.RenderTheMarksAlike COMMAND python3 ${CMAKE_SOURCE_DIR}/tests/check_viewers.py $<TARGET_FILE:volumeflies>)
+set_tests_properties(Viewers.RenderTheMarksAlike PROPERTIES SKIP_RETURN_CODE 77
+  ENVIRONMENT "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache")

@@ -5,11 +5,13 @@ set -euo pipefail
 # libboost-iostreams-dev: OpenVDB's FindOpenVDB.cmake requires it (VolumeFlies
 # itself does not use Boost). python3, clang, libclang-rt-14-dev: the
 # malformed-input corpus and the fuzz targets (docs/robustness.md).
+# fonts-dejavu-core: the annotations' text. librsvg2-bin, poppler-utils,
+# chromium: the viewer checks (tests/check-viewers.py; they skip without).
 packages=(cmake ninja-build pkg-config g++ pocl-opencl-icd ocl-icd-opencl-dev
   opencl-headers libembree-dev libopenvdb-dev libboost-iostreams-dev
   libcairo2-dev libcli11-dev libgtest-dev libtomlplusplus-dev zlib1g-dev
   libpugixml-dev nlohmann-json3-dev libgdcm-dev libgdcm-tools python3-pydicom
-  python3 clang libclang-rt-14-dev)
+  python3 clang libclang-rt-14-dev fonts-dejavu-core librsvg2-bin poppler-utils chromium)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

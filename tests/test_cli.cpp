@@ -52,7 +52,7 @@ std::vector<std::string> filesIn(const std::string& dir) {
 }
 }  // namespace
 
-TEST(Cli, DemoRendersTheHeadWithOneSvgCirclePerDot) {
+TEST(Cli, DemoRendersTheHeadWithOneSvgSubpathPerDot) {
   std::string dir = test::scratchDir();
   Result r = run("demo --quiet --out " + dir);
   ASSERT_EQ(r.code, 0) << r.err;
@@ -67,8 +67,9 @@ TEST(Cli, DemoRendersTheHeadWithOneSvgCirclePerDot) {
   Drawing d = renderView(session, s, vol, sceneViews(s, vol).front(), 2);
   ASSERT_GT(d.dotCount(), 5000u);
   std::string svg = readFileText(dir + "/head.svg");
-  EXPECT_EQ(countOf(svg, "<circle "), d.dotCount());
-  EXPECT_EQ(countOf(svg, "<path "), 0u) << "dots are circles, not paths";
+  EXPECT_EQ(countOf(svg, "h0"), d.dotCount()) << "a dot is a zero-length round-capped subpath";
+  EXPECT_EQ(countOf(svg, "<circle "), 0u);
+  EXPECT_EQ(countOf(svg, "inkscape:groupmode=\"layer\""), d.layers.size()) << "one layer per swarm";
   EXPECT_EQ(readFileBytes(dir + "/head.png", ResourceLimits{}).size() > 1000, true);
 }
 

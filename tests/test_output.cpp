@@ -7,7 +7,9 @@
 #include <pugixml.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
+#include <cstdio>
 #include <filesystem>
 #include <cmath>
 #include <cstdint>
@@ -22,6 +24,7 @@
 #include "test_support.h"
 #include "volume/loaders/loaders.h"
 #include "output/vdb_writer.h"
+#include "output/dot_batches.h"
 #include "output/writer.h"
 
 using namespace vf;
@@ -93,21 +96,36 @@ std::string headScene(const std::string& output = "") {
   return test::headSceneText(h);
 }
 
-size_t countCircles(const pugi::xml_node& n) {
-  size_t c = 0;
-  for (const auto& child : n.children()) c += std::string(child.name()) == "circle" ? 1 : countCircles(child);
-  return c;
-}
-void collectCircles(const pugi::xml_node& n, std::vector<pugi::xml_node>& out) {
+// Dots in the SVG: zero-length round-capped subpaths "M x y h0", the dots
+// of one size class in one <path> whose stroke-width is their diameter.
+struct SvgDot {
+  double x, y, diameter;
+};
+void collectDots(const pugi::xml_node& n, std::vector<SvgDot>& out) {
   for (const auto& child : n.children()) {
-    if (std::string(child.name()) == "circle") out.push_back(child);
-    else collectCircles(child, out);
+    if (std::string(child.name()) != "path") {
+      collectDots(child, out);
+      continue;
+    }
+    const std::string d = child.attribute("d").value();
+    if (d.find("h0") == std::string::npos) continue;
+    const double w = child.attribute("stroke-width").as_double();
+    for (size_t at = d.find('M'); at != std::string::npos; at = d.find('M', at + 1)) {
+      SvgDot dot{0, 0, w};
+      std::sscanf(d.c_str() + at + 1, "%lf %lf", &dot.x, &dot.y);
+      out.push_back(dot);
+    }
   }
+}
+size_t countDots(const pugi::xml_node& n) {
+  std::vector<SvgDot> dots;
+  collectDots(n, dots);
+  return dots.size();
 }
 
 struct SvgLayer {
   std::string id, label, clip;
-  size_t circles;
+  size_t dots;
   pugi::xml_node node;
 };
 
@@ -116,7 +134,7 @@ std::vector<SvgLayer> svgLayers(const pugi::xml_document& doc) {
   for (const auto& g : doc.child("svg").children("g"))
     if (std::string(g.attribute("inkscape:groupmode").value()) == "layer")
       out.push_back({g.attribute("id").value(), g.attribute("inkscape:label").value(), g.attribute("clip-path").value(),
-                     countCircles(g), g});
+                     countDots(g), g});
   return out;
 }
 
@@ -207,22 +225,37 @@ TEST(Output, TwoSwarmSvgHasAnInkscapeLayerPerRunInPaintOrder) {
     const std::string& name = d.layers[runs[k].layer].name;
     EXPECT_EQ(layers[k].label, n == 1 ? name : name + " " + std::to_string(n));
     EXPECT_EQ(swarmOfLabel(layers[k].label), name);
-    EXPECT_EQ(layers[k].circles, runs[k].end - runs[k].begin) << "layer " << layers[k].label;
+    EXPECT_EQ(layers[k].dots, runs[k].end - runs[k].begin) << "layer " << layers[k].label;
     EXPECT_EQ(layers[k].clip, "url(#printable)");
     EXPECT_TRUE(ids.insert(layers[k].id).second) << "duplicate id " << layers[k].id;
   }
   EXPECT_GE(seen[0], 1) << "both swarms are layers";
   EXPECT_GE(seen[1], 1);
 
-  // The circles are the drawing's marks in its paint order.
-  std::vector<pugi::xml_node> circles;
-  collectCircles(svg, circles);
-  ASSERT_EQ(circles.size(), d.marks.size());
-  for (size_t i = 0; i < circles.size(); i += 7) {
-    const auto& p = d.marks.point(d.marks.marks[i]);
-    EXPECT_NEAR(circles[i].attribute("cx").as_double(), p[0], 6e-4) << i;
-    EXPECT_NEAR(circles[i].attribute("cy").as_double(), p[1], 6e-4) << i;
-    EXPECT_NEAR(circles[i].attribute("r").as_double(), d.marks.marks[i].size, 6e-4) << i;
+  // The dots are the drawing's, each at its size class's diameter
+  // (output/dot_batches.h): within a run of one colour a batch per size.
+  std::vector<SvgDot> dots;
+  collectDots(svg, dots);
+  ASSERT_EQ(dots.size(), d.marks.size());
+  std::vector<std::array<double, 3>> want, got;
+  for (const auto& m : d.marks.marks)
+    want.push_back({std::round(d.marks.point(m)[0] * 1000), std::round(d.marks.point(m)[1] * 1000),
+                    std::round(dotDiameter(m.size) * 1000)});
+  for (const auto& dot : dots) got.push_back({std::round(dot.x * 1000), std::round(dot.y * 1000), std::round(dot.diameter * 1000)});
+  std::sort(want.begin(), want.end());
+  std::sort(got.begin(), got.end());
+  size_t off = 0;
+  for (size_t i = 0; i < want.size(); ++i)
+    for (int k = 0; k < 3; ++k) off += std::abs(want[i][k] - got[i][k]) > 1.0;
+  EXPECT_EQ(off, 0u) << "dot centres and diameters within 0.001 pt";
+  // The swarm's colour is set once, on its layer (the skull's one colour;
+  // the skin's Stipple shades its ink, so its layer takes the commonest).
+  for (const auto& l : layers) {
+    EXPECT_FALSE(std::string(l.node.attribute("stroke").value()).empty()) << l.label;
+    if (swarmOfLabel(l.label) == "skull") {
+      EXPECT_STREQ(l.node.attribute("stroke").value(), "#a02020");
+      for (const auto& path : l.node.children("path")) EXPECT_TRUE(path.attribute("stroke").empty());
+    }
   }
 }
 

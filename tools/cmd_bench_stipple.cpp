@@ -27,7 +27,7 @@ struct Row {
   double dx = 0;
   size_t particles = 0, dots = 0;
   int buffer = 0;
-  double visibility = 0, stipple = 0, svg = 0, pdf = 0, png = 0, svgMb = 0, svgBytesPerDot = 0, peak = 0;
+  double visibility = 0, stipple = 0, svg = 0, pdf = 0, png = 0, svgMb = 0, svgBytesPerDot = 0, pdfBytesPerDot = 0, peak = 0;
 };
 
 struct StippleBenchArgs : BenchOptions {
@@ -117,6 +117,8 @@ void timeWriting(const StippleBenchArgs& a, const StippleBench& sb, const Drawin
   r.png = median(tPng);
   r.svgMb = svgBytes / 1e6;
   r.svgBytesPerDot = r.dots ? svgBytes / double(r.dots) : 0.0;
+  const double pdfBytes = double(std::filesystem::file_size(sb.pdfFile));
+  r.pdfBytesPerDot = r.dots ? pdfBytes / double(r.dots) : 0.0;
 }
 
 Row measureRow(const StippleBenchArgs& a, double dx, BenchSetup& b, const StippleBench& sb) {
@@ -159,7 +161,8 @@ void printReport(const StippleBenchArgs& a, const BenchSetup& b, const StippleBe
     printBenchJson(j, rows, [](const Row& r) {
       return Json{{"dx", r.dx}, {"particles", r.particles}, {"dots", r.dots}, {"visibility_s", r.visibility},
                   {"stipple_s", r.stipple}, {"write_svg_s", r.svg}, {"write_pdf_s", r.pdf},
-                  {"write_png_s", r.png}, {"svg_mb", r.svgMb}, {"svg_bytes_per_dot", r.svgBytesPerDot}};
+                  {"write_png_s", r.png}, {"svg_mb", r.svgMb}, {"svg_bytes_per_dot", r.svgBytesPerDot},
+                  {"pdf_bytes_per_dot", r.pdfBytesPerDot}};
     });
     return;
   }
@@ -168,14 +171,16 @@ void printReport(const StippleBenchArgs& a, const BenchSetup& b, const StippleBe
                 "(threshold 0.9), median of %d runs, %d threads",
                 b.file.c_str(), a.iso.c_str(), sb.output.widthMm, sb.page.dpi, a.runs, b.ctx.threads),
       {{8, "dx"}, {10, "particles"}, {9, "dots"}, {7, "buffer"}, {13, "visibility_s"}, {10, "stipple_s"},
-       {12, "write_svg_s"}, {12, "write_pdf_s"}, {12, "write_png_s"}, {7, "svg_mb"}, {9, "B/dot"}, {8, "peak_mb"}},
+       {12, "write_svg_s"}, {12, "write_pdf_s"}, {12, "write_png_s"}, {7, "svg_mb"}, {9, "B/dot"}, {9, "pdf_B/dot"}, {8, "peak_mb"}},
       rows,
       [](const Row& r) {
-        std::printf("%8g %10zu %9zu %7d %13.3f %10.3f %12.3f %12.3f %12.3f %7.2f %9.1f %8.0f\n", r.dx, r.particles,
-                    r.dots, r.buffer, r.visibility, r.stipple, r.svg, r.pdf, r.png, r.svgMb, r.svgBytesPerDot, r.peak);
+        std::printf("%8g %10zu %9zu %7d %13.3f %10.3f %12.3f %12.3f %12.3f %7.2f %9.1f %9.1f %8.0f\n", r.dx, r.particles,
+                    r.dots, r.buffer, r.visibility, r.stipple, r.svg, r.pdf, r.png, r.svgMb, r.svgBytesPerDot,
+                    r.pdfBytesPerDot, r.peak);
       },
       "(visibility_s: the whole visibility stage at that ID buffer side; stipple_s: StippleScaled's marks "
-      "composed into the drawing; write_*_s: writing the drawing to a local temporary folder; "
+      "composed into the drawing; write_*_s: writing the drawing to a local temporary folder; B/dot, pdf_B/dot: "
+      "the SVG's and the PDF's bytes per dot; "
       "peak_mb = peak resident memory so far)");
 }
 

@@ -1,6 +1,8 @@
 // PDF and PNG through Cairo. In PDF each run of one swarm's marks is its own
 // group (a form XObject): Cairo 1.16 cannot write optional-content groups,
 // so a PDF editor sees one drawing group per run rather than named layers.
+// Dots are zero-length round-capped strokes, one path per size class
+// (output/dot_batches.h).
 #include <cairo-pdf.h>
 #include <cairo.h>
 
@@ -10,6 +12,7 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/limits.h"
+#include "output/dot_batches.h"
 #include "output/output_file.h"
 #include "output/writer.h"
 
@@ -18,10 +21,6 @@ namespace vf {
 namespace {
 
 void setColour(cairo_t* cr, const Colour& c) { cairo_set_source_rgba(cr, c.r, c.g, c.b, c.a); }
-
-bool sameColour(const Colour& a, const Colour& b) {
-  return a.r == b.r && a.g == b.g && a.b == b.b && a.a == b.a;
-}
 
 void paintMarks(cairo_t* cr, const Drawing& d, size_t begin, size_t end) {
   const MarkList& ml = d.marks;
@@ -32,18 +31,18 @@ void paintMarks(cairo_t* cr, const Drawing& d, size_t begin, size_t end) {
     setColour(cr, m.colour);
     cairo_new_path(cr);
     if (m.kind == Mark::Kind::Dot) {
-      // Opaque dots of one colour in a row are filled as one path: the same
-      // picture (their union), far fewer operators in the PDF.
-      size_t j = i;
-      do {
-        const auto& p = ml.point(ml.marks[j]);
-        cairo_new_sub_path(cr);
-        cairo_arc(cr, p[0], p[1], ml.marks[j].size, 0.0, 2.0 * M_PI);
-        ++j;
-      } while (m.colour.a >= 1.0 && j < end && ml.marks[j].kind == Mark::Kind::Dot &&
-               sameColour(ml.marks[j].colour, m.colour));
-      cairo_fill(cr);
-      i = j;
+      i = forEachDotBatch(ml, i, end, [&](const DotBatch& b) {
+        if (!(b.diameter > 0)) return;
+        setColour(cr, b.colour);
+        cairo_set_line_width(cr, b.diameter);
+        cairo_new_path(cr);
+        for (uint32_t k : b.dots) {
+          const auto& p = ml.point(ml.marks[k]);
+          cairo_move_to(cr, p[0], p[1]);
+          cairo_close_path(cr);
+        }
+        cairo_stroke(cr);
+      });
       continue;
     }
     const auto& p0 = ml.point(m);

@@ -2,13 +2,16 @@
 // measured on the demo head (19,332 dots): Cairo writes every dot as a
 // four-Bezier path with a full style string (262 bytes a dot, 26 MB per
 // 100k) and it cannot name groups, so its swarms could not become Inkscape
-// layers. Here a dot is one <circle> (about 40 bytes), consecutive marks of
-// one colour share a <g fill>, and every run of one swarm's marks is a group
-// Inkscape shows as a layer named after the swarm. Geometry and paint order
-// are exactly those Cairo paints into the PDF and PNG.
+// layers. Here every run of one swarm's marks (one per swarm unless the
+// scene interleaves) is a group Inkscape shows as a layer named after the
+// swarm, with the swarm's colour and line width set once on it; a dot is a
+// zero-length round-capped subpath, the dots of one size in one <path>.
+// Geometry and paint order are exactly those Cairo paints into the PDF and
+// PNG.
 #include <pugixml.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -18,6 +21,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "output/dot_batches.h"
 #include "output/output_file.h"
 #include "output/writer.h"
 
@@ -60,7 +64,8 @@ std::string pointsText(const MarkList& ml, const Mark& m, bool path) {
   s.reserve(m.count * 16);
   for (size_t k = 0; k < m.count; ++k) {
     const auto& p = ml.point(m, k);
-    if (path) s += k == 0 ? "M" : "L";
+    // A path's lineto is implicit after its first coordinate pair.
+    if (path) s += k == 0 ? "M" : k == 1 ? "L" : " ";
     else if (k) s += ' ';
     s += num(p[0]);
     s += path ? " " : ",";
@@ -69,41 +74,82 @@ std::string pointsText(const MarkList& ml, const Mark& m, bool path) {
   return s;
 }
 
-void writeMarks(pugi::xml_node layer, const Drawing& d, size_t begin, size_t end) {
+// What a layer sets once: the colour most of its marks have (first seen on
+// a tie) and the width most of its strokes have.
+struct LayerStyle {
+  Colour colour;
+  float width = 0;
+  bool hasWidth = false;
+};
+
+LayerStyle layerStyle(const MarkList& ml, size_t begin, size_t end) {
+  std::map<std::array<double, 4>, std::pair<size_t, size_t>> colours;  // count, first seen
+  std::map<float, std::pair<size_t, size_t>> widths;
+  for (size_t i = begin; i < end; ++i) {
+    const Mark& m = ml.marks[i];
+    auto& c = colours.try_emplace({m.colour.r, m.colour.g, m.colour.b, m.colour.a}, 0, i).first->second;
+    ++c.first;
+    if (m.kind == Mark::Kind::Stroke) ++widths.try_emplace(m.size, 0, i).first->second.first;
+  }
+  auto best = [](const auto& counts) {
+    auto it = counts.begin();
+    for (auto j = counts.begin(); j != counts.end(); ++j)
+      if (j->second.first > it->second.first || (j->second.first == it->second.first && j->second.second < it->second.second))
+        it = j;
+    return it;
+  };
+  LayerStyle st;
+  if (!colours.empty()) {
+    const auto& c = best(colours)->first;
+    st.colour = Colour{c[0], c[1], c[2], c[3]};
+  }
+  if (!widths.empty()) {
+    st.width = best(widths)->first;
+    st.hasWidth = true;
+  }
+  return st;
+}
+
+// Dots are zero-length round-capped subpaths, one <path> per batch
+// (output/dot_batches.h): "M x y h0" is about 17 bytes a dot. Strokes and
+// dots take the layer's stroke colour and width unless theirs differ.
+void writeMarks(pugi::xml_node layer, const Drawing& d, size_t begin, size_t end, const LayerStyle& st) {
   const MarkList& ml = d.marks;
+  auto strokePaint = [&](pugi::xml_node n, const Colour& c) {
+    if (!sameColour(c, st.colour)) setPaint(n, "stroke", c);
+  };
   for (size_t i = begin; i < end;) {
     const Mark& m = ml.marks[i];
     if (m.kind == Mark::Kind::Dot) {
-      size_t j = i + 1;
-      while (j < end && ml.marks[j].kind == Mark::Kind::Dot && sameColour(ml.marks[j].colour, m.colour)) ++j;
-      pugi::xml_node parent = layer;
-      if (j - i > 1) {
-        parent = layer.append_child("g");
-        setPaint(parent, "fill", m.colour);
-      }
-      for (size_t k = i; k < j; ++k) {
-        const auto& p = ml.point(ml.marks[k]);
-        pugi::xml_node c = parent.append_child("circle");
-        c.append_attribute("cx") = num(p[0]).c_str();
-        c.append_attribute("cy") = num(p[1]).c_str();
-        c.append_attribute("r") = num(ml.marks[k].size).c_str();
-        if (j - i == 1) setPaint(c, "fill", m.colour);
-      }
-      i = j;
+      i = forEachDotBatch(ml, i, end, [&](const DotBatch& b) {
+        if (!(b.diameter > 0)) return;
+        std::string path;
+        path.reserve(b.dots.size() * 18);
+        for (uint32_t k : b.dots) {
+          const auto& p = ml.point(ml.marks[k]);
+          path += "M";
+          path += num(p[0]);
+          path += " ";
+          path += num(p[1]);
+          path += "h0";
+        }
+        pugi::xml_node n = layer.append_child("path");
+        n.append_attribute("d") = path.c_str();
+        strokePaint(n, b.colour);
+        n.append_attribute("stroke-width") = num(b.diameter).c_str();
+      });
       continue;
     }
     if (m.kind == Mark::Kind::Fill) {
       pugi::xml_node n = layer.append_child("polygon");
       n.append_attribute("points") = pointsText(ml, m, false).c_str();
       setPaint(n, "fill", m.colour);
+      n.append_attribute("stroke") = "none";
     } else {
       pugi::xml_node n = layer.append_child("path");
       n.append_attribute("d") = pointsText(ml, m, true).c_str();
-      n.append_attribute("fill") = "none";
-      setPaint(n, "stroke", m.colour);
-      n.append_attribute("stroke-width") = num(m.size).c_str();
-      n.append_attribute("stroke-linecap") = "round";
-      n.append_attribute("stroke-linejoin") = "round";
+      strokePaint(n, m.colour);
+      if (!st.hasWidth || m.size != st.width) n.append_attribute("stroke-width") = num(m.size).c_str();
     }
     ++i;
   }
@@ -158,7 +204,13 @@ void writeSvg(const Drawing& d, const std::string& path) {
     g.append_attribute("inkscape:groupmode") = "layer";
     g.append_attribute("inkscape:label") = (n > 1 ? name + " " + std::to_string(n) : name).c_str();
     g.append_attribute("clip-path") = "url(#printable)";
-    writeMarks(g, d, run.begin, run.end);
+    const LayerStyle st = layerStyle(d.marks, run.begin, run.end);
+    g.append_attribute("fill") = "none";
+    setPaint(g, "stroke", st.colour);
+    if (st.hasWidth) g.append_attribute("stroke-width") = num(st.width).c_str();
+    g.append_attribute("stroke-linecap") = "round";
+    g.append_attribute("stroke-linejoin") = "round";
+    writeMarks(g, d, run.begin, run.end, st);
   }
   writeOutputFile(path, [&](const std::string& temp) {
     if (!doc.save_file(temp.c_str(), "", pugi::format_indent | pugi::format_no_declaration, pugi::encoding_utf8))

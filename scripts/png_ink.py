@@ -3,7 +3,7 @@
 by any ink (at least a tenth: the area a drawing covers, however often it
 is stroked there) and the mean ink (1 - mean luminance, alpha over white
 paper), for comparing renders of one figure. Reads 8-bit grey, grey+alpha, RGB and RGBA PNGs without libraries.
-usage: png-ink.py FILE.png..."""
+usage: png_ink.py FILE.png..."""
 import json
 import struct
 import sys
@@ -44,9 +44,10 @@ def rows(path):
         prev = line
 
 
-for path in sys.argv[1:]:
-    inked, touched, ink, n = 0, 0, 0.0, 0
+def measure(path):
+    inked, touched, ink, n, width, height = 0, 0, 0.0, 0, 0, 0
     for w, ch, line in rows(path):
+        width, height = w, height + 1
         for x in range(w):
             px = line[x * ch:(x + 1) * ch]
             lum = px[0] if ch < 3 else 0.2126 * px[0] + 0.7152 * px[1] + 0.0722 * px[2]
@@ -56,4 +57,10 @@ for path in sys.argv[1:]:
             touched += lum < 229.5
             ink += 1 - lum / 255
             n += 1
-    print(json.dumps({"png": path, "pixels": n, "inked_px": inked, "touched_px": touched, "mean_ink": round(ink / n, 5)}))
+    return {"png": path, "width": width, "height": height, "pixels": n, "inked_px": inked, "touched_px": touched,
+            "mean_ink": round(ink / n, 5)}
+
+
+if __name__ == "__main__":
+    for path in sys.argv[1:]:
+        print(json.dumps(measure(path)))
