@@ -364,7 +364,9 @@ TEST_P(ByteIdentical, SameSceneSameBytesForAnyThreadCount) {
   write(two, render(two, 1), dir + "/c");
   write(one, render(one, 2), dir + "/d");
   const std::string svg = readFileText(dir + "/a/out.svg");
-  EXPECT_GT(std::count(svg.begin(), svg.end(), '\n'), 100) << "the drawing has marks";
+  size_t marks = 0;  // dots ("M x y h0", batched) and other paths
+  for (size_t at = svg.find('M'); at != std::string::npos; at = svg.find('M', at + 1)) ++marks;
+  EXPECT_GT(marks, 100u) << "the drawing has marks";
   for (const char* f : {"out.svg", "out.pdf", "out.png"}) {
     const std::string a = readFileText(dir + "/a/" + f);
     EXPECT_GT(a.size(), 1000u) << f;

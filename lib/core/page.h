@@ -21,6 +21,9 @@ struct Page {
   double margin = 0.0;  // on every side
   double dpi = 200.0;
   Colour background{1, 1, 1, 1};  // alpha 0: transparent
+  // The print floor (points): no dot is drawn smaller across, no line
+  // thinner (docs/drawing.md, "The print floor").
+  double minDot = 0.0, minLine = 0.0;
   PageBox printable() const { return {margin, margin, width - 2 * margin, height - 2 * margin}; }
   double pixelsAcross() const { return std::max(width, height) * dpi / 72.0 - 2 * margin * dpi / 72.0; }
 };

@@ -246,6 +246,10 @@ Drawing visualise(Session& session, const Scene& scene, const SceneVolumes& volu
     session.throwIfInterrupted("drawing");
     spec.visualiser->draw(in, marks[i].marks);
     drawClipOutlines(scene, i, volume, lit, marks[i].marks);
+    // The print floor for lines: a thinner line is drawn at the floor (the
+    // dots' floor keeps their tone in the stipple visualisers).
+    for (Mark& m : marks[i].marks.marks)
+      if (m.kind == Mark::Kind::Stroke && m.size < view.page.minLine) m.size = float(view.page.minLine);
   }
   Composition c;
   c.width = view.page.width;

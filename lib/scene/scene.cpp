@@ -80,6 +80,8 @@ void parseOutput(Scene& s, const toml::table* t) {
   s.output.heightMm = p.getDouble("height_mm", 150.0, "page height in millimetres (custom page)");
   s.output.marginMm = p.getDouble("margin_mm", 0.0, "empty border on every side; the view is fitted inside it");
   s.output.dpi = p.getDouble("dpi", 200.0, "PNG resolution in pixels per inch");
+  s.output.minDotMm = p.getDouble("min_dot_mm", 0.08, "print floor: no dot is drawn smaller across than this (0.08 mm: what a 1200 dpi press holds); stipples keep their tone with fewer dots of this size; 0 = none");
+  s.output.minLineMm = p.getDouble("min_line_mm", 0.05, "print floor: no line is drawn thinner than this; 0 = none");
   const std::string bg = p.getString("background", "#ffffff", "page colour, or \"transparent\"");
   s.output.interleave = p.getBool("interleave", false, "false = one layer per swarm, in swarm order, each sorted far to near (the thesis); true = depth-tested swarms interleave by depth where their marks overlap (exact occlusion between swarms, but a swarm's marks split over many layers)");
   p.declare("files", "array of strings", "output files; .svg, .pdf or .png each, or .ply for the flies");
@@ -121,6 +123,8 @@ void parseOutput(Scene& s, const toml::table* t) {
   if (!(s.output.marginMm >= 0 && s.output.marginMm * 2 <= smaller - 5))
     p.fail("margin_mm", "'margin_mm' must be at least 0 and leave 5 mm of page inside the margins");
   if (!(s.output.dpi >= 10 && s.output.dpi <= 2400)) p.fail("dpi", "'dpi' must be between 10 and 2400");
+  if (!(s.output.minDotMm >= 0 && s.output.minDotMm <= 5)) p.fail("min_dot_mm", "'min_dot_mm' must be in 0..5 mm");
+  if (!(s.output.minLineMm >= 0 && s.output.minLineMm <= 5)) p.fail("min_line_mm", "'min_line_mm' must be in 0..5 mm");
 }
 
 }  // namespace
@@ -422,7 +426,10 @@ bool ClipSpec::applies(const std::string& swarm) const {
 
 Page OutputSpec::page() const {
   const double mm = 72.0 / 25.4;
-  return Page{widthMm * mm, heightMm * mm, marginMm * mm, dpi, background};
+  Page p{widthMm * mm, heightMm * mm, marginMm * mm, dpi, background};
+  p.minDot = minDotMm * mm;
+  p.minLine = minLineMm * mm;
+  return p;
 }
 
 }  // namespace vf

@@ -57,6 +57,7 @@ struct OutputSpec {
   double widthMm = 150, heightMm = 150, marginMm = 0, dpi = 200;
   Colour background{1, 1, 1, 1};  // alpha 0: transparent
   bool interleave = false;        // output/compose.h
+  double minDotMm = 0.08, minLineMm = 0.05;  // the print floor (core/page.h)
   Page page() const;
 };
 

@@ -26,8 +26,10 @@ class Stipple : public Visualiser {
     if (r < kMinDotRadius) return;
     const Colour paper = in.view.page.background.a > 0 ? in.view.page.background : Colour{1, 1, 1, 1};
     forEachShownFly(in, cull_, r, [&](const ShownFly& f) {
+      const FlooredDot dot = printFloor(r, in.view.page.minDot, in.swarm.random[f.index]);
+      if (!dot.keep) return;
       const double l = in.view.light.diffuse(f.normal, f.position, in.view.camera);
-      out.dot(float(f.x), float(f.y), r, diffuse_ ? diffuseTone(in.style.colour, l) : inkTone(in.style.colour, paper, l),
+      out.dot(float(f.x), float(f.y), float(dot.radius), diffuse_ ? diffuseTone(in.style.colour, l) : inkTone(in.style.colour, paper, l),
               float(f.depth));
     });
   }

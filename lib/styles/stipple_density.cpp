@@ -26,7 +26,8 @@ class StippleDensity : public Visualiser {
     forEachShownFly(in, tone_.cull, r, [&](const ShownFly& f) {
       const double l = in.view.light.diffuse(f.normal, f.position, in.view.camera);
       if (l > tone_.threshold || !densityStippleKeeps(s.random[f.index], l, tone_.power)) return;
-      out.dot(float(f.x), float(f.y), r, in.style.colour, float(f.depth));
+      const FlooredDot dot = printFloor(r, in.view.page.minDot, s.random[f.index]);
+      if (dot.keep) out.dot(float(f.x), float(f.y), float(dot.radius), in.style.colour, float(f.depth));
     });
   }
 

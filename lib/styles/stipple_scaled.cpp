@@ -26,7 +26,8 @@ class StippleScaled : public Visualiser {
       if (l > tone_.threshold) return;
       const double r = smax * scaledStippleFactor(l, tone_.power);
       if (r < kMinDotRadius) return;
-      out.dot(float(f.x), float(f.y), float(r), in.style.colour, float(f.depth));
+      const FlooredDot dot = printFloor(r, in.view.page.minDot, in.swarm.random[f.index]);
+      if (dot.keep) out.dot(float(f.x), float(f.y), float(dot.radius), in.style.colour, float(f.depth));
     });
   }
 

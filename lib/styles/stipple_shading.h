@@ -39,4 +39,24 @@ inline Colour diffuseTone(const Colour& ink, double light) {
 // can see them, and a lean file keeps only what prints.
 constexpr double kMinDotRadius = 0.001;
 
+// The print floor for a dot of radius r (points) on a page whose smallest
+// dot is `minDot` across: r itself when it is at least that, else a dot of
+// the floor's size for a fraction (2r / minDot)² of the flies, so the ink,
+// on average, stays that of the dots it replaces — fewer, larger dots, as a
+// stippler does where the pen cannot go finer. Which flies keep theirs is
+// decided by a value derived from the fly's own random one (fixed per fly,
+// and nearly independent of it, so a density rule on that value and this
+// choice do not compound).
+struct FlooredDot {
+  double radius;
+  bool keep;
+};
+inline FlooredDot printFloor(double r, double minDot, float random) {
+  const double floor = 0.5 * minDot;
+  if (!(r < floor)) return {r, true};
+  const double keep = (r / floor) * (r / floor);
+  const double u = std::fmod(double(random) * 4099.0, 1.0);
+  return {floor, u < keep};
+}
+
 }  // namespace vf
