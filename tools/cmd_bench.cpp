@@ -106,6 +106,7 @@ void addBench(CLI::App& app, Common& common) {
   addSmoothingBench(bench, common);
   addHatchingBench(bench, common);
   addContourBench(bench, common);
+  addPlotBench(bench, common);
   addLabelsBench(bench, common);
   for (CLI::App* sub : bench->get_subcommands({})) addLimitOptions(sub, common.session);
 }

@@ -22,8 +22,7 @@ namespace {
 
 void setColour(cairo_t* cr, const Colour& c) { cairo_set_source_rgba(cr, c.r, c.g, c.b, c.a); }
 
-void paintMarks(cairo_t* cr, const Drawing& d, size_t begin, size_t end) {
-  const MarkList& ml = d.marks;
+void paintMarks(cairo_t* cr, const MarkList& ml, size_t begin, size_t end) {
   cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
   cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
   for (size_t i = begin; i < end;) {
@@ -59,6 +58,29 @@ void paintMarks(cairo_t* cr, const Drawing& d, size_t begin, size_t end) {
   }
 }
 
+// Annotations over everything, unclipped: the scale bar, legend and labels
+// may sit in the margins.
+void paintAnnotations(cairo_t* cr, const Drawing& d) {
+  if (d.annotations.empty()) return;
+  cairo_reset_clip(cr);
+  cairo_select_font_face(cr, kAnnotationFont, CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  for (const AnnotationGroup& g : d.annotations) {
+    paintMarks(cr, g.marks, 0, g.marks.size());
+    for (const TextMark& t : g.texts) {
+      cairo_set_font_size(cr, t.size);
+      cairo_text_extents_t ext;
+      cairo_text_extents(cr, t.text.c_str(), &ext);
+      const double shift = t.anchor == TextMark::Anchor::Start ? 0.0
+                           : t.anchor == TextMark::Anchor::Middle ? 0.5 * ext.x_advance
+                                                                  : ext.x_advance;
+      setColour(cr, t.colour);
+      cairo_move_to(cr, t.at[0] - shift, t.at[1]);
+      cairo_show_text(cr, t.text.c_str());
+      cairo_new_path(cr);
+    }
+  }
+}
+
 void paint(cairo_t* cr, const Drawing& d, bool groups) {
   if (d.background.a > 0) {
     setColour(cr, d.background);
@@ -68,12 +90,13 @@ void paint(cairo_t* cr, const Drawing& d, bool groups) {
   cairo_clip(cr);
   for (const auto& run : d.runs()) {
     if (groups) cairo_push_group(cr);
-    paintMarks(cr, d, run.begin, run.end);
+    paintMarks(cr, d.marks, run.begin, run.end);
     if (groups) {
       cairo_pop_group_to_source(cr);
       cairo_paint(cr);
     }
   }
+  paintAnnotations(cr, d);
 }
 
 void check(cairo_status_t st, const std::string& path) {

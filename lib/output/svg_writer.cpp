@@ -167,6 +167,49 @@ std::string layerId(const std::string& name, int run, std::set<std::string>& use
   return unique;
 }
 
+// The annotations' layer: each annotation a group with its id (the scale
+// bar's "scale-bar" holds the bar as its one path), text kept as <text>.
+void writeAnnotations(pugi::xml_node svg, const Drawing& d, std::set<std::string>& ids) {
+  pugi::xml_node layer = svg.append_child("g");
+  std::string id = "annotations";
+  for (int k = 2; !ids.insert(id).second; ++k) id = "annotations_" + std::to_string(k);
+  layer.append_attribute("id") = id.c_str();
+  layer.append_attribute("inkscape:groupmode") = "layer";
+  layer.append_attribute("inkscape:label") = "annotations";
+  for (const AnnotationGroup& a : d.annotations) {
+    pugi::xml_node g = layer.append_child("g");
+    std::string gid = a.id;
+    for (int k = 2; !ids.insert(gid).second; ++k) gid = a.id + "_" + std::to_string(k);
+    g.append_attribute("id") = gid.c_str();
+    for (const Mark& m : a.marks.marks) {
+      pugi::xml_node n = g.append_child(m.kind == Mark::Kind::Fill ? "polygon" : "path");
+      if (m.kind == Mark::Kind::Fill) {
+        n.append_attribute("points") = pointsText(a.marks, m, false).c_str();
+        setPaint(n, "fill", m.colour);
+        continue;
+      }
+      const auto& p = a.marks.point(m);
+      n.append_attribute("d") = (m.kind == Mark::Kind::Dot ? "M" + num(p[0]) + " " + num(p[1]) + "h0"
+                                                          : pointsText(a.marks, m, true)).c_str();
+      n.append_attribute("fill") = "none";
+      setPaint(n, "stroke", m.colour);
+      n.append_attribute("stroke-width") = num(m.kind == Mark::Kind::Dot ? dotDiameter(m.size) : m.size).c_str();
+      n.append_attribute("stroke-linecap") = "round";
+    }
+    for (const TextMark& t : a.texts) {
+      pugi::xml_node n = g.append_child("text");
+      n.append_attribute("x") = num(t.at[0]).c_str();
+      n.append_attribute("y") = num(t.at[1]).c_str();
+      n.append_attribute("font-family") = kAnnotationFont;
+      n.append_attribute("font-size") = num(t.size).c_str();
+      if (t.anchor != TextMark::Anchor::Start)
+        n.append_attribute("text-anchor") = t.anchor == TextMark::Anchor::Middle ? "middle" : "end";
+      setPaint(n, "fill", t.colour);
+      n.text().set(t.text.c_str());
+    }
+  }
+}
+
 }  // namespace
 
 void writeSvg(const Drawing& d, const std::string& path) {
@@ -212,6 +255,7 @@ void writeSvg(const Drawing& d, const std::string& path) {
     g.append_attribute("stroke-linejoin") = "round";
     writeMarks(g, d, run.begin, run.end, st);
   }
+  if (!d.annotations.empty()) writeAnnotations(svg, d, ids);
   writeOutputFile(path, [&](const std::string& temp) {
     if (!doc.save_file(temp.c_str(), "", pugi::format_indent | pugi::format_no_declaration, pugi::encoding_utf8))
       badInput(path, "cannot write output");

@@ -17,6 +17,15 @@ std::string extensionOf(const std::string& path) {
   return e;
 }
 
+// "x.plot.svg", any case: a plotter file.
+bool isPlotterFile(const std::string& path) {
+  const std::string suffix = ".plot.svg";
+  if (path.size() < suffix.size()) return false;
+  for (size_t i = 0; i < suffix.size(); ++i)
+    if (std::tolower(static_cast<unsigned char>(path[path.size() - suffix.size() + i])) != suffix[i]) return false;
+  return true;
+}
+
 }  // namespace
 
 bool isDrawingFormat(const std::string& path) {
@@ -27,7 +36,8 @@ bool isDrawingFormat(const std::string& path) {
 void writeDrawing(const Drawing& d, const std::string& path, const WriteOptions& opt) {
   const std::string ext = extensionOf(path);
   if (!isDrawingFormat(path)) badInput(path, "unknown output format '" + ext + "' (expected .svg, .pdf or .png)");
-  if (ext == "svg") writeSvg(d, path);
+  if (isPlotterFile(path)) writePlotterSvg(d, path, opt.plot, opt.plotStats);
+  else if (ext == "svg") writeSvg(d, path);
   else writeCairo(d, path, ext == "pdf", opt);
 }
 

@@ -1,11 +1,13 @@
-// Writes a Drawing as SVG, PDF or PNG, chosen by extension. PDF and PNG are
-// painted by Cairo; SVG is written with pugixml (output/svg_writer.cpp says
-// why). Output is atomic (temporary file + rename) and reproducible: the same
+// Writes a Drawing as SVG, PDF or PNG, chosen by extension, or as a pen
+// plotter's SVG when the name ends .plot.svg (output/plot_writer.h). PDF
+// and PNG are painted by Cairo; SVG is written with pugixml
+// (output/svg_writer.cpp says why). Output is atomic (temporary file + rename) and reproducible: the same
 // drawing gives the same bytes.
 #pragma once
 #include <string>
 
 #include "core/limits.h"
+#include "output/plot_writer.h"
 #include "styles/drawing.h"
 
 namespace vf {
@@ -13,10 +15,12 @@ namespace vf {
 struct WriteOptions {
   double pngDpi = 200.0;  // pixels per inch for PNG
   ResourceLimits limits;  // the PNG's pixels count against maxMemory
+  PlotOptions plot;       // for a plotter file (name ending .plot.svg)
+  PlotStats* plotStats = nullptr;  // filled when a plotter file is written
 };
 
 void writeDrawing(const Drawing& d, const std::string& path, const WriteOptions& opt = {});
-// True for the extensions writeDrawing understands.
+// True for the extensions writeDrawing understands (.plot.svg is an .svg).
 bool isDrawingFormat(const std::string& path);
 
 // The format writers, for writeDrawing and the benchmark.

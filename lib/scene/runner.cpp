@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include <cmath>
+#include <functional>
 #include <sstream>
 
 #include "core/error.h"
@@ -14,6 +15,7 @@
 #include "volume/loaders/loaders.h"
 #include "scene/swarm_domains.h"
 #include "styles/clip_outline.h"
+#include "view/trilinear_ray.h"
 #include "output/output_file.h"
 #include "output/ply_writer.h"
 #include "output/writer.h"
@@ -224,6 +226,31 @@ ViewVisibility sceneVisibility(Session& session, const Scene& scene, const Scene
   return out;
 }
 
+namespace {
+
+// Whether a labelled point is hidden from the eye: a surface of a filtering
+// swarm of the frame volume lies between it and the eye. The walk starts a
+// voxel towards the eye, so a point on (or just inside) a surface is not
+// hidden by that surface itself.
+std::function<bool(const Vec3d&)> labelHidden(const Scene& scene, const SceneVolumes& volumes, const View& view) {
+  const Volume& frame = volumes.frame();
+  std::vector<double> iso;
+  for (const auto& spec : scene.swarms)
+    if (spec.filter.enabled && &volumes.of(spec) == &frame && spec.swarm.isoNormalised >= 0)
+      iso.push_back(spec.swarm.isoNormalised);
+  return [&frame, iso, &view](const Vec3d& w) {
+    if (iso.empty()) return false;
+    const TrilinearField field(frame, iso);
+    if (!field.walkable()) return false;
+    const Vec3d e = view.camera.toEye(w);
+    const Vec3d s = w + e * (1.5 * frame.meanVoxelInWindow());
+    std::vector<uint8_t> scratch(iso.size());
+    return field.hidden(s, e, field.exitDistance(s, e), -1, 0.0, scratch.data());
+  };
+}
+
+}  // namespace
+
 Drawing visualise(Session& session, const Scene& scene, const SceneVolumes& volumes, const View& view,
                   const ViewVisibility& seen) {
   std::vector<SwarmMarks> marks(scene.swarms.size());
@@ -258,7 +285,9 @@ Drawing visualise(Session& session, const Scene& scene, const SceneVolumes& volu
   c.background = view.page.background;
   c.interleave = scene.output.interleave;
   c.pixel = 72.0 / view.page.dpi;
-  return compose(marks, c);
+  Drawing d = compose(marks, c);
+  if (scene.annotations.any()) annotate(d, scene.annotations, view, volumes.frame(), labelHidden(scene, volumes, view));
+  return d;
 }
 
 Drawing renderView(Session& session, const Scene& scene, const SceneVolumes& volumes, const View& view, int threads) {

@@ -383,6 +383,7 @@ Scene parseSceneText(const std::string& text, const std::string& name, const std
   top.declare("light", "table", "[light]: where the light comes from");
   top.declare("visibility", "table", "[visibility]: the ID buffer of hidden-surface removal");
   top.declare("swarm", "array of tables", "[[swarm]]");
+  top.declare("annotations", "table", "[annotations]: scale bar, legend, labels");
   top.checkAllUsed();
   scene_parse::parseVolumes(s, root.get("volume"));
   parseCamera(s, subTable(top, root, "camera", s.file));
@@ -395,6 +396,7 @@ Scene parseSceneText(const std::string& text, const std::string& name, const std
   size_t i = 0;
   for (const auto& t : *swarms->as_array()) parseSwarm(s, *t.as_table(), i++);
   scene_parse::parseClips(s, root.get("clip"));
+  scene_parse::parseAnnotations(s, root.get("annotations"));
   checkScriptFields(s);
   return s;
 }

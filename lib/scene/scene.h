@@ -17,6 +17,7 @@
 #include "particles/swarm.h"
 #include "view/view.h"
 #include "view/visibility.h"
+#include "styles/annotations.h"
 #include "styles/visualiser.h"
 #include "volume/label_surface.h"
 #include "volume/loaders/loaders.h"
@@ -132,6 +133,7 @@ struct Scene {
   BufferSettings visibility;
   std::vector<SwarmSpec> swarms;
   std::vector<ClipSpec> clips;
+  AnnotationSettings annotations;  // [annotations]
   // The volume called `name`, or -1.
   int volumeIndex(const std::string& name) const;
 };

@@ -23,5 +23,7 @@ void parseSwarmAnatomy(Scene& s, SwarmSpec& spec, const toml::table& swarm, cons
                        const std::string& where, const Params& named);
 // [[clip]] tables (parse_anatomy.cpp); after the swarms, whose names they check.
 void parseClips(Scene& s, const toml::node* node);
+// [annotations] (parse_annotations.cpp).
+void parseAnnotations(Scene& s, const toml::node* node);
 
 }  // namespace vf::scene_parse

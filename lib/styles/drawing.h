@@ -54,12 +54,35 @@ struct Layer {
   std::string name;  // the swarm's name; SVG layer label
 };
 
+// Text on the page (annotations): `at` is the baseline's start, middle or
+// end as `anchor` says; `size` the font size, points. Written as editable
+// text in SVG and with the same font by Cairo (kAnnotationFont).
+struct TextMark {
+  enum class Anchor : uint8_t { Start, Middle, End };
+  PagePoint at{0, 0};
+  float size = 8;
+  std::string text;
+  Anchor anchor = Anchor::Start;
+  Colour colour{0.1, 0.1, 0.1, 1};
+};
+constexpr const char* kAnnotationFont = "DejaVu Sans";
+
+// One annotation (the scale bar, the legend, a label): its marks and text,
+// in page coordinates, drawn over the swarms in an "annotations" layer, as
+// a group named `id` that scripts can find.
+struct AnnotationGroup {
+  std::string id;
+  MarkList marks;
+  std::vector<TextMark> texts;
+};
+
 struct Drawing {
   double width = 425.2, height = 425.2;  // points (150 mm)
   Colour background{1, 1, 1, 1};         // alpha 0: transparent
   PageBox clip{0, 0, 425.2, 425.2};      // the printable area inside the margins
   std::vector<Layer> layers;
   MarkList marks;  // paint order
+  std::vector<AnnotationGroup> annotations;  // over the marks, in this order
 
   // A maximal run of consecutive marks of one layer: what SVG and PDF group.
   struct Run { uint16_t layer; size_t begin, end; };
