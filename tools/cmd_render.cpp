@@ -63,8 +63,11 @@ void renderScene(Scene scene, const RenderArgs& a, const Common& common) {
   progress.end(describeMarks(d));
   progress.begin("write");
   const ParticleSource particles{volumes.frame(), view, seen};
-  auto written = writeOutputs(session, scene, d, opt, &particles);
-  progress.end(std::to_string(written.size()) + " file(s)");
+  std::vector<std::string> notes;
+  auto written = writeOutputs(session, scene, d, opt, &particles, &notes);
+  std::string summary = std::to_string(written.size()) + " file(s)";
+  for (const auto& n : notes) summary += "; " + n;
+  progress.end(summary);
   for (const auto& w : written) std::printf("%s\n", w.c_str());
 }
 

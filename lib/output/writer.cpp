@@ -17,7 +17,8 @@ std::string extensionOf(const std::string& path) {
   return e;
 }
 
-// "x.plot.svg", any case: a plotter file.
+}  // namespace
+
 bool isPlotterFile(const std::string& path) {
   const std::string suffix = ".plot.svg";
   if (path.size() < suffix.size()) return false;
@@ -25,8 +26,6 @@ bool isPlotterFile(const std::string& path) {
     if (std::tolower(static_cast<unsigned char>(path[path.size() - suffix.size() + i])) != suffix[i]) return false;
   return true;
 }
-
-}  // namespace
 
 bool isDrawingFormat(const std::string& path) {
   const std::string e = extensionOf(path);

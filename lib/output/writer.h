@@ -22,6 +22,8 @@ struct WriteOptions {
 void writeDrawing(const Drawing& d, const std::string& path, const WriteOptions& opt = {});
 // True for the extensions writeDrawing understands (.plot.svg is an .svg).
 bool isDrawingFormat(const std::string& path);
+// "x.plot.svg", any case: a pen plotter's file.
+bool isPlotterFile(const std::string& path);
 
 // The format writers, for writeDrawing and the benchmark.
 void writeSvg(const Drawing& d, const std::string& path);

@@ -324,11 +324,15 @@ void writeSceneParticles(const Scene& scene, const ParticleSource& particles, co
 }
 
 std::vector<std::string> writeOutputs(Session& session, const Scene& scene, const Drawing& d, const RunOptions& opt,
-                                      const ParticleSource* particles) {
+                                      const ParticleSource* particles, std::vector<std::string>* notes) {
   std::vector<std::string> written;
   WriteOptions wo;
   wo.pngDpi = scene.output.dpi;
   wo.limits = session.limits();
+  wo.plot.speedMmS = scene.output.plotterSpeedMmS;
+  wo.plot.mergeMm = scene.output.plotMergeMm;
+  PlotStats plot;
+  wo.plotStats = &plot;
   for (const auto& f : scene.output.files) {
     session.throwIfInterrupted("writing");
     std::string path = outputPath(scene, f, opt);
@@ -336,7 +340,9 @@ std::vector<std::string> writeOutputs(Session& session, const Scene& scene, cons
       if (!particles) internalError("writeOutputs: " + path + " needs the volume and the view's visibility");
       writeSceneParticles(scene, *particles, path, opt);
     } else {
+      plot = PlotStats{};
       writeDrawing(d, path, wo);
+      if (notes && isPlotterFile(path)) notes->push_back(plotSummary(plot, wo.plot));
     }
     written.push_back(path);
   }

@@ -56,7 +56,8 @@ struct ParticleSource {
 // Writes the drawing to the .svg/.pdf/.png outputs and the swarms' flies to
 // the .ply ones (which need `particles`). Returns the paths written.
 std::vector<std::string> writeOutputs(Session& session, const Scene& scene, const Drawing& d, const RunOptions& opt,
-                                      const ParticleSource* particles = nullptr);
+                                      const ParticleSource* particles = nullptr,
+                                      std::vector<std::string>* notes = nullptr);
 // The scene's flies as one PLY point cloud (every swarm, `visible` from
 // `seen`); opt.seed, when set, is the seed its header names.
 void writeSceneParticles(const Scene& scene, const ParticleSource& particles, const std::string& path,

@@ -1,5 +1,7 @@
 #include "scene/scene.h"
 
+#include "output/writer.h"
+
 #include <toml++/toml.h>
 
 #include <algorithm>
@@ -84,7 +86,10 @@ void parseOutput(Scene& s, const toml::table* t) {
   s.output.minLineMm = p.getDouble("min_line_mm", 0.05, "print floor: no line is drawn thinner than this; 0 = none");
   const std::string bg = p.getString("background", "#ffffff", "page colour, or \"transparent\"");
   s.output.interleave = p.getBool("interleave", false, "false = one layer per swarm, in swarm order, each sorted far to near (the thesis); true = depth-tested swarms interleave by depth where their marks overlap (exact occlusion between swarms, but a swarm's marks split over many layers)");
-  p.declare("files", "array of strings", "output files; .svg, .pdf or .png each, or .ply for the flies");
+  const bool plotter = p.getBool("plotter", false, "also write a pen plotter's file: the first file's name with .plot.svg (docs/plotter.md)");
+  s.output.plotterSpeedMmS = p.getDouble("plotter_speed_mm_s", 25.0, "pen-down speed for the plot time estimate, mm/s");
+  s.output.plotMergeMm = p.getDouble("plot_merge_mm", 0.1, "plotter files: polylines whose ends are this close (mm) are joined");
+  p.declare("files", "array of strings", "output files; .svg, .pdf or .png each (.plot.svg: a pen plotter's file), or .ply for the flies");
   const toml::node* files = t->get("files");
   if (!files || !files->is_array() || files->as_array()->empty())
     p.fail("files", "'files' must be a non-empty array of file names, e.g. [\"out.svg\", \"out.png\"]");
@@ -96,6 +101,21 @@ void parseOutput(Scene& s, const toml::table* t) {
     if (ext != ".svg" && ext != ".pdf" && ext != ".png" && ext != ".ply")
       p.fail("files", "output '" + name + "' must end in .svg, .pdf or .png (a drawing) or .ply (the flies)");
     s.output.files.push_back(name);
+  }
+  if (!(s.output.plotterSpeedMmS > 0 && s.output.plotterSpeedMmS <= 10000))
+    p.fail("plotter_speed_mm_s", "'plotter_speed_mm_s' must be in (0, 10000] mm/s");
+  if (!(s.output.plotMergeMm >= 0 && s.output.plotMergeMm <= 10)) p.fail("plot_merge_mm", "'plot_merge_mm' must be in 0..10 mm");
+  if (plotter) {
+    std::string first;
+    for (const auto& f : s.output.files)
+      if (isPlotterFile(f)) first = "";  // one is listed already
+      else if (first.empty() && isDrawingFormat(f)) first = f;
+    bool listed = false;
+    for (const auto& f : s.output.files) listed = listed || isPlotterFile(f);
+    if (!listed) {
+      if (first.empty()) p.fail("plotter", "'plotter = true' needs a drawing in 'files' to name the plot after");
+      s.output.files.push_back(first.substr(0, first.find_last_of('.')) + ".plot.svg");
+    }
   }
   p.checkAllUsed();
   if (bg == "transparent" || bg == "none") {

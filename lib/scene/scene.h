@@ -59,6 +59,7 @@ struct OutputSpec {
   Colour background{1, 1, 1, 1};  // alpha 0: transparent
   bool interleave = false;        // output/compose.h
   double minDotMm = 0.08, minLineMm = 0.05;  // the print floor (core/page.h)
+  double plotterSpeedMmS = 25.0, plotMergeMm = 0.1;  // plotter files (output/plot_writer.h)
   Page page() const;
 };
 
