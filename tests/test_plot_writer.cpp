@@ -43,26 +43,23 @@ struct Pen {
 // "M1 2L3 4 5 6M7 8h0" → subpaths (the writer's own syntax only).
 std::vector<Subpath> parsePath(const std::string& d) {
   std::vector<Subpath> out;
-  std::string s;
-  for (char c : d) s += (c == 'M' || c == 'L') ? std::string(" ") + c + " " : std::string(1, c);
-  std::istringstream in(s);
+  std::string spaced;
+  for (char c : d) spaced += (c == 'M' || c == 'L') ? std::string(" ") + c + " " : std::string(1, c);
+  std::istringstream in(spaced);
   std::string tok;
+  std::vector<double> coords;
   while (in >> tok) {
     if (tok == "M") {
       out.emplace_back();
       continue;
     }
     if (tok == "L") continue;
-    if (tok.size() > 2 && tok.compare(tok.size() - 2, 2, "h0") == 0) {
-      out.back().pts.back()[1] = std::stod(tok.substr(0, tok.size() - 2));
-      out.back().tap = true;
-      continue;
-    }
-    const double v = std::stod(tok);
-    auto& pts = out.back().pts;
-    if (pts.empty() || !std::isnan(pts.back()[1])) pts.push_back({v, std::nan("")});
-    else pts.back()[1] = v;
+    const bool tap = tok.size() > 2 && tok.compare(tok.size() - 2, 2, "h0") == 0;
+    coords.push_back(std::stod(tap ? tok.substr(0, tok.size() - 2) : tok));
+    if (coords.size() == 2) out.back().pts.push_back({coords[0], coords[1]}), coords.clear();
+    out.back().tap = out.back().tap || tap;
   }
+  EXPECT_TRUE(coords.empty()) << d;
   return out;
 }
 
@@ -84,7 +81,7 @@ void readPlot(const std::string& path, PlotFile& f) {
 
 // Anything a plotter file must not hold: fills, clip paths, rectangles.
 void expectStrokesOnly(const pugi::xml_document& doc) {
-  for (const char* name : {"rect", "clipPath", "polygon", "circle", "defs"})
+  for (const char* name : {"rect", "clipPath", "polygon", "circle", "defs", "text"})
     EXPECT_TRUE(doc.select_nodes((std::string("//") + name).c_str()).empty()) << name;
   EXPECT_TRUE(doc.select_nodes("//*[@clip-path]").empty());
   for (auto n : doc.select_nodes("//*[@fill]")) EXPECT_STREQ(n.node().attribute("fill").value(), "none");
@@ -114,8 +111,10 @@ void addStroke(Drawing& d, uint16_t layer, std::vector<std::array<double, 2>> mm
   d.marks.append(one.marks[0], one, layer);
 }
 
-std::string plot(const Drawing& d, const std::string& name, PlotStats* st = nullptr, PlotOptions o = {}) {
-  const std::string path = test::scratchDir() + "/" + name;
+// Writes the plotter file `name` in `dir`; returns its path.
+std::string plot(const Drawing& d, const std::string& dir, const std::string& name, PlotStats* st = nullptr,
+                 PlotOptions o = {}) {
+  const std::string path = dir + "/" + name;
   writePlotterSvg(d, path, o, st);
   return path;
 }
@@ -137,6 +136,7 @@ Drawing scattered(size_t n, uint64_t seed = 7) {
 }  // namespace
 
 TEST(PlotWriter, MillimetresStrokesOnlyOneLayerPerPenEveryDotATap) {
+  const std::string dir = test::scratchDir();
   Drawing d = page(100, 80, 5, {"bone", "skin"});
   addDot(d, 1, 20, 30, 0.25, Colour{0.9, 0.6, 0.6, 1});
   addStroke(d, 0, {{10, 10}, {50, 10}, {50, 40}});
@@ -146,24 +146,31 @@ TEST(PlotWriter, MillimetresStrokesOnlyOneLayerPerPenEveryDotATap) {
   MarkList fill;
   fill.fill({{0, 0}, {100, 0}, {100, 100}}, kInk, 0);
   d.marks.append(fill.marks[0], fill, 0);
+  AnnotationGroup bar;  // a scale bar's line and its text
+  bar.id = "scale-bar";
+  bar.marks.stroke({{float(10 * kPt), float(70 * kPt)}, {float(30 * kPt), float(70 * kPt)}}, 1.0f, kInk, 0);
+  bar.texts.push_back({{float(10 * kPt), float(68 * kPt)}, 8, "20 mm"});
+  d.annotations.push_back(bar);
   PlotStats st;
   PlotFile f;
-  readPlot(plot(d, "a.plot.svg", &st), f);
+  readPlot(plot(d, dir, "a.plot.svg", &st), f);
   pugi::xml_node svg = f.doc.child("svg");
   EXPECT_STREQ(svg.attribute("width").value(), "100mm");
   EXPECT_STREQ(svg.attribute("height").value(), "80mm");
   EXPECT_STREQ(svg.attribute("viewBox").value(), "0 0 100 80");
   expectStrokesOnly(f.doc);
-  ASSERT_EQ(f.pens.size(), 2u);
+  ASSERT_EQ(f.pens.size(), 3u);
   EXPECT_EQ(f.pens[0].label, "1 bone");
   EXPECT_EQ(f.pens[1].label, "2 skin");
+  EXPECT_EQ(f.pens[2].label, "3 annotations");
   EXPECT_EQ(f.pens[0].id, "pen-1");
-  EXPECT_EQ(f.pens[1].stroke, "#e6999a");  // the most common of its colours
+  EXPECT_EQ(f.pens[1].stroke, "#e69999");  // the most common of its colours
   EXPECT_EQ(st.fillsDropped, 1u);
-  EXPECT_EQ(st.pens, 2u);
+  EXPECT_EQ(st.textsDropped, 1u);
+  EXPECT_EQ(st.pens, 3u);
   EXPECT_EQ(st.dots, 3u);
-  EXPECT_EQ(st.paths, 4u);
-  EXPECT_EQ(st.lifts, 4u);
+  EXPECT_EQ(st.paths, 5u);
+  EXPECT_EQ(st.lifts, 5u);
   // The skin's three dots are taps at their centres, in mm; the bone's
   // stroke is one polyline.
   std::set<std::pair<double, double>> taps;
@@ -176,15 +183,17 @@ TEST(PlotWriter, MillimetresStrokesOnlyOneLayerPerPenEveryDotATap) {
   ASSERT_EQ(f.pens[0].paths.size(), 1u);
   EXPECT_FALSE(f.pens[0].paths[0].tap);
   EXPECT_EQ(f.pens[0].paths[0].pts.size(), 3u);
-  EXPECT_NEAR(st.penDownMm, 70, 1e-3);
+  EXPECT_NEAR(st.penDownMm, 70 + 20, 1e-3);
   // The dots' width is their diameter, the stroke's its width.
   EXPECT_NEAR(std::stod(f.doc.select_node("//g[@id='pen-2']").node().attribute("stroke-width").value()), 0.5, 0.005);
   EXPECT_NEAR(std::stod(f.doc.select_node("//g[@id='pen-1']").node().attribute("stroke-width").value()), 0.3, 0.001);
-  EXPECT_NE(plotSummary(st, PlotOptions{}).find("2 pens, 4 paths (3 pen taps)"), std::string::npos)
-      << plotSummary(st, PlotOptions{});
+  const std::string summary = plotSummary(st, PlotOptions{});
+  EXPECT_EQ(summary.rfind("plot: 3 pens, 5 paths (3 pen taps), pen down 90 mm, pen up ", 0), 0u) << summary;
+  EXPECT_NE(summary.find("left out (strokes only): 1 fill, 1 text"), std::string::npos) << summary;
 }
 
 TEST(PlotWriter, MergesPolylinesThatMeetWithinTheTolerance) {
+  const std::string dir = test::scratchDir();
   Drawing d = page(100, 100, 0, {"lines"});
   addStroke(d, 0, {{30, 50}, {40, 50}});
   addStroke(d, 0, {{10, 50}, {20, 50}});
@@ -193,7 +202,7 @@ TEST(PlotWriter, MergesPolylinesThatMeetWithinTheTolerance) {
   addStroke(d, 0, {{10, 60}, {20, 60}}, 0.5);   // meets nothing
   PlotStats st, none;
   PlotFile f;
-  readPlot(plot(d, "m.plot.svg", &st), f);
+  readPlot(plot(d, dir, "m.plot.svg", &st), f);
   EXPECT_EQ(st.paths, 3u);
   ASSERT_EQ(f.pens.size(), 1u);
   size_t joined = 0;
@@ -207,7 +216,7 @@ TEST(PlotWriter, MergesPolylinesThatMeetWithinTheTolerance) {
   EXPECT_EQ(joined, 1u);
   PlotOptions exact;
   exact.mergeMm = 0;
-  plot(d, "m0.plot.svg", &none, exact);
+  plot(d, dir, "m0.plot.svg", &none, exact);
   EXPECT_EQ(none.paths, 5u);
   // Two halves of a ring become one closed loop.
   PenPaths halves;
@@ -221,13 +230,14 @@ TEST(PlotWriter, MergesPolylinesThatMeetWithinTheTolerance) {
 }
 
 TEST(PlotWriter, StrokesAreCutAtThePrintableBox) {
+  const std::string dir = test::scratchDir();
   Drawing d = page(100, 100, 10, {"lines"});
   addStroke(d, 0, {{0, 50}, {100, 50}});                        // across: one piece, 10..90
   addStroke(d, 0, {{20, 20}, {20, 0}, {40, 0}, {40, 20}});      // out and back in: two pieces
   addStroke(d, 0, {{95, 95}, {99, 95}});                        // wholly outside
   PlotStats st;
   PlotFile f;
-  readPlot(plot(d, "c.plot.svg", &st), f);
+  readPlot(plot(d, dir, "c.plot.svg", &st), f);
   ASSERT_EQ(f.pens.size(), 1u);
   EXPECT_EQ(st.paths, 3u);
   std::vector<double> xs;
@@ -245,12 +255,13 @@ TEST(PlotWriter, StrokesAreCutAtThePrintableBox) {
 }
 
 TEST(PlotWriter, TheOrderCutsPenUpTravelAndVisitsEveryPathOnce) {
+  const std::string dir = test::scratchDir();
   const Drawing d = scattered(4000);
   PlotStats st, greedy;
   PlotOptions nn;
   nn.improveWork = 0;
-  plot(d, "o.plot.svg", &st);
-  plot(d, "g.plot.svg", &greedy, nn);
+  plot(d, dir, "o.plot.svg", &st);
+  plot(d, dir, "g.plot.svg", &greedy, nn);
   EXPECT_EQ(st.paths, greedy.paths);
   EXPECT_GT(st.penUpNaiveMm, 0);
   EXPECT_LT(st.penUpMm, 0.1 * st.penUpNaiveMm) << st.penUpMm << " of " << st.penUpNaiveMm;
@@ -275,11 +286,21 @@ TEST(PlotWriter, TheOrderCutsPenUpTravelAndVisitsEveryPathOnce) {
   EXPECT_EQ(seen.size(), p.paths.size());
   EXPECT_EQ(order.size(), p.paths.size());
   EXPECT_LE(penUpLength(p, order, home), penUpLength(p, paintOrder(p), home) + 1e-9);
+
+  // Coincident taps (a stipple's duplicates) cost a leaf each, not a scan of
+  // the cluster: 20,000 of them order in milliseconds, not seconds.
+  PenPaths same;
+  const PagePoint c{5, 5};
+  for (int k = 0; k < 20000; ++k) same.add(&c, 1, 0.3f);
+  const auto piled = orderPaths(same, home);
+  EXPECT_EQ(piled.size(), same.paths.size());
+  EXPECT_NEAR(penUpLength(same, piled, home), 2 * std::hypot(5.0, 5.0), 1e-4);
 }
 
 TEST(PlotWriter, TheSameDrawingGivesTheSameBytes) {
+  const std::string dir = test::scratchDir();
   const Drawing d = scattered(1500, 3);
-  const std::string a = plot(d, "x.plot.svg");
+  const std::string a = plot(d, dir, "x.plot.svg");
   std::string b = a + ".again.plot.svg";
   writePlotterSvg(d, b, PlotOptions{});
   EXPECT_EQ(readFileText(a), readFileText(b));
@@ -314,6 +335,7 @@ TEST(PlotWriter, WriteDrawingRoutesPlotFilesAndBadPathsFailCleanly) {
 }
 
 TEST(PlotWriter, PhantomHeadDotsAndContours) {
+  const std::string dir = test::scratchDir();
   test::HeadScene h;
   h.size = 48;
   h.files = R"(["head.plot.svg"])";
@@ -322,7 +344,7 @@ TEST(PlotWriter, PhantomHeadDotsAndContours) {
   const Drawing d = renderView(*r.session, r.scene, r.volumes, sceneViews(r.scene, r.volumes).front(), 2);
   PlotStats st;
   PlotFile f;
-  readPlot(plot(d, "head.plot.svg", &st), f);
+  readPlot(plot(d, dir, "head.plot.svg", &st), f);
   EXPECT_STREQ(f.doc.child("svg").attribute("width").value(), "60mm");
   EXPECT_STREQ(f.doc.child("svg").attribute("viewBox").value(), "0 0 60 60");
   expectStrokesOnly(f.doc);

@@ -35,7 +35,7 @@ struct PlotBenchArgs {
 };
 
 struct Row {
-  size_t work = 0, marks = 0, paths = 0, taps = 0, lifts = 0, fills = 0;
+  size_t work = 0, marks = 0, paths = 0, taps = 0, lifts = 0, fills = 0, texts = 0;
   double write = 0, order = 0, penDown = 0, penUp = 0, penUpNaive = 0, minutes = 0, fileMb = 0;
   double ratio() const { return penUpNaive > 0 ? penUp / penUpNaive : 0.0; }
   double orderPer100k() const { return paths ? order * 1e5 / double(paths) : 0.0; }
@@ -130,6 +130,7 @@ Row measure(const PlotBenchArgs& a, const Drawing& d, size_t work, const std::st
   r.taps = st.dots;
   r.lifts = st.lifts;
   r.fills = st.fillsDropped;
+  r.texts = st.textsDropped;
   r.write = median(tWrite);
   r.order = median(tOrder);
   r.penDown = st.penDownMm;
@@ -167,10 +168,10 @@ void runPlotBench(const PlotBenchArgs& a, const Common& common) {
     j["speed_mm_s"] = a.speed;
     printBenchJson(j, rows, [](const Row& r) {
       return Json{{"work", r.work}, {"marks", r.marks}, {"paths", r.paths}, {"pen_taps", r.taps},
-                  {"lifts", r.lifts}, {"fills_dropped", r.fills}, {"write_plot_s", r.write}, {"order_s", r.order},
-                  {"order_s_per_100k", r.orderPer100k()}, {"pen_down_mm", r.penDown}, {"pen_up_mm", r.penUp},
-                  {"pen_up_naive_mm", r.penUpNaive}, {"pen_up_ratio", r.ratio()}, {"plot_min", r.minutes},
-                  {"file_mb", r.fileMb}};
+                  {"lifts", r.lifts}, {"fills_dropped", r.fills}, {"texts_dropped", r.texts},
+                  {"write_plot_s", r.write}, {"order_s", r.order}, {"order_s_per_100k", r.orderPer100k()},
+                  {"pen_down_mm", r.penDown}, {"pen_up_mm", r.penUp}, {"pen_up_naive_mm", r.penUpNaive},
+                  {"pen_up_ratio", r.ratio()}, {"plot_min", r.minutes}, {"file_mb", r.fileMb}};
     });
     return;
   }

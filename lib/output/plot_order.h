@@ -2,8 +2,9 @@
 // short (output/plot_writer.h writes them; docs/plotter.md). The three
 // steps are vpype's: linemerge (mergePaths), linesort and reloop
 // (orderPaths). Units are whatever the caller's points are (millimetres in
-// the plotter writer); everything is deterministic — ties are broken by
-// index and the improvement work is bounded by a count, never a clock.
+// the plotter writer). Everything is deterministic: the searches depend
+// only on the points and their order, and the improvement work is bounded
+// by a count, never a clock.
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -45,9 +46,10 @@ PenPaths mergePaths(const PenPaths& in, double tolerance);
 // Every path once, from `home` back to it: greedy nearest neighbour over
 // both ends of every polyline and every vertex of every loop, then 2-opt and
 // single-path moves (with reversal) over each end's nearest ends until no
-// move gains or `workPerPath` × paths steps are spent, then each loop's seam
-// moved to its cheapest vertex.
-std::vector<PenVisit> orderPaths(const PenPaths& p, const PagePoint& home, size_t workPerPath = 100);
+// move gains or `workPerPath` × paths steps are spent (250 per path lets the
+// drawings measured converge: docs/plotter.md), then each loop's seam moved
+// to its cheapest vertex.
+std::vector<PenVisit> orderPaths(const PenPaths& p, const PagePoint& home, size_t workPerPath = 250);
 
 // The paths in their own order and direction: the drawing order.
 std::vector<PenVisit> paintOrder(const PenPaths& p);

@@ -1,11 +1,10 @@
-// The plotter SVG. What differs from the picture SVG (svg_writer.cpp) and
-// why: a plotter draws strokes with one pen per layer, so there is nothing
-// to fill and nothing a clip path could hide — the strokes are cut at the
-// printable box instead, since a plotter would draw what a clip path hides;
-// the page is in millimetres because the plotting software reads the
-// document size as the plot size; and the paths are written in the order
-// they should be drawn, since the AxiDraw extension plots in document order
-// (its own reordering is optional and slower than doing it here).
+// The plotter SVG. What differs from the picture SVG (svg_writer.cpp), and
+// why: a plotter draws strokes with one pen per layer, so fills are left
+// out, and it would draw what a clip path hides, so strokes are cut at the
+// printable box instead; the page is in millimetres because the plotting
+// software takes the document size as the plot size; and the paths are
+// written in the order they should be drawn, since the AxiDraw software
+// plots in document order unless told to reorder.
 #include "output/plot_writer.h"
 
 #include <pugixml.hpp>
@@ -109,54 +108,68 @@ void addClippedStroke(const MarkList& ml, const Mark& m, const PageBox& box, flo
   flush();
 }
 
-// One pen: a swarm layer's taps and strokes, clipped, in paint order.
+// One pen: a swarm layer's taps and strokes (or the annotations'), clipped,
+// in paint order.
 struct Pen {
-  size_t layer = 0;
+  size_t number = 0;  // its layer's label starts with it
+  std::string name;
   Colour colour;
   PenPaths paths;
   std::vector<PenVisit> order;  // of `paths` once merged and ordered
-};
+  // Colour → how many marks have it and the first that does.
+  std::map<std::array<double, 4>, std::pair<size_t, size_t>> colours;
 
-// The colour most of the layer's marks have, first seen on a tie.
-Colour mostCommon(const std::map<std::array<double, 4>, std::pair<size_t, size_t>>& counts) {
-  auto best = counts.end();
-  for (auto it = counts.begin(); it != counts.end(); ++it)
-    if (best == counts.end() || it->second.first > best->second.first ||
-        (it->second.first == best->second.first && it->second.second < best->second.second))
-      best = it;
-  if (best == counts.end()) return Colour{};
-  return Colour{best->first[0], best->first[1], best->first[2], 1.0};
-}
-
-std::vector<Pen> collectPens(const Drawing& d, PlotStats& st) {
-  std::vector<Pen> pens(d.layers.size());
-  std::vector<std::map<std::array<double, 4>, std::pair<size_t, size_t>>> colours(d.layers.size());
-  const MarkList& ml = d.marks;
-  for (size_t i = 0; i < ml.marks.size(); ++i) {
-    const Mark& m = ml.marks[i];
-    if (m.layer >= pens.size()) internalError("plotter SVG: a mark of layer " + std::to_string(m.layer) + " of " +
-                                              std::to_string(pens.size()));
+  void add(const MarkList& ml, const Mark& m, const PageBox& clip, PlotStats& st) {
     if (m.kind == Mark::Kind::Fill) {
       ++st.fillsDropped;
-      continue;
+      return;
     }
-    ++colours[m.layer].try_emplace({m.colour.r, m.colour.g, m.colour.b, m.colour.a}, 0, i).first->second.first;
-    Pen& pen = pens[m.layer];
-    if (m.kind == Mark::Kind::Dot) {
-      // The other writers' size classes, so taps of one size share a path.
-      const float dia = float(dotDiameter(m.size) * kMmPerPt);
-      const PagePoint& c = ml.point(m);
-      if (dia > 0 && m.count > 0 && finite(c) && inside(c, d.clip)) {
-        const PagePoint mm = toMm(c);
-        pen.paths.add(&mm, 1, dia);
-      }
-    } else {
-      addClippedStroke(ml, m, d.clip, float(m.size * kMmPerPt), pen.paths);
+    ++colours.try_emplace({m.colour.r, m.colour.g, m.colour.b, m.colour.a}, 0, colours.size()).first->second.first;
+    if (m.kind == Mark::Kind::Stroke) {
+      addClippedStroke(ml, m, clip, float(m.size * kMmPerPt), paths);
+      return;
+    }
+    // The other writers' size classes, so taps of one size share a path.
+    const float dia = float(dotDiameter(m.size) * kMmPerPt);
+    if (dia > 0 && m.count > 0 && finite(ml.point(m)) && inside(ml.point(m), clip)) {
+      const PagePoint mm = toMm(ml.point(m));
+      paths.add(&mm, 1, dia);
+    }
+  }
+
+  // The colour most of its marks have, first seen on a tie.
+  void chooseColour() {
+    auto best = colours.end();
+    for (auto it = colours.begin(); it != colours.end(); ++it)
+      if (best == colours.end() || it->second.first > best->second.first ||
+          (it->second.first == best->second.first && it->second.second < best->second.second))
+        best = it;
+    if (best != colours.end()) colour = Colour{best->first[0], best->first[1], best->first[2], 1.0};
+  }
+};
+
+// A pen per swarm layer, then one for the annotations' marks (the scale bar,
+// leaders, legend swatches) when there are any; their text is left out, as
+// a plotter cannot draw a font's glyphs (counted).
+std::vector<Pen> collectPens(const Drawing& d, PlotStats& st) {
+  std::vector<Pen> pens(d.layers.size());
+  for (size_t k = 0; k < pens.size(); ++k) pens[k].name = d.layers[k].name;
+  for (const Mark& m : d.marks.marks) {
+    if (m.layer >= pens.size())
+      internalError("plotter SVG: a mark of layer " + std::to_string(m.layer) + " of " + std::to_string(pens.size()));
+    pens[m.layer].add(d.marks, m, d.clip, st);
+  }
+  if (!d.annotations.empty()) {
+    Pen& notes = pens.emplace_back();
+    notes.name = "annotations";
+    for (const AnnotationGroup& a : d.annotations) {
+      for (const Mark& m : a.marks.marks) notes.add(a.marks, m, d.clip, st);
+      st.textsDropped += a.texts.size();
     }
   }
   for (size_t k = 0; k < pens.size(); ++k) {
-    pens[k].layer = k;
-    pens[k].colour = mostCommon(colours[k]);
+    pens[k].number = k + 1;
+    pens[k].chooseColour();
   }
   return pens;
 }
@@ -178,12 +191,12 @@ float commonWidth(const Pen& pen) {
 // The pen's paths in plotting order, consecutive ones of one width as the
 // subpaths of one <path>: the plotter lifts the pen between subpaths, and
 // far fewer elements keep the file small and Inkscape responsive.
-void writePen(pugi::xml_node svg, const Pen& pen, const std::string& name) {
-  const std::string number = std::to_string(pen.layer + 1);
+void writePen(pugi::xml_node svg, const Pen& pen) {
+  const std::string number = std::to_string(pen.number);
   pugi::xml_node g = svg.append_child("g");
   g.append_attribute("id") = ("pen-" + number).c_str();
   g.append_attribute("inkscape:groupmode") = "layer";
-  g.append_attribute("inkscape:label") = (number + " " + name).c_str();
+  g.append_attribute("inkscape:label") = (number + " " + pen.name).c_str();
   g.append_attribute("fill") = "none";
   g.append_attribute("stroke") = hexColour(pen.colour).c_str();
   const float width = commonWidth(pen);
@@ -233,11 +246,13 @@ std::string duration(double s) {
 }
 
 void checkOptions(const std::string& path, const PlotOptions& o) {
-  if (!(o.mergeMm >= 0) || !std::isfinite(o.mergeMm)) badInput(path, "the plotter merge tolerance must be 0 mm or more");
+  if (!(o.mergeMm >= 0) || !std::isfinite(o.mergeMm))
+    badInput(path, "the plotter merge tolerance must be 0 mm or more");
   if (!(o.speedMmS > 0) || !std::isfinite(o.speedMmS)) badInput(path, "the plotter speed must be a positive mm/s");
   if (!(o.penUpSpeedMmS >= 0) || !std::isfinite(o.penUpSpeedMmS))
     badInput(path, "the plotter pen-up speed must be a positive mm/s (0 = the pen-down speed)");
-  if (!(o.liftSeconds >= 0) || !std::isfinite(o.liftSeconds)) badInput(path, "the plotter lift time must be 0 s or more");
+  if (!(o.liftSeconds >= 0) || !std::isfinite(o.liftSeconds))
+    badInput(path, "the plotter lift time must be 0 s or more");
 }
 
 }  // namespace
@@ -281,7 +296,7 @@ void writePlotterSvg(const Drawing& d, const std::string& path, const PlotOption
   svg.append_attribute("height") = (h + "mm").c_str();
   svg.append_attribute("viewBox") = ("0 0 " + w + " " + h).c_str();
   for (const Pen& pen : pens)
-    if (!pen.order.empty()) writePen(svg, pen, d.layers[pen.layer].name);
+    if (!pen.order.empty()) writePen(svg, pen);
   writeOutputFile(path, [&](const std::string& temp) {
     if (!doc.save_file(temp.c_str(), "", pugi::format_indent | pugi::format_no_declaration, pugi::encoding_utf8))
       badInput(path, "cannot write output");
@@ -297,8 +312,12 @@ std::string plotSummary(const PlotStats& s, const PlotOptions& o) {
          length(s.penUpNaiveMm) + "), " + grouped(s.lifts) + (s.lifts == 1 ? " lift" : " lifts") + ", about " +
          duration(s.seconds) + " at " + num(o.speedMmS) + " mm/s";
   if (o.penUpSpeedMmS > 0 && o.penUpSpeedMmS != o.speedMmS) out += " (pen up " + num(o.penUpSpeedMmS) + " mm/s)";
-  if (s.fillsDropped)
-    out += "; " + grouped(s.fillsDropped) + (s.fillsDropped == 1 ? " fill" : " fills") + " left out (strokes only)";
+  if (s.fillsDropped || s.textsDropped) {
+    out += "; left out (strokes only): ";
+    if (s.fillsDropped) out += grouped(s.fillsDropped) + (s.fillsDropped == 1 ? " fill" : " fills");
+    if (s.fillsDropped && s.textsDropped) out += ", ";
+    if (s.textsDropped) out += grouped(s.textsDropped) + (s.textsDropped == 1 ? " text" : " texts");
+  }
   return out;
 }
 

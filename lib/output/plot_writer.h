@@ -3,9 +3,10 @@
 //
 // Only strokes, in millimetres: dots become pen taps (zero-length
 // subpaths), strokes polylines clipped to the printable box; fills, clip
-// paths and the background are left out. One Inkscape layer per pen, a pen
-// being one swarm ("1 bone", "2 skin": the AxiDraw extension plots layers
-// by their leading number), in the colour most of its marks have — tones a
+// paths, the background and annotation text are left out. One Inkscape
+// layer per pen, a pen being one swarm ("1 bone", "2 skin": the AxiDraw
+// extension plots layers by their leading number) and a last one for the
+// annotations' lines, each in the colour most of its marks have — tones a
 // visualiser shades by colour become that one pen colour. Per pen the
 // polylines that meet end to end are merged and the paths ordered for short
 // pen-up travel (output/plot_order.h). The output is atomic and the same
@@ -25,7 +26,7 @@ struct PlotOptions {
   double liftSeconds = 0.15;  // per pen lift (up and down again), for the estimate
   // Improvement steps per path after the greedy order (0 = greedy only): a
   // count, not a time, so the file is the same on any machine.
-  size_t improveWork = 100;
+  size_t improveWork = 250;
 };
 
 struct PlotStats {
@@ -33,6 +34,7 @@ struct PlotStats {
   double penUpNaiveMm = 0;  // the same clipped, unmerged paths in the drawing's paint order
   size_t pens = 0;          // layers with something to plot
   size_t paths = 0, lifts = 0, dots = 0, fillsDropped = 0;
+  size_t textsDropped = 0;  // annotation text: a plotter draws no font
   double seconds = 0;       // estimated plot time
   double orderSeconds = 0;  // merging and ordering took (measured, for the benchmark)
 };

@@ -1,8 +1,8 @@
 // Writes a Drawing as SVG, PDF or PNG, chosen by extension, or as a pen
 // plotter's SVG when the name ends .plot.svg (output/plot_writer.h). PDF
 // and PNG are painted by Cairo; SVG is written with pugixml
-// (output/svg_writer.cpp says why). Output is atomic (temporary file + rename) and reproducible: the same
-// drawing gives the same bytes.
+// (output/svg_writer.cpp says why). Output is atomic (temporary file +
+// rename) and reproducible: the same drawing gives the same bytes.
 #pragma once
 #include <string>
 
