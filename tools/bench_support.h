@@ -268,7 +268,8 @@ void addSmoothingBench(CLI::App* bench, Common& common);
 void addHatchingBench(CLI::App* bench, Common& common);
 // bench contours (tools/cmd_bench_contours.cpp), a subcommand of bench.
 void addContourBench(CLI::App* bench, Common& common);
-void addPlotBench(CLI::App* bench, Common& common);  // bench plot (tools/cmd_bench_plot.cpp)
+void addPlotBench(CLI::App* bench, Common& common);
+void addViewBench(CLI::App* bench, Common& common);  // bench view (tools/cmd_bench_view.cpp)  // bench plot (tools/cmd_bench_plot.cpp)
 // bench labels (tools/cmd_bench_labels.cpp), a subcommand of bench.
 void addLabelsBench(CLI::App* bench, Common& common);
 

@@ -107,6 +107,7 @@ void addBench(CLI::App& app, Common& common) {
   addHatchingBench(bench, common);
   addContourBench(bench, common);
   addPlotBench(bench, common);
+  addViewBench(bench, common);
   addLabelsBench(bench, common);
   for (CLI::App* sub : bench->get_subcommands({})) addLimitOptions(sub, common.session);
 }

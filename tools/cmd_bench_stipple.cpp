@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <memory>
 
+#include "bench_stipples.h"
 #include "bench_support.h"
 #include "output/compose.h"
 #include "scene/scene.h"
@@ -32,69 +33,6 @@ struct Row {
 
 struct StippleBenchArgs : BenchOptions {
   int resolution = 0;
-};
-
-// A fresh folder for the written files, removed with everything in it.
-class ScratchDir {
- public:
-  ScratchDir() {
-    std::string pattern = (std::filesystem::temp_directory_path() / "volumeflies-bench-stipple-XXXXXX").string();
-    if (!mkdtemp(pattern.data())) badInput("bench stipple: cannot create a temporary folder under " + pattern);
-    path_ = pattern;
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  std::string file(const std::string& name) const { return path_ + "/" + name; }
-
- private:
-  std::string path_;
-};
-
-// One swarm's marks in this view, composed as runner.cpp's visualise() does.
-Drawing drawStipples(Session& session, const Visualiser& vis, const Swarm& s, const SwarmStyle& style, const View& view,
-                     const Volume& vol, const ViewVisibility& seen) {
-  std::vector<SwarmMarks> marks(1);
-  SwarmInView in{session, s, style, view, vol, &seen.labels[0], seen.cones[0]};
-  in.spacing = !seen.spacings.empty() && seen.spacings[0] > 0 ? seen.spacings[0] : particleSpacing(s);
-  marks[0].name = style.name;
-  marks[0].order = style.drawOrder;
-  marks[0].depthTest = style.depthTest;
-  vis.draw(in, marks[0].marks);
-  Composition c;
-  c.width = view.page.width;
-  c.height = view.page.height;
-  c.clip = view.page.printable();
-  c.background = view.page.background;
-  return compose(marks, c);
-}
-
-// What every Δx draws with: the page a scene gets when [output] gives no
-// size (150 mm square, PNG at 200 dpi), its view, the demo skull's stipples
-// (lib/scene/default_scene.cpp) and where the files go.
-struct StippleBench {
-  OutputSpec output;
-  Page page = output.page();
-  View view;
-  SwarmStyle style;
-  std::unique_ptr<Visualiser> vis;
-  WriteOptions wo;
-  ScratchDir scratch;
-  std::string svgFile = scratch.file("bench.svg"), pdfFile = scratch.file("bench.pdf"),
-              pngFile = scratch.file("bench.png");
-
-  explicit StippleBench(const Volume& vol) : view(benchView(page, vol)) {
-    style.name = "stipples";
-    Colour::parse("#1a1a1a", style.colour);
-    toml::table visTable{{"max_size", "1 spacing"}, {"power", 0.5}, {"threshold", 0.9}};
-    Params visParams(&visTable, "bench", "StippleScaled");
-    vis = makeVisualiser("StippleScaled", visParams);
-    vis->prepare(vol);
-    wo.pngDpi = page.dpi;
-  }
 };
 
 // Writing `d` as SVG, PDF and PNG, each the median of the runs; the SVG's size.

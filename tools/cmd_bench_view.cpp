@@ -1,0 +1,105 @@
+// bench view (issue 23 §1): what one view costs once the behaviours have
+// run — the stages a user tunes: visibility (cone splatting at the ID
+// buffer a 150 mm page at 200 dpi gets, with the near-field walk), the
+// visualiser (the demo skull's StippleScaled, composed) and the SVG, each the
+// median of several runs, their per-run total and the frame rate it gives.
+// Per Table 6.1 step; `--iso 30 --dx 0.0025` is the 1.36M set. A command,
+// not a test.
+#include <cstdio>
+
+#include "bench_stipples.h"
+#include "bench_support.h"
+
+namespace vf::cli {
+
+namespace {
+
+struct Row {
+  double dx = 0;
+  size_t particles = 0, dots = 0;
+  int buffer = 0;
+  double visibility = 0, visualise = 0, svg = 0, total = 0, fps = 0;
+};
+
+struct ViewBenchArgs : BenchOptions {
+  int resolution = 0;
+};
+
+Row measureRow(const ViewBenchArgs& a, double dx, BenchSetup& b, const StippleBench& sb) {
+  Row r;
+  r.dx = dx;
+  const Swarm s = benchSet(a, dx, b);
+  r.particles = s.size();
+  BufferSettings buffer;
+  buffer.resolution = a.resolution;
+  FilterSettings filter;
+  filter.enabled = true;
+  std::vector<double> tVis, tDraw, tSvg, tTotal;
+  for (int run = 0; run < a.runs; ++run) {
+    auto t0 = Clock::now();
+    const ViewVisibility seen = computeVisibility({&s}, {filter}, sb.view, buffer, b.ctx.threads, {&b.vol, &b.session});
+    tVis.push_back(secondsSince(t0));
+    auto t1 = Clock::now();
+    const Drawing d = drawStipples(b.session, *sb.vis, s, sb.style, sb.view, b.vol, seen);
+    tDraw.push_back(secondsSince(t1));
+    auto t2 = Clock::now();
+    writeSvg(d, sb.svgFile);
+    tSvg.push_back(secondsSince(t2));
+    tTotal.push_back(secondsSince(t0));
+    r.buffer = seen.width;
+    r.dots = d.dotCount();
+  }
+  r.visibility = median(tVis);
+  r.visualise = median(tDraw);
+  r.svg = median(tSvg);
+  r.total = median(tTotal);
+  r.fps = r.total > 0 ? 1.0 / r.total : 0.0;
+  return r;
+}
+
+void runViewBench(const ViewBenchArgs& a, const Common& common) {
+  BenchSetup b(a, common);
+  const StippleBench sb(b.vol);
+  std::vector<Row> rows;
+  for (double dx : a.dx) {
+    b.progress.begin("dx " + std::to_string(dx));
+    rows.push_back(measureRow(a, dx, b, sb));
+    b.progress.end(std::to_string(rows.back().particles) + " flies");
+  }
+  if (a.json) {
+    Json j = benchJson(a, b.file, b.ctx.threads);
+    j["resolution"] = a.resolution;
+    printBenchJson(j, rows, [](const Row& r) {
+      return Json{{"dx", r.dx}, {"particles", r.particles}, {"dots", r.dots}, {"buffer", r.buffer},
+                  {"visibility_s", r.visibility}, {"visualise_s", r.visualise}, {"svg_s", r.svg},
+                  {"total_s", r.total}, {"fps", r.fps}};
+    });
+    return;
+  }
+  printBenchTable(
+      formatted("volume %s, iso %s, one view (azimuth 180, elevation 20) of a 150 mm page at 200 dpi, StippleScaled, "
+                "median of %d runs, %d threads",
+                b.file.c_str(), a.iso.c_str(), a.runs, b.ctx.threads),
+      {{8, "dx"}, {10, "particles"}, {9, "dots"}, {7, "buffer"}, {13, "visibility_s"}, {12, "visualise_s"},
+       {8, "svg_s"}, {8, "total_s"}, {6, "fps"}},
+      rows,
+      [](const Row& r) {
+        std::printf("%8g %10zu %9zu %7d %13.3f %12.3f %8.3f %8.3f %6.2f\n", r.dx, r.particles, r.dots, r.buffer,
+                    r.visibility, r.visualise, r.svg, r.total, r.fps);
+      },
+      "(visibility_s: the whole visibility stage at that ID buffer side; visualise_s: StippleScaled's marks composed "
+      "into the drawing; svg_s: writing it; total_s: the three in one run, median over the runs)");
+}
+
+}  // namespace
+
+void addViewBench(CLI::App* bench, Common& common) {
+  auto a = std::make_shared<ViewBenchArgs>();
+  auto* c = bench->add_subcommand("view", "one view's per-view stages per Δx: visibility, visualiser, SVG, frames/s");
+  addBenchOptions(c, *a, "the view");
+  c->add_option("--resolution", a->resolution, "ID buffer side in pixels (0 = what the page's PNG gets, up to 4096)")
+      ->check(CLI::Range(0, 16384));
+  c->callback([a, &common] { runViewBench(*a, common); });
+}
+
+}  // namespace vf::cli
