@@ -84,4 +84,14 @@ struct StippleBench {
 };
 
 
+// The visibility stage for the bench set alone, filtering, at `resolution`
+// (0: what the page gets).
+inline ViewVisibility seeStipples(const Swarm& s, int resolution, BenchSetup& b, const StippleBench& sb) {
+  BufferSettings buffer;
+  buffer.resolution = resolution;
+  FilterSettings filter;
+  filter.enabled = true;
+  return computeVisibility({&s}, {filter}, sb.view, buffer, b.ctx.threads, {&b.vol, &b.session});
+}
+
 }  // namespace vf::cli

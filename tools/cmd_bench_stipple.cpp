@@ -64,15 +64,11 @@ Row measureRow(const StippleBenchArgs& a, double dx, BenchSetup& b, const Stippl
   r.dx = dx;
   const Swarm s = benchSet(a, dx, b);
   r.particles = s.size();
-  BufferSettings buffer;
-  buffer.resolution = a.resolution;
-  FilterSettings filter;
-  filter.enabled = true;
   std::vector<double> tVis, tStipple;
   ViewVisibility seen;
   for (int run = 0; run < a.runs; ++run) {
     const auto t0 = Clock::now();
-    seen = computeVisibility({&s}, {filter}, sb.view, buffer, b.ctx.threads, {&b.vol, &b.session});
+    seen = seeStipples(s, a.resolution, b, sb);
     tVis.push_back(secondsSince(t0));
   }
   r.buffer = seen.width;

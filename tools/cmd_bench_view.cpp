@@ -30,14 +30,10 @@ Row measureRow(const ViewBenchArgs& a, double dx, BenchSetup& b, const StippleBe
   r.dx = dx;
   const Swarm s = benchSet(a, dx, b);
   r.particles = s.size();
-  BufferSettings buffer;
-  buffer.resolution = a.resolution;
-  FilterSettings filter;
-  filter.enabled = true;
   std::vector<double> tVis, tDraw, tSvg, tTotal;
   for (int run = 0; run < a.runs; ++run) {
     auto t0 = Clock::now();
-    const ViewVisibility seen = computeVisibility({&s}, {filter}, sb.view, buffer, b.ctx.threads, {&b.vol, &b.session});
+    const ViewVisibility seen = seeStipples(s, a.resolution, b, sb);
     tVis.push_back(secondsSince(t0));
     auto t1 = Clock::now();
     const Drawing d = drawStipples(b.session, *sb.vis, s, sb.style, sb.view, b.vol, seen);
