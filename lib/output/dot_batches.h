@@ -6,8 +6,8 @@
 // so SVG, PDF and PNG show the same dots.
 //
 // Within a maximal run of consecutive dots of one opaque colour, the dots
-// of one size class form one batch, batches in the order of their first
-// dot: the union of same-coloured opaque dots does not depend on their
+// of one size class form batches of up to kDotsPerPath, in the order of
+// their first dot: the union of same-coloured opaque dots does not depend on their
 // order. A translucent dot is a batch of its own (in one path, overlaps
 // would not build up). Size classes are 1 % apart in diameter, so a dot is
 // drawn within 0.5 % of its size.
@@ -26,6 +26,11 @@ struct DotBatch {
   Colour colour;
   std::vector<uint32_t> dots;  // mark indices, in paint order
 };
+
+// At most this many dots in one path: Cairo's PDF output slows down on
+// longer ones (72,000 dots of one size took 0.31 s as one path, 0.14 s in
+// paths of 500-2,000), and SVG editors handle shorter paths better too.
+constexpr size_t kDotsPerPath = 1024;
 
 // The diameter a dot of `radius` is drawn at: its size class's.
 inline float dotDiameter(float radius) {
@@ -54,8 +59,13 @@ size_t forEachDotBatch(const MarkList& ml, size_t i, size_t end, OnBatch&& onBat
   for (size_t k = i; k < j; ++k) {
     const float dia = dotDiameter(ml.marks[k].size);
     if (!(dia > 0)) continue;
-    auto [it, added] = byDiameter.emplace(dia, batches.size());
-    if (added) batches.push_back(DotBatch{dia, first.colour, {}});
+    auto it = byDiameter.find(dia);
+    // A full batch is closed and the size starts a new one.
+    if (it == byDiameter.end() || batches[it->second].dots.size() >= kDotsPerPath) {
+      byDiameter[dia] = batches.size();
+      batches.push_back(DotBatch{dia, first.colour, {}});
+      it = byDiameter.find(dia);
+    }
     batches[it->second].dots.push_back(uint32_t(k));
   }
   for (const DotBatch& b : batches) onBatch(b);
