@@ -96,8 +96,9 @@ void scaleBar(Drawing& d, const AnnotationSettings& a, const View& view, const V
   const double h = a.fontPt * 1.2 + 3.0;
   const double w = std::max(length, textWidth(label, a.fontPt));
   const Box b = inCorner(d.clip, a.barPosition, w, h);
-  const bool right = a.barPosition.find("right") != std::string::npos;
-  const double x0 = right ? b.x1 - length : b.x0, y = b.y1;
+  // Bar and label centred in the box, which is as wide as the wider of
+  // them: a label longer than the bar ("10 mm at the focus") stays inside.
+  const double x0 = 0.5 * (b.x0 + b.x1 - length), y = b.y1;
   AnnotationGroup g{"scale-bar", {}, {}};
   g.marks.stroke({PagePoint{float(x0), float(y)}, PagePoint{float(x0 + length), float(y)}}, 1.0f, kInk, 0.0f);
   g.texts.push_back({PagePoint{float(x0 + 0.5 * length), float(y - 3.0)}, float(a.fontPt), label,
