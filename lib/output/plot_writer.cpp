@@ -22,6 +22,7 @@
 #include "core/error.h"
 #include "output/dot_batches.h"
 #include "output/output_file.h"
+#include "output/svg_text.h"
 #include "output/plot_order.h"
 
 namespace vf {
@@ -30,26 +31,6 @@ namespace {
 
 constexpr double kMmPerPt = 25.4 / 72.0;
 
-// Shortest fixed-point text with at most `decimals` decimals: 0.001 mm is
-// far below any pen's line.
-std::string num(double v, int decimals = 3) {
-  char buf[64];
-  if (std::abs(v) < 0.5 * std::pow(10.0, -decimals)) v = 0.0;
-  auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, decimals);
-  char* end = r.ptr;
-  if (decimals > 0) {
-    while (end[-1] == '0') --end;
-    if (end[-1] == '.') --end;
-  }
-  return std::string(buf, end);
-}
-
-std::string hexColour(const Colour& c) {
-  auto byte = [](double v) { return int(std::lround(std::clamp(v, 0.0, 1.0) * 255.0)); };
-  char buf[8];
-  std::snprintf(buf, sizeof buf, "#%02x%02x%02x", byte(c.r), byte(c.g), byte(c.b));
-  return buf;
-}
 
 bool finite(const PagePoint& p) { return std::isfinite(p[0]) && std::isfinite(p[1]); }
 
@@ -198,9 +179,9 @@ void writePen(pugi::xml_node svg, const Pen& pen) {
   g.append_attribute("inkscape:groupmode") = "layer";
   g.append_attribute("inkscape:label") = (number + " " + pen.name).c_str();
   g.append_attribute("fill") = "none";
-  g.append_attribute("stroke") = hexColour(pen.colour).c_str();
+  g.append_attribute("stroke") = svgColour(pen.colour).c_str();
   const float width = commonWidth(pen);
-  g.append_attribute("stroke-width") = num(width, 4).c_str();
+  g.append_attribute("stroke-width") = svgNumber(width, 4).c_str();
   g.append_attribute("stroke-linecap") = "round";
   g.append_attribute("stroke-linejoin") = "round";
   std::vector<PagePoint> pts;
@@ -211,15 +192,15 @@ void writePen(pugi::xml_node svg, const Pen& pen) {
       visitPoints(pen.paths, pen.order[k], pts);
       for (size_t j = 0; j < pts.size(); ++j) {
         d += j == 0 ? "M" : j == 1 ? "L" : " ";
-        d += num(pts[j][0]);
+        d += svgNumber(pts[j][0]);
         d += ' ';
-        d += num(pts[j][1]);
+        d += svgNumber(pts[j][1]);
       }
       if (pts.size() == 1) d += "h0";  // a pen tap
     }
     pugi::xml_node path = g.append_child("path");
     path.append_attribute("d") = d.c_str();
-    if (w != width) path.append_attribute("stroke-width") = num(w, 4).c_str();
+    if (w != width) path.append_attribute("stroke-width") = svgNumber(w, 4).c_str();
   }
 }
 
@@ -291,7 +272,7 @@ void writePlotterSvg(const Drawing& d, const std::string& path, const PlotOption
   svg.append_attribute("xmlns") = "http://www.w3.org/2000/svg";
   svg.append_attribute("xmlns:inkscape") = "http://www.inkscape.org/namespaces/inkscape";
   svg.append_attribute("version") = "1.1";
-  const std::string w = num(d.width * kMmPerPt), h = num(d.height * kMmPerPt);
+  const std::string w = svgNumber(d.width * kMmPerPt), h = svgNumber(d.height * kMmPerPt);
   svg.append_attribute("width") = (w + "mm").c_str();
   svg.append_attribute("height") = (h + "mm").c_str();
   svg.append_attribute("viewBox") = ("0 0 " + w + " " + h).c_str();
@@ -310,8 +291,8 @@ std::string plotSummary(const PlotStats& s, const PlotOptions& o) {
   if (s.dots) out += " (" + grouped(s.dots) + (s.dots == 1 ? " pen tap)" : " pen taps)");
   out += ", pen down " + length(s.penDownMm) + ", pen up " + length(s.penUpMm) + " (drawing order: " +
          length(s.penUpNaiveMm) + "), " + grouped(s.lifts) + (s.lifts == 1 ? " lift" : " lifts") + ", about " +
-         duration(s.seconds) + " at " + num(o.speedMmS) + " mm/s";
-  if (o.penUpSpeedMmS > 0 && o.penUpSpeedMmS != o.speedMmS) out += " (pen up " + num(o.penUpSpeedMmS) + " mm/s)";
+         duration(s.seconds) + " at " + svgNumber(o.speedMmS) + " mm/s";
+  if (o.penUpSpeedMmS > 0 && o.penUpSpeedMmS != o.speedMmS) out += " (pen up " + svgNumber(o.penUpSpeedMmS) + " mm/s)";
   if (s.fillsDropped || s.textsDropped) {
     out += "; left out (strokes only): ";
     if (s.fillsDropped) out += grouped(s.fillsDropped) + (s.fillsDropped == 1 ? " fill" : " fills");

@@ -23,40 +23,21 @@
 #include "core/file_io.h"
 #include "output/dot_batches.h"
 #include "output/output_file.h"
+#include "output/svg_text.h"
 #include "output/writer.h"
 
 namespace vf {
 
 namespace {
 
-// Shortest fixed-point text with at most `decimals` decimals: 0.001 pt is
-// 0.35 µm on paper, far below any printer's dot.
-std::string num(double v, int decimals = 3) {
-  char buf[64];
-  if (std::abs(v) < 0.5 * std::pow(10.0, -decimals)) v = 0.0;
-  auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, decimals);
-  char* end = r.ptr;
-  if (decimals > 0) {
-    while (end[-1] == '0') --end;
-    if (end[-1] == '.') --end;
-  }
-  return std::string(buf, end);
-}
-
-std::string hexColour(const Colour& c) {
-  auto byte = [](double v) { return int(std::lround(std::clamp(v, 0.0, 1.0) * 255.0)); };
-  char buf[8];
-  std::snprintf(buf, sizeof buf, "#%02x%02x%02x", byte(c.r), byte(c.g), byte(c.b));
-  return buf;
-}
 
 bool sameColour(const Colour& a, const Colour& b) {
   return a.r == b.r && a.g == b.g && a.b == b.b && a.a == b.a;
 }
 
 void setPaint(pugi::xml_node n, const char* what, const Colour& c) {
-  n.append_attribute(what) = hexColour(c).c_str();
-  if (c.a < 1.0) n.append_attribute((std::string(what) + "-opacity").c_str()) = num(c.a).c_str();
+  n.append_attribute(what) = svgColour(c).c_str();
+  if (c.a < 1.0) n.append_attribute((std::string(what) + "-opacity").c_str()) = svgNumber(c.a).c_str();
 }
 
 std::string pointsText(const MarkList& ml, const Mark& m, bool path) {
@@ -67,9 +48,9 @@ std::string pointsText(const MarkList& ml, const Mark& m, bool path) {
     // A path's lineto is implicit after its first coordinate pair.
     if (path) s += k == 0 ? "M" : k == 1 ? "L" : " ";
     else if (k) s += ' ';
-    s += num(p[0]);
+    s += svgNumber(p[0]);
     s += path ? " " : ",";
-    s += num(p[1]);
+    s += svgNumber(p[1]);
   }
   return s;
 }
@@ -128,15 +109,15 @@ void writeMarks(pugi::xml_node layer, const Drawing& d, size_t begin, size_t end
         for (uint32_t k : b.dots) {
           const auto& p = ml.point(ml.marks[k]);
           path += "M";
-          path += num(p[0]);
+          path += svgNumber(p[0]);
           path += " ";
-          path += num(p[1]);
+          path += svgNumber(p[1]);
           path += "h0";
         }
         pugi::xml_node n = layer.append_child("path");
         n.append_attribute("d") = path.c_str();
         strokePaint(n, b.colour);
-        n.append_attribute("stroke-width") = num(b.diameter).c_str();
+        n.append_attribute("stroke-width") = svgNumber(b.diameter).c_str();
       });
       continue;
     }
@@ -149,7 +130,7 @@ void writeMarks(pugi::xml_node layer, const Drawing& d, size_t begin, size_t end
       pugi::xml_node n = layer.append_child("path");
       n.append_attribute("d") = pointsText(ml, m, true).c_str();
       strokePaint(n, m.colour);
-      if (!st.hasWidth || m.size != st.width) n.append_attribute("stroke-width") = num(m.size).c_str();
+      if (!st.hasWidth || m.size != st.width) n.append_attribute("stroke-width") = svgNumber(m.size).c_str();
     }
     ++i;
   }
@@ -189,19 +170,19 @@ void writeAnnotations(pugi::xml_node svg, const Drawing& d, std::set<std::string
         continue;
       }
       const auto& p = a.marks.point(m);
-      n.append_attribute("d") = (m.kind == Mark::Kind::Dot ? "M" + num(p[0]) + " " + num(p[1]) + "h0"
+      n.append_attribute("d") = (m.kind == Mark::Kind::Dot ? "M" + svgNumber(p[0]) + " " + svgNumber(p[1]) + "h0"
                                                           : pointsText(a.marks, m, true)).c_str();
       n.append_attribute("fill") = "none";
       setPaint(n, "stroke", m.colour);
-      n.append_attribute("stroke-width") = num(m.kind == Mark::Kind::Dot ? dotDiameter(m.size) : m.size).c_str();
+      n.append_attribute("stroke-width") = svgNumber(m.kind == Mark::Kind::Dot ? dotDiameter(m.size) : m.size).c_str();
       n.append_attribute("stroke-linecap") = "round";
     }
     for (const TextMark& t : a.texts) {
       pugi::xml_node n = g.append_child("text");
-      n.append_attribute("x") = num(t.at[0]).c_str();
-      n.append_attribute("y") = num(t.at[1]).c_str();
+      n.append_attribute("x") = svgNumber(t.at[0]).c_str();
+      n.append_attribute("y") = svgNumber(t.at[1]).c_str();
       n.append_attribute("font-family") = kAnnotationFont;
-      n.append_attribute("font-size") = num(t.size).c_str();
+      n.append_attribute("font-size") = svgNumber(t.size).c_str();
       if (t.anchor != TextMark::Anchor::Start)
         n.append_attribute("text-anchor") = t.anchor == TextMark::Anchor::Middle ? "middle" : "end";
       setPaint(n, "fill", t.colour);
@@ -221,16 +202,16 @@ void writeSvg(const Drawing& d, const std::string& path) {
   svg.append_attribute("xmlns") = "http://www.w3.org/2000/svg";
   svg.append_attribute("xmlns:inkscape") = "http://www.inkscape.org/namespaces/inkscape";
   svg.append_attribute("version") = "1.1";
-  svg.append_attribute("width") = (num(d.width) + "pt").c_str();
-  svg.append_attribute("height") = (num(d.height) + "pt").c_str();
-  svg.append_attribute("viewBox") = ("0 0 " + num(d.width) + " " + num(d.height)).c_str();
+  svg.append_attribute("width") = (svgNumber(d.width) + "pt").c_str();
+  svg.append_attribute("height") = (svgNumber(d.height) + "pt").c_str();
+  svg.append_attribute("viewBox") = ("0 0 " + svgNumber(d.width) + " " + svgNumber(d.height)).c_str();
   pugi::xml_node clip = svg.append_child("defs").append_child("clipPath");
   clip.append_attribute("id") = "printable";
   pugi::xml_node box = clip.append_child("rect");
-  box.append_attribute("x") = num(d.clip.x).c_str();
-  box.append_attribute("y") = num(d.clip.y).c_str();
-  box.append_attribute("width") = num(d.clip.width).c_str();
-  box.append_attribute("height") = num(d.clip.height).c_str();
+  box.append_attribute("x") = svgNumber(d.clip.x).c_str();
+  box.append_attribute("y") = svgNumber(d.clip.y).c_str();
+  box.append_attribute("width") = svgNumber(d.clip.width).c_str();
+  box.append_attribute("height") = svgNumber(d.clip.height).c_str();
   if (d.background.a > 0) {
     pugi::xml_node bg = svg.append_child("rect");
     bg.append_attribute("width") = "100%";
@@ -250,7 +231,7 @@ void writeSvg(const Drawing& d, const std::string& path) {
     const LayerStyle st = layerStyle(d.marks, run.begin, run.end);
     g.append_attribute("fill") = "none";
     setPaint(g, "stroke", st.colour);
-    if (st.hasWidth) g.append_attribute("stroke-width") = num(st.width).c_str();
+    if (st.hasWidth) g.append_attribute("stroke-width") = svgNumber(st.width).c_str();
     g.append_attribute("stroke-linecap") = "round";
     g.append_attribute("stroke-linejoin") = "round";
     writeMarks(g, d, run.begin, run.end, st);

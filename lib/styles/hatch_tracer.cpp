@@ -60,8 +60,9 @@ bool HatchTracer::tangent(const Vec3d& p, const Vec3d& d, Vec3d& out) const {
   return true;
 }
 
-bool HatchTracer::pullToSurface(const Vec3d& p, double gradientFloor, Vec3d& out) const {
-  const Vec3d g = volume_.gradient(p);
+bool HatchTracer::pullToSurface(const Vec3d& p, double gradientFloor, Vec3d& out, int keepAxis) const {
+  Vec3d g = volume_.gradient(p);
+  if (keepAxis >= 0) g[keepAxis] = 0.0;  // the step stays in that axis's plane
   const double g2 = g.lengthSqr();
   // A low-gradient speck: one Newton step from here can land anywhere.
   if (!(g2 > gradientFloor * gradientFloor)) return false;
@@ -70,6 +71,10 @@ bool HatchTracer::pullToSurface(const Vec3d& p, double gradientFloor, Vec3d& out
   const Vec3d move = g * (f / g2);
   if (!(move.length() <= kMaxReprojectStep * s_.length)) return false;
   out = p - move;
+  if (keepAxis >= 0) {
+    out[keepAxis] = p[keepAxis];
+    if (!insideData(out)) return false;
+  }
   return surfaceDistanceVoxels(out) <= kReprojectToleranceVoxels;
 }
 
@@ -334,19 +339,6 @@ Vec3d HatchTracer::onPlane(const Vec3d& inside, const Vec3d& outside, int axis) 
   return p;
 }
 
-bool HatchTracer::pullInPlane(const Vec3d& p, int axis, double gradientFloor, Vec3d& out) const {
-  Vec3d g = volume_.gradient(p);
-  g[axis] = 0.0;
-  const double g2 = g.lengthSqr();
-  if (!(g2 > gradientFloor * gradientFloor)) return false;
-  const double f = double(volume_.value(p)) - iso_;
-  const Vec3d move = g * (f / g2);
-  if (!(move.length() <= kMaxReprojectStep * s_.length)) return false;
-  out = p - move;
-  out[axis] = p[axis];
-  return insideData(out) && surfaceDistanceVoxels(out) <= kReprojectToleranceVoxels;
-}
-
 HatchTracer::Hatch HatchTracer::traceAlongCut(const Vec3d& at, int axis) const {
   // The outline where a face of the data box cuts the surface: the curve
   // in the face's plane, stepped along n × c (c the face's outward normal)
@@ -355,7 +347,7 @@ HatchTracer::Hatch HatchTracer::traceAlongCut(const Vec3d& at, int axis) const {
   const Vec3d c = outwardNormal(at, axis);
   const double floor = kGradientFloor * volume_.gradient(at).length();
   Vec3d start;
-  if (!pullInPlane(at, axis, floor, start)) return {};
+  if (!pullToSurface(at, floor, start, axis)) return {};
   auto along = [&](const Vec3d& p, const Vec3d& heading, Vec3d& t) {
     const Vec3d g = volume_.gradient(p);
     if (!(g.length() > 0)) return false;
@@ -375,26 +367,19 @@ HatchTracer::Hatch HatchTracer::traceAlongCut(const Vec3d& at, int axis) const {
       Vec3d t;
       if (!along(p, heading, t)) return;
       Vec3d q = p + t * s_.length;
-      if (!pullInPlane(q, axis, floor, q)) return;
+      if (!pullToSurface(q, floor, q, axis)) return;
       if (s_.domain && !s_.domain->contains(q)) return;
       out.push_back(q);
       heading = t;
       p = q;
     }
   };
-  Hatch h;
   const int back = s_.segments / 2, forward = s_.segments - back;
   std::vector<Vec3d> fwd, bwd;
   walkCut(start, d, forward, fwd);
   walkCut(start, -d, back, bwd);
-  for (auto it = bwd.rbegin(); it != bwd.rend(); ++it) h.points.push_back(*it);
-  h.start = h.points.size();
-  h.points.push_back(start);
-  h.points.insert(h.points.end(), fwd.begin(), fwd.end());
-  if (h.points.size() < 2) return {};
-  for (size_t k = 0; k + 1 < h.points.size(); ++k)
-    h.segmentFly.push_back(nearestFly((h.points[k] + h.points[k + 1]) * 0.5));
-  return h;
+  if (fwd.empty() && bwd.empty()) return {};
+  return assemble(start, fwd, bwd);
 }
 
 HatchTracer::Hatch HatchTracer::traceCut(size_t fly, double reach) const {
@@ -453,7 +438,6 @@ HatchTracer::Hatch HatchTracer::traceAtFly(size_t fly, bool second) const {
 }
 
 HatchTracer::Hatch HatchTracer::traceFrom(const Vec3d& start, const Vec3d& d, bool second) const {
-  Hatch h;
   const int back = s_.segments / 2, forward = s_.segments - back;
   std::vector<Vec3d> fwd, bwd;
   const Vec3d g0 = volume_.gradient(start);
@@ -461,6 +445,12 @@ HatchTracer::Hatch HatchTracer::traceFrom(const Vec3d& start, const Vec3d& d, bo
   const Vec3d n0 = g0.length() > 0 ? g0 / g0.length() : Vec3d(0, 0, 0);
   walk(start, d, second, forward, floor, n0, fwd);
   walk(start, -d, second, back, floor, n0, bwd);
+  return assemble(start, fwd, bwd);
+}
+
+HatchTracer::Hatch HatchTracer::assemble(const Vec3d& start, const std::vector<Vec3d>& fwd,
+                                         const std::vector<Vec3d>& bwd) const {
+  Hatch h;
   h.points.reserve(fwd.size() + bwd.size() + 1);
   for (auto it = bwd.rbegin(); it != bwd.rend(); ++it) h.points.push_back(*it);
   h.start = h.points.size();

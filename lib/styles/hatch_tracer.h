@@ -136,8 +136,7 @@ class HatchTracer {
   int exitAxis(const Vec3d& inside, const Vec3d& outside) const;
   Vec3d outwardNormal(const Vec3d& p, int axis) const;
   Vec3d onPlane(const Vec3d& inside, const Vec3d& outside, int axis) const;
-  // A Newton step onto the surface that keeps p's coordinate `axis`.
-  bool pullInPlane(const Vec3d& p, int axis, double gradientFloor, Vec3d& out) const;
+
   Hatch traceFrom(const Vec3d& start, const Vec3d& d, bool second) const;
   bool fieldDirection(const Vec3d& p, bool second, const Vec3d& current, Vec3d& d) const;
   // The fallback direction (unit, tangent) at a point of unit normal n.
@@ -148,8 +147,13 @@ class HatchTracer {
   double fieldTrust(const Vec3d& p) const;
   bool tangent(const Vec3d& p, const Vec3d& d, Vec3d& out) const;
   // One Newton step onto the surface into `out`; false where it is no
-  // step onto the surface (see kMaxReprojectStep).
-  bool pullToSurface(const Vec3d& p, double gradientFloor, Vec3d& out) const;
+  // step onto the surface (see kMaxReprojectStep). With `keepAxis` the step
+  // keeps p's coordinate on that axis (a face of the data box) and must
+  // stay inside the data.
+  bool pullToSurface(const Vec3d& p, double gradientFloor, Vec3d& out, int keepAxis = -1) const;
+  // A hatch of the points walked from `start` forward and backward, each
+  // segment linked to its nearest fly.
+  Hatch assemble(const Vec3d& start, const std::vector<Vec3d>& fwd, const std::vector<Vec3d>& bwd) const;
   int32_t nearestFly(const Vec3d& p) const;
   bool insideData(const Vec3d& p) const;  // within the volume's window box
   bool fixedDirection(const Vec3d& p, bool second, Vec3d& d) const;
