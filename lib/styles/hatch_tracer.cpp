@@ -112,17 +112,28 @@ double HatchTracer::fieldTrust(const Vec3d& p) const {
     const float dist2 = (pf - q).lengthSqr();
     if (dist2 >= r2) return;
     const double w = 1.0 - std::sqrt(double(dist2) / double(r2));
-    const float rho = swarm_.rho[j];
     wsum += w;
-    rsum += w * (std::isfinite(rho) ? std::clamp(double(rho), 0.0, 1.0) : 0.0);
+    rsum += w * reliability(j);
   });
-  if (!(wsum > 0)) return -1.0;
-  return std::min(1.0, rsum / wsum / s_.fallback.rhoFull);
+  return trustOf(wsum, rsum);
+}
+
+double HatchTracer::reliability(uint32_t fly) const {
+  const float rho = swarm_.rho[fly];
+  return std::isfinite(rho) ? std::clamp(double(rho), 0.0, 1.0) : 0.0;
+}
+
+double HatchTracer::trustOf(double weight, double weightedRho) const {
+  if (!(weight > 0)) return -1.0;
+  return std::min(1.0, weightedRho / weight / s_.fallback.rhoFull);
 }
 
 bool HatchTracer::fieldDirection(const Vec3d& p, bool second, const Vec3d& current, Vec3d& d) const {
   Vec3d sum(0, 0, 0);
   const float r2 = float(radius_ * radius_);
+  // With a fallback the same neighbours give the field's trust.
+  const bool trusting = s_.fallback.kind != HatchSettings::Fallback::Kind::None;
+  double wsum = 0, rsum = 0;
   grid_.forEachNear(Vec3f(float(p.x()), float(p.y()), float(p.z())), [&](uint32_t j, const Vec3f& q) {
     const float dist2 = (Vec3f(float(p.x()), float(p.y()), float(p.z())) - q).lengthSqr();
     if (dist2 >= r2) return;
@@ -131,9 +142,13 @@ bool HatchTracer::fieldDirection(const Vec3d& p, bool second, const Vec3d& curre
     const double da = a.dot(current), db = b.dot(current);
     const Vec3d best = std::abs(da) >= std::abs(db) ? (da >= 0 ? a : -a) : (db >= 0 ? b : -b);
     sum += best * w;
+    if (trusting) {
+      wsum += w;
+      rsum += w * reliability(j);
+    }
   });
-  if (s_.fallback.kind == HatchSettings::Fallback::Kind::None) return tangent(p, sum, d);
-  const double trust = fieldTrust(p);
+  if (!trusting) return tangent(p, sum, d);
+  const double trust = trustOf(wsum, rsum);
   if (trust < 0) return false;
   Vec3d field(0, 0, 0);
   if (!tangent(p, sum, field)) field = Vec3d(0, 0, 0);  // a swirl's average cancels: the fallback decides

@@ -145,6 +145,10 @@ class HatchTracer {
   // the flies within the field radius over fallback.rhoFull, at most 1;
   // negative where no fly is near.
   double fieldTrust(const Vec3d& p) const;
+  double reliability(uint32_t fly) const;  // ρ clamped to 0..1, 0 if not finite
+  // The trust from the weights of the flies around and their ρ-weighted
+  // sum: the mean ρ over fallback.rhoFull, at most 1; -1 with no weight.
+  double trustOf(double weight, double weightedRho) const;
   bool tangent(const Vec3d& p, const Vec3d& d, Vec3d& out) const;
   // One Newton step onto the surface into `out`; false where it is no
   // step onto the surface (see kMaxReprojectStep). With `keepAxis` the step
