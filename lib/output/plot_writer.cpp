@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/tally.h"
 #include "output/dot_batches.h"
 #include "output/output_file.h"
 #include "output/svg_text.h"
@@ -97,15 +98,14 @@ struct Pen {
   Colour colour;
   PenPaths paths;
   std::vector<PenVisit> order;  // of `paths` once merged and ordered
-  // Colour → how many marks have it and the first that does.
-  std::map<std::array<double, 4>, std::pair<size_t, size_t>> colours;
+  Tally<std::array<double, 4>> colours;  // of its marks
 
   void add(const MarkList& ml, const Mark& m, const PageBox& clip, PlotStats& st) {
     if (m.kind == Mark::Kind::Fill) {
       ++st.fillsDropped;
       return;
     }
-    ++colours.try_emplace({m.colour.r, m.colour.g, m.colour.b, m.colour.a}, 0, colours.size()).first->second.first;
+    colours.add({m.colour.r, m.colour.g, m.colour.b, m.colour.a});
     if (m.kind == Mark::Kind::Stroke) {
       addClippedStroke(ml, m, clip, float(m.size * kMmPerPt), paths);
       return;
@@ -120,12 +120,9 @@ struct Pen {
 
   // The colour most of its marks have, first seen on a tie.
   void chooseColour() {
-    auto best = colours.end();
-    for (auto it = colours.begin(); it != colours.end(); ++it)
-      if (best == colours.end() || it->second.first > best->second.first ||
-          (it->second.first == best->second.first && it->second.second < best->second.second))
-        best = it;
-    if (best != colours.end()) colour = Colour{best->first[0], best->first[1], best->first[2], 1.0};
+    if (colours.empty()) return;
+    const auto& c = colours.commonest();
+    colour = Colour{c[0], c[1], c[2], 1.0};
   }
 };
 

@@ -21,6 +21,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/tally.h"
 #include "output/dot_batches.h"
 #include "output/output_file.h"
 #include "output/svg_text.h"
@@ -64,28 +65,20 @@ struct LayerStyle {
 };
 
 LayerStyle layerStyle(const MarkList& ml, size_t begin, size_t end) {
-  std::map<std::array<double, 4>, std::pair<size_t, size_t>> colours;  // count, first seen
-  std::map<float, std::pair<size_t, size_t>> widths;
+  Tally<std::array<double, 4>> colours;
+  Tally<float> widths;
   for (size_t i = begin; i < end; ++i) {
     const Mark& m = ml.marks[i];
-    auto& c = colours.try_emplace({m.colour.r, m.colour.g, m.colour.b, m.colour.a}, 0, i).first->second;
-    ++c.first;
-    if (m.kind == Mark::Kind::Stroke) ++widths.try_emplace(m.size, 0, i).first->second.first;
+    colours.add({m.colour.r, m.colour.g, m.colour.b, m.colour.a});
+    if (m.kind == Mark::Kind::Stroke) widths.add(m.size);
   }
-  auto best = [](const auto& counts) {
-    auto it = counts.begin();
-    for (auto j = counts.begin(); j != counts.end(); ++j)
-      if (j->second.first > it->second.first || (j->second.first == it->second.first && j->second.second < it->second.second))
-        it = j;
-    return it;
-  };
   LayerStyle st;
   if (!colours.empty()) {
-    const auto& c = best(colours)->first;
+    const auto& c = colours.commonest();
     st.colour = Colour{c[0], c[1], c[2], c[3]};
   }
   if (!widths.empty()) {
-    st.width = best(widths)->first;
+    st.width = widths.commonest();
     st.hasWidth = true;
   }
   return st;
