@@ -18,7 +18,7 @@ struct Row {
   double dx = 0;
   size_t particles = 0, dots = 0;
   int buffer = 0;
-  double visibility = 0, visualise = 0, svg = 0, total = 0, fps = 0;
+  double visibility = 0, prepare = 0, splat = 0, nearField = 0, visualise = 0, svg = 0, total = 0, fps = 0;
 };
 
 struct ViewBenchArgs : BenchOptions {
@@ -30,11 +30,14 @@ Row measureRow(const ViewBenchArgs& a, double dx, BenchSetup& b, const StippleBe
   r.dx = dx;
   const Swarm s = benchSet(a, dx, b);
   r.particles = s.size();
-  std::vector<double> tVis, tDraw, tSvg, tTotal;
+  std::vector<double> tVis, tPrep, tSplat, tNear, tDraw, tSvg, tTotal;
   for (int run = 0; run < a.runs; ++run) {
     auto t0 = Clock::now();
     const ViewVisibility seen = seeStipples(s, a.resolution, b, sb);
     tVis.push_back(secondsSince(t0));
+    tPrep.push_back(seen.prepareSeconds);
+    tSplat.push_back(seen.splatSeconds);
+    tNear.push_back(seen.nearSeconds);
     auto t1 = Clock::now();
     const Drawing d = drawStipples(b.session, *sb.vis, s, sb.style, sb.view, b.vol, seen);
     tDraw.push_back(secondsSince(t1));
@@ -46,6 +49,9 @@ Row measureRow(const ViewBenchArgs& a, double dx, BenchSetup& b, const StippleBe
     r.dots = d.dotCount();
   }
   r.visibility = median(tVis);
+  r.prepare = median(tPrep);
+  r.splat = median(tSplat);
+  r.nearField = median(tNear);
   r.visualise = median(tDraw);
   r.svg = median(tSvg);
   r.total = median(tTotal);
@@ -67,7 +73,8 @@ void runViewBench(const ViewBenchArgs& a, const Common& common) {
     j["resolution"] = a.resolution;
     printBenchJson(j, rows, [](const Row& r) {
       return Json{{"dx", r.dx}, {"particles", r.particles}, {"dots", r.dots}, {"buffer", r.buffer},
-                  {"visibility_s", r.visibility}, {"visualise_s", r.visualise}, {"svg_s", r.svg},
+                  {"visibility_s", r.visibility}, {"prepare_s", r.prepare}, {"splat_s", r.splat},
+                  {"near_field_s", r.nearField}, {"visualise_s", r.visualise}, {"svg_s", r.svg},
                   {"total_s", r.total}, {"fps", r.fps}};
     });
     return;
@@ -76,14 +83,17 @@ void runViewBench(const ViewBenchArgs& a, const Common& common) {
       formatted("volume %s, iso %s, one view (azimuth 180, elevation 20) of a 150 mm page at 200 dpi, StippleScaled, "
                 "median of %d runs, %d threads",
                 b.file.c_str(), a.iso.c_str(), a.runs, b.ctx.threads),
-      {{8, "dx"}, {10, "particles"}, {9, "dots"}, {7, "buffer"}, {13, "visibility_s"}, {12, "visualise_s"},
+      {{8, "dx"}, {10, "particles"}, {9, "dots"}, {7, "buffer"}, {13, "visibility_s"}, {10, "prepare_s"}, {8, "splat_s"},
+       {13, "near_field_s"}, {12, "visualise_s"},
        {8, "svg_s"}, {8, "total_s"}, {6, "fps"}},
       rows,
       [](const Row& r) {
-        std::printf("%8g %10zu %9zu %7d %13.3f %12.3f %8.3f %8.3f %6.2f\n", r.dx, r.particles, r.dots, r.buffer,
-                    r.visibility, r.visualise, r.svg, r.total, r.fps);
+        std::printf("%8g %10zu %9zu %7d %13.3f %10.3f %8.3f %13.3f %12.3f %8.3f %8.3f %6.2f\n", r.dx, r.particles,
+                    r.dots, r.buffer, r.visibility, r.prepare, r.splat, r.nearField, r.visualise, r.svg, r.total,
+                    r.fps);
       },
-      "(visibility_s: the whole visibility stage at that ID buffer side; visualise_s: StippleScaled's marks composed "
+      "(visibility_s: the whole visibility stage at that ID buffer side, of it prepare_s the spacing and facing normals, "
+      "splat_s the cones and near_field_s the walk to the eye; visualise_s: StippleScaled's marks composed "
       "into the drawing; svg_s: writing it; total_s: the three in one run, median over the runs)");
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -99,10 +100,20 @@ inline int clampedFloor(float v, int lo, int hi) {
   return int(std::floor(v));
 }
 
-// Writes into rows [row0, row1) of the shared buffer; the caller owns them.
+// The part of the page's buffer any cone of a pass can touch: pixels outside
+// it are never drawn, so it is all that is cleared, drawn and scanned (a
+// subject filling a third of the page costs a third of the buffer).
+struct Window {
+  int x0 = 0, y0 = 0, width = 0, height = 0;
+  size_t index(int x, int y) const { return size_t(y - y0) * size_t(width) + size_t(x - x0); }
+  size_t size() const { return size_t(width) * size_t(height); }
+};
+
+// Writes into rows [row0, row1) of the window's buffer; the caller owns them.
 class BandRaster {
  public:
-  BandRaster(uint64_t* buf, int width, int row0, int row1) : buf_(buf), w_(width), r0_(row0), r1_(row1) {}
+  BandRaster(uint64_t* buf, const Window& win, int row0, int row1)
+      : buf_(buf), win_(win), x0_(win.x0), x1_(win.x0 + win.width - 1), r0_(row0), r1_(row1) {}
 
   // Nonnegative floats order like their bit patterns, so (depth, id) packs
   // into one integer whose minimum is the nearest cone, ties to the smaller id.
@@ -111,7 +122,7 @@ class BandRaster {
     uint32_t bits;
     std::memcpy(&bits, &zz, 4);
     const uint64_t key = (uint64_t(bits) << 32) | id;
-    uint64_t& slot = buf_[size_t(y) * size_t(w_) + size_t(x)];
+    uint64_t& slot = buf_[win_.index(x, y)];
     if (key < slot) slot = key;
   }
 
@@ -127,7 +138,7 @@ class BandRaster {
       maxy = std::max(maxy, v[j].y);
     }
     // Pixel centres x + 0.5 inside the box, clipped to the band.
-    const int x0 = clampedCeil(minx - 0.5f, 0, w_ - 1), x1 = clampedFloor(maxx - 0.5f, 0, w_ - 1);
+    const int x0 = clampedCeil(minx - 0.5f, x0_, x1_), x1 = clampedFloor(maxx - 0.5f, x0_, x1_);
     const int y0 = clampedCeil(miny - 0.5f, r0_, r1_ - 1), y1 = clampedFloor(maxy - 0.5f, r0_, r1_ - 1);
     if (x0 > x1 || y0 > y1) return;
     for (int j = 1; j <= k; ++j) triangle(v[0], v[j], v[j + 1], x0, x1, y0, y1, id);
@@ -146,8 +157,8 @@ class BandRaster {
       std::swap(b, c);
       area = -area;
     }
-    const int x0 = std::max(cx0, clampedCeil(std::min({a.x, b.x, c.x}) - 0.5f, 0, w_ - 1));
-    const int x1 = std::min(cx1, clampedFloor(std::max({a.x, b.x, c.x}) - 0.5f, 0, w_ - 1));
+    const int x0 = std::max(cx0, clampedCeil(std::min({a.x, b.x, c.x}) - 0.5f, x0_, x1_));
+    const int x1 = std::min(cx1, clampedFloor(std::max({a.x, b.x, c.x}) - 0.5f, x0_, x1_));
     const int y0 = std::max(cy0, clampedCeil(std::min({a.y, b.y, c.y}) - 0.5f, r0_, r1_ - 1));
     const int y1 = std::min(cy1, clampedFloor(std::max({a.y, b.y, c.y}) - 0.5f, r0_, r1_ - 1));
     if (x0 > x1 || y0 > y1) return;
@@ -168,7 +179,8 @@ class BandRaster {
   }
 
   uint64_t* buf_;
-  int w_, r0_, r1_;
+  Window win_;
+  int x0_, x1_, r0_, r1_;
 };
 
 std::string fmt(double v) {
@@ -209,6 +221,7 @@ struct Prepared {
   std::vector<size_t> offset;          // first global id per set, then the total
   std::vector<uint8_t> drawable;       // front-facing, in front of the eye, apex on the buffer
   std::vector<std::array<uint16_t, 2>> rows;  // rows the cone may touch (drawable only)
+  std::vector<std::array<uint16_t, 2>> cols;  // and columns
   std::vector<uint32_t> apexPixel;     // buffer index of the apex (drawable only)
   std::vector<float> apexDepth;
   std::vector<float> slack;            // per set
@@ -259,10 +272,14 @@ size_t cullSet(const SplatSet& set, size_t s, const Projector& P, int threads, s
       if (!(px >= 0.0f && px < w && py >= 0.0f && py < h)) continue;
       // Rows the cone can reach. Under perspective an offset o from the
       // apex moves the image row by at most s·d·|o|·(1 + |y/z|) / (z − |o|).
-      float reach = g.reach * P.sy;
-      if (P.perspective) reach *= P.dist * (1.0f + std::abs(y / z)) / (z - g.reach);
+      float reach = g.reach * P.sy, across = g.reach * P.sx;
+      if (P.perspective) {
+        reach *= P.dist * (1.0f + std::abs(y / z)) / (z - g.reach);
+        across *= P.dist * (1.0f + std::abs(x / z)) / (z - g.reach);
+      }
       const float lo = std::max(0.0f, py - reach - 1.0f), hi = std::min(h - 1.0f, py + reach + 1.0f);
       out.rows[off + i] = {uint16_t(lo), uint16_t(hi)};
+      out.cols[off + i] = {uint16_t(std::max(0.0f, px - across - 1.0f)), uint16_t(std::min(w - 1.0f, px + across + 1.0f))};
       out.apexPixel[off + i] = uint32_t(int(py)) * uint32_t(P.width) + uint32_t(int(px));
       out.apexDepth[off + i] = z;
       out.drawable[off + i] = 1;
@@ -301,6 +318,7 @@ Prepared prepare(const std::vector<SplatSet>& sets, const Camera& cam, const Pro
   const size_t total = out.offset.back();
   out.drawable.assign(total, 0);
   out.rows.resize(total);
+  out.cols.resize(total);
   out.apexPixel.resize(total);
   out.apexDepth.resize(total);
   const double camDist = (cam.eye() - cam.target()).length();
@@ -314,44 +332,63 @@ Prepared prepare(const std::vector<SplatSet>& sets, const Camera& cam, const Pro
   return out;
 }
 
-// Splits the rows into one band per thread holding about equal numbers of
-// active cones, so the threads finish together.
-std::vector<int> bandEdges(const Prepared& pr, const uint8_t* mask, uint8_t want, int height, int threads) {
-  std::vector<int> edges{0};
+// The window the cones of particles with mask[g] == want can touch; empty
+// (0 × 0) when there are none.
+Window passWindow(const Prepared& pr, const uint8_t* mask, uint8_t want) {
+  int x0 = std::numeric_limits<int>::max(), y0 = x0, x1 = -1, y1 = -1;
+  for (size_t g = 0; g < pr.drawable.size(); ++g)
+    if (mask[g] == want) {
+      x0 = std::min(x0, int(pr.cols[g][0]));
+      x1 = std::max(x1, int(pr.cols[g][1]));
+      y0 = std::min(y0, int(pr.rows[g][0]));
+      y1 = std::max(y1, int(pr.rows[g][1]));
+    }
+  if (x1 < 0) return {};
+  return {x0, y0, x1 - x0 + 1, y1 - y0 + 1};
+}
+
+// Splits the window's rows into one band per thread holding about equal
+// numbers of active cones, so the threads finish together.
+std::vector<int> bandEdges(const Prepared& pr, const uint8_t* mask, uint8_t want, const Window& win, int threads) {
+  std::vector<int> edges{win.y0};
+  const int end = win.y0 + win.height;
   if (threads > 1) {
-    std::vector<size_t> perRow(size_t(height), 0);
+    std::vector<size_t> perRow(size_t(win.height), 0);
     size_t active = 0;
     for (size_t g = 0; g < pr.drawable.size(); ++g)
       if (mask[g] == want) {
-        ++perRow[(size_t(pr.rows[g][0]) + pr.rows[g][1]) / 2];
+        ++perRow[(size_t(pr.rows[g][0]) + pr.rows[g][1]) / 2 - size_t(win.y0)];
         ++active;
       }
     size_t seen = 0;
     int band = 1;
-    for (int y = 0; y < height && band < threads; ++y) {
+    for (int y = 0; y < win.height && band < threads; ++y) {
       seen += perRow[size_t(y)];
       while (band < threads && seen * size_t(threads) >= active * size_t(band)) {
-        edges.push_back(y + 1);
+        edges.push_back(win.y0 + y + 1);
         ++band;
       }
     }
-    while (int(edges.size()) < threads) edges.push_back(height);
+    while (int(edges.size()) < threads) edges.push_back(end);
   }
-  edges.push_back(height);
+  edges.push_back(end);
   return edges;
 }
 
-// Draws the cones of particles with mask[g] == want into buf (cleared here).
+// Draws the cones of particles with mask[g] == want into the pass's window
+// of buf. Each band clears its own rows first, so the clearing (and a new
+// buffer's first touch) is spread over the threads too.
 void drawPass(const std::vector<SplatSet>& sets, const Prepared& pr, const Projector& P, const uint8_t* mask,
-              uint8_t want, int threads, std::vector<uint64_t>& buf) {
-  const int w = P.width, h = P.height;
-  buf.assign(size_t(w) * size_t(h), kEmpty);
-  const std::vector<int> edges = bandEdges(pr, mask, want, h, threads);
+              uint8_t want, int threads, SplatScratch& buf, Window& win, std::vector<int>& edges) {
+  win = passWindow(pr, mask, want);
+  uint64_t* data = buf.reserve(win.size());
+  edges = bandEdges(pr, mask, want, win, threads);
   const size_t bands = edges.size() - 1;
   parallelChunks(bands, threads, bands, [&](size_t band, size_t, size_t) {
     const int r0 = edges[band], r1 = edges[band + 1];
     if (r0 >= r1) return;
-    BandRaster raster(buf.data(), w, r0, r1);
+    std::fill(data + win.index(win.x0, r0), data + win.index(win.x0, r1), kEmpty);
+    BandRaster raster(data, win, r0, r1);
     Vertex v[kMaxTriangles + 2];
     for (size_t s = 0; s < sets.size(); ++s) {
       const auto& pos = *sets[s].position;
@@ -430,19 +467,33 @@ std::vector<std::vector<uint8_t>> splatVisibility(const std::vector<SplatSet>& s
       label[g] = kOccludedDeeper;
       ++waiting;
     }
-  std::vector<uint64_t> buf;
+  SplatScratch own;
+  SplatScratch& buf = opt.scratch ? *opt.scratch : own;
+  Window win;
+  std::vector<int> edges;
+  std::vector<std::atomic<uint8_t>> seen(label.size());
   for (int pass = 1; pass <= opt.layers && waiting > 0; ++pass) {
-    drawPass(sets, pr, P, label.data(), kOccludedDeeper, threads, buf);
-    std::vector<uint8_t> seen(label.size(), 0);
-    for (uint64_t key : buf)
-      if (key != kEmpty) seen[size_t(uint32_t(key))] = 1;
+    drawPass(sets, pr, P, label.data(), kOccludedDeeper, threads, buf, win, edges);
+    const uint64_t* data = buf.data();
+    for (auto& s : seen) s.store(0, std::memory_order_relaxed);
+    // Bands scan their own rows; a fly seen in two bands is marked twice
+    // with the same value, so relaxed stores suffice.
+    const size_t bands = edges.size() - 1;
+    parallelChunks(bands, threads, bands, [&](size_t band, size_t, size_t) {
+      const uint64_t* b = data + win.index(win.x0, edges[band]);
+      const uint64_t* e = data + win.index(win.x0, edges[band + 1]);
+      for (; b < e; ++b)
+        if (*b != kEmpty) seen[size_t(uint32_t(*b))].store(1, std::memory_order_relaxed);
+    });
     for (size_t set = 0; set < sets.size(); ++set) {
       const float slack = pr.slack[set];
       for (size_t g = pr.offset[set]; g < pr.offset[set + 1]; ++g) {
         if (label[g] != kOccludedDeeper) continue;
-        bool visible = seen[g] != 0;
+        bool visible = seen[g].load(std::memory_order_relaxed) != 0;
         if (!visible && slack > 0.0f) {
-          const uint32_t bits = uint32_t(buf[pr.apexPixel[g]] >> 32);
+          // Every waiting fly's apex lies in the pass's window.
+          const int px = int(pr.apexPixel[g] % uint32_t(P.width)), py = int(pr.apexPixel[g] / uint32_t(P.width));
+          const uint32_t bits = uint32_t(data[win.index(px, py)] >> 32);
           float nearest;
           std::memcpy(&nearest, &bits, 4);
           visible = pr.apexDepth[g] <= nearest + slack;
@@ -479,24 +530,25 @@ IdBuffer rasteriseCones(const std::vector<SplatSet>& sets, const std::vector<std
     for (size_t s = 0; s < sets.size(); ++s)
       for (size_t i = 0; i < (*include)[s].size(); ++i)
         if (!(*include)[s][i]) mask[pr.offset[s] + i] = 0;
-  std::vector<uint64_t> buf;
-  drawPass(sets, pr, P, mask.data(), 1, threads, buf);
+  SplatScratch buf;
+  Window win;
+  std::vector<int> edges;
+  drawPass(sets, pr, P, mask.data(), 1, threads, buf, win, edges);
 
   IdBuffer out;
   out.width = opt.width;
   out.height = opt.height;
-  out.id.resize(buf.size());
-  out.depth.resize(buf.size());
-  for (size_t i = 0; i < buf.size(); ++i) {
-    if (buf[i] == kEmpty) {
-      out.id[i] = kNoId;
-      out.depth[i] = std::numeric_limits<float>::infinity();
-      continue;
+  out.id.assign(size_t(opt.width) * size_t(opt.height), kNoId);
+  out.depth.assign(out.id.size(), std::numeric_limits<float>::infinity());
+  for (int y = win.y0; y < win.y0 + win.height; ++y)
+    for (int x = win.x0; x < win.x0 + win.width; ++x) {
+      const uint64_t key = buf.data()[win.index(x, y)];
+      if (key == kEmpty) continue;
+      const size_t i = size_t(y) * size_t(opt.width) + size_t(x);
+      out.id[i] = uint32_t(key);
+      const uint32_t bits = uint32_t(key >> 32);
+      std::memcpy(&out.depth[i], &bits, 4);
     }
-    out.id[i] = uint32_t(buf[i]);
-    const uint32_t bits = uint32_t(buf[i] >> 32);
-    std::memcpy(&out.depth[i], &bits, 4);
-  }
   return out;
 }
 

@@ -20,6 +20,7 @@
 // per particle. About 0.1 s for a million particles at 1024² on one core.
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "core/geometry.h"
@@ -53,10 +54,33 @@ struct SplatSet {
 constexpr uint8_t kNotDrawn = 0;  // back-facing (n·e ≤ 0), apex off the buffer, or behind an orthographic eye
 constexpr uint8_t kOccludedDeeper = 255;  // front-facing but under more surfaces than the passes peeled
 
+// The memory of an ID buffer, kept by a caller that splats view after view
+// (a turntable, the preview) so a 4096² buffer is not faulted in afresh each
+// time. One splat at a time uses one scratch.
+class SplatScratch {
+ public:
+  // At least n entries, contents undefined.
+  uint64_t* reserve(size_t n) {
+    if (n > capacity_) {
+      data_.reset();
+      data_.reset(new uint64_t[n]);
+      capacity_ = n;
+    }
+    return data_.get();
+  }
+  const uint64_t* data() const { return data_.get(); }
+  size_t bytes() const { return capacity_ * sizeof(uint64_t); }
+
+ private:
+  std::unique_ptr<uint64_t[]> data_;
+  size_t capacity_ = 0;
+};
+
 struct SplatOptions {
   int width = 1024, height = 1024;  // ID buffer pixels covering the camera's page (pageWidth × pageHeight points)
   int layers = 1;                   // peeling passes (1..254)
   int threads = 1;                  // 0 = all cores
+  SplatScratch* scratch = nullptr;  // null: a buffer of the call's own
 };
 
 // One label vector per set (same sizes as the sets). Throws BadInput for a

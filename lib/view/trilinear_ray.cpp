@@ -34,21 +34,55 @@ int surfacePoint(const Volume& vol, const TrilinearField& f, const std::vector<d
   return found ? int(own) : -1;
 }
 
-bool nearFieldWalk(const Volume& vol, const TrilinearField& f, const std::vector<double>& iso, const Vec3d& p,
-                   const Camera& cam, double length, double tolerance, uint8_t* scratch, Vec3d& s) {
-  const int own = surfacePoint(vol, f, iso, p, vol.meanVoxelInWindow(), s);
+namespace {
+
+bool walkFrom(const TrilinearField& f, const Vec3d& s, int own, const Camera& cam, double length, double tolerance,
+              uint8_t* scratch) {
   const Vec3d dir = cam.toEye(s);
   const double far = cam.perspective() ? (cam.eye() - s).length() : length;
   return f.hidden(s, dir, std::min(length, far), own, tolerance, scratch);
 }
 
+}  // namespace
+
+bool nearFieldWalk(const Volume& vol, const TrilinearField& f, const std::vector<double>& iso, const Vec3d& p,
+                   const Camera& cam, double length, double tolerance, uint8_t* scratch, Vec3d& s) {
+  const int own = surfacePoint(vol, f, iso, p, vol.meanVoxelInWindow(), s);
+  return walkFrom(f, s, own, cam, length, tolerance, scratch);
+}
+
+void findSurfaceAnchors(const Volume& vol, const std::vector<double>& iso, const std::vector<Vec3f>& position,
+                        const std::vector<uint8_t>* want, int threads, SurfaceAnchors& into) {
+  const size_t n = position.size();
+  if (into.found.size() != n) {
+    into.point.assign(n, Vec3d(0.0));
+    into.own.assign(n, -1);
+    into.found.assign(n, 0);
+  }
+  const TrilinearField field(vol, iso);
+  const double voxel = vol.meanVoxelInWindow();
+  parallelFor(n, resolveThreads(threads), [&](size_t b, size_t e) {
+    for (size_t i = b; i < e; ++i) {
+      if (into.found[i] || (want && !(*want)[i])) continue;
+      const Vec3d p(position[i]);
+      if (field.walkable())
+        into.own[i] = surfacePoint(vol, field, iso, p, voxel, into.point[i]);
+      else
+        into.point[i] = p;
+      into.found[i] = 1;
+    }
+  });
+}
+
 std::vector<uint8_t> nearFieldHidden(const Volume& vol, const std::vector<double>& iso,
                                      const std::vector<Vec3f>& position, const std::vector<uint8_t>& candidate,
                                      const Camera& cam, double length, double tolerance, int threads,
-                                     const FlyDomain* domain, const CellRanges* ranges) {
+                                     const FlyDomain* domain, const CellRanges* ranges,
+                                     const SurfaceAnchors* anchors) {
   std::vector<uint8_t> out(position.size(), 0);
   const TrilinearField field(vol, iso, ranges);
   if (!field.walkable() || !(length > 0.0) || iso.empty()) return out;
+  if (anchors && anchors->point.size() != position.size()) anchors = nullptr;
   parallelFor(position.size(), resolveThreads(threads), [&](size_t b, size_t e) {
     std::vector<uint8_t> scratch(iso.size() + 1);
     Vec3d s;
@@ -61,7 +95,9 @@ std::vector<uint8_t> nearFieldHidden(const Volume& vol, const std::vector<double
       // (a voxel past it, as the walk starts from the surface point).
       const double reach =
           domain ? domain->reach(p, dir, std::min(length, field.exitDistance(p, dir) + 2.0 * step), step) : length;
-      if (reach > 0.0) out[i] = nearFieldWalk(vol, field, iso, p, cam, reach, tolerance, scratch.data(), s);
+      if (!(reach > 0.0)) continue;
+      out[i] = anchors ? walkFrom(field, anchors->point[i], anchors->own[i], cam, reach, tolerance, scratch.data())
+                       : nearFieldWalk(vol, field, iso, p, cam, reach, tolerance, scratch.data(), s);
     }
   });
   return out;

@@ -391,6 +391,19 @@ int surfacePoint(const Volume& vol, const TrilinearField& f, const std::vector<d
 bool nearFieldWalk(const Volume& vol, const TrilinearField& f, const std::vector<double>& iso, const Vec3d& p,
                    const Camera& cam, double length, double tolerance, uint8_t* scratch, Vec3d& s);
 
+// Every fly's surface point and own iso-value (surfacePoint): they depend on
+// the flies, the volume and the iso-values, not on the view, so views after
+// the first walk from them as found (view/view_invariants.h keeps them).
+struct SurfaceAnchors {
+  std::vector<Vec3d> point;
+  std::vector<int> own;
+  std::vector<uint8_t> found;  // 1 where point and own are filled in
+};
+// Fills in the anchors of the flies with want[i] != 0 (null: all) that are
+// not found yet, sizing `into` for the flies first.
+void findSurfaceAnchors(const Volume& vol, const std::vector<double>& iso, const std::vector<Vec3f>& position,
+                        const std::vector<uint8_t>* want, int threads, SurfaceAnchors& into);
+
 // Own material this close to a surface point along its ray does not hide it
 // (voxels): the trilinear surface is only C0, and a ray leaving it at a
 // grazing angle can run just under it for a fraction of a voxel. Measured
@@ -402,13 +415,16 @@ constexpr double kOwnMaterialToleranceVoxels = 0.25;
 // towards the eye meets one of the iso-surfaces within `length` (window
 // units, infinity = to where the ray leaves the data; own material within
 // `tolerance` of the surface point forgiven, as the truth does), else 0.
+// `anchors`, when given, holds every candidate's surface point.
 // The answer does not depend on `threads`, nor on `ranges` (the volume's
-// CellRanges, which only make long walks cheap).
+// CellRanges, which only make long walks cheap), nor on `anchors` (the
+// flies' surface points for these iso-values, found beforehand).
 // With a `domain`, the surfaces count only as far as the domain reaches from
 // the fly towards the eye: a surface a clip or region took away hides nothing.
 std::vector<uint8_t> nearFieldHidden(const Volume& vol, const std::vector<double>& iso,
                                      const std::vector<Vec3f>& position, const std::vector<uint8_t>& candidate,
                                      const Camera& cam, double length, double tolerance, int threads,
-                                     const FlyDomain* domain = nullptr, const CellRanges* ranges = nullptr);
+                                     const FlyDomain* domain = nullptr, const CellRanges* ranges = nullptr,
+                                     const SurfaceAnchors* anchors = nullptr);
 
 }  // namespace vf

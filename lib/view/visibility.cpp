@@ -5,13 +5,17 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
+#include <mutex>
 
 #include "core/error.h"
+#include "core/session.h"
 #include "core/parallel.h"
 #include "particles/cell_grid.h"
 #include "particles/swarm_stats.h"
 #include "view/cell_ranges.h"
 #include "view/trilinear_ray.h"
+#include "view/view_invariants.h"
 
 namespace vf {
 
@@ -68,6 +72,41 @@ std::vector<Vec3f> facingNormals(const Swarm& swarm, const Volume& volume, int t
 
 namespace {
 
+// ID-buffer memory kept in the session between views, one scratch per view
+// splatting at once (turntable frames run side by side).
+struct SplatScratchPool {
+  std::mutex mutex;
+  std::vector<std::unique_ptr<SplatScratch>> free;
+};
+
+class PooledScratch {
+ public:
+  explicit PooledScratch(Session* session) : pool_(session ? &session->resource<SplatScratchPool>() : nullptr) {
+    if (!pool_) return;
+    std::lock_guard<std::mutex> lock(pool_->mutex);
+    if (!pool_->free.empty()) {
+      scratch_ = std::move(pool_->free.back());
+      pool_->free.pop_back();
+    }
+  }
+  ~PooledScratch() {
+    if (!pool_ || !scratch_) return;
+    std::lock_guard<std::mutex> lock(pool_->mutex);
+    pool_->free.push_back(std::move(scratch_));
+  }
+  PooledScratch(const PooledScratch&) = delete;
+  PooledScratch& operator=(const PooledScratch&) = delete;
+  SplatScratch* get() {
+    if (!pool_) return nullptr;
+    if (!scratch_) scratch_ = std::make_unique<SplatScratch>();
+    return scratch_.get();
+  }
+
+ private:
+  SplatScratchPool* pool_;
+  std::unique_ptr<SplatScratch> scratch_;
+};
+
 // Runs the near-field check on every filtering swarm that asks for it;
 // returns its seconds. A swarm's flies are walked through the iso-surfaces
 // of every filtering swarm of its group, its own included, so a surface
@@ -103,9 +142,10 @@ double nearFieldCheck(const std::vector<const Swarm*>& swarms, const std::vector
       if (length > 4.0 * CellRanges::kBlock * voxel)
         ranges = surfaces.session ? cellRanges(*surfaces.session, *w.volume, threads)
                                   : std::make_shared<const CellRanges>(*w.volume, threads);
+      const auto anchors = cachedSurfaceAnchors(surfaces.session, *swarms[i], *w.volume, w.iso, seen, threads);
       const std::vector<uint8_t> hidden =
           nearFieldHidden(*w.volume, w.iso, swarms[i]->position, seen, view.camera, length,
-                          kOwnMaterialToleranceVoxels * voxel, threads, w.domain, ranges.get());
+                          kOwnMaterialToleranceVoxels * voxel, threads, w.domain, ranges.get(), anchors.get());
       for (size_t k = 0; k < labels.size(); ++k)
         if (hidden[k]) {
           labels[k] = layers >= 2 ? 2 : kOccludedDeeper;
@@ -128,23 +168,25 @@ ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const 
   out.spacings.assign(swarms.size(), 0.0);
   std::vector<SplatSet> sets;
   std::vector<size_t> setOf;
-  std::vector<std::vector<Vec3f>> facing(swarms.size());
+  std::vector<std::shared_ptr<const SwarmInvariants>> kept(swarms.size());
   int layers = 1;
   double densest = 0.0;
   for (size_t i = 0; i < swarms.size(); ++i) {
     if (!filters[i].enabled) continue;
-    double spacing = particleSpacing(*swarms[i], threads);
+    const Volume* volume = surfaces.of(i);
+    kept[i] = swarmInvariants(surfaces.session, *swarms[i], volume, threads);
+    double spacing = kept[i]->spacing;
     out.spacings[i] = spacing;
     // A lone fly has no spacing; any small cone still tells whether it faces the eye.
     if (spacing <= 0.0) spacing = 1e-3;
     densest = densest > 0 ? std::min(densest, spacing) : spacing;
     out.cones[i] = coneFor(filters[i], spacing);
-    const Volume* volume = surfaces.of(i);
-    if (volume) facing[i] = facingNormals(*swarms[i], *volume, threads);
-    sets.push_back({&swarms[i]->position, volume ? &facing[i] : &swarms[i]->normal, out.cones[i]});
+    sets.push_back({&swarms[i]->position, volume ? &kept[i]->facing : &swarms[i]->normal, out.cones[i]});
     setOf.push_back(i);
     layers = std::max(layers, filters[i].layers);
   }
+  const auto prepared = std::chrono::steady_clock::now();
+  out.prepareSeconds = std::chrono::duration<double>(prepared - start).count();
   const auto size = bufferSize(buffer, view, densest);
   out.width = size[0];
   out.height = size[1];
@@ -154,8 +196,11 @@ ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const 
     opt.height = size[1];
     opt.layers = layers;
     opt.threads = threads;
+    PooledScratch scratch(surfaces.session);
+    opt.scratch = scratch.get();
     auto labels = splatVisibility(sets, view.camera, opt);
     for (size_t s = 0; s < sets.size(); ++s) out.labels[setOf[s]] = std::move(labels[s]);
+    out.splatSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - prepared).count();
     bool walkable = true;
     for (size_t i : setOf) walkable = walkable && surfaces.of(i);
     if (walkable) out.nearSeconds = nearFieldCheck(swarms, filters, setOf, surfaces, view, layers, threads, out);

@@ -92,7 +92,9 @@ struct ViewVisibility {
   std::vector<double> spacings;  // particleSpacing of each filtering swarm, else 0
   int width = 0, height = 0;     // ID buffer pixels
   double seconds = 0.0;          // the whole stage
-  double nearSeconds = 0.0;      // of it, the near-field check
+  double prepareSeconds = 0.0;   // of it, spacings and facing normals
+  double splatSeconds = 0.0;     // the cone splatting
+  double nearSeconds = 0.0;      // the near-field check
 };
 
 // The ID-buffer size (width, height in pixels) for a view whose densest

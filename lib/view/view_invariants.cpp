@@ -1,0 +1,128 @@
+#include "view/view_invariants.h"
+
+#include <cstring>
+#include <deque>
+#include <mutex>
+
+#include "core/session.h"
+#include "particles/swarm.h"
+#include "particles/swarm_stats.h"
+#include "view/visibility.h"
+#include "volume/volume.h"
+
+namespace vf {
+
+namespace {
+
+// splitmix64's finaliser over the words of the arrays: cheap (a few ms for
+// a million flies) and every bit of every coordinate reaches the digest.
+uint64_t mix(uint64_t h, uint64_t w) {
+  h ^= w + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
+  h ^= h >> 30;
+  h *= 0xbf58476d1ce4e5b9ull;
+  h ^= h >> 27;
+  return h;
+}
+
+uint64_t digestOf(uint64_t h, const std::vector<Vec3f>& v) {
+  const size_t bytes = v.size() * sizeof(Vec3f);
+  const auto* p = reinterpret_cast<const unsigned char*>(v.data());
+  size_t i = 0;
+  for (; i + 8 <= bytes; i += 8) {
+    uint64_t w;
+    std::memcpy(&w, p + i, 8);
+    h = mix(h, w);
+  }
+  uint64_t tail = 0;
+  std::memcpy(&tail, p + i, bytes - i);
+  return mix(mix(h, tail), v.size());
+}
+
+struct Key {
+  uint64_t digest = 0;
+  std::weak_ptr<const void> volume;  // expired: the volume is gone, so is the entry's use
+  const void* volumeAddress = nullptr;
+  std::vector<double> iso;
+  bool matches(const Key& o) const {
+    return digest == o.digest && volumeAddress == o.volumeAddress && (!volumeAddress || !volume.expired()) &&
+           iso == o.iso;
+  }
+};
+
+template <class T>
+struct Cache {
+  std::mutex mutex;
+  std::deque<std::pair<Key, std::shared_ptr<T>>> entries;
+
+  template <class Make>
+  std::shared_ptr<T> get(const Key& key, Make&& make) {
+    std::lock_guard<std::mutex> lock(mutex);
+    for (const auto& [k, v] : entries)
+      if (k.matches(key)) return v;
+    // Made under the lock: two views asking at once would otherwise both make it.
+    auto v = make();
+    entries.emplace_back(key, v);
+    while (entries.size() > kMaxCachedSwarms) entries.pop_front();
+    return v;
+  }
+};
+
+// Entries fill in under their own lock. A view reads only anchors found
+// before it took the entry, and fills touch only unfound ones, so readers
+// and a later fill never meet on one fly.
+struct GrowingAnchors {
+  std::mutex mutex;
+  SurfaceAnchors anchors;
+};
+
+struct InvariantsCache : Cache<SwarmInvariants> {};
+struct AnchorsCache : Cache<GrowingAnchors> {};
+
+std::shared_ptr<SwarmInvariants> makeInvariants(const Swarm& swarm, const Volume* volume, int threads) {
+  auto out = std::make_shared<SwarmInvariants>();
+  out->spacing = particleSpacing(swarm, threads);
+  if (volume) out->facing = facingNormals(swarm, *volume, threads);
+  return out;
+}
+
+}  // namespace
+
+uint64_t fliesDigest(const Swarm& swarm) { return digestOf(digestOf(0x5157u, swarm.position), swarm.normal); }
+
+std::shared_ptr<const SwarmInvariants> swarmInvariants(Session* session, const Swarm& swarm, const Volume* volume,
+                                                       int threads) {
+  if (!session || (volume && !volume->gridHandle()))
+    return makeInvariants(swarm, volume, threads);
+  Key key;
+  key.digest = fliesDigest(swarm);
+  if (volume) {
+    key.volume = volume->gridHandle();
+    key.volumeAddress = volume->gridHandle().get();
+  }
+  return session->resource<InvariantsCache>().get(key, [&] { return makeInvariants(swarm, volume, threads); });
+}
+
+std::shared_ptr<const SurfaceAnchors> cachedSurfaceAnchors(Session* session, const Swarm& swarm, const Volume& volume,
+                                                           const std::vector<double>& iso,
+                                                           const std::vector<uint8_t>& want, int threads) {
+  if (!session || !volume.gridHandle()) {
+    auto out = std::make_shared<SurfaceAnchors>();
+    findSurfaceAnchors(volume, iso, swarm.position, &want, threads, *out);
+    return out;
+  }
+  Key key;
+  key.digest = fliesDigest(swarm);
+  key.volume = volume.gridHandle();
+  key.volumeAddress = volume.gridHandle().get();
+  key.iso = iso;
+  const std::shared_ptr<GrowingAnchors> entry =
+      session->resource<AnchorsCache>().get(key, [] { return std::make_shared<GrowingAnchors>(); });
+  // The entry's lock orders the fill before this view's reads.
+  {
+    std::lock_guard<std::mutex> lock(entry->mutex);
+    findSurfaceAnchors(volume, iso, swarm.position, &want, threads, entry->anchors);
+  }
+  return std::shared_ptr<const SurfaceAnchors>(entry, &entry->anchors);
+}
+
+}  // namespace vf
