@@ -89,12 +89,12 @@ std::shared_ptr<SwarmInvariants> makeInvariants(const Swarm& swarm, const Volume
 
 uint64_t fliesDigest(const Swarm& swarm) { return digestOf(digestOf(0x5157u, swarm.position), swarm.normal); }
 
-std::shared_ptr<const SwarmInvariants> swarmInvariants(Session* session, const Swarm& swarm, const Volume* volume,
-                                                       int threads) {
+std::shared_ptr<const SwarmInvariants> swarmInvariants(Session* session, const Swarm& swarm, uint64_t digest,
+                                                       const Volume* volume, int threads) {
   if (!session || (volume && !volume->gridHandle()))
     return makeInvariants(swarm, volume, threads);
   Key key;
-  key.digest = fliesDigest(swarm);
+  key.digest = digest;
   if (volume) {
     key.volume = volume->gridHandle();
     key.volumeAddress = volume->gridHandle().get();
@@ -102,7 +102,8 @@ std::shared_ptr<const SwarmInvariants> swarmInvariants(Session* session, const S
   return session->resource<InvariantsCache>().get(key, [&] { return makeInvariants(swarm, volume, threads); });
 }
 
-std::shared_ptr<const SurfaceAnchors> cachedSurfaceAnchors(Session* session, const Swarm& swarm, const Volume& volume,
+std::shared_ptr<const SurfaceAnchors> cachedSurfaceAnchors(Session* session, const Swarm& swarm, uint64_t digest,
+                                                           const Volume& volume,
                                                            const std::vector<double>& iso,
                                                            const std::vector<uint8_t>& want, int threads) {
   if (!session || !volume.gridHandle()) {
@@ -111,7 +112,7 @@ std::shared_ptr<const SurfaceAnchors> cachedSurfaceAnchors(Session* session, con
     return out;
   }
   Key key;
-  key.digest = fliesDigest(swarm);
+  key.digest = digest;
   key.volume = volume.gridHandle();
   key.volumeAddress = volume.gridHandle().get();
   key.iso = iso;

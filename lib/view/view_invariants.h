@@ -29,12 +29,14 @@ uint64_t fliesDigest(const Swarm& swarm);
 
 // Without a session, or a volume with no identity (Volume::gridHandle),
 // computed afresh each call.
-std::shared_ptr<const SwarmInvariants> swarmInvariants(Session* session, const Swarm& swarm, const Volume* volume,
-                                                       int threads);
+// `digest` is fliesDigest(swarm), found once per view by the caller.
+std::shared_ptr<const SwarmInvariants> swarmInvariants(Session* session, const Swarm& swarm, uint64_t digest,
+                                                       const Volume* volume, int threads);
 // The anchors hold at least the flies with want[i] != 0: a view finds only
 // those it walks from, and a later view adds the ones it needs on top, so a
 // single render pays no more than before and a turntable pays once.
-std::shared_ptr<const SurfaceAnchors> cachedSurfaceAnchors(Session* session, const Swarm& swarm, const Volume& volume,
+std::shared_ptr<const SurfaceAnchors> cachedSurfaceAnchors(Session* session, const Swarm& swarm, uint64_t digest,
+                                                           const Volume& volume,
                                                            const std::vector<double>& iso,
                                                            const std::vector<uint8_t>& want, int threads);
 

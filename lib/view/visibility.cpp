@@ -112,8 +112,8 @@ class PooledScratch {
 // of every filtering swarm of its group, its own included, so a surface
 // hides them whether or not its flies could.
 double nearFieldCheck(const std::vector<const Swarm*>& swarms, const std::vector<FilterSettings>& filters,
-                      const std::vector<size_t>& filtering, const SwarmSurfaces& surfaces, const View& view, int layers,
-                      int threads, ViewVisibility& out) {
+                      const std::vector<size_t>& filtering, const std::vector<uint64_t>& digests,
+                      const SwarmSurfaces& surfaces, const View& view, int layers, int threads, ViewVisibility& out) {
   const auto start = std::chrono::steady_clock::now();
   for (size_t i : filtering) {
     const Volume* own = surfaces.of(i);
@@ -142,7 +142,7 @@ double nearFieldCheck(const std::vector<const Swarm*>& swarms, const std::vector
       if (length > 4.0 * CellRanges::kBlock * voxel)
         ranges = surfaces.session ? cellRanges(*surfaces.session, *w.volume, threads)
                                   : std::make_shared<const CellRanges>(*w.volume, threads);
-      const auto anchors = cachedSurfaceAnchors(surfaces.session, *swarms[i], *w.volume, w.iso, seen, threads);
+      const auto anchors = cachedSurfaceAnchors(surfaces.session, *swarms[i], digests[i], *w.volume, w.iso, seen, threads);
       const std::vector<uint8_t> hidden =
           nearFieldHidden(*w.volume, w.iso, swarms[i]->position, seen, view.camera, length,
                           kOwnMaterialToleranceVoxels * voxel, threads, w.domain, ranges.get(), anchors.get());
@@ -169,12 +169,14 @@ ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const 
   std::vector<SplatSet> sets;
   std::vector<size_t> setOf;
   std::vector<std::shared_ptr<const SwarmInvariants>> kept(swarms.size());
+  std::vector<uint64_t> digests(swarms.size(), 0);
   int layers = 1;
   double densest = 0.0;
   for (size_t i = 0; i < swarms.size(); ++i) {
     if (!filters[i].enabled) continue;
     const Volume* volume = surfaces.of(i);
-    kept[i] = swarmInvariants(surfaces.session, *swarms[i], volume, threads);
+    digests[i] = surfaces.session ? fliesDigest(*swarms[i]) : 0;
+    kept[i] = swarmInvariants(surfaces.session, *swarms[i], digests[i], volume, threads);
     double spacing = kept[i]->spacing;
     out.spacings[i] = spacing;
     // A lone fly has no spacing; any small cone still tells whether it faces the eye.
@@ -203,7 +205,7 @@ ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const 
     out.splatSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - prepared).count();
     bool walkable = true;
     for (size_t i : setOf) walkable = walkable && surfaces.of(i);
-    if (walkable) out.nearSeconds = nearFieldCheck(swarms, filters, setOf, surfaces, view, layers, threads, out);
+    if (walkable) out.nearSeconds = nearFieldCheck(swarms, filters, setOf, digests, surfaces, view, layers, threads, out);
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
