@@ -40,5 +40,6 @@ void addStats(CLI::App& app, Common& common);
 void addBench(CLI::App& app, Common& common);
 void addCheckVisibility(CLI::App& app, Common& common);
 void addLabels(CLI::App& app, Common& common);
+void addTurntable(CLI::App& app, Common& common);
 
 }  // namespace vf::cli

@@ -98,6 +98,7 @@ int main(int argc, char** argv) {
   vf::cli::addBench(app, common);
   vf::cli::addCheckVisibility(app, common);
   vf::cli::addLabels(app, common);
+  vf::cli::addTurntable(app, common);
   try {
     checkCommandName(app, argc, argv);
     app.parse(argc, argv);

@@ -60,6 +60,22 @@ void parseCamera(Scene& s, const toml::table* t) {
     p.fail("elevation", "'elevation' must be between -90 and 90 degrees");
 }
 
+void parseAnimation(Scene& s, const toml::table* t) {
+  Params p(t, s.file, "[animation]");
+  AnimationSpec& a = s.animation;
+  a.frames = int(p.getInt("frames", 72, 1, 100000, "turntable frames"));
+  a.degrees = p.getDouble("degrees", 360.0, -3600.0, 3600.0, "the sweep in degrees of azimuth, from [camera] azimuth");
+  if (p.has("elevation"))
+    a.elevation = p.getDouble("elevation", 0.0, -90.0, 90.0, "degrees above the axial plane (default: [camera] elevation)");
+  else
+    p.declare("elevation", "float", "degrees above the axial plane (default: [camera] elevation)");
+  a.fps = p.getDouble("fps", 24.0, 0.1, 240.0, "frames per second of the video");
+  a.png = p.getBool("png", true, "write frame_NNNN.png (the video is made from them)");
+  a.svg = p.getBool("svg", false, "write frame_NNNN.svg too");
+  a.video = p.getBool("video", true, "encode turntable.mp4 (H.264) with ffmpeg");
+  p.checkAllUsed();
+}
+
 Colour parseColour(Params& p, const std::string& key, const std::string& def, const std::string& help) {
   std::string text = p.getString(key, def, help);
   Colour c;
@@ -404,6 +420,7 @@ Scene parseSceneText(const std::string& text, const std::string& name, const std
   top.declare("visibility", "table", "[visibility]: the ID buffer of hidden-surface removal");
   top.declare("swarm", "array of tables", "[[swarm]]");
   top.declare("annotations", "table", "[annotations]: scale bar, legend, labels");
+  top.declare("animation", "table", "[animation]: the turntable (volumeflies turntable)");
   top.checkAllUsed();
   scene_parse::parseVolumes(s, root.get("volume"));
   parseCamera(s, subTable(top, root, "camera", s.file));
@@ -417,6 +434,7 @@ Scene parseSceneText(const std::string& text, const std::string& name, const std
   for (const auto& t : *swarms->as_array()) parseSwarm(s, *t.as_table(), i++);
   scene_parse::parseClips(s, root.get("clip"));
   scene_parse::parseAnnotations(s, root.get("annotations"));
+  parseAnimation(s, subTable(top, root, "animation", s.file));
   checkScriptFields(s);
   return s;
 }

@@ -6,6 +6,7 @@
 // Every error carries the scene file and line. docs/scene-format.md is the
 // reference.
 #pragma once
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -122,6 +123,16 @@ struct SwarmSpec {
   std::shared_ptr<const FlyDomain> domain;
 };
 
+// [animation]: the turntable `volumeflies turntable` renders (its flags
+// override these).
+struct AnimationSpec {
+  int frames = 72;
+  double degrees = 360.0;  // the sweep; frame k looks from azimuth start + k·degrees/frames
+  double elevation = std::numeric_limits<double>::quiet_NaN();  // NaN: [camera] elevation
+  bool png = true, svg = false, video = true;
+  double fps = 24.0;
+};
+
 struct Scene {
   std::string file;  // for messages ("<default scene>" when embedded)
   std::string dir;   // folder relative paths resolve against
@@ -135,6 +146,7 @@ struct Scene {
   std::vector<SwarmSpec> swarms;
   std::vector<ClipSpec> clips;
   AnnotationSettings annotations;  // [annotations]
+  AnimationSpec animation;         // [animation]
   // The volume called `name`, or -1.
   int volumeIndex(const std::string& name) const;
 };

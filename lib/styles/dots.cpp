@@ -29,7 +29,7 @@ class Dots : public Visualiser {
     const float r = float(radius_);
     if (!in.filtered() || behind_ == 0.0) {
       forEachShownFly(in, cull_, radius_, [&](const ShownFly& f) {
-        out.dot(float(f.x), float(f.y), r, in.style.colour, float(f.depth));
+        out.dot(float(f.x), float(f.y), r, in.style.colour, float(f.depth), uint32_t(f.index));
       });
       return;
     }
@@ -43,7 +43,7 @@ class Dots : public Visualiser {
       if (!q.inFront || q.x < -radius_ || q.y < -radius_ || q.x > cam.pageWidth() + radius_ ||
           q.y > cam.pageHeight() + radius_)
         continue;
-      out.dot(float(q.x), float(q.y), r, behind ? faint : in.style.colour, float(q.depth));
+      out.dot(float(q.x), float(q.y), r, behind ? faint : in.style.colour, float(q.depth), uint32_t(i));
     }
   }
 

@@ -7,7 +7,7 @@ namespace {
 // Appends a mark of `kind` with its points, which it indexes where they
 // land in the list's one point array.
 void addMark(MarkList& list, Mark::Kind kind, const PagePoint* pts, size_t n, float size, const Colour& c,
-             float depth) {
+             float depth, uint32_t fly = kNoFly) {
   Mark m;
   m.kind = kind;
   m.first = uint32_t(list.points.size());
@@ -15,19 +15,20 @@ void addMark(MarkList& list, Mark::Kind kind, const PagePoint* pts, size_t n, fl
   m.size = size;
   m.depth = depth;
   m.colour = c;
+  m.fly = fly;
   list.points.insert(list.points.end(), pts, pts + n);
   list.marks.push_back(m);
 }
 
 }  // namespace
 
-void MarkList::dot(float x, float y, float radius, const Colour& c, float depth) {
+void MarkList::dot(float x, float y, float radius, const Colour& c, float depth, uint32_t fly) {
   const PagePoint centre{x, y};
-  addMark(*this, Mark::Kind::Dot, &centre, 1, radius, c, depth);
+  addMark(*this, Mark::Kind::Dot, &centre, 1, radius, c, depth, fly);
 }
 
-void MarkList::stroke(const std::vector<PagePoint>& pts, float width, const Colour& c, float depth) {
-  if (pts.size() >= 2) addMark(*this, Mark::Kind::Stroke, pts.data(), pts.size(), width, c, depth);
+void MarkList::stroke(const std::vector<PagePoint>& pts, float width, const Colour& c, float depth, uint32_t fly) {
+  if (pts.size() >= 2) addMark(*this, Mark::Kind::Stroke, pts.data(), pts.size(), width, c, depth, fly);
 }
 
 // A fill has no size: it keeps Mark's default.

@@ -20,6 +20,11 @@ namespace vf {
 
 using PagePoint = std::array<float, 2>;
 
+// The fly a mark stands for, when it stands for one: a stipple's fly, a
+// hatch's seed. Turntables follow marks from frame to frame by it; no
+// writer reads it.
+constexpr uint32_t kNoFly = ~0u;
+
 struct Mark {
   enum class Kind : uint8_t { Dot, Stroke, Fill };
   Kind kind = Kind::Dot;
@@ -29,6 +34,7 @@ struct Mark {
   float size = 0;           // dot radius or stroke width, points
   float depth = 0;          // along the view direction, larger = farther
   Colour colour;
+  uint32_t fly = kNoFly;
 };
 
 // Marks in the order they were added, with their points in one array.
@@ -36,9 +42,9 @@ struct MarkList {
   std::vector<Mark> marks;
   std::vector<PagePoint> points;
 
-  void dot(float x, float y, float radius, const Colour& c, float depth);
+  void dot(float x, float y, float radius, const Colour& c, float depth, uint32_t fly = kNoFly);
   // Polylines need two points or more, polygons three; shorter ones are dropped.
-  void stroke(const std::vector<PagePoint>& pts, float width, const Colour& c, float depth);
+  void stroke(const std::vector<PagePoint>& pts, float width, const Colour& c, float depth, uint32_t fly = kNoFly);
   void fill(const std::vector<PagePoint>& pts, const Colour& c, float depth);
   // Appends m (with its points from `from`) unchanged but for its layer.
   void append(const Mark& m, const MarkList& from, uint16_t layer);

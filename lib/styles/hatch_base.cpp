@@ -124,7 +124,7 @@ void HatchBase::draw(const SwarmInView& in, MarkList& out) const {
   std::vector<PagePoint> line;
   for (size_t k = 0; k < jobs.size(); ++k) {
     const Colour ink = inkTone(in.style.colour, paper, jobs[k].light);
-    for (int h = 0; h < jobs[k].count; ++h) drawShownSegments(traced[k][size_t(h)], cam, shown, width, ink, out, line);
+    for (int h = 0; h < jobs[k].count; ++h) drawShownSegments(traced[k][size_t(h)], cam, shown, width, ink, out, line, uint32_t(jobs[k].fly));
   }
 }
 

@@ -1,7 +1,8 @@
 // Draws a traced hatch (styles/hatch_tracer.h) as the polylines of its
 // segments whose linked fly the view shows: a hatch passing behind
 // something, or over the silhouette, is cut there (thesis 5.3). Each piece's
-// depth is the mean of its points', for composition.
+// depth is the mean of its points', for composition; `seed` is the fly it
+// was traced from.
 #pragma once
 #include "styles/drawing.h"
 #include "styles/hatch_tracer.h"
@@ -11,7 +12,7 @@ namespace vf {
 
 template <class Shown>
 void drawShownSegments(const HatchTracer::Hatch& hatch, const Camera& cam, Shown&& shown, float width,
-                       const Colour& colour, MarkList& out, std::vector<PagePoint>& line) {
+                       const Colour& colour, MarkList& out, std::vector<PagePoint>& line, uint32_t seed = kNoFly) {
   line.clear();
   double depth = 0;
   for (size_t seg = 0; seg <= hatch.segmentFly.size(); ++seg) {
@@ -26,7 +27,7 @@ void drawShownSegments(const HatchTracer::Hatch& hatch, const Camera& cam, Shown
       depth += q.depth;
       continue;
     }
-    if (line.size() >= 2) out.stroke(line, width, colour, float(depth / double(line.size())));
+    if (line.size() >= 2) out.stroke(line, width, colour, float(depth / double(line.size())), seed);
     line.clear();
   }
 }

@@ -30,7 +30,7 @@ class Stipple : public Visualiser {
       if (!dot.keep) return;
       const double l = in.view.light.diffuse(f.normal, f.position, in.view.camera);
       out.dot(float(f.x), float(f.y), float(dot.radius), diffuse_ ? diffuseTone(in.style.colour, l) : inkTone(in.style.colour, paper, l),
-              float(f.depth));
+              float(f.depth), uint32_t(f.index));
     });
   }
 

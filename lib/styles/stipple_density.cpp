@@ -27,7 +27,7 @@ class StippleDensity : public Visualiser {
       const double l = in.view.light.diffuse(f.normal, f.position, in.view.camera);
       if (l > tone_.threshold || !densityStippleKeeps(s.random[f.index], l, tone_.power)) return;
       const FlooredDot dot = printFloor(r, in.view.page.minDot, s.random[f.index]);
-      if (dot.keep) out.dot(float(f.x), float(f.y), float(dot.radius), in.style.colour, float(f.depth));
+      if (dot.keep) out.dot(float(f.x), float(f.y), float(dot.radius), in.style.colour, float(f.depth), uint32_t(f.index));
     });
   }
 

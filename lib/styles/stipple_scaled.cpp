@@ -27,7 +27,7 @@ class StippleScaled : public Visualiser {
       const double r = smax * scaledStippleFactor(l, tone_.power);
       if (r < kMinDotRadius) return;
       const FlooredDot dot = printFloor(r, in.view.page.minDot, in.swarm.random[f.index]);
-      if (dot.keep) out.dot(float(f.x), float(f.y), float(dot.radius), in.style.colour, float(f.depth));
+      if (dot.keep) out.dot(float(f.x), float(f.y), float(dot.radius), in.style.colour, float(f.depth), uint32_t(f.index));
     });
   }
 

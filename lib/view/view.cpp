@@ -33,7 +33,11 @@ View makeView(const std::string& name, const CameraSettings& camera, const Page&
   return View{name, page, cam, resolveLighting(light, cam, volume)};
 }
 
-void fitToDrawing(View& view, const std::vector<const Swarm*>& swarms) {
+namespace {
+
+// The page centre and scale factor that fit the flies' projected box; false
+// when there is nothing to fit.
+bool drawingFit(const View& view, const std::vector<const Swarm*>& swarms, double& cx, double& cy, double& factor) {
   double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
   for (const Swarm* s : swarms)
     for (const Vec3f& p : s->position) {
@@ -44,10 +48,26 @@ void fitToDrawing(View& view, const std::vector<const Swarm*>& swarms) {
       y0 = std::min(y0, q.y);
       y1 = std::max(y1, q.y);
     }
-  if (!(x1 > x0) && !(y1 > y0)) return;
+  if (!(x1 > x0) && !(y1 > y0)) return false;
   const double w = view.camera.pageWidth(), h = view.camera.pageHeight();
   const double fit = 0.98 * std::min(x1 > x0 ? w / (x1 - x0) : 1e300, y1 > y0 ? h / (y1 - y0) : 1e300);
-  view.camera.reframe(0.5 * (x0 + x1), 0.5 * (y0 + y1), fit * view.camera.settings().zoom);
+  cx = 0.5 * (x0 + x1);
+  cy = 0.5 * (y0 + y1);
+  factor = fit * view.camera.settings().zoom;
+  return true;
+}
+
+}  // namespace
+
+double drawingFitFactor(const View& view, const std::vector<const Swarm*>& swarms) {
+  double cx, cy, factor;
+  return drawingFit(view, swarms, cx, cy, factor) ? factor : 0.0;
+}
+
+void fitToDrawing(View& view, const std::vector<const Swarm*>& swarms, double maxFactor) {
+  double cx, cy, factor;
+  if (!drawingFit(view, swarms, cx, cy, factor)) return;
+  view.camera.reframe(cx, cy, std::min(factor, maxFactor));
 }
 
 }  // namespace vf

@@ -4,6 +4,7 @@
 // the swarms, and never stored in the swarms, so one scene can render several
 // views (a turntable) from the same flies.
 #pragma once
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -59,7 +60,12 @@ View makeView(const std::string& name, const CameraSettings& camera, const Page&
 // Moves and scales the camera so the flies' projected bounding box fills
 // the printable page (2 % kept free for the marks' own size), times the
 // camera's zoom: [camera] frame = "drawing". No flies: unchanged.
-void fitToDrawing(View& view, const std::vector<const Swarm*>& swarms);
+// maxFactor caps the scale factor (a turntable keeps one scale for all
+// frames: the smallest drawingFitFactor of any).
+void fitToDrawing(View& view, const std::vector<const Swarm*>& swarms,
+                  double maxFactor = std::numeric_limits<double>::infinity());
+// The scale factor fitToDrawing would apply; 0 with no flies in front.
+double drawingFitFactor(const View& view, const std::vector<const Swarm*>& swarms);
 // The lights of `s` for this camera (window axes).
 Lighting resolveLighting(const LightSettings& s, const Camera& cam, const Volume& volume);
 
