@@ -56,10 +56,20 @@ add_custom_command(
   DEPENDS ${VF_KERNELS} ${CMAKE_SOURCE_DIR}/cmake/EmbedKernels.cmake
   COMMENT "Embedding OpenCL kernels")
 
+# The preview's page likewise (tools/preview/: HTML, script, style).
+file(GLOB VF_PREVIEW_ASSETS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/preview/*)
+set(VF_ASSETS ${CMAKE_BINARY_DIR}/generated/preview_assets.cpp)
+add_custom_command(
+  OUTPUT ${VF_ASSETS}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${VF_ASSETS} -DASSET_DIR=${CMAKE_SOURCE_DIR}/tools/preview
+          -P ${CMAKE_SOURCE_DIR}/cmake/EmbedAssets.cmake
+  DEPENDS ${VF_PREVIEW_ASSETS} ${CMAKE_SOURCE_DIR}/cmake/EmbedAssets.cmake
+  COMMENT "Embedding the preview page")
+
 file(GLOB_RECURSE VF_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lib/*.cpp)
 # An object library keeps the self-registering plugins: a static archive
 # would let the linker drop their registration objects.
-add_library(vfcore OBJECT ${VF_LIB_SOURCES} ${VF_EMBEDDED})
+add_library(vfcore OBJECT ${VF_LIB_SOURCES} ${VF_EMBEDDED} ${VF_ASSETS})
 target_include_directories(vfcore PUBLIC ${CMAKE_SOURCE_DIR}/lib)
 target_compile_definitions(vfcore PUBLIC CL_TARGET_OPENCL_VERSION=120)
 target_compile_options(vfcore PRIVATE -Wall -Wextra -Wno-unused-parameter)
@@ -82,6 +92,15 @@ endforeach()
 file(GLOB VF_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/*.cpp)
 add_executable(volumeflies ${VF_TOOL_SOURCES})
 target_link_libraries(volumeflies PRIVATE vfcore)
+# The preview's HTTP server (Debian's libcpp-httplib-dev); without it the
+# command says what to install.
+pkg_check_modules(HTTPLIB IMPORTED_TARGET cpp-httplib)
+if(HTTPLIB_FOUND)
+  target_link_libraries(volumeflies PRIVATE PkgConfig::HTTPLIB)
+  target_compile_definitions(volumeflies PRIVATE VF_HAVE_HTTPLIB)
+else()
+  message(STATUS "libcpp-httplib-dev not found: volumeflies preview will say so")
+endif()
 set_target_properties(volumeflies PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 # Converts volumes and particles for scripts/compare-puller.sh (Teem's puller).
 add_executable(puller_bridge ${CMAKE_SOURCE_DIR}/tools/puller_bridge/puller_bridge.cpp)

@@ -11,7 +11,7 @@ import os
 import re
 import sys
 
-ORDER = ['core', 'compute', 'volume', 'particles', 'surface', 'behaviours', 'view', 'styles', 'output', 'scene']
+ORDER = ['core', 'compute', 'volume', 'particles', 'surface', 'behaviours', 'view', 'styles', 'output', 'scene', 'animation', 'preview']
 REGISTRIES = {('lib/behaviours/behaviour.cpp', 'BehaviourRegistry'), ('lib/styles/visualiser.cpp', 'VisualiserRegistry')}
 root = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..')
 os.chdir(root)

@@ -41,5 +41,6 @@ void addBench(CLI::App& app, Common& common);
 void addCheckVisibility(CLI::App& app, Common& common);
 void addLabels(CLI::App& app, Common& common);
 void addTurntable(CLI::App& app, Common& common);
+void addPreview(CLI::App& app, Common& common);
 
 }  // namespace vf::cli

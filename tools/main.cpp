@@ -99,6 +99,7 @@ int main(int argc, char** argv) {
   vf::cli::addCheckVisibility(app, common);
   vf::cli::addLabels(app, common);
   vf::cli::addTurntable(app, common);
+  vf::cli::addPreview(app, common);
   try {
     checkCommandName(app, argc, argv);
     app.parse(argc, argv);

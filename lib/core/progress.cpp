@@ -10,10 +10,12 @@ Progress::Progress(bool quiet) : quiet_(quiet), tty_(::isatty(2) != 0) {}
 void Progress::begin(const std::string& label) {
   label_ = label;
   start_ = lastDraw_ = std::chrono::steady_clock::now();
+  if (listener_) listener_({label_, "", 0.0, false});
   if (!quiet_ && tty_) std::fprintf(stderr, "\r\033[K%s ...", label_.c_str());
 }
 
 void Progress::update(double fraction) {
+  if (listener_) listener_({label_, "", fraction, false});
   if (quiet_) return;
   auto now = std::chrono::steady_clock::now();
   if (!tty_) {
@@ -30,6 +32,7 @@ void Progress::update(double fraction) {
 
 void Progress::end(const std::string& summary) {
   last_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  if (listener_) listener_({label_, summary, 1.0, true});
   if (quiet_) return;
   if (tty_) std::fprintf(stderr, "\r\033[K");
   std::fprintf(stderr, "%s: %s (%.2f s)\n", label_.c_str(), summary.c_str(), last_);

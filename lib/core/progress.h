@@ -4,6 +4,7 @@
 // every 10 s so a log shows it is alive; quiet silences all of it.
 #pragma once
 #include <chrono>
+#include <functional>
 #include <string>
 
 namespace vf {
@@ -17,11 +18,21 @@ class Progress {
   void end(const std::string& summary);
   double lastSeconds() const { return last_; }
 
+  // Also told every begin, update and end, quiet or not (the preview's
+  // progress bar): label, fraction 0..1, and at the end the summary.
+  struct Report {
+    std::string label, summary;
+    double fraction = 0.0;
+    bool done = false;
+  };
+  void setListener(std::function<void(const Report&)> listener) { listener_ = std::move(listener); }
+
  private:
   bool quiet_, tty_;
   std::string label_;
   std::chrono::steady_clock::time_point start_, lastDraw_;
   double last_ = 0.0;
+  std::function<void(const Report&)> listener_;
 };
 
 }  // namespace vf

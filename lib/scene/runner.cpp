@@ -109,7 +109,8 @@ void runScripts(Session& session, Scene& scene, const SceneVolumes& volumes, con
     ctx.device = opt.device;
     ctx.pageMmPerUnit = pageMmPerUnit;
     ctx.swarmIndex = i;
-    if (spec.copyOf >= 0) {
+    const size_t from = opt.resume ? std::min(opt.resume(i, spec), spec.script.size()) : 0;
+    if (spec.copyOf >= 0 && from == 0) {
       // Scripts run in scene order, so the source's flies are final here.
       limits.checkMemory(spec.site + ": copy_of", double(scene.swarms[size_t(spec.copyOf)].swarm.size()) * kBytesPerFly, "");
       spec.swarm = scene.swarms[size_t(spec.copyOf)].swarm;
@@ -131,7 +132,7 @@ void runScripts(Session& session, Scene& scene, const SceneVolumes& volumes, con
       else b.step(spec.swarm, ctx);
       if (spec.domain) keepInside(spec.swarm, *spec.domain, revert ? &before : nullptr, revert ? &beforeNormals : nullptr);
     };
-    for (size_t k = 0; k < spec.script.size(); ++k) {
+    for (size_t k = from; k < spec.script.size(); ++k) {
       auto& step = spec.script[k];
       progress.begin(spec.style.name + ": " + step.type);
       session.throwIfInterrupted("the scripts");

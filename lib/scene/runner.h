@@ -29,6 +29,11 @@ struct RunOptions {
   std::string device;               // OpenCL device spec (docs/opencl.md)
   // Called after each script step of each swarm (stats --each-step).
   std::function<void(const SwarmSpec&, size_t step)> afterStep;
+  // Called before each swarm's script (the preview, which keeps the flies
+  // after every step): may put back the flies of an earlier run into
+  // spec.swarm and return the step to go on from (0 = run it all; the
+  // script's length = nothing left to run). Absent: every script runs whole.
+  std::function<size_t(size_t swarm, SwarmSpec& spec)> resume;
 };
 
 // loadSceneVolumes (scene/scene_volumes.h) loads every [[volume]] first.

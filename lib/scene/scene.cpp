@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "scene/scene_parse.h"
+#include "scene/scene_table.h"
 #include "scene/scene_volumes.h"
 #include "volume/volume.h"
 
@@ -397,12 +398,8 @@ void applyOverride(toml::table& root, const std::string& text, const std::string
 
 }  // namespace
 
-Scene parseSceneText(const std::string& text, const std::string& name, const std::string& dir,
-                     const std::vector<std::string>& overrides) {
-  Scene s;
+toml::table sceneTable(const std::string& text, const std::string& name, const std::vector<std::string>& overrides) {
   toml::table root;
-  s.file = name;
-  s.dir = dir;
   try {
     root = toml::parse(text, name);
   } catch (const toml::parse_error& e) {
@@ -410,6 +407,18 @@ Scene parseSceneText(const std::string& text, const std::string& name, const std
     badInput(name + ":" + std::to_string(e.source().begin.line) + ": " + d + percentHint(d));
   }
   for (const auto& o : overrides) applyOverride(root, o, name);
+  return root;
+}
+
+Scene parseSceneText(const std::string& text, const std::string& name, const std::string& dir,
+                     const std::vector<std::string>& overrides) {
+  return parseSceneTable(sceneTable(text, name, overrides), name, dir);
+}
+
+Scene parseSceneTable(const toml::table& root, const std::string& name, const std::string& dir) {
+  Scene s;
+  s.file = name;
+  s.dir = dir;
   Params top(&root, s.file, "scene");
   s.seed = uint64_t(top.getInt("seed", 1, 0, INT64_MAX, "random seed for every behaviour"));
   top.declare("volume", "table or array of tables", "[volume], or [[volume]] tables each with a name");

@@ -1,0 +1,126 @@
+// volumeflies preview SCENE.toml: a local web page to tune a scene by eye
+// (issue 23 §2). The scene's state and its request handlers are in
+// lib/preview/; this file carries them over HTTP with cpp-httplib (Debian's
+// libcpp-httplib-dev) and streams the progress reports as server-sent events.
+#include <cstdio>
+#include <memory>
+#include <thread>
+
+#include "commands.h"
+#include "core/error.h"
+#include "core/interrupt.h"
+#include "preview/preview_http.h"
+
+#ifdef VF_HAVE_HTTPLIB
+#include <httplib.h>
+#endif
+
+namespace vf::cli {
+
+namespace {
+
+struct PreviewArgs : RenderArgs {
+  std::string host = "127.0.0.1";
+  int port = 0;
+  int resolution = 0;
+};
+
+bool loopback(const std::string& host) { return host == "127.0.0.1" || host == "localhost" || host == "::1"; }
+
+#ifdef VF_HAVE_HTTPLIB
+void runPreview(const PreviewArgs& a, const Common& common) {
+  Session& session = common.session;
+  session.progress().setQuiet(common.quiet);
+  PreviewOptions opt;
+  opt.run = toRunOptions(a);
+  opt.run.outDir.clear();  // outputs go where the scene says, inside its folder
+  opt.resolution = a.resolution;
+  if (!a.set.empty()) badInput("preview: --set is not taken; change settings in the page");
+  ProgressHub hub;
+  session.progress().setListener([&hub](const Progress::Report& r) { hub.publish(r); });
+  PreviewState state(session, a.scene, opt);
+  const std::string token = makePreviewToken();
+  PreviewHandler handler(state, token);
+
+  httplib::Server server;
+  server.set_payload_max_length(kMaxPreviewBody + 1);
+  auto tokenOf = [](const httplib::Request& req) {
+    return req.has_param("token") ? req.get_param_value("token") : req.get_header_value("X-Token");
+  };
+  auto serve = [&](const httplib::Request& req, httplib::Response& res) {
+    if (req.path == "/api/events") {
+      if (!handler.authorised(tokenOf(req))) {
+        res.status = 403;
+        res.set_content(R"({"error":"this preview needs the token it printed"})", "application/json");
+        return;
+      }
+      auto seen = std::make_shared<uint64_t>(hub.latest());
+      res.set_header("Cache-Control", "no-store");
+      res.set_chunked_content_provider("text/event-stream", [&hub, seen](size_t, httplib::DataSink& sink) {
+        // One event or a keep-alive comment per call; a client that went
+        // away ends the stream, the server goes on.
+        const std::string e = hub.next(*seen, 15000);
+        if (hub.closed()) {
+          sink.done();
+          return true;
+        }
+        const std::string text = e.empty() ? std::string(": alive\n\n") : "event: progress\ndata: " + e + "\n\n";
+        return sink.write(text.data(), text.size());
+      });
+      return;
+    }
+    const HttpReply r = handler.handle({req.method, req.path, tokenOf(req), req.body});
+    res.status = r.status;
+    res.set_header("Cache-Control", "no-store");
+    res.set_content(r.body, r.type);
+  };
+  server.Get(R"(/.*)", serve);
+  server.Post(R"(/.*)", serve);
+  server.set_error_handler([](const httplib::Request&, httplib::Response& res) {
+    if (res.status == 413)
+      res.set_content(R"({"error":"request: the body is too large"})", "application/json");
+  });
+  const int port = a.port > 0 ? (server.bind_to_port(a.host, a.port) ? a.port : -1) : server.bind_to_any_port(a.host);
+  if (port <= 0) badInput("preview: cannot listen on " + a.host + ":" + std::to_string(a.port) + " (in use, or not an address of this machine)");
+  if (!loopback(a.host))
+    std::fprintf(stderr, "preview: warning: listening on %s, not only this machine: anyone who can reach it and has the "
+                         "token can change the scene and write files in its folder\n", a.host.c_str());
+  const std::string shown = a.host.find(':') != std::string::npos ? "[" + a.host + "]" : a.host;
+  std::printf("preview: http://%s:%d/?token=%s\n", shown.c_str(), port, token.c_str());
+  std::fflush(stdout);
+  // Ctrl-C (core/interrupt.h) ends the server between requests.
+  std::thread watch([&] {
+    while (!session.interrupted() && !server.is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    while (!session.interrupted()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    hub.close();
+    server.stop();
+  });
+  server.listen_after_bind();
+  hub.close();
+  session.interrupt();
+  watch.join();
+  session.progress().setListener(nullptr);
+}
+#else
+void runPreview(const PreviewArgs&, const Common&) {
+  badInput("preview: this build has no HTTP server; install Debian's libcpp-httplib-dev and build again");
+}
+#endif
+
+}  // namespace
+
+void addPreview(CLI::App& app, Common& common) {
+  auto a = std::make_shared<PreviewArgs>();
+  auto* c = app.add_subcommand("preview", "tune a scene by eye in a local web page: orbit, zoom, light, every "
+                                          "visualiser and script parameter; save the tuned scene, export its outputs");
+  c->add_option("SCENE", a->scene, "scene file (.toml)")->required();
+  c->add_option("--host", a->host, "address to listen on (default 127.0.0.1: this machine only)")->capture_default_str();
+  c->add_option("--port", a->port, "port (default: a free one)")->check(CLI::Range(0, 65535));
+  c->add_option("--resolution", a->resolution,
+                "ID-buffer side for the preview's pictures (default: the scene's own; Export always uses the scene's)")
+      ->check(CLI::Range(0, 16384));
+  addComputeOptions(c, *a, common.session);
+  c->callback([a, &common] { runPreview(*a, common); });
+}
+
+}  // namespace vf::cli
