@@ -129,5 +129,11 @@ add_test(NAME Layout.FollowsTheHouseRules COMMAND python3 ${CMAKE_SOURCE_DIR}/sc
 # The marks render alike in rsvg-convert, pdftocairo and headless Chromium
 # (each skipped when absent; the whole test when all are).
 add_test(NAME Viewers.RenderTheMarksAlike COMMAND python3 ${CMAKE_SOURCE_DIR}/tests/check_viewers.py $<TARGET_FILE:volumeflies>)
+# The preview in a real browser (tests/browser, puppeteer-core and chromium;
+# skipped when either or node is absent).
+add_test(NAME Browser.PreviewTunesAFigure COMMAND sh -c
+  "command -v node >/dev/null || { echo 'SKIP: node is not installed'; exit 77; }; exec node ${CMAKE_SOURCE_DIR}/tests/browser/preview.test.mjs --binary $<TARGET_FILE:volumeflies> --scene ${CMAKE_SOURCE_DIR}/samples/phantom-stipple-scaled.toml")
+set_tests_properties(Browser.PreviewTunesAFigure PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
+  ENVIRONMENT "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache")
 set_tests_properties(Viewers.RenderTheMarksAlike PROPERTIES SKIP_RETURN_CODE 77
   ENVIRONMENT "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache")

@@ -7,16 +7,32 @@ set -euo pipefail
 # malformed-input corpus and the fuzz targets (docs/robustness.md).
 # fonts-dejavu-core: the annotations' text. librsvg2-bin, poppler-utils,
 # chromium: the viewer checks (tests/check-viewers.py; they skip without).
+# libcpp-httplib-dev: the preview's server; ffmpeg: turntable videos;
+# nodejs, npm: the preview's browser test (puppeteer-core, from npm, below).
 packages=(cmake ninja-build pkg-config g++ pocl-opencl-icd ocl-icd-opencl-dev
   opencl-headers libembree-dev libopenvdb-dev libboost-iostreams-dev
   libcairo2-dev libcli11-dev libgtest-dev libtomlplusplus-dev zlib1g-dev
   libpugixml-dev nlohmann-json3-dev libgdcm-dev libgdcm-tools python3-pydicom
-  python3 clang libclang-rt-14-dev fonts-dejavu-core librsvg2-bin poppler-utils chromium)
+  python3 clang libclang-rt-14-dev fonts-dejavu-core librsvg2-bin poppler-utils chromium
+  libcpp-httplib-dev ffmpeg)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+# A node from elsewhere (nodesource) would conflict with Debian's: only when none.
+command -v node >/dev/null || missing+=(nodejs)
+command -v npm >/dev/null || missing+=(npm)
+root=$(cd "$(dirname "$0")/.." && pwd)
+browser_test_deps() {
+  # puppeteer-core drives the system chromium; no browser is downloaded.
+  if [[ ! -d "$root/tests/browser/node_modules/puppeteer-core" ]] && command -v npm >/dev/null; then
+    echo "installing the browser test's npm packages (tests/browser)" >&2
+    npm ci --prefix "$root/tests/browser" --no-audit --no-fund --loglevel=error >&2 ||
+      echo "install-deps: npm ci failed; the browser test will skip" >&2
+  fi
+}
 if ((${#missing[@]} == 0)); then
+  browser_test_deps
   exit 0
 fi
 echo "installing: ${missing[*]}" >&2
@@ -28,3 +44,4 @@ fi
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+browser_test_deps

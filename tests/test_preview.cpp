@@ -1,0 +1,163 @@
+// Issue 23 §2: the preview's request handlers without a browser or a port:
+// the token, per-view changes that redraw only, script changes that re-run
+// from their step, refusals worded as the CLI words them (and leaving the
+// preview as it was), body limits, save and export.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/session.h"
+#include "preview/preview_http.h"
+#include "test_support.h"
+
+namespace fs = std::filesystem;
+using namespace vf;
+
+namespace {
+
+const char* kScene = R"(seed = 2
+[volume]
+phantom = "sphere"
+size = 32
+[output]
+files = ["s.svg"]
+width_mm = 50
+height_mm = 50
+dpi = 72
+[[swarm]]
+name = "ball"
+filter = true
+[[swarm.script]]
+type = "InitIsoBruteforce"
+iso = 127.5
+step = 0.02
+[[swarm.script]]
+type = "DistributeFloaters"
+steps = 2
+[swarm.visualiser]
+type = "StippleScaled"
+threshold = 1.0
+)";
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+struct Preview {
+  fs::path dir;
+  Session session;
+  std::unique_ptr<PreviewState> state;
+  std::unique_ptr<PreviewHandler> handler;
+  explicit Preview(const std::string& name) : dir(fs::path(test::scratchDir()) / name) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    test::writeText((dir / "s.toml").string(), kScene);
+    PreviewOptions opt;
+    opt.run.threads = 2;
+    state = std::make_unique<PreviewState>(session, (dir / "s.toml").string(), opt);
+    handler = std::make_unique<PreviewHandler>(*state, "secret");
+  }
+  HttpReply get(const std::string& path, const std::string& token = "secret") {
+    return handler->handle({"GET", path, token, ""});
+  }
+  HttpReply post(const std::string& path, const std::string& body) {
+    return handler->handle({"POST", path, "secret", body});
+  }
+  nlohmann::json json(const HttpReply& r) { return nlohmann::json::parse(r.body); }
+};
+
+}  // namespace
+
+TEST(Preview, TokenPageAndState) {
+  Preview p("preview-state");
+  EXPECT_EQ(p.get("/api/state", "").status, 403);
+  EXPECT_EQ(p.get("/api/state", "secreT").status, 403);
+  EXPECT_EQ(p.get("/", "wrong").status, 403);
+  const HttpReply page = p.get("/");
+  ASSERT_EQ(page.status, 200);
+  EXPECT_NE(page.body.find("app.js?token=secret"), std::string::npos) << "the page carries its token";
+  EXPECT_EQ(page.body.find("{{TOKEN}}"), std::string::npos);
+  EXPECT_EQ(page.body.find("http"), std::string::npos) << "no outside resources";
+  EXPECT_EQ(p.get("/app.js").status, 200);
+  EXPECT_EQ(p.get("/nothing").status, 404);
+
+  const auto s = p.json(p.get("/api/state"));
+  ASSERT_EQ(s["swarms"].size(), 1u);
+  const auto& ball = s["swarms"][0];
+  EXPECT_EQ(ball["visualiser"]["type"], "StippleScaled");
+  bool threshold = false;
+  for (const auto& q : ball["visualiser"]["params"])
+    if (q["key"] == "swarm.1.visualiser.threshold") threshold = q["value"] == 1.0;
+  EXPECT_TRUE(threshold) << "the current value of a visualiser parameter";
+  ASSERT_EQ(ball["script"].size(), 2u);
+  EXPECT_EQ(ball["script"][0]["params"][0]["key"], "swarm.1.script.1.iso");
+  EXPECT_EQ(s["volumes"][0]["histogram"].size(), 64u);
+  EXPECT_FALSE(s["volumes"][0]["suggestions"].empty()) << "as info suggests them";
+  const std::string svg = p.get("/api/view.svg").body;
+  EXPECT_NE(svg.find("<svg"), std::string::npos);
+}
+
+TEST(Preview, PerViewChangesRedrawOnlyAndScriptChangesReRunFromTheirStep) {
+  Preview p("preview-set");
+  const auto before = p.json(p.get("/api/state"));
+  const std::string svg0 = p.get("/api/view.svg").body;
+  auto r = p.post("/api/set", R"({"set": {"swarm.1.visualiser.threshold": 0.4, "camera.azimuth": 40}})");
+  ASSERT_EQ(r.status, 200) << r.body;
+  auto s = p.json(r);
+  EXPECT_TRUE(s["render"]["rerun"].empty()) << "no script ran again";
+  EXPECT_LT(s["render"]["dots"].get<int>(), before["render"]["dots"].get<int>());
+  EXPECT_EQ(s["camera"]["azimuth"], 40.0);
+  EXPECT_NE(p.get("/api/view.svg").body, svg0);
+  EXPECT_EQ(s["swarms"][0]["flies"], before["swarms"][0]["flies"]) << "the same flies";
+
+  r = p.post("/api/set", R"({"set": {"swarm.1.script.2.steps": 3}})");
+  ASSERT_EQ(r.status, 200) << r.body;
+  s = p.json(r);
+  ASSERT_EQ(s["render"]["rerun"].size(), 1u);
+  EXPECT_EQ(s["render"]["rerun"][0], "ball");
+
+  // A refusal, worded as the CLI words it, leaves the preview as it was.
+  const std::string shown = p.get("/api/view.svg").body;
+  for (const char* bad : {R"({"set": {"camera.elevation": 120}})", R"({"set": {"swarm.1.visualiser.no_such": 1}})",
+                          R"({"set": {"swarm.1.script.1.iso": 1000}})", R"({"set": {"camera.azimuth": null}})",
+                          R"({"set": {"../x": 1}})", R"({"set": [1]})", R"({"set": )", R"({"nothing": 1})"}) {
+    r = p.post("/api/set", bad);
+    EXPECT_EQ(r.status, 400) << bad << " -> " << r.body;
+    const std::string msg = p.json(r)["error"];
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+    EXPECT_FALSE(msg.empty());
+  }
+  EXPECT_EQ(p.get("/api/view.svg").body, shown);
+  EXPECT_EQ(p.json(p.get("/api/state"))["camera"]["azimuth"], 40.0);
+  EXPECT_EQ(p.post("/api/set", std::string(kMaxPreviewBody + 1, ' ')).status, 413);
+  EXPECT_EQ(p.handler->handle({"GET", "/api/set", "secret", ""}).status, 405);
+}
+
+TEST(Preview, SavedSceneRendersTheBytesExportWrote) {
+  Preview p("preview-save");
+  ASSERT_EQ(p.post("/api/set", R"({"set": {"swarm.1.visualiser.threshold": 0.55, "camera.zoom": 1.3}})").status, 200);
+  // Re-run from step 2 on the kept flies of step 1: the same as a whole run.
+  ASSERT_EQ(p.post("/api/set", R"({"set": {"swarm.1.script.2.steps": 4}})").status, 200);
+  auto r = p.post("/api/save", "{}");
+  ASSERT_EQ(r.status, 200) << r.body;
+  const fs::path tuned = p.json(r)["path"].get<std::string>();
+  EXPECT_EQ(tuned, p.dir / "s.tuned.toml");
+  EXPECT_EQ(slurp(p.dir / "s.toml"), kScene) << "the original is never touched";
+  EXPECT_EQ(p.post("/api/save", "{}").status, 409) << "an existing tuned file needs overwrite";
+  EXPECT_EQ(p.post("/api/save", R"({"overwrite": true})").status, 200);
+  r = p.post("/api/export", "{}");
+  ASSERT_EQ(r.status, 200) << r.body;
+  const fs::path exported = p.dir / "s.svg";
+  ASSERT_TRUE(fs::exists(exported));
+  const auto cli = test::runCli("render " + tuned.string() + " --quiet --out " + (p.dir / "cli").string());
+  ASSERT_EQ(cli.code, 0) << cli.err;
+  EXPECT_EQ(slurp(p.dir / "cli" / "s.svg"), slurp(exported)) << "the tuned scene renders what export wrote";
+  EXPECT_EQ(slurp(exported), p.get("/api/view.svg").body) << "and what the preview showed";
+
+  ASSERT_EQ(p.post("/api/set", R"({"set": {"output.files": ["../escape.svg"]}})").status, 200);
+  r = p.post("/api/export", "{}");
+  EXPECT_EQ(r.status, 400) << r.body;
+  EXPECT_FALSE(fs::exists(p.dir.parent_path() / "escape.svg"));
+}
