@@ -18,7 +18,7 @@ struct Row {
   double dx = 0;
   size_t particles = 0, dots = 0;
   int buffer = 0;
-  double visibility = 0, prepare = 0, splat = 0, nearField = 0, visualise = 0, svg = 0, total = 0, fps = 0;
+  double first = 0, visibility = 0, prepare = 0, splat = 0, nearField = 0, visualise = 0, svg = 0, total = 0, fps = 0;
 };
 
 struct ViewBenchArgs : BenchOptions {
@@ -48,6 +48,9 @@ Row measureRow(const ViewBenchArgs& a, double dx, BenchSetup& b, const StippleBe
     r.buffer = seen.width;
     r.dots = d.dotCount();
   }
+  // The first view finds what later views reuse (spacing, facing normals,
+  // surface points, the buffer's memory): a single render's cost.
+  r.first = tTotal.front();
   r.visibility = median(tVis);
   r.prepare = median(tPrep);
   r.splat = median(tSplat);
@@ -75,7 +78,7 @@ void runViewBench(const ViewBenchArgs& a, const Common& common) {
       return Json{{"dx", r.dx}, {"particles", r.particles}, {"dots", r.dots}, {"buffer", r.buffer},
                   {"visibility_s", r.visibility}, {"prepare_s", r.prepare}, {"splat_s", r.splat},
                   {"near_field_s", r.nearField}, {"visualise_s", r.visualise}, {"svg_s", r.svg},
-                  {"total_s", r.total}, {"fps", r.fps}};
+                  {"total_s", r.total}, {"fps", r.fps}, {"first_total_s", r.first}};
     });
     return;
   }
@@ -85,16 +88,17 @@ void runViewBench(const ViewBenchArgs& a, const Common& common) {
                 b.file.c_str(), a.iso.c_str(), a.runs, b.ctx.threads),
       {{8, "dx"}, {10, "particles"}, {9, "dots"}, {7, "buffer"}, {13, "visibility_s"}, {10, "prepare_s"}, {8, "splat_s"},
        {13, "near_field_s"}, {12, "visualise_s"},
-       {8, "svg_s"}, {8, "total_s"}, {6, "fps"}},
+       {8, "svg_s"}, {8, "total_s"}, {6, "fps"}, {8, "first_s"}},
       rows,
       [](const Row& r) {
-        std::printf("%8g %10zu %9zu %7d %13.3f %10.3f %8.3f %13.3f %12.3f %8.3f %8.3f %6.2f\n", r.dx, r.particles,
-                    r.dots, r.buffer, r.visibility, r.prepare, r.splat, r.nearField, r.visualise, r.svg, r.total,
-                    r.fps);
+        std::printf("%8g %10zu %9zu %7d %13.3f %10.3f %8.3f %13.3f %12.3f %8.3f %8.3f %6.2f %8.3f\n", r.dx,
+                    r.particles, r.dots, r.buffer, r.visibility, r.prepare, r.splat, r.nearField, r.visualise, r.svg,
+                    r.total, r.fps, r.first);
       },
       "(visibility_s: the whole visibility stage at that ID buffer side, of it prepare_s the spacing and facing normals, "
       "splat_s the cones and near_field_s the walk to the eye; visualise_s: StippleScaled's marks composed "
-      "into the drawing; svg_s: writing it; total_s: the three in one run, median over the runs)");
+      "into the drawing; svg_s: writing it; total_s: the three in one run, median over the runs, of a session that already showed "
+      "the flies once; first_s: the first run's total, which finds what later views reuse)");
 }
 
 }  // namespace
