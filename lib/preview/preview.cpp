@@ -217,7 +217,9 @@ void PreviewState::run(Scene next, const std::map<std::string, std::string>& cha
     // Steps before `f` kept their flies: put back the last of them.
     size_t k = f == std::numeric_limits<int>::max() ? spec.script.size() : size_t(f);
     if (!old || old->size() < k) k = 0;
-    if (k < spec.script.size() || spec.script.empty()) rerun.push_back(spec.style.name);
+    // A copy without a script copies its source again whatever happens (it
+    // costs a copy); it counts as re-run only when its source was.
+    if (f != std::numeric_limits<int>::max()) rerun.push_back(spec.style.name);
     if (k == 0) return 0;
     snapshots[i].assign(old->begin(), old->begin() + long(k));
     spec.swarm = (*old)[k - 1];
