@@ -2,6 +2,8 @@
 // (issue 23 §2). The scene's state and its request handlers are in
 // lib/preview/; this file carries them over HTTP with cpp-httplib (Debian's
 // libcpp-httplib-dev) and streams the progress reports as server-sent events.
+#include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <thread>
@@ -38,6 +40,11 @@ void runPreview(const PreviewArgs& a, const Common& common) {
   if (!a.set.empty()) badInput("preview: --set is not taken; change settings in the page");
   ProgressHub hub;
   session.progress().setListener([&hub](const Progress::Report& r) { hub.publish(r); });
+  // The hub dies with this call, whichever way it ends.
+  struct Unhook {
+    Progress& progress;
+    ~Unhook() { progress.setListener(nullptr); }
+  } unhook{session.progress()};
   PreviewState state(session, a.scene, opt);
   const std::string token = makePreviewToken();
   PreviewHandler handler(state, token);
@@ -89,17 +96,17 @@ void runPreview(const PreviewArgs& a, const Common& common) {
   std::printf("preview: http://%s:%d/?token=%s\n", shown.c_str(), port, token.c_str());
   std::fflush(stdout);
   // Ctrl-C (core/interrupt.h) ends the server between requests.
+  std::atomic<bool> over{false};
   std::thread watch([&] {
-    while (!session.interrupted() && !server.is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    while (!session.interrupted()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    while (!session.interrupted() && !over) std::this_thread::sleep_for(std::chrono::milliseconds(50));
     hub.close();
     server.stop();
   });
   server.listen_after_bind();
+  over = true;
   hub.close();
-  session.interrupt();
   watch.join();
-  session.progress().setListener(nullptr);
+  session.throwIfInterrupted("the preview");
 }
 #else
 void runPreview(const PreviewArgs&, const Common&) {
