@@ -51,9 +51,10 @@ file(GLOB VF_KERNELS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/kernels/*.cl)
 set(VF_EMBEDDED ${CMAKE_BINARY_DIR}/generated/embedded_kernels.cpp)
 add_custom_command(
   OUTPUT ${VF_EMBEDDED}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${VF_EMBEDDED} -DKERNEL_DIR=${CMAKE_SOURCE_DIR}/kernels
-          -P ${CMAKE_SOURCE_DIR}/cmake/EmbedKernels.cmake
-  DEPENDS ${VF_KERNELS} ${CMAKE_SOURCE_DIR}/cmake/EmbedKernels.cmake
+  COMMAND ${CMAKE_COMMAND} -DOUT=${VF_EMBEDDED} -DDIR=${CMAKE_SOURCE_DIR}/kernels -DPATTERNS=*.cl
+          -DHEADER=compute/embedded_kernels.h -DTYPE=EmbeddedKernel -DFUNCTION=embeddedKernels
+          -P ${CMAKE_SOURCE_DIR}/cmake/EmbedFiles.cmake
+  DEPENDS ${VF_KERNELS} ${CMAKE_SOURCE_DIR}/cmake/EmbedFiles.cmake
   COMMENT "Embedding OpenCL kernels")
 
 # The preview's page likewise (tools/preview/: HTML, script, style).
@@ -61,9 +62,10 @@ file(GLOB VF_PREVIEW_ASSETS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/preview/
 set(VF_ASSETS ${CMAKE_BINARY_DIR}/generated/preview_assets.cpp)
 add_custom_command(
   OUTPUT ${VF_ASSETS}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${VF_ASSETS} -DASSET_DIR=${CMAKE_SOURCE_DIR}/tools/preview
-          -P ${CMAKE_SOURCE_DIR}/cmake/EmbedAssets.cmake
-  DEPENDS ${VF_PREVIEW_ASSETS} ${CMAKE_SOURCE_DIR}/cmake/EmbedAssets.cmake
+  COMMAND ${CMAKE_COMMAND} -DOUT=${VF_ASSETS} -DDIR=${CMAKE_SOURCE_DIR}/tools/preview
+          "-DPATTERNS=*.html\\;*.js\\;*.css" -DHEADER=preview/preview_http.h -DTYPE=EmbeddedPageFile
+          -DFUNCTION=previewPageFiles -P ${CMAKE_SOURCE_DIR}/cmake/EmbedFiles.cmake
+  DEPENDS ${VF_PREVIEW_ASSETS} ${CMAKE_SOURCE_DIR}/cmake/EmbedFiles.cmake
   COMMENT "Embedding the preview page")
 
 file(GLOB_RECURSE VF_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lib/*.cpp)

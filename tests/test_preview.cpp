@@ -40,11 +40,6 @@ type = "StippleScaled"
 threshold = 1.0
 )";
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 struct Preview {
   fs::path dir;
   Session session;
@@ -144,7 +139,7 @@ TEST(Preview, SavedSceneRendersTheBytesExportWrote) {
   ASSERT_EQ(r.status, 200) << r.body;
   const fs::path tuned = p.json(r)["path"].get<std::string>();
   EXPECT_EQ(tuned, p.dir / "s.tuned.toml");
-  EXPECT_EQ(slurp(p.dir / "s.toml"), kScene) << "the original is never touched";
+  EXPECT_EQ(test::readText(p.dir / "s.toml"), kScene) << "the original is never touched";
   EXPECT_EQ(p.post("/api/save", "{}").status, 409) << "an existing tuned file needs overwrite";
   EXPECT_EQ(p.post("/api/save", R"({"overwrite": true})").status, 200);
   r = p.post("/api/export", "{}");
@@ -153,8 +148,8 @@ TEST(Preview, SavedSceneRendersTheBytesExportWrote) {
   ASSERT_TRUE(fs::exists(exported));
   const auto cli = test::runCli("render " + tuned.string() + " --quiet --out " + (p.dir / "cli").string());
   ASSERT_EQ(cli.code, 0) << cli.err;
-  EXPECT_EQ(slurp(p.dir / "cli" / "s.svg"), slurp(exported)) << "the tuned scene renders what export wrote";
-  EXPECT_EQ(slurp(exported), p.get("/api/view.svg").body) << "and what the preview showed";
+  EXPECT_EQ(test::readText(p.dir / "cli" / "s.svg"), test::readText(exported)) << "the tuned scene renders what export wrote";
+  EXPECT_EQ(test::readText(exported), p.get("/api/view.svg").body) << "and what the preview showed";
 
   ASSERT_EQ(p.post("/api/set", R"({"set": {"output.files": ["../escape.svg"]}})").status, 200);
   r = p.post("/api/export", "{}");

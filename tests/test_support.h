@@ -57,6 +57,11 @@ inline void writeBytes(const std::string& path, const void* data, size_t size) {
   std::ofstream out(path, std::ios::binary);
   out.write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
 }
+// The whole file as bytes; "" when it cannot be read.
+inline std::string readText(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
 inline void writeText(const std::string& path, const std::string& text) {
   writeBytes(path, text.data(), text.size());
 }

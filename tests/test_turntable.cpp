@@ -45,11 +45,6 @@ type = "StippleScaled"
 threshold = 1.0
 )";
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 }  // namespace
 
 TEST(Turntable, FirstFrameIsTheRenderAndFramesAreTheSameHoweverManyRunAtOnce) {
@@ -69,13 +64,13 @@ TEST(Turntable, FirstFrameIsTheRenderAndFramesAreTheSameHoweverManyRunAtOnce) {
     char name[32];
     std::snprintf(name, sizeof name, "frame_%04d.png", k);
     ASSERT_TRUE(fs::exists(dir / "a" / name)) << name;
-    EXPECT_EQ(slurp(dir / "a" / name), slurp(dir / "b" / name)) << name << " differs between 1 and 2 at a time";
+    EXPECT_EQ(vf::test::readText(dir / "a" / name), vf::test::readText(dir / "b" / name)) << name << " differs between 1 and 2 at a time";
   }
   EXPECT_FALSE(fs::exists(dir / "a" / "frame_0005.png"));
-  EXPECT_EQ(slurp(dir / "a" / "frame_0001.svg"), slurp(dir / "r" / "t.svg")) << "frame 1 is the scene's own view";
-  EXPECT_NE(slurp(dir / "a" / "frame_0001.svg"), slurp(dir / "a" / "frame_0002.svg")) << "the camera turned";
+  EXPECT_EQ(vf::test::readText(dir / "a" / "frame_0001.svg"), vf::test::readText(dir / "r" / "t.svg")) << "frame 1 is the scene's own view";
+  EXPECT_NE(vf::test::readText(dir / "a" / "frame_0001.svg"), vf::test::readText(dir / "a" / "frame_0002.svg")) << "the camera turned";
 
-  const auto j = nlohmann::json::parse(slurp(dir / "a" / "turntable.json"));
+  const auto j = nlohmann::json::parse(vf::test::readText(dir / "a" / "turntable.json"));
   EXPECT_EQ(j["frames"], 4);
   ASSERT_EQ(j["coherence"]["torus"].size(), 3u) << "one number per consecutive pair";
   for (const auto& c : j["coherence"]["torus"]) {
@@ -114,7 +109,7 @@ TEST(Turntable, MakesAnMp4WhenFfmpegIsThere) {
   vf::test::writeText((dir / "t.toml").string(), scene);
   auto r = vf::test::runCli("turntable " + (dir / "t.toml").string() + " --quiet --frames 3 --out " + (dir / "o").string());
   ASSERT_EQ(r.code, 0) << r.err;
-  const std::string mp4 = slurp(dir / "o" / "turntable.mp4");
+  const std::string mp4 = vf::test::readText(dir / "o" / "turntable.mp4");
   ASSERT_GT(mp4.size(), 1000u);
   EXPECT_EQ(mp4.substr(4, 4), "ftyp") << "an MP4 container";
 }

@@ -1,5 +1,5 @@
 // OpenCL sources from kernels/*.cl, compiled into the binary by
-// cmake/EmbedKernels.cmake so the tool does not depend on where it runs.
+// cmake/EmbedFiles.cmake so the tool does not depend on where it runs.
 #pragma once
 #include <string>
 #include <vector>

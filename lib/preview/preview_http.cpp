@@ -103,11 +103,13 @@ HttpReply PreviewHandler::handle(const HttpRequest& r) {
 HttpReply PreviewHandler::route(const HttpRequest& r) {
   const bool get = r.method == "GET", post = r.method == "POST";
   auto asset = [&](const std::string& name, const char* type) {
-    const std::string* a = previewAsset(name);
+    const EmbeddedPageFile* a = nullptr;
+    for (const auto& f : previewPageFiles())
+      if (name == f.file) a = &f;
     if (!a) return error(500, "the page's " + name + " is missing from this build");
     HttpReply out;
     out.type = type;
-    out.body = *a;
+    out.body = a->source;
     if (name == "index.html")
       for (size_t at; (at = out.body.find("{{TOKEN}}")) != std::string::npos;) out.body.replace(at, 9, token_);
     return out;

@@ -18,6 +18,7 @@
 #include <deque>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "core/progress.h"
 #include "preview/preview.h"
@@ -71,8 +72,11 @@ class PreviewHandler {
 
 // A fresh 128-bit token, hex.
 std::string makePreviewToken();
-// The page's embedded files by name ("index.html", "app.js", "app.css"),
-// or null.
-const std::string* previewAsset(const std::string& name);
+// The page's files (tools/preview/), embedded by cmake/EmbedFiles.cmake.
+struct EmbeddedPageFile {
+  const char* file;  // "index.html", "app.js", "app.css"
+  const char* source;
+};
+const std::vector<EmbeddedPageFile>& previewPageFiles();
 
 }  // namespace vf
