@@ -45,10 +45,11 @@ struct Preview {
   Session session;
   std::unique_ptr<PreviewState> state;
   std::unique_ptr<PreviewHandler> handler;
-  explicit Preview(const std::string& name) : dir(fs::path(test::scratchDir()) / name) {
+  explicit Preview(const std::string& name, const std::string& scene = kScene)
+      : dir(fs::path(test::scratchDir()) / name) {
     fs::remove_all(dir);
     fs::create_directories(dir);
-    test::writeText((dir / "s.toml").string(), kScene);
+    test::writeText((dir / "s.toml").string(), scene);
     PreviewOptions opt;
     opt.run.threads = 2;
     state = std::make_unique<PreviewState>(session, (dir / "s.toml").string(), opt);
@@ -155,4 +156,16 @@ TEST(Preview, SavedSceneRendersTheBytesExportWrote) {
   r = p.post("/api/export", "{}");
   EXPECT_EQ(r.status, 400) << r.body;
   EXPECT_FALSE(fs::exists(p.dir.parent_path() / "escape.svg"));
+}
+
+TEST(Preview, AZoomReRunsAScriptThatMeasuresOnThePage) {
+  std::string scene = kScene;
+  scene.replace(scene.find("step = 0.02"), 11, "step_mm = 2");
+  Preview p("preview-page-lengths", scene);
+  auto r = p.post("/api/set", R"({"set": {"camera.zoom": 1.5}})");
+  ASSERT_EQ(r.status, 200) << r.body;
+  const auto s = p.json(r);
+  ASSERT_EQ(s["render"]["rerun"].size(), 1u) << "step_mm is a length on the page: the lattice follows the zoom";
+  r = p.post("/api/set", R"({"set": {"camera.azimuth": 70}})");
+  EXPECT_TRUE(p.json(r)["render"]["rerun"].empty()) << "turning keeps the page's scale";
 }

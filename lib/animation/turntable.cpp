@@ -33,13 +33,7 @@ View frameView(const Scene& scene, const SceneVolumes& volumes, double azimuth, 
   CameraSettings cs = scene.camera;
   cs.azimuthDeg = azimuth;
   cs.elevationDeg = elevation;
-  View v = makeView("main", cs, scene.output.page(), volumes.frame(), scene.light);
-  if (scene.frameDrawing) {
-    std::vector<const Swarm*> swarms;
-    for (const auto& spec : scene.swarms) swarms.push_back(&spec.swarm);
-    fitToDrawing(v, swarms, maxFactor);
-  }
-  return v;
+  return sceneViewFrom(scene, volumes, cs, maxFactor);
 }
 
 // Per swarm, the flies the drawing marks (sorted, unique).

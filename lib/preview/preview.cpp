@@ -72,10 +72,6 @@ bool usesPageLengths(const toml::table& root, size_t i) {
   return false;
 }
 
-double pageScale(const Scene& s, const Volume& frame) {
-  return makeView("main", s.camera, s.output.page(), frame, s.light).camera.scale();
-}
-
 std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
@@ -196,7 +192,7 @@ void PreviewState::run(Scene next, const std::map<std::string, std::string>& cha
     reloaded = std::make_unique<SceneVolumes>(loadSceneVolumes(session_, next, opt_.run.threads));
   const SceneVolumes& volumes = reloaded ? *reloaded : *volumes_;
   if (volumesChanged || (!scene_.swarms.empty() &&
-                         pageScale(next, volumes.frame()) != pageScale(scene_, volumes.frame()))) {
+                         pageMmPerUnit(next, volumes) != pageMmPerUnit(scene_, volumes))) {
     for (size_t i = 0; i < from.size(); ++i)
       if (volumesChanged || usesPageLengths(table, i)) from[i] = 0;
   }

@@ -98,7 +98,7 @@ void runScripts(Session& session, Scene& scene, const SceneVolumes& volumes, con
   // Page lengths (step_mm, spacing_mm, sigma_mm) are measured in the view
   // framed on the first volume, before any fly exists (also with frame =
   // "drawing", which needs the flies): mm = window units · scale · 25.4/72.
-  const double pageMmPerUnit = volumeFramedView(scene, volumes.frame()).camera.scale() * 25.4 / 72.0;
+  const double mmPerUnit = pageMmPerUnit(scene, volumes);
   for (size_t i = 0; i < scene.swarms.size(); ++i) {
     auto& spec = scene.swarms[i];
     const Volume& volume = volumes.of(spec);
@@ -107,7 +107,7 @@ void runScripts(Session& session, Scene& scene, const SceneVolumes& volumes, con
     ctx.threads = resolveThreads(opt.threads);
     ctx.backend = opt.backend;
     ctx.device = opt.device;
-    ctx.pageMmPerUnit = pageMmPerUnit;
+    ctx.pageMmPerUnit = mmPerUnit;
     ctx.swarmIndex = i;
     const size_t from = opt.resume ? std::min(opt.resume(i, spec), spec.script.size()) : 0;
     if (spec.copyOf >= 0 && from == 0) {
@@ -152,14 +152,22 @@ void runScripts(Session& session, Scene& scene, const SceneVolumes& volumes, con
   }
 }
 
-std::vector<View> sceneViews(const Scene& scene, const SceneVolumes& volumes) {
-  View view = volumeFramedView(scene, volumes.frame());
+double pageMmPerUnit(const Scene& scene, const SceneVolumes& volumes) {
+  return volumeFramedView(scene, volumes.frame()).camera.scale() * 25.4 / 72.0;
+}
+
+View sceneViewFrom(const Scene& scene, const SceneVolumes& volumes, const CameraSettings& camera, double maxFit) {
+  View view = makeView("main", camera, scene.output.page(), volumes.frame(), scene.light);
   if (scene.frameDrawing) {
     std::vector<const Swarm*> swarms;
     for (const auto& spec : scene.swarms) swarms.push_back(&spec.swarm);
-    fitToDrawing(view, swarms);
+    fitToDrawing(view, swarms, maxFit);
   }
-  return {view};
+  return view;
+}
+
+std::vector<View> sceneViews(const Scene& scene, const SceneVolumes& volumes) {
+  return {sceneViewFrom(scene, volumes, scene.camera)};
 }
 
 ViewVisibility sceneVisibility(Session& session, const Scene& scene, const SceneVolumes& volumes, const View& view,

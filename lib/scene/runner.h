@@ -6,6 +6,7 @@
 // Session (core/session.h): its limits, progress, interruption and caches.
 #pragma once
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -43,6 +44,13 @@ void runScripts(Session& session, Scene& scene, const SceneVolumes& volumes, con
 // The scene's views (one, from [camera], for now). With frame = "drawing"
 // the camera fits the flies the scripts made, so call it after runScripts.
 std::vector<View> sceneViews(const Scene& scene, const SceneVolumes& volumes);
+// Page millimetres per window unit in the view framed on the first volume:
+// what behaviours measure page lengths (step_mm, spacing_mm) by.
+double pageMmPerUnit(const Scene& scene, const SceneVolumes& volumes);
+// The scene's view with `camera` for [camera] (a turntable's frame), fitted
+// to the drawing as the scene asks with its scale factor at most maxFit.
+View sceneViewFrom(const Scene& scene, const SceneVolumes& volumes, const CameraSettings& camera,
+                   double maxFit = std::numeric_limits<double>::infinity());
 // Which flies of the filtering swarms this view sees, in scene swarm order.
 ViewVisibility sceneVisibility(Session& session, const Scene& scene, const SceneVolumes& volumes, const View& view,
                                int threads);
