@@ -169,3 +169,13 @@ TEST(Preview, AZoomReRunsAScriptThatMeasuresOnThePage) {
   r = p.post("/api/set", R"({"set": {"camera.azimuth": 70}})");
   EXPECT_TRUE(p.json(r)["render"]["rerun"].empty()) << "turning keeps the page's scale";
 }
+
+TEST(Preview, BadCommandLinesAreOneLineErrors) {
+  auto r = test::runCli("preview /no/such/scene.toml --quiet");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("/no/such/scene.toml"), std::string::npos) << r.err;
+  r = test::runCli("preview " + std::string(VF_SOURCE_DIR) + "/samples/sphere-floaters.toml --quiet --host 203.0.113.1");
+  EXPECT_EQ(r.code, 2) << "not an address of this machine";
+  EXPECT_NE(r.err.find("cannot listen on 203.0.113.1"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty()) << "no URL printed: " << r.out;
+}

@@ -37,7 +37,6 @@ void runPreview(const PreviewArgs& a, const Common& common) {
   opt.run = toRunOptions(a);
   opt.run.outDir.clear();  // outputs go where the scene says, inside its folder
   opt.resolution = a.resolution;
-  if (!a.set.empty()) badInput("preview: --set is not taken; change settings in the page");
   ProgressHub hub;
   session.progress().setListener([&hub](const Progress::Report& r) { hub.publish(r); });
   // The hub dies with this call, whichever way it ends.
@@ -45,12 +44,17 @@ void runPreview(const PreviewArgs& a, const Common& common) {
     Progress& progress;
     ~Unhook() { progress.setListener(nullptr); }
   } unhook{session.progress()};
+  // The port first: a busy one is refused before the scripts run.
+  httplib::Server server;
+  server.set_payload_max_length(kMaxPreviewBody + 1);
+  const int port = a.port > 0 ? (server.bind_to_port(a.host, a.port) ? a.port : -1) : server.bind_to_any_port(a.host);
+  if (port <= 0)
+    badInput("preview: cannot listen on " + a.host + ":" + std::to_string(a.port) +
+             " (in use, or not an address of this machine)");
   PreviewState state(session, a.scene, opt);
   const std::string token = makePreviewToken();
   PreviewHandler handler(state, token);
 
-  httplib::Server server;
-  server.set_payload_max_length(kMaxPreviewBody + 1);
   auto tokenOf = [](const httplib::Request& req) {
     return req.has_param("token") ? req.get_param_value("token") : req.get_header_value("X-Token");
   };
@@ -87,8 +91,6 @@ void runPreview(const PreviewArgs& a, const Common& common) {
     if (res.status == 413)
       res.set_content(R"({"error":"request: the body is too large"})", "application/json");
   });
-  const int port = a.port > 0 ? (server.bind_to_port(a.host, a.port) ? a.port : -1) : server.bind_to_any_port(a.host);
-  if (port <= 0) badInput("preview: cannot listen on " + a.host + ":" + std::to_string(a.port) + " (in use, or not an address of this machine)");
   if (!loopback(a.host))
     std::fprintf(stderr, "preview: warning: listening on %s, not only this machine: anyone who can reach it and has the "
                          "token can change the scene and write files in its folder\n", a.host.c_str());
