@@ -231,7 +231,6 @@ void PreviewState::run(Scene next, const std::map<std::string, std::string>& cha
   if (reloaded) {
     previous = std::move(volumes_);
     volumes_ = std::move(reloaded);
-    volumesJson_ = volumesState(scene_, *volumes_);
   }
   try {
     draw();
@@ -240,6 +239,7 @@ void PreviewState::run(Scene next, const std::map<std::string, std::string>& cha
     if (previous) volumes_ = std::move(previous);
     throw;
   }
+  if (previous) volumesJson_ = volumesState(scene_, *volumes_);
   snapshots_ = std::move(snapshots);
   rerun_ = rerun;
   seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
