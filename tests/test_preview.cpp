@@ -140,6 +140,7 @@ TEST(Preview, SavedSceneRendersTheBytesExportWrote) {
   ASSERT_EQ(r.status, 200) << r.body;
   const fs::path tuned = p.json(r)["path"].get<std::string>();
   EXPECT_EQ(tuned, p.dir / "s.tuned.toml");
+  EXPECT_NE(test::readText(tuned).find("threshold = 0.55\n"), std::string::npos) << "floats as a person writes them";
   EXPECT_EQ(test::readText(p.dir / "s.toml"), kScene) << "the original is never touched";
   EXPECT_EQ(p.post("/api/save", "{}").status, 409) << "an existing tuned file needs overwrite";
   EXPECT_EQ(p.post("/api/save", R"({"overwrite": true})").status, 200);

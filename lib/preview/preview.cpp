@@ -3,7 +3,9 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cctype>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -77,6 +79,58 @@ std::string slurp(const std::string& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
+// The shortest text that reads back as the same double, always with a point
+// or an exponent so TOML reads a float.
+std::string shortestFloat(double d) {
+  char b[40];
+  for (int prec = 1; prec <= 17; ++prec) {
+    std::snprintf(b, sizeof b, "%.*g", prec, d);
+    if (std::strtod(b, nullptr) == d) break;
+  }
+  std::string t = b;
+  if (t.find_first_of(".eEn") == std::string::npos) t += ".0";
+  return t;
+}
+
+// toml++ writes every float with 17 digits (0.55 as 0.55000000000000004):
+// rewrite each one, outside strings and comments, as its shortest exact
+// text, so a tuned file reads as a person would have written it.
+std::string tidyFloats(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (size_t i = 0; i < text.size();) {
+    const char c = text[i];
+    if (c == '#') {  // to the end of the line
+      const size_t end = text.find('\n', i);
+      out.append(text, i, end == std::string::npos ? std::string::npos : end - i);
+      i = end == std::string::npos ? text.size() : end;
+      continue;
+    }
+    if (c == '\'' || c == '"') {
+      size_t j = i + 1;
+      while (j < text.size() && text[j] != c) j += (c == '"' && text[j] == '\\') ? 2 : 1;
+      out.append(text, i, std::min(j + 1, text.size()) - i);
+      i = j + 1;
+      continue;
+    }
+    const bool boundary = i == 0 || !(std::isalnum(static_cast<unsigned char>(text[i - 1])) || text[i - 1] == '_');
+    if (boundary && (std::isdigit(static_cast<unsigned char>(c)) || c == '-' || c == '+')) {
+      size_t j = i + 1;
+      while (j < text.size() && (std::isdigit(static_cast<unsigned char>(text[j])) || std::strchr(".eE+-", text[j]))) ++j;
+      const std::string token = text.substr(i, j - i);
+      char* end = nullptr;
+      const double d = std::strtod(token.c_str(), &end);
+      const bool isFloat = token.find_first_of(".eE") != std::string::npos;
+      out += isFloat && end && *end == 0 && std::isfinite(d) ? shortestFloat(d) : token;
+      i = j;
+      continue;
+    }
+    out += c;
+    ++i;
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string tomlValueText(const std::string& key, const nlohmann::json& v) {
@@ -85,20 +139,7 @@ std::string tomlValueText(const std::string& key, const nlohmann::json& v) {
   if (v.is_number()) {
     const double d = v.get<double>();
     if (!std::isfinite(d)) badInput("'" + key + "': the value must be a finite number");
-    char b[40];
-    std::snprintf(b, sizeof b, "%.17g", d);
-    std::string t = b;
-    // Shortest text that reads back as the same double, always with a point
-    // or exponent so TOML reads a float.
-    for (int prec = 1; prec <= 17; ++prec) {
-      std::snprintf(b, sizeof b, "%.*g", prec, d);
-      if (std::strtod(b, nullptr) == d) {
-        t = b;
-        break;
-      }
-    }
-    if (t.find_first_of(".eEn") == std::string::npos) t += ".0";
-    return t;
+    return shortestFloat(d);
   }
   if (v.is_string()) {
     std::ostringstream o;
@@ -288,7 +329,7 @@ std::string PreviewState::tunedText() const {
     o << "\n";
   }
   o << "\n" << sceneTable(text_, path_, overrideList_) << "\n";
-  return o.str();
+  return tidyFloats(o.str());
 }
 
 std::string PreviewState::save(bool overwrite) {
