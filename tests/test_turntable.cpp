@@ -97,6 +97,11 @@ TEST(Turntable, BadSettingsAreOneLineErrors) {
   EXPECT_NE(r.err.find("t.toml"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("frames"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "o")) << "refused before any work";
+  vf::test::writeText((dir / "t.toml").string(), kScene);
+  r = vf::test::runCli("turntable " + (dir / "t.toml").string() + " --no-png --out " + (dir / "o").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("nothing to write"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("InitIsoBruteforce"), std::string::npos) << "no script ran: " << r.err;
 }
 
 TEST(Turntable, MakesAnMp4WhenFfmpegIsThere) {

@@ -36,6 +36,7 @@ void runTurntable(const TurntableArgs& a, const Common& common) {
   if (a.noPng) t.png = false;
   if (a.noVideo) t.video = false;
   t.parallelFrames = a.parallel;
+  checkTurntable(t);
   const RunOptions opt = toRunOptions(a);
   // Beside the scene by default, as its other outputs go.
   const std::string dir = !a.out.empty() ? a.out : resolveRelative(scene.dir, "turntable");

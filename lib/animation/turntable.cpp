@@ -84,13 +84,17 @@ double persistence(const std::vector<uint32_t>& from, const std::vector<uint32_t
   return double(kept) / double(from.size());
 }
 
-TurntableResult renderTurntable(Session& session, const Scene& scene, const SceneVolumes& volumes,
-                                const TurntableSettings& t, const std::string& dir, int threads) {
+void checkTurntable(const TurntableSettings& t) {
   if (t.frames < 1 || t.frames > 100000) badInput("turntable: --frames must be 1..100000, got " + std::to_string(t.frames));
   if (!(t.fps > 0 && t.fps <= 240)) badInput("turntable: --fps must be in (0, 240]");
   if (!std::isnan(t.elevation) && !(t.elevation >= -90 && t.elevation <= 90))
     badInput("turntable: --elevation must be between -90 and 90 degrees");
   if (!t.png && !t.svg) badInput("turntable: nothing to write (no PNG and no SVG frames)");
+}
+
+TurntableResult renderTurntable(Session& session, const Scene& scene, const SceneVolumes& volumes,
+                                const TurntableSettings& t, const std::string& dir, int threads) {
+  checkTurntable(t);
   const auto start = std::chrono::steady_clock::now();
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);

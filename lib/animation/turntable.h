@@ -41,6 +41,9 @@ struct TurntableResult {
 // The azimuth and elevation of frame k.
 std::array<double, 2> turntableAngles(const Scene& scene, const TurntableSettings& t, int k);
 
+// BadInput for settings no turntable can have (checked before any work).
+void checkTurntable(const TurntableSettings& t);
+
 // Runs the frames of an already scripted scene into `dir` (made when
 // missing): frame_0001.png …, turntable.mp4, turntable.json. An interrupt
 // stops it between frames; the frames written so far stay, and no file is
