@@ -180,3 +180,19 @@ TEST(Preview, BadCommandLinesAreOneLineErrors) {
   EXPECT_NE(r.err.find("cannot listen on 203.0.113.1"), std::string::npos) << r.err;
   EXPECT_TRUE(r.out.empty()) << "no URL printed: " << r.out;
 }
+
+TEST(Preview, ASeedFromTheCommandLineIsSavedWithTheScene) {
+  const fs::path dir = fs::path(test::scratchDir()) / "preview-seed";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  test::writeText((dir / "s.toml").string(), kScene);
+  Session session;
+  PreviewOptions opt;
+  opt.run.seed = 7;
+  PreviewState state(session, (dir / "s.toml").string(), opt);
+  const std::string tuned = state.save(false);
+  EXPECT_NE(test::readText(tuned).find("seed = 7\n"), std::string::npos) << test::readText(tuned);
+  const auto cli = test::runCli("render " + tuned + " --quiet --out " + (dir / "cli").string());
+  ASSERT_EQ(cli.code, 0) << cli.err;
+  EXPECT_EQ(test::readText(dir / "cli" / "s.svg"), state.svg()) << "the tuned scene renders what the preview showed";
+}

@@ -162,7 +162,13 @@ std::string tomlValueText(const std::string& key, const nlohmann::json& v) {
 PreviewState::PreviewState(Session& session, const std::string& scenePath, const PreviewOptions& opt)
     : session_(session), path_(scenePath), dir_(directoryOf(scenePath)), opt_(opt) {
   text_ = readFileText(path_, session_.limits());
-  Scene first = parseSceneTable(sceneTable(text_, path_, {}), path_, dir_);
+  // --seed becomes a setting like any other, so the tuned scene carries it.
+  if (opt_.run.seed) {
+    overrides_["seed"] = std::to_string(*opt_.run.seed);
+    overrideList_ = overridesWith({});
+    opt_.run.seed.reset();
+  }
+  Scene first = parseSceneTable(sceneTable(text_, path_, overrideList_), path_, dir_);
   volumes_ = std::make_unique<SceneVolumes>(loadSceneVolumes(session_, first, opt_.run.threads));
   volumesJson_ = volumesState(first, *volumes_);
   run(std::move(first), {});
