@@ -137,5 +137,10 @@ add_test(NAME Browser.PreviewTunesAFigure COMMAND sh -c
   "command -v node >/dev/null || { echo 'SKIP: node is not installed'; exit 77; }; exec node ${CMAKE_SOURCE_DIR}/tests/browser/preview.test.mjs --binary $<TARGET_FILE:volumeflies> --scene ${CMAKE_SOURCE_DIR}/samples/phantom-stipple-scaled.toml")
 set_tests_properties(Browser.PreviewTunesAFigure PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
   ENVIRONMENT "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache")
+# The cohort workflow (samples/workflow) on three generated scans; skipped
+# without snakemake.
+add_test(NAME Workflow.CohortOfThreeScans COMMAND python3 ${CMAKE_SOURCE_DIR}/tests/workflow_test.py $<TARGET_FILE:volumeflies>)
+set_tests_properties(Workflow.CohortOfThreeScans PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600
+  ENVIRONMENT "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache")
 set_tests_properties(Viewers.RenderTheMarksAlike PROPERTIES SKIP_RETURN_CODE 77
   ENVIRONMENT "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache")

@@ -8,13 +8,14 @@ set -euo pipefail
 # fonts-dejavu-core: the annotations' text. librsvg2-bin, poppler-utils,
 # chromium: the viewer checks (tests/check-viewers.py; they skip without).
 # libcpp-httplib-dev: the preview's server; ffmpeg: turntable videos;
-# nodejs, npm: the preview's browser test (puppeteer-core, from npm, below).
+# nodejs, npm: the preview's browser test (puppeteer-core, from npm, below);
+# snakemake: the cohort workflow (samples/workflow) and its test.
 packages=(cmake ninja-build pkg-config g++ pocl-opencl-icd ocl-icd-opencl-dev
   opencl-headers libembree-dev libopenvdb-dev libboost-iostreams-dev
   libcairo2-dev libcli11-dev libgtest-dev libtomlplusplus-dev zlib1g-dev
   libpugixml-dev nlohmann-json3-dev libgdcm-dev libgdcm-tools python3-pydicom
   python3 clang libclang-rt-14-dev fonts-dejavu-core librsvg2-bin poppler-utils chromium
-  libcpp-httplib-dev ffmpeg)
+  libcpp-httplib-dev ffmpeg snakemake)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
