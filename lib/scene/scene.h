@@ -38,6 +38,9 @@ struct VolumeSpec {
   bool allowOutsideData = false;  // header data files outside the header's folder
   std::string phantom;  // head, sphere, cylinder, torus
   int phantomSize = 128;
+  // A volume a caller already holds in memory (the Python module's numpy
+  // arrays): read instead of `file`, which then only names it in messages.
+  std::shared_ptr<const VoxelData> provided;
   bool labels = false;     // kind = "labels": an integer label map
   std::string labelsFile;  // a colour table naming the labels (resolved)
   int layer = -1;          // layer of a layered .seg.nrrd; -1 = the only one

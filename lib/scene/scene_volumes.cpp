@@ -18,6 +18,10 @@ namespace vf {
 namespace {
 
 VoxelData readVolume(const VolumeSpec& spec, const ResourceLimits& limits, const std::string& where) {
+  if (spec.provided) {
+    limits.checkMemory(spec.location + ": " + where, double(spec.provided->voxelCount()) * 8.0, "");
+    return *spec.provided;
+  }
   if (!spec.phantom.empty()) {
     try {
       return makePhantom(parsePhantomShape(spec.phantom), spec.phantomSize, 1);
