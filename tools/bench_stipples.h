@@ -84,6 +84,12 @@ struct StippleBench {
 };
 
 
+// bench stipple's and bench view's options: the bench set's, and the ID
+// buffer side (0: what the page gets).
+struct ViewBenchOptions : BenchOptions {
+  int resolution = 0;
+};
+
 // The visibility stage for the bench set alone, filtering, at `resolution`
 // (0: what the page gets).
 inline ViewVisibility seeStipples(const Swarm& s, int resolution, BenchSetup& b, const StippleBench& sb) {

@@ -31,12 +31,8 @@ struct Row {
   double visibility = 0, stipple = 0, svg = 0, pdf = 0, png = 0, svgMb = 0, svgBytesPerDot = 0, pdfBytesPerDot = 0, peak = 0;
 };
 
-struct StippleBenchArgs : BenchOptions {
-  int resolution = 0;
-};
-
 // Writing `d` as SVG, PDF and PNG, each the median of the runs; the SVG's size.
-void timeWriting(const StippleBenchArgs& a, const StippleBench& sb, const Drawing& d, Row& r) {
+void timeWriting(const ViewBenchOptions& a, const StippleBench& sb, const Drawing& d, Row& r) {
   std::vector<double> tSvg, tPdf, tPng;
   for (int run = 0; run < a.runs; ++run) {
     auto t0 = Clock::now();
@@ -59,7 +55,7 @@ void timeWriting(const StippleBenchArgs& a, const StippleBench& sb, const Drawin
   r.pdfBytesPerDot = r.dots ? pdfBytes / double(r.dots) : 0.0;
 }
 
-Row measureRow(const StippleBenchArgs& a, double dx, BenchSetup& b, const StippleBench& sb) {
+Row measureRow(const ViewBenchOptions& a, double dx, BenchSetup& b, const StippleBench& sb) {
   Row r;
   r.dx = dx;
   const Swarm s = benchSet(a, dx, b);
@@ -86,7 +82,7 @@ Row measureRow(const StippleBenchArgs& a, double dx, BenchSetup& b, const Stippl
   return r;
 }
 
-void printReport(const StippleBenchArgs& a, const BenchSetup& b, const StippleBench& sb, const std::vector<Row>& rows) {
+void printReport(const ViewBenchOptions& a, const BenchSetup& b, const StippleBench& sb, const std::vector<Row>& rows) {
   if (a.json) {
     Json j = benchJson(a, b.file, b.ctx.threads);
     j["resolution"] = a.resolution;
@@ -118,7 +114,7 @@ void printReport(const StippleBenchArgs& a, const BenchSetup& b, const StippleBe
       "peak_mb = peak resident memory so far)");
 }
 
-void runStippleBench(const StippleBenchArgs& a, const Common& common) {
+void runStippleBench(const ViewBenchOptions& a, const Common& common) {
   BenchSetup b(a, common);
   const StippleBench sb(b.vol);
   std::vector<Row> rows;
@@ -133,7 +129,7 @@ void runStippleBench(const StippleBenchArgs& a, const Common& common) {
 }  // namespace
 
 void addStippleBench(CLI::App* bench, Common& common) {
-  auto a = std::make_shared<StippleBenchArgs>();
+  auto a = std::make_shared<ViewBenchOptions>();
   auto* c = bench->add_subcommand("stipple", "one view drawn end to end per Δx: visibility, StippleScaled, SVG/PDF/PNG");
   addBenchOptions(c, *a, "drawing");
   c->add_option("--resolution", a->resolution, "ID buffer side in pixels (0 = automatic, as scenes do)")

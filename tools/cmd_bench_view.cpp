@@ -21,11 +21,7 @@ struct Row {
   double first = 0, visibility = 0, prepare = 0, splat = 0, nearField = 0, visualise = 0, svg = 0, total = 0, fps = 0;
 };
 
-struct ViewBenchArgs : BenchOptions {
-  int resolution = 0;
-};
-
-Row measureRow(const ViewBenchArgs& a, double dx, BenchSetup& b, const StippleBench& sb) {
+Row measureRow(const ViewBenchOptions& a, double dx, BenchSetup& b, const StippleBench& sb) {
   Row r;
   r.dx = dx;
   const Swarm s = benchSet(a, dx, b);
@@ -62,7 +58,7 @@ Row measureRow(const ViewBenchArgs& a, double dx, BenchSetup& b, const StippleBe
   return r;
 }
 
-void runViewBench(const ViewBenchArgs& a, const Common& common) {
+void runViewBench(const ViewBenchOptions& a, const Common& common) {
   BenchSetup b(a, common);
   const StippleBench sb(b.vol);
   std::vector<Row> rows;
@@ -104,7 +100,7 @@ void runViewBench(const ViewBenchArgs& a, const Common& common) {
 }  // namespace
 
 void addViewBench(CLI::App* bench, Common& common) {
-  auto a = std::make_shared<ViewBenchArgs>();
+  auto a = std::make_shared<ViewBenchOptions>();
   auto* c = bench->add_subcommand("view", "one view's per-view stages per Δx: visibility, visualiser, SVG, frames/s");
   addBenchOptions(c, *a, "the view");
   c->add_option("--resolution", a->resolution, "ID buffer side in pixels (0 = what the page's PNG gets, up to 4096)")
