@@ -8,7 +8,6 @@
 #include <cstring>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "core/error.h"
@@ -72,11 +71,6 @@ bool usesPageLengths(const toml::table& root, size_t i) {
         if (key.size() > 3 && key.compare(key.size() - 3, 3, "_mm") == 0) return true;
       }
   return false;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 // The shortest text that reads back as the same double, always with a point
@@ -313,11 +307,11 @@ void PreviewState::draw() {
   std::remove(name);
   try {
     writeSvg(d, svgPath);
+    svg_ = readFileText(svgPath, session_.limits());
   } catch (...) {
     std::remove(svgPath.c_str());
     throw;
   }
-  svg_ = slurp(svgPath);
   std::remove(svgPath.c_str());
 }
 
