@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.18)
 project(VolumeFlies VERSION 0.1.0 LANGUAGES CXX)
+enable_testing()
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -91,6 +92,32 @@ foreach(lib gdcmMSFF gdcmIOD gdcmDICT gdcmDSED gdcmCommon)
   target_link_libraries(vfcore PUBLIC $<TARGET_FILE:${lib}>)
 endforeach()
 
+# The Python module (python/, docs/python.md): built whenever pybind11 and
+# Python's headers are there. It links the library into a shared object, so
+# the library is then compiled position-independent; -fno-semantic-
+# interposition keeps its calls as direct (and as inlinable) as in the
+# executable's default PIE code, so the tool is no slower for it.
+option(VF_PYTHON "build the Python module when pybind11 and Python's headers are found" ON)
+if(VF_PYTHON)
+  # Debian's interpreter, the one python3-numpy and python3-pytest serve,
+  # unless the caller names another (a pyenv python3 may come first on PATH).
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python 3.8 COMPONENTS Interpreter Development.Module)
+  if(Python_FOUND)
+    set(PYBIND11_FINDPYTHON ON)
+    find_package(pybind11 2.6 CONFIG QUIET)
+  endif()
+  if(pybind11_FOUND)
+    set_target_properties(vfcore PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    target_compile_options(vfcore PRIVATE -fno-semantic-interposition)
+    add_subdirectory(python)
+  else()
+    message(STATUS "pybind11-dev or python3-dev not found: no Python module (docs/python.md)")
+  endif()
+endif()
+
 file(GLOB VF_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/*.cpp)
 add_executable(volumeflies ${VF_TOOL_SOURCES})
 target_link_libraries(volumeflies PRIVATE vfcore)
@@ -104,6 +131,7 @@ else()
   message(STATUS "libcpp-httplib-dev not found: volumeflies preview will say so")
 endif()
 set_target_properties(volumeflies PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+install(TARGETS volumeflies RUNTIME DESTINATION bin)
 # Converts volumes and particles for scripts/compare-puller.sh (Teem's puller).
 add_executable(puller_bridge ${CMAKE_SOURCE_DIR}/tools/puller_bridge/puller_bridge.cpp)
 target_link_libraries(puller_bridge PRIVATE vfcore)
@@ -113,7 +141,6 @@ if(VF_FUZZ)
   add_subdirectory(fuzz)
 endif()
 
-enable_testing()
 file(GLOB VF_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.cpp)
 add_executable(vf_tests ${VF_TEST_SOURCES})
 target_link_libraries(vf_tests PRIVATE vfcore GTest::gtest_main)

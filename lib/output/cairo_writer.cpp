@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <string>
 
 #include "core/error.h"
 #include "core/file_io.h"
@@ -104,42 +106,93 @@ void check(cairo_status_t st, const std::string& path) {
     badInput(path, std::string("cannot write output: ") + cairo_status_to_string(st));
 }
 
+// The drawing painted into an ARGB32 image at opt.pngDpi; `name` is what
+// messages about its size name.
+cairo_surface_t* paintImage(const Drawing& d, const WriteOptions& opt, const std::string& name) {
+  const double k = opt.pngDpi / 72.0;
+  const double side = std::max(d.width, d.height) * k;
+  if (!(side <= 30000)) badInput(name, "PNG would be " + std::to_string(long(side)) + " pixels wide (at most 30000): lower dpi");
+  int w = std::max(1, int(std::lround(d.width * k))), h = std::max(1, int(std::lround(d.height * k)));
+  opt.limits.checkMemory(name + ": PNG of " + std::to_string(w) + "x" + std::to_string(h) + " pixels", 4.0 * w * h,
+                         "a lower [output] dpi");
+  cairo_surface_t* s = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, w, h);
+  if (cairo_surface_status(s) != CAIRO_STATUS_SUCCESS) {
+    const cairo_status_t st = cairo_surface_status(s);
+    cairo_surface_destroy(s);
+    check(st, name);
+  }
+  cairo_t* cr = cairo_create(s);
+  cairo_scale(cr, k, k);
+  paint(cr, d, false);
+  cairo_destroy(cr);
+  cairo_surface_flush(s);
+  return s;
+}
+
+cairo_status_t appendBytes(void* closure, const unsigned char* data, unsigned int length) {
+  static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+  return CAIRO_STATUS_SUCCESS;
+}
+
 }  // namespace
 
-void writeCairo(const Drawing& d, const std::string& path, bool pdf, const WriteOptions& opt) {
-  writeOutputFile(path, [&](const std::string& temp) {
-    if (!pdf) {
-      const double k = opt.pngDpi / 72.0;
-      const double side = std::max(d.width, d.height) * k;
-      if (!(side <= 30000)) badInput(path, "PNG would be " + std::to_string(long(side)) + " pixels wide (at most 30000): lower dpi");
-      int w = std::max(1, int(std::lround(d.width * k))), h = std::max(1, int(std::lround(d.height * k)));
-      opt.limits.checkMemory(path + ": PNG of " + std::to_string(w) + "x" + std::to_string(h) + " pixels", 4.0 * w * h,
-                  "a lower [output] dpi");
-      cairo_surface_t* s = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, w, h);
-      check(cairo_surface_status(s), path);
-      cairo_t* cr = cairo_create(s);
-      cairo_scale(cr, k, k);
-      paint(cr, d, false);
-      cairo_destroy(cr);
-      cairo_status_t st = cairo_surface_write_to_png(s, temp.c_str());
-      cairo_surface_destroy(s);
-      check(st, path);
-      return;
+std::string pdfBytes(const Drawing& d, const std::string& name) {
+  std::string bytes;
+  cairo_surface_t* s = cairo_pdf_surface_create_for_stream(appendBytes, &bytes, d.width, d.height);
+  // Fixed dates: the same drawing must give the same bytes.
+  cairo_pdf_surface_set_metadata(s, CAIRO_PDF_METADATA_CREATE_DATE, "2000-01-01T00:00:00Z");
+  cairo_pdf_surface_set_metadata(s, CAIRO_PDF_METADATA_MOD_DATE, "2000-01-01T00:00:00Z");
+  cairo_pdf_surface_set_metadata(s, CAIRO_PDF_METADATA_CREATOR, "VolumeFlies");
+  check(cairo_surface_status(s), name);
+  cairo_t* cr = cairo_create(s);
+  paint(cr, d, true);
+  cairo_destroy(cr);
+  cairo_surface_finish(s);
+  cairo_status_t st = cairo_surface_status(s);
+  cairo_surface_destroy(s);
+  check(st, name);
+  return bytes;
+}
+
+RgbaImage rgbaImage(const Drawing& d, const WriteOptions& opt, const std::string& name) {
+  cairo_surface_t* s = paintImage(d, opt, name);
+  RgbaImage img;
+  img.width = cairo_image_surface_get_width(s);
+  img.height = cairo_image_surface_get_height(s);
+  const int stride = cairo_image_surface_get_stride(s);
+  const unsigned char* data = cairo_image_surface_get_data(s);
+  img.rgba.resize(size_t(img.width) * size_t(img.height) * 4);
+  // Cairo keeps native-endian 0xAARRGGBB words with premultiplied colour;
+  // arrays and PNG files hold straight R, G, B, A bytes, as cairo's own PNG
+  // writer un-premultiplies them (rounding to nearest).
+  for (int y = 0; y < img.height; ++y) {
+    const uint32_t* row = reinterpret_cast<const uint32_t*>(data + size_t(y) * size_t(stride));
+    uint8_t* out = img.rgba.data() + size_t(y) * size_t(img.width) * 4;
+    for (int x = 0; x < img.width; ++x, out += 4) {
+      const uint32_t p = row[x];
+      const uint32_t a = p >> 24;
+      uint32_t c[3] = {(p >> 16) & 0xff, (p >> 8) & 0xff, p & 0xff};
+      for (int i = 0; i < 3; ++i) out[i] = a == 0 ? 0 : uint8_t((c[i] * 255 + a / 2) / a);
+      out[3] = uint8_t(a);
     }
-    cairo_surface_t* s = cairo_pdf_surface_create(temp.c_str(), d.width, d.height);
-    // Fixed dates: the same drawing must give the same bytes.
-    cairo_pdf_surface_set_metadata(s, CAIRO_PDF_METADATA_CREATE_DATE, "2000-01-01T00:00:00Z");
-    cairo_pdf_surface_set_metadata(s, CAIRO_PDF_METADATA_MOD_DATE, "2000-01-01T00:00:00Z");
-    cairo_pdf_surface_set_metadata(s, CAIRO_PDF_METADATA_CREATOR, "VolumeFlies");
-    check(cairo_surface_status(s), path);
-    cairo_t* cr = cairo_create(s);
-    paint(cr, d, true);
-    cairo_destroy(cr);
-    cairo_surface_finish(s);
-    cairo_status_t st = cairo_surface_status(s);
+  }
+  cairo_surface_destroy(s);
+  return img;
+}
+
+void writeCairo(const Drawing& d, const std::string& path, bool pdf, const WriteOptions& opt) {
+  if (pdf) {
+    writeOutputBytes(path, pdfBytes(d, path));
+    return;
+  }
+  cairo_surface_t* s = paintImage(d, opt, path);
+  try {
+    writeOutputFile(path, [&](const std::string& temp) { check(cairo_surface_write_to_png(s, temp.c_str()), path); });
+  } catch (...) {
     cairo_surface_destroy(s);
-    check(st, path);
-  });
+    throw;
+  }
+  cairo_surface_destroy(s);
 }
 
 }  // namespace vf

@@ -1,6 +1,9 @@
 #include "output/output_file.h"
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 
 #include "core/error.h"
 #include "core/file_io.h"
@@ -42,6 +45,16 @@ void writeOutputFile(const std::string& path, const std::function<void(const std
     throwIfSignalled("writing");
     write(temp);
     throwIfSignalled("writing");
+  });
+}
+
+void writeOutputBytes(const std::string& path, const std::string& bytes) {
+  writeOutputFile(path, [&](const std::string& temp) {
+    std::ofstream out(temp, std::ios::binary);
+    if (!out) badInput(path, std::string("cannot create output: ") + std::strerror(errno));
+    out.write(bytes.data(), std::streamsize(bytes.size()));
+    out.close();
+    if (!out) badInput(path, "write failed");
   });
 }
 

@@ -26,5 +26,7 @@ void refuseOverwritingInputs(const std::string& output, const std::vector<std::s
 // writeAtomically(outputTarget(path), write), and an interrupt that arrives
 // while write runs removes the temporary file instead of renaming it.
 void writeOutputFile(const std::string& path, const std::function<void(const std::string& tempPath)>& write);
+// writeOutputFile of bytes already made (an SVG's text, a PDF).
+void writeOutputBytes(const std::string& path, const std::string& bytes);
 
 }  // namespace vf

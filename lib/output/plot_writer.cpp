@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <sstream>
 #include <utility>
 #include <vector>
 
@@ -275,10 +276,9 @@ void writePlotterSvg(const Drawing& d, const std::string& path, const PlotOption
   svg.append_attribute("viewBox") = ("0 0 " + w + " " + h).c_str();
   for (const Pen& pen : pens)
     if (!pen.order.empty()) writePen(svg, pen);
-  writeOutputFile(path, [&](const std::string& temp) {
-    if (!doc.save_file(temp.c_str(), "", pugi::format_indent | pugi::format_no_declaration, pugi::encoding_utf8))
-      badInput(path, "cannot write output");
-  });
+  std::ostringstream text;
+  doc.save(text, "", pugi::format_indent | pugi::format_no_declaration, pugi::encoding_utf8);
+  writeOutputBytes(path, text.str());
   if (stats) *stats = st;
 }
 

@@ -12,6 +12,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "output/fly_frame.h"
 #include "output/output_file.h"
 #include "view/view.h"
 #include "volume/volume.h"
@@ -19,43 +20,6 @@
 namespace vf {
 
 namespace {
-
-enum class Conversion { Unknown, Direction, InverseLength, Unitless, FlyIndex };
-
-// The one table of what each optional field means in world units.
-Conversion conversionOf(const std::string& field) {
-  if (field == "k1" || field == "k2" || field == "d1" || field == "d2") return Conversion::Direction;
-  if (field == "kappa1" || field == "kappa2") return Conversion::InverseLength;
-  if (field == "rho") return Conversion::Unitless;
-  if (field == "link") return Conversion::FlyIndex;
-  return Conversion::Unknown;
-}
-
-// The window-to-world map is affine: world = origin + A·w. Tangent vectors
-// go through A, normals through A^-T (columns a1×a2, a2×a0, a0×a1 over det A).
-struct WorldAxes {
-  Vec3d a[3], cof[3];
-  double det = 1.0;
-  explicit WorldAxes(const Volume& v) {
-    const Vec3d o = v.windowToWorld(Vec3d(0.0));
-    for (int i = 0; i < 3; ++i) {
-      Vec3d e(0.0);
-      e[i] = 1.0;
-      a[i] = v.windowToWorld(e) - o;
-    }
-    cof[0] = a[1].cross(a[2]);
-    cof[1] = a[2].cross(a[0]);
-    cof[2] = a[0].cross(a[1]);
-    det = a[0].dot(cof[0]);
-    if (!(std::abs(det) > 0.0)) internalError("PLY writer: the volume's window-to-world map is singular");
-  }
-  static Vec3d unit(Vec3d x) {
-    const double len = x.length();
-    return len > 0.0 ? x / len : Vec3d(0.0);
-  }
-  Vec3d direction(const Vec3f& t) const { return unit(a[0] * t[0] + a[1] * t[1] + a[2] * t[2]); }
-  Vec3d normal(const Vec3f& n) const { return unit((cof[0] * n[0] + cof[1] * n[1] + cof[2] * n[2]) / det); }
-};
 
 // The world frame the file states, recovered from patientRotation =
 // toLps · direction with toLps a diagonal of ±1.
@@ -113,7 +77,7 @@ const float kNaN = std::numeric_limits<float>::quiet_NaN();
 // order, `used` for those any swarm filled.
 struct FieldPlan {
   std::vector<bool> used;
-  std::vector<Conversion> conv;
+  std::vector<FieldUnit> conv;
   size_t total = 0;  // flies over all swarms
 };
 
@@ -123,7 +87,7 @@ FieldPlan planFields(const std::string& path, const std::vector<PlySwarm>& swarm
   FieldPlan plan;
   Swarm().forEachField([&](const char* name, const char*, const auto&) {
     plan.used.push_back(false);
-    plan.conv.push_back(conversionOf(name));
+    plan.conv.push_back(fieldUnit(name));
   });
   for (const auto& ps : swarms) {
     const Swarm& s = *ps.swarm;
@@ -139,9 +103,9 @@ FieldPlan planFields(const std::string& path, const std::vector<PlySwarm>& swarm
       if (f.filled()) {
         if (f.values.size() != s.size()) internalError("PLY writer: swarm " + ps.name + " field " + name +
                                                        " has the wrong length");
-        if (plan.conv[k] == Conversion::Unknown)
+        if (plan.conv[k] == FieldUnit::Unknown)
           internalError(std::string("PLY writer: field '") + name +
-                        "' has no world-unit conversion; add it to output/ply_writer.cpp");
+                        "' has no world-unit conversion; add it to output/fly_frame.cpp");
         plan.used[k] = true;
       }
       ++k;
@@ -207,9 +171,9 @@ std::string plyHeader(const std::vector<PlySwarm>& swarms, const Volume& volume,
 // The binary vertex records, swarm after swarm.
 class VertexWriter {
  public:
-  VertexWriter(const std::vector<PlySwarm>& swarms, const Volume& volume, const Camera& cam, const WorldAxes& axes,
+  VertexWriter(const std::vector<PlySwarm>& swarms, const Volume& volume, const Camera& cam, const FlyFrame& axes,
                const FieldPlan& plan, bool wideSwarm)
-      : swarms_(swarms), volume_(volume), cam_(cam), axes_(axes), plan_(plan), L_(volume.windowLength()),
+      : swarms_(swarms), volume_(volume), cam_(cam), axes_(axes), plan_(plan),
         wideSwarm_(wideSwarm) {}
 
   // Buffered in about 1 MiB pieces.
@@ -234,7 +198,7 @@ class VertexWriter {
   // x y z nx ny nz swarm visible of fly i of swarm si.
   void fixedProperties(size_t si, size_t i) {
     const Swarm& s = *swarms_[si].swarm;
-    const Vec3d w = volume_.windowToWorld(Vec3d(s.position[i]));
+    const Vec3d w = axes_.position(s.position[i]);
     const Vec3d n = axes_.normal(s.normal[i]);
     for (int a = 0; a < 3; ++a) b_.f32(w[a]);
     for (int a = 0; a < 3; ++a) b_.f32(n[a]);
@@ -264,7 +228,7 @@ class VertexWriter {
           }
         } else if constexpr (std::is_same_v<T, float>) {
           if (!has) b_.f32(kNaN);
-          else b_.f32(plan_.conv[k] == Conversion::InverseLength ? double(f[i]) / L_ : double(f[i]));
+          else b_.f32(plan_.conv[k] == FieldUnit::InverseLength ? axes_.inverseLength(f[i]) : double(f[i]));
         } else if constexpr (std::is_same_v<T, LinkPair>) {
           for (int a = 0; a < 2; ++a) {
             const int32_t j = has ? f[i][a] : -1;
@@ -279,9 +243,8 @@ class VertexWriter {
   const std::vector<PlySwarm>& swarms_;
   const Volume& volume_;
   const Camera& cam_;
-  const WorldAxes& axes_;
+  const FlyFrame& axes_;
   const FieldPlan& plan_;
-  const double L_;
   const bool wideSwarm_;
   LittleEndian b_;
 };
@@ -289,12 +252,12 @@ class VertexWriter {
 }  // namespace
 
 std::string plyFieldConversion(const std::string& field) {
-  switch (conversionOf(field)) {
-    case Conversion::Direction: return "direction";
-    case Conversion::InverseLength: return "inverse length";
-    case Conversion::Unitless: return "unitless";
-    case Conversion::FlyIndex: return "fly index";
-    case Conversion::Unknown: break;
+  switch (fieldUnit(field)) {
+    case FieldUnit::Direction: return "direction";
+    case FieldUnit::InverseLength: return "inverse length";
+    case FieldUnit::Unitless: return "unitless";
+    case FieldUnit::FlyIndex: return "fly index";
+    case FieldUnit::Unknown: break;
   }
   return "";
 }
@@ -311,7 +274,7 @@ void writeParticlesPly(const std::string& path, const std::vector<PlySwarm>& swa
                        const View& view, const std::vector<std::string>& comments) {
   if (swarms.size() > 65536) badInput(path, "a PLY file holds at most 65536 swarms");
   const bool wideSwarm = swarms.size() > 256;
-  const WorldAxes axes(volume);
+  const FlyFrame axes(volume, FlyFrame::Axes::World);
   const FieldPlan plan = planFields(path, swarms);
   const std::string header = plyHeader(swarms, volume, view, comments, plan, wideSwarm);
   writeOutputFile(path, [&](const std::string& temp) {

@@ -57,7 +57,7 @@ bool isParticleFormat(const std::string& path);
 // How the writer converts an optional field from window to world units:
 // "direction", "inverse length", "unitless", "fly index", or "" for a field
 // it does not know (then writing a swarm with that field filled is an
-// internal error: give the field a conversion in ply_writer.cpp).
+// internal error: give the field a unit in output/fly_frame.cpp).
 std::string plyFieldConversion(const std::string& field);
 
 }  // namespace vf

@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <map>
 #include <set>
+#include <sstream>
 
 #include "core/error.h"
 #include "core/file_io.h"
@@ -186,7 +187,7 @@ void writeAnnotations(pugi::xml_node svg, const Drawing& d, std::set<std::string
 
 }  // namespace
 
-void writeSvg(const Drawing& d, const std::string& path) {
+std::string svgText(const Drawing& d) {
   pugi::xml_document doc;
   pugi::xml_node decl = doc.append_child(pugi::node_declaration);
   decl.append_attribute("version") = "1.0";
@@ -230,10 +231,13 @@ void writeSvg(const Drawing& d, const std::string& path) {
     writeMarks(g, d, run.begin, run.end, st);
   }
   if (!d.annotations.empty()) writeAnnotations(svg, d, ids);
-  writeOutputFile(path, [&](const std::string& temp) {
-    if (!doc.save_file(temp.c_str(), "", pugi::format_indent | pugi::format_no_declaration, pugi::encoding_utf8))
-      badInput(path, "cannot write output");
-  });
+  std::ostringstream out;
+  doc.save(out, "", pugi::format_indent | pugi::format_no_declaration, pugi::encoding_utf8);
+  return out.str();
+}
+
+void writeSvg(const Drawing& d, const std::string& path) {
+  writeOutputBytes(path, svgText(d));
 }
 
 }  // namespace vf

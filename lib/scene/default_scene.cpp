@@ -5,6 +5,7 @@
 // fresh machine.
 #include <string>
 
+#include "core/error.h"
 #include "scene/scene.h"
 
 namespace vf {
@@ -77,6 +78,27 @@ power = 1.0
 threshold = 0.5
 )TOML";
   return text;
+}
+
+std::string isoSceneText(const std::string& iso, const std::string& style) {
+  std::string visualiser;
+  if (style == "stipple")
+    visualiser = "type = \"StippleScaled\"        # dot size by tone\nmax_size = \"1 spacing\"\npower = 0.5\n"
+                 "threshold = 0.9\n";
+  else if (style == "contours")
+    visualiser = "type = \"SilhouetteFollow\"     # strokes along the outline\nthreshold = 0.4\nsegments = 10\n"
+                 "length = 0.005\nwidth = \"0.5 pt\"\nscale = 1.5\nspacing = 0.004\n";
+  else
+    badInput("style \"" + style + "\": expected \"stipple\" or \"contours\"");
+  return "# One iso-surface of the volume named main, drawn in " + style +
+         " with hidden-surface removal: a starting point to edit.\nseed = 1\n\n[volume]\n"
+         "# file = \"scan.nii.gz\"       # or give the volume in memory (Python: volumes={\"main\": vol})\n\n"
+         "[camera]\nazimuth = 30\nelevation = 15\nzoom = 1.1\n\n"
+         "[output]\nfiles = [\"figure.svg\", \"figure.pdf\", \"figure.png\"]\nwidth_mm = 120\nheight_mm = 120\n\n"
+         "[[swarm]]\nname = \"surface\"\ncolour = \"#1a1a1a\"\nfilter = true\n\n" +
+         locateAndSpread(iso) +
+         (style == "contours" ? "\n[[swarm.script]]\ntype = \"Curvature\"\nscale = 1.5\n" : "") +
+         "\n[swarm.visualiser]\n" + visualiser;
 }
 
 }  // namespace vf

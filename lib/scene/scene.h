@@ -168,5 +168,9 @@ void prepareScene(Scene& scene, const SceneVolumes& volumes, const ResourceLimit
 
 // The embedded default scene (the phantom head), used by `volumeflies demo`.
 const std::string& defaultSceneText();
+// A one-swarm scene of the iso-surface `iso` (TOML value text: 300, "40%")
+// of the volume "main", which it leaves for the caller to give (a file, or
+// the Python module's volumes=), in style "stipple" or "contours".
+std::string isoSceneText(const std::string& iso, const std::string& style);
 
 }  // namespace vf

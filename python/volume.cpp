@@ -1,0 +1,231 @@
+// volumeflies.Volume: a scan held in memory, from a numpy array (nibabel,
+// pydicom, SimpleITK) or from any file the CLI reads; scenes take it in
+// place of a [volume] file.
+#include <cmath>
+#include <cstring>
+
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include "bindings.h"
+#include "core/error.h"
+#include "volume/loaders/loaders.h"
+
+namespace vf::python {
+
+namespace {
+
+// Which array index each volume axis is: axes = "xyz" (array[x, y, z],
+// nibabel's order), "zyx" (array[z, y, x], SimpleITK's and a stack of
+// pydicom slices), or any other order of the three letters.
+std::array<int, 3> axisOrder(const std::string& axes) {
+  std::array<int, 3> at{-1, -1, -1};
+  if (axes.size() == 3)
+    for (int i = 0; i < 3; ++i) {
+      const char c = axes[size_t(i)];
+      if (c >= 'x' && c <= 'z' && at[size_t(c - 'x')] < 0) at[size_t(c - 'x')] = i;
+    }
+  for (int a : at)
+    if (a < 0) badInput("axes: \"" + axes + "\" must name x, y and z once each, e.g. \"xyz\" (array[x, y, z]) or \"zyx\"");
+  return at;
+}
+
+bool scalarTypeOf(const py::dtype& dt, ScalarType& out) {
+  const char kind = dt.kind();
+  const size_t n = size_t(dt.itemsize());
+  const ScalarType u[] = {ScalarType::UInt8, ScalarType::UInt16, ScalarType::UInt32, ScalarType::UInt64};
+  const ScalarType s[] = {ScalarType::Int8, ScalarType::Int16, ScalarType::Int32, ScalarType::Int64};
+  const int k = n == 1 ? 0 : n == 2 ? 1 : n == 4 ? 2 : n == 8 ? 3 : -1;
+  if (k < 0) return false;
+  if (kind == 'u') out = u[k];
+  else if (kind == 'i') out = s[k];
+  else if (kind == 'f' && k >= 2) out = k == 2 ? ScalarType::Float32 : ScalarType::Float64;
+  else return false;
+  return true;
+}
+
+// The array's samples as floats, x fastest, whatever its memory order.
+template <typename T>
+void copySamples(const char* base, const std::array<ssize_t, 3>& stride, const std::array<size_t, 3>& dims,
+                 float* out) {
+  for (size_t z = 0; z < dims[2]; ++z)
+    for (size_t y = 0; y < dims[1]; ++y) {
+      const char* row = base + ssize_t(z) * stride[2] + ssize_t(y) * stride[1];
+      for (size_t x = 0; x < dims[0]; ++x) {
+        T v;
+        std::memcpy(&v, row + ssize_t(x) * stride[0], sizeof(T));
+        *out++ = float(v);
+      }
+    }
+}
+
+openvdb::math::Vec3d vec3(const py::object& o, const char* what, openvdb::math::Vec3d fallback) {
+  if (o.is_none()) return fallback;
+  std::vector<double> v;
+  try {
+    v = o.cast<std::vector<double>>();
+  } catch (const py::cast_error&) {
+    badInput(std::string(what) + ": expected three numbers");
+  }
+  if (v.size() != 3) badInput(std::string(what) + ": expected three numbers, got " + std::to_string(v.size()));
+  for (double x : v)
+    if (!std::isfinite(x)) badInput(std::string(what) + ": values must be finite");
+  return {v[0], v[1], v[2]};
+}
+
+py::array_t<double> matrix(const py::object& o, const char* what, int rows, int cols) {
+  auto m = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(o);
+  if (!m || m.ndim() != 2 || m.shape(0) != rows || m.shape(1) != cols)
+    badInput(std::string(what) + ": expected a " + std::to_string(rows) + "x" + std::to_string(cols) + " matrix");
+  return m;
+}
+
+PyVolume fromNumpy(py::array array, const py::object& spacing, const py::object& origin, const py::object& direction,
+                   const std::string& frame, const std::string& axes, const py::object& affine, const std::string& name) {
+  if (array.ndim() != 3) badInput(name + ": expected a 3-D array, got " + std::to_string(array.ndim()) + " dimensions");
+  VoxelData v;
+  v.source = name;
+  if (!scalarTypeOf(array.dtype(), v.type))
+    badInput(name + ": dtype " + py::str(array.dtype()).cast<std::string>() +
+             " is not one the loaders take (uint8..uint64, int8..int64, float32, float64)" +
+             (array.dtype().kind() == 'b' ? "; for a mask use array.astype(numpy.uint8)" : ""));
+  if (!array.dtype().attr("isnative").cast<bool>())
+    array = array.attr("astype")(array.dtype().attr("newbyteorder")("="));
+  if (frame != "LPS" && frame != "RAS" && frame != "LAS")
+    badInput(name + ": frame \"" + frame + "\" must be \"LPS\" (DICOM, ITK), \"RAS\" (NIfTI, nibabel) or \"LAS\"");
+  v.space = frame;
+  const std::array<int, 3> at = axisOrder(axes);
+  std::array<ssize_t, 3> stride{};
+  std::array<uint64_t, 3> dims64{};
+  for (int a = 0; a < 3; ++a) {
+    v.dims[size_t(a)] = size_t(array.shape(at[size_t(a)]));
+    dims64[size_t(a)] = v.dims[size_t(a)];
+    stride[size_t(a)] = array.strides(at[size_t(a)]);
+  }
+  checkDimensions(name, dims64);
+  openvdb::math::Mat3d columns = openvdb::math::Mat3d::identity();
+  if (!affine.is_none()) {
+    if (!spacing.is_none() || !origin.is_none() || !direction.is_none())
+      badInput(name + ": give either affine or spacing, origin and direction, not both");
+    const auto m = matrix(affine, "affine", 4, 4);
+    const auto r = m.unchecked<2>();
+    for (int i = 0; i < 3; ++i) {
+      v.origin[i] = r(i, 3);
+      for (int j = 0; j < 3; ++j) columns[i][j] = r(i, j);
+    }
+    v.spacing = {1.0, 1.0, 1.0};
+  } else {
+    v.spacing = vec3(spacing, "spacing", {1.0, 1.0, 1.0});
+    v.origin = vec3(origin, "origin", {0.0, 0.0, 0.0});
+    if (!direction.is_none()) {
+      const auto r = matrix(direction, "direction", 3, 3).unchecked<2>();
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) columns[i][j] = r(i, j);
+    }
+  }
+  for (int i = 0; i < 3; ++i)
+    if (!(v.spacing[i] > 0.0)) badInput(name + ": spacing must be positive along every axis");
+  const std::string problem = applyDirectionColumns(v, columns);
+  if (!problem.empty()) badInput(name + ": " + (affine.is_none() ? "direction " : "affine ") + problem);
+  v.values.resize(v.voxelCount());
+  {
+    const char* base = static_cast<const char*>(array.data());
+    float* out = v.values.data();
+    py::gil_scoped_release nogil;
+    switch (v.type) {
+      case ScalarType::UInt8: copySamples<uint8_t>(base, stride, v.dims, out); break;
+      case ScalarType::Int8: copySamples<int8_t>(base, stride, v.dims, out); break;
+      case ScalarType::UInt16: copySamples<uint16_t>(base, stride, v.dims, out); break;
+      case ScalarType::Int16: copySamples<int16_t>(base, stride, v.dims, out); break;
+      case ScalarType::UInt32: copySamples<uint32_t>(base, stride, v.dims, out); break;
+      case ScalarType::Int32: copySamples<int32_t>(base, stride, v.dims, out); break;
+      case ScalarType::UInt64: copySamples<uint64_t>(base, stride, v.dims, out); break;
+      case ScalarType::Int64: copySamples<int64_t>(base, stride, v.dims, out); break;
+      case ScalarType::Float32: copySamples<float>(base, stride, v.dims, out); break;
+      case ScalarType::Float64: copySamples<double>(base, stride, v.dims, out); break;
+    }
+  }
+  finaliseRanges(v);
+  return PyVolume{std::make_shared<const VoxelData>(std::move(v))};
+}
+
+PyVolume load(const std::string& path, const py::object& series, const py::object& grid, const py::object& layer,
+              bool allowOutsideData, const py::object& maxMemory) {
+  LoadOptions o;
+  if (!series.is_none()) o.series = py::str(series).cast<std::string>();
+  if (!grid.is_none()) o.grid = grid.cast<std::string>();
+  if (!layer.is_none()) o.layer = layer.cast<int>();
+  o.allowOutsideData = allowOutsideData;
+  o.limits = limitsFrom(maxMemory, py::none());
+  Session session(o.limits);
+  VoxelData v;
+  runReleased(session, [&] { v = loadVoxelData(path, o); });
+  return PyVolume{std::make_shared<const VoxelData>(std::move(v))};
+}
+
+py::array_t<float> toNumpy(const PyVolume& vol, const std::string& axes) {
+  const VoxelData& v = *vol.data;
+  const std::array<int, 3> at = axisOrder(axes);
+  std::vector<ssize_t> shape(3), strides(3);
+  const ssize_t step[3] = {4, ssize_t(4 * v.dims[0]), ssize_t(4 * v.dims[0] * v.dims[1])};
+  for (int a = 0; a < 3; ++a) {
+    shape[size_t(at[size_t(a)])] = ssize_t(v.dims[size_t(a)]);
+    strides[size_t(at[size_t(a)])] = step[a];
+  }
+  auto* copy = new std::vector<float>(v.values);
+  py::capsule owner(copy, [](void* p) { delete static_cast<std::vector<float>*>(p); });
+  return py::array_t<float>(shape, strides, copy->data(), owner);
+}
+
+py::tuple triple(const openvdb::math::Vec3d& x) { return py::make_tuple(x[0], x[1], x[2]); }
+
+}  // namespace
+
+void bindVolume(py::module_& m) {
+  py::class_<PyVolume>(m, "Volume",
+                       "A scan in memory: samples on a grid with its spacing, origin, axis directions and world "
+                       "frame. Make one with Volume.from_numpy or volumeflies.load; pass it to Scene(volumes=...).")
+      .def_static("from_numpy", &fromNumpy, py::arg("array"), py::arg("spacing") = py::none(),
+                  py::arg("origin") = py::none(), py::arg("direction") = py::none(), py::arg("frame") = "LPS",
+                  py::kw_only(), py::arg("axes") = "xyz", py::arg("affine") = py::none(),
+                  py::arg("name") = "numpy array",
+                  "A volume from a 3-D numpy array of any integer type, float32 or float64, in C or Fortran "
+                  "order. axes says which array index is x, y and z: \"xyz\" (array[x, y, z], as nibabel "
+                  "gives) or \"zyx\" (array[z, y, x], as SimpleITK and stacked pydicom slices give). spacing "
+                  "(mm per voxel along x, y, z), origin (the world position of voxel 0, 0, 0) and direction "
+                  "(3x3, column i the world direction of axis i) are in the world frame `frame`: \"LPS\" "
+                  "(DICOM, ITK) or \"RAS\" (NIfTI, nibabel). affine (4x4, nibabel's img.affine) replaces all "
+                  "three. Integer data normalise over their type's range, floating data over their own, as "
+                  "files do. The samples are copied.")
+      .def("to_numpy", &toNumpy, py::arg("axes") = "xyz", "The samples as float32, indexed as `axes` says.")
+      .def_property_readonly("shape", [](const PyVolume& v) {
+        return py::make_tuple(v.data->dims[0], v.data->dims[1], v.data->dims[2]);
+      }, "Samples along x, y, z.")
+      .def_property_readonly("spacing", [](const PyVolume& v) { return triple(v.data->spacing); })
+      .def_property_readonly("origin", [](const PyVolume& v) { return triple(v.data->origin); })
+      .def_property_readonly("direction", [](const PyVolume& v) {
+        py::array_t<double> d({3, 3});
+        auto w = d.mutable_unchecked<2>();
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j) w(i, j) = v.data->direction[i][j];
+        return d;
+      }, "3x3; column i is the unit world direction of axis i.")
+      .def_property_readonly("frame", [](const PyVolume& v) { return v.data->space; })
+      .def_property_readonly("dtype", [](const PyVolume& v) { return std::string(scalarName(v.data->type)); })
+      .def_property_readonly("range", [](const PyVolume& v) {
+        return py::make_tuple(v.data->formatRange[0], v.data->formatRange[1]);
+      }, "The range iso-values given as percentages or normalised refer to.")
+      .def_property_readonly("source", [](const PyVolume& v) { return v.data->source; })
+      .def("__repr__", [](const PyVolume& v) {
+        const VoxelData& d = *v.data;
+        return "<volumeflies.Volume " + d.source + ": " + std::to_string(d.dims[0]) + "x" +
+               std::to_string(d.dims[1]) + "x" + std::to_string(d.dims[2]) + " " + scalarName(d.type) + ", " +
+               d.space + ">";
+      });
+  m.def("load", &load, py::arg("path"), py::kw_only(), py::arg("series") = py::none(), py::arg("grid") = py::none(),
+        py::arg("layer") = py::none(), py::arg("allow_outside_data") = false, py::arg("max_memory") = py::none(),
+        "A volume from any file the command line reads (.vdb .nrrd .nhdr .seg.nrrd .mha .mhd .vti .nii "
+        ".nii.gz .desc, or a DICOM folder; series picks one of several by UID or 1-based index).");
+}
+
+}  // namespace vf::python
