@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
 """Checks the house rules the layout depends on (README, Layout):
 - an include in lib/ never reaches from a stage's folder into a later one;
-- no function-local static holds mutable state in lib/ or tools/ (the two
+- no function-local static holds mutable state in lib/, tools/ or python/ (the two
   plugin registries, filled during static initialisation and read-only
   after, are the exception);
-- no file in lib/ or tools/ is over 600 lines.
+- no file in lib/, tools/ or python/ is over 600 lines.
 With --report it prints each folder's line count and what it includes.
 Exit 1 with one line per breach."""
 import os
@@ -18,7 +18,7 @@ os.chdir(root)
 rank = {d: i for i, d in enumerate(ORDER)}
 problems, lines, imports = [], {}, {}
 sources = []
-for top in ('lib', 'tools'):
+for top in ('lib', 'tools', 'python'):
     for d, _, files in os.walk(top):
         sources += [os.path.join(d, f) for f in files if f.endswith(('.h', '.cpp'))]
 for path in sorted(sources):

@@ -19,7 +19,9 @@ include=${VF_SANITIZE_INCLUDE:-'^(Nrrd|Nifti|Vdb|MetaImage|Desc|Vti|Volume|Limit
 # under ASan, and no loader or parser code the rest lacks.
 exclude=${VF_SANITIZE_EXCLUDE:-'Real|Lidc|Bonsai|Aneurism|Pydicom|Timing|Bench|Cli\.(SameSceneAndSeed|Demo|Stats|CheckVisibility)'}
 
-cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVF_SANITIZE=ON >/dev/null
+# No Python module here: loading an ASan-built extension into an uninstrumented
+# interpreter needs libasan preloaded, and the module adds no parser of its own.
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVF_SANITIZE=ON -DVF_PYTHON=OFF >/dev/null
 cmake --build "$build" -j "$jobs"
 
 export POCL_CACHE_DIR=${POCL_CACHE_DIR:-$build/pocl-cache}

@@ -51,10 +51,10 @@ void writeOutputFile(const std::string& path, const std::function<void(const std
 void writeOutputBytes(const std::string& path, const std::string& bytes) {
   writeOutputFile(path, [&](const std::string& temp) {
     std::ofstream out(temp, std::ios::binary);
-    if (!out) badInput(path, std::string("cannot create output: ") + std::strerror(errno));
+    if (!out) badInput(path, std::string("cannot write output: ") + std::strerror(errno));
     out.write(bytes.data(), std::streamsize(bytes.size()));
     out.close();
-    if (!out) badInput(path, "write failed");
+    if (!out) badInput(path, "cannot write output: the disk may be full");
   });
 }
 

@@ -92,3 +92,46 @@ def test_affine_and_frames_place_the_anatomy():
         scene = vf.Scene(vf.iso_scene(127.5), volumes={'main': vf.Volume.from_numpy(a, frame=frame)})
         x = scene.swarms['surface']['positions'][:, 0]
         assert np.sign(x.mean()) == sign and abs(abs(x.mean()) - 22) < 0.5
+
+
+def test_nibabel_arrays_draw_as_the_nifti_file(tmp_path):
+    nibabel = pytest.importorskip('nibabel', reason='nibabel is not installed (Debian: python3-nibabel)')
+    ct = np.full((40, 36, 30), -1000, dtype=np.int16)
+    ct[ball(40, radius=13)[:, :36, :30] > 0] = 900
+    affine = np.array([[-0.8, 0, 0, 20], [0, 0.8, 0, -14], [0, 0, 1.5, 7], [0, 0, 0, 1]])
+    path = str(tmp_path / 'ct.nii.gz')
+    nibabel.save(nibabel.Nifti1Image(ct, affine), path)
+    img = nibabel.load(path)
+    # The stored type (np.asarray of dataobj) normalises as the file does.
+    from_array = vf.Volume.from_numpy(np.asarray(img.dataobj), affine=img.affine, frame='RAS')
+    from_file = vf.load(path)
+    assert from_array.shape == from_file.shape and from_array.dtype == from_file.dtype == 'int16'
+    assert np.allclose(from_array.spacing, from_file.spacing) and np.allclose(from_array.origin, from_file.origin)
+    text = vf.iso_scene(0).replace('step = 0.005', 'step = 0.01')
+    a = vf.Scene(text, volumes={'main': from_array}).render()
+    b = vf.Scene(text, volumes={'main': from_file}).render()
+    assert a == b and a.count('<circle') + a.count('<path') > 50
+
+
+def docs_example(heading):
+    """The first python code block under `heading` in docs/python.md."""
+    docs = open(__import__('conftest').SOURCE + '/docs/python.md').read()
+    rest = docs[docs.index(heading):]
+    start = rest.index('```python\n') + len('```python\n')
+    return rest[start:rest.index('```', start)]
+
+
+def test_the_pydicom_example_reads_what_load_reads(tmp_path):
+    pytest.importorskip('pydicom', reason='pydicom is not installed (Debian: python3-pydicom)')
+    import subprocess
+    from conftest import SOURCE, scan
+    folder = tmp_path / 'series'
+    subprocess.run([SOURCE + '/scripts/make-dicom-sample.sh', scan('LIDC2.mha'), str(folder)], check=True,
+                   capture_output=True)
+    env = {}
+    exec(docs_example('### pydicom').replace('"series/"', repr(str(folder))), env)
+    vol, loaded = env['vol'], vf.load(str(folder))
+    assert vol.shape == loaded.shape and vol.frame == loaded.frame == 'LPS'
+    assert np.allclose(vol.spacing, loaded.spacing, atol=1e-4) and np.allclose(vol.origin, loaded.origin, atol=1e-4)
+    assert np.allclose(vol.direction, loaded.direction)
+    assert np.array_equal(vol.to_numpy(), loaded.to_numpy())
