@@ -12,8 +12,8 @@ namespace {
 
 std::string typeName(const py::handle& v) { return py::str(py::type::handle_of(v).attr("__name__")).cast<std::string>(); }
 
-// Numbers first as the exact types (bool before int: bool is an int in
-// Python); numpy scalars convert through __index__ and __float__.
+// bool before int: bool is an int in Python. Other number types convert
+// through __index__ and __float__.
 std::unique_ptr<toml::node> value(const py::handle& v, const std::string& key, const std::string& name, int depth);
 
 toml::table table(const py::handle& d, const std::string& key, const std::string& name, int depth) {
@@ -44,6 +44,8 @@ std::unique_ptr<toml::node> value(const py::handle& v, const std::string& key, c
     }
     return a;
   }
+  // numpy scalars and arrays: as the Python numbers and lists they hold.
+  if (py::hasattr(v, "tolist") && py::hasattr(v, "dtype")) return value(v.attr("tolist")(), key, name, depth + 1);
   if (py::isinstance<py::int_>(v) || py::hasattr(v, "__index__")) {
     try {
       return std::make_unique<toml::value<int64_t>>(py::int_(py::reinterpret_borrow<py::object>(v)).cast<int64_t>());

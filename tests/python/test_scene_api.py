@@ -92,6 +92,9 @@ def test_bad_scenes_and_volumes_are_value_errors():
     for make, words in cases:
         with pytest.raises(ValueError, match=words):
             make()
+    # numpy numbers and arrays stand for the numbers and lists they hold.
+    numpy_keys = {**CURVED, 'seed': np.int64(2), 'camera': {'zoom': np.float32(1.25), 'azimuth': np.array(10.0)}}
+    assert vf.Scene(numpy_keys, volumes={'main': vol}).render() != ''
     # A scene without volumes takes them under any name.
     assert len(vf.Scene(CURVED, volumes={'ct': vol}).swarms['ball']['positions']) > 0
 
@@ -177,3 +180,20 @@ def test_installs_into_a_prefix(tmp_path):
                        cwd=tmp_path, capture_output=True, text=True, check=True)
     assert r.stdout.startswith(str(site))
     assert (tmp_path / 'bin' / 'volumeflies').exists()
+
+
+def test_a_label_map_from_numpy_selects_anatomy():
+    labels = ball(40, radius=14, inside=1)
+    labels[ball(40, radius=7) > 0] = 2
+    scene = vf.Scene({
+        'volume': [{'name': 'labels', 'kind': 'labels'}, {'name': 'inner', 'from': 'labels', 'labels': [2]}],
+        'output': {'files': ['x.svg'], 'width_mm': 50, 'height_mm': 50},
+        'swarm': [{'name': 'inner', 'volume': 'inner', 'filter': True,
+                   'script': [{'type': 'InitIsoBruteforce', 'iso': 0.5, 'step': 0.02}],
+                   'visualiser': {'type': 'StippleScaled'}}]},
+        volumes={'labels': vf.Volume.from_numpy(labels)})
+    r = np.linalg.norm(scene.swarms['inner']['positions'] - 19.5, axis=1)
+    assert len(r) > 500 and abs(np.median(r) - 7.0) < 0.5
+    with pytest.raises(ValueError, match='derived'):
+        vf.Scene({'volume': [{'name': 'labels', 'kind': 'labels'}, {'name': 'inner', 'from': 'labels', 'labels': [2]}],
+                  'swarm': []}, volumes={'inner': vf.Volume.from_numpy(labels)})
