@@ -2,6 +2,7 @@
 // volumes given in memory or as files; run() runs its scripts, render()
 // draws a view, swarms maps each swarm's flies to numpy arrays, write()
 // writes the [output] files exactly as `volumeflies render` does.
+#include <cctype>
 #include <mutex>
 #include <optional>
 
@@ -21,6 +22,15 @@ namespace vf::python {
 
 namespace {
 
+// "head.toml" or "scenes/a.TOML": one line naming a scene file, which no
+// scene text can be (a TOML line is a table header or has a '=').
+bool looksLikeAPath(const std::string& s) {
+  if (s.size() < 6 || s.find_first_of("\n=[") != std::string::npos) return false;
+  std::string ext = s.substr(s.size() - 5);
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".toml";
+}
+
 // What the view Python gave (None: the scene's own) drew and saw.
 struct Shown {
   View view;
@@ -35,10 +45,10 @@ class PyScene {
     if (py::isinstance<py::dict>(scene)) {
       name_ = "<scene dict>";
       table_ = tomlFromPython(scene, name_);
-    } else if (py::isinstance<py::str>(scene)) {
+    } else if (py::isinstance<py::str>(scene) && !looksLikeAPath(scene.cast<std::string>())) {
       name_ = "<scene text>";
       table_ = sceneTable(scene.cast<std::string>(), name_, {});
-    } else if (py::hasattr(scene, "__fspath__")) {
+    } else if (py::isinstance<py::str>(scene) || py::hasattr(scene, "__fspath__")) {
       name_ = py::module_::import("os").attr("fspath")(scene).cast<std::string>();
       dir_ = directoryOf(name_);
       table_ = sceneTable(readFileText(name_, session_.limits()), name_, {});

@@ -82,7 +82,14 @@ py::array_t<double> matrix(const py::object& o, const char* what, int rows, int 
 
 PyVolume fromNumpy(py::array array, const py::object& spacing, const py::object& origin, const py::object& direction,
                    const std::string& frame, const std::string& axes, const py::object& affine, const std::string& name) {
-  if (array.ndim() != 3) badInput(name + ": expected a 3-D array, got " + std::to_string(array.ndim()) + " dimensions");
+  if (array.ndim() != 3) {
+    std::string shape;
+    for (ssize_t i = 0; i < array.ndim(); ++i) shape += (i ? ", " : "") + std::to_string(array.shape(i));
+    size_t ones = 0;
+    for (ssize_t i = 0; i < array.ndim(); ++i) ones += array.shape(i) == 1;
+    badInput(name + ": expected a 3-D array, got shape (" + shape + ")" +
+             (array.ndim() > 3 && array.ndim() - ssize_t(ones) <= 3 ? "; array.squeeze() drops the axes of length 1" : ""));
+  }
   VoxelData v;
   v.source = name;
   if (!scalarTypeOf(array.dtype(), v.type))

@@ -58,7 +58,8 @@ def test_every_dtype_the_loaders_take(dtype, name, lo, hi):
     (np.zeros((4, 4, 4), dtype=bool), 'dtype bool'),
     (np.zeros((4, 4, 4), dtype=np.float16), 'dtype float16'),
     (np.zeros((4, 4, 4), dtype=np.complex64), 'dtype complex64'),
-    (np.zeros((4, 4)), 'expected a 3-D array'),
+    (np.zeros((4, 4)), r'expected a 3-D array, got shape \(4, 4\)'),
+    (np.zeros((4, 4, 4, 1)), 'squeeze'),
     (np.zeros((4, 0, 4)), 'dimension 1 is zero'),
     (np.full((4, 4, 4), np.nan), 'contains NaN'),
 ])

@@ -44,6 +44,7 @@ def test_a_scan_gives_the_cli_bytes(cli, tmp_path):
     expected = files_of(tmp_path / 'cli')
     # The scene file as the CLI reads it, and its volume loaded in Python.
     scene = vf.Scene(sample, volumes={'main': vf.load(mha)})
+    assert repr(vf.Scene(str(sample))).startswith('<volumeflies.Scene ' + str(sample))  # a str naming a file
     scene.write(tmp_path / 'py')
     assert files_of(tmp_path / 'py') == expected
     svg = [v for k, v in expected.items() if k.endswith('.svg')]
