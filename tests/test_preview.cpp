@@ -196,3 +196,38 @@ TEST(Preview, ASeedFromTheCommandLineIsSavedWithTheScene) {
   ASSERT_EQ(cli.code, 0) << cli.err;
   EXPECT_EQ(test::readText(dir / "cli" / "s.svg"), state.svg()) << "the tuned scene renders what the preview showed";
 }
+
+TEST(Preview, KeptStepsStayWithinTheirBudgetAndTheirLossOnlyCostsTime) {
+  Preview roomy("preview-roomy");
+  EXPECT_GT(roomy.state->keptBytes(), 0u);
+  const fs::path dir = fs::path(test::scratchDir()) / "preview-tight";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  test::writeText((dir / "s.toml").string(), kScene);
+  Session session;
+  PreviewOptions opt;
+  opt.run.threads = 2;
+  // Room for one step's flies of the two: the last step stays, the first goes.
+  opt.keepBytes = roomy.state->keptBytes() * 2 / 3;
+  PreviewState tight(session, (dir / "s.toml").string(), opt);
+  EXPECT_LE(tight.keptBytes(), opt.keepBytes);
+  EXPECT_GT(tight.keptBytes(), 0u);
+  // A change to step 2 needs step 1's flies, which went: the script re-runs
+  // from the start and draws what the roomy preview draws from step 2.
+  const nlohmann::json change = nlohmann::json::parse(R"({"swarm.1.script.2.steps": 3})");
+  roomy.state->set(change);
+  tight.set(change);
+  EXPECT_EQ(tight.svg(), roomy.state->svg());
+  EXPECT_EQ(tight.state()["render"]["rerun"].size(), 1u);
+  // A per-view change re-runs nothing when the last step is kept.
+  tight.set(nlohmann::json::parse(R"({"camera.azimuth": 25})"));
+  EXPECT_TRUE(tight.state()["render"]["rerun"].empty());
+  // With no room at all every change re-runs, and still draws the same.
+  opt.keepBytes = 1;
+  PreviewState none(session, (dir / "s.toml").string(), opt);
+  EXPECT_EQ(none.keptBytes(), 0u);
+  none.set(change);
+  none.set(nlohmann::json::parse(R"({"camera.azimuth": 25})"));
+  roomy.state->set(nlohmann::json::parse(R"({"camera.azimuth": 25})"));
+  EXPECT_EQ(none.svg(), roomy.state->svg());
+}

@@ -214,7 +214,7 @@ void PreviewState::run(Scene next, const std::map<std::string, std::string>& cha
   const auto start = std::chrono::steady_clock::now();
   const toml::table table = sceneTable(text_, path_, overrideList_);
   bool volumesChanged = !volumes_;
-  bool allChanged = snapshots_.size() != next.swarms.size();
+  bool allChanged = snapshots_.swarms() != next.swarms.size();
   std::vector<int> from(next.swarms.size(), std::numeric_limits<int>::max());  // first step to re-run
   for (const auto& [key, value] : changed) {
     if (key.rfind("volume", 0) == 0) volumesChanged = true;
@@ -244,27 +244,27 @@ void PreviewState::run(Scene next, const std::map<std::string, std::string>& cha
     if (next.swarms[i].copyOf >= 0 && from[size_t(next.swarms[i].copyOf)] != std::numeric_limits<int>::max())
       from[i] = 0;
 
-  const std::vector<std::vector<Swarm>>& kept = snapshots_;
-  std::vector<std::vector<Swarm>> snapshots(next.swarms.size());
+  const StepSnapshots& kept = snapshots_;
+  StepSnapshots snapshots(next.swarms.size(), opt_.keepBytes ? opt_.keepBytes : session_.limits().maxMemory / 4);
   RunOptions opt = opt_.run;
   std::vector<std::string> rerun;
   opt.resume = [&](size_t i, SwarmSpec& spec) -> size_t {
     const int f = from[i];
-    const std::vector<Swarm>* old = i < kept.size() ? &kept[i] : nullptr;
-    // Steps before `f` kept their flies: put back the last of them.
-    size_t k = f == std::numeric_limits<int>::max() ? spec.script.size() : size_t(f);
-    if (!old || old->size() < k) k = 0;
+    // Steps before `f` kept their flies: put back the last of them still
+    // kept (the budget may have let earlier ones go).
+    const size_t want = f == std::numeric_limits<int>::max() ? spec.script.size() : size_t(f);
+    const size_t k = kept.latestKept(i, want);
     // A copy without a script copies its source again whatever happens (it
     // costs a copy); it counts as re-run only when its source was.
-    if (f != std::numeric_limits<int>::max()) rerun.push_back(spec.style.name);
+    if (f != std::numeric_limits<int>::max() || (k < want && !spec.script.empty())) rerun.push_back(spec.style.name);
     if (k == 0) return 0;
-    snapshots[i].assign(old->begin(), old->begin() + long(k));
-    spec.swarm = (*old)[k - 1];
+    snapshots.keepPrefix(kept, i, k);
+    spec.swarm = kept.after(i, k);
     return k;
   };
   opt.afterStep = [&](const SwarmSpec& spec, size_t) {
     const size_t i = size_t(&spec - next.swarms.data());
-    snapshots[i].push_back(spec.swarm);
+    snapshots.push(i, spec.swarm);
   };
   runScripts(session_, next, volumes, opt);
   std::swap(scene_, next);

@@ -18,6 +18,7 @@
 #include "scene/runner.h"
 #include "scene/scene.h"
 #include "scene/scene_volumes.h"
+#include "preview/step_snapshots.h"
 
 namespace vf {
 
@@ -28,6 +29,9 @@ struct PreviewOptions {
   // ID-buffer side for the preview's pictures (0: the scene's own, so the
   // preview shows exactly what export writes); export always uses the scene's.
   int resolution = 0;
+  // Bytes the kept flies of every script step may take (0: a quarter of the
+  // session's --max-memory); preview/step_snapshots.h says what goes first.
+  uint64_t keepBytes = 0;
 };
 
 class PreviewState {
@@ -54,9 +58,9 @@ class PreviewState {
   std::string tunedText() const;
   std::string tunedPath() const;
   const std::vector<std::string>& overrides() const { return overrideList_; }
+  uint64_t keptBytes() const { return snapshots_.bytes(); }
 
  private:
-  struct Snapshot;
   std::vector<std::string> overridesWith(const std::map<std::string, std::string>& changes) const;
   void run(Scene next, const std::map<std::string, std::string>& changed);
   void draw();
@@ -71,7 +75,7 @@ class PreviewState {
   Scene scene_;
   std::unique_ptr<SceneVolumes> volumes_;
   // Per swarm, its flies after each script step (index k: after step k).
-  std::vector<std::vector<Swarm>> snapshots_;
+  StepSnapshots snapshots_;
   nlohmann::json volumesJson_;
   std::string svg_;
   double seconds_ = 0.0;

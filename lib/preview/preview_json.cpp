@@ -166,7 +166,7 @@ nlohmann::json PreviewState::state() const {
     j["swarms"].push_back(s);
   }
   j["volumes"] = volumesJson_;
-  j["render"] = {{"seconds", seconds_}, {"marks", marks_}, {"dots", dots_}, {"rerun", rerun_}};
+  j["render"] = {{"seconds", seconds_}, {"marks", marks_}, {"dots", dots_}, {"rerun", rerun_}, {"kept_bytes", snapshots_.bytes()}};
   j["overrides"] = overrideList_;
   return j;
 }
