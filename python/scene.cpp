@@ -2,8 +2,10 @@
 // volumes given in memory or as files; run() runs its scripts, render()
 // draws a view, swarms maps each swarm's flies to numpy arrays, write()
 // writes the [output] files exactly as `volumeflies render` does.
+#include <atomic>
 #include <cctype>
 #include <mutex>
+#include <thread>
 #include <optional>
 
 #include <pybind11/numpy.h>
@@ -70,14 +72,14 @@ class PyScene {
   }
 
   void run(const py::object& progress) {
-    Lock lock(mutex_);
+    Lock lock(*this);
     runLocked(progress);
   }
 
   py::object render(const py::object& view, const std::string& format, const py::object& dpi) {
     if (format != "svg" && format != "pdf" && format != "png")
       badInput("format \"" + format + "\": expected \"svg\", \"pdf\" or \"png\"");
-    Lock lock(mutex_);
+    Lock lock(*this);
     if (!ran_) runLocked(py::none());
     const std::optional<CameraSettings> camera = cameraOf(view);
     WriteOptions wo;
@@ -86,7 +88,7 @@ class PyScene {
     wo.limits = session_.limits();
     std::string bytes;
     RgbaImage image;
-    runReleased(session_, [&] {
+    work([&] {
       const Shown& shown = show(camera);
       const Drawing d = visualise(session_, scene_, *volumes_, shown.view, shown.seen);
       if (format == "svg") bytes = svgText(d);
@@ -101,13 +103,13 @@ class PyScene {
   }
 
   std::vector<std::string> write(const py::object& outDir) {
-    Lock lock(mutex_);
+    Lock lock(*this);
     RunOptions opt = opt_;
     if (!outDir.is_none()) opt.outDir = py::module_::import("os").attr("fspath")(outDir).cast<std::string>();
     checkOutputPaths(scene_, opt);
     if (!ran_) runLocked(py::none());
     std::vector<std::string> written;
-    runReleased(session_, [&] {
+    work([&] {
       const Shown& shown = show(std::nullopt);
       const Drawing d = visualise(session_, scene_, *volumes_, shown.view, shown.seen);
       const ParticleSource particles{volumes_->frame(), shown.view, shown.seen};
@@ -118,9 +120,9 @@ class PyScene {
 
   // name -> {field: array}; `visible` for the scene's own view.
   py::dict swarms() {
-    Lock lock(mutex_);
+    Lock lock(*this);
     if (!ran_) runLocked(py::none());
-    runReleased(session_, [&] { show(std::nullopt); });
+    work([&] { show(std::nullopt); });
     const FlyFrame frame(volumes_->frame(), FlyFrame::Axes::Patient);
     py::dict out;
     for (size_t i = 0; i < scene_.swarms.size(); ++i)
@@ -130,10 +132,10 @@ class PyScene {
 
   py::dict visible(const py::object& view) {
     const std::optional<CameraSettings> camera = cameraOf(view);
-    Lock lock(mutex_);
+    Lock lock(*this);
     if (!ran_) runLocked(py::none());
     const Shown* shown = nullptr;
-    runReleased(session_, [&] { shown = &show(camera); });
+    work([&] { shown = &show(camera); });
     py::dict out;
     for (size_t i = 0; i < scene_.swarms.size(); ++i) out[py::str(scene_.swarms[i].style.name)] = visibleOf(i, *shown);
     return out;
@@ -148,14 +150,32 @@ class PyScene {
 
  private:
   // Held with the GIL released, so a second Python thread waits here
-  // without stopping the first one's progress callbacks.
+  // without stopping the first one's progress callbacks. A progress
+  // callback (on the scene's worker thread) that calls its own scene would
+  // wait for itself: it is refused instead.
   struct Lock {
-    explicit Lock(std::mutex& m) : lock(m, std::defer_lock) {
+    explicit Lock(PyScene& s) : lock(s.mutex_, std::defer_lock) {
+      if (s.worker_.load() == std::this_thread::get_id())
+        badInput("a progress callback cannot use the scene that is running it");
       py::gil_scoped_release nogil;
       lock.lock();
     }
     std::unique_lock<std::mutex> lock;
   };
+
+  // runReleased, noting the worker thread for Lock.
+  void work(const std::function<void()>& fn, const py::object& progress = py::none()) {
+    runReleased(session_, [&] {
+      worker_ = std::this_thread::get_id();
+      try {
+        fn();
+      } catch (...) {
+        worker_ = std::thread::id();
+        throw;
+      }
+      worker_ = std::thread::id();
+    }, progress);
+  }
 
   Scene parsed() const {
     Scene s = parseSceneTable(table_, name_, dir_);
@@ -232,7 +252,7 @@ class PyScene {
 
   void runLocked(const py::object& progress) {
     Scene next = parsed();
-    runReleased(session_, [&] {
+    work([&] {
       if (!volumes_) volumes_ = std::make_unique<SceneVolumes>(loadSceneVolumes(session_, next, opt_.threads));
       runScripts(session_, next, *volumes_, opt_);
     }, progress);
@@ -314,6 +334,7 @@ class PyScene {
 
   Session session_;
   std::mutex mutex_;
+  std::atomic<std::thread::id> worker_{};
   toml::table table_;
   std::string name_, dir_;
   std::map<std::string, std::shared_ptr<const VoxelData>> provided_;

@@ -123,6 +123,9 @@ def test_progress_reports_and_a_failing_callback_stops_the_run():
     with pytest.raises(RuntimeError, match='stop here'):
         scene.run(progress=fail)
     scene.run()  # still usable
+    # A callback that uses its own scene would wait for itself: refused.
+    with pytest.raises(ValueError, match='progress callback cannot use the scene'):
+        scene.run(progress=lambda step, fraction, summary: scene.render())
 
 
 def test_the_gil_is_released_while_the_library_works():
