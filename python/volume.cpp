@@ -9,6 +9,7 @@
 
 #include "bindings.h"
 #include "core/error.h"
+#include "volume/loaders/dicom.h"
 #include "volume/loaders/loaders.h"
 
 namespace vf::python {
@@ -170,6 +171,33 @@ PyVolume load(const std::string& path, const py::object& series, const py::objec
   return PyVolume{std::make_shared<const VoxelData>(std::move(v))};
 }
 
+// A DICOM folder's series, in the order `series=` indexes them (from 1).
+py::list dicomSeries(const std::string& path, const py::object& maxMemory) {
+  const ResourceLimits limits = limitsFrom(maxMemory, py::none());
+  Session session(limits);
+  DicomListing listing;
+  runReleased(session, [&] {
+    if (!isDicomInput(path)) badInput(path, "is not a DICOM folder or file");
+    listing = listDicomSeries(path, limits);
+  });
+  py::list out;
+  size_t index = 0;
+  for (const DicomSeries& s : listing.series) {
+    py::dict d;
+    d["index"] = ++index;
+    d["uid"] = s.uid;
+    d["modality"] = s.modality;
+    d["description"] = s.description;
+    d["number"] = s.number;
+    d["files"] = s.files;
+    d["shape"] = py::make_tuple(s.dims[0], s.dims[1], s.dims[2]);
+    d["volume"] = s.volume;
+    d["note"] = s.note;
+    out.append(d);
+  }
+  return out;
+}
+
 py::array_t<float> toNumpy(const PyVolume& vol, const std::string& axes) {
   const VoxelData& v = *vol.data;
   const std::array<int, 3> at = axisOrder(axes);
@@ -233,6 +261,10 @@ void bindVolume(py::module_& m) {
         py::arg("layer") = py::none(), py::arg("allow_outside_data") = false, py::arg("max_memory") = py::none(),
         "A volume from any file the command line reads (.vdb .nrrd .nhdr .seg.nrrd .mha .mhd .vti .nii "
         ".nii.gz .desc, or a DICOM folder; series picks one of several by UID or 1-based index).");
+  m.def("dicom_series", &dicomSeries, py::arg("path"), py::kw_only(), py::arg("max_memory") = py::none(),
+        "The series of a DICOM folder, as `volumeflies info` lists them: dicts of index (what load's series= "
+        "takes), uid, modality, description, number, files, shape (columns, rows, slices), volume (loadable "
+        "as a volume) and note (why not).");
 }
 
 }  // namespace vf::python

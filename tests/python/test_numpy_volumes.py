@@ -136,3 +136,21 @@ def test_the_pydicom_example_reads_what_load_reads(tmp_path):
     assert np.allclose(vol.spacing, loaded.spacing, atol=1e-4) and np.allclose(vol.origin, loaded.origin, atol=1e-4)
     assert np.allclose(vol.direction, loaded.direction)
     assert np.array_equal(vol.to_numpy(), loaded.to_numpy())
+    # Two series in one folder: listed, refused unless one is chosen.
+    import pydicom
+    by_position = sorted(folder.iterdir(), key=lambda p: float(pydicom.dcmread(p).ImagePositionPatient[2]))
+    for i, p in enumerate(by_position):
+        if i % 2:  # every other slice: two series of even spacing
+            d = pydicom.dcmread(p)
+            d.SeriesInstanceUID = d.SeriesInstanceUID[:60] + '.2'
+            d.SeriesDescription = 'odd slices'
+            d.save_as(p)
+    series = vf.dicom_series(str(folder))
+    assert [s['index'] for s in series] == [1, 2] and all(s['volume'] for s in series)
+    odd = next(s for s in series if s['description'] == 'odd slices')
+    even = next(s for s in series if s is not odd)
+    assert (odd['files'], even['files'], even['shape']) == (66, 67, (256, 256, 67))
+    with pytest.raises(ValueError, match='holds 2 image series'):
+        vf.load(str(folder))
+    assert vf.load(str(folder), series=odd['index']).shape == (256, 256, 66)
+    assert vf.load(str(folder), series=even['uid']).shape == (256, 256, 67)
