@@ -166,7 +166,14 @@ set_tests_properties(Browser.PreviewTunesAFigure PROPERTIES SKIP_RETURN_CODE 77 
   ENVIRONMENT "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache")
 # The cohort workflow (samples/workflow) on three generated scans; skipped
 # without snakemake.
-add_test(NAME Workflow.CohortOfThreeScans COMMAND python3 ${CMAKE_SOURCE_DIR}/tests/workflow_test.py $<TARGET_FILE:volumeflies>)
+# Debian's interpreter when the module found it: the test writes DICOM with
+# its pydicom.
+if(Python_EXECUTABLE)
+  set(VF_TEST_PYTHON ${Python_EXECUTABLE})
+else()
+  set(VF_TEST_PYTHON python3)
+endif()
+add_test(NAME Workflow.CohortOfThreeScans COMMAND ${VF_TEST_PYTHON} ${CMAKE_SOURCE_DIR}/tests/workflow_test.py $<TARGET_FILE:volumeflies>)
 set_tests_properties(Workflow.CohortOfThreeScans PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600
   ENVIRONMENT "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache")
 set_tests_properties(Viewers.RenderTheMarksAlike PROPERTIES SKIP_RETURN_CODE 77

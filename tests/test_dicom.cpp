@@ -14,6 +14,8 @@
 
 #include <unistd.h>
 
+#include <nlohmann/json.hpp>
+
 #include "core/file_io.h"
 #include "dicom_fixture.h"
 #include "scene_support.h"
@@ -156,6 +158,23 @@ TEST_F(DicomLidc, InfoListsTheSeries) {
                                std::string("3) " + kUidReport + " SR"), std::string("--series")})
     EXPECT_NE(out.find(s), std::string::npos) << "lacks " << s << ":\n" << out;
   EXPECT_EQ(out.find("histogram"), std::string::npos) << out;
+}
+
+TEST_F(DicomLidc, InfoListSeriesJsonNamesEachSeriesForScripts) {
+  int code = -1;
+  const std::string out = infoOutput("--list-series --json " + folder_, code);
+  ASSERT_EQ(code, 0) << out;
+  const auto j = nlohmann::json::parse(out);
+  ASSERT_EQ(j["series"].size(), 3u) << out;
+  EXPECT_EQ(j["series"][0]["index"], 1);
+  EXPECT_EQ(j["series"][0]["uid"], kUidA);
+  EXPECT_EQ(j["series"][1]["dims"], nlohmann::json({256, 256, 133}));
+  EXPECT_TRUE(j["series"][1]["volume"].get<bool>());
+  EXPECT_FALSE(j["series"][2]["volume"].get<bool>());
+  EXPECT_EQ(j["series"][2]["modality"], "SR");
+  const std::string refused = infoOutput("--list-series " + test::sharedData("LIDC2.mha"), code);
+  EXPECT_EQ(code, 2) << refused;
+  EXPECT_NE(refused.find("--list-series: not a DICOM folder or file"), std::string::npos) << refused;
 }
 
 TEST_F(DicomLidc, InfoWithASeriesDescribesItsVolume) {

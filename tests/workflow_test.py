@@ -23,6 +23,48 @@ with open(os.path.join(scans, 'broken.nii'), 'wb') as f:
     f.write(b'\0' * 300)  # shorter than a NIfTI header
 
 
+def write_two_series(folder):
+    """A DICOM folder holding two CT series (a large and a small ball),
+    written by pydicom with fixed UIDs so every run writes the same bytes."""
+    import struct
+    from pydicom.dataset import FileDataset, FileMetaDataset
+    from pydicom.uid import CTImageStorage, ExplicitVRLittleEndian
+    os.makedirs(folder)
+    root, n, depth = '1.2.826.0.1.3680043.8.498.24', 24, 21
+    c, cz = (n - 1) / 2, (depth - 1) / 2
+    for k, radius in ((1, 9.0), (2, 5.0)):
+        for z in range(depth):
+            sop = f'{root}.{k}.{z + 1}'
+            meta = FileMetaDataset()
+            meta.MediaStorageSOPClassUID, meta.MediaStorageSOPInstanceUID = CTImageStorage, sop
+            meta.TransferSyntaxUID = ExplicitVRLittleEndian
+            ds = FileDataset(sop, {}, file_meta=meta, preamble=b'\0' * 128)
+            ds.is_little_endian, ds.is_implicit_VR = True, False
+            ds.SOPClassUID, ds.SOPInstanceUID = CTImageStorage, sop
+            ds.StudyInstanceUID, ds.SeriesInstanceUID, ds.FrameOfReferenceUID = f'{root}.0', f'{root}.{k}', f'{root}.9'
+            ds.Modality, ds.SeriesNumber, ds.InstanceNumber = 'CT', k, z + 1
+            ds.SeriesDescription = f'ball {k}'
+            ds.ImagePositionPatient = ['0', '0', str(2 * z)]
+            ds.ImageOrientationPatient = ['1', '0', '0', '0', '1', '0']
+            ds.PixelSpacing, ds.SliceThickness = ['2', '2'], '2'
+            ds.Rows = ds.Columns = n
+            ds.SamplesPerPixel, ds.PhotometricInterpretation = 1, 'MONOCHROME2'
+            ds.BitsAllocated, ds.BitsStored, ds.HighBit, ds.PixelRepresentation = 16, 16, 15, 0
+            ds.RescaleIntercept, ds.RescaleSlope = '0', '1'
+            inside = [(x - c) ** 2 + (y - c) ** 2 + (z - cz) ** 2 < radius ** 2 for y in range(n) for x in range(n)]
+            ds.PixelData = struct.pack(f'<{n * n}H', *(50000 if i else 0 for i in inside))
+            ds.save_as(os.path.join(folder, f'{k}-{z:02d}.dcm'), write_like_original=False)
+
+
+try:
+    import pydicom  # noqa: F401
+    write_two_series(os.path.join(scans, 'pair'))
+    pair = ['pair-series1', 'pair-series2']
+except ImportError:
+    print('note: no pydicom (Debian: python3-pydicom): the folder of two DICOM series is left out')
+    pair = []
+
+
 def run(out):
     cmd = [snakemake, '--cores', '2', '--snakefile', os.path.join(root, 'samples/workflow/Snakefile'),
            '--configfile', os.path.join(root, 'samples/workflow/config.yaml'), '--directory', work,
@@ -50,13 +92,19 @@ def check(cond, what):
 
 out = os.path.join(work, 'out')
 run(out)
-for scan in ('ball', 'ring'):
+for scan in ['ball', 'ring'] + pair:
     for view in ('front', 'side'):
         for ext in ('svg', 'png'):
             p = os.path.join(out, scan, f'{view}.{ext}')
             check(os.path.getsize(p) > 1000, f'{scan}/{view}.{ext} drawn')
 report = open(os.path.join(out, 'report.txt')).read()
-check(report.startswith('4 of 6 figures drawn; 1 scan(s) failed'), 'the report counts the figures: ' + report.splitlines()[0])
+drawn = 4 + 2 * len(pair)
+check(report.startswith(f'{drawn} of {drawn + 2} figures drawn; 1 scan(s) failed'),
+      'the report counts the figures: ' + report.splitlines()[0])
+if pair:
+    # Each series of the folder is its own scan: the two balls differ.
+    first, second = (open(os.path.join(out, s, 'front.svg')).read() for s in pair)
+    check(first != second, 'a folder of two DICOM series gives a scan per series')
 check('FAILED broken (front): ' in report and 'broken.nii' in report and 'header' in report,
       'the broken scan is listed with the one-line error')
 sheet = open(os.path.join(out, 'index.html')).read()

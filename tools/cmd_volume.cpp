@@ -26,13 +26,40 @@ struct InfoArgs {
   std::string series;  // DICOM only
   bool json = false;
   bool allowOutsideData = false;
+  bool listSeries = false;  // DICOM: the series only, nothing loaded
   int bins = 32;
   bool labels = false;      // list the values as a label map
   std::string labelsFile;   // colour table naming them
   int layer = -1;           // of a layered .seg.nrrd
 };
 
+// --list-series: what a script (the cohort workflow) needs to draw each
+// series of a folder that holds several, without loading any.
+void listSeries(const InfoArgs& a, const Common& common) {
+  if (!isDicomInput(a.file)) badInput(a.file, "--list-series: not a DICOM folder or file");
+  const DicomListing listing = listDicomSeries(a.file, common.session.limits());
+  if (!a.json) {
+    bool choiceNeeded = false;
+    std::printf("%s", dicomListingText(listing, "", choiceNeeded).c_str());
+    return;
+  }
+  nlohmann::ordered_json j;
+  j["file"] = a.file;
+  j["series"] = nlohmann::json::array();
+  size_t index = 0;
+  for (const DicomSeries& s : listing.series)
+    j["series"].push_back({{"index", ++index}, {"uid", s.uid}, {"modality", s.modality}, {"description", s.description},
+                           {"number", s.number}, {"files", s.files}, {"dims", {s.dims[0], s.dims[1], s.dims[2]}},
+                           {"volume", s.volume}, {"note", s.note}});
+  j["non_dicom_files"] = listing.nonDicomFiles;
+  std::printf("%s\n", j.dump(2).c_str());
+}
+
 void runInfo(const InfoArgs& a, const Common& common) {
+  if (a.listSeries) {
+    listSeries(a, common);
+    return;
+  }
   // A DICOM folder may hold several series: list them first, and stop there
   // when several are volumes and none is chosen.
   if (isDicomInput(a.file) && !a.json) {
@@ -120,6 +147,7 @@ void addInfo(CLI::App& app, Common& common) {
   c->add_option("--series", a->series, "DICOM series: SeriesInstanceUID or 1-based index in the listing");
   c->add_option("--bins", a->bins, "histogram rows")->check(CLI::Range(4, 256));
   c->add_flag("--json", a->json, "machine-readable output");
+  c->add_flag("--list-series", a->listSeries, "DICOM: list the series (with --json as JSON) and load none");
   c->add_flag("--labels", a->labels, "a label map: list each value's voxels, mL and bounding box (automatic for a .seg.nrrd)");
   c->add_option("--labels-file", a->labelsFile, "colour table naming the labels (3D Slicer .ctbl/.txt or ITK-SNAP label file)");
   c->add_option("--layer", a->layer, "label layer of a layered .seg.nrrd (0-based)")->check(CLI::Range(0, 1000000));
