@@ -45,13 +45,16 @@ struct Preview {
   Session session;
   std::unique_ptr<PreviewState> state;
   std::unique_ptr<PreviewHandler> handler;
-  explicit Preview(const std::string& name, const std::string& scene = kScene)
+  static PreviewOptions twoThreads() {
+    PreviewOptions opt;
+    opt.run.threads = 2;
+    return opt;
+  }
+  explicit Preview(const std::string& name, const std::string& scene = kScene, const PreviewOptions& opt = twoThreads())
       : dir(fs::path(test::scratchDir()) / name) {
     fs::remove_all(dir);
     fs::create_directories(dir);
     test::writeText((dir / "s.toml").string(), scene);
-    PreviewOptions opt;
-    opt.run.threads = 2;
     state = std::make_unique<PreviewState>(session, (dir / "s.toml").string(), opt);
     handler = std::make_unique<PreviewHandler>(*state, "secret");
   }
@@ -182,14 +185,11 @@ TEST(Preview, BadCommandLinesAreOneLineErrors) {
 }
 
 TEST(Preview, ASeedFromTheCommandLineIsSavedWithTheScene) {
-  const fs::path dir = fs::path(test::scratchDir()) / "preview-seed";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  test::writeText((dir / "s.toml").string(), kScene);
-  Session session;
   PreviewOptions opt;
   opt.run.seed = 7;
-  PreviewState state(session, (dir / "s.toml").string(), opt);
+  Preview p("preview-seed", kScene, opt);
+  const fs::path& dir = p.dir;
+  PreviewState& state = *p.state;
   const std::string tuned = state.save(false);
   EXPECT_NE(test::readText(tuned).find("seed = 7\n"), std::string::npos) << test::readText(tuned);
   const auto cli = test::runCli("render " + tuned + " --quiet --out " + (dir / "cli").string());
@@ -200,16 +200,11 @@ TEST(Preview, ASeedFromTheCommandLineIsSavedWithTheScene) {
 TEST(Preview, KeptStepsStayWithinTheirBudgetAndTheirLossOnlyCostsTime) {
   Preview roomy("preview-roomy");
   EXPECT_GT(roomy.state->keptBytes(), 0u);
-  const fs::path dir = fs::path(test::scratchDir()) / "preview-tight";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  test::writeText((dir / "s.toml").string(), kScene);
-  Session session;
-  PreviewOptions opt;
-  opt.run.threads = 2;
+  PreviewOptions opt = Preview::twoThreads();
   // Room for one step's flies of the two: the last step stays, the first goes.
   opt.keepBytes = roomy.state->keptBytes() * 2 / 3;
-  PreviewState tight(session, (dir / "s.toml").string(), opt);
+  Preview p("preview-tight", kScene, opt);
+  PreviewState& tight = *p.state;
   EXPECT_LE(tight.keptBytes(), opt.keepBytes);
   EXPECT_GT(tight.keptBytes(), 0u);
   // A change to step 2 needs step 1's flies, which went: the script re-runs
@@ -224,7 +219,8 @@ TEST(Preview, KeptStepsStayWithinTheirBudgetAndTheirLossOnlyCostsTime) {
   EXPECT_TRUE(tight.state()["render"]["rerun"].empty());
   // With no room at all every change re-runs, and still draws the same.
   opt.keepBytes = 1;
-  PreviewState none(session, (dir / "s.toml").string(), opt);
+  Preview q("preview-none", kScene, opt);
+  PreviewState& none = *q.state;
   EXPECT_EQ(none.keptBytes(), 0u);
   none.set(change);
   none.set(nlohmann::json::parse(R"({"camera.azimuth": 25})"));
