@@ -8,8 +8,9 @@ target_compile_options(vf_python PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_compile_definitions(vf_python PRIVATE VF_VERSION="${PROJECT_VERSION}")
 set_target_properties(vf_python PROPERTIES OUTPUT_NAME volumeflies
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
-# Debian's layout for modules outside the distribution's own.
-set(VF_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
+# Debian's layout: PREFIX/lib/python3.X/dist-packages is on the path of
+# Debian's python3 for the prefixes /usr/local and /usr.
+set(VF_PYTHON_INSTALL_DIR lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages CACHE STRING
     "where `cmake --install` puts the Python module, relative to the prefix")
 install(TARGETS vf_python LIBRARY DESTINATION ${VF_PYTHON_INSTALL_DIR})
 

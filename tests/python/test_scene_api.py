@@ -177,7 +177,7 @@ def test_installs_into_a_prefix(tmp_path):
     if not build:
         pytest.skip('VF_BUILD_DIR is not set (ctest sets it)')
     subprocess.run(['cmake', '--install', build, '--prefix', str(tmp_path)], check=True, capture_output=True)
-    site = tmp_path / 'lib' / 'python3' / 'dist-packages'
+    site = tmp_path / 'lib' / f'python{sys.version_info.major}.{sys.version_info.minor}' / 'dist-packages'
     env = {**os.environ, 'PYTHONPATH': str(site)}
     r = subprocess.run([sys.executable, '-c', 'import volumeflies; print(volumeflies.__file__)'], env=env,
                        cwd=tmp_path, capture_output=True, text=True, check=True)
