@@ -1,4 +1,5 @@
-# libFuzzer targets, one per loader and one for the scene parser
+# libFuzzer targets, one per loader, one for the scene parser and one for
+# the preview's request handler
 # (docs/robustness.md). Configure with clang and -DVF_FUZZ=ON; the library
 # is then built with -fsanitize=fuzzer-no-link,address,undefined (top-level
 # CMakeLists.txt) and each target links libFuzzer's main.
@@ -6,7 +7,7 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "VF_FUZZ needs clang: cmake -DCMAKE_CXX_COMPILER=clang++ -DVF_FUZZ=ON")
 endif()
 
-set(VF_FUZZ_TARGETS nrrd nhdr mha mhd vti nifti desc vdb dicom scene)
+set(VF_FUZZ_TARGETS nrrd nhdr mha mhd vti nifti desc vdb dicom scene preview)
 set(VF_FUZZ_BINARIES)
 foreach(t ${VF_FUZZ_TARGETS})
   add_executable(fuzz_${t} fuzz_${t}.cpp)

@@ -173,6 +173,20 @@ def seeds(source_dir):
             "zlib.desc": desc("data.zlib", compression="zlib"),
         },
         "scene": {},
+        # The preview's requests: a first byte picking the request
+        # (fuzz_preview.cpp: 0-4 POST /api/set), then the body.
+        "preview": {
+            "visualiser.json": b'\0{"set": {"swarm.1.visualiser.threshold": 0.5}}',
+            "camera.json": b'\1{"set": {"camera.azimuth": 40, "camera.elevation": -20, "camera.zoom": 1.3}}',
+            "script.json": b'\2{"set": {"swarm.1.script.2.steps": 2}}',
+            "iso.json": b'\3{"set": {"swarm.1.script.1.iso": "40%"}}',
+            "bad-value.json": b'\4{"set": {"camera.elevation": 120, "light.azimuth": null}}',
+            "not-object.json": b'\0{"set": [1, {"a": [2]}]}',
+            "truncated.json": b'\0{"set": {"swarm.1.visualiser',
+            "state.json": b'\5',
+            "svg.json": b'\6',
+            "method.json": b'\7{}',
+        },
     }
     samples = os.path.join(source_dir, "samples")
     for name in sorted(os.listdir(samples)):

@@ -16,7 +16,7 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${VF_FUZZ_BUILD:-$root/build-fuzz}
 mode=fuzz seconds=60 runs=""
-all=(nrrd nhdr mha mhd vti nifti desc vdb dicom scene)
+all=(nrrd nhdr mha mhd vti nifti desc vdb dicom scene preview)
 targets=()
 while [[ $# -gt 0 ]]; do
   case "$1" in

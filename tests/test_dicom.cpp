@@ -357,6 +357,24 @@ TEST(DicomGeometry, ObliqueStackKeepsItsOrientation) {
   EXPECT_EQ(d.type, ScalarType::Int16);
 }
 
+// European scanners write descriptions in Latin-1 (ISO_IR 100), which is
+// not UTF-8: the series must still list and load, the bytes shown as U+FFFD.
+TEST(DicomGeometry, ALatin1DescriptionDoesNotMakeTheSeriesUnreadable) {
+  DicomSeriesSpec spec;
+  spec.dir = test::scratchDir() + "/latin1";
+  spec.description = "Sch\xe4" "del";
+  spec.isSigned = true;
+  test::writeDicomSeries(obliqueVolume(), spec);
+  const std::string shown = "Sch\xEF\xBF\xBD" "del";
+  const DicomListing l = listDicomSeries(spec.dir, ResourceLimits{});
+  ASSERT_EQ(l.series.size(), 1u);
+  EXPECT_EQ(l.series[0].description, shown);
+  EXPECT_EQ(loadVoxelData(spec.dir).dims, obliqueVolume().dims);
+  const auto r = test::runCli("info --quiet --list-series --json " + spec.dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["series"][0]["description"], shown);
+}
+
 TEST(DicomGeometry, EnhancedMultiFrameFilePlacesFramesByFunctionalGroups) {
   const std::string file = test::scratchDir() + "/enhanced.dcm";
   const VoxelData v = obliqueVolume();

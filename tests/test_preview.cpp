@@ -128,6 +128,14 @@ TEST(Preview, PerViewChangesRedrawOnlyAndScriptChangesReRunFromTheirStep) {
     EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
     EXPECT_FALSE(msg.empty());
   }
+  // Bytes that are not UTF-8 come back as U+FFFD in the message, not as an
+  // exception out of the handler (fuzz_preview found it).
+  r = p.post("/api/set", "{\"set\": {\"\xb3\": 1}}");
+  EXPECT_EQ(r.status, 400) << r.body;
+  EXPECT_FALSE(p.json(r)["error"].get<std::string>().empty());
+  // A number past a double's range is malformed JSON too, not a 500.
+  r = p.post("/api/set", R"({"set": {"camera.zoom": 7e777}})");
+  EXPECT_EQ(r.status, 400) << r.body;
   EXPECT_EQ(p.get("/api/view.svg").body, shown);
   EXPECT_EQ(p.json(p.get("/api/state"))["camera"]["azimuth"], 40.0);
   EXPECT_EQ(p.post("/api/set", std::string(kMaxPreviewBody + 1, ' ')).status, 413);

@@ -10,6 +10,7 @@
 #include "commands.h"
 #include "core/error.h"
 #include "core/parallel.h"
+#include "json_output.h"
 #include "particles/quality.h"
 #include "particles/swarm_stats.h"
 
@@ -43,7 +44,7 @@ void printRows(const std::vector<Row>& rows, bool json) {
                      {"energy", r.energy},
                      {"smoothness", r.smoothness}});
     }
-    std::printf("%s\n", out.dump(2).c_str());
+    std::printf("%s\n", dumpText(out, 2).c_str());
     return;
   }
   std::printf("%-12s %-22s %10s %13s %12s %12s %9s %10s %7s %7s %7s %7s\n", "swarm", "after", "particles",

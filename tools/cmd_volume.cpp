@@ -52,7 +52,7 @@ void listSeries(const InfoArgs& a, const Common& common) {
                            {"number", s.number}, {"files", s.files}, {"dims", {s.dims[0], s.dims[1], s.dims[2]}},
                            {"volume", s.volume}, {"note", s.note}});
   j["non_dicom_files"] = listing.nonDicomFiles;
-  std::printf("%s\n", j.dump(2).c_str());
+  std::printf("%s\n", dumpText(j, 2).c_str());
 }
 
 void runInfo(const InfoArgs& a, const Common& common) {

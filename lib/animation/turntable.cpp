@@ -234,7 +234,7 @@ TurntableResult renderTurntable(Session& session, const Scene& scene, const Scen
   table(r.coherence, "coherence", "coherence_min");
   table(r.visibleCoherence, "visible_coherence", "visible_coherence_min");
   if (!r.note.empty()) j["note"] = r.note;
-  writeFileAtomically(dir + "/turntable.json", j.dump(2) + "\n");
+  writeFileAtomically(dir + "/turntable.json", j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
   r.files.push_back(dir + "/turntable.json");
   return r;
 }

@@ -13,7 +13,9 @@ namespace {
 HttpReply jsonReply(int status, const nlohmann::json& j) {
   HttpReply r;
   r.status = status;
-  r.body = j.dump();
+  // Messages quote what the request sent, which need not be UTF-8 (found by
+  // fuzz_preview): such bytes become U+FFFD rather than an exception.
+  r.body = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   return r;
 }
 
@@ -25,9 +27,11 @@ nlohmann::json parseBody(const std::string& body) {
     nlohmann::json j = nlohmann::json::parse(body);
     if (!j.is_object()) badInput("request: the body must be a JSON object");
     return j;
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
+    // A parse error, or a number too large for a double (out_of_range.406,
+    // found by fuzz_preview). nlohmann's text is
+    // "[json.exception.parse_error.101] parse error at line 1, ...": keep its sentence.
     std::string what = e.what();
-    // nlohmann's text is "[json.exception.parse_error.101] parse error at line 1, ...": keep its sentence.
     const size_t at = what.find("] ");
     badInput("request: malformed JSON: " + (at == std::string::npos ? what : what.substr(at + 2)));
   }
@@ -40,7 +44,7 @@ void ProgressHub::publish(const Progress::Report& r) {
   if (r.done) j["summary"] = r.summary;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    events_.emplace_back(++count_, j.dump());
+    events_.emplace_back(++count_, j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
     while (events_.size() > 256) events_.pop_front();
   }
   cv_.notify_all();

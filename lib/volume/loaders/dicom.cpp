@@ -532,7 +532,9 @@ DicomListing listDicomSeries(const std::string& path, const ResourceLimits& limi
     const DicomListing l = listHere(path);
     nlohmann::json j{{"non_dicom_files", l.nonDicomFiles}, {"series", nlohmann::json::array()}};
     for (const DicomSeries& s : l.series) j["series"].push_back(toJson(s));
-    return j.dump();
+    // Replace, not throw: a description in Latin-1 (ISO_IR 100) is no
+    // UTF-8, and must not make the series unreadable.
+    return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   });
   const nlohmann::json j = nlohmann::json::parse(reply);
   DicomListing l;
@@ -557,7 +559,7 @@ VoxelData loadDicom(const std::string& path, const LoadOptions& options) {
                               {"range", v.formatRange},
                               {"space", v.space},
                               {"notes", notes}};
-    std::string out = head.dump() + '\n';
+    std::string out = head.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + '\n';
     out.append(reinterpret_cast<const char*>(v.values.data()), v.values.size() * sizeof(float));
     return out;
   });
