@@ -1,7 +1,5 @@
 #include "preview/preview.h"
 
-#include <unistd.h>
-
 #include <chrono>
 #include <cctype>
 #include <cmath>
@@ -299,20 +297,7 @@ void PreviewState::draw() {
   for (const Mark& m : d.marks.marks)
     for (size_t i = 0; i < s.swarms.size(); ++i)
       if (m.layer < d.layers.size() && d.layers[m.layer].name == s.swarms[i].style.name) ++marksPerSwarm_[i];
-  char name[] = "/tmp/volumeflies-preview-XXXXXX";
-  const int fd = mkstemp(name);
-  if (fd < 0) badInput("preview: cannot create a temporary file in /tmp");
-  ::close(fd);
-  const std::string svgPath = std::string(name) + ".svg";
-  std::remove(name);
-  try {
-    writeSvg(d, svgPath);
-    svg_ = readFileText(svgPath, session_.limits());
-  } catch (...) {
-    std::remove(svgPath.c_str());
-    throw;
-  }
-  std::remove(svgPath.c_str());
+  svg_ = svgText(d);
 }
 
 std::string PreviewState::tunedPath() const {
