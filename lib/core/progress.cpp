@@ -38,4 +38,10 @@ void Progress::end(const std::string& summary) {
   std::fprintf(stderr, "%s: %s (%.2f s)\n", label_.c_str(), summary.c_str(), last_);
 }
 
+void Progress::warn(const std::string& text) {
+  warnings_.push_back(text);
+  if (tty_ && !quiet_) std::fprintf(stderr, "\r\033[K");
+  std::fprintf(stderr, "volumeflies: warning: %s\n", text.c_str());
+}
+
 }  // namespace vf

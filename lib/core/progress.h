@@ -6,6 +6,7 @@
 #include <chrono>
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace vf {
 
@@ -16,6 +17,11 @@ class Progress {
   void begin(const std::string& label);
   void update(double fraction);  // 0..1, throttled
   void end(const std::string& summary);
+  // One line on stderr, "volumeflies: warning: TEXT", quiet or not (a
+  // warning is about the picture, not the progress), kept for callers that
+  // show them elsewhere (tests, the Python module).
+  void warn(const std::string& text);
+  const std::vector<std::string>& warnings() const { return warnings_; }
   double lastSeconds() const { return last_; }
 
   // Also told every begin, update and end, quiet or not (the preview's
@@ -33,6 +39,7 @@ class Progress {
   std::chrono::steady_clock::time_point start_, lastDraw_;
   double last_ = 0.0;
   std::function<void(const Report&)> listener_;
+  std::vector<std::string> warnings_;
 };
 
 }  // namespace vf

@@ -1,4 +1,5 @@
 #include "scene/runner.h"
+#include "scene/empty_drawing.h"
 
 #include <algorithm>
 
@@ -187,6 +188,7 @@ ViewVisibility sceneVisibility(Session& session, const Scene& scene, const Scene
   out.labels.resize(swarms.size());
   out.cones.resize(swarms.size());
   out.spacings.assign(swarms.size(), 0.0);
+  out.depths.resize(swarms.size());
   // A copy that kept its source's flies unchanged and filters with it would
   // only lose every depth tie to its source; it sees what its source sees.
   auto ridesOnSource = [&](const SwarmSpec& spec) {
@@ -212,6 +214,7 @@ ViewVisibility sceneVisibility(Session& session, const Scene& scene, const Scene
     for (const auto& spec : scene.swarms) {
       filters.push_back(spec.filter);
       filters.back().enabled = spec.filter.enabled && spec.filter.group == g && !ridesOnSource(spec);
+      filters.back().keepDepths = spec.visualiser && spec.visualiser->testsPointsInView();
     }
     ViewVisibility part = computeVisibility(swarms, filters, view, scene.visibility, resolveThreads(threads), surfaces);
     for (size_t i = 0; i < swarms.size(); ++i) {
@@ -219,6 +222,7 @@ ViewVisibility sceneVisibility(Session& session, const Scene& scene, const Scene
       out.labels[i] = std::move(part.labels[i]);
       out.cones[i] = part.cones[i];
       out.spacings[i] = part.spacings[i];
+      out.depths[i] = part.depths[i];
     }
     out.width = std::max(out.width, part.width);
     out.height = std::max(out.height, part.height);
@@ -231,6 +235,7 @@ ViewVisibility sceneVisibility(Session& session, const Scene& scene, const Scene
     out.labels[i] = out.labels[src];
     out.cones[i] = out.cones[src];
     out.spacings[i] = out.spacings[src];
+    out.depths[i] = out.depths[src];
   }
   return out;
 }
@@ -271,6 +276,7 @@ Drawing visualise(Session& session, const Scene& scene, const SceneVolumes& volu
     if (spec.ownLight) lit.light = resolveLighting(spec.light, view.camera, volume);
     SwarmInView in{session, spec.swarm, spec.style, lit, volume, labels, seen.cones[i]};
     in.domain = spec.domain.get();
+    if (seen.depths.size() > i) in.depths = seen.depths[i].get();
     in.spacing = seen.spacings.size() > i && seen.spacings[i] > 0 ? seen.spacings[i] : particleSpacing(spec.swarm);
     marks[i].name = spec.style.name;
     marks[i].order = spec.style.drawOrder;
@@ -281,6 +287,8 @@ Drawing visualise(Session& session, const Scene& scene, const SceneVolumes& volu
                 "fewer 'segments' or flies");
     session.throwIfInterrupted("drawing");
     spec.visualiser->draw(in, marks[i].marks);
+    const std::string few = fewMarksWarning(in, *spec.visualiser, spec.visualiserType, marks[i].marks);
+    if (!few.empty()) session.progress().warn(few);
     drawClipOutlines(scene, i, volume, lit, marks[i].marks);
     // The print floor for lines: a thinner line is drawn at the floor (the
     // dots' floor keeps their tone in the stipple visualisers).

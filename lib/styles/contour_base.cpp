@@ -9,6 +9,7 @@
 #include "surface/curvature.h"
 #include "styles/even_spacing.h"
 #include "styles/stroke_chains.h"
+#include "styles/traced_contours.h"
 #include "volume/volume.h"
 
 namespace vf {
@@ -31,6 +32,14 @@ ContourBase::ContourBase(Params& p, const BuildContext& c, HatchSettings::Direct
   if (!(spacing_ >= 0 && spacing_ < 1)) p.fail("spacing", "'spacing' must be in [0, 1) window units");
 }
 
+std::string ContourBase::fewMarksHint() const {
+  if (traced_)
+    return "its contours start at seen flies with n.e below 'threshold' (" + std::to_string(threshold_).substr(0, 5) +
+           ") that lie next to a fly facing away: raise 'threshold', or a surface seen only face-on has no outline in this view";
+  return "contour pieces start at seen flies with n.e below 'threshold' (" + std::to_string(threshold_).substr(0, 5) +
+         ") and run 'segments' x 'length': raise 'threshold', or try method = \"volume\" on a smooth surface";
+}
+
 void ContourBase::draw(const SwarmInView& in, MarkList& out) const {
   const Swarm& s = in.swarm;
   if (s.size() == 0) return;
@@ -38,6 +47,17 @@ void ContourBase::draw(const SwarmInView& in, MarkList& out) const {
     badInput("swarm \"" + s.name + "\": contours need flies on an iso-surface (located by InitIsoBruteforce or FindIsoHillclimber)");
   if (constantWidth_) {
     for (const char* f : {"k1", "k2", "kappa1", "kappa2"}) s.require(f, "constant-width contours");
+  }
+  if (traced_) {
+    TracedContourSettings ts;
+    ts.threshold = threshold_;
+    ts.constantWidth = constantWidth_;
+    ts.stepMm = stepMm_;
+    ts.fieldScale = fieldScale_;
+    ts.width = float(width_.points(in));
+    drawTracedContours(in, ts, out);
+    if (cuts_) drawCuts(in, out);
+    return;
   }
   const Camera& cam = in.view.camera;
   const int threads = resolveThreads(0);
@@ -130,6 +150,47 @@ void ContourBase::draw(const SwarmInView& in, MarkList& out) const {
     for (const auto& h : cuts) drawShownSegments(h, cam, shown, width, in.style.colour, pieces, line);
   }
   for (size_t k : order) drawShownSegments(traced[k], cam, shown, width, in.style.colour, pieces, line);
+  std::vector<PagePolyline> polylines;
+  for (const Mark& m : pieces.marks) {
+    PagePolyline pl{{}, m.depth};
+    for (uint32_t k = 0; k < m.count; ++k) pl.points.push_back(pieces.point(m, k));
+    polylines.push_back(std::move(pl));
+  }
+  const double pageSpacing = in.pageSpacing() > 0 ? in.pageSpacing() : settings_.length * cam.scale();
+  const double cover = std::max(0.5 * pageSpacing, spacing_ * cam.scale());
+  const double join = cover + 1.5 * settings_.length * cam.scale();
+  for (const PagePolyline& pl : chainStrokes(polylines, cover, join)) out.stroke(pl.points, width, in.style.colour, pl.depth);
+}
+
+void ContourBase::drawCuts(const SwarmInView& in, MarkList& out) const {
+  const Swarm& s = in.swarm;
+  const Camera& cam = in.view.camera;
+  const int threads = resolveThreads(0);
+  HatchSettings hs = settings_;
+  hs.direction = direction_;
+  hs.camera = &cam;
+  const CurvatureField field(in.session, in.volume, scale_, threads);
+  hs.curvature = &field;
+  std::vector<uint8_t> facing(s.size());
+  for (size_t i = 0; i < s.size(); ++i) facing[i] = Vec3d(s.normal[i]).dot(cam.toEye(Vec3d(s.position[i]))) > 0.0;
+  if (in.filtered()) hs.linkable = [&facing, &in](uint32_t j) { return facing[j] != 0 && in.visible(j); };
+  else hs.linkable = [&facing](uint32_t j) { return facing[j] != 0; };
+  hs.domain = in.domain;
+  hs.snapToSilhouette = true;
+  hs.cutOutlines = true;
+  const HatchTracer tracer(s, in.volume, s.isoNormalised, hs, in.spacing, threads);
+  std::vector<size_t> near;
+  const double reach = in.spacing > 0 ? in.spacing : settings_.length;
+  forEachShownFly(in, true, 0.0, [&](const ShownFly& f) { near.push_back(f.index); });
+  std::vector<HatchTracer::Hatch> cuts(near.size());
+  parallelFor(near.size(), threads, [&](size_t b, size_t e) {
+    for (size_t k = b; k < e; ++k) cuts[k] = tracer.traceCut(near[k], reach);
+  });
+  auto shown = [&](int32_t fly) { return fly >= 0 && (!in.filtered() || in.visible(size_t(fly))); };
+  const float width = float(width_.points(in));
+  MarkList pieces;
+  std::vector<PagePoint> line;
+  for (const auto& h : cuts) drawShownSegments(h, cam, shown, width, in.style.colour, pieces, line);
   std::vector<PagePolyline> polylines;
   for (const Mark& m : pieces.marks) {
     PagePolyline pl{{}, m.depth};

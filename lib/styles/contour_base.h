@@ -18,10 +18,18 @@ class ContourBase : public Visualiser {
  public:
   ContourBase(Params& p, const BuildContext& c, HatchSettings::Direction direction);
   void draw(const SwarmInView& in, MarkList& out) const override;
+  bool testsPointsInView() const override { return traced_; }
+  bool drawsOutlines() const override { return true; }
+  std::string fewMarksHint() const override;
 
  protected:
   double scale_ = 1.5;  // blur for curvature along the trace (SilhouetteFollow)
   bool constantWidth_ = false;
+  // SilhouetteFollow, method = "volume": contours traced on the volume's
+  // field (styles/traced_contours.h) instead of pieces from the flies.
+  bool traced_ = false;
+  double stepMm_ = 0.3;
+  double fieldScale_ = 0.0;
 
  private:
   HatchSettings::Direction direction_;
@@ -32,6 +40,10 @@ class ContourBase : public Visualiser {
   bool snap_ = true;
   bool cuts_ = true;  // SilhouetteFollow: the outline where the data box cuts the surface
   MarkSize width_;
+
+  // The outlines where the data box cuts the surface (`cuts`), as pieces
+  // traced from the flies, chained.
+  void drawCuts(const SwarmInView& in, MarkList& out) const;
 };
 
 }  // namespace vf

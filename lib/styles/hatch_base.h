@@ -14,6 +14,9 @@ class HatchBase : public Visualiser {
  public:
   HatchBase(Params& p, const BuildContext& c);
   void draw(const SwarmInView& in, MarkList& out) const override;
+  std::string fewMarksHint() const override {
+    return "hatches stop where the surface turns by more than 'max_turn' or leaves the data, and 'spacing' drops close ones: on a surface too smooth or small for 'segments' x 'length', lower 'spacing' or raise 'max_turn'";
+  }
   std::vector<FieldNeed> needs() const override {
     if (!worldDirection_.empty()) return {};
     std::vector<FieldNeed> n = {{"d1", "hatching along the field"}, {"d2", "hatching along the field"}};

@@ -10,6 +10,7 @@ class Hide : public Visualiser {
  public:
   Hide(Params&, const BuildContext&) {}
   void draw(const SwarmInView&, MarkList&) const override {}
+  bool drawsMarks() const override { return false; }
 };
 
 }  // namespace

@@ -14,8 +14,15 @@ class SilhouetteFollow : public ContourBase {
  public:
   SilhouetteFollow(Params& p, const BuildContext& c) : ContourBase(p, c, HatchSettings::Direction::Silhouette) {
     constantWidth_ = p.getBool("constant_width", false, "select contour flies by tau (eq 5.23, needs a Curvature step) instead of n.e");
-    scale_ = p.getDouble("scale", 1.5, "Gaussian blur (voxels) for the curvature along the trace");
+    scale_ = p.getDouble("scale", 1.5, "Gaussian blur (voxels) for the curvature along the trace (method = \"flies\", and the data-box cuts)");
+    const std::string method = p.getString("method", "volume", "\"volume\": contours traced on the volume's field where f = iso and grad f . e = 0, seeded at the flies nearest them, hidden point by point (docs/contours.md); \"flies\": pieces traced from each contour fly (the thesis)");
+    stepMm_ = p.getDouble("step_mm", 0.3, "method = \"volume\": trace step on the page, mm");
+    fieldScale_ = p.getDouble("field_scale", 0.0, "method = \"volume\": Gaussian blur (voxels) of the field the contour is traced on (its B-spline); 0 = the volume itself, unblurred (its interpolating Catmull-Rom cubic)");
+    traced_ = method == "volume";
     if (c.documenting) return;
+    if (method != "volume" && method != "flies") p.fail("method", "'method' must be \"volume\" or \"flies\"");
+    if (!(stepMm_ >= 0.02 && stepMm_ <= 5)) p.fail("step_mm", "'step_mm' must be 0.02..5 mm");
+    if (!(fieldScale_ >= 0 && fieldScale_ <= 8)) p.fail("field_scale", "'field_scale' must be 0..8 voxels");
     if (!(scale_ >= 0 && scale_ <= 16)) p.fail("scale", "'scale' must be 0..16 voxels");
   }
 };

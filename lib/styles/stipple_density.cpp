@@ -19,6 +19,9 @@ class StippleDensity : public Visualiser {
     tone_.read(p, c, 1.0, "c in f(x) = x^c; higher = more dark areas");
   }
 
+  std::string fewMarksHint() const override {
+    return "a fly is drawn where its random value exceeds L^power and L is at most 'threshold': raise 'threshold', lower 'power', or light the surface less ([light])";
+  }
   void draw(const SwarmInView& in, MarkList& out) const override {
     const float r = float(size_.points(in));
     if (r < kMinDotRadius) return;

@@ -19,6 +19,9 @@ class StippleScaled : public Visualiser {
     tone_.read(p, c, 0.5, "c in f(x) = (√3/(2π)(1-x))^c; higher = more contrast");
   }
 
+  std::string fewMarksHint() const override {
+    return "no dot is drawn where the light L is above 'threshold' or the dot would be under 0.001 pt: raise 'threshold' or 'max_size', or light the surface less ([light])";
+  }
   void draw(const SwarmInView& in, MarkList& out) const override {
     const double smax = max_.points(in);
     forEachShownFly(in, tone_.cull, smax, [&](const ShownFly& f) {

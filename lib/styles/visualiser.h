@@ -51,6 +51,10 @@ struct SwarmInView {
   // Where the swarm lives (its region and clips); null: everywhere. Line
   // styles stop their traces where it ends.
   const FlyDomain* domain = nullptr;
+  // The nearest cone depth per pixel of the ID buffer this swarm was
+  // filtered in (first pass), when its visualiser asked for it
+  // (Visualiser::testsPointsInView); null otherwise.
+  const IdBuffer* depths = nullptr;
 
   // σ′ on the page, in points at the camera target's depth.
   double pageSpacing() const { return spacing * view.camera.scale(); }
@@ -74,6 +78,17 @@ class Visualiser {
   // The per-fly fields it reads, checked against the script when the scene
   // is read (Behaviour::needs).
   virtual std::vector<FieldNeed> needs() const { return {}; }
+  // True when draw() tests points of its own (not flies) against the view's
+  // ID buffer: the visibility stage then keeps its depths (SwarmInView::depths).
+  virtual bool testsPointsInView() const { return false; }
+  // Its marks trace outlines, whose length grows with the square root of
+  // the flies seen, not with their number (scene/empty_drawing.h).
+  virtual bool drawsOutlines() const { return false; }
+  // False for a visualiser that draws nothing by design (Hide).
+  virtual bool drawsMarks() const { return true; }
+  // What to change when it draws (next to) nothing: the likely cause and the
+  // parameter, for the warning of scene/empty_drawing.h.
+  virtual std::string fewMarksHint() const { return "check its parameters (volumeflies list)"; }
 };
 
 // A fly a visualiser may draw in this view, projected.

@@ -138,12 +138,33 @@ CurvatureField::CurvatureField(const Volume& volume, std::shared_ptr<const Blurr
   indexPerWindow_ = Vec3d(1.0 / vw[0], 1.0 / vw[1], 1.0 / vw[2]);
 }
 
-FieldDerivatives CurvatureField::derivatives(const Vec3d& w) const {
-  const auto& dims = blurred_->dims();
-  const float* data = blurred_->data();
-  const Taps tx = taps(w[0] * indexPerWindow_[0], dims[0]);
-  const Taps ty = taps(w[1] * indexPerWindow_[1], dims[1]);
-  const Taps tz = taps(w[2] * indexPerWindow_[2], dims[2]);
+namespace {
+
+// Catmull–Rom weights and their derivatives, on the taps taps() uses: the
+// interpolating cubic through the samples (C1), where the B-spline smooths.
+Taps catmullRomTaps(double x, size_t n) {
+  Taps k = taps(x, n);
+  const double t = std::clamp(x, -4.0, double(n) + 3.0) - std::floor(std::clamp(x, -4.0, double(n) + 3.0));
+  const double t2 = t * t, t3 = t2 * t;
+  k.w[0] = 0.5 * (-t3 + 2.0 * t2 - t);
+  k.w[1] = 0.5 * (3.0 * t3 - 5.0 * t2 + 2.0);
+  k.w[2] = 0.5 * (-3.0 * t3 + 4.0 * t2 + t);
+  k.w[3] = 0.5 * (t3 - t2);
+  k.d[0] = 0.5 * (-3.0 * t2 + 4.0 * t - 1.0);
+  k.d[1] = 0.5 * (9.0 * t2 - 10.0 * t);
+  k.d[2] = 0.5 * (-9.0 * t2 + 8.0 * t + 1.0);
+  k.d[3] = 0.5 * (3.0 * t2 - 2.0 * t);
+  k.dd[0] = -3.0 * t + 2.0;
+  k.dd[1] = 9.0 * t - 5.0;
+  k.dd[2] = -9.0 * t + 4.0;
+  k.dd[3] = 3.0 * t - 1.0;
+  return k;
+}
+
+// Value, gradient and Hessian of the separable cubic with these taps, in
+// window units (s: index units per window unit along each axis).
+FieldDerivatives sumTaps(const float* data, const std::array<size_t, 3>& dims, const Taps& tx, const Taps& ty,
+                         const Taps& tz, const Vec3d& s) {
   const size_t sy = dims[0], sz = dims[0] * dims[1];
   double val = 0, gx = 0, gy = 0, gz = 0, hxx = 0, hyy = 0, hzz = 0, hxy = 0, hxz = 0, hyz = 0;
   for (int c = 0; c < 4; ++c) {
@@ -173,7 +194,6 @@ FieldDerivatives CurvatureField::derivatives(const Vec3d& w) const {
     hxz += tz.d[c] * a1;
     hyz += tz.d[c] * b0;
   }
-  const Vec3d& s = indexPerWindow_;
   FieldDerivatives f;
   f.value = val;
   f.gradient = Vec3d(gx * s[0], gy * s[1], gz * s[2]);
@@ -184,6 +204,27 @@ FieldDerivatives CurvatureField::derivatives(const Vec3d& w) const {
   f.hessian(0, 2) = f.hessian(2, 0) = hxz * s[0] * s[2];
   f.hessian(1, 2) = f.hessian(2, 1) = hyz * s[1] * s[2];
   return f;
+}
+
+}  // namespace
+
+FieldDerivatives CurvatureField::derivatives(const Vec3d& w) const {
+  const auto& dims = blurred_->dims();
+  return sumTaps(blurred_->data(), dims,
+                 taps(w[0] * indexPerWindow_[0], dims[0]), taps(w[1] * indexPerWindow_[1], dims[1]),
+                 taps(w[2] * indexPerWindow_[2], dims[2]), indexPerWindow_);
+}
+
+CubicField::CubicField(const Volume& volume) : data_(volume.dense().data()) {
+  dims_ = volume.dims();
+  const Vec3d& vw = volume.voxelInWindow();
+  indexPerWindow_ = Vec3d(1.0 / vw[0], 1.0 / vw[1], 1.0 / vw[2]);
+}
+
+FieldDerivatives CubicField::derivatives(const Vec3d& w) const {
+  return sumTaps(data_, dims_, catmullRomTaps(w[0] * indexPerWindow_[0], dims_[0]),
+                 catmullRomTaps(w[1] * indexPerWindow_[1], dims_[1]), catmullRomTaps(w[2] * indexPerWindow_[2], dims_[2]),
+                 indexPerWindow_);
 }
 
 CurvatureData CurvatureField::at(const Vec3d& w, double epsilon) const {

@@ -30,6 +30,7 @@
 // Reliability (eq 5.11): ρ = 0 when |κ1| < ε and |κ2| < ε, else
 // 1 - |2(|s| - 1/2)|: 1 on cylinders, 0 on spheres and symmetric saddles.
 #pragma once
+#include <array>
 #include <memory>
 
 #include "core/geometry.h"
@@ -94,6 +95,22 @@ class CurvatureField {
   std::shared_ptr<const BlurredVolume> blurred_;
   Vec3d indexPerWindow_{1.0};
   bool computed_ = false;
+};
+
+// The interpolating Catmull–Rom tricubic of the volume itself, unblurred:
+// it passes through every voxel's value, so thin sheets and rods keep the
+// peak values the B-spline (an approximating, smoothing spline) lowers
+// below their iso-value; C1, with a Hessian that jumps across cell faces.
+// Taps outside the grid take the edge value. The volume must outlive it.
+class CubicField {
+ public:
+  explicit CubicField(const Volume& volume);
+  FieldDerivatives derivatives(const Vec3d& window) const;
+
+ private:
+  const float* data_;
+  std::array<size_t, 3> dims_{};
+  Vec3d indexPerWindow_{1.0};
 };
 
 }  // namespace vf

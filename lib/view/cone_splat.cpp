@@ -450,6 +450,24 @@ void coneBase(const Vec3d& p, const Vec3d& n, const Vec3d& e, const ConeShape& c
   }
 }
 
+namespace {
+
+void copyDepths(const uint64_t* data, const Window& win, int width, int height, IdBuffer& out) {
+  out.width = width;
+  out.height = height;
+  out.id.clear();
+  out.depth.assign(size_t(width) * size_t(height), std::numeric_limits<float>::infinity());
+  for (int y = win.y0; y < win.y0 + win.height; ++y)
+    for (int x = win.x0; x < win.x0 + win.width; ++x) {
+      const uint64_t key = data[win.index(x, y)];
+      if (key == kEmpty) continue;
+      const uint32_t bits = uint32_t(key >> 32);
+      std::memcpy(&out.depth[size_t(y) * size_t(width) + size_t(x)], &bits, 4);
+    }
+}
+
+}  // namespace
+
 std::vector<std::vector<uint8_t>> splatVisibility(const std::vector<SplatSet>& sets, const Camera& cam,
                                                   const SplatOptions& opt) {
   validate(sets, opt);
@@ -475,6 +493,7 @@ std::vector<std::vector<uint8_t>> splatVisibility(const std::vector<SplatSet>& s
   for (int pass = 1; pass <= opt.layers && waiting > 0; ++pass) {
     drawPass(sets, pr, P, label.data(), kOccludedDeeper, threads, buf, win, edges);
     const uint64_t* data = buf.data();
+    if (pass == 1 && opt.firstPass) copyDepths(data, win, opt.width, opt.height, *opt.firstPass);
     for (auto& s : seen) s.store(0, std::memory_order_relaxed);
     // Bands scan their own rows; a fly seen in two bands is marked twice
     // with the same value, so relaxed stores suffice.

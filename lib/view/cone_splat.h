@@ -76,11 +76,16 @@ class SplatScratch {
   size_t capacity_ = 0;
 };
 
+struct IdBuffer;
+
 struct SplatOptions {
   int width = 1024, height = 1024;  // ID buffer pixels covering the camera's page (pageWidth × pageHeight points)
   int layers = 1;                   // peeling passes (1..254)
   int threads = 1;                  // 0 = all cores
   SplatScratch* scratch = nullptr;  // null: a buffer of the call's own
+  // When set, receives the first pass's nearest depths (IdBuffer::depth
+  // only; `id` left empty): line styles test their own points against it.
+  IdBuffer* firstPass = nullptr;
 };
 
 // One label vector per set (same sizes as the sets). Throws BadInput for a

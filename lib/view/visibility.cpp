@@ -166,6 +166,7 @@ ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const 
   out.labels.resize(swarms.size());
   out.cones.resize(swarms.size());
   out.spacings.assign(swarms.size(), 0.0);
+  out.depths.resize(swarms.size());
   std::vector<SplatSet> sets;
   std::vector<size_t> setOf;
   std::vector<std::shared_ptr<const SwarmInvariants>> kept(swarms.size());
@@ -200,7 +201,13 @@ ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const 
     opt.threads = threads;
     PooledScratch scratch(surfaces.session);
     opt.scratch = scratch.get();
+    std::shared_ptr<IdBuffer> depths;
+    for (size_t i : setOf)
+      if (filters[i].keepDepths && !depths) depths = std::make_shared<IdBuffer>();
+    opt.firstPass = depths.get();
     auto labels = splatVisibility(sets, view.camera, opt);
+    for (size_t i : setOf)
+      if (filters[i].keepDepths) out.depths[i] = depths;
     for (size_t s = 0; s < sets.size(); ++s) out.labels[setOf[s]] = std::move(labels[s]);
     out.splatSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - prepared).count();
     bool walkable = true;

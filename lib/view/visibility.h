@@ -13,6 +13,7 @@
 #pragma once
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,9 @@ struct FilterSettings {
   // Filtering swarms of one group share an ID buffer and hide each other;
   // swarms of different groups do not. "" is the scene's common group.
   std::string group;
+  // Keep the group's first-pass depths (ViewVisibility::depths) for this
+  // swarm: its visualiser tests points that are not flies (contours).
+  bool keepDepths = false;
 };
 // Defaults chosen by the sweep in docs/visibility.md (best F1 against the
 // Embree ray-cast truth on bonsai and LIDC2, precision and recall above the
@@ -90,6 +94,9 @@ struct ViewVisibility {
   std::vector<std::vector<uint8_t>> labels;
   std::vector<ConeShape> cones;  // zero radius for swarms that do not filter
   std::vector<double> spacings;  // particleSpacing of each filtering swarm, else 0
+  // Per swarm that asked (FilterSettings::keepDepths): the nearest cone
+  // depth per ID-buffer pixel of its group's first pass; else null.
+  std::vector<std::shared_ptr<const IdBuffer>> depths;
   int width = 0, height = 0;     // ID buffer pixels
   double seconds = 0.0;          // the whole stage
   double prepareSeconds = 0.0;   // of it, spacings and facing normals
