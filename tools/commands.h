@@ -39,6 +39,7 @@ void addList(CLI::App& app, Common& common);
 void addStats(CLI::App& app, Common& common);
 void addBench(CLI::App& app, Common& common);
 void addCheckVisibility(CLI::App& app, Common& common);
+void addCheckContours(CLI::App& app, Common& common);
 void addLabels(CLI::App& app, Common& common);
 void addTurntable(CLI::App& app, Common& common);
 void addPreview(CLI::App& app, Common& common);

@@ -97,6 +97,7 @@ int main(int argc, char** argv) {
   vf::cli::addStats(app, common);
   vf::cli::addBench(app, common);
   vf::cli::addCheckVisibility(app, common);
+  vf::cli::addCheckContours(app, common);
   vf::cli::addLabels(app, common);
   vf::cli::addTurntable(app, common);
   vf::cli::addPreview(app, common);

@@ -319,6 +319,113 @@ std::vector<uint8_t> IsoSurfaceTruth::visible(const std::vector<Vec3f>& position
   return out;
 }
 
+std::vector<IsoSurfaceTruth::PrimaryHit> IsoSurfaceTruth::primaryHits(const Camera& cam, int width, int height,
+                                                                      double pixel,
+                                                                      const std::function<bool(const Vec3d&)>& keep,
+                                                                      int threads) const {
+  if (width < 0 || height < 0 || !(pixel > 0.0) || !std::isfinite(pixel))
+    internalError("primary rays: a " + std::to_string(width) + "x" + std::to_string(height) + " raster of pixel " +
+                  std::to_string(pixel));
+  std::vector<PrimaryHit> out(size_t(width) * size_t(height));
+  const bool perspective = cam.perspective();
+  // The eye's distance from the target: what Camera::project divides by
+  // (reframe moves both, so it stays the framing distance).
+  const double distance = (cam.eye() - cam.target()).length();
+  const Vec3d eye = cam.eye(), forward = cam.forward(), right = cam.right(), up = cam.up();
+  const double scale = cam.scale(), w2 = 0.5 * cam.pageWidth(), h2 = 0.5 * cam.pageHeight();
+  // A refused hit is stepped over by this much: far below a voxel, far
+  // above float rounding at window scale.
+  const double step = 1e-3 * volume_->meanVoxelInWindow(), halfVoxel = 0.5 * volume_->meanVoxelInWindow();
+  const Vec3d extent = volume_->windowExtent();
+  RTCScene scene = rt_->scene;
+  parallelFor(size_t(height), resolveThreads(threads), [&](size_t b, size_t e) {
+#if defined(__SSE__)
+    const unsigned int csr = _mm_getcsr();
+    _mm_setcsr(csr | 0x8040);  // as in visible(): no denormals in traversal
+#endif
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    for (size_t v = b; v < e; ++v)
+      for (size_t u = 0; u < size_t(width); ++u) {
+        const double a = ((double(u) + 0.5) * pixel - w2) / scale, c = (h2 - (double(v) + 0.5) * pixel) / scale;
+        Vec3d org = eye, dir = forward;
+        if (perspective) {
+          dir = forward * distance + right * a + up * c;
+          dir.normalize();
+        } else {
+          org = eye + right * a + up * c;
+        }
+        const double depthPerT = dir.dot(forward);
+        PrimaryHit& hit = out[v * size_t(width) + u];
+        double tnear = 0.0;
+        // Where the ray enters the data's box. The mesh is open where
+        // material reaches the box (no caps, as the flies have none), so a
+        // ray entering in material would look into the object's inside; the
+        // box's face stops it instead, as a refused hit: what a cut face is.
+        double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
+        bool parallelOutside = false;
+        for (int k = 0; k < 3; ++k) {
+          if (std::abs(dir[k]) < 1e-15) {
+            parallelOutside |= org[k] < 0.0 || org[k] > extent[k];
+            continue;
+          }
+          double ta = (0.0 - org[k]) / dir[k], tb = (extent[k] - org[k]) / dir[k];
+          if (ta > tb) std::swap(ta, tb);
+          t0 = std::max(t0, ta);
+          t1 = std::min(t1, tb);
+        }
+        if (parallelOutside || t0 > t1) continue;  // misses the box: nothing to hit
+        {
+          const Vec3d in = org + dir * (t0 + halfVoxel);
+          bool material = false;
+          for (double iso : iso_) material |= double(volume_->value(in)) >= iso;
+          if (material && (!keep || keep(in))) {
+            hit.refusedDepth = float(t0 * depthPerT);
+            continue;
+          }
+        }
+        // A refused hit lets the ray go on; a bound on how often keeps a
+        // ray grazing a refused sheet from looping.
+        for (int tries = 0; tries < 256; ++tries) {
+          RTCRayHit rh;
+          rh.ray.org_x = float(org[0]);
+          rh.ray.org_y = float(org[1]);
+          rh.ray.org_z = float(org[2]);
+          rh.ray.dir_x = float(dir[0]);
+          rh.ray.dir_y = float(dir[1]);
+          rh.ray.dir_z = float(dir[2]);
+          rh.ray.tnear = float(tnear);
+          rh.ray.tfar = std::numeric_limits<float>::infinity();
+          rh.ray.time = 0.0f;
+          rh.ray.mask = UINT32_MAX;
+          rh.ray.id = 0;
+          rh.ray.flags = 0;
+          rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+          rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+          rtcIntersect1(scene, &ctx, &rh);
+          if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) break;
+          const double t = double(rh.ray.tfar);
+          const Vec3d p = org + dir * t;
+          if (keep && !keep(p)) {
+            if (!std::isfinite(hit.refusedDepth)) hit.refusedDepth = float(t * depthPerT);
+            tnear = t + step;
+            continue;
+          }
+          hit.depth = float(t * depthPerT);
+          Vec3d n(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+          const double len = n.length();
+          if (len > 0.0) hit.normal = Vec3f(n / len);
+          break;
+        }
+      }
+#if defined(__SSE__)
+    _mm_setcsr(csr);
+#endif
+  });
+  rt_->check("casting primary rays");
+  return out;
+}
+
 double defaultTruthTolerance(const Volume& v) { return kTruthToleranceVoxels * v.meanVoxelInWindow(); }
 
 TruthRays defaultTruthRays(const Volume& v) {

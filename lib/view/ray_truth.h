@@ -45,6 +45,7 @@
 #pragma once
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <vector>
@@ -106,6 +107,33 @@ class IsoSurfaceTruth {
 
   // The surface points the near field starts from (step 1 above).
   std::vector<Vec3f> rayOrigins(const std::vector<Vec3f>& position, int threads) const;
+
+  // What a primary ray through one pixel sees first (PrimaryHits).
+  struct PrimaryHit {
+    // Depth along the camera's view direction (Camera::Projected::depth) of
+    // the first kept hit; +inf when the ray meets nothing it may keep.
+    float depth = std::numeric_limits<float>::infinity();
+    // The hit triangle's unit geometric normal (window axes; its sign follows
+    // the mesh's winding, so compare |n.e|); zero on a miss.
+    Vec3f normal{0.0f};
+    // Depth of the first hit that `keep` refused (the surface continues
+    // outside the swarm's domain there); +inf when none was refused.
+    float refusedDepth = std::numeric_limits<float>::infinity();
+  };
+  // One primary ray per pixel centre of a width x height raster laid over
+  // the camera's page from its corner, `pixel` page points per pixel: pixel
+  // (u, v) looks through page point ((u + 0.5) pixel, (v + 0.5) pixel), the
+  // inverse of Camera::project (from the eye along the view direction when
+  // orthographic; through the page point from the eye when perspective).
+  // Row-major, v down. `keep` (window coordinates; empty: keep all) refuses
+  // hits outside a swarm's domain: the ray goes on past them. No near field
+  // and no trilinear walk: this is the meshed surface as Embree sees it. The
+  // result does not depend on `threads` (0 = all cores). A ray that enters
+  // the data's box in material (the value half a voxel inside is at or
+  // above an iso-value) is stopped by the box's face, a cut face: a
+  // refused hit there (when `keep` keeps it), since the mesh has no caps.
+  std::vector<PrimaryHit> primaryHits(const Camera& cam, int width, int height, double pixel,
+                                      const std::function<bool(const Vec3d&)>& keep, int threads) const;
 
  private:
   struct Embree;
