@@ -28,7 +28,8 @@ struct Row {
 
 // --json: one object per row. Units: surface_error_* in voxels, nn_mean and
 // nn_median in window units (the longest axis spans 0..1), nn_cv, nn_clumps,
-// nn_holes and lattice are ratios, off_surface a count of flies with no
+// nn_holes and lattice are ratios, normal_angle_median_deg and normal_angle_p90_deg degrees (the
+// angle between a fly's normal and each of its 4 nearest neighbours'), off_surface a count of flies with no
 // surface within 1 voxel along their normal (lib/particles/swarm_stats.h), energy is the dimensionless cotangent
 // energy per DistributeFloaters step, smoothness degrees (docs/redistribution.md).
 void printRows(const std::vector<Row>& rows, bool json) {
@@ -40,6 +41,7 @@ void printRows(const std::vector<Row>& rows, bool json) {
                      {"surface_error_mean", q.surfaceErrorMean}, {"surface_error_max", q.surfaceErrorMax},
                      {"surface_error_p99", q.surfaceErrorP99}, {"nn_mean", q.nnMean}, {"nn_median", q.nnMedian},
                      {"nn_cv", q.nnCv}, {"nn_clumps", q.nnClumps}, {"nn_holes", q.nnHoles}, {"lattice", q.lattice},
+                     {"normal_angle_median_deg", q.normalAngleMedianDeg}, {"normal_angle_p90_deg", q.normalAngleP90Deg},
                      {"isolated", q.isolated}, {"outside", q.outside}, {"off_surface", r.offSurface},
                      {"energy", r.energy},
                      {"smoothness", r.smoothness}});
@@ -47,13 +49,14 @@ void printRows(const std::vector<Row>& rows, bool json) {
     std::printf("%s\n", dumpText(out, 2).c_str());
     return;
   }
-  std::printf("%-12s %-22s %10s %13s %12s %12s %9s %10s %7s %7s %7s %7s\n", "swarm", "after", "particles",
+  std::printf("%-12s %-22s %10s %13s %12s %12s %9s %10s %7s %7s %7s %7s %8s %8s\n", "swarm", "after", "particles",
               "surf_err_mean", "surf_err_p99", "surf_err_max", "off_surf", "nn_mean", "nn_cv", "clumps", "holes",
-              "lattice");
+              "lattice", "nang_med", "nang_p90");
   for (const auto& r : rows) {
-    std::printf("%-12s %-22s %10zu %13.4f %12.4f %12.4f %9zu %10.6f %7.4f %7.4f %7.4f %7.3f\n", r.swarm.c_str(),
-                r.after.c_str(), r.q.particles, r.q.surfaceErrorMean, r.q.surfaceErrorP99, r.q.surfaceErrorMax,
-                r.offSurface, r.q.nnMean, r.q.nnCv, r.q.nnClumps, r.q.nnHoles, r.q.lattice);
+    std::printf("%-12s %-22s %10zu %13.4f %12.4f %12.4f %9zu %10.6f %7.4f %7.4f %7.4f %7.3f %8.3f %8.3f\n",
+                r.swarm.c_str(), r.after.c_str(), r.q.particles, r.q.surfaceErrorMean, r.q.surfaceErrorP99,
+                r.q.surfaceErrorMax, r.offSurface, r.q.nnMean, r.q.nnCv, r.q.nnClumps, r.q.nnHoles, r.q.lattice,
+                r.q.normalAngleMedianDeg, r.q.normalAngleP90Deg);
     if (!r.energy.empty())
       std::printf("%12s energy per step: %g -> %g (%zu steps)\n", "", r.energy.front(), r.energy.back(),
                   r.energy.size());
@@ -66,7 +69,9 @@ void printRows(const std::vector<Row>& rows, bool json) {
   std::printf("(surface error in voxels, off_surf = flies with no surface within 1 voxel along their normal,\n"
               " nn_mean in window units, nn_cv = std/mean of nearest-neighbour distance,\n"
               " clumps/holes = fraction of flies whose nearest neighbour is under 0.5x/over 1.5x the median,\n"
-              " lattice = neighbour directions within 5 deg of a grid axis / share for random directions, 1 = none)\n");
+              " lattice = neighbour directions within 5 deg of a grid axis / share for random directions, 1 = none,\n"
+              " nang_med/nang_p90 = median/90th percentile of the angle between a fly's normal and its 4 nearest\n"
+              " neighbours', degrees)\n");
 }
 
 }  // namespace

@@ -1,9 +1,12 @@
 // Volume subcommands: info (what is in a file and where its surfaces are),
-// convert (any readable volume to OpenVDB) and phantom (the synthetic data).
+// convert (any readable volume to OpenVDB) and phantom (the synthetic data,
+// also on an anisotropic, oblique scan grid).
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "commands.h"
 #include "core/error.h"
@@ -14,6 +17,7 @@
 #include "volume/loaders/dicom.h"
 #include "volume/loaders/loaders.h"
 #include "volume/phantom.h"
+#include "volume/scan_smoothing.h"
 #include "output/vdb_writer.h"
 #include "output/output_file.h"
 
@@ -83,6 +87,8 @@ void runInfo(const InfoArgs& a, const Common& common) {
   for (float x : v.values) { lo = std::min(lo, x); hi = std::max(hi, x); }
   Histogram fine = histogramOf(v, 256);
   const std::vector<IsoSuggestion> iso = describeIsoSuggestions(fine);
+  // Thick slices: a smooth_mm for the scene (volume/scan_smoothing.h).
+  const SmoothingSuggestion smoothing = suggestScanSmoothing(v.spacing);
   const double f0 = v.formatRange[0], fspan = v.formatRange[1] - v.formatRange[0];
   auto norm = [&](double raw) { return (raw - f0) / fspan; };
   // origin and direction are in the file's own frame; pictures use LPS.
@@ -107,6 +113,9 @@ void runInfo(const InfoArgs& a, const Common& common) {
       j["suggested_iso"].push_back(
           {{"raw", s.value}, {"normalised", norm(s.value)}, {"percent", 100 * norm(s.value)}, {"separates", s.separates}});
     j["histogram"] = {{"lo", lo}, {"hi", hi}, {"counts", fine.counts}};
+    // 0 = no smoothing suggested (isotropic enough, or a label map).
+    j["anisotropy"] = smoothing.anisotropy;
+    j["suggested_smooth_mm"] = labels.empty() ? smoothing.smoothMm : 0.0;
     if (!labels.empty()) j["labels"] = labelRowsJson(labels);
     std::printf("%s\n", jsonText(j).c_str());
     return;
@@ -134,6 +143,8 @@ void runInfo(const InfoArgs& a, const Common& common) {
   for (const auto& s : iso)
     std::printf("                   %10.4g   %10.4f  %7.2f%%   %s\n", s.value, norm(s.value), 100 * norm(s.value),
                 s.separates.c_str());
+  if (labels.empty() && smoothing.smoothMm > 0)
+    std::printf("\n%s\n", describeSmoothingSuggestion(smoothing, v.spacing).c_str());
   if (!labels.empty()) std::printf("%s", labelRowsText(labels).c_str());
 }
 
@@ -181,22 +192,57 @@ void addConvert(CLI::App& app, Common& common) {
   });
 }
 
+// "4,4,5" (or "4x4x5", "4 4 5"; one number for all three axes) as spacings in mm.
+openvdb::math::Vec3d parseSpacing(const std::string& text) {
+  std::string t = text;
+  for (char& ch : t)
+    if (ch == ',' || ch == 'x' || ch == 'X') ch = ' ';
+  std::istringstream in(t);
+  std::vector<double> v;
+  double x = 0;
+  while (in >> x) v.push_back(x);
+  if (!in.eof() || (v.size() != 1 && v.size() != 3))
+    badInput("--spacing \"" + text + "\": give three spacings in mm, e.g. --spacing 4,4,5 (or one for all axes)");
+  return v.size() == 1 ? openvdb::math::Vec3d(v[0]) : openvdb::math::Vec3d(v[0], v[1], v[2]);
+}
+
 void addPhantom(CLI::App& app, Common& common) {
-  struct Args { std::string shape = "head", out; int size = 128, threads = 0; uint64_t seed = 1; };
+  struct Args {
+    std::string shape = "head", out, spacing;
+    int size = 128, threads = 0;
+    uint64_t seed = 1;
+    double oblique = 0.0;
+  };
   auto a = std::make_shared<Args>();
   auto* c = app.add_subcommand("phantom", "write a synthetic volume: CT-like head, or a shape of known curvature");
   c->add_option("--shape", a->shape, "head, sphere, cylinder, torus or box")->capture_default_str();
   c->add_option("--size", a->size, "voxels per side (16..1024)")->capture_default_str();
   c->add_option("--seed", a->seed, "noise seed")->capture_default_str();
   c->add_option("--threads", a->threads, "worker threads (0 = all cores); the volume does not depend on it");
+  c->add_option("--spacing", a->spacing,
+                 "sample like a scan: voxel spacing in mm, e.g. 4,4,5 (head or sphere at their size in mm, each voxel "
+                 "the mean over its box; docs/scan-smoothing.md)");
+  c->add_option("--oblique", a->oblique,
+                "with a scan grid: tilt its axes by DEG about left-right, then DEG/2 about superior (-90..90)");
   c->add_option("-o,--output", a->out, "output .vdb")->required();
-  c->callback([a, &common] {
+  c->callback([a, c, &common] {
     if (a->out.size() < 4 || a->out.substr(a->out.size() - 4) != ".vdb") badInput(a->out, "output must end in .vdb");
+    const bool scanGrid = c->count("--spacing") > 0 || c->count("--oblique") > 0;
+    if (scanGrid && c->count("--size") > 0)
+      badInput("--size sets a phantom's voxels per side; a scan grid (--spacing, --oblique) is sized by its spacing");
     Session& session = common.session;
     Progress& progress = session.progress();
     progress.setQuiet(common.quiet);
     progress.begin("phantom " + a->shape);
-    VoxelData v = makePhantom(parsePhantomShape(a->shape), a->size, a->seed, a->threads);
+    VoxelData v;
+    if (scanGrid) {
+      ScanPhantomGrid g;
+      if (!a->spacing.empty()) g.spacing = parseSpacing(a->spacing);
+      g.obliqueDegrees = a->oblique;
+      v = makeScanPhantom(parsePhantomShape(a->shape), g, a->seed, a->threads);
+    } else {
+      v = makePhantom(parsePhantomShape(a->shape), a->size, a->seed, a->threads);
+    }
     writeVdb(v, a->out);
     progress.end("wrote " + a->out);
   });

@@ -98,6 +98,9 @@ SwarmQuality measurePoints(const std::vector<Vec3f>& position, const std::vector
   std::vector<double> nn(n);
   std::vector<LatticeCount> lattice(n);
   const bool haveNormals = normal.size() == n;
+  // Per fly, the angle (degrees) to each of its nearest neighbours' normals;
+  // NaN where there is no such neighbour.
+  std::vector<std::array<float, kLatticeNeighbours>> angles(haveNormals ? n : 0);
   parallelFor(n, threads, [&](size_t b, size_t e) {
     for (size_t i = b; i < e; ++i) {
       // The kLatticeNeighbours nearest, by (distance², index) so ties break
@@ -116,9 +119,19 @@ SwarmQuality measurePoints(const std::vector<Vec3f>& position, const std::vector
       if (!haveNormals) continue;
       std::array<Vec3d, kLatticeNeighbours> qs;
       int count = 0;
+      angles[i].fill(std::numeric_limits<float>::quiet_NaN());
+      const Vec3d ni(normal[i]);
+      const double li = ni.length();
       for (const auto& c : best)
-        if (c.second != UINT32_MAX && std::sqrt(double(c.first)) <= searchRadius) qs[count++] = Vec3d(position[c.second]);
-      lattice[i] = latticeAt(Vec3d(normal[i]), Vec3d(position[i]), qs, count);
+        if (c.second != UINT32_MAX && std::sqrt(double(c.first)) <= searchRadius) {
+          const Vec3d nj(normal[c.second]);
+          const double lj = nj.length();
+          if (li > 0 && lj > 0)
+            angles[i][size_t(count)] =
+                float(std::acos(std::clamp(ni.dot(nj) / (li * lj), -1.0, 1.0)) * (180.0 / M_PI));
+          qs[count++] = Vec3d(position[c.second]);
+        }
+      lattice[i] = latticeAt(ni, Vec3d(position[i]), qs, count);
     }
   });
   // Fixed-order sums: identical for any thread count.
@@ -134,6 +147,23 @@ SwarmQuality measurePoints(const std::vector<Vec3f>& position, const std::vector
     measured.push_back(nn[i]);
   }
   q.lattice = expected > 0 ? hits / expected : 0.0;
+  if (haveNormals) {
+    // Pooled in fly order, so the percentiles do not depend on the threads.
+    std::vector<float> pool;
+    pool.reserve(n * 2);
+    for (const auto& a : angles)
+      for (float x : a)
+        if (!std::isnan(x)) pool.push_back(x);
+    if (!pool.empty()) {
+      auto at = [&](double f) {
+        const size_t k = std::min(pool.size() - 1, size_t(f * double(pool.size())));
+        std::nth_element(pool.begin(), pool.begin() + long(k), pool.end());
+        return double(pool[k]);
+      };
+      q.normalAngleMedianDeg = at(0.5);
+      q.normalAngleP90Deg = at(0.9);
+    }
+  }
   const size_t counted = measured.size();
   if (!counted) return q;
   q.nnMean = sum / double(counted);

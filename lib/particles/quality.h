@@ -29,6 +29,12 @@ struct SwarmQuality {
   // divided by the share uniformly random directions would have there.
   // 1 = no lattice left; a brute-force start on a face along the grid ≈ 9.
   double lattice = 0;
+  // Angle between neighbouring flies' normals, degrees: over every fly and
+  // each of its (up to kLatticeNeighbours) nearest neighbours within the
+  // search radius, the median and the 90th percentile. A smooth surface
+  // sampled finely gives small angles; a slice staircase or voxel terraces
+  // show as a long tail (docs/scan-smoothing.md). 0 without normals.
+  double normalAngleMedianDeg = 0, normalAngleP90Deg = 0;
   size_t isolated = 0;  // flies with no neighbour within the search radius
   size_t outside = 0;   // flies outside the data's window box
 };
@@ -41,8 +47,9 @@ constexpr double kLatticeDegrees = 5.0;
 SwarmQuality measureSwarm(const Swarm& s, const Volume& vol, double iso, int threads, double searchRadius = 0);
 
 // The same nearest-neighbour figures (nn_mean, nn_cv, median, clumps, holes,
-// lattice, isolated) for bare points with normals, e.g. another tool's
-// particles; normals may be empty (then the lattice figure is 0).
+// lattice, normal angles, isolated) for bare points with normals, e.g. another tool's
+// particles; normals may be empty (then the lattice and
+// normal-angle figures are 0).
 SwarmQuality measurePoints(const std::vector<Vec3f>& position, const std::vector<Vec3f>& normal, double searchRadius,
                            int threads);
 

@@ -27,7 +27,7 @@ void parseOne(Scene& s, const toml::table& t, const std::string& where, bool nam
   v.layer = int(p.getInt("layer", -1, -1, 255, "layer of a layered .seg.nrrd (0-based); -1 = its only layer"));
   v.from = p.getString("from", "", "derive from this label map: the indicator of `labels`, blurred by `smooth`");
   v.smoothVoxels = p.getDouble("smooth", 1.0, "derived: Gaussian sigma in voxels of the label grid (0 = the raw, terraced indicator)");
-  v.smoothMm = p.getDouble("smooth_mm", 0.0, "derived: the same sigma in mm (wins over smooth)");
+  v.smoothMm = p.getDouble("smooth_mm", 0.0, "scan: Gaussian sigma in mm smoothing the scan for everything that samples it (0 = off); derived: the same sigma as smooth, in mm (wins over smooth)");
   const std::string method = p.getString("smoothing", "constrained", "derived: constrained (signed distance smoothed, kept to the labels) or blur (the indicator blurred)");
   p.declare("labels", "array", "derived: label values or names to select, e.g. [6] or [\"liver\", \"spleen\"]");
   v.location = p.location(t.contains("file") ? "file" : t.contains("phantom") ? "phantom" : t.contains("from") ? "from" : "name");
@@ -37,7 +37,7 @@ void parseOne(Scene& s, const toml::table& t, const std::string& where, bool nam
   if (method != "constrained" && method != "blur") p.fail("smoothing", "'smoothing' must be \"constrained\" or \"blur\", got \"" + method + "\"");
   v.smoothing = method == "blur" ? LabelSmoothing::Blur : LabelSmoothing::Constrained;
   if (!std::isfinite(v.smoothVoxels) || v.smoothVoxels < 0) p.fail("smooth", "'smooth' must be a finite sigma >= 0 voxels");
-  if (!std::isfinite(v.smoothMm) || v.smoothMm < 0) p.fail("smooth_mm", "'smooth_mm' must be a finite sigma >= 0 mm");
+  if (!std::isfinite(v.smoothMm) || v.smoothMm < 0) p.fail("smooth_mm", "'smooth_mm' must be a finite Gaussian sigma >= 0 mm (0 = off)");
   if (!v.from.empty()) {
     if (!file.empty() || !v.phantom.empty())
       p.fail("from", "a derived volume ('from') reads no 'file' or 'phantom' of its own");
@@ -62,8 +62,11 @@ void parseOne(Scene& s, const toml::table& t, const std::string& where, bool nam
     }
   } else {
     if (t.contains("labels")) p.fail("labels", "'labels' selects from a label map: give 'from' too (or use [swarm.region])");
-    if (t.contains("smooth") || t.contains("smooth_mm"))
-      p.fail(t.contains("smooth") ? "smooth" : "smooth_mm", "'smooth' applies to derived volumes ('from')");
+    if (t.contains("smooth"))
+      p.fail("smooth", "'smooth' applies to derived volumes ('from'); a scan is smoothed by smooth_mm (a Gaussian sigma in mm)");
+    if (v.labels && v.smoothMm > 0)
+      p.fail("smooth_mm", "'smooth_mm' would blur a label map's values into each other: smooth a derived volume "
+                          "(from = \"" + (v.name.empty() ? std::string("main") : v.name) + "\", labels = [...]) instead");
     if (file.empty() == v.phantom.empty())
       p.fail(file.empty() ? "" : "phantom", "give exactly one of 'file', 'phantom' or 'from'");
     if (!labelsFile.empty() && !v.labels) p.fail("labels_file", "'labels_file' names the labels of a label map: add kind = \"labels\"");

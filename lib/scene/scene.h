@@ -49,7 +49,9 @@ struct VolumeSpec {
   int fromIndex = -1;
   std::vector<std::string> select;  // label values or names as written
   double smoothVoxels = 1.0;        // σ of the blur, in voxels of the label grid
-  double smoothMm = 0.0;            // σ in mm when given (wins over smoothVoxels)
+  double smoothMm = 0.0;            // σ in mm when given (wins over smoothVoxels); on a scan (not
+                                    // derived, not labels): its Gaussian σ in mm, 0 = off
+                                    // (volume/scan_smoothing.h)
   LabelSmoothing smoothing = LabelSmoothing::Constrained;  // volume/label_surface.h
   std::string location;  // file:line of the table
   bool derived() const { return !from.empty(); }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <unordered_set>
 
@@ -12,6 +13,7 @@
 #include "volume/loaders/loaders.h"
 #include "volume/phantom.h"
 #include "volume/resample.h"
+#include "volume/scan_smoothing.h"
 
 namespace vf {
 
@@ -138,6 +140,7 @@ SceneVolumes loadSceneVolumes(Session& session, const Scene& scene, int threads)
     std::shared_ptr<const LabelMap> labels;
     std::vector<int64_t> selected;
     VoxelData data;
+    std::string smoothNote;
     if (spec.derived()) {
       const SceneVolume& src = out.entries.at(size_t(spec.fromIndex));
       labels = src.labels;
@@ -146,6 +149,16 @@ SceneVolumes loadSceneVolumes(Session& session, const Scene& scene, int threads)
     } else {
       data = readVolume(spec, left, where);
       if (spec.labels) labels = makeLabelMap(data, spec, left, where);
+      else if (spec.smoothMm > 0) {
+        // On the scan's own grid, before it is placed in the scene's frame:
+        // σ is in the scan's mm along each of its own axes.
+        session.throwIfInterrupted("loading the volumes");
+        const ScanSmoothing sm = smoothScan(data, spec.smoothMm, left, spec.location + ": " + where, threads);
+        char note[160];
+        std::snprintf(note, sizeof note, ", smoothed: sigma %.3g x %.3g x %.3g voxels in %.2f s", sm.sigmaVoxels[0],
+                      sm.sigmaVoxels[1], sm.sigmaVoxels[2], sm.seconds);
+        smoothNote = note;
+      }
     }
     if (i > 0) {
       const Volume& frame = out.frame();
@@ -167,7 +180,7 @@ SceneVolumes loadSceneVolumes(Session& session, const Scene& scene, int threads)
     if (entry.labels) used += double(entry.labels->data.values.size()) * 4.0;
     const auto& dims = entry.volume.dims();
     progress.end(entry.volume.source() + " " + std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" +
-                 std::to_string(dims[2]));
+                 std::to_string(dims[2]) + smoothNote);
     out.entries.push_back(std::move(entry));
   }
   return out;

@@ -7,11 +7,14 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <vector>
 
 #include "core/geometry.h"
 #include "core/error.h"
 #include "core/parallel.h"
+#include "core/text.h"
 
 namespace vf {
 
@@ -187,8 +190,10 @@ const Vec3d kHeadLo(-0.70, -0.84, -0.94), kHeadHi(0.70, 0.84, 0.86);
 
 class HeadModel {
  public:
-  HeadModel(int size, uint64_t seed)
-      : n_(size), voxel_(2.0 / double(size - 1)), seedKey_(splitmix64(seed)),
+  // `edge`: the interfaces' half-width in head units; 0 = one voxel of a
+  // size^3 phantom.
+  HeadModel(int size, uint64_t seed, double edge = 0.0)
+      : n_(size), voxel_(edge > 0.0 ? edge : 2.0 / double(size - 1)), seedKey_(splitmix64(seed)),
         // Cranium: the skin surface of the brain case; skull and brain are
         // offsets of it, cut from below by the tilted skull base.
         cranium_({0.0, 0.08, 0.22}, {0.62, 0.74, 0.62}),
@@ -216,6 +221,8 @@ class HeadModel {
     const Vec3d p(i * voxel_ - 1.0, j * voxel_ - 1.0, k * voxel_ - 1.0);
     return tissue(p) + kNoiseSigma * gaussianNoise(seedKey_, index);
   }
+  // Noise-free value at p in head units (the scan phantoms sample it).
+  double tissueAt(const Vec3d& p) const { return tissue(p); }
   // The tissue label of voxel (i, j, k), noise-free.
   int label(int i, int j, int k) const {
     int l = kLabelAir;
@@ -442,6 +449,85 @@ VoxelData makePhantom(PhantomShape shape, int size, uint64_t seed, int threads) 
       return analyticValue(shape, g, Vec3d(i * inv, j * inv, k * inv), size);
     });
   }
+  return data;
+}
+
+VoxelData makeScanPhantom(PhantomShape shape, const ScanPhantomGrid& grid, uint64_t seed, int threads) {
+  if (shape != PhantomShape::Head && shape != PhantomShape::Sphere)
+    badInput(std::string("a phantom on a scan grid (--spacing, --oblique) is a head or a sphere, not ") +
+             phantomShapeName(shape));
+  for (int a = 0; a < 3; ++a)
+    if (!(grid.spacing[a] >= 0.25 && grid.spacing[a] <= 20.0))
+      badInput("phantom spacing " + formatNumber(grid.spacing[a]) + " mm along axis " + std::to_string(a) +
+               " is out of range: must be 0.25..20 mm");
+  if (!(std::abs(grid.obliqueDegrees) <= 90.0))
+    badInput("phantom oblique angle " + formatNumber(grid.obliqueDegrees) + " degrees is out of range: must be -90..90");
+  const double unit = kScanPhantomMmPerUnit;
+  // Axes tilted by θ about left-right (oblique axial), then θ/2 about superior.
+  const double t = grid.obliqueDegrees * M_PI / 180.0;
+  const double ct = std::cos(t), st = std::sin(t), cz = std::cos(0.5 * t), sz = std::sin(0.5 * t);
+  const openvdb::math::Mat3d rx(1.0, 0.0, 0.0, 0.0, ct, -st, 0.0, st, ct), rz(cz, -sz, 0.0, sz, cz, 0.0, 0.0, 0.0, 1.0);
+  const openvdb::math::Mat3d r = rz * rx;  // column a: the world direction of index axis a
+  // The box (mm) to cover: what is not air, with two coarse voxels to spare.
+  const double margin = 2.0 * std::max({grid.spacing[0], grid.spacing[1], grid.spacing[2]});
+  const double sphereRadius = 0.7;
+  const Vec3d boxLo = shape == PhantomShape::Head ? kHeadLo * unit : Vec3d(-sphereRadius * unit);
+  const Vec3d boxHi = shape == PhantomShape::Head ? kHeadHi * unit : Vec3d(sphereRadius * unit);
+  Vec3d qlo(std::numeric_limits<double>::max()), qhi(-std::numeric_limits<double>::max());
+  for (int c = 0; c < 8; ++c) {
+    const Vec3d p((c & 1) ? boxHi[0] : boxLo[0], (c & 2) ? boxHi[1] : boxLo[1], (c & 4) ? boxHi[2] : boxLo[2]);
+    for (int a = 0; a < 3; ++a) {
+      const double q = r[0][a] * p[0] + r[1][a] * p[1] + r[2][a] * p[2];  // (Rᵀp)_a
+      qlo[a] = std::min(qlo[a], q - margin);
+      qhi[a] = std::max(qhi[a], q + margin);
+    }
+  }
+  VoxelData data;
+  std::array<int, 3> sub{};
+  for (int a = 0; a < 3; ++a) {
+    data.dims[size_t(a)] = size_t(std::ceil((qhi[a] - qlo[a]) / grid.spacing[a])) + 1;
+      // Partial volume: each voxel is the mean over its box, sampled every ~mm.
+    sub[size_t(a)] = std::max(2, int(std::ceil(grid.spacing[a] / 1.0)));
+  }
+  data.spacing = grid.spacing;
+  data.direction = r;
+  data.origin = r * qlo;
+  data.type = ScalarType::UInt8;
+  data.formatRange = {0.0, 255.0};
+  char src[120];
+  std::snprintf(src, sizeof src, "phantom:%s %gx%gx%gmm oblique %gdeg", phantomShapeName(shape), grid.spacing[0],
+                grid.spacing[1], grid.spacing[2], grid.obliqueDegrees);
+  data.source = src;
+  const size_t nx = data.dims[0], ny = data.dims[1], nz = data.dims[2];
+  data.values.assign(nx * ny * nz, 0.0f);
+  const double edge = 0.75 / unit;  // sharp against the voxels, smooth against the sub-samples
+  const HeadModel head(128, seed, edge);
+  const uint64_t seedKey = splitmix64(seed);
+  const int samples = sub[0] * sub[1] * sub[2];
+  auto tissue = [&](const Vec3d& u) {
+    if (shape == PhantomShape::Head) return head.tissueAt(u);
+    return 255.0 * coverage(u.length() - sphereRadius, edge);
+  };
+  parallelFor(nz, resolveThreads(threads), [&](size_t kb, size_t ke) {
+    for (size_t k = kb; k < ke; ++k)
+      for (size_t j = 0; j < ny; ++j)
+        for (size_t i = 0; i < nx; ++i) {
+          const size_t index = i + nx * (j + ny * k);
+          double sum = 0.0;
+          for (int c = 0; c < sub[2]; ++c)
+            for (int b = 0; b < sub[1]; ++b)
+              for (int a = 0; a < sub[0]; ++a) {
+                // Sub-sample offsets (m + 0.5) / s - 0.5 of a voxel.
+                const Vec3d q(qlo[0] + (double(i) + (a + 0.5) / sub[0] - 0.5) * grid.spacing[0],
+                              qlo[1] + (double(j) + (b + 0.5) / sub[1] - 0.5) * grid.spacing[1],
+                              qlo[2] + (double(k) + (c + 0.5) / sub[2] - 0.5) * grid.spacing[2]);
+                sum += tissue((r * q) / unit);
+              }
+          const double v = std::floor(
+              sum / samples + (shape == PhantomShape::Head ? kNoiseSigma * gaussianNoise(seedKey, index) : 0.0) + 0.5);
+          data.values[index] = float(v < 0.0 ? 0.0 : (v > 255.0 ? 255.0 : v));
+        }
+  });
   return data;
 }
 

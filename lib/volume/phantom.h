@@ -67,6 +67,28 @@ constexpr int kMaxPhantomSize = 1024;
 // threads: 0 = all cores; the result does not depend on it.
 VoxelData makePhantom(PhantomShape shape, int size, uint64_t seed = 1, int threads = 0);
 
+// A phantom sampled as a scanner samples a patient, for tests and
+// measurements of anisotropic, oblique scans (docs/scan-smoothing.md): the
+// head (or a sphere of radius 84 mm) at a fixed size in patient mm — one
+// head unit (phantom.cpp's -1..1 box) is kScanPhantomMmPerUnit mm, so the
+// head is about 170 x 200 x 215 mm — on a grid of `spacing` mm whose axes
+// are tilted by obliqueDegrees about the left-right axis, then turned by
+// half that about the superior axis (the direction matrix; LPS). Each voxel
+// is the mean of the tissue over its box, sampled about every mm (partial
+// volume, as a thick slice records), with interfaces 0.75 mm either side,
+// so a coarse grid shows the slice staircase a real scan does. uint8, the
+// head's tissue values and noise (phantom.h above; the sphere: 255 inside,
+// no noise, its surface at 127.5). The grid covers what is not air with two
+// coarse voxels to spare. Deterministic for any thread count; cos and sin
+// of the angle are computed once per volume. BadInput for other shapes, a
+// spacing outside 0.25..20 mm or an angle outside -90..90 degrees.
+constexpr double kScanPhantomMmPerUnit = 120.0;
+struct ScanPhantomGrid {
+  openvdb::math::Vec3d spacing{1.0, 1.0, 1.0};  // mm along each index axis
+  double obliqueDegrees = 0.0;
+};
+VoxelData makeScanPhantom(PhantomShape shape, const ScanPhantomGrid& grid, uint64_t seed = 1, int threads = 0);
+
 // Geometry of an analytic shape in window coordinates.
 struct AnalyticShape {
   double radius = 0.0;       // sphere / cylinder radius, torus tube radius, box edge rounding
