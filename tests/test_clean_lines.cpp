@@ -67,15 +67,18 @@ TEST(CleanLines, NoLongSegmentsOnNoisyDataWithReprojection) {
                            "[[swarm.script]]\ntype = \"DistributeFloaters\"\nsteps = 10\n"
                            "[[swarm.script]]\ntype = \"Curvature\"\nscale = 1.5\n";
   const std::string hatch = "[swarm.visualiser]\ntype = \"Hatch\"\ndirection = [0, 0, 1]\nsegments = 10\nlength = 0.006\n";
-  const std::string contour = "[swarm.visualiser]\ntype = \"SilhouetteFollow\"\nthreshold = 0.5\nsegments = 10\nlength = 0.006\nscale = 1.5\n";
-  for (const std::string& vis : {hatch, contour}) {
+  const std::string contour = "[swarm.visualiser]\ntype = \"SilhouetteFollow\"\nmethod = \"flies\"\nthreshold = 0.5\nsegments = 10\nlength = 0.006\nscale = 1.5\n";
+  // Traced on the volume, a contour is a few long strokes of 0.3 mm steps.
+  const std::string traced = "[swarm.visualiser]\ntype = \"SilhouetteFollow\"\nstep_mm = 0.3\n";
+  for (const std::string& vis : {hatch, contour, traced}) {
     const test::RanScene r = test::runSceneText(head + vis);
     const View view = sceneViews(r.scene, r.volumes).front();
     const Drawing d = renderView(*r.session, r.scene, r.volumes, view, 2);
     size_t strokes = 0;
     for (const Mark& m : d.marks.marks) strokes += m.kind == Mark::Kind::Stroke;
-    ASSERT_GT(strokes, 100u) << vis;
-    const double step = length * view.camera.scale();
+    const bool onVolume = vis == traced;
+    ASSERT_GT(strokes, onVolume ? 0u : 100u) << vis;
+    const double step = onVolume ? 0.3 * 72.0 / 25.4 : length * view.camera.scale();
     EXPECT_LE(longestSegment(d), 2.0 * step) << vis << "step on the page " << step << " pt";
   }
 }

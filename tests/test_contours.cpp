@@ -149,14 +149,18 @@ CircleFit sphereContour(const std::string& extra) {
 }  // namespace
 
 TEST(Contours, ASphereSeenOrthographicallyIsOutlinedByItsSilhouetteCircle) {
-  const CircleFit all = sphereContour("chain = false\n"), spaced = sphereContour("chain = false\nspacing = 0.01\n"),
+  // Unchained pieces are the per-fly tracing's (method = "flies"); the
+  // default traces the contour on the volume.
+  const CircleFit all = sphereContour("method = \"flies\"\nchain = false\n"),
+                  spaced = sphereContour("method = \"flies\"\nchain = false\nspacing = 0.01\n"),
                   chained = sphereContour("");
   std::printf("sphere contour: worst distance from the silhouette circle %.1f%% of the radius, %zu of 72 5-degree arcs "
               "covered, %zu strokes; with spacing 0.01: %.1f%%, %zu arcs, %zu strokes; chained (the default): %.1f%%, "
               "%zu arcs, %zu strokes\n",
               100 * all.worst, all.arcs, all.marks, 100 * spaced.worst, spaced.arcs, spaced.marks, 100 * chained.worst,
               chained.arcs, chained.marks);
-  // Chained, the silhouette is one closed stroke (issue 21 §2: at most 2).
+  // Traced on the volume, the silhouette is one closed stroke (issue 21 §2 and
+  // 32 §1: at most 2, within 3 % of the circle).
   EXPECT_LE(chained.marks, 2u);
   EXPECT_GE(chained.arcs, 70u);
   EXPECT_LT(chained.worst, 0.03);

@@ -54,6 +54,7 @@ void ContourBase::draw(const SwarmInView& in, MarkList& out) const {
     ts.constantWidth = constantWidth_;
     ts.stepMm = stepMm_;
     ts.fieldScale = fieldScale_;
+    ts.minJumpMm = minJumpMm_;
     ts.width = float(width_.points(in));
     drawTracedContours(in, ts, out);
     if (cuts_) drawCuts(in, out);

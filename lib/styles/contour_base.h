@@ -30,6 +30,7 @@ class ContourBase : public Visualiser {
   bool traced_ = false;
   double stepMm_ = 0.3;
   double fieldScale_ = 0.0;
+  double minJumpMm_ = 1.0;
 
  private:
   HatchSettings::Direction direction_;

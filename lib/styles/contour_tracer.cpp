@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <unordered_map>
 
 #include "core/parallel.h"
@@ -144,6 +146,11 @@ std::vector<ContourCurve> ContourTracer::trace(const std::vector<Vec3d>& seeds, 
   parallelFor(seeds.size(), threads, [&](size_t b, size_t e) {
     for (size_t i = b; i < e; ++i) ok[i] = project(seeds[i], on[i]);
   });
+  if (std::getenv("VF_CONTOUR_DEBUG")) {
+    size_t n = 0;
+    for (auto o : ok) n += o;
+    std::fprintf(stderr, "contour seeds projected: %zu of %zu\n", n, seeds.size());
+  }
   Grid grid;
   grid.cell = s_.step;
   std::vector<ContourCurve> curves;

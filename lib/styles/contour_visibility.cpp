@@ -57,7 +57,13 @@ std::vector<uint8_t> contourPointsSeen(const std::vector<Vec3d>& points, const C
       double end = field.exitDistance(o, eye);
       if (cam.perspective()) end = std::min(end, (cam.eye() - o).length());
       if (s.domain && !s.domain->empty()) end = s.domain->reach(o, eye, end, voxel);
-      seen[i] = !field.hidden(o, eye, end, 0, 0.0, scratch);
+      if (field.hidden(o, eye, end, 0, 0.0, scratch)) continue;
+      if (s.minJump > 0) {
+        const Vec3d away = -eye;
+        const double back = std::min(s.minJump, field.exitDistance(o, away));
+        if (back > 0 && field.hidden(o, away, back, 0, 0.0, scratch)) continue;
+      }
+      seen[i] = 1;
     }
   });
   return seen;

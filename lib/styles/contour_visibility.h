@@ -10,7 +10,10 @@
 //   the point moved half a voxel off the surface along its outward normal
 //   (the grazing ray would otherwise start inside a convex outline's own
 //   material), through its own iso-surface within the swarm's domain: this
-//   hides it behind its own surface, however thin, wherever few flies lie.
+//   hides it behind its own surface, however thin, wherever few flies lie;
+// and, with a minimum depth jump, by the walk away from the eye from the
+// same point: a point whose surface behind lies closer than the jump is
+// the rim of a bump, not an outline.
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -33,6 +36,12 @@ struct ContourSight {
   double slack = 0.0;                 // window units
   const FlyDomain* domain = nullptr;
   Session* session = nullptr;         // keeps the volume's CellRanges across views
+  // An outline is drawn where it occludes: the surface seen just past it
+  // (along the line of sight from the point moved off the surface) lies at
+  // least this much deeper (window units), or nothing lies there. 0 = every
+  // point of n.e = 0, including the folds of sub-voxel bumps on a noisy
+  // surface, whose outlines hide next to nothing.
+  double minJump = 0.0;
 };
 
 // 1 per point the view sees, else 0; independent of `threads`.

@@ -59,21 +59,28 @@ TracedContourStats drawTracedContours(const SwarmInView& in, const TracedContour
     }
     candidates.push_back(f.index);
   });
+  if (std::getenv("VF_ALLSEEDS")) {
+    std::vector<uint8_t> isShown(s.size(), 0);
+    for (size_t i : candidates) isShown[i] = 1;
+    for (size_t i = 0; i < s.size(); ++i)
+      if (!isShown[i] && (std::getenv("VF_ANYNE") || std::abs(ne[i]) < set.threshold) && cam.project(Vec3d(s.position[i])).inFront) candidates.push_back(i);
+  }
   std::vector<uint8_t> inBand(candidates.size(), 0);
   parallelFor(candidates.size(), threads, [&](size_t b, size_t e) {
     for (size_t k = b; k < e; ++k) {
       const Vec3f p = s.position[candidates[k]];
+      const bool facing = ne[candidates[k]] > 0.0;
       bool found = false;
       grid.forEachNear(p, [&](uint32_t j, const Vec3f& q) {
-        if (!found && ne[j] <= 0.0 && double((q - p).lengthSqr()) <= band2) found = true;
+        if (!found && (ne[j] > 0.0) != facing && double((q - p).lengthSqr()) <= band2) found = true;
       });
       inBand[k] = found;
     }
   });
   std::vector<size_t> seedFlies;
   for (size_t k = 0; k < candidates.size(); ++k)
-    if (inBand[k]) seedFlies.push_back(candidates[k]);
-  std::stable_sort(seedFlies.begin(), seedFlies.end(), [&](size_t a, size_t b) { return ne[a] < ne[b]; });
+    if (inBand[k] || std::getenv("VF_NOBAND")) seedFlies.push_back(candidates[k]);
+  std::stable_sort(seedFlies.begin(), seedFlies.end(), [&](size_t a, size_t b) { return std::abs(ne[a]) < std::abs(ne[b]); });
   std::vector<Vec3d> seeds;
   for (size_t i : seedFlies) seeds.emplace_back(s.position[i]);
   stats.seeds = seeds.size();
@@ -109,6 +116,7 @@ TracedContourStats drawTracedContours(const SwarmInView& in, const TracedContour
   sight.slack = kBufferSlackSpacings * spacing;
   sight.domain = in.domain;
   sight.session = &in.session;
+  sight.minJump = set.minJumpMm * pointsPerMm / cam.scale();
   const std::vector<uint8_t> seen = contourPointsSeen(all, sight, threads);
 
   // The runs the view sees, as page polylines.
