@@ -9,6 +9,7 @@
 #include "surface/curvature.h"
 #include "styles/even_spacing.h"
 #include "styles/stroke_chains.h"
+#include "styles/suggestive_contours.h"
 #include "styles/traced_contours.h"
 #include "volume/volume.h"
 
@@ -55,9 +56,21 @@ void ContourBase::draw(const SwarmInView& in, MarkList& out) const {
     ts.stepMm = stepMm_;
     ts.fieldScale = fieldScale_;
     ts.minJumpMm = minJumpMm_;
+    ts.seedCells = seedCells_;
     ts.width = float(width_.points(in));
     drawTracedContours(in, ts, out);
     if (cuts_) drawCuts(in, out);
+    // --- suggestive contours ---
+    if (suggestive_) {
+      SuggestiveContourSettings ss;
+      ss.threshold = suggestiveThreshold_;
+      ss.minAngleDeg = suggestiveAngle_;
+      ss.stepMm = stepMm_;
+      ss.scale = scale_;
+      ss.width = float(suggestiveWidth_.points(in));
+      drawSuggestiveContours(in, ss, out);
+    }
+    // --- end suggestive contours ---
     return;
   }
   const Camera& cam = in.view.camera;

@@ -31,6 +31,15 @@ class ContourBase : public Visualiser {
   double stepMm_ = 0.3;
   double fieldScale_ = 0.0;
   double minJumpMm_ = 1.0;
+  // --- suggestive contours (SilhouetteFollow, method = "volume";
+  // styles/suggestive_contours.h) ---
+  bool suggestive_ = false;
+  double suggestiveThreshold_ = 10.0;
+  double suggestiveAngle_ = 15.0;
+  MarkSize suggestiveWidth_;
+  const MarkSize& width() const { return width_; }
+  // --- end suggestive contours ---
+  bool seedCells_ = true;
 
  private:
   HatchSettings::Direction direction_;

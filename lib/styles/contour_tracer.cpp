@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <unordered_map>
 
 #include "core/parallel.h"
@@ -73,7 +71,7 @@ bool ContourTracer::inside(const Vec3d& p) const {
 
 bool ContourTracer::correct(const Vec3d& p, double reach, int iterations, Vec3d& out) const {
   Vec3d x = p;
-  const double done = 1e-4 * voxel_;
+  const double done = s_.tolerance * voxel_;
   for (int k = 0; k < iterations; ++k) {
     const FieldDerivatives d = field_(x);
     const Vec3d& a = d.gradient;
@@ -95,7 +93,7 @@ bool ContourTracer::correct(const Vec3d& p, double reach, int iterations, Vec3d&
   return false;
 }
 
-bool ContourTracer::project(const Vec3d& p, Vec3d& out) const { return correct(p, s_.seedReach, 12, out); }
+bool ContourTracer::project(const Vec3d& p, Vec3d& out) const { return correct(p, s_.seedReach, s_.iterations, out); }
 
 bool ContourTracer::tangent(const Vec3d& p, Vec3d& t) const {
   const FieldDerivatives d = field_(p);
@@ -107,22 +105,31 @@ bool ContourTracer::tangent(const Vec3d& p, Vec3d& t) const {
 }
 
 bool ContourTracer::follow(const Vec3d& start, Vec3d t, uint32_t curve, Grid& grid, std::vector<Vec3d>& out) const {
-  const double h = s_.step;
-  // A turn sharper than this in one step is no curve the step resolves
-  // (a cusp of the conditions, or Newton landing on a neighbouring branch).
-  const double minCos = std::cos(60.0 * M_PI / 180.0);
+  const double full = s_.step, finest = full / kMaxHalvings;
+  // A turn sharper than this in one step is more than the step resolves: the
+  // step halves (a speck's outline a few steps round), and at the finest
+  // step the curve ends (a cusp of the conditions, or Newton landing on a
+  // neighbouring branch).
+  const double minCos = std::cos(30.0 * M_PI / 180.0);
   Vec3d p = start;
   const uint32_t first = grid.serial;
   size_t n = 0;
+  double h = full;
   while (grid.serial < s_.maxPoints) {
-    Vec3d q;
-    if (!correct(p + t * h, h, 8, q)) break;
-    const double moved = (q - p).length();
-    if (!(moved > 0.25 * h && moved < 2.0 * h)) break;
-    Vec3d tq;
-    if (!tangent(q, tq)) break;
-    if (tq.dot(t) < 0) tq = -tq;
-    if (tq.dot(t) < minCos) break;
+    Vec3d q, tq;
+    bool ok = correct(p + t * h, h, 8, q);
+    if (ok) {
+      // Forward, by about a step: a corrector that lands behind p, or far
+      // off, has jumped to another branch of the conditions.
+      const double moved = (q - p).length(), ahead = (q - p).dot(t);
+      ok = ahead > 0.5 * h && moved < 2.0 * h && tangent(q, tq);
+    }
+    if (ok && tq.dot(t) < 0) tq = -tq;
+    if (!ok || tq.dot(t) < minCos) {
+      if (h <= finest * 1.001) break;
+      h *= 0.5;
+      continue;
+    }
     ++n;
     if (n > 3 && (q - start).length() < h) return true;
     // Meeting a curve: any point of another curve, or of this one from
@@ -136,41 +143,47 @@ bool ContourTracer::follow(const Vec3d& start, Vec3d t, uint32_t curve, Grid& gr
     grid.add(q, curve);
     p = q;
     t = tq;
+    h = std::min(full, 2.0 * h);
   }
   return false;
 }
 
-std::vector<ContourCurve> ContourTracer::trace(const std::vector<Vec3d>& seeds, int threads) const {
-  std::vector<Vec3d> on(seeds.size());
-  std::vector<uint8_t> ok(seeds.size(), 0);
-  parallelFor(seeds.size(), threads, [&](size_t b, size_t e) {
-    for (size_t i = b; i < e; ++i) ok[i] = project(seeds[i], on[i]);
-  });
-  if (std::getenv("VF_CONTOUR_DEBUG")) {
-    size_t n = 0;
-    for (auto o : ok) n += o;
-    std::fprintf(stderr, "contour seeds projected: %zu of %zu\n", n, seeds.size());
-  }
+std::vector<ContourCurve> ContourTracer::trace(const std::vector<std::vector<Vec3d>>& groups, int threads) const {
   Grid grid;
   grid.cell = s_.step;
   std::vector<ContourCurve> curves;
-  for (size_t i = 0; i < seeds.size() && grid.serial < s_.maxPoints; ++i) {
-    if (!ok[i]) continue;
-    const Vec3d& p = on[i];
-    if (grid.any(p, 2.0 * s_.step, [](const Grid::Entry&) { return true; })) continue;
-    Vec3d t;
-    if (!tangent(p, t)) continue;
-    const uint32_t id = uint32_t(curves.size());
-    grid.add(p, id);
-    std::vector<Vec3d> fwd, bwd;
-    ContourCurve c;
-    c.closed = follow(p, t, id, grid, fwd);
-    if (!c.closed) follow(p, -t, id, grid, bwd);
-    c.points.reserve(fwd.size() + bwd.size() + 1);
-    c.points.assign(bwd.rbegin(), bwd.rend());
-    c.points.push_back(p);
-    c.points.insert(c.points.end(), fwd.begin(), fwd.end());
-    curves.push_back(std::move(c));
+  for (const auto& group : groups) {
+    std::vector<Vec3d> seeds;
+    if (curves.empty()) {
+      seeds = group;
+    } else {
+      const double reach = std::min(s_.seedReach, s_.step);
+      for (const Vec3d& p : group)
+        if (!grid.any(p, reach, [](const Grid::Entry&) { return true; })) seeds.push_back(p);
+    }
+    std::vector<Vec3d> on(seeds.size());
+    std::vector<uint8_t> ok(seeds.size(), 0);
+    parallelFor(seeds.size(), threads, [&](size_t b, size_t e) {
+      for (size_t i = b; i < e; ++i) ok[i] = project(seeds[i], on[i]);
+    });
+    for (size_t i = 0; i < seeds.size() && grid.serial < s_.maxPoints; ++i) {
+      if (!ok[i]) continue;
+      const Vec3d& p = on[i];
+      if (grid.any(p, s_.step, [](const Grid::Entry&) { return true; })) continue;
+      Vec3d t;
+      if (!tangent(p, t)) continue;
+      const uint32_t id = uint32_t(curves.size());
+      grid.add(p, id);
+      std::vector<Vec3d> fwd, bwd;
+      ContourCurve c;
+      c.closed = follow(p, t, id, grid, fwd);
+      if (!c.closed) follow(p, -t, id, grid, bwd);
+      c.points.reserve(fwd.size() + bwd.size() + 1);
+      c.points.assign(bwd.rbegin(), bwd.rend());
+      c.points.push_back(p);
+      c.points.insert(c.points.end(), fwd.begin(), fwd.end());
+      curves.push_back(std::move(c));
+    }
   }
   return curves;
 }

@@ -46,11 +46,19 @@ struct ContourCondition {
 // n·e = 0: the occluding contour for this camera.
 ContourCondition silhouetteCondition(const Camera& cam);
 
+// The predictor step halves where the curve turns by more than 30 degrees
+// in a step, down to this fraction of the set step.
+constexpr double kMaxHalvings = 8.0;
+
 struct ContourTraceSettings {
   double iso = 0.0;        // normalised, as Swarm::isoNormalised
   double step = 0.01;      // predictor step, window units
   double seedReach = 0.0;  // a seed may move this far onto the curve (window units); 0 = 4 steps
   size_t maxPoints = 1u << 20;  // over all curves: a bound on the work, never reached on real scans
+  // Newton stops when its step is below this many voxels; project() takes
+  // at most `iterations` steps (the corrector 8).
+  double tolerance = 1e-4;
+  int iterations = 12;
   const FlyDomain* domain = nullptr;
 };
 
@@ -67,10 +75,12 @@ class ContourTracer {
   // p moved onto both conditions; false when Newton does not converge within
   // the seed reach or leaves the data.
   bool project(const Vec3d& p, Vec3d& out) const;
-  // The curves through the seeds (window points, taken in order); a seed
-  // within two steps of a curve already traced adds nothing. Projection of
-  // the seeds runs on `threads`.
-  std::vector<ContourCurve> trace(const std::vector<Vec3d>& seeds, int threads) const;
+  // The curves through the seeds (window points, taken in order, group
+  // after group); a seed within two steps of a curve already traced adds
+  // nothing. A group's seeds that lie within the seed reach of a curve the
+  // groups before traced are dropped before projection, which runs on
+  // `threads`, group by group.
+  std::vector<ContourCurve> trace(const std::vector<std::vector<Vec3d>>& groups, int threads) const;
 
   double step() const { return s_.step; }
 

@@ -18,7 +18,9 @@ namespace {
 // a grazing angle, well inside the 2-pixel tolerance pictures are judged at.
 constexpr double kOffsetVoxels = 0.5;
 
-bool bufferShows(const IdBuffer& b, const Camera& cam, const Vec3d& p, double slack) {
+}  // namespace
+
+bool depthsShow(const IdBuffer& b, const Camera& cam, const Vec3d& p, double slack) {
   const auto q = cam.project(p);
   if (!q.inFront) return false;
   const int px = int(std::floor(q.x * b.width / cam.pageWidth())), py = int(std::floor(q.y * b.height / cam.pageHeight()));
@@ -29,8 +31,6 @@ bool bufferShows(const IdBuffer& b, const Camera& cam, const Vec3d& p, double sl
     }
   return false;
 }
-
-}  // namespace
 
 std::vector<uint8_t> contourPointsSeen(const std::vector<Vec3d>& points, const ContourSight& s, int threads) {
   std::vector<uint8_t> seen(points.size(), 0);
@@ -45,7 +45,7 @@ std::vector<uint8_t> contourPointsSeen(const std::vector<Vec3d>& points, const C
     uint8_t scratch[1];
     for (size_t i = b; i < e; ++i) {
       const Vec3d& p = points[i];
-      if (s.depths && !bufferShows(*s.depths, cam, p, s.slack)) continue;
+      if (s.depths && !depthsShow(*s.depths, cam, p, s.slack)) continue;
       if (!field.walkable()) {
         seen[i] = 1;
         continue;

@@ -28,6 +28,12 @@ class Session;
 class Volume;
 struct IdBuffer;
 
+// The ID-buffer test forgives own-surface cones this many particle spacings
+// in front of a contour point: near an outline the surface turns away, and
+// the flies just inside it lie nearer the eye than the outline itself. The
+// trilinear walk, not the buffer, decides for occluders this close.
+constexpr double kBufferSlackSpacings = 3.0;
+
 struct ContourSight {
   const Volume* volume = nullptr;
   double iso = 0.0;                   // normalised
@@ -43,6 +49,10 @@ struct ContourSight {
   // surface, whose outlines hide next to nothing.
   double minJump = 0.0;
 };
+
+// Whether the ID buffer's depths show p: some pixel round its own holds
+// nothing, or nothing nearer than p's depth less `slack`.
+bool depthsShow(const IdBuffer& depths, const Camera& cam, const Vec3d& p, double slack);
 
 // 1 per point the view sees, else 0; independent of `threads`.
 std::vector<uint8_t> contourPointsSeen(const std::vector<Vec3d>& points, const ContourSight& s, int threads);

@@ -3,48 +3,42 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
-#include <cstdio>
-#include <cstdlib>
 
 #include "core/parallel.h"
 #include "particles/cell_grid.h"
+#include "styles/contour_runs.h"
+#include "styles/contour_seeds.h"
 #include "styles/contour_tracer.h"
 #include "styles/contour_visibility.h"
 #include "styles/stroke_chains.h"
 #include "styles/visualiser.h"
 #include "surface/curvature.h"
+#include "surface/gradient_field.h"
 #include "volume/volume.h"
 
 namespace vf {
 namespace {
 
-// The ID-buffer test forgives own-surface cones this many particle spacings
-// in front of a contour point: near an outline the surface turns away, and
-// the flies just inside it lie nearer the eye than the outline itself. The
-// trilinear walk, not the buffer, decides for occluders this close.
-constexpr double kBufferSlackSpacings = 3.0;
 // Seeds: flies within this many spacings of a fly on the other side of the
 // contour (n·e of the other sign), so only the band along the contour is
 // projected, not every grazing fly of a large flat face.
 constexpr double kSeedBandSpacings = 1.5;
+// Hidden gaps of at most this many points between seen ones are closed
+// (styles/contour_runs.h).
+constexpr size_t kMaxClosedGap = 2;
+// Traced points move onto the trilinear surface's contour within this many
+// voxels, or stay where the trace put them.
+constexpr double kRefineReachVoxels = 0.5;
+constexpr double kRefineToleranceVoxels = 1e-2;
 
-}  // namespace
-
-TracedContourStats drawTracedContours(const SwarmInView& in, const TracedContourSettings& set, MarkList& out) {
-  TracedContourStats stats;
+// The shown flies facing the eye nearest the contour (n·e below the
+// threshold, or τ with constant width) that lie in the band along it,
+// nearest first.
+std::vector<Vec3d> flySeeds(const SwarmInView& in, const TracedContourSettings& set, double spacing, int threads) {
   const Swarm& s = in.swarm;
   const Camera& cam = in.view.camera;
-  const int threads = resolveThreads(0);
-  const double spacing = in.spacing > 0 ? in.spacing : in.volume.meanVoxelInWindow();
-  const double pointsPerMm = 72.0 / 25.4;
-  const double step = set.stepMm * pointsPerMm / cam.scale();
-
-  // Seeds: shown flies facing the eye near the contour, nearest it first.
   std::vector<double> ne(s.size());
   for (size_t i = 0; i < s.size(); ++i) ne[i] = Vec3d(s.normal[i]).dot(cam.toEye(Vec3d(s.position[i])));
-  CellGrid grid;
-  grid.build(s.position, float(kSeedBandSpacings * spacing), threads);
-  const double band2 = kSeedBandSpacings * kSeedBandSpacings * spacing * spacing;
   const double tauMax = set.threshold * spacing;
   std::vector<size_t> candidates;
   forEachShownFly(in, true, 0.0, [&](const ShownFly& f) {
@@ -59,12 +53,9 @@ TracedContourStats drawTracedContours(const SwarmInView& in, const TracedContour
     }
     candidates.push_back(f.index);
   });
-  if (std::getenv("VF_ALLSEEDS")) {
-    std::vector<uint8_t> isShown(s.size(), 0);
-    for (size_t i : candidates) isShown[i] = 1;
-    for (size_t i = 0; i < s.size(); ++i)
-      if (!isShown[i] && (std::getenv("VF_ANYNE") || std::abs(ne[i]) < set.threshold) && cam.project(Vec3d(s.position[i])).inFront) candidates.push_back(i);
-  }
+  CellGrid grid;
+  grid.build(s.position, float(kSeedBandSpacings * spacing), threads);
+  const double band2 = kSeedBandSpacings * kSeedBandSpacings * spacing * spacing;
   std::vector<uint8_t> inBand(candidates.size(), 0);
   parallelFor(candidates.size(), threads, [&](size_t b, size_t e) {
     for (size_t k = b; k < e; ++k) {
@@ -77,96 +68,99 @@ TracedContourStats drawTracedContours(const SwarmInView& in, const TracedContour
       inBand[k] = found;
     }
   });
-  std::vector<size_t> seedFlies;
+  std::vector<size_t> chosen;
   for (size_t k = 0; k < candidates.size(); ++k)
-    if (inBand[k] || std::getenv("VF_NOBAND")) seedFlies.push_back(candidates[k]);
-  std::stable_sort(seedFlies.begin(), seedFlies.end(), [&](size_t a, size_t b) { return std::abs(ne[a]) < std::abs(ne[b]); });
+    if (inBand[k]) chosen.push_back(candidates[k]);
+  std::stable_sort(chosen.begin(), chosen.end(), [&](size_t a, size_t b) { return std::abs(ne[a]) < std::abs(ne[b]); });
   std::vector<Vec3d> seeds;
-  for (size_t i : seedFlies) seeds.emplace_back(s.position[i]);
-  stats.seeds = seeds.size();
-  if (seeds.empty()) return stats;
+  for (size_t i : chosen) seeds.emplace_back(s.position[i]);
+  return seeds;
+}
 
-  ContourField field;
-  std::shared_ptr<const CurvatureField> blurred;
-  std::shared_ptr<const CubicField> cubic;
-  if (set.fieldScale > 0) {
-    blurred = std::make_shared<const CurvatureField>(in.session, in.volume, set.fieldScale, threads);
-    field = [blurred](const Vec3d& p) { return blurred->derivatives(p); };
-  } else {
-    cubic = std::make_shared<const CubicField>(in.volume);
-    field = [cubic](const Vec3d& p) { return cubic->derivatives(p); };
+// The field a trace runs on (kept alive by the returned function).
+ContourField tracedField(const SwarmInView& in, double scale, int threads) {
+  if (scale > 0) {
+    auto blurred = std::make_shared<const CurvatureField>(in.session, in.volume, scale, threads);
+    return [blurred](const Vec3d& p) { return blurred->derivatives(p); };
   }
+  auto cubic = std::make_shared<const CubicField>(in.volume);
+  return [cubic](const Vec3d& p) { return cubic->derivatives(p); };
+}
+
+}  // namespace
+
+TracedContourStats drawTracedContours(const SwarmInView& in, const TracedContourSettings& set, MarkList& out) {
+  TracedContourStats stats;
+  const Swarm& s = in.swarm;
+  const Camera& cam = in.view.camera;
+  const int threads = resolveThreads(0);
+  const double spacing = in.spacing > 0 ? in.spacing : in.volume.meanVoxelInWindow();
+  const double voxel = in.volume.meanVoxelInWindow();
+  const double pointsPerMm = 72.0 / 25.4;
+  const double step = set.stepMm * pointsPerMm / cam.scale();
+  const IdBuffer* depths = in.filtered() ? in.depths : nullptr;
+  const double slack = kBufferSlackSpacings * spacing;
+
+  std::vector<std::vector<Vec3d>> seeds{flySeeds(in, set, spacing, threads), {}};
+  if (set.seedCells) {
+    // After the flies, the cells the contour crosses, but for those the ID
+    // buffer already shows hidden: a speck too small for the lattice still
+    // gets its outline, and no hidden contour is traced for nothing.
+    const auto cells = surfaceCells(in.session, in.volume, s.isoNormalised, threads);
+    for (const Vec3d& p : contourCells(in.volume, *cells, cam, in.domain, threads))
+      if (!depths || depthsShow(*depths, cam, p, slack)) seeds[1].push_back(p);
+  }
+  stats.seeds = seeds[0].size() + seeds[1].size();
+  if (stats.seeds == 0) return stats;
+
   ContourTraceSettings ts;
   ts.iso = s.isoNormalised;
   ts.step = step;
   ts.seedReach = std::max(3.0 * spacing, 4.0 * step);
   ts.domain = in.domain;
-  const ContourTracer tracer(in.volume, field, silhouetteCondition(cam), ts);
-  const std::vector<ContourCurve> curves = tracer.trace(seeds, threads);
+  const ContourTracer tracer(in.volume, tracedField(in, set.fieldScale, threads), silhouetteCondition(cam), ts);
+  std::vector<ContourCurve> curves = tracer.trace(seeds, threads);
   stats.curves = curves.size();
 
+  // The smooth field carries the trace; the outline is drawn where the
+  // surface the flies sit on has it: each point moved onto the contour of
+  // the trilinear field (surface/gradient_field.h), which is also where the
+  // visibility walk and the ray-cast mesh have it.
   std::vector<Vec3d> all;
   for (const auto& c : curves) all.insert(all.end(), c.points.begin(), c.points.end());
   stats.points = all.size();
+  {
+    const GradientField lin(in.volume);
+    ContourTraceSettings ls = ts;
+    ls.seedReach = kRefineReachVoxels * voxel;
+    ls.tolerance = kRefineToleranceVoxels;
+    ls.iterations = 20;
+    const ContourTracer refine(in.volume, [&lin](const Vec3d& p) { return lin.derivatives(p); }, silhouetteCondition(cam), ls);
+    parallelFor(all.size(), threads, [&](size_t b, size_t e) {
+      for (size_t k = b; k < e; ++k) {
+        Vec3d q;
+        if (refine.project(all[k], q)) all[k] = q;
+      }
+    });
+  }
   ContourSight sight;
   sight.volume = &in.volume;
   sight.iso = s.isoNormalised;
   sight.camera = &cam;
-  sight.depths = in.filtered() ? in.depths : nullptr;
-  sight.slack = kBufferSlackSpacings * spacing;
+  sight.depths = depths;
+  sight.slack = slack;
   sight.domain = in.domain;
   sight.session = &in.session;
   sight.minJump = set.minJumpMm * pointsPerMm / cam.scale();
-  const std::vector<uint8_t> seen = contourPointsSeen(all, sight, threads);
+  std::vector<uint8_t> seen = contourPointsSeen(all, sight, threads);
+  closeSmallGaps(curves, kMaxClosedGap, seen);
+  for (uint8_t v : seen) stats.seenPoints += v;
 
-  // The runs the view sees, as page polylines.
-  std::vector<PagePolyline> runs;
-  size_t at = 0;
-  for (const auto& c : curves) {
-    const size_t n = c.points.size();
-    // A closed curve is walked from a point the view does not see, so a
-    // run across its seam is one run; seen all round, it closes on itself.
-    size_t first = 0;
-    bool whole = c.closed;
-    if (c.closed)
-      for (size_t k = 0; k < n; ++k)
-        if (!seen[at + k]) {
-          first = k;
-          whole = false;
-          break;
-        }
-    PagePolyline cur;
-    double depthSum = 0;
-    auto flush = [&]() {
-      if (cur.points.size() >= 2) {
-        cur.depth = float(depthSum / double(cur.points.size()));
-        runs.push_back(std::move(cur));
-      }
-      cur = PagePolyline{};
-      depthSum = 0;
-    };
-    for (size_t m = 0; m < n + (whole ? 1 : 0); ++m) {
-      const size_t k = (first + m) % n;
-      if (!seen[at + k]) {
-        flush();
-        continue;
-      }
-      if (m < n) ++stats.seenPoints;
-      const auto q = cam.project(c.points[k]);
-      cur.points.push_back({float(q.x), float(q.y)});
-      depthSum += q.depth;
-    }
-    flush();
-    at += n;
-  }
   // Curves are apart by construction; chaining joins the runs that meet end
   // to end (where a trace stopped on meeting another).
   const double stepPt = set.stepMm * pointsPerMm;
-  for (const PagePolyline& pl : chainStrokes(runs, 0.25 * stepPt, 1.5 * stepPt))
+  for (const PagePolyline& pl : chainStrokes(seenRuns(curves, seen, cam, &all), 0.25 * stepPt, 1.5 * stepPt))
     out.stroke(pl.points, set.width, in.style.colour, pl.depth);
-  if (std::getenv("VF_CONTOUR_DEBUG"))
-    std::fprintf(stderr, "traced contours: %zu candidates, %zu seeds, %zu curves, %zu points, %zu seen\n", candidates.size(),
-                 stats.seeds, stats.curves, stats.points, stats.seenPoints);
   return stats;
 }
 

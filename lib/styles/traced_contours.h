@@ -19,6 +19,7 @@ struct TracedContourSettings {
   double stepMm = 0.3;         // predictor step on the page
   double fieldScale = 0.0;     // blur of the traced field, voxels; 0 = the volume's own Catmull–Rom cubic
   float width = 0.5f;          // points
+  bool seedCells = true;       // also seed at the volume's cells the contour crosses (styles/contour_seeds.h)
   double minJumpMm = 1.0;      // page mm (styles/contour_visibility.h, ContourSight::minJump)
 };
 
