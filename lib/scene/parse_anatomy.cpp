@@ -126,8 +126,18 @@ void parseClips(Scene& s, const toml::node* node) {
     p.declare("swarms", "array of strings", "the swarms it cuts; absent = every swarm");
     c.outline = p.getBool("outline", false, "draw the cut's edge in each cut swarm's colour");
     c.outlineWidthMm = p.getDouble("outline_width_mm", 0.25, "the outline's stroke width on the page");
+    const std::string fill = p.getString("fill", "none", "\"hatch\": the cut face lined with parallel lines in the swarm's colour (section lining); \"none\"");
+    c.fillSpacingMm = p.getDouble("fill_spacing_mm", 1.0, "between the section lining's lines, on the page");
+    c.fillAngleDeg = p.getDouble("fill_angle", 45.0, "the section lining's angle on the page, degrees counter-clockwise from horizontal");
     c.location = p.location(t.contains("point") ? "point" : "");
     p.checkAllUsed();
+    if (fill == "hatch") c.fill = ClipSpec::Fill::Hatch;
+    else if (fill != "none") p.fail("fill", "'fill' must be \"none\" or \"hatch\", not \"" + fill + "\"");
+    // At 0.1 mm a 1 m page holds 10,000 lines: the limit keeps the work bounded.
+    if (!(c.fillSpacingMm >= 0.1) || c.fillSpacingMm > 50)
+      p.fail("fill_spacing_mm", "'fill_spacing_mm' must be in [0.1, 50] mm");
+    if (!std::isfinite(c.fillAngleDeg) || std::abs(c.fillAngleDeg) > 360)
+      p.fail("fill_angle", "'fill_angle' must be in [-360, 360] degrees");
     c.point = vec3(p, t, "point");
     if (!(c.outlineWidthMm > 0) || c.outlineWidthMm > 20) p.fail("outline_width_mm", "'outline_width_mm' must be in (0, 20] mm");
     if (t.contains("normal") == t.contains("normals")) p.fail("normal", "give one of 'normal' or 'normals'");

@@ -15,7 +15,7 @@
 #include "output/compose.h"
 #include "volume/loaders/loaders.h"
 #include "scene/swarm_domains.h"
-#include "styles/clip_outline.h"
+#include "scene/clip_drawing.h"
 #include "view/trilinear_ray.h"
 #include "output/output_file.h"
 #include "output/ply_writer.h"
@@ -49,40 +49,6 @@ void refuseEmpty(const SwarmSpec& spec, const Volume& volume) {
 
 View volumeFramedView(const Scene& scene, const Volume& frame) {
   return makeView("main", scene.camera, scene.output.page(), frame, scene.light);
-}
-
-// The outlines of the clips that cut swarm `i` and ask for one.
-void drawClipOutlines(const Scene& scene, size_t i, const Volume& volume, const View& view, MarkList& out) {
-  const SwarmSpec& spec = scene.swarms[i];
-  if (spec.swarm.isoNormalised < 0) return;
-  // Window to patient is affine; a plane's normal goes back through its transpose.
-  const Vec3d origin = volume.windowToPatient(Vec3d(0.0));
-  openvdb::math::Mat3d a;
-  for (int c = 0; c < 3; ++c) {
-    Vec3d e(0.0);
-    e[c] = 1.0;
-    const Vec3d col = volume.windowToPatient(e) - origin;
-    for (int r = 0; r < 3; ++r) a[r][c] = col[r];
-  }
-  const double nudge = 0.25 * volume.meanVoxelInWindow();
-  for (const ClipSpec& c : scene.clips) {
-    if (!c.outline || !c.applies(spec.style.name)) continue;
-    for (size_t k = 0; k < c.normals.size(); ++k) {
-      Vec3d nw = a.transpose() * c.normals[k];
-      nw.normalize();
-      const CutPlane plane{volume.patientToWindow(c.point), nw};
-      // The plane's cut face: where the wedge's other planes remove, and
-      // where the rest of the swarm's domain holds.
-      auto keep = [&](const Vec3d& w) {
-        const Vec3d p = volume.windowToPatient(w);
-        for (size_t j = 0; j < c.normals.size(); ++j)
-          if (j != k && c.normals[j].dot(p - c.point) <= 0.0) return false;
-        return !spec.domain || spec.domain->contains(w - nw * nudge);
-      };
-      drawCutOutline(volume, spec.swarm.isoNormalised, plane, keep, view, spec.style.colour,
-                     float(c.outlineWidthMm * 72.0 / 25.4), out);
-    }
-  }
 }
 
 }  // namespace
@@ -289,7 +255,7 @@ Drawing visualise(Session& session, const Scene& scene, const SceneVolumes& volu
     spec.visualiser->draw(in, marks[i].marks);
     const std::string few = fewMarksWarning(in, *spec.visualiser, spec.visualiserType, marks[i].marks);
     if (!few.empty()) session.progress().warn(few);
-    drawClipOutlines(scene, i, volume, lit, marks[i].marks);
+    drawClipCuts(session, scene, i, volumes, lit, marks[i].marks);
     // The print floor for lines: a thinner line is drawn at the floor (the
     // dots' floor keeps their tone in the stipple visualisers).
     for (Mark& m : marks[i].marks.marks)

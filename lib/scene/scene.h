@@ -91,7 +91,12 @@ struct ClipSpec {
   std::vector<Vec3d> normals;         // unit, patient frame
   std::vector<std::string> swarms;    // empty: every swarm
   bool outline = false;               // draw the cut's edge
-  double outlineWidthMm = 0.25;
+  double outlineWidthMm = 0.25;       // also the section lining's lines
+  // The cut face filled with section lining (scene/clip_drawing.h).
+  enum class Fill { None, Hatch };
+  Fill fill = Fill::None;
+  double fillSpacingMm = 1.0;         // between lines, on the page
+  double fillAngleDeg = 45.0;         // on the page, counter-clockwise from horizontal
   std::string location;
   bool applies(const std::string& swarm) const;
 };

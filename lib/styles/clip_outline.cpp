@@ -97,16 +97,45 @@ std::vector<std::vector<Vec3d>> cutOutline(const Volume& volume, double iso, con
         }
       }
     }
-  // Chains, then pieces of them where `keep` holds.
+  // Chains, then pieces of them where `keep` holds. A piece ends on the
+  // edge of `keep` (found by bisection along the chain), so the pieces of
+  // two planes of a wedge meet on their common line and can be joined; a
+  // closed loop is cut open where `keep` fails, so its first and last
+  // pieces come out as one.
   std::vector<std::vector<Vec3d>> out;
   std::map<EdgeKey, bool> used;
-  auto emit = [&](const std::vector<Vec3d>& chain) {
+  auto edgeOf = [&](Vec3d in, Vec3d outside) {
+    for (int k = 0; k < 24; ++k) {
+      const Vec3d m = (in + outside) * 0.5;
+      (keep(m) ? in : outside) = m;
+    }
+    return in;
+  };
+  auto emit = [&](std::vector<Vec3d> chain) {
+    std::vector<uint8_t> kept(chain.size());
+    for (size_t k = 0; k < chain.size(); ++k) kept[k] = keep(chain[k]);
+    const bool closed = chain.size() > 3 && chain.front() == chain.back();
+    if (closed) {
+      const size_t cut = size_t(std::find(kept.begin(), kept.end(), uint8_t(0)) - kept.begin());
+      if (cut == kept.size()) {
+        out.push_back(chain);
+        return;
+      }
+      chain.pop_back();
+      kept.pop_back();
+      std::rotate(chain.begin(), chain.begin() + long(cut), chain.end());
+      std::rotate(kept.begin(), kept.begin() + long(cut), kept.end());
+      chain.push_back(chain.front());
+      kept.push_back(kept.front());
+    }
     std::vector<Vec3d> piece;
-    for (const Vec3d& p : chain) {
-      if (keep(p)) {
-        piece.push_back(p);
+    for (size_t k = 0; k < chain.size(); ++k) {
+      if (kept[k]) {
+        if (piece.empty() && k > 0) piece.push_back(edgeOf(chain[k], chain[k - 1]));
+        piece.push_back(chain[k]);
         continue;
       }
+      if (!piece.empty()) piece.push_back(edgeOf(chain[k - 1], chain[k]));
       if (piece.size() >= 2) out.push_back(piece);
       piece.clear();
     }
@@ -150,21 +179,108 @@ std::vector<std::vector<Vec3d>> cutOutline(const Volume& volume, double iso, con
   return out;
 }
 
-void drawCutOutline(const Volume& volume, double iso, const CutPlane& plane,
-                    const std::function<bool(const Vec3d&)>& keep, const View& view, const Colour& colour,
-                    float width, MarkList& out) {
+bool cutFaceSeen(const CutPlane& plane, const Camera& camera) {
+  return camera.toEye(plane.point).dot(plane.normal) > 0.0;
+}
+
+std::vector<std::vector<Vec3d>> joinCutPieces(std::vector<std::vector<Vec3d>> pieces, double join) {
+  auto closed = [](const std::vector<Vec3d>& l) { return l.size() > 3 && l.front() == l.back(); };
+  const double j2 = join * join;
+  for (bool merged = true; merged;) {
+    merged = false;
+    for (size_t a = 0; a < pieces.size() && !merged; ++a) {
+      if (pieces[a].empty() || closed(pieces[a])) continue;
+      // The nearest end of another open piece to a's last point.
+      size_t best = 0;
+      bool bestStart = true;
+      double bestD = j2;
+      for (size_t b = 0; b < pieces.size(); ++b) {
+        if (b == a || pieces[b].empty() || closed(pieces[b])) continue;
+        const double ds = (pieces[b].front() - pieces[a].back()).lengthSqr();
+        const double de = (pieces[b].back() - pieces[a].back()).lengthSqr();
+        if (ds <= bestD) best = b, bestStart = true, bestD = ds, merged = true;
+        if (de < bestD) best = b, bestStart = false, bestD = de, merged = true;
+      }
+      if (!merged) continue;
+      std::vector<Vec3d> next = std::move(pieces[best]);
+      pieces[best].clear();
+      if (!bestStart) std::reverse(next.begin(), next.end());
+      auto& l = pieces[a];
+      l.insert(l.end(), next.begin() + 1, next.end());
+    }
+    if (!merged)
+      for (size_t a = 0; a < pieces.size() && !merged; ++a) {
+        // Reversed, a piece may still join at its first point.
+        if (pieces[a].empty() || closed(pieces[a])) continue;
+        for (size_t b = 0; b < pieces.size(); ++b) {
+          if (b == a || pieces[b].empty() || closed(pieces[b])) continue;
+          if ((pieces[b].front() - pieces[a].front()).lengthSqr() <= j2 ||
+              (pieces[b].back() - pieces[a].front()).lengthSqr() <= j2) {
+            std::reverse(pieces[a].begin(), pieces[a].end());
+            merged = true;
+            break;
+          }
+        }
+      }
+  }
+  std::vector<std::vector<Vec3d>> out;
+  for (auto& l : pieces) {
+    if (l.size() < 2) continue;
+    // Ends that met again close the loop exactly.
+    if (!closed(l) && l.size() > 3 && (l.front() - l.back()).lengthSqr() <= j2) l.back() = l.front();
+    out.push_back(std::move(l));
+  }
+  return out;
+}
+
+void drawCutLines(const std::vector<std::vector<Vec3d>>& lines, const CutSight& sight, const View& view,
+                  const Colour& colour, float width, bool straight, MarkList& out) {
   const Camera& cam = view.camera;
-  if (cam.toEye(plane.point).dot(plane.normal) <= 0.0) return;
-  for (const auto& line : cutOutline(volume, iso, plane, keep)) {
+  std::vector<Vec3d> all;
+  for (const auto& l : lines) all.insert(all.end(), l.begin(), l.end());
+  const std::vector<uint8_t> seen = cutPointsSeen(all, sight.occluders, cam, sight.session, sight.threads);
+  size_t at = 0;
+  auto stroke = [&](const std::vector<Vec3d>& run) {
     std::vector<PagePoint> pts;
     double depth = 0.0;
-    for (const Vec3d& p : line) {
-      const Camera::Projected q = cam.project(p);
+    for (size_t k = 0; k < run.size(); ++k) {
+      if (straight && k != 0 && k + 1 != run.size()) continue;
+      const Camera::Projected q = cam.project(run[k]);
       if (!q.inFront) continue;
       pts.push_back({float(q.x), float(q.y)});
       depth += q.depth;
     }
     if (pts.size() >= 2) out.stroke(pts, width, colour, float(depth / double(pts.size())));
+  };
+  for (const auto& line : lines) {
+    std::vector<Vec3d> l = line;
+    std::vector<uint8_t> s(seen.begin() + long(at), seen.begin() + long(at + line.size()));
+    at += line.size();
+    // A loop hidden in part starts where it is hidden, so its seen runs
+    // each come out whole.
+    const bool closed = l.size() > 3 && l.front() == l.back();
+    const size_t cut = size_t(std::find(s.begin(), s.end(), uint8_t(0)) - s.begin());
+    if (closed && cut < s.size()) {
+      l.pop_back();
+      s.pop_back();
+      std::rotate(l.begin(), l.begin() + long(cut), l.end());
+      std::rotate(s.begin(), s.begin() + long(cut), s.end());
+      l.push_back(l.front());
+      s.push_back(s.front());
+    }
+    // A seen run ends halfway to its hidden neighbours.
+    std::vector<Vec3d> run;
+    for (size_t k = 0; k < l.size(); ++k) {
+      if (s[k]) {
+        if (run.empty() && k > 0) run.push_back((l[k - 1] + l[k]) * 0.5);
+        run.push_back(l[k]);
+        continue;
+      }
+      if (!run.empty()) run.push_back((l[k - 1] + l[k]) * 0.5);
+      stroke(run);
+      run.clear();
+    }
+    stroke(run);
   }
 }
 
