@@ -40,10 +40,13 @@ std::string fewMarksWarning(const SwarmInView& in, const Visualiser& v, const st
     return w.str();
   }
   if (marks.size() > 0 && marked >= 0.01 * expected) return "";
-  if (marks.size() == 0) w << "no mark";
-  else if (outlines) w << "only " << int(std::lround(marked)) << " spacings of outline";
-  else w << "marks for only " << int(std::lround(marked)) << " flies";
-  w << " of the " << seen << " flies seen in view \"" << in.view.name << "\"; " << v.fewMarksHint();
+  const std::string ofSeen = std::to_string(seen) + " flies seen in view \"" + in.view.name + "\"";
+  if (marks.size() == 0) w << "no mark for the " << ofSeen;
+  else if (outlines)
+    w << "only " << std::lround(marked) << " particle spacings of outline for the " << ofSeen
+      << " (a round surface of that many has about " << std::lround(expected) << ")";
+  else w << "marks for only " << std::lround(marked) << " of the " << ofSeen << " (under 1 %)";
+  w << "; " << v.fewMarksHint();
   return w.str();
 }
 

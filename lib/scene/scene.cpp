@@ -270,6 +270,19 @@ void parseSwarm(Scene& s, const toml::table& t, size_t index) {
       if (s.swarms[k].style.name == copyOf) spec.copyOf = int(k);
     if (spec.copyOf < 0)
       named.fail("copy_of", "'copy_of' names no earlier swarm: \"" + copyOf + "\" (a copy must come after its source)");
+    // A copy's flies lie on its source's surface, so it lives on its source's
+    // volume unless it names one: defaulting to the first volume, a copy of
+    // a swarm on a derived label surface traced and reprojected its contours
+    // on the scan's field at the label surface's iso-value (0.5 normalised),
+    // a surface its flies are nowhere near, and drew nothing.
+    const SwarmSpec& src = s.swarms[size_t(spec.copyOf)];
+    if (volumeName.empty()) {
+      spec.volumeIndex = src.volumeIndex;
+    } else if (spec.volumeIndex != src.volumeIndex && !t.contains("script")) {
+      named.fail("volume", "a copy without a script draws its source's flies, which live on volume \"" +
+                               s.volumes.at(size_t(src.volumeIndex)).name + "\", not \"" + volumeName +
+                               "\": drop 'volume' (a copy lives on its source's volume) or give it a script");
+    }
   }
   for (const auto& other : s.swarms)
     if (other.style.name == spec.style.name)
