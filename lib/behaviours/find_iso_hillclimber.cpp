@@ -50,8 +50,8 @@ class FindIsoHillclimber : public Behaviour {
       for (size_t i = b; i < e; ++i) {
         if (state_[i] != kMoving) continue;
         Vec3d p(swarm.position[i]);
-        const double f = double(vol.value(p)) - isoValue_;
-        const Vec3d g = vol.gradient(p);
+        Vec3d g;
+        const double f = vol.surfaceSample(p, g) - isoValue_;
         const double len = g.length();
         if (len < flat) { state_[i] = kFlat; continue; }
         const double dist = std::abs(f) / len;

@@ -1,7 +1,8 @@
 // InitIsoBruteforce (thesis 4.1.2): samples the window on a regular lattice of
-// step Δx with trilinear interpolation and creates a fly wherever the
-// iso-value lies between a sample and one of its three positive-axis
-// neighbours, at the linearly interpolated crossing, with normal −g/|g|.
+// step Δx with trilinear interpolation (the Catmull–Rom tricubic on a volume
+// with interpolation = "cubic": Volume::surface*) and creates a fly wherever
+// the iso-value lies between a sample and one of its three positive-axis
+// neighbours, at the crossing of the field along the edge, with normal −g/|g|.
 // Cost: one interpolation per lattice point plus a gradient per fly. Slabs of
 // the lattice run in parallel; flies are merged in (z, y, x, axis) order so
 // the output never depends on the thread count.
@@ -68,7 +69,8 @@ void walkPlanes(const Volume& vol, const Lattice& l, float iso, size_t kb, size_
   auto fill = [&](std::vector<float>& plane, size_t k) {
     for (size_t j = 0; j < ny; ++j)
       for (size_t i = 0; i < nx; ++i)
-        plane[j * nx + i] = vol.valueIndex(double(i) * l.idx[0], double(j) * l.idx[1], double(k) * l.idx[2]) - iso;
+        plane[j * nx + i] =
+            float(vol.surfaceValueIndex(double(i) * l.idx[0], double(j) * l.idx[1], double(k) * l.idx[2])) - iso;
   };
   auto edge = [&](size_t i, size_t j, size_t k, int axis, float a, float b) {
     // A crossing needs one sample at or above the iso-value and one below.
@@ -103,7 +105,7 @@ double crossingAlongEdge(const Volume& vol, const Lattice& l, size_t i, size_t j
   const double start = p[axis], length = l.idx[axis];
   auto f = [&](double t) {
     p[axis] = start + t * length;
-    return double(vol.valueIndex(p[0], p[1], p[2])) - double(iso);
+    return vol.surfaceValueIndex(p[0], p[1], p[2]) - double(iso);
   };
   double lo = 0.0, hi = 1.0, fa = a, fb = b;
   const int iterations = int(std::clamp(std::ceil(std::log2(std::max(length * 64.0, 1.0))), 0.0, 30.0));
@@ -127,7 +129,7 @@ constexpr int kJitterNewtonSteps = 3;
 // lattice crossings are (1/64 voxel, then linear): Newton steps alone can
 // stop beside a local extremum that only touches the iso-value.
 bool crossingNear(const Volume& vol, double iso, const Vec3d& dir, double reach, Vec3d& q) {
-  auto f = [&](const Vec3d& x) { return double(vol.value(x)) - iso; };
+  auto f = [&](const Vec3d& x) { return vol.surfaceValue(x) - iso; };
   const double f0 = f(q);
   if (f0 == 0.0) return true;
   const double fractions[] = {1.0 / 64, 1.0 / 16, 1.0 / 8, 0.25, 0.5, 0.75, 1.0};
@@ -175,7 +177,7 @@ bool jitterOnSurface(const Volume& vol, double iso, double radius, double u1, do
     const double gl = g.length();
     if (!(gl > 0.0) || !crossingNear(vol, iso, g / gl, reach, q)) continue;
     if ((q - w).length() > 2.0 * radius || onWindowFace(q, vol.windowExtent())) continue;
-    g = vol.gradient(q);
+    g = vol.surfaceGradient(q);
     if (!(g.length() > 0.0)) continue;
     w = q;
     n = -g / g.length();
@@ -251,7 +253,7 @@ class InitIsoBruteforce : public Behaviour {
       walkPlanes(vol, l, iso, kb + b, kb + e, [&](size_t i, size_t j, size_t k, int axis, float a, float bv) {
         Vec3d w(double(i) * step_, double(j) * step_, double(k) * step_);
         w[axis] += crossingAlongEdge(vol, l, i, j, k, axis, iso, a, bv) * step_;
-        Vec3d g = vol.gradient(w);
+        Vec3d g = vol.surfaceGradient(w);
         double len = g.length();
         Vec3d n = len > 0.0 ? -g / len : Vec3d(0.0);
         if (len == 0.0) n[axis] = a < bv ? -1.0 : 1.0;

@@ -27,7 +27,7 @@ class InitRandomPositions : public Behaviour {
       const uint64_t c = uint64_t(i) * 4;
       Vec3d w(uniform01(ctx.seed, stream, c) * ext[0], uniform01(ctx.seed, stream, c + 1) * ext[1],
               uniform01(ctx.seed, stream, c + 2) * ext[2]);
-      Vec3d g = ctx.volume.gradient(w);
+      Vec3d g = ctx.volume.surfaceGradient(w);
       double len = g.length();
       Vec3d n = len > 0 ? -g / len : Vec3d(0, 0, 1);
       swarm.add(Vec3f(w), Vec3f(n), float(uniform01(ctx.seed, stream, c + 3)));

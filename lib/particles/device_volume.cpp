@@ -25,7 +25,7 @@ DeviceVolume deviceVolume(ComputeDevice& dev, const Volume& vol) {
   auto it = dv.uploads.find(key);
   if (it == dv.uploads.end())
     it = dv.uploads.emplace(key, DeviceBuffer::copyOf(dev, vol.dense(), CL_MEM_READ_ONLY)).first;
-  DeviceVolume d{&it->second, {}, {}};
+  DeviceVolume d{&it->second, {}, {}, samplingOptions(vol)};
   for (int a = 0; a < 3; ++a) {
     d.dims.s[a] = cl_int(vol.dims()[a]);
     d.indexPerWindow.s[a] = cl_float(1.0 / vol.voxelInWindow()[a]);

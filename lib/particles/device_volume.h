@@ -12,7 +12,15 @@ struct DeviceVolume {
   const DeviceBuffer* values;
   cl_int4 dims;
   cl_float4 indexPerWindow;
+  // Build options of programs that sample it (volume_sampling.cl): "" for
+  // the trilinear field, "-DVF_CUBIC=1" for the Catmull–Rom tricubic.
+  const char* options = "";
 };
+
+// The options above for `vol`'s surface interpolation.
+inline const char* samplingOptions(const Volume& vol) {
+  return vol.surfaceInterpolation() == SurfaceInterpolation::Cubic ? "-DVF_CUBIC=1" : "";
+}
 
 DeviceVolume deviceVolume(ComputeDevice& dev, const Volume& vol);
 

@@ -79,7 +79,7 @@ FloaterStepResult floatersStepOpenCL(ComputeDevice& dev, const FloaterSettings& 
   const cl_int4 gdims{{grid.dims()[0], grid.dims()[1], grid.dims()[2], 0}};
   const cl_float4 gorigin{{grid.origin()[0], grid.origin()[1], grid.origin()[2], 0.0f}};
   const double floorDistance = s.stiffnessFloor * s.sigma;
-  cl_kernel k = dev.kernel("volume_sampling.cl+random.cl+redistribute.cl", "floaters_step");
+  cl_kernel k = dev.kernel("volume_sampling.cl+random.cl+redistribute.cl", "floaters_step", dv.options);
   setKernelArgs(k, ws.soa[0], ws.soa[1], ws.soa[2], ws.soa[3], ws.soa[4], ws.soa[5], ws.soa[6], ws.sortedIndex,
                 ws.blockStart, cl_int(grid.blocksPerRow()), cl_int(CellGrid::kBlock), cl_int(s.sameSideOnly ? 1 : 0), gdims,
                 gorigin, cl_float(grid.cell()), *dv.values, dv.dims, dv.indexPerWindow, cl_float(s.sigma),

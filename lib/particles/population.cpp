@@ -148,8 +148,10 @@ SplitCandidate splitCandidate(const PopulationSettings& s, const Volume& vol, co
     const double a = 2.0 * M_PI * k / kSplitTries;
     Vec3d q = clampToWindow(p + (t1 * std::cos(a) + t2 * std::sin(a)) * (s.splitReach * h), vol.windowExtent());
     const Vec3d g = reproject(vol, q, s.iso, 1.0, 6, 0.5 * h);
-    const double gl = vol.gradient(q).length();
-    const double err = gl > 0 ? std::abs(double(vol.value(q)) - s.iso) / gl / voxel : 1e30;
+    Vec3d gq;
+    const double fq = vol.surfaceSample(q, gq);
+    const double gl = gq.length();
+    const double err = gl > 0 ? std::abs(fq - s.iso) / gl / voxel : 1e30;
     // On the surface, and not fallen back onto its parent (a speck
     // smaller than h has no room for a second fly).
     if (!(err < 0.25 && (q - p).length() > 0.25 * h)) continue;

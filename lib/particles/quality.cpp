@@ -194,8 +194,9 @@ SwarmQuality measureSwarm(const Swarm& s, const Volume& vol, double iso, int thr
   parallelFor(n, threads, [&](size_t b, size_t e) {
     for (size_t i = b; i < e; ++i) {
       const Vec3d p(s.position[i]);
-      const double g = vol.gradient(p).length();
-      const double f = std::abs(double(vol.value(p)) - iso);
+      Vec3d gp;
+      const double f = std::abs(vol.surfaceSample(p, gp) - iso);
+      const double g = gp.length();
       err[i] = g > 0 ? f / g / voxel : std::numeric_limits<double>::infinity();
     }
   });

@@ -40,7 +40,7 @@ void RandomWalkOnDevice::step(const RandomWalkSettings& s) {
   State& st = *state_;
   if (st.n == 0) return;
   const int in = st.current, out = 1 - in;
-  cl_kernel k = st.dev->kernel("volume_sampling.cl+random.cl+random_walk.cl", "random_walk_step");
+  cl_kernel k = st.dev->kernel("volume_sampling.cl+random.cl+random_walk.cl", "random_walk_step", st.volume.options);
   setKernelArgs(k, st.pos[in], st.normal[in], cl_ulong(s.seed), cl_ulong(s.stream), *st.volume.values, st.volume.dims,
                 st.volume.indexPerWindow, cl_float(s.maxStep), cl_float(s.iso), cl_float(s.damping),
                 cl_int(s.reprojections), st.pos[out], st.normal[out], st.motion, cl_uint(st.n));

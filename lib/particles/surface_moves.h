@@ -34,10 +34,11 @@ inline Vec3d reproject(const Volume& vol, Vec3d& p, double iso, double damping, 
                        double maxMove) {
   Vec3d g(0.0);
   for (int k = 0; k < iterations; ++k) {
-    g = vol.gradient(p);
+    // The volume's surface field (trilinear, or the Catmull–Rom tricubic
+    // with interpolation = "cubic"): value and gradient at p in one pass.
+    const double f = vol.surfaceSample(p, g) - iso;
     const double gg = g.lengthSqr();
     if (gg <= 0.0) break;
-    const double f = double(vol.value(p)) - iso;
     Vec3d d = g * (damping * f / gg);
     const double len = d.length();
     if (len > maxMove) d *= maxMove / len;

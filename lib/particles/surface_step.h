@@ -12,7 +12,7 @@ namespace vf {
 // the last step (−n, which needs no new samples), or a fresh gradient when
 // it has none yet.
 inline Vec3d stepGradient(const Volume& vol, const Vec3d& p, const Vec3d& normal) {
-  return normal.lengthSqr() > 0.0 ? -normal : vol.gradient(p);
+  return normal.lengthSqr() > 0.0 ? -normal : vol.surfaceGradient(p);
 }
 
 // Moves the fly at p by `move` (already in its tangent plane) at most

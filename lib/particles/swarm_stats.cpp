@@ -67,15 +67,16 @@ size_t countOffSurface(const Swarm& s, const Volume& vol, double isoNormalised, 
       Vec3d n(s.normal[i]);
       if (!(n.length() > 0)) n = Vec3d(0, 0, 1);
       n.normalize();
-      const double f0 = double(vol.value(p)) - isoNormalised;
+      Vec3d g0;
+      const double f0 = vol.surfaceSample(p, g0) - isoNormalised;
       // Within a hundredth of a voxel to first order: on the surface, even
       // where it only touches the line (a face of the window, where the
       // clamped field mirrors itself and has no sign change).
-      if (std::abs(f0) <= 0.01 * vol.gradient(p).length() * vol.meanVoxelInWindow()) continue;
+      if (std::abs(f0) <= 0.01 * g0.length() * vol.meanVoxelInWindow()) continue;
       bool crosses = false;
       for (double t : fractions)
         for (double side : {-1.0, 1.0}) {
-          const double f = double(vol.value(p + n * (side * t * reach))) - isoNormalised;
+          const double f = vol.surfaceValue(p + n * (side * t * reach)) - isoNormalised;
           crosses = crosses || (f >= 0.0) != (f0 >= 0.0);
         }
       if (!crosses) ++counts[c];

@@ -28,6 +28,7 @@ void parseOne(Scene& s, const toml::table& t, const std::string& where, bool nam
   v.from = p.getString("from", "", "derive from this label map: the indicator of `labels`, blurred by `smooth`");
   v.smoothVoxels = p.getDouble("smooth", 1.0, "derived: Gaussian sigma in voxels of the label grid (0 = the raw, terraced indicator)");
   v.smoothMm = p.getDouble("smooth_mm", 0.0, "scan: Gaussian sigma in mm smoothing the scan for everything that samples it (0 = off); derived: the same sigma as smooth, in mm (wins over smooth)");
+  const std::string interpolation = p.getString("interpolation", "linear", "scans and derived volumes: the field location and reprojection place flies on and take their normals from: linear (trilinear, central-difference gradients) or cubic (the Catmull-Rom tricubic through the voxels, analytic gradient)");
   const std::string method = p.getString("smoothing", "constrained", "derived: constrained (signed distance smoothed, kept to the labels) or blur (the indicator blurred)");
   p.declare("labels", "array", "derived: label values or names to select, e.g. [6] or [\"liver\", \"spleen\"]");
   v.location = p.location(t.contains("file") ? "file" : t.contains("phantom") ? "phantom" : t.contains("from") ? "from" : "name");
@@ -36,6 +37,13 @@ void parseOne(Scene& s, const toml::table& t, const std::string& where, bool nam
   v.labels = kind == "labels";
   if (method != "constrained" && method != "blur") p.fail("smoothing", "'smoothing' must be \"constrained\" or \"blur\", got \"" + method + "\"");
   v.smoothing = method == "blur" ? LabelSmoothing::Blur : LabelSmoothing::Constrained;
+  if (interpolation != "linear" && interpolation != "cubic")
+    p.fail("interpolation", "'interpolation' must be \"linear\" or \"cubic\", got \"" + interpolation + "\"");
+  v.cubic = interpolation == "cubic";
+  if (v.labels && v.cubic)
+    p.fail("interpolation", "'interpolation' shapes the surface of a scan or derived volume; a label map's values "
+                            "are labels, not intensities: give it to a derived volume (from = \"" +
+                            (v.name.empty() ? std::string("main") : v.name) + "\", labels = [...]) instead");
   if (!std::isfinite(v.smoothVoxels) || v.smoothVoxels < 0) p.fail("smooth", "'smooth' must be a finite sigma >= 0 voxels");
   if (!std::isfinite(v.smoothMm) || v.smoothMm < 0) p.fail("smooth_mm", "'smooth_mm' must be a finite Gaussian sigma >= 0 mm (0 = off)");
   if (!v.from.empty()) {

@@ -53,6 +53,7 @@ struct VolumeSpec {
                                     // derived, not labels): its Gaussian σ in mm, 0 = off
                                     // (volume/scan_smoothing.h)
   LabelSmoothing smoothing = LabelSmoothing::Constrained;  // volume/label_surface.h
+  bool cubic = false;  // interpolation = "cubic": flies on the Catmull–Rom tricubic (Volume::surfaceSample)
   std::string location;  // file:line of the table
   bool derived() const { return !from.empty(); }
   // What the loaders get; the runner adds the session's limits.

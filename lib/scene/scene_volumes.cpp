@@ -175,12 +175,14 @@ SceneVolumes loadSceneVolumes(Session& session, const Scene& scene, int threads)
       }
     }
     SceneVolume entry{spec.name, Volume(std::move(data)), std::move(labels), std::move(selected)};
+    if (spec.cubic) entry.volume.setSurfaceInterpolation(SurfaceInterpolation::Cubic);
     // The volume, and the upload a device makes of it (4 bytes a voxel).
     used += entry.volume.bytes() + double(entry.volume.dense().size()) * 4.0;
     if (entry.labels) used += double(entry.labels->data.values.size()) * 4.0;
     const auto& dims = entry.volume.dims();
     progress.end(entry.volume.source() + " " + std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" +
-                 std::to_string(dims[2]) + smoothNote);
+                 std::to_string(dims[2]) + smoothNote +
+                 (spec.cubic ? ", cubic interpolation" : ""));
     out.entries.push_back(std::move(entry));
   }
   return out;

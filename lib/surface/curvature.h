@@ -35,6 +35,7 @@
 
 #include "core/geometry.h"
 #include "volume/blurred_volume.h"
+#include "volume/cubic_field.h"
 #include "volume/volume.h"
 
 namespace vf {
@@ -48,13 +49,6 @@ struct CurvatureData {
   // s and ρ are then 0 and the directions any tangent pair (or zero when no
   // normal was given).
   bool valid = false;
-};
-
-// Value, gradient and Hessian of a reconstructed field, in window units.
-struct FieldDerivatives {
-  double value = 0.0;
-  Vec3d gradient{0.0};
-  Mat3d hessian = Mat3d::zero();
 };
 
 double shapeIndex(double kappa1, double kappa2);                    // eq 5.10
@@ -95,22 +89,6 @@ class CurvatureField {
   std::shared_ptr<const BlurredVolume> blurred_;
   Vec3d indexPerWindow_{1.0};
   bool computed_ = false;
-};
-
-// The interpolating Catmull–Rom tricubic of the volume itself, unblurred:
-// it passes through every voxel's value, so thin sheets and rods keep the
-// peak values the B-spline (an approximating, smoothing spline) lowers
-// below their iso-value; C1, with a Hessian that jumps across cell faces.
-// Taps outside the grid take the edge value. The volume must outlive it.
-class CubicField {
- public:
-  explicit CubicField(const Volume& volume);
-  FieldDerivatives derivatives(const Vec3d& window) const;
-
- private:
-  const float* data_;
-  std::array<size_t, 3> dims_{};
-  Vec3d indexPerWindow_{1.0};
 };
 
 }  // namespace vf

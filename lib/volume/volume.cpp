@@ -10,6 +10,7 @@
 #include <openvdb/tools/Dense.h>
 
 #include "core/error.h"
+#include "volume/cubic_field.h"
 #include "volume/trilinear.h"
 #include "volume/volume_grid.h"
 
@@ -202,6 +203,36 @@ Vec3d Volume::gradient(const Vec3d& w, double h) const {
   g[1] = (valueIndex(i[0], i[1] + h, i[2]) - valueIndex(i[0], i[1] - h, i[2])) * k * indexPerWindow_[1];
   g[2] = (valueIndex(i[0], i[1], i[2] + h) - valueIndex(i[0], i[1], i[2] - h)) * k * indexPerWindow_[2];
   return g;
+}
+
+void Volume::setSurfaceInterpolation(SurfaceInterpolation how) {
+  if (how == SurfaceInterpolation::Cubic) cubic_ = std::make_shared<const CubicField>(*this);
+  else cubic_.reset();
+}
+
+double Volume::surfaceValue(const Vec3d& w) const {
+  if (!cubic_) return double(value(w));
+  Vec3d i = windowToIndex(w);
+  return cubic_->valueAtIndex(i[0], i[1], i[2]);
+}
+
+double Volume::surfaceValueIndex(double x, double y, double z) const {
+  return cubic_ ? cubic_->valueAtIndex(x, y, z) : double(valueIndex(x, y, z));
+}
+
+Vec3d Volume::surfaceGradient(const Vec3d& w) const {
+  if (!cubic_) return gradient(w);
+  Vec3d g;
+  cubic_->valueGradient(w, g);
+  return g;
+}
+
+double Volume::surfaceSample(const Vec3d& w, Vec3d& g) const {
+  if (!cubic_) {
+    g = gradient(w);
+    return double(value(w));
+  }
+  return cubic_->valueGradient(w, g);
 }
 
 }  // namespace vf

@@ -30,6 +30,16 @@ struct IsoValue {
   std::string describe() const;
 };
 
+class CubicField;  // volume/cubic_field.h
+
+// How the field the flies live on is reconstructed from the voxels (a scan
+// table's `interpolation`, docs/scan-smoothing.md): the trilinear
+// interpolant with central-difference gradients (value(), gradient()), or
+// the interpolating Catmull–Rom tricubic with its analytic gradient
+// (CubicField). Only the surface*() samplers below follow it: location,
+// reprojection and the flies' normals; everything else samples trilinearly.
+enum class SurfaceInterpolation { Linear, Cubic };
+
 class Volume {
  public:
   explicit Volume(VoxelData data);
@@ -98,6 +108,18 @@ class Volume {
 
   const std::vector<float>& dense() const { return dense_; }
 
+  // The field location and reprojection place flies on. Linear: exactly
+  // value(), valueIndex() and gradient() (the same numbers). Cubic: the
+  // Catmull–Rom tricubic of the voxels and its analytic gradient (taps
+  // outside the grid take the edge value), computed in double.
+  void setSurfaceInterpolation(SurfaceInterpolation how);
+  SurfaceInterpolation surfaceInterpolation() const { return cubic_ ? SurfaceInterpolation::Cubic : SurfaceInterpolation::Linear; }
+  double surfaceValue(const Vec3d& w) const;
+  double surfaceValueIndex(double x, double y, double z) const;
+  Vec3d surfaceGradient(const Vec3d& w) const;
+  // Value at w, and the gradient there into g: one pass over the taps.
+  double surfaceSample(const Vec3d& w, Vec3d& g) const;
+
  private:
   std::shared_ptr<const void> grid_;
   std::vector<float> dense_;
@@ -109,6 +131,9 @@ class Volume {
   std::array<double, 2> rawRange_{}, formatRange_{};
   Vec3d windowExtent_, voxelWindow_, indexPerWindow_;
   double windowLength_ = 1.0;
+  // Set for SurfaceInterpolation::Cubic; reads dense_, whose buffer moves
+  // with the volume.
+  std::shared_ptr<const CubicField> cubic_;
 };
 
 }  // namespace vf
