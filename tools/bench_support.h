@@ -226,6 +226,7 @@ inline MarkList swarmMarks(Session& session, const Visualiser& vis, const Swarm&
   style.name = s.name;
   SwarmInView in{session, s, style, view, vol, &seen.labels[0], seen.cones[0]};
   in.spacing = seen.spacings[0];
+  if (!seen.depths.empty()) in.depths = seen.depths[0].get();
   MarkList marks;
   vis.draw(in, marks);
   return marks;
@@ -250,9 +251,11 @@ inline double timeSwarmMarks(int runs, Session& session, const Visualiser& vis, 
 
 // What the one filtering swarm `s` shows in `view` at the default buffer,
 // untimed (the drawing benches time what comes after); `visible` counts it.
-inline ViewVisibility benchVisibility(const BenchSetup& b, const View& view, const Swarm& s, size_t& visible) {
+inline ViewVisibility benchVisibility(const BenchSetup& b, const View& view, const Swarm& s, size_t& visible,
+                                     bool keepDepths = false) {
   FilterSettings filter;
   filter.enabled = true;
+  filter.keepDepths = keepDepths;
   ViewVisibility seen = computeVisibility({&s}, {filter}, view, BufferSettings{}, b.ctx.threads, {&b.vol, &b.session});
   for (uint8_t l : seen.labels[0]) visible += l == 1;
   return seen;

@@ -1,6 +1,8 @@
 // bench contours: the contour rows of the thesis's Table 6.2 on a 256³ scan,
-// per Δx — one view of SilhouetteFollow (curvature along the trace,
-// `contour_curvature_s`, its blur cached) and SilhouetteIsodepth
+// per Δx — one view of SilhouetteFollow as it draws by default (traced on
+// the volume, `contour_curvature_s`), the same with method = "flies"
+// (curvature along each fly's trace, `contour_flies_s`, its blur cached),
+// and SilhouetteIsodepth
 // (`contour_isodepth_s`), both at threshold 0.4 with 10 segments of 0.005,
 // traced and drawn for the flies the view sees. The view and sets are bench
 // visibility's; the visibility stage is not in the times. Then the link
@@ -23,8 +25,8 @@ namespace {
 
 struct Row {
   double dx = 0;
-  size_t particles = 0, visible = 0, curvatureMarks = 0, isodepthMarks = 0;
-  double curvature = 0, isodepth = 0, links = 0, distribute = 0, peak = 0;
+  size_t particles = 0, visible = 0, curvatureMarks = 0, fliesMarks = 0, isodepthMarks = 0;
+  double curvature = 0, flies = 0, isodepth = 0, links = 0, distribute = 0, peak = 0;
   // SilhouetteFollow's strokes: how many, their median length in PNG pixels
   // (200 dpi), the pixels inked, and overdraw = ink laid (length x width)
   // over them.
@@ -80,7 +82,7 @@ struct ContourBenchArgs : BenchOptions {
 // The two contour visualisers and the view they draw in.
 struct Contours {
   View view;
-  std::unique_ptr<Visualiser> follow, isodepth;
+  std::unique_ptr<Visualiser> follow, flies, isodepth;
 };
 
 Contours makeContours(const Volume& vol, bool unchained) {
@@ -88,8 +90,13 @@ Contours makeContours(const Volume& vol, bool unchained) {
   toml::table settings{{"threshold", 0.4}, {"segments", 10}, {"length", 0.005}, {"chain", !unchained}};
   toml::table follow = settings;
   follow.insert_or_assign("snap", !unchained);
-  Params pf(&follow, "bench", "SilhouetteFollow"), pi(&settings, "bench", "SilhouetteIsodepth");
-  return {benchView(output.page(), vol), makeVisualiser("SilhouetteFollow", pf),
+  toml::table flies = follow;
+  flies.insert_or_assign("method", "flies");
+  // --unchained measures the per-fly pieces as traced, whichever method.
+  if (unchained) follow = flies;
+  Params pf(&follow, "bench", "SilhouetteFollow"), pff(&flies, "bench", "SilhouetteFollow"),
+      pi(&settings, "bench", "SilhouetteIsodepth");
+  return {benchView(output.page(), vol), makeVisualiser("SilhouetteFollow", pf), makeVisualiser("SilhouetteFollow", pff),
           makeVisualiser("SilhouetteIsodepth", pi)};
 }
 
@@ -111,8 +118,9 @@ Row measureRow(const ContourBenchArgs& a, double dx, BenchSetup& b, const Contou
   r.dx = dx;
   const Swarm s = benchSet(a, dx, b, "bench");
   r.particles = s.size();
-  const ViewVisibility seen = benchVisibility(b, c.view, s, r.visible);
+  const ViewVisibility seen = benchVisibility(b, c.view, s, r.visible, true);
   r.curvature = timeSwarmMarks(a.runs, b.session, *c.follow, s, c.view, b.vol, seen, r.curvatureMarks);
+  r.flies = timeSwarmMarks(a.runs, b.session, *c.flies, s, c.view, b.vol, seen, r.fliesMarks);
   strokeFigures(b.session, *c.follow, s, c.view, b.vol, seen, r);
   r.isodepth = timeSwarmMarks(a.runs, b.session, *c.isodepth, s, c.view, b.vol, seen, r.isodepthMarks);
   timeLinks(a, b, s, r);
@@ -133,8 +141,8 @@ void runContourBench(const ContourBenchArgs& a, const Common& common) {
   if (a.json) {
     printBenchJson(benchJson(a, b.file, b.ctx.threads), rows, [](const Row& r) {
       return Json{{"dx", r.dx}, {"particles", r.particles}, {"visible", r.visible},
-                  {"contour_curvature_s", r.curvature}, {"contour_isodepth_s", r.isodepth},
-                  {"curvature_marks", r.curvatureMarks}, {"isodepth_marks", r.isodepthMarks},
+                  {"contour_curvature_s", r.curvature}, {"contour_flies_s", r.flies}, {"contour_isodepth_s", r.isodepth},
+                  {"curvature_marks", r.curvatureMarks}, {"flies_marks", r.fliesMarks}, {"isodepth_marks", r.isodepthMarks},
                   {"paths", r.paths}, {"median_path_px", r.medianPathPx}, {"inked_px", r.inkedPx},
                   {"overdraw", r.overdraw},
                   {"links_s", r.links}, {"distribute_links25_s", r.distribute}, {"peak_mb", r.peak}};
@@ -145,12 +153,13 @@ void runContourBench(const ContourBenchArgs& a, const Common& common) {
       formatted("volume %s, iso %s, one view (azimuth 180, elevation 20), threshold 0.4, 10 segments of 0.005, "
                 "median of %d runs, %d threads",
                 b.file.c_str(), a.iso.c_str(), a.runs, b.ctx.threads),
-      {{8, "dx"}, {10, "particles"}, {9, "visible"}, {20, "contour_curvature_s"}, {19, "contour_isodepth_s"},
-       {7, "paths"}, {15, "median_path_px"}, {9, "inked_px"}, {9, "overdraw"}, {8, "links_s"}, {21, "distribute_links25_s"},
-       {8, "peak_mb"}},
+      {{8, "dx"}, {10, "particles"}, {9, "visible"}, {20, "contour_curvature_s"}, {16, "contour_flies_s"},
+       {19, "contour_isodepth_s"}, {7, "paths"}, {15, "median_path_px"}, {9, "inked_px"}, {9, "overdraw"}, {8, "links_s"},
+       {21, "distribute_links25_s"}, {8, "peak_mb"}},
       rows, [](const Row& r) {
-        std::printf("%8g %10zu %9zu %20.3f %19.3f %7zu %15.1f %9zu %9.2f %8.3f %21.3f %8.0f\n", r.dx, r.particles,
-                    r.visible, r.curvature, r.isodepth, r.paths, r.medianPathPx, r.inkedPx, r.overdraw, r.links, r.distribute, r.peak);
+        std::printf("%8g %10zu %9zu %20.3f %16.3f %19.3f %7zu %15.1f %9zu %9.2f %8.3f %21.3f %8.0f\n", r.dx, r.particles,
+                    r.visible, r.curvature, r.flies, r.isodepth, r.paths, r.medianPathPx, r.inkedPx, r.overdraw, r.links,
+                    r.distribute, r.peak);
       });
 }
 

@@ -38,6 +38,7 @@ struct ContourArgs {
   std::string png;
   std::vector<std::string> views, swarms;
   int raster = 700;
+  int supersample = 3;
   double tolerance = 2.0;
 };
 
@@ -102,6 +103,8 @@ std::string pngFor(const std::string& png, const std::string& view, const std::s
 void validateArgs(const ContourArgs& a) {
   if (!a.png.empty() && !endsWithPng(a.png)) badInput(a.png, "--png must name a .png file");
   if (a.raster < 16 || a.raster > 16384) badInput("--raster: give 16..16384 pixels along the page's longer side");
+  if (a.supersample < 1 || a.supersample > 8) badInput("--supersample: give 1..8 rays per pixel along each side");
+  if (double(a.raster) * a.supersample > 16384) badInput("--raster x --supersample: at most 16384 rays along the page's longer side");
   if (!(a.tolerance >= 0) || !std::isfinite(a.tolerance))
     badInput("--tolerance must be a finite, non-negative number of pixels");
 }
@@ -187,6 +190,7 @@ void printRows(const ContourArgs& a, const Scene& scene, const std::vector<Row>&
     j["scene"] = scene.file;
     j["raster_width"] = g.width;
     j["raster_height"] = g.height;
+    j["supersample"] = a.supersample;
     j["pixel_mm"] = g.pixel * 25.4 / 72.0;
     j["tolerance_px"] = a.tolerance;
     j["grazing"] = kContourGrazing;
@@ -210,9 +214,10 @@ void printRows(const ContourArgs& a, const Scene& scene, const std::vector<Row>&
                 r.view.c_str(), r.a.precision(), r.a.recall(), r.a.f1(), r.a.drawn, r.a.truth, r.paths.paths,
                 r.paths.medianMm, r.paths.totalMm, r.truthSeconds, r.drawSeconds);
   std::printf("(truth: visible occluding contours of each swarm's meshed iso-surface on a %dx%d raster of %.3f mm "
-              "pixels; depth jumps beyond a |n.e| = %g slope or %g voxel; within %g px; draw_s is the view's "
-              "visibility and visualisation of every swarm)\n",
-              g.width, g.height, g.pixel * 25.4 / 72.0, kContourGrazing, kContourMinJumpVoxels, a.tolerance);
+              "pixels, %dx%d rays a pixel; depth jumps beyond a |n.e| = %g slope or %g voxel; within %g px; draw_s is "
+              "the view's visibility and visualisation of every swarm)\n",
+              g.width, g.height, g.pixel * 25.4 / 72.0, a.supersample, a.supersample, kContourGrazing,
+              kContourMinJumpVoxels, a.tolerance);
 }
 
 // One meshed surface per (volume, iso-value), shared by the swarms on it
@@ -275,7 +280,7 @@ void checkContours(const ContourArgs& a, const Common& common) {
     grid = contourGrid(view.camera, a.raster);
     session.limits().checkMemory("check-contours: a " + std::to_string(grid.width) + "x" +
                                      std::to_string(grid.height) + " raster",
-                                 double(grid.size()) * 40.0, "a smaller --raster");
+                                 double(grid.size()) * 40.0 * a.supersample * a.supersample, "a smaller --raster or --supersample");
     // The drawing exactly as render makes it: visibility, then every
     // swarm's visualiser, composed.
     progress.begin("view " + view.name + ": draw");
@@ -295,8 +300,10 @@ void checkContours(const ContourArgs& a, const Common& common) {
         const FlyDomain* dom = spec.domain.get();
         keep = [dom](const Vec3d& w) { return dom->contains(w); };
       }
-      const auto hits = surface.truth->primaryHits(view.camera, grid.width, grid.height, grid.pixel, keep, threads);
-      const std::vector<uint8_t> truth = truthContours(hits, grid, view.camera, volume.meanVoxelInWindow());
+      const ContourGrid fine = contourGrid(view.camera, a.raster * a.supersample);
+      const auto hits = surface.truth->primaryHits(view.camera, fine.width, fine.height, fine.pixel, keep, threads);
+      const std::vector<uint8_t> truth =
+          coarsenContours(truthContours(hits, fine, view.camera, volume.meanVoxelInWindow()), fine, grid);
       const double truthSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
       // Layers are the scene's swarms in order (output/compose.h).
       const std::vector<ContourPolyline> strokes = swarmStrokes(drawing, i);
@@ -337,6 +344,7 @@ void addCheckContours(CLI::App& app, Common& common) {
   c->add_option("--views", a->views, "views AZIMUTH[:ELEVATION] replacing the scene camera's angles, e.g. 0:0 90:20");
   c->add_option("--swarm", a->swarms, "measure these swarms (by name) instead of every contour swarm");
   c->add_option("--raster", a->raster, "raster pixels along the page's longer side")->capture_default_str();
+  c->add_option("--supersample", a->supersample, "truth rays per raster pixel along each side (N x N), so contours of features thinner than a pixel are seen")->capture_default_str();
   c->add_option("--tolerance", a->tolerance, "a pixel this close (pixels, Euclidean) to the other raster agrees")
       ->capture_default_str();
   c->add_option("--set", a->run.set, "override a scene key, KEY.PATH=VALUE (TOML value); repeatable");

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <unordered_map>
+#include <climits>
 
 #include "core/parallel.h"
 #include "particles/domain.h"
@@ -22,35 +22,76 @@ ContourCondition silhouetteCondition(const Camera& cam) {
 }
 
 // Traced points binned by cells one step wide: "does a curve pass here".
+// Traced points binned by cells one step wide: "does a curve pass here".
+// Open addressing on the cell key with the entries of a cell chained
+// through one flat array: the trace asks this at every point, and a hash
+// map of vectors spent a quarter of the trace in lookups and allocations.
 struct ContourTracer::Grid {
   struct Entry {
     Vec3d p;
     uint32_t curve;
     uint32_t serial;
+    uint32_t next;  // the cell's next entry, or kEnd
   };
+  static constexpr uint32_t kEnd = ~0u;
   double cell;
-  std::unordered_map<int64_t, std::vector<Entry>> bins;
+  std::vector<Entry> entries;
+  std::vector<int64_t> keys;   // kFree where the slot is empty
+  std::vector<uint32_t> heads;
+  size_t used = 0;
   uint32_t serial = 0;
+  static constexpr int64_t kFree = INT64_MIN;
 
-  int64_t key(int x, int y, int z) const {
+  explicit Grid(double c) : cell(c), keys(1024, kFree), heads(1024, kEnd) {}
+
+  static int64_t key(int x, int y, int z) {
     return (int64_t(x) & 0x1fffff) | ((int64_t(y) & 0x1fffff) << 21) | ((int64_t(z) & 0x1fffff) << 42);
   }
-  void add(const Vec3d& p, uint32_t curve) {
-    bins[key(int(std::floor(p[0] / cell)), int(std::floor(p[1] / cell)), int(std::floor(p[2] / cell)))].push_back(
-        {p, curve, serial++});
+  size_t slot(int64_t k) const {
+    uint64_t h = uint64_t(k) * 0x9E3779B97F4A7C15ull;
+    size_t i = size_t(h >> 20) & (keys.size() - 1);
+    while (keys[i] != kFree && keys[i] != k) i = (i + 1) & (keys.size() - 1);
+    return i;
   }
-  // Calls f(entry) for the entries within r (r ≤ 2 cells) of p until f returns true.
+  void grow() {
+    std::vector<int64_t> oldKeys(keys.size() * 2, kFree);
+    std::vector<uint32_t> oldHeads(heads.size() * 2, kEnd);
+    oldKeys.swap(keys);
+    oldHeads.swap(heads);
+    for (size_t i = 0; i < oldKeys.size(); ++i)
+      if (oldKeys[i] != kFree) {
+        const size_t j = slot(oldKeys[i]);
+        keys[j] = oldKeys[i];
+        heads[j] = oldHeads[i];
+      }
+  }
+  void add(const Vec3d& p, uint32_t curve) {
+    if (2 * (used + 1) > keys.size()) grow();
+    const int64_t k = key(int(std::floor(p[0] / cell)), int(std::floor(p[1] / cell)), int(std::floor(p[2] / cell)));
+    const size_t i = slot(k);
+    if (keys[i] == kFree) {
+      keys[i] = k;
+      ++used;
+    }
+    entries.push_back({p, curve, serial++, heads[i]});
+    heads[i] = uint32_t(entries.size() - 1);
+  }
+  // Calls f(entry) for the entries within r of p until f returns true.
   template <class F>
   bool any(const Vec3d& p, double r, F&& f) const {
-    const int cx = int(std::floor(p[0] / cell)), cy = int(std::floor(p[1] / cell)), cz = int(std::floor(p[2] / cell));
-    const int reach = int(std::ceil(r / cell));
-    for (int z = cz - reach; z <= cz + reach; ++z)
-      for (int y = cy - reach; y <= cy + reach; ++y)
-        for (int x = cx - reach; x <= cx + reach; ++x) {
-          const auto it = bins.find(key(x, y, z));
-          if (it == bins.end()) continue;
-          for (const Entry& e : it->second)
-            if ((e.p - p).lengthSqr() <= r * r && f(e)) return true;
+    // Only the cells the ball of radius r overlaps: 1 to 8 for r ≤ half a cell.
+    int lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = int(std::floor((p[a] - r) / cell));
+      hi[a] = int(std::floor((p[a] + r) / cell));
+    }
+    for (int z = lo[2]; z <= hi[2]; ++z)
+      for (int y = lo[1]; y <= hi[1]; ++y)
+        for (int x = lo[0]; x <= hi[0]; ++x) {
+          const size_t i = slot(key(x, y, z));
+          if (keys[i] == kFree) continue;
+          for (uint32_t e = heads[i]; e != kEnd; e = entries[e].next)
+            if ((entries[e].p - p).lengthSqr() <= r * r && f(entries[e])) return true;
         }
     return false;
   }
@@ -69,7 +110,7 @@ bool ContourTracer::inside(const Vec3d& p) const {
   return !s_.domain || s_.domain->contains(p);
 }
 
-bool ContourTracer::correct(const Vec3d& p, double reach, int iterations, Vec3d& out) const {
+bool ContourTracer::correct(const Vec3d& p, double reach, int iterations, Vec3d& out, Vec3d* tangent) const {
   Vec3d x = p;
   const double done = s_.tolerance * voxel_;
   for (int k = 0; k < iterations; ++k) {
@@ -87,6 +128,15 @@ bool ContourTracer::correct(const Vec3d& p, double reach, int iterations, Vec3d&
     if (!((x - p).length() <= reach)) return false;
     if (dx.length() < done) {
       out = x;
+      // The tangent from the derivatives a last step of under `done` ago:
+      // the same direction to far below the trace's own error, one field
+      // evaluation fewer per point.
+      if (tangent) {
+        *tangent = a.cross(b);
+        const double l = tangent->length();
+        if (!(l > 0)) return false;
+        *tangent /= l;
+      }
       return inside(x);
     }
   }
@@ -114,15 +164,16 @@ bool ContourTracer::follow(const Vec3d& start, Vec3d t, uint32_t curve, Grid& gr
   Vec3d p = start;
   const uint32_t first = grid.serial;
   size_t n = 0;
+  int hidden = 0;
   double h = full;
   while (grid.serial < s_.maxPoints) {
     Vec3d q, tq;
-    bool ok = correct(p + t * h, h, 8, q);
+    bool ok = correct(p + t * h, h, 8, q, &tq);
     if (ok) {
       // Forward, by about a step: a corrector that lands behind p, or far
       // off, has jumped to another branch of the conditions.
       const double moved = (q - p).length(), ahead = (q - p).dot(t);
-      ok = ahead > 0.5 * h && moved < 2.0 * h && tangent(q, tq);
+      ok = ahead > 0.5 * h && moved < 2.0 * h;
     }
     if (ok && tq.dot(t) < 0) tq = -tq;
     if (!ok || tq.dot(t) < minCos) {
@@ -141,6 +192,10 @@ bool ContourTracer::follow(const Vec3d& start, Vec3d t, uint32_t curve, Grid& gr
     }
     out.push_back(q);
     grid.add(q, curve);
+    if (s_.maySee) {
+      hidden = s_.maySee(q) ? 0 : hidden + 1;
+      if (hidden > s_.hiddenRun) break;
+    }
     p = q;
     t = tq;
     h = std::min(full, 2.0 * h);
@@ -149,8 +204,7 @@ bool ContourTracer::follow(const Vec3d& start, Vec3d t, uint32_t curve, Grid& gr
 }
 
 std::vector<ContourCurve> ContourTracer::trace(const std::vector<std::vector<Vec3d>>& groups, int threads) const {
-  Grid grid;
-  grid.cell = s_.step;
+  Grid grid(s_.step);
   std::vector<ContourCurve> curves;
   for (const auto& group : groups) {
     std::vector<Vec3d> seeds;

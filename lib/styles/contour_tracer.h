@@ -57,8 +57,14 @@ struct ContourTraceSettings {
   size_t maxPoints = 1u << 20;  // over all curves: a bound on the work, never reached on real scans
   // Newton stops when its step is below this many voxels; project() takes
   // at most `iterations` steps (the corrector 8).
-  double tolerance = 1e-4;
+  double tolerance = 1e-3;
   int iterations = 12;
+  // A cheap test of whether the view may see a point (the ID buffer's
+  // depths): a trace stops after `hiddenRun` points in a row it fails, so
+  // the long stretches of contour behind other surfaces are not traced for
+  // nothing. Null: traced through.
+  std::function<bool(const Vec3d&)> maySee;
+  int hiddenRun = 8;
   const FlyDomain* domain = nullptr;
 };
 
@@ -87,7 +93,8 @@ class ContourTracer {
  private:
   struct Grid;
   // Newton steps onto both conditions from p, moving at most `reach`.
-  bool correct(const Vec3d& p, double reach, int iterations, Vec3d& out) const;
+  // With `tangent`, also the unit t = ∇f × ∇c where it converged.
+  bool correct(const Vec3d& p, double reach, int iterations, Vec3d& out, Vec3d* tangent = nullptr) const;
   bool tangent(const Vec3d& p, Vec3d& t) const;
   bool inside(const Vec3d& p) const;
   // Follows the curve from `start` along ±t0; appends to `out`. Returns

@@ -5,7 +5,6 @@
 #include <memory>
 
 #include "core/parallel.h"
-#include "particles/cell_grid.h"
 #include "styles/contour_runs.h"
 #include "styles/contour_seeds.h"
 #include "styles/contour_tracer.h"
@@ -19,10 +18,6 @@
 namespace vf {
 namespace {
 
-// Seeds: flies within this many spacings of a fly on the other side of the
-// contour (n·e of the other sign), so only the band along the contour is
-// projected, not every grazing fly of a large flat face.
-constexpr double kSeedBandSpacings = 1.5;
 // Hidden gaps of at most this many points between seen ones are closed
 // (styles/contour_runs.h).
 constexpr size_t kMaxClosedGap = 2;
@@ -32,9 +27,8 @@ constexpr double kRefineReachVoxels = 0.5;
 constexpr double kRefineToleranceVoxels = 1e-2;
 
 // The shown flies facing the eye nearest the contour (n·e below the
-// threshold, or τ with constant width) that lie in the band along it,
-// nearest first.
-std::vector<Vec3d> flySeeds(const SwarmInView& in, const TracedContourSettings& set, double spacing, int threads) {
+// threshold, or τ with constant width), nearest first.
+std::vector<Vec3d> flySeeds(const SwarmInView& in, const TracedContourSettings& set, double spacing) {
   const Swarm& s = in.swarm;
   const Camera& cam = in.view.camera;
   std::vector<double> ne(s.size());
@@ -53,25 +47,8 @@ std::vector<Vec3d> flySeeds(const SwarmInView& in, const TracedContourSettings& 
     }
     candidates.push_back(f.index);
   });
-  CellGrid grid;
-  grid.build(s.position, float(kSeedBandSpacings * spacing), threads);
-  const double band2 = kSeedBandSpacings * kSeedBandSpacings * spacing * spacing;
-  std::vector<uint8_t> inBand(candidates.size(), 0);
-  parallelFor(candidates.size(), threads, [&](size_t b, size_t e) {
-    for (size_t k = b; k < e; ++k) {
-      const Vec3f p = s.position[candidates[k]];
-      const bool facing = ne[candidates[k]] > 0.0;
-      bool found = false;
-      grid.forEachNear(p, [&](uint32_t j, const Vec3f& q) {
-        if (!found && (ne[j] > 0.0) != facing && double((q - p).lengthSqr()) <= band2) found = true;
-      });
-      inBand[k] = found;
-    }
-  });
-  std::vector<size_t> chosen;
-  for (size_t k = 0; k < candidates.size(); ++k)
-    if (inBand[k]) chosen.push_back(candidates[k]);
-  std::stable_sort(chosen.begin(), chosen.end(), [&](size_t a, size_t b) { return std::abs(ne[a]) < std::abs(ne[b]); });
+  std::vector<size_t> chosen = candidates;
+  std::stable_sort(chosen.begin(), chosen.end(), [&](size_t a, size_t b) { return ne[a] < ne[b]; });
   std::vector<Vec3d> seeds;
   for (size_t i : chosen) seeds.emplace_back(s.position[i]);
   return seeds;
@@ -101,16 +78,29 @@ TracedContourStats drawTracedContours(const SwarmInView& in, const TracedContour
   const IdBuffer* depths = in.filtered() ? in.depths : nullptr;
   const double slack = kBufferSlackSpacings * spacing;
 
-  std::vector<std::vector<Vec3d>> seeds{flySeeds(in, set, spacing, threads), {}};
+  // The flies in groups of growing size, nearest the contour first: a
+  // group's seeds within a step of the curves the groups before traced are
+  // dropped before they are projected, so most of a long contour's flies
+  // cost nothing.
+  std::vector<std::vector<Vec3d>> seeds;
+  {
+    const std::vector<Vec3d> flies = flySeeds(in, set, spacing);
+    for (size_t k = 0, size = 256; k < flies.size(); size *= 4) {
+      const size_t end = std::min(flies.size(), k + size);
+      seeds.emplace_back(flies.begin() + long(k), flies.begin() + long(end));
+      k = end;
+    }
+  }
+  seeds.emplace_back();
   if (set.seedCells) {
     // After the flies, the cells the contour crosses, but for those the ID
     // buffer already shows hidden: a speck too small for the lattice still
     // gets its outline, and no hidden contour is traced for nothing.
     const auto cells = surfaceCells(in.session, in.volume, s.isoNormalised, threads);
     for (const Vec3d& p : contourCells(in.volume, *cells, cam, in.domain, threads))
-      if (!depths || depthsShow(*depths, cam, p, slack)) seeds[1].push_back(p);
+      if (!depths || depthsShow(*depths, cam, p, slack)) seeds.back().push_back(p);
   }
-  stats.seeds = seeds[0].size() + seeds[1].size();
+  for (const auto& g : seeds) stats.seeds += g.size();
   if (stats.seeds == 0) return stats;
 
   ContourTraceSettings ts;
@@ -118,6 +108,7 @@ TracedContourStats drawTracedContours(const SwarmInView& in, const TracedContour
   ts.step = step;
   ts.seedReach = std::max(3.0 * spacing, 4.0 * step);
   ts.domain = in.domain;
+  if (depths) ts.maySee = [depths, &cam, slack](const Vec3d& p) { return depthsShow(*depths, cam, p, slack); };
   const ContourTracer tracer(in.volume, tracedField(in, set.fieldScale, threads), silhouetteCondition(cam), ts);
   std::vector<ContourCurve> curves = tracer.trace(seeds, threads);
   stats.curves = curves.size();

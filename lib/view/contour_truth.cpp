@@ -21,6 +21,21 @@ ContourGrid contourGrid(const Camera& cam, int across) {
   return g;
 }
 
+std::vector<uint8_t> coarsenContours(const std::vector<uint8_t>& fine, const ContourGrid& f, const ContourGrid& c) {
+  if (fine.size() != f.size()) internalError("contour truth: a fine raster of the wrong size");
+  std::vector<uint8_t> out(c.size(), 0);
+  const double ratio = f.pixel / c.pixel;
+  for (int y = 0; y < f.height; ++y) {
+    const int cy = std::min(c.height - 1, int((double(y) + 0.5) * ratio));
+    for (int x = 0; x < f.width; ++x)
+      if (fine[size_t(y) * size_t(f.width) + size_t(x)]) {
+        const int cx = std::min(c.width - 1, int((double(x) + 0.5) * ratio));
+        out[size_t(cy) * size_t(c.width) + size_t(cx)] = 1;
+      }
+  }
+  return out;
+}
+
 double contourJumpThreshold(const Camera& cam, const ContourGrid& g, double depth, double voxel) {
   // A pixel's footprint on the surface across the view direction, window
   // units: page points / scale, and for perspective grown with the depth

@@ -60,6 +60,15 @@ double contourJumpThreshold(const Camera& cam, const ContourGrid& g, double dept
 std::vector<uint8_t> truthContours(const std::vector<IsoSurfaceTruth::PrimaryHit>& hits, const ContourGrid& g,
                                    const Camera& cam, double voxel);
 
+// A truth raster made on a finer grid (the same page, `fine` pixels an
+// integer fraction of `coarse` ones) brought to the coarse one: a coarse
+// pixel is a contour pixel when any fine pixel inside it is. Rays at pixel
+// centres alone miss what is thinner than a pixel (a fin of bone, the gap
+// between two leaves) though a contour of it shows on the page; cast at
+// several rays a pixel, the truth sees it.
+std::vector<uint8_t> coarsenContours(const std::vector<uint8_t>& fine, const ContourGrid& fineGrid,
+                                     const ContourGrid& coarse);
+
 // A drawn stroke's points, camera-page points (the printable box's
 // coordinates, as visualisers draw).
 using ContourPolyline = std::vector<std::array<float, 2>>;
