@@ -56,6 +56,7 @@ void ContourBase::draw(const SwarmInView& in, MarkList& out) const {
     ts.stepMm = stepMm_;
     ts.fieldScale = fieldScale_;
     ts.minJumpMm = minJumpMm_;
+    ts.minLengthMm = minLengthMm_;
     ts.seedCells = seedCells_;
     ts.width = float(width_.points(in));
     drawTracedContours(in, ts, out);

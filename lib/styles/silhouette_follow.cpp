@@ -19,6 +19,7 @@ class SilhouetteFollow : public ContourBase {
     stepMm_ = p.getDouble("step_mm", 0.3, "method = \"volume\": trace step on the page, mm");
     fieldScale_ = p.getDouble("field_scale", 0.0, "method = \"volume\": Gaussian blur (voxels) of the field the contour is traced on (its B-spline); 0 = the volume itself, unblurred (its interpolating Catmull-Rom cubic)");
     minJumpMm_ = p.getDouble("min_jump_mm", 1.0, "method = \"volume\": draw an outline only where the surface seen just past it lies this much deeper (page mm) or nothing does; 0 = also the rims of sub-voxel bumps");
+    minLengthMm_ = p.getDouble("min_length_mm", 0.0, "method = \"volume\": outline strokes shorter than this on the page (mm) are not drawn: the outlines of specks of noise; 0 = all");
     seedCells_ = p.getBool("seed_cells", true, "method = \"volume\": besides the flies, seed contours at the volume's cells they cross, so specks and slivers with no fly of their own get outlines");
     traced_ = method == "volume";
     // --- suggestive contours (styles/suggestive_contours.h) ---
@@ -30,6 +31,7 @@ class SilhouetteFollow : public ContourBase {
     if (c.documenting) return;
     if (method != "volume" && method != "flies") p.fail("method", "'method' must be \"volume\" or \"flies\"");
     if (!(stepMm_ >= 0.02 && stepMm_ <= 5)) p.fail("step_mm", "'step_mm' must be 0.02..5 mm");
+    if (!(minLengthMm_ >= 0 && minLengthMm_ <= 1000)) p.fail("min_length_mm", "'min_length_mm' must be 0..1000 mm");
     if (!(minJumpMm_ >= 0 && minJumpMm_ <= 100)) p.fail("min_jump_mm", "'min_jump_mm' must be 0..100 mm");
     if (!(fieldScale_ >= 0 && fieldScale_ <= 8)) p.fail("field_scale", "'field_scale' must be 0..8 voxels");
     if (!(scale_ >= 0 && scale_ <= 16)) p.fail("scale", "'scale' must be 0..16 voxels");

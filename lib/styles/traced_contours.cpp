@@ -150,8 +150,16 @@ TracedContourStats drawTracedContours(const SwarmInView& in, const TracedContour
   // Curves are apart by construction; chaining joins the runs that meet end
   // to end (where a trace stopped on meeting another).
   const double stepPt = set.stepMm * pointsPerMm;
-  for (const PagePolyline& pl : chainStrokes(seenRuns(curves, seen, cam, &all), 0.25 * stepPt, 1.5 * stepPt))
+  const double minLength = set.minLengthMm * pointsPerMm;
+  for (const PagePolyline& pl : chainStrokes(seenRuns(curves, seen, cam, &all), 0.25 * stepPt, 1.5 * stepPt)) {
+    if (minLength > 0) {
+      double length = 0;
+      for (size_t k = 1; k < pl.points.size(); ++k)
+        length += std::hypot(double(pl.points[k][0] - pl.points[k - 1][0]), double(pl.points[k][1] - pl.points[k - 1][1]));
+      if (length < minLength) continue;
+    }
     out.stroke(pl.points, set.width, in.style.colour, pl.depth);
+  }
   return stats;
 }
 
