@@ -243,6 +243,13 @@ Drawing visualise(Session& session, const Scene& scene, const SceneVolumes& volu
     SwarmInView in{session, spec.swarm, spec.style, lit, volume, labels, seen.cones[i]};
     in.domain = spec.domain.get();
     if (seen.depths.size() > i) in.depths = seen.depths[i].get();
+    if (spec.filter.enabled)
+      for (size_t j = 0; j < scene.swarms.size(); ++j) {
+        const auto& other = scene.swarms[j];
+        if (j == i || !other.filter.enabled || other.filter.group != spec.filter.group || other.swarm.isoNormalised < 0)
+          continue;
+        in.occluders.push_back({&volumes.of(other), other.swarm.isoNormalised, other.domain.get()});
+      }
     in.spacing = seen.spacings.size() > i && seen.spacings[i] > 0 ? seen.spacings[i] : particleSpacing(spec.swarm);
     marks[i].name = spec.style.name;
     marks[i].order = spec.style.drawOrder;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 
 #include "core/parallel.h"
@@ -66,6 +67,34 @@ std::vector<uint8_t> contourPointsSeen(const std::vector<Vec3d>& points, const C
       seen[i] = 1;
     }
   });
+  // Other surfaces of the group (a skin over the bone), grouped by volume and
+  // domain as the near-field check groups them: a surface hides only inside
+  // its own swarm's domain (a skin a clip cut away hides nothing there).
+  if (!s.occluders.empty()) {
+    std::vector<Vec3f> from(points.size());
+    for (size_t i = 0; i < points.size(); ++i) {
+      const Vec3d g = v.gradient(points[i]);
+      const double gl = g.length();
+      from[i] = Vec3f(gl > 0 ? points[i] - g * (kOffsetVoxels * voxel / gl) : points[i]);
+    }
+    std::vector<bool> done(s.occluders.size(), false);
+    for (size_t a = 0; a < s.occluders.size(); ++a) {
+      if (done[a]) continue;
+      std::vector<double> iso;
+      for (size_t b = a; b < s.occluders.size(); ++b)
+        if (!done[b] && s.occluders[b].volume == s.occluders[a].volume && s.occluders[b].domain == s.occluders[a].domain) {
+          if (std::find(iso.begin(), iso.end(), s.occluders[b].iso) == iso.end()) iso.push_back(s.occluders[b].iso);
+          done[b] = true;
+        }
+      const Volume& ov = *s.occluders[a].volume;
+      std::shared_ptr<const CellRanges> r = s.session ? cellRanges(*s.session, ov, threads) : nullptr;
+      const std::vector<uint8_t> hidden =
+          nearFieldHidden(ov, iso, from, seen, cam, std::numeric_limits<double>::infinity(), 0.0, threads,
+                          s.occluders[a].domain, r.get());
+      for (size_t i = 0; i < points.size(); ++i)
+        if (hidden[i]) seen[i] = 0;
+    }
+  }
   return seen;
 }
 

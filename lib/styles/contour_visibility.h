@@ -48,6 +48,14 @@ struct ContourSight {
   // point of n.e = 0, including the folds of sub-voxel bumps on a noisy
   // surface, whose outlines hide next to nothing.
   double minJump = 0.0;
+  // Other surfaces that hide the points (SwarmInView::occluders): walked
+  // through as the near-field check walks flies, each within its domain.
+  struct Occluder {
+    const Volume* volume = nullptr;
+    double iso = 0.0;
+    const FlyDomain* domain = nullptr;
+  };
+  std::vector<Occluder> occluders;
 };
 
 // Whether the ID buffer's depths show p: some pixel round its own holds

@@ -205,6 +205,8 @@ SuggestiveContourStats drawSuggestiveContours(const SwarmInView& in, const Sugge
   sight.domain = in.domain;
   sight.session = &in.session;
   sight.minJump = 0.0;
+  for (const auto& o : in.occluders)
+    if (!(o.volume == &in.volume && o.iso == s.isoNormalised)) sight.occluders.push_back({o.volume, o.iso, o.domain});
   const std::vector<uint8_t> seenTested = contourPointsSeen(tested, sight, threads);
   std::vector<uint8_t> seen(all.size(), 0);
   for (size_t k = 0; k < tested.size(); ++k) seen[testedAt[k]] = seenTested[k];

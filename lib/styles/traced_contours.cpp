@@ -143,6 +143,9 @@ TracedContourStats drawTracedContours(const SwarmInView& in, const TracedContour
   sight.domain = in.domain;
   sight.session = &in.session;
   sight.minJump = set.minJumpMm * pointsPerMm / cam.scale();
+  // The swarm's own surface (a copy of it in the group, say) is the own walk's.
+  for (const auto& o : in.occluders)
+    if (!(o.volume == &in.volume && o.iso == s.isoNormalised)) sight.occluders.push_back({o.volume, o.iso, o.domain});
   std::vector<uint8_t> seen = contourPointsSeen(all, sight, threads);
   closeSmallGaps(curves, kMaxClosedGap, seen);
   for (uint8_t v : seen) stats.seenPoints += v;

@@ -55,6 +55,15 @@ struct SwarmInView {
   // filtered in (first pass), when its visualiser asked for it
   // (Visualiser::testsPointsInView); null otherwise.
   const IdBuffer* depths = nullptr;
+  // The other surfaces that hide this swarm in this view: the filtering
+  // swarms of its visibility group with an iso-value, each on its volume and
+  // within its domain (what the near-field check walks through for flies).
+  struct Occluder {
+    const Volume* volume = nullptr;
+    double iso = 0.0;  // normalised
+    const FlyDomain* domain = nullptr;
+  };
+  std::vector<Occluder> occluders;
 
   // σ′ on the page, in points at the camera target's depth.
   double pageSpacing() const { return spacing * view.camera.scale(); }
