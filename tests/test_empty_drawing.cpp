@@ -157,7 +157,7 @@ TEST(EmptyDrawing, FewMarksAreCountedAgainstTheFliesSeen) {
   const std::string outline = warning(1, line);
   EXPECT_TRUE(has(outline, "swarm \"outline\": SilhouetteFollow drew only 2 particle spacings of outline for the")) << outline;
   EXPECT_TRUE(has(outline, "(a round surface of that many has about ")) << outline;
-  EXPECT_TRUE(has(outline, "raise 'threshold'")) << outline;
+  EXPECT_TRUE(has(outline, "'min_jump_mm'")) << outline;
   line.stroke({{10, 20}, {float(10 + 0.02 * 2 * std::sqrt(M_PI * double(seen)) * step), 20}}, 1, Colour{}, 0);
   EXPECT_EQ(warning(1, line), "");
 }

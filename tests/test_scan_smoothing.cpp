@@ -210,7 +210,8 @@ TEST(ScanSmoothing, InfoSuggestsSmoothingForThickSlices) {
   EXPECT_EQ(lidc.smoothMm, 2.5);
   EXPECT_EQ(lidc.sliceAxis, 2);
   EXPECT_NE(describeSmoothingSuggestion(lidc, {1.4, 1.4, 2.5}).find("smooth_mm = 2.5"), std::string::npos);
-  EXPECT_EQ(suggestScanSmoothing({1.0, 1.0, 1.4}).smoothMm, 0.0);
+  EXPECT_EQ(suggestScanSmoothing({4.0, 4.0, 5.0}).smoothMm, 5.0);  // the MRI, 1.25x
+  EXPECT_EQ(suggestScanSmoothing({1.0, 1.0, 1.15}).smoothMm, 0.0);
   EXPECT_EQ(describeSmoothingSuggestion(suggestScanSmoothing({1, 1, 1}), {1, 1, 1}), "");
   EXPECT_EQ(suggestScanSmoothing({3.0, 0.9, 0.9}).sliceAxis, 0);
 

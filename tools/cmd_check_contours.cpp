@@ -20,6 +20,7 @@
 #include "core/error.h"
 #include "core/parallel.h"
 #include "json_output.h"
+#include "view_specs.h"
 #include "output/output_file.h"
 #include "particles/domain.h"
 #include "view/contour_truth.h"
@@ -50,31 +51,6 @@ struct Row {
   double truthSeconds = 0, drawSeconds = 0, meshSeconds = 0;
 };
 
-// "35:15" → azimuth 35, elevation 15 on top of the scene's camera (as
-// check-visibility reads --views).
-CameraSettings parseViewSpec(const std::string& spec, CameraSettings base) {
-  const auto colon = spec.find(':');
-  try {
-    size_t used = 0;
-    base.azimuthDeg = std::stod(spec.substr(0, colon), &used);
-    if (used != (colon == std::string::npos ? spec.size() : colon)) throw std::invalid_argument("");
-    if (colon != std::string::npos) {
-      base.elevationDeg = std::stod(spec.substr(colon + 1), &used);
-      if (used != spec.size() - colon - 1) throw std::invalid_argument("");
-    }
-  } catch (const std::exception&) {
-    badInput("--views: '" + spec + "' is not AZIMUTH[:ELEVATION] in degrees, e.g. 35:15");
-  }
-  if (!std::isfinite(base.azimuthDeg) || !(base.elevationDeg >= -90 && base.elevationDeg <= 90))
-    badInput("--views: '" + spec + "': elevation must be between -90 and 90 degrees");
-  return base;
-}
-
-std::string viewName(const CameraSettings& c) {
-  std::ostringstream o;
-  o << "az" << c.azimuthDeg << "_el" << c.elevationDeg;
-  return o.str();
-}
 
 bool endsWithPng(const std::string& path) {
   if (path.size() < 4) return false;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <sstream>
 
 #include "core/parallel.h"
 #include "styles/hatch_strokes.h"
@@ -34,10 +35,13 @@ ContourBase::ContourBase(Params& p, const BuildContext& c, HatchSettings::Direct
 }
 
 std::string ContourBase::fewMarksHint() const {
+  std::ostringstream t;
+  t << threshold_;
   if (traced_)
-    return "its contours start at seen flies with n.e below 'threshold' (" + std::to_string(threshold_).substr(0, 5) +
-           ") that lie next to a fly facing away: raise 'threshold', or a surface seen only face-on has no outline in this view";
-  return "contour pieces start at seen flies with n.e below 'threshold' (" + std::to_string(threshold_).substr(0, 5) +
+    return "its outlines are traced from seen flies with n.e below 'threshold' (" + t.str() +
+           ") and from the volume's cells, and drawn where they hide 'min_jump_mm' or more: lower 'min_jump_mm' or "
+           "'min_length_mm', or a surface seen only face-on has no outline in this view";
+  return "contour pieces start at seen flies with n.e below 'threshold' (" + t.str() +
          ") and run 'segments' x 'length': raise 'threshold', or try method = \"volume\" on a smooth surface";
 }
 
@@ -60,8 +64,7 @@ void ContourBase::draw(const SwarmInView& in, MarkList& out) const {
     ts.seedCells = seedCells_;
     ts.width = float(width_.points(in));
     drawTracedContours(in, ts, out);
-    if (cuts_) drawCuts(in, out);
-    // --- suggestive contours ---
+    if (cuts_) drawFromFlies(in, out, true);
     if (suggestive_) {
       SuggestiveContourSettings ss;
       ss.threshold = suggestiveThreshold_;
@@ -71,9 +74,13 @@ void ContourBase::draw(const SwarmInView& in, MarkList& out) const {
       ss.width = float(suggestiveWidth_.points(in));
       drawSuggestiveContours(in, ss, out);
     }
-    // --- end suggestive contours ---
     return;
   }
+  drawFromFlies(in, out, false);
+}
+
+void ContourBase::drawFromFlies(const SwarmInView& in, MarkList& out, bool cutsOnly) const {
+  const Swarm& s = in.swarm;
   const Camera& cam = in.view.camera;
   const int threads = resolveThreads(0);
   HatchSettings hs = settings_;
@@ -90,14 +97,15 @@ void ContourBase::draw(const SwarmInView& in, MarkList& out) const {
   // often hides; snapped, a segment links to the nearest facing fly the view
   // shows (within the field radius), so it is drawn where the silhouette is
   // seen and not where none of its flies is.
-  if (snap_ && in.filtered()) hs.linkable = [&facing, &in](uint32_t j) { return facing[j] != 0 && in.visible(j); };
+  if ((snap_ || cutsOnly) && in.filtered()) hs.linkable = [&facing, &in](uint32_t j) { return facing[j] != 0 && in.visible(j); };
   else hs.linkable = [&facing](uint32_t j) { return facing[j] != 0; };
   hs.domain = in.domain;
-  hs.snapToSilhouette = chain_ && snap_;
-  hs.cutOutlines = hs.snapToSilhouette && cuts_;
+  hs.snapToSilhouette = cutsOnly || (chain_ && snap_);
+  hs.cutOutlines = cutsOnly || (hs.snapToSilhouette && cuts_);
   const HatchTracer tracer(s, in.volume, s.isoNormalised, hs, in.spacing, threads);
 
   std::vector<size_t> starts;
+  if (!cutsOnly) {
   const double tauMax = threshold_ * in.spacing;
   forEachShownFly(in, true, 0.0, [&](const ShownFly& f) {
     const Vec3d e = cam.toEye(f.position);
@@ -110,6 +118,7 @@ void ContourBase::draw(const SwarmInView& in, MarkList& out) const {
     const double den = std::sqrt(a * a + b * b);
     if (den > 0 && ne / den < tauMax) starts.push_back(f.index);
   });
+  }
   std::vector<HatchTracer::Hatch> traced(starts.size());
   parallelFor(starts.size(), threads, [&](size_t b, size_t e) {
     for (size_t k = b; k < e; ++k) traced[k] = tracer.trace(starts[k], false);
@@ -134,7 +143,7 @@ void ContourBase::draw(const SwarmInView& in, MarkList& out) const {
   auto shown = [&](int32_t fly) { return fly >= 0 && (!in.filtered() || in.visible(size_t(fly))); };
   const float width = float(width_.points(in));
   std::vector<PagePoint> line;
-  if (!chain_) {
+  if (!chain_ && !cutsOnly) {
     for (const auto& hatch : traced) drawShownSegments(hatch, cam, shown, width, in.style.colour, out, line);
     return;
   }
@@ -145,7 +154,7 @@ void ContourBase::draw(const SwarmInView& in, MarkList& out) const {
   for (size_t k = 0; k < traced.size(); ++k) {
     size_t seen = 0;
     for (int32_t f : traced[k].segmentFly) seen += shown(f);
-    retrace[k] = !(snap_ && in.filtered()) && !traced[k].segmentFly.empty() && 2 * seen < traced[k].segmentFly.size();
+    retrace[k] = !(hs.snapToSilhouette && in.filtered()) && !traced[k].segmentFly.empty() && 2 * seen < traced[k].segmentFly.size();
   }
   parallelFor(traced.size(), threads, [&](size_t b, size_t e) {
     for (size_t k = b; k < e; ++k)
@@ -165,47 +174,6 @@ void ContourBase::draw(const SwarmInView& in, MarkList& out) const {
     for (const auto& h : cuts) drawShownSegments(h, cam, shown, width, in.style.colour, pieces, line);
   }
   for (size_t k : order) drawShownSegments(traced[k], cam, shown, width, in.style.colour, pieces, line);
-  std::vector<PagePolyline> polylines;
-  for (const Mark& m : pieces.marks) {
-    PagePolyline pl{{}, m.depth};
-    for (uint32_t k = 0; k < m.count; ++k) pl.points.push_back(pieces.point(m, k));
-    polylines.push_back(std::move(pl));
-  }
-  const double pageSpacing = in.pageSpacing() > 0 ? in.pageSpacing() : settings_.length * cam.scale();
-  const double cover = std::max(0.5 * pageSpacing, spacing_ * cam.scale());
-  const double join = cover + 1.5 * settings_.length * cam.scale();
-  for (const PagePolyline& pl : chainStrokes(polylines, cover, join)) out.stroke(pl.points, width, in.style.colour, pl.depth);
-}
-
-void ContourBase::drawCuts(const SwarmInView& in, MarkList& out) const {
-  const Swarm& s = in.swarm;
-  const Camera& cam = in.view.camera;
-  const int threads = resolveThreads(0);
-  HatchSettings hs = settings_;
-  hs.direction = direction_;
-  hs.camera = &cam;
-  const CurvatureField field(in.session, in.volume, scale_, threads);
-  hs.curvature = &field;
-  std::vector<uint8_t> facing(s.size());
-  for (size_t i = 0; i < s.size(); ++i) facing[i] = Vec3d(s.normal[i]).dot(cam.toEye(Vec3d(s.position[i]))) > 0.0;
-  if (in.filtered()) hs.linkable = [&facing, &in](uint32_t j) { return facing[j] != 0 && in.visible(j); };
-  else hs.linkable = [&facing](uint32_t j) { return facing[j] != 0; };
-  hs.domain = in.domain;
-  hs.snapToSilhouette = true;
-  hs.cutOutlines = true;
-  const HatchTracer tracer(s, in.volume, s.isoNormalised, hs, in.spacing, threads);
-  std::vector<size_t> near;
-  const double reach = in.spacing > 0 ? in.spacing : settings_.length;
-  forEachShownFly(in, true, 0.0, [&](const ShownFly& f) { near.push_back(f.index); });
-  std::vector<HatchTracer::Hatch> cuts(near.size());
-  parallelFor(near.size(), threads, [&](size_t b, size_t e) {
-    for (size_t k = b; k < e; ++k) cuts[k] = tracer.traceCut(near[k], reach);
-  });
-  auto shown = [&](int32_t fly) { return fly >= 0 && (!in.filtered() || in.visible(size_t(fly))); };
-  const float width = float(width_.points(in));
-  MarkList pieces;
-  std::vector<PagePoint> line;
-  for (const auto& h : cuts) drawShownSegments(h, cam, shown, width, in.style.colour, pieces, line);
   std::vector<PagePolyline> polylines;
   for (const Mark& m : pieces.marks) {
     PagePolyline pl{{}, m.depth};

@@ -32,14 +32,12 @@ class ContourBase : public Visualiser {
   double fieldScale_ = 0.0;
   double minJumpMm_ = 1.0;
   double minLengthMm_ = 0.0;
-  // --- suggestive contours (SilhouetteFollow, method = "volume";
-  // styles/suggestive_contours.h) ---
+  // Suggestive contours (method = "volume"; styles/suggestive_contours.h).
   bool suggestive_ = false;
   double suggestiveThreshold_ = 10.0;
   double suggestiveAngle_ = 15.0;
   MarkSize suggestiveWidth_;
   const MarkSize& width() const { return width_; }
-  // --- end suggestive contours ---
   bool seedCells_ = true;
 
  private:
@@ -52,9 +50,10 @@ class ContourBase : public Visualiser {
   bool cuts_ = true;  // SilhouetteFollow: the outline where the data box cuts the surface
   MarkSize width_;
 
-  // The outlines where the data box cuts the surface (`cuts`), as pieces
-  // traced from the flies, chained.
-  void drawCuts(const SwarmInView& in, MarkList& out) const;
+  // The thesis's pieces traced from the flies (method = "flies"), chained;
+  // with `cutsOnly` only the outlines where the data box cuts the surface
+  // (`cuts`), which the traced contours stop at.
+  void drawFromFlies(const SwarmInView& in, MarkList& out, bool cutsOnly) const;
 };
 
 }  // namespace vf

@@ -22,12 +22,10 @@ class SilhouetteFollow : public ContourBase {
     minLengthMm_ = p.getDouble("min_length_mm", 0.0, "method = \"volume\": outline strokes shorter than this on the page (mm) are not drawn: the outlines of specks of noise; 0 = all");
     seedCells_ = p.getBool("seed_cells", true, "method = \"volume\": besides the flies, seed contours at the volume's cells they cross, so specks and slivers with no fly of their own get outlines");
     traced_ = method == "volume";
-    // --- suggestive contours (styles/suggestive_contours.h) ---
     suggestive_ = p.getBool("suggestive", false, "method = \"volume\": also draw suggestive contours (DeCarlo et al. 2003): the zeros of the radial curvature where it grows along the view direction projected on the surface, traced on the volume blurred at 'scale', hidden like the outlines (docs/contours.md)");
     suggestiveThreshold_ = p.getDouble("suggestive_threshold", 10.0, "suggestive contours: keep a point where the derivative of the radial curvature along the view direction projected on the surface is at least this, in 1/window^2 (the data box's longest side is 1; a torus of tube radius 0.12 has 3..45, the head phantom's face 60..900); larger = fewer, stronger lines");
     suggestiveAngle_ = p.getDouble("suggestive_angle", 15.0, "suggestive contours: no line where the surface is seen within this many degrees of straight on (DeCarlo's theta_c)");
     suggestiveWidth_ = MarkSize::read(p, "suggestive_width", width().text(), "suggestive contours' line width (default: 'width')");
-    // --- end suggestive contours ---
     if (c.documenting) return;
     if (method != "volume" && method != "flies") p.fail("method", "'method' must be \"volume\" or \"flies\"");
     if (!(stepMm_ >= 0.02 && stepMm_ <= 5)) p.fail("step_mm", "'step_mm' must be 0.02..5 mm");
@@ -35,12 +33,10 @@ class SilhouetteFollow : public ContourBase {
     if (!(minJumpMm_ >= 0 && minJumpMm_ <= 100)) p.fail("min_jump_mm", "'min_jump_mm' must be 0..100 mm");
     if (!(fieldScale_ >= 0 && fieldScale_ <= 8)) p.fail("field_scale", "'field_scale' must be 0..8 voxels");
     if (!(scale_ >= 0 && scale_ <= 16)) p.fail("scale", "'scale' must be 0..16 voxels");
-    // --- suggestive contours ---
     if (suggestive_ && !traced_) p.fail("suggestive", "'suggestive' needs method = \"volume\" (the curves are traced on the volume's field)");
     if (suggestive_ && !(scale_ > 0)) p.fail("scale", "'suggestive' needs 'scale' > 0: the radial curvature is traced on the volume blurred at 'scale' voxels");
     if (!(suggestiveThreshold_ >= 0 && suggestiveThreshold_ <= 1e5)) p.fail("suggestive_threshold", "'suggestive_threshold' must be 0..100000 (1/window^2)");
     if (!(suggestiveAngle_ >= 0 && suggestiveAngle_ < 90)) p.fail("suggestive_angle", "'suggestive_angle' must be in [0, 90) degrees");
-    // --- end suggestive contours ---
   }
 };
 

@@ -50,7 +50,8 @@ ScanSmoothing smoothScan(VoxelData& data, double sigmaMm, const ResourceLimits& 
 // Gaussian as wide as the slice period, which leaves exp(-2π²) ≈ 3e-9 of
 // the staircase's fundamental (and whose half-maximum width, 2.35 slices,
 // spans the terraces' ramps); 0 otherwise.
-constexpr double kAnisotropyForSmoothing = 1.5;
+// 1.2: a 4×4×5 mm MRI (1.25×) already draws terrace rings (issue 32 §4).
+constexpr double kAnisotropyForSmoothing = 1.2;
 struct SmoothingSuggestion {
   double anisotropy = 1.0;  // coarsest / finest spacing
   double smoothMm = 0.0;    // 0 = no smoothing suggested
