@@ -3,13 +3,24 @@
 // so a PDF editor sees one drawing group per run rather than named layers.
 // Dots are zero-length round-capped strokes, one path per size class
 // (output/dot_batches.h).
+//
+// Print details Cairo 1.16 leaves out are added to its bytes: a PNG's pHYs
+// chunk (its dpi; cairo_surface_write_to_png writes none) and a PDF page's
+// TrimBox (equal to the MediaBox; Cairo has no API for page boxes). Both
+// are exact edits located by the file's own structure (the PNG's first
+// chunk, the PDF's cross-reference table), not text searches through it.
 #include <cairo-pdf.h>
 #include <cairo.h>
+#include <zlib.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "core/error.h"
 #include "core/file_io.h"
@@ -134,7 +145,133 @@ cairo_status_t appendBytes(void* closure, const unsigned char* data, unsigned in
   return CAIRO_STATUS_SUCCESS;
 }
 
+void putBig32(std::string& out, uint32_t v) {
+  for (int shift = 24; shift >= 0; shift -= 8) out.push_back(char((v >> shift) & 0xff));
+}
+
+// pHYs right after IHDR (where the PNG specification allows it: before
+// IDAT): `dpi` as pixels per metre on both axes, unit 1 = metre.
+void insertPhys(std::string& png, double dpi, const std::string& name) {
+  static const char kSignature[] = "\x89PNG\r\n\x1a\n";
+  // Signature (8), IHDR length (4) = 13, "IHDR", 13 data bytes, CRC (4).
+  if (png.size() < 33 || png.compare(0, 8, kSignature, 8) != 0 || png.compare(8, 8, std::string("\0\0\0\x0dIHDR", 8)) != 0)
+    internalError(name + ": Cairo's PNG does not start with IHDR");
+  const uint32_t ppm = uint32_t(std::lround(dpi / 0.0254));
+  std::string chunk;
+  putBig32(chunk, 9);
+  chunk += "pHYs";
+  putBig32(chunk, ppm);
+  putBig32(chunk, ppm);
+  chunk.push_back(char(1));
+  const uLong crc = crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(chunk.data() + 4), uInt(chunk.size() - 4));
+  putBig32(chunk, uint32_t(crc));
+  png.insert(33, chunk);
+}
+
+bool isPdfDelimiter(char c) {
+  return c == ' ' || c == '\n' || c == '\r' || c == '\t' || c == '\f' || c == '/' || c == '<' || c == '>' ||
+         c == '[' || c == ']' || c == '(' || c == ')' || c == '%' || c == '\0';
+}
+
+// Every page object of `pdf` (found through the cross-reference table, so
+// no stream is ever searched) gets `/TrimBox [...]` equal to its MediaBox,
+// and the table and startxref are moved to match. Returns false, leaving
+// `pdf` as it was, when the file is not laid out as Cairo 1.16 writes it
+// (one classic xref table, page dictionaries with their own MediaBox).
+bool addTrimBoxes(std::string& pdf) {
+  const size_t sx = pdf.rfind("startxref");
+  if (sx == std::string::npos) return false;
+  size_t at = sx + 9;
+  while (at < pdf.size() && (pdf[at] == '\n' || pdf[at] == '\r' || pdf[at] == ' ')) ++at;
+  const size_t numBegin = at;
+  while (at < pdf.size() && std::isdigit(static_cast<unsigned char>(pdf[at]))) ++at;
+  if (at == numBegin || at - numBegin > 15) return false;
+  const size_t xref = std::stoul(pdf.substr(numBegin, at - numBegin));
+  const size_t numEnd = at;
+  if (xref >= sx || pdf.compare(xref, 4, "xref") != 0) return false;
+  // Subsections "first count" of 20-byte entries "oooooooooo ggggg n\r\n".
+  std::vector<size_t> entries;  // positions of in-use entries' offsets
+  size_t pos = xref + 4;
+  auto skipSpace = [&] { while (pos < sx && (pdf[pos] == '\n' || pdf[pos] == '\r' || pdf[pos] == ' ')) ++pos; };
+  auto number = [&](size_t& v) {
+    const size_t b = pos;
+    while (pos < sx && std::isdigit(static_cast<unsigned char>(pdf[pos]))) ++pos;
+    if (pos == b || pos - b > 15) return false;
+    v = std::stoul(pdf.substr(b, pos - b));
+    return true;
+  };
+  for (;;) {
+    skipSpace();
+    if (pdf.compare(pos, 7, "trailer") == 0) break;
+    size_t first = 0, count = 0;
+    if (!number(first)) return false;
+    skipSpace();
+    if (!number(count)) return false;
+    while (pos < sx && (pdf[pos] == ' ' || pdf[pos] == '\r')) ++pos;
+    if (pos >= sx || pdf[pos] != '\n') return false;
+    ++pos;
+    if (pos + 20 * count > sx) return false;
+    for (size_t k = 0; k < count; ++k, pos += 20) {
+      for (size_t j = 0; j < 10; ++j)
+        if (!std::isdigit(static_cast<unsigned char>(pdf[pos + j]))) return false;
+      const char use = pdf[pos + 17];
+      if (use == 'n') entries.push_back(pos);
+      else if (use != 'f') return false;
+    }
+  }
+  std::vector<std::pair<size_t, std::string>> inserts;  // sorted by position below
+  for (size_t e : entries) {
+    const size_t obj = std::stoul(pdf.substr(e, 10));
+    if (obj >= xref) return false;
+    const size_t end = pdf.find("endobj", obj);
+    if (end == std::string::npos || end > xref) return false;
+    const size_t head = pdf.find("obj", obj);
+    if (head == std::string::npos || head > obj + 24) return false;
+    size_t q = head + 3;
+    while (q < end && (pdf[q] == ' ' || pdf[q] == '\n' || pdf[q] == '\r')) ++q;
+    if (pdf.compare(q, 2, "<<") != 0) continue;
+    q += 2;
+    while (q < end && (pdf[q] == ' ' || pdf[q] == '\n' || pdf[q] == '\r')) ++q;
+    if (pdf.compare(q, 11, "/Type /Page") != 0 || q + 11 >= end || !isPdfDelimiter(pdf[q + 11])) continue;
+    // A page: no stream, so the object is its dictionary's text.
+    const size_t mb = pdf.find("/MediaBox", q);
+    if (mb == std::string::npos || mb > end) return false;
+    const size_t open = pdf.find('[', mb), close = pdf.find(']', mb);
+    if (open == std::string::npos || close == std::string::npos || open > close || close > end) return false;
+    if (pdf.find("/TrimBox", q) < end) return false;
+    inserts.emplace_back(close + 1, "\n   /TrimBox " + pdf.substr(open, close + 1 - open));
+  }
+  if (inserts.empty()) return false;
+  std::sort(inserts.begin(), inserts.end());
+  auto moved = [&](size_t old) {
+    size_t shift = 0;
+    for (const auto& in : inserts)
+      if (in.first <= old) shift += in.second.size();
+    return old + shift;
+  };
+  // Offsets are rewritten in place (same width), then the text inserted
+  // back to front so earlier positions stay valid.
+  for (size_t e : entries) {
+    char digits[11];
+    std::snprintf(digits, sizeof digits, "%010zu", moved(std::stoul(pdf.substr(e, 10))));
+    pdf.replace(e, 10, digits, 10);
+  }
+  pdf.replace(numBegin, numEnd - numBegin, std::to_string(moved(xref)));
+  for (auto it = inserts.rbegin(); it != inserts.rend(); ++it) pdf.insert(it->first, it->second);
+  return true;
+}
+
 }  // namespace
+
+std::string pngBytes(const Drawing& d, const WriteOptions& opt, const std::string& name) {
+  cairo_surface_t* s = paintImage(d, opt, name);
+  std::string bytes;
+  const cairo_status_t st = cairo_surface_write_to_png_stream(s, appendBytes, &bytes);
+  cairo_surface_destroy(s);
+  check(st, name);
+  insertPhys(bytes, opt.pngDpi, name);
+  return bytes;
+}
 
 std::string pdfBytes(const Drawing& d, const std::string& name) {
   std::string bytes;
@@ -151,6 +288,7 @@ std::string pdfBytes(const Drawing& d, const std::string& name) {
   cairo_status_t st = cairo_surface_status(s);
   cairo_surface_destroy(s);
   check(st, name);
+  addTrimBoxes(bytes);  // the page's TrimBox = its MediaBox, where the layout is Cairo 1.16's
   return bytes;
 }
 
@@ -185,14 +323,7 @@ void writeCairo(const Drawing& d, const std::string& path, bool pdf, const Write
     writeOutputBytes(path, pdfBytes(d, path));
     return;
   }
-  cairo_surface_t* s = paintImage(d, opt, path);
-  try {
-    writeOutputFile(path, [&](const std::string& temp) { check(cairo_surface_write_to_png(s, temp.c_str()), path); });
-  } catch (...) {
-    cairo_surface_destroy(s);
-    throw;
-  }
-  cairo_surface_destroy(s);
+  writeOutputBytes(path, pngBytes(d, opt, path));
 }
 
 }  // namespace vf

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 
 #include "core/error.h"
 
@@ -18,6 +19,28 @@ std::string extensionOf(const std::string& path) {
 }
 
 }  // namespace
+
+Colour greyOf(const Colour& c) {
+  auto linear = [](double v) {
+    v = std::clamp(v, 0.0, 1.0);
+    return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
+  };
+  const double y = 0.2126 * linear(c.r) + 0.7152 * linear(c.g) + 0.0722 * linear(c.b);
+  double v = y <= 0.0031308 ? 12.92 * y : 1.055 * std::pow(y, 1.0 / 2.4) - 0.055;
+  v = std::clamp(v, 0.0, 1.0);
+  // A grey in is the same grey out, exactly (no round trip drift).
+  if (c.r == c.g && c.g == c.b) v = std::clamp(c.r, 0.0, 1.0);
+  return {v, v, v, c.a};
+}
+
+void toGrey(Drawing& d) {
+  d.background = greyOf(d.background);
+  for (Mark& m : d.marks.marks) m.colour = greyOf(m.colour);
+  for (AnnotationGroup& g : d.annotations) {
+    for (Mark& m : g.marks.marks) m.colour = greyOf(m.colour);
+    for (TextMark& t : g.texts) t.colour = greyOf(t.colour);
+  }
+}
 
 bool isPlotterFile(const std::string& path) {
   const std::string suffix = ".plot.svg";

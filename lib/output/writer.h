@@ -31,6 +31,9 @@ bool isPlotterFile(const std::string& path);
 // `name` is what a message names.
 std::string svgText(const Drawing& d);
 std::string pdfBytes(const Drawing& d, const std::string& name);
+// The PNG file's bytes at opt.pngDpi, with a pHYs chunk recording it
+// (pixels per metre = round(dpi / 0.0254), unit metre).
+std::string pngBytes(const Drawing& d, const WriteOptions& opt, const std::string& name);
 // The PNG's pixels at opt.pngDpi: rows top to bottom, straight (not
 // premultiplied) R, G, B, A bytes, what the PNG file decodes to.
 struct RgbaImage {
@@ -38,6 +41,15 @@ struct RgbaImage {
   std::vector<uint8_t> rgba;
 };
 RgbaImage rgbaImage(const Drawing& d, const WriteOptions& opt, const std::string& name);
+
+// [output] grey = true: every colour of `d` (marks, annotation marks and
+// text, the background) replaced by its luminance, alpha kept, so every
+// format (SVG, PDF, PNG, plotter file) is drawn in grey inks only. The
+// luminance is CIE Y with the Rec. 709 / sRGB primaries, on linear light:
+// Y = 0.2126 R + 0.7152 G + 0.0722 B of the sRGB-decoded channels, encoded
+// back to sRGB (so a grey keeps its value and lightness is kept, not luma).
+Colour greyOf(const Colour& c);
+void toGrey(Drawing& d);
 
 // The format writers, for writeDrawing and the benchmark.
 void writeSvg(const Drawing& d, const std::string& path);

@@ -277,6 +277,7 @@ Drawing visualise(Session& session, const Scene& scene, const SceneVolumes& volu
   c.pixel = 72.0 / view.page.dpi;
   Drawing d = compose(marks, c);
   if (scene.annotations.any()) annotate(d, scene.annotations, view, volumes.frame(), labelHidden(scene, volumes, view));
+  if (scene.output.grey) toGrey(d);  // [output] grey: every format, the Python module's render too
   return d;
 }
 

@@ -97,11 +97,13 @@ void parseOutput(Scene& s, const toml::table* t) {
   const bool sized = t->contains("width_mm") || t->contains("height_mm");
   s.output.widthMm = p.getDouble("width_mm", 150.0, "page width in millimetres (custom page)");
   s.output.heightMm = p.getDouble("height_mm", 150.0, "page height in millimetres (custom page)");
-  s.output.marginMm = p.getDouble("margin_mm", 0.0, "empty border on every side; the view is fitted inside it");
+  s.output.marginGiven = p.has("margin_mm");
+  s.output.marginMm = p.getDouble("margin_mm", 0.0, "empty border on every side, mm; the view is fitted inside it (default: 5 with annotations, 0 without)");
   s.output.dpi = p.getDouble("dpi", 200.0, "PNG resolution in pixels per inch");
   s.output.minDotMm = p.getDouble("min_dot_mm", 0.08, "print floor: no dot is drawn smaller across than this (0.08 mm: what a 1200 dpi press holds); stipples keep their tone with fewer dots of this size; 0 = none");
   s.output.minLineMm = p.getDouble("min_line_mm", 0.05, "print floor: no line is drawn thinner than this; 0 = none");
   const std::string bg = p.getString("background", "#ffffff", "page colour, or \"transparent\"");
+  s.output.grey = p.getBool("grey", false, "true: every colour (marks, text, background) written as its Rec. 709 luminance, grey inks only");
   s.output.interleave = p.getBool("interleave", false, "false = one layer per swarm, in swarm order, each sorted far to near (the thesis); true = depth-tested swarms interleave by depth where their marks overlap (exact occlusion between swarms, but a swarm's marks split over many layers)");
   const bool plotter = p.getBool("plotter", false, "also write a pen plotter's file: the first file's name with .plot.svg (docs/plotter.md)");
   s.output.plotterSpeedMmS = p.getDouble("plotter_speed_mm_s", 25.0, "pen-down speed for the plot time estimate, mm/s");
@@ -456,6 +458,11 @@ Scene parseSceneTable(const toml::table& root, const std::string& name, const st
   for (const auto& t : *swarms->as_array()) parseSwarm(s, *t.as_table(), i++);
   scene_parse::parseClips(s, root.get("clip"));
   scene_parse::parseAnnotations(s, root.get("annotations"));
+  // Annotations (scale bar, legend, labels) get a 5 mm margin unless the
+  // scene sets one: the drawing bleeds to the trim only when asked. A page
+  // too small for it gets what still leaves 5 mm inside (the rule above).
+  if (!s.output.marginGiven && s.annotations.any())
+    s.output.marginMm = std::min(5.0, 0.5 * (std::min(s.output.widthMm, s.output.heightMm) - 5.0));
   parseAnimation(s, subTable(top, root, "animation", s.file));
   checkScriptFields(s);
   return s;

@@ -63,7 +63,9 @@ struct VolumeSpec {
 struct OutputSpec {
   std::vector<std::string> files;  // as written in the scene
   double widthMm = 150, heightMm = 150, marginMm = 0, dpi = 200;
+  bool marginGiven = false;       // margin_mm set in the scene (else: 5 mm with annotations, 0 without)
   Colour background{1, 1, 1, 1};  // alpha 0: transparent
+  bool grey = false;              // every colour written as its luminance (output/writer.h toGrey)
   bool interleave = false;        // output/compose.h
   double minDotMm = 0.08, minLineMm = 0.05;  // the print floor (core/page.h)
   double plotterSpeedMmS = 25.0, plotMergeMm = 0.1;  // plotter files (output/plot_writer.h)
