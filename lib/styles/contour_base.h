@@ -31,7 +31,7 @@ class ContourBase : public Visualiser {
   double stepMm_ = 0.3;
   double fieldScale_ = 0.0;
   double minJumpMm_ = 1.0;
-  double minLengthMm_ = 0.0;
+  double minLengthMm_ = 0.5;
   // Suggestive contours (method = "volume"; styles/suggestive_contours.h).
   bool suggestive_ = false;
   double suggestiveThreshold_ = 10.0;

@@ -19,7 +19,7 @@ class SilhouetteFollow : public ContourBase {
     stepMm_ = p.getDouble("step_mm", 0.3, "method = \"volume\": trace step on the page, mm");
     fieldScale_ = p.getDouble("field_scale", 0.0, "method = \"volume\": Gaussian blur (voxels) of the field the contour is traced on (its B-spline); 0 = the volume itself, unblurred (its interpolating Catmull-Rom cubic)");
     minJumpMm_ = p.getDouble("min_jump_mm", 1.0, "method = \"volume\": draw an outline only where the surface seen just past it lies this much deeper (page mm) or nothing does; 0 = also the rims of sub-voxel bumps");
-    minLengthMm_ = p.getDouble("min_length_mm", 0.0, "method = \"volume\": outline strokes shorter than this on the page (mm) are not drawn: the outlines of specks of noise; 0 = all");
+    minLengthMm_ = p.getDouble("min_length_mm", 0.5, "method = \"volume\": outline strokes shorter than this on the page (mm) are not drawn: a stroke under half a millimetre reads as a dot, the outline of a speck of noise; 0 = all");
     seedCells_ = p.getBool("seed_cells", true, "method = \"volume\": besides the flies, seed contours at the volume's cells they cross, so specks and slivers with no fly of their own get outlines");
     traced_ = method == "volume";
     suggestive_ = p.getBool("suggestive", false, "method = \"volume\": also draw suggestive contours (DeCarlo et al. 2003): the zeros of the radial curvature where it grows along the view direction projected on the surface, traced on the volume blurred at 'scale', hidden like the outlines (docs/contours.md)");

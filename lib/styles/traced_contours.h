@@ -21,7 +21,7 @@ struct TracedContourSettings {
   float width = 0.5f;          // points
   bool seedCells = true;       // also seed at the volume's cells the contour crosses (styles/contour_seeds.h)
   double minJumpMm = 1.0;      // page mm (styles/contour_visibility.h, ContourSight::minJump)
-  double minLengthMm = 0.0;    // strokes shorter than this on the page are not drawn (specks)
+  double minLengthMm = 0.5;    // strokes shorter than this on the page are not drawn (specks)
 };
 
 struct TracedContourStats {
