@@ -92,6 +92,24 @@ foreach(lib gdcmMSFF gdcmIOD gdcmDICT gdcmDSED gdcmCommon)
   target_link_libraries(vfcore PUBLIC $<TARGET_FILE:${lib}>)
 endforeach()
 
+# The plotter file's text as Hershey glyphs (Debian's libhersheyfont-dev, its
+# fonts in hershey-fonts-data; docs/plotter.md): optional, without it the
+# plotter file leaves the annotations' text out, as before. The define goes
+# only to the one source that reads the fonts.
+find_path(HERSHEYFONT_INCLUDE_DIR hersheyfont.h)
+find_library(HERSHEYFONT_LIBRARY hersheyfont)
+if(HERSHEYFONT_INCLUDE_DIR AND HERSHEYFONT_LIBRARY)
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/lib/output/hershey_text.cpp PROPERTIES
+    COMPILE_DEFINITIONS VF_HAVE_HERSHEY)
+  if(NOT HERSHEYFONT_INCLUDE_DIR STREQUAL "/usr/include")  # -isystem /usr/include breaks <cstdlib>
+    set_source_files_properties(${CMAKE_SOURCE_DIR}/lib/output/hershey_text.cpp PROPERTIES
+      INCLUDE_DIRECTORIES "${HERSHEYFONT_INCLUDE_DIR}")
+  endif()
+  target_link_libraries(vfcore PUBLIC ${HERSHEYFONT_LIBRARY})
+else()
+  message(STATUS "libhersheyfont-dev not found: plotter files leave annotation text out (docs/plotter.md)")
+endif()
+
 # The Python module (python/, docs/python.md): built whenever pybind11 and
 # Python's headers are there. It links the library into a shared object, so
 # the library is then compiled position-independent; -fno-semantic-

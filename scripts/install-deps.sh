@@ -12,13 +12,14 @@ set -euo pipefail
 # snakemake: the cohort workflow (samples/workflow) and its test.
 # pybind11-dev, python3-dev, python3-numpy: the Python module (docs/python.md);
 # python3-pytest runs its tests, python3-nibabel its NIfTI interoperability test.
+# libhersheyfont-dev, hershey-fonts-data: the plotter file's text (docs/plotter.md).
 packages=(cmake ninja-build pkg-config g++ pocl-opencl-icd ocl-icd-opencl-dev
   opencl-headers libembree-dev libopenvdb-dev libboost-iostreams-dev
   libcairo2-dev libcli11-dev libgtest-dev libtomlplusplus-dev zlib1g-dev
   libpugixml-dev nlohmann-json3-dev libgdcm-dev libgdcm-tools python3-pydicom
   python3 clang libclang-rt-14-dev fonts-dejavu-core librsvg2-bin poppler-utils chromium
   libcpp-httplib-dev ffmpeg snakemake pybind11-dev python3-dev python3-numpy python3-pytest
-  python3-nibabel)
+  python3-nibabel libhersheyfont-dev hershey-fonts-data)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -153,7 +153,9 @@ TEST(PlotWriter, MillimetresStrokesOnlyOneLayerPerPenEveryDotATap) {
   d.annotations.push_back(bar);
   PlotStats st;
   PlotFile f;
-  readPlot(plot(d, dir, "a.plot.svg", &st), f);
+  PlotOptions noFont;  // the text left out, as without the Hershey font (test_plot_text.cpp plots it)
+  noFont.hersheyDir = "/nonexistent";
+  readPlot(plot(d, dir, "a.plot.svg", &st, noFont), f);
   pugi::xml_node svg = f.doc.child("svg");
   EXPECT_STREQ(svg.attribute("width").value(), "100mm");
   EXPECT_STREQ(svg.attribute("height").value(), "80mm");

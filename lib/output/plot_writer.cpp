@@ -127,10 +127,16 @@ struct Pen {
   }
 };
 
+// The text's strokes are as wide as DejaVu Sans's stems (the SVG's font:
+// 'l' is 0.091 em, 'I' 0.099 em), so the preview has the SVG's weight; the
+// plotter draws them with the annotations' pen whatever the width.
+constexpr float kTextStrokeEm = 0.09f;
+
 // A pen per swarm layer, then one for the annotations' marks (the scale bar,
-// leaders, legend swatches) when there are any; their text is left out, as
-// a plotter cannot draw a font's glyphs (counted).
-std::vector<Pen> collectPens(const Drawing& d, PlotStats& st) {
+// leaders, legend swatches) and their text in Hershey strokes when there are
+// any: the strokes are marks of that pen like the others, clipped, merged and
+// ordered with them. Without the font the text is left out (counted).
+std::vector<Pen> collectPens(const Drawing& d, const PlotOptions& o, PlotStats& st) {
   std::vector<Pen> pens(d.layers.size());
   for (size_t k = 0; k < pens.size(); ++k) pens[k].name = d.layers[k].name;
   for (const Mark& m : d.marks.marks) {
@@ -141,9 +147,22 @@ std::vector<Pen> collectPens(const Drawing& d, PlotStats& st) {
   if (!d.annotations.empty()) {
     Pen& notes = pens.emplace_back();
     notes.name = "annotations";
+    bool anyText = false;
+    for (const AnnotationGroup& a : d.annotations) anyText = anyText || !a.texts.empty();
+    const StrokeFont font(anyText ? o.hersheyDir : std::string());
     for (const AnnotationGroup& a : d.annotations) {
       for (const Mark& m : a.marks.marks) notes.add(a.marks, m, d.clip, st);
-      st.textsDropped += a.texts.size();
+      if (!font.available()) {
+        st.textsDropped += a.texts.size();
+        continue;
+      }
+      for (const TextMark& t : a.texts) {
+        MarkList glyphs;
+        for (const auto& line : font.strokes(t, &st.charsReplaced))
+          glyphs.stroke(line, kTextStrokeEm * t.size, t.colour, 0);
+        for (const Mark& m : glyphs.marks) notes.add(glyphs, m, d.clip, st);
+        ++st.textsPlotted;
+      }
     }
   }
   for (size_t k = 0; k < pens.size(); ++k) {
@@ -244,7 +263,7 @@ double plotSeconds(double penDownMm, double penUpMm, size_t lifts, const PlotOpt
 void writePlotterSvg(const Drawing& d, const std::string& path, const PlotOptions& o, PlotStats* stats) {
   checkOptions(path, o);
   PlotStats st;
-  std::vector<Pen> pens = collectPens(d, st);
+  std::vector<Pen> pens = collectPens(d, o, st);
   const PagePoint home{0, 0};  // the plotter parks at the page's top left
   const auto t0 = std::chrono::steady_clock::now();
   for (Pen& pen : pens) {
@@ -290,11 +309,15 @@ std::string plotSummary(const PlotStats& s, const PlotOptions& o) {
          length(s.penUpNaiveMm) + "), " + grouped(s.lifts) + (s.lifts == 1 ? " lift" : " lifts") + ", about " +
          duration(s.seconds) + " at " + svgNumber(o.speedMmS) + " mm/s";
   if (o.penUpSpeedMmS > 0 && o.penUpSpeedMmS != o.speedMmS) out += " (pen up " + svgNumber(o.penUpSpeedMmS) + " mm/s)";
+  if (s.charsReplaced)
+    out += "; " + grouped(s.charsReplaced) + (s.charsReplaced == 1 ? " character" : " characters") +
+           " the plotter font lacks drawn as '?'";
   if (s.fillsDropped || s.textsDropped) {
     out += "; left out (strokes only): ";
     if (s.fillsDropped) out += grouped(s.fillsDropped) + (s.fillsDropped == 1 ? " fill" : " fills");
     if (s.fillsDropped && s.textsDropped) out += ", ";
-    if (s.textsDropped) out += grouped(s.textsDropped) + (s.textsDropped == 1 ? " text" : " texts");
+    if (s.textsDropped)
+      out += grouped(s.textsDropped) + (s.textsDropped == 1 ? " text" : " texts") + " (no Hershey font)";
   }
   return out;
 }

@@ -3,11 +3,13 @@
 //
 // Only strokes, in millimetres: dots become pen taps (zero-length
 // subpaths), strokes polylines clipped to the printable box; fills, clip
-// paths, the background and annotation text are left out. One Inkscape
+// paths and the background are left out, and annotation text is drawn in
+// single-stroke Hershey glyphs (output/hershey_text.h) where the SVG puts
+// it, or left out when the font is not installed. One Inkscape
 // layer per pen, a pen being one swarm ("1 bone", "2 skin": the AxiDraw
 // extension plots layers by their leading number) and a last one for the
-// annotations' lines, each in the colour most of its marks have — tones a
-// visualiser shades by colour become that one pen colour. Per pen the
+// annotations' lines and text, each in the colour most of its marks have —
+// tones a visualiser shades by colour become that one pen colour. Per pen the
 // polylines that meet end to end are merged and the paths ordered for short
 // pen-up travel (output/plot_order.h). The output is atomic and the same
 // drawing gives the same bytes.
@@ -15,6 +17,7 @@
 #include <cstddef>
 #include <string>
 
+#include "output/hershey_text.h"
 #include "styles/drawing.h"
 
 namespace vf {
@@ -27,6 +30,8 @@ struct PlotOptions {
   // Improvement steps per path after the greedy order (0 = greedy only): a
   // count, not a time, so the file is the same on any machine.
   size_t improveWork = 250;
+  // Where the Hershey font (futural.jhf) is read from, for the text.
+  std::string hersheyDir = StrokeFont::kDefaultDir;
 };
 
 struct PlotStats {
@@ -34,7 +39,9 @@ struct PlotStats {
   double penUpNaiveMm = 0;  // the same clipped, unmerged paths in the drawing's paint order
   size_t pens = 0;          // layers with something to plot
   size_t paths = 0, lifts = 0, dots = 0, fillsDropped = 0;
-  size_t textsDropped = 0;  // annotation text: a plotter draws no font
+  size_t textsDropped = 0;  // annotation text, when the Hershey font is missing
+  size_t textsPlotted = 0;  // annotation text drawn in Hershey strokes
+  size_t charsReplaced = 0; // of those, characters the font lacks, drawn as '?'
   double seconds = 0;       // estimated plot time
   double orderSeconds = 0;  // merging and ordering took (measured, for the benchmark)
 };
