@@ -1,5 +1,6 @@
 #include "core/progress.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <unistd.h>
 
@@ -39,6 +40,9 @@ void Progress::end(const std::string& summary) {
 }
 
 void Progress::warn(const std::string& text) {
+  // The same line again (a preview redrawing, a turntable's frames) says
+  // nothing new.
+  if (std::find(warnings_.begin(), warnings_.end(), text) != warnings_.end()) return;
   warnings_.push_back(text);
   if (tty_ && !quiet_) std::fprintf(stderr, "\r\033[K");
   std::fprintf(stderr, "volumeflies: warning: %s\n", text.c_str());

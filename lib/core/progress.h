@@ -19,7 +19,8 @@ class Progress {
   void end(const std::string& summary);
   // One line on stderr, "volumeflies: warning: TEXT", quiet or not (a
   // warning is about the picture, not the progress), kept for callers that
-  // show them elsewhere (tests, the Python module).
+  // show them elsewhere (tests, the Python module); a line already given is
+  // not repeated.
   void warn(const std::string& text);
   const std::vector<std::string>& warnings() const { return warnings_; }
   double lastSeconds() const { return last_; }
