@@ -82,7 +82,7 @@ TEST(Annotations, LegendAndLabelsWithLeadersOnlyToSeenPoints) {
   // The sphere's centre is (31.5, 31.5, 31.5) mm in the phantom's frame;
   // from the front (−y) its front pole is seen, its back pole hidden.
   render(scene("legend = true\n[[annotations.label]]\ntext = \"front\"\nat = [31.5, 9.5, 31.5]\n"
-               "[[annotations.label]]\ntext = \"back\"\nat = [31.5, 53.5, 31.5]\n"),
+               "[[annotations.label]]\ntext = \"back\"\nat = [31.5, 53.5, 31.5]\nleader = false\n"),
          w);
   const pugi::xml_node legend = byId(w.svg, "legend");
   ASSERT_TRUE(legend);

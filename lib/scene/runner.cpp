@@ -129,6 +129,7 @@ View sceneViewFrom(const Scene& scene, const SceneVolumes& volumes, const Camera
     std::vector<const Swarm*> swarms;
     for (const auto& spec : scene.swarms) swarms.push_back(&spec.swarm);
     fitToDrawing(view, swarms, maxFit);
+    if (!scene.annotations.labels.empty()) reserveLabelRoom(view, scene.annotations, volumes.frame(), swarms);
   }
   return view;
 }
@@ -208,25 +209,26 @@ ViewVisibility sceneVisibility(Session& session, const Scene& scene, const Scene
 
 namespace {
 
-// Whether a labelled point is hidden from the eye: a surface of a filtering
-// swarm of the frame volume lies between it and the eye. The walk starts a
-// voxel towards the eye, so a point on (or just inside) a surface is not
-// hidden by that surface itself.
-std::function<bool(const Vec3d&)> labelHidden(const Scene& scene, const SceneVolumes& volumes, const View& view) {
-  const Volume& frame = volumes.frame();
-  std::vector<double> iso;
-  for (const auto& spec : scene.swarms)
-    if (spec.filter.enabled && &volumes.of(spec) == &frame && spec.swarm.isoNormalised >= 0)
-      iso.push_back(spec.swarm.isoNormalised);
-  return [&frame, iso, &view](const Vec3d& w) {
-    if (iso.empty()) return false;
-    const TrilinearField field(frame, iso);
-    if (!field.walkable()) return false;
-    const Vec3d e = view.camera.toEye(w);
-    const Vec3d s = w + e * (1.5 * frame.meanVoxelInWindow());
-    std::vector<uint8_t> scratch(iso.size());
-    return field.hidden(s, e, field.exitDistance(s, e), -1, 0.0, scratch.data());
-  };
+// What labels snap to (issue 33 §2): the flies each swarm shows in this
+// view, seen by the visibility stage if it filters, else facing the eye.
+LabelAnchors labelAnchors(Session& session, const Scene& scene, const View& view, const ViewVisibility& seen) {
+  LabelAnchors out;
+  out.warn = [&session](const std::string& line) { session.progress().warn(line); };
+  if (scene.annotations.labels.empty()) return out;
+  for (size_t i = 0; i < scene.swarms.size(); ++i) {
+    const auto& spec = scene.swarms[i];
+    const Swarm& s = spec.swarm;
+    const bool filtered = spec.filter.enabled && seen.labels.size() > i && seen.labels[i].size() == s.size();
+    LabelAnchors::Swarm a{spec.style.name, {}};
+    for (size_t k = 0; k < s.size(); ++k) {
+      const Vec3d p(s.position[k]);
+      const bool shown = filtered ? seen.labels[i][k] == 1
+                                  : k < s.normal.size() && Vec3d(s.normal[k]).dot(view.camera.toEye(p)) > 0.0;
+      if (shown) a.visible.push_back(p);
+    }
+    out.swarms.push_back(std::move(a));
+  }
+  return out;
 }
 
 }  // namespace
@@ -276,7 +278,7 @@ Drawing visualise(Session& session, const Scene& scene, const SceneVolumes& volu
   c.interleave = scene.output.interleave;
   c.pixel = 72.0 / view.page.dpi;
   Drawing d = compose(marks, c);
-  if (scene.annotations.any()) annotate(d, scene.annotations, view, volumes.frame(), labelHidden(scene, volumes, view));
+  if (scene.annotations.any()) annotate(d, scene.annotations, view, volumes.frame(), labelAnchors(session, scene, view, seen));
   if (scene.output.grey) toGrey(d);  // [output] grey: every format, the Python module's render too
   return d;
 }
