@@ -1,10 +1,7 @@
 #include "styles/suggestive_contours.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <memory>
 
 #include "core/parallel.h"
@@ -92,7 +89,6 @@ ContourCondition radialCurvatureCondition(const Camera& cam, ContourField field,
 SuggestiveContourStats drawSuggestiveContours(const SwarmInView& in, const SuggestiveContourSettings& set,
                                               MarkList& out) {
   SuggestiveContourStats stats;
-  const auto started = std::chrono::steady_clock::now();
   const Swarm& s = in.swarm;
   const Camera& cam = in.view.camera;
   const int threads = resolveThreads(0);
@@ -172,8 +168,6 @@ SuggestiveContourStats drawSuggestiveContours(const SwarmInView& in, const Sugge
   std::vector<uint8_t> keep(all.size(), 0);
   const CubicField cubic(in.volume);
   std::vector<Vec3d> onSurface(all.size());
-  const bool debug = std::getenv("VF_SUGGESTIVE_DEBUG") != nullptr;
-  std::vector<double> strength(debug ? all.size() : 0, 0.0);
   parallelFor(all.size(), threads, [&](size_t b, size_t e) {
     for (size_t i = b; i < e; ++i) {
       const Vec3d& p = all[i];
@@ -182,7 +176,6 @@ SuggestiveContourStats drawSuggestiveContours(const SwarmInView& in, const Sugge
       const double wl = r.w.length();
       if (!r.valid || !(r.ne > 0 && r.ne < cosMin) || !(wl > 0)) continue;
       const double dw = condition.gradient(p, d).dot(r.w) / wl;  // DŵKr, 1/window²
-      if (debug) strength[i] = dw;
       if (!(dw >= set.threshold)) continue;
       keep[i] = 1;
       onSurface[i] = snapToSurface(cubic, s.isoNormalised, p, kMaxSnapVoxels * voxel);
@@ -222,19 +215,6 @@ SuggestiveContourStats drawSuggestiveContours(const SwarmInView& in, const Sugge
     stats.lengthPt += length;
     ++stats.strokes;
     out.stroke(pl.points, set.width, in.style.colour, pl.depth);
-  }
-  if (debug) {
-    std::vector<double> kept;
-    for (size_t i = 0; i < all.size(); ++i)
-      if (strength[i] > 0) kept.push_back(strength[i]);
-    std::sort(kept.begin(), kept.end());
-    auto pct = [&](double q) { return kept.empty() ? 0.0 : kept[size_t(q * double(kept.size() - 1))]; };
-    std::fprintf(stderr,
-                 "suggestive contours: %zu shown, %zu seeds, %zu curves, %zu points, %zu kept, %zu seen, %.0f pt; "
-                 "DwKr > 0 (1/window^2) at %zu points: p10 %.4f p50 %.4f p90 %.4f; %.3f s\n",
-                 shown.size(), stats.seeds, stats.curves, stats.points, stats.kept, stats.seenPoints, stats.lengthPt,
-                 kept.size(), pct(0.1), pct(0.5), pct(0.9),
-                 std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
   }
   return stats;
 }
