@@ -170,7 +170,10 @@ ViewVisibility sceneVisibility(Session& session, const Scene& scene, const Scene
     std::array<int, 2> px = bufferSize(scene.visibility, view, 0.0);
     double across = std::max(px[0], px[1]);
     if (scene.visibility.resolution == 0) across = std::max(across, double(kMaxAutoBuffer));
-    const double bytes = across * across * 16.0;
+    // Contour visualisers keep the first pass's depths: 4 bytes more a pixel.
+    bool depths = false;
+    for (const auto& spec : scene.swarms) depths = depths || (spec.visualiser && spec.visualiser->testsPointsInView());
+    const double bytes = across * across * (depths ? 20.0 : 16.0);
     std::ostringstream what;
     what << scene.file << ": [visibility] ID buffer of up to " << int(across) << "x" << int(across) << " pixels";
     session.limits().checkMemory(what.str(), bytes, "a smaller [visibility] resolution or oversample, or a lower [output] dpi");
