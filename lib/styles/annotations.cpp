@@ -371,14 +371,8 @@ std::array<double, 4> annotationTextBox(const TextMark& t) {
 void reserveLabelRoom(View& view, const AnnotationSettings& a, const Volume& frame,
                       const std::vector<const Swarm*>& swarms) {
   const double w = view.camera.pageWidth(), h = view.camera.pageHeight();
-  double x0 = 1e300, x1 = -1e300;
-  for (const Swarm* s : swarms)
-    for (const Vec3f& p : s->position) {
-      const Camera::Projected q = view.camera.project(Vec3d(p));
-      if (!q.inFront) continue;
-      x0 = std::min(x0, q.x);
-      x1 = std::max(x1, q.x);
-    }
+  const FlyBox box = projectedFlyBox(view.camera, swarms);
+  const double x0 = box.x0, x1 = box.x1;
   if (!(x1 > x0)) return;
   const double m = 0.5 * (x0 + x1);
   double leftW = 0, rightW = 0;

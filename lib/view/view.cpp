@@ -38,16 +38,8 @@ namespace {
 // The page centre and scale factor that fit the flies' projected box; false
 // when there is nothing to fit.
 bool drawingFit(const View& view, const std::vector<const Swarm*>& swarms, double& cx, double& cy, double& factor) {
-  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-  for (const Swarm* s : swarms)
-    for (const Vec3f& p : s->position) {
-      const Camera::Projected q = view.camera.project(Vec3d(p));
-      if (!q.inFront) continue;
-      x0 = std::min(x0, q.x);
-      x1 = std::max(x1, q.x);
-      y0 = std::min(y0, q.y);
-      y1 = std::max(y1, q.y);
-    }
+  const FlyBox b = projectedFlyBox(view.camera, swarms);
+  const double x0 = b.x0, y0 = b.y0, x1 = b.x1, y1 = b.y1;
   if (!(x1 > x0) && !(y1 > y0)) return false;
   const double w = view.camera.pageWidth(), h = view.camera.pageHeight();
   const double fit = 0.98 * std::min(x1 > x0 ? w / (x1 - x0) : 1e300, y1 > y0 ? h / (y1 - y0) : 1e300);
@@ -58,6 +50,20 @@ bool drawingFit(const View& view, const std::vector<const Swarm*>& swarms, doubl
 }
 
 }  // namespace
+
+FlyBox projectedFlyBox(const Camera& cam, const std::vector<const Swarm*>& swarms) {
+  FlyBox b;
+  for (const Swarm* s : swarms)
+    for (const Vec3f& p : s->position) {
+      const Camera::Projected q = cam.project(Vec3d(p));
+      if (!q.inFront) continue;
+      b.x0 = std::min(b.x0, q.x);
+      b.x1 = std::max(b.x1, q.x);
+      b.y0 = std::min(b.y0, q.y);
+      b.y1 = std::max(b.y1, q.y);
+    }
+  return b;
+}
 
 double drawingFitFactor(const View& view, const std::vector<const Swarm*>& swarms) {
   double cx, cy, factor;

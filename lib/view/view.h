@@ -64,6 +64,12 @@ View makeView(const std::string& name, const CameraSettings& camera, const Page&
 // frames: the smallest drawingFitFactor of any).
 void fitToDrawing(View& view, const std::vector<const Swarm*>& swarms,
                   double maxFactor = std::numeric_limits<double>::infinity());
+// The page box (points) of the flies in front of the camera; x0 > x1 when
+// there are none.
+struct FlyBox {
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+};
+FlyBox projectedFlyBox(const Camera& cam, const std::vector<const Swarm*>& swarms);
 // The scale factor fitToDrawing would apply; 0 with no flies in front.
 double drawingFitFactor(const View& view, const std::vector<const Swarm*>& swarms);
 // The lights of `s` for this camera (window axes).
