@@ -342,3 +342,25 @@ TEST(Contours, WhereTheScanCutsTheSurfaceTheCutIsTheOutline) {
   EXPECT_LT(before, 0.2);
   EXPECT_LE(with.drawing.markCount(), 3u);
 }
+
+namespace vf {
+namespace {
+
+// The keys of the contours traced on the volume refuse what they cannot mean,
+// in one line naming the file and the key.
+TEST(Contours, TracedContourKeysRefuseBadValues) {
+  const std::string head =
+      "[volume]\nphantom = \"sphere\"\nsize = 32\n[output]\nfiles = [\"s.svg\"]\n[[swarm]]\nname = \"ball\"\n"
+      "[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = 128\nstep = 0.05\n"
+      "[swarm.visualiser]\ntype = \"SilhouetteFollow\"\n";
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"method = \"mesh\"", "'method'"},       {"step_mm = 0", "'step_mm'"},
+      {"min_jump_mm = -1", "'min_jump_mm'"},   {"min_length_mm = -0.5", "'min_length_mm'"},
+      {"field_scale = 9", "'field_scale'"},    {"method = \"flies\"\nsuggestive = true", "'suggestive'"},
+      {"suggestive_angle = 90", "'suggestive_angle'"}};
+  for (const auto& [line, key] : bad)
+    test::expectBadInput([&] { parseSceneText(head + line + "\n", "s.toml", ""); }, {"s.toml", key});
+}
+
+}  // namespace
+}  // namespace vf
