@@ -35,7 +35,6 @@ inline double seenFraction(const std::vector<uint8_t>& labels) {
   return front ? double(seen) / double(front) : 0.0;
 }
 
-// A fresh, empty scratch folder per test, under the build tree's temp dir.
 // The marks of one layer (swarm) of a drawing, in paint order.
 inline std::vector<Mark> layerMarks(const Drawing& d, size_t layer) {
   std::vector<Mark> out;
@@ -44,6 +43,7 @@ inline std::vector<Mark> layerMarks(const Drawing& d, size_t layer) {
   return out;
 }
 
+// A fresh, empty scratch folder per test, under the build tree's temp dir.
 inline std::string scratchDir() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   std::string name = std::string(info->test_suite_name()) + "." + info->name();

@@ -7,6 +7,7 @@
 
 #include "commands.h"
 #include "core/error.h"
+#include "json_output.h"
 #include "core/limits.h"
 #include "scene/runner.h"
 
@@ -45,6 +46,46 @@ std::string describeMarks(const Drawing& d) {
   return out;
 }
 
+// "surface otsu:1 = 28.5 raw (Otsu: class 1 | 2 of 4 ...)": which iso-value
+// each located swarm drew, so a cohort run says what a name came to.
+std::string describeIsoValues(const Scene& scene) {
+  std::string out;
+  for (const auto& spec : scene.swarms)
+    if (!spec.swarm.isoName.empty()) out += (out.empty() ? "iso " : ", ") + spec.style.name + " " + spec.swarm.isoName;
+  return out;
+}
+
+// render --json: what was written and what it was drawn from.
+Json renderSummary(const Scene& scene, const SceneVolumes& volumes, const ViewVisibility& seen,
+                   const std::vector<std::string>& written) {
+  Json j;
+  j["files"] = written;
+  j["volumes"] = Json::array();
+  for (const auto& e : volumes.entries) {
+    const Volume& v = e.volume;
+    const auto range = v.rawRange();
+    j["volumes"].push_back({{"name", e.name}, {"source", v.source()}, {"dims", {v.dims()[0], v.dims()[1], v.dims()[2]}},
+                            {"spacing", {v.spacing()[0], v.spacing()[1], v.spacing()[2]}},
+                            {"type", scalarName(v.type())}, {"range", {range[0], range[1]}}});
+  }
+  j["swarms"] = Json::array();
+  for (size_t i = 0; i < scene.swarms.size(); ++i) {
+    const auto& spec = scene.swarms[i];
+    Json s{{"name", spec.style.name}, {"flies", spec.swarm.size()}};
+    if (spec.swarm.isoNormalised >= 0) {
+      s["iso_raw"] = volumes.of(spec).toRaw(spec.swarm.isoNormalised);
+      s["iso"] = spec.swarm.isoName;
+    }
+    if (spec.filter.enabled && i < seen.labels.size()) {
+      size_t n = 0;
+      for (uint8_t l : seen.labels[i]) n += l == 1;
+      s["seen"] = n;
+    }
+    j["swarms"].push_back(s);
+  }
+  return j;
+}
+
 void renderScene(Scene scene, const RenderArgs& a, const Common& common) {
   Session& session = common.session;
   Progress& progress = session.progress();
@@ -67,7 +108,13 @@ void renderScene(Scene scene, const RenderArgs& a, const Common& common) {
   auto written = writeOutputs(session, scene, d, opt, &particles, &notes);
   std::string summary = std::to_string(written.size()) + " file(s)";
   for (const auto& n : notes) summary += "; " + n;
+  const std::string isoValues = describeIsoValues(scene);
+  if (!isoValues.empty()) summary += "; " + isoValues;
   progress.end(summary);
+  if (a.json) {
+    std::printf("%s\n", jsonText(renderSummary(scene, volumes, seen, written)).c_str());
+    return;
+  }
   for (const auto& w : written) std::printf("%s\n", w.c_str());
 }
 
@@ -120,6 +167,7 @@ void addRender(CLI::App& app, Common& common) {
   c->add_option("SCENE", a->scene, "scene file (.toml); see docs/scene-format.md")->required();
   c->add_option("--out", a->out, "write the outputs into this folder instead of beside the scene");
   c->add_option("--set", a->set, "override a scene key, KEY.PATH=VALUE (TOML value), e.g. swarm.1.visualiser.threshold=0.8; repeatable");
+  c->add_flag("--json", a->json, "print what was written and drawn (files, volumes, each swarm's iso-value and flies) as JSON");
   addComputeOptions(c, *a, common.session);
   c->callback([a, &common] { renderScene(parseSceneFile(a->scene, common.session.limits(), a->set), *a, common); });
 

@@ -86,7 +86,10 @@ void runInfo(const InfoArgs& a, const Common& common) {
   float lo = v.values.empty() ? 0.f : v.values[0], hi = lo;
   for (float x : v.values) { lo = std::min(lo, x); hi = std::max(hi, x); }
   Histogram fine = histogramOf(v, 256);
-  const std::vector<IsoSuggestion> iso = describeIsoSuggestions(fine);
+  // The names a scene can use instead of a number (iso = "suggested:N",
+  // "otsu:K"): the same histogram a loaded Volume finds them on.
+  const NamedIsoValues named = nameIsoValues(fine);
+  const std::vector<IsoSuggestion>& iso = named.suggested;
   // Thick slices: a smooth_mm for the scene (volume/scan_smoothing.h).
   const SmoothingSuggestion smoothing = suggestScanSmoothing(v.spacing);
   const double f0 = v.formatRange[0], fspan = v.formatRange[1] - v.formatRange[0];
@@ -109,9 +112,15 @@ void runInfo(const InfoArgs& a, const Common& common) {
     j["range"] = {lo, hi};
     j["format_range"] = {v.formatRange[0], v.formatRange[1]};
     j["suggested_iso"] = nlohmann::json::array();
-    for (const auto& s : iso)
-      j["suggested_iso"].push_back(
-          {{"raw", s.value}, {"normalised", norm(s.value)}, {"percent", 100 * norm(s.value)}, {"separates", s.separates}});
+    for (size_t k = 0; k < iso.size(); ++k) {
+      const auto& s = iso[k];
+      j["suggested_iso"].push_back({{"name", "suggested:" + std::to_string(k + 1)}, {"raw", s.value}, {"normalised", norm(s.value)},
+                                    {"percent", 100 * norm(s.value)}, {"separates", s.separates}});
+    }
+    j["otsu"] = nlohmann::json::array();
+    for (size_t k = 0; k < named.otsu.size(); ++k)
+      j["otsu"].push_back({{"name", "otsu:" + std::to_string(k + 1)}, {"raw", named.otsu[k].value},
+                           {"normalised", norm(named.otsu[k].value)}, {"separates", named.otsu[k].separates}});
     j["histogram"] = {{"lo", lo}, {"hi", hi}, {"counts", fine.counts}};
     // 0 = no smoothing suggested (isotropic enough, or a label map).
     j["anisotropy"] = smoothing.anisotropy;
@@ -139,10 +148,18 @@ void runInfo(const InfoArgs& a, const Common& common) {
   std::printf("type:      %s (normalised over %g..%g)\n", scalarName(v.type), v.formatRange[0], v.formatRange[1]);
   std::printf("range:     %g .. %g\n\n", lo, hi);
   std::printf("histogram (log counts):\n%s\n", renderHistogram(histogramOf(v, a.bins), 78, a.bins).c_str());
-  std::printf("suggested iso-values:      raw   normalised        %%   separates\n");
-  for (const auto& s : iso)
-    std::printf("                   %10.4g   %10.4f  %7.2f%%   %s\n", s.value, norm(s.value), 100 * norm(s.value),
-                s.separates.c_str());
+  std::printf("suggested iso-values (a scene may name them, e.g. iso = \"suggested:1\"):\n");
+  std::printf("  %-13s %10s %12s %8s   %s\n", "name", "raw", "normalised", "%", "separates");
+  for (size_t k = 0; k < iso.size(); ++k) {
+    const auto& s = iso[k];
+    std::printf("  %-13s %10.4g %12.4f %7.2f%%   %s\n", ("suggested:" + std::to_string(k + 1)).c_str(), s.value,
+                norm(s.value), 100 * norm(s.value), s.separates.c_str());
+  }
+  if (!named.otsu.empty()) {
+    std::printf("Otsu thresholds (iso = \"otsu:K\"; \"otsu\" is otsu:1, background | first tissue):");
+    for (size_t k = 0; k < named.otsu.size(); ++k) std::printf("%s otsu:%zu = %g", k ? "," : "", k + 1, named.otsu[k].value);
+    std::printf("\n");
+  }
   if (labels.empty() && smoothing.smoothMm > 0)
     std::printf("\n%s\n", describeSmoothingSuggestion(smoothing, v.spacing).c_str());
   if (!labels.empty()) std::printf("%s", labelRowsText(labels).c_str());

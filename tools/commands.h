@@ -25,6 +25,7 @@ struct RenderArgs {
   int threads = 0;
   int64_t seed = -1;
   std::vector<std::string> set;  // scene overrides, KEY.PATH=VALUE
+  bool json = false;             // render: a JSON summary on stdout instead of the file list
 };
 void addComputeOptions(CLI::App* c, RenderArgs& a, Session& session);
 // --max-memory and --max-particles (core/limits.h), applied to the session as they are parsed.

@@ -31,7 +31,10 @@ class FindIsoHillclimber : public Behaviour {
     if (maxSteps_ <= 0) p.fail("max_steps", "'max_steps' must be positive");
   }
 
-  void prepare(const Volume& v, const ResourceLimits&) override { isoValue_ = iso_.resolve(v); }
+  void prepare(const Volume& v, const ResourceLimits&) override {
+    isoValue_ = iso_.resolve(v);
+    isoName_ = iso_.describe(v);
+  }
 
   bool removesFlies() const override { return removeStuck_; }
 
@@ -74,7 +77,7 @@ class FindIsoHillclimber : public Behaviour {
 
   std::string report() const override {
     std::ostringstream o;
-    o << converged_ << " converged, " << flat_ << " in flat regions, " << unconverged_
+    o << "iso " << isoName_ << ": " << converged_ << " converged, " << flat_ << " in flat regions, " << unconverged_
       << " stuck after " << steps_ << " steps" << (removeStuck_ ? " (removed)" : " (kept)");
     return o.str();
   }
@@ -92,10 +95,12 @@ class FindIsoHillclimber : public Behaviour {
     }
     if (removeStuck_) swarm.compact(keep);
     swarm.isoNormalised = isoValue_;
+    swarm.isoName = isoName_;
     finished_ = true;
   }
 
   IsoParam iso_;
+  std::string isoName_;
   double isoValue_ = 0.5, stepVoxels_ = 0.5, tolerance_ = 0.05, voxel_ = 0.01;
   int64_t maxSteps_ = 200, steps_ = 0;
   bool removeStuck_ = true, finished_ = false;

@@ -195,7 +195,8 @@ std::string shortNumber(double v) {
 class InitIsoBruteforce : public Behaviour {
  public:
   InitIsoBruteforce(Params& p, const BuildContext& c) {
-    isoParam_ = IsoParam::read(p, "iso", "required: raw number, \"N%\" of the format range, or \"N normalised\"");
+    isoParam_ = IsoParam::read(p, "iso", "required: raw number, \"N%\" of the format range, \"N normalised\", or named "
+                               "from the scan's histogram: \"otsu\", \"otsu:K\", \"suggested:N\" (as `info` prints them)");
     step_ = p.getDouble("step", 0.01, "lattice step Δx as a fraction of the window; flies and memory are estimated "
                         "first and a step past --max-particles / --max-memory is refused");
     append_ = p.getBool("append", false, "keep existing flies instead of replacing them");
@@ -214,6 +215,7 @@ class InitIsoBruteforce : public Behaviour {
 
   void prepare(const Volume& v, const ResourceLimits& limits) override {
     iso_ = isoParam_.resolve(v);
+    isoName_ = isoParam_.describe(v);
     // A page step is known only with the view (init); its limits are
     // checked there, still before the lattice is walked.
     if (stepMm_ == 0.0) checkLimits(v, limits);
@@ -278,6 +280,7 @@ class InitIsoBruteforce : public Behaviour {
     if (nextPlane_ >= l.nz) {
       swarm.locationStep = step_;
       swarm.isoNormalised = iso_;
+      swarm.isoName = isoName_;
       done_ = true;
     }
   }
@@ -285,7 +288,7 @@ class InitIsoBruteforce : public Behaviour {
   bool done() const override { return done_; }
   double fractionDone() const override { return lattice_.nz ? double(nextPlane_) / double(lattice_.nz) : 0.0; }
   std::string report() const override {
-    std::string r = std::to_string(created_) + " flies";
+    std::string r = std::to_string(created_) + " flies at iso " + isoName_;
     if (jitter_ > 0.0) r += ", jittered (" + std::to_string(stayed_) + " kept on their lattice edge)";
     return r;
   }
@@ -341,6 +344,7 @@ class InitIsoBruteforce : public Behaviour {
   }
 
   IsoParam isoParam_;
+  std::string isoName_;
   std::string stepSite_;
   static constexpr double kDefaultJitter = 1.0;
   double iso_ = 0.5, step_ = 0.01, stepMm_ = 0.0, estimated_ = 0, jitter_ = kDefaultJitter;

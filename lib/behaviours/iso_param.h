@@ -20,6 +20,9 @@ struct IsoParam {
   static IsoParam read(Params& p, const std::string& key, const std::string& help);
   // The normalised iso-value on `v`; BadInput when outside its data range.
   double resolve(const Volume& v) const;
+  // What it came to on `v` ("otsu:1 = 28.5 raw (Otsu: class 1 | 2 of 4 ...)"),
+  // for the swarm's isoName and the progress line.
+  std::string describe(const Volume& v) const { return v.describeIso(value); }
 };
 
 }  // namespace vf

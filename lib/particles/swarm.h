@@ -65,6 +65,9 @@ struct Swarm {
   // located the surface: later behaviours derive their defaults from these.
   double locationStep = 0.0;
   double isoNormalised = -1.0;
+  // The same as the scene gave it and what it came to on this volume
+  // ("otsu:1 = 28.5 raw (...)", "50% = 127.5 raw"), for summaries.
+  std::string isoName;
 
   size_t size() const { return position.size(); }
   void clear();

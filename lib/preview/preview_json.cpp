@@ -111,8 +111,14 @@ nlohmann::json volumeJson(const std::string& name, const Volume& v) {
     for (size_t k = 0; k < 4; ++k) c += fine.counts[4 * b + k];
     j["histogram"].push_back(c);
   }
-  for (const auto& s : describeIsoSuggestions(fine))
-    j["suggestions"].push_back({{"value", v.toRaw(s.value)}, {"label", s.separates}});
+  // The values `info` suggests and a scene names "suggested:N" (found on
+  // the raw values, as `info` bins them), so the page's N-th is the scene's.
+  const auto& named = v.namedIsoValues().suggested;
+  for (size_t k = 0; k < named.size(); ++k)
+    j["suggestions"].push_back({{"value", named[k].value}, {"label", named[k].separates},
+                                {"name", "suggested:" + std::to_string(k + 1)}});
+  j["otsu"] = nlohmann::json::array();
+  for (const auto& o : v.namedIsoValues().otsu) j["otsu"].push_back({{"value", o.value}, {"label", o.separates}});
   return j;
 }
 

@@ -11,6 +11,7 @@
 #include <limits>
 
 #include "core/error.h"
+#include "volume/volume.h"
 
 namespace vf {
 
@@ -20,7 +21,11 @@ uint64_t Histogram::total() const {
   return t;
 }
 
-Histogram makeHistogram(const std::vector<float>& values, double lo, double hi, int bins) {
+namespace {
+
+// Bins n values get(i) over [lo, hi]; see makeHistogram.
+template <class Get>
+Histogram binned(size_t n, Get get, double lo, double hi, int bins) {
   if (bins < 1) badInput("histogram needs at least one bin, got " + std::to_string(bins));
   if (!(hi > lo) || !std::isfinite(lo) || !std::isfinite(hi))
     badInput("histogram range must satisfy lo < hi, got " + std::to_string(lo) + " .. " +
@@ -30,35 +35,66 @@ Histogram makeHistogram(const std::vector<float>& values, double lo, double hi, 
   h.hi = hi;
   h.counts.assign(size_t(bins), 0);
   const double scale = double(bins) / (hi - lo);
-  for (float v : values) {
+  for (size_t i = 0; i < n; ++i) {
+    const double v = get(i);
     if (std::isnan(v)) continue;
-    const double t = (double(v) - lo) * scale;
+    const double t = (v - lo) * scale;
     const int b = t < 0.0 ? 0 : (t >= double(bins) ? bins - 1 : int(t));
     ++h.counts[size_t(b)];
   }
   return h;
 }
 
-Histogram histogramOf(const VoxelData& data, int bins) {
+// See histogramOf.
+template <class Get>
+Histogram overDataRange(size_t n, Get get, bool integer, int bins) {
   if (bins < 1) badInput("histogram needs at least one bin, got " + std::to_string(bins));
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (float v : data.values)
+  for (size_t i = 0; i < n; ++i) {
+    const double v = get(i);
     if (!std::isnan(v)) {
-      lo = std::min(lo, double(v));
-      hi = std::max(hi, double(v));
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
     }
-  if (!(hi >= lo)) return makeHistogram(data.values, 0.0, 1.0, bins);  // no values at all
-  if (isInteger(data.type)) {
+  }
+  if (!(hi >= lo)) return binned(n, get, 0.0, 1.0, bins);  // no values at all
+  if (integer) {
     // Values are integers (a rescale may have made them otherwise; then the
     // alignment is merely cosmetic).
     const double levels = std::floor(hi) - std::floor(lo) + 1.0;
     const double width = std::ceil(levels / bins);
     const int used = int(std::min<double>(bins, std::ceil(levels / width)));
     const double start = std::floor(lo) - 0.5;
-    return makeHistogram(data.values, start, start + used * width, used);
+    return binned(n, get, start, start + used * width, used);
   }
   if (hi == lo) hi = lo + 1.0;
-  return makeHistogram(data.values, lo, hi, bins);
+  return binned(n, get, lo, hi, bins);
+}
+
+}  // namespace
+
+Histogram makeHistogram(const std::vector<float>& values, double lo, double hi, int bins) {
+  return binned(values.size(), [&](size_t i) { return double(values[i]); }, lo, hi, bins);
+}
+
+Histogram histogramOf(const VoxelData& data, int bins) {
+  return overDataRange(data.values.size(), [&](size_t i) { return double(data.values[i]); }, isInteger(data.type), bins);
+}
+
+Histogram histogramOf(const Volume& volume, int bins) {
+  const std::vector<float>& values = volume.dense();
+  const auto f = volume.formatRange();
+  const double f0 = f[0], span = f[1] - f[0];
+  if (!isInteger(volume.type()))
+    return overDataRange(values.size(), [&](size_t i) { return f0 + double(values[i]) * span; }, false, bins);
+  // The normalised floats carry rounding of about 1e-7 of the format's
+  // range (0.004 for int16): snap back to the integers the file stored, or
+  // a value would fall on the wrong side of a half-integer bin edge.
+  const double snap = std::max(1e-6 * span, 1e-9);
+  return overDataRange(values.size(), [&](size_t i) {
+    const double v = f0 + double(values[i]) * span, r = std::round(v);
+    return std::abs(v - r) <= snap ? r : v;
+  }, true, bins);
 }
 
 // ---------------------------------------------------------------- Otsu
@@ -280,6 +316,36 @@ double backgroundThreshold(const Histogram& h) {
   return h.binCentre(valleyBetween(v, 0, first));
 }
 
+namespace {
+
+// The 4-class Otsu thresholds, each with the means of the classes it splits.
+std::vector<IsoSuggestion> otsuSuggestions(const Histogram& h) {
+  std::vector<IsoSuggestion> out;
+  if (h.bins() < 2 || h.total() == 0) return out;
+  const int count = std::min(3, h.bins() - 1);
+  const std::vector<double> otsu = otsuThresholds(h, count);
+  std::vector<double> edges{h.lo};
+  edges.insert(edges.end(), otsu.begin(), otsu.end());
+  edges.push_back(h.hi);
+  std::vector<double> means;
+  for (size_t c = 0; c + 1 < edges.size(); ++c) {
+    double w = 0, m = 0;
+    for (int b = 0; b < h.bins(); ++b)
+      if (h.binCentre(b) >= edges[c] && h.binCentre(b) < edges[c + 1]) {
+        w += double(h.counts[size_t(b)]);
+        m += double(h.counts[size_t(b)]) * h.binCentre(b);
+      }
+    means.push_back(w > 0 ? m / w : 0.5 * (edges[c] + edges[c + 1]));
+  }
+  for (size_t k = 0; k < otsu.size(); ++k)
+    out.push_back({otsu[k], "Otsu: class " + std::to_string(k + 1) + " | " + std::to_string(k + 2) + " of " +
+                                std::to_string(count + 1) + " (means " + number(means[k]) + " | " +
+                                number(means[k + 1]) + ")"});
+  return out;
+}
+
+}  // namespace
+
 std::vector<IsoSuggestion> describeIsoSuggestions(const Histogram& h) {
   std::vector<IsoSuggestion> out;
   const double tolerance = 0.05 * (h.hi - h.lo);
@@ -296,31 +362,14 @@ std::vector<IsoSuggestion> describeIsoSuggestions(const Histogram& h) {
     if (!near(t))
       out.push_back({t, "valley between the peaks at " + number(h.binCentre(x.left)) + " and " + number(h.binCentre(x.right))});
   }
-  if (h.bins() >= 2 && h.total() > 0) {
-    const int count = std::min(3, h.bins() - 1);
-    const std::vector<double> otsu = otsuThresholds(h, count);
-    // Class means, for saying what each threshold splits.
-    std::vector<double> edges{h.lo};
-    edges.insert(edges.end(), otsu.begin(), otsu.end());
-    edges.push_back(h.hi);
-    std::vector<double> means;
-    for (size_t c = 0; c + 1 < edges.size(); ++c) {
-      double w = 0, m = 0;
-      for (int b = 0; b < h.bins(); ++b)
-        if (h.binCentre(b) >= edges[c] && h.binCentre(b) < edges[c + 1]) {
-          w += double(h.counts[size_t(b)]);
-          m += double(h.counts[size_t(b)]) * h.binCentre(b);
-        }
-      means.push_back(w > 0 ? m / w : 0.5 * (edges[c] + edges[c + 1]));
-    }
-    for (size_t k = 0; k < otsu.size(); ++k)
-      if (!near(otsu[k]))
-        out.push_back({otsu[k], "Otsu: class " + std::to_string(k + 1) + " | " + std::to_string(k + 2) + " of " +
-                                    std::to_string(count + 1) + " (means " + number(means[k]) + " | " +
-                                    number(means[k + 1]) + ")"});
-  }
+  for (const IsoSuggestion& o : otsuSuggestions(h))
+    if (!near(o.value)) out.push_back(o);
   std::sort(out.begin(), out.end(), [](const IsoSuggestion& a, const IsoSuggestion& b) { return a.value < b.value; });
   return out;
+}
+
+NamedIsoValues nameIsoValues(const Histogram& h) {
+  return {otsuSuggestions(h), describeIsoSuggestions(h)};
 }
 
 std::vector<double> suggestIsoValues(const Histogram& h) {

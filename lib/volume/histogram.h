@@ -32,6 +32,10 @@ Histogram makeHistogram(const std::vector<float>& values, double lo, double hi, 
 // more distinct values than its neighbours (which would fake peaks) and every
 // bin edge falls half-way between two representable values.
 Histogram histogramOf(const VoxelData& data, int bins = 256);
+// The same for a loaded volume, in raw units: its normalised samples mapped
+// back through Volume::toRaw, so a scene finds the values `info` printed.
+class Volume;
+Histogram histogramOf(const Volume& volume, int bins = 256);
 
 // Multi-level Otsu: the `count` thresholds (1 <= count < bins) that maximise
 // the between-class variance, as bin edges in raw units, ascending. Exact
@@ -69,6 +73,15 @@ struct IsoSuggestion {
 std::vector<IsoSuggestion> describeIsoSuggestions(const Histogram& h);
 // Their values.
 std::vector<double> suggestIsoValues(const Histogram& h);
+
+// What a scene may name instead of a number (IsoValue's "otsu:K" and
+// "suggested:N"), in raw units: the three 4-class Otsu thresholds (none for
+// a constant volume) with what each splits, and describeIsoSuggestions().
+struct NamedIsoValues {
+  std::vector<IsoSuggestion> otsu;
+  std::vector<IsoSuggestion> suggested;
+};
+NamedIsoValues nameIsoValues(const Histogram& h);
 
 // Text rendering: a header line, then at most `rows` lines, each an equal
 // group of bins with its lower value, a bar of '#' log-scaled to the count

@@ -2,15 +2,19 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <mutex>
 #include <sstream>
+#include <tuple>
 
 #include <openvdb/tools/Dense.h>
 
 #include "core/error.h"
 #include "volume/cubic_field.h"
+#include "volume/histogram.h"
 #include "volume/trilinear.h"
 #include "volume/volume_grid.h"
 
@@ -26,6 +30,38 @@ IsoValue IsoValue::parse(const std::string& text) {
     t.erase(0, i);
   };
   trim(s);
+  // Named from the histogram: "otsu", "otsu:K", "suggested:N".
+  std::string lower;
+  for (char ch : s) lower += char(std::tolower(static_cast<unsigned char>(ch)));
+  for (const auto& [word, unit, bound] : {std::tuple{std::string("otsu"), Unit::Otsu, 3},
+                                          std::tuple{std::string("suggested"), Unit::Suggested, 1000000}}) {
+    if (lower.compare(0, word.size(), word) != 0) continue;
+    std::string rest = lower.substr(word.size());
+    trim(rest);
+    iso.unit = unit;
+    if (rest.empty() && unit == Unit::Otsu) {
+      iso.value = 1;
+      return iso;
+    }
+    int k = 0;
+    size_t used = 0;
+    if (!rest.empty() && rest[0] == ':') {
+      rest.erase(0, 1);
+      trim(rest);
+      try {
+        k = std::stoi(rest, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+    }
+    if (used == 0 || used != rest.size() || k < 1 || k > bound)
+      badInput("iso-value \"" + text + "\": " +
+               (unit == Unit::Otsu ? std::string("\"otsu\" or \"otsu:K\" names Otsu class boundary K = 1..3 (of the 4 classes "
+                                                 "`volumeflies info` finds)")
+                                   : std::string("\"suggested:N\" names the N-th iso-value `volumeflies info` suggests, N = 1, 2, ...")));
+    iso.value = k;
+    return iso;
+  }
   auto strip = [&](const std::string& suffix) {
     if (s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0) {
       s.erase(s.size() - suffix.size());
@@ -41,12 +77,15 @@ IsoValue IsoValue::parse(const std::string& text) {
   iso.value = std::strtod(s.c_str(), &end);
   if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(iso.value))
     badInput("iso-value \"" + text + "\" is not a number with an optional unit "
-             "(e.g. 50, \"50 raw\", \"19.6%\", \"0.196 normalised\")");
+             "(e.g. 50, \"50 raw\", \"19.6%\", \"0.196 normalised\") or a name from the scan's histogram "
+             "(\"otsu\", \"otsu:2\", \"suggested:1\")");
   return iso;
 }
 
 std::string IsoValue::describe() const {
   std::ostringstream o;
+  if (unit == Unit::Otsu) return "otsu:" + std::to_string(int(value));
+  if (unit == Unit::Suggested) return "suggested:" + std::to_string(int(value));
   o << value << (unit == Unit::Percent ? "%" : unit == Unit::Normalised ? " normalised" : " raw");
   return o.str();
 }
@@ -70,7 +109,7 @@ openvdb::FloatGrid::Ptr makeGrid(const VoxelData& data, const std::vector<float>
   return grid;
 }
 
-Volume::Volume(VoxelData data) {
+Volume::Volume(VoxelData data) : named_(std::make_shared<NamedIsoCache>()) {
   finaliseRanges(data);
   dims_ = data.dims;
   spacing_ = data.spacing;
@@ -114,16 +153,68 @@ double Volume::toNormalised(double raw) const {
 double Volume::toRaw(double n) const {
   return formatRange_[0] + n * (formatRange_[1] - formatRange_[0]);
 }
-double Volume::isoNormalised(const IsoValue& iso) const {
+struct Volume::NamedIsoCache {
+  std::once_flag once;
+  NamedIsoValues values;
+};
+
+const NamedIsoValues& Volume::namedIsoValues() const {
+  std::call_once(named_->once, [this] { named_->values = nameIsoValues(histogramOf(*this, 256)); });
+  return named_->values;
+}
+
+namespace {
+
+// The suggestion a named iso-value picks; BadInput when the scan has none.
+const IsoSuggestion& namedSuggestion(const Volume& v, const IsoValue& iso, const std::string& where) {
+  const NamedIsoValues& named = v.namedIsoValues();
+  const auto& list = iso.unit == IsoValue::Unit::Otsu ? named.otsu : named.suggested;
+  const size_t k = size_t(iso.value);
+  if (k >= 1 && k <= list.size()) return list[k - 1];
+  std::ostringstream o;
+  o << (where.empty() ? "" : where + ": ") << "iso-value " << iso.describe() << ": " << v.source();
+  const auto range = v.rawRange();
+  if (list.empty())
+    o << " has no " << (iso.unit == IsoValue::Unit::Otsu ? "Otsu thresholds" : "suggested iso-values")
+      << " (its values are all " << range[0] << ")";
+  else {
+    o << " has " << list.size() << " " << (iso.unit == IsoValue::Unit::Otsu ? "Otsu thresholds" : "suggested iso-values")
+      << " (";
+    for (size_t i = 0; i < list.size(); ++i) o << (i ? ", " : "") << list[i].value;
+    o << " raw; `volumeflies info` lists them)";
+  }
+  badInput(o.str());
+}
+
+}  // namespace
+
+double Volume::isoNormalised(const IsoValue& iso, const std::string& where) const {
   switch (iso.unit) {
     case IsoValue::Unit::Raw: return toNormalised(iso.value);
     case IsoValue::Unit::Normalised: return iso.value;
     case IsoValue::Unit::Percent: return iso.value / 100.0;
+    case IsoValue::Unit::Otsu:
+    case IsoValue::Unit::Suggested: return toNormalised(namedSuggestion(*this, iso, where).value);
   }
   return iso.value;
 }
+
+std::string Volume::describeIso(const IsoValue& iso) const {
+  std::ostringstream o;
+  if (iso.unit == IsoValue::Unit::Raw) {
+    o << iso.value << " raw";
+    return o.str();
+  }
+  if (iso.named()) {
+    const IsoSuggestion& s = namedSuggestion(*this, iso, "");
+    o << iso.describe() << " = " << s.value << " raw (" << s.separates << ")";
+    return o.str();
+  }
+  o << iso.describe() << " = " << toRaw(isoNormalised(iso)) << " raw";
+  return o.str();
+}
 double Volume::checkedIso(const IsoValue& iso, const std::string& where) const {
-  double n = isoNormalised(iso);
+  double n = isoNormalised(iso, where);
   double lo = toNormalised(rawRange_[0]), hi = toNormalised(rawRange_[1]);
   if (!(n > lo && n < hi)) {
     // A surface needs voxels on both sides: at an end of the range there
@@ -143,7 +234,7 @@ double Volume::checkedIso(const IsoValue& iso, const std::string& where) const {
       // Percentages and normalised values are of the format's range (the
       // whole int16 range for an int16 file), not of the data's: say what
       // the same fraction of the data's range would be.
-      if (iso.unit != IsoValue::Unit::Raw) {
+      if (iso.unit == IsoValue::Unit::Percent || iso.unit == IsoValue::Unit::Normalised) {
         const double f = iso.unit == IsoValue::Unit::Percent ? iso.value / 100.0 : iso.value;
         if (f > 0.0 && f < 1.0)
           o << "; " << iso.describe() << " is of the format's range " << formatRange_[0] << ".." << formatRange_[1]

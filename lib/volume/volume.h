@@ -20,15 +20,24 @@
 
 namespace vf {
 
-// An iso-value as the user wrote it: raw file units, normalised 0..1, or a
-// percentage of the format's range (thesis B.1.1).
+// An iso-value as the user wrote it: raw file units, normalised 0..1, a
+// percentage of the format's range (thesis B.1.1), or named from the scan's
+// own histogram as `info` prints it: "otsu:K" is boundary K of the 4-class
+// Otsu thresholds ("otsu" = "otsu:1", background | first tissue class),
+// "suggested:N" the N-th suggested iso-value. A named one needs no per-scan
+// setting, so one scene serves a cohort of CT and MRI in any storage type.
 struct IsoValue {
-  enum class Unit { Raw, Normalised, Percent } unit = Unit::Raw;
-  double value = 0.0;
-  // Parses "50", "50 raw", "19.6%", "0.196 normalised". Throws BadInput.
+  enum class Unit { Raw, Normalised, Percent, Otsu, Suggested } unit = Unit::Raw;
+  double value = 0.0;  // Otsu, Suggested: the 1-based index K or N
+  // Parses "50", "50 raw", "19.6%", "0.196 normalised", "otsu", "otsu:2",
+  // "suggested:3". Throws BadInput.
   static IsoValue parse(const std::string& text);
+  bool named() const { return unit == Unit::Otsu || unit == Unit::Suggested; }
   std::string describe() const;
 };
+
+// The iso-values a volume's histogram names (volume/histogram.h).
+struct NamedIsoValues;
 
 class CubicField;  // volume/cubic_field.h
 
@@ -70,9 +79,17 @@ class Volume {
 
   double toNormalised(double raw) const;
   double toRaw(double normalised) const;
-  double isoNormalised(const IsoValue& iso) const;
+  // A named iso-value the scan does not have (suggested:5 of 3) → BadInput
+  // naming `where`.
+  double isoNormalised(const IsoValue& iso, const std::string& where = "") const;
   // Normalised iso-value outside the data range → BadInput naming `where`.
   double checkedIso(const IsoValue& iso, const std::string& where) const;
+  // What a scene's iso-value came to, for progress lines and summaries:
+  // "28.5 raw", "50% = 127.5 raw", "otsu:1 = 28.5 raw (Otsu: class 1 | 2 of 4 ...)".
+  std::string describeIso(const IsoValue& iso) const;
+  // The Otsu thresholds and suggestions of this volume's histogram, as
+  // `info` finds them: computed on first use (one pass over the voxels).
+  const NamedIsoValues& namedIsoValues() const;
 
   // Window geometry: extent of the data in window units (largest axis = 1)
   // and the window length of one voxel along each axis.
@@ -134,6 +151,8 @@ class Volume {
   // Set for SurfaceInterpolation::Cubic; reads dense_, whose buffer moves
   // with the volume.
   std::shared_ptr<const CubicField> cubic_;
+  struct NamedIsoCache;
+  std::shared_ptr<NamedIsoCache> named_;
 };
 
 }  // namespace vf

@@ -307,6 +307,13 @@ function paramRow(p, vol) {
 // An iso-value as data value: raw number, "N%" of the range, "N normalised".
 function isoNumber(v, vol) {
   if (typeof v === 'number') return v;
+  // A name from the histogram (iso = "otsu", "otsu:2", "suggested:1").
+  const named = /^\s*(otsu|suggested)\s*(?::\s*(\d+))?\s*$/i.exec(String(v ?? ''));
+  if (named) {
+    const list = named[1].toLowerCase() === 'otsu' ? vol.otsu : vol.suggestions;
+    const s = (list || [])[Number(named[2] || 1) - 1];
+    return s ? s.value : NaN;
+  }
   const m = /^\s*([-+]?[\d.]+(?:e[-+]?\d+)?)\s*(%|normali[sz]ed)?\s*$/i.exec(String(v ?? ''));
   if (!m) return NaN;
   const x = Number(m[1]);
