@@ -191,8 +191,8 @@ if(Python_EXECUTABLE)
 else()
   set(VF_TEST_PYTHON python3)
 endif()
-add_test(NAME Workflow.CohortOfThreeScans COMMAND ${VF_TEST_PYTHON} ${CMAKE_SOURCE_DIR}/tests/workflow_test.py $<TARGET_FILE:volumeflies>)
-set_tests_properties(Workflow.CohortOfThreeScans PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600
+add_test(NAME Workflow.CohortOfMixedScans COMMAND ${VF_TEST_PYTHON} ${CMAKE_SOURCE_DIR}/tests/workflow_test.py $<TARGET_FILE:volumeflies>)
+set_tests_properties(Workflow.CohortOfMixedScans PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600
   ENVIRONMENT "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache")
 set_tests_properties(Viewers.RenderTheMarksAlike PROPERTIES SKIP_RETURN_CODE 77
   ENVIRONMENT "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache")
