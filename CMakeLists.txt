@@ -182,7 +182,7 @@ add_test(NAME Browser.PreviewTunesAFigure COMMAND sh -c
   "command -v node >/dev/null || { echo 'SKIP: node is not installed'; exit 77; }; exec node ${CMAKE_SOURCE_DIR}/tests/browser/preview.test.mjs --binary $<TARGET_FILE:volumeflies> --scene ${CMAKE_SOURCE_DIR}/samples/phantom-stipple-scaled.toml")
 set_tests_properties(Browser.PreviewTunesAFigure PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
   ENVIRONMENT "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache")
-# The cohort workflow (samples/workflow) on three generated scans; skipped
+# The cohort workflow (samples/workflow) on generated scans of three storage types; skipped
 # without snakemake.
 # Debian's interpreter when the module found it: the test writes DICOM with
 # its pydicom.

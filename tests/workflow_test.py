@@ -146,9 +146,9 @@ def hashes(folder):
     return out
 
 
-def check(cond, what):
+def check(cond, what, detail=''):
     if not cond:
-        sys.exit('FAIL: ' + what)
+        sys.exit('FAIL: ' + what + (': ' + detail if detail else ''))
     print('ok - ' + what)
 
 
@@ -177,7 +177,7 @@ check(sheet.count('iso otsu:1 = ') == drawn and '32×32×32 int16' in sheet and 
 before = hashes(out)
 again = run(out)
 check(figures_redone(again.stdout + again.stderr) == [('broken', 'front'), ('broken', 'side')],
-      'a rerun retries the failed scan and nothing else: ' + (again.stdout + again.stderr)[-3000:])
+      'a rerun retries the failed scan and nothing else', (again.stdout + again.stderr)[-3000:])
 after = hashes(out)
 check({k: v for k, v in after.items() if not k.startswith('broken')} == {k: v for k, v in before.items() if not k.startswith('broken')},
       'and leaves every other byte')
@@ -196,10 +196,6 @@ fixed = run(out)
 check(figures_redone(fixed.stdout + fixed.stderr) == [('broken', 'front'), ('broken', 'side')], 'a replaced broken scan is drawn')
 report = open(os.path.join(out, 'report.txt')).read()
 check(report.startswith(f'{drawn + 2} of {drawn + 2} figures drawn; 0 scans failed'), 'and the report says so: ' + report.splitlines()[0])
-config_extra = ['strict=true']
-run(out)
-config_extra = []
-check(True, 'strict=true passes when every scan was drawn')
 nothing = run(out)
 check('Nothing to be done' in nothing.stdout + nothing.stderr, 'then a rerun makes nothing')
 
