@@ -7,6 +7,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <pybind11/pybind11.h>
 #include <toml++/toml.h>
@@ -37,6 +38,26 @@ ResourceLimits limitsFrom(const py::object& maxMemory, const py::object& maxPart
 // (None or a callable taking step, fraction, summary) hears the session's
 // progress reports; an exception it raises stops the run and is re-raised.
 void runReleased(Session& session, const std::function<void()>& work, const py::object& progress = py::none());
+// A ValueError unless `progress` is None or a callable.
+void checkProgress(const py::object& progress);
+
+// Arguments as C++ values (arguments.cpp): a wrong type is a one-line
+// TypeError "what: expected EXPECTED, got TYPE", naming types, never values.
+std::string typeName(const py::handle& o);  // "list", "numpy.ndarray"
+[[noreturn]] void wrongType(const std::string& what, const std::string& expected, const py::handle& got);
+std::string textArg(const py::handle& o, const std::string& what);
+std::string pathArg(const py::handle& o, const std::string& what);  // str, bytes or os.PathLike
+bool isInteger(const py::handle& o);                                // int or numpy integer, not bool
+long long integerArg(const py::handle& o, const std::string& what);
+double numberArg(const py::handle& o, const std::string& what);     // not bool, not str
+bool flagArg(const py::handle& o, const std::string& what);         // bool or numpy.bool_
+
+// The arguments of a function bound as (*args, **kwargs), in the order of
+// `names`, None for those not given; the first `positional` may come by
+// position, the first `required` must come. For the entry points that take
+// big data: a call pybind matches to no signature would print the data.
+std::vector<py::object> callArguments(const std::string& function, const py::args& args, const py::kwargs& kwargs,
+                                      const std::vector<std::string>& names, size_t positional, size_t required);
 
 // A Python dict (nested dicts, lists, str, int, float, bool) as a TOML
 // table; ValueError naming `name` and the key path for anything else.

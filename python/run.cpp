@@ -17,24 +17,31 @@ ResourceLimits limitsFrom(const py::object& maxMemory, const py::object& maxPart
     if (py::isinstance<py::str>(maxMemory)) {
       l.maxMemory = parseByteSize(maxMemory.cast<std::string>(), "max_memory");
     } else {
-      const long long v = maxMemory.cast<long long>();
+      if (!isInteger(maxMemory))
+        wrongType("max_memory", "a number of bytes (int) or a size such as \"8G\"", maxMemory);
+      const long long v = integerArg(maxMemory, "max_memory");
       if (v <= 0) badInput("max_memory: must be a positive number of bytes or a size such as \"8G\"");
       l.maxMemory = uint64_t(v);
     }
   }
   if (!maxParticles.is_none()) {
-    const long long v = maxParticles.cast<long long>();
+    const long long v = integerArg(maxParticles, "max_particles");
     if (v < 1 || v > (1ll << 40)) badInput("max_particles: must be between 1 and 2^40");
     l.maxParticles = uint64_t(v);
   }
   return l.resolved();
 }
 
+void checkProgress(const py::object& progress) {
+  if (!progress.is_none() && !PyCallable_Check(progress.ptr()))
+    badInput("progress: must be a callable (step, fraction, summary) or None");
+}
+
 void runReleased(Session& session, const std::function<void()>& work, const py::object& progress) {
   std::exception_ptr failure, callbackFailure;
   std::atomic<bool> callbackFailed{false};
+  checkProgress(progress);
   if (!progress.is_none()) {
-    if (!PyCallable_Check(progress.ptr())) badInput("progress: must be a callable (step, fraction, summary) or None");
     session.progress().setListener([&](const Progress::Report& r) {
       if (callbackFailed) return;
       py::gil_scoped_acquire gil;

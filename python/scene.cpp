@@ -5,8 +5,9 @@
 #include <atomic>
 #include <cctype>
 #include <mutex>
-#include <thread>
 #include <optional>
+#include <stdexcept>
+#include <thread>
 
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
@@ -42,7 +43,8 @@ struct Shown {
 class PyScene {
  public:
   PyScene(const py::object& scene, const py::object& volumes, const py::object& seed, const py::object& maxMemory,
-          const py::object& maxParticles, int threads, const std::string& backend, const std::string& device)
+          const py::object& maxParticles, const py::object& threadCount, const py::object& backend,
+          const py::object& device)
       : session_(limitsFrom(maxMemory, maxParticles)) {
     if (py::isinstance<py::dict>(scene)) {
       name_ = "<scene dict>";
@@ -55,37 +57,39 @@ class PyScene {
       dir_ = directoryOf(name_);
       table_ = sceneTable(readFileText(name_, session_.limits()), name_, {});
     } else {
-      badInput("scene: expected TOML text, a dict or a path to a scene file, not " +
-               py::str(py::type::handle_of(scene).attr("__name__")).cast<std::string>());
+      badInput("scene: expected TOML text, a dict or a path to a scene file, not " + typeName(scene));
     }
     if (!volumes.is_none()) placeVolumes(volumes);
+    const long long threads = integerArg(threadCount, "threads");
     if (threads < 0 || threads > 256) badInput("threads: must be between 0 (all cores) and 256");
-    opt_.threads = threads;
+    opt_.threads = int(threads);
     if (!seed.is_none()) {
-      const long long s = seed.cast<long long>();
+      const long long s = integerArg(seed, "seed");
       if (s < 0) badInput("seed: must not be negative");
       opt_.seed = uint64_t(s);
     }
-    opt_.backend = parseBackend(backend);
-    opt_.device = device;
+    opt_.backend = parseBackend(textArg(backend, "backend"));
+    opt_.device = textArg(device, "device");
     scene_ = parsed();  // every key checked now, before any volume loads
   }
 
   void run(const py::object& progress) {
+    checkProgress(progress);  // before runLocked, which takes any error for the run's
     Lock lock(*this);
     runLocked(progress);
   }
 
-  py::object render(const py::object& view, const std::string& format, const py::object& dpi) {
+  py::object render(const py::object& view, const py::object& formatName, const py::object& dpi) {
+    const std::string format = textArg(formatName, "format");
     if (format != "svg" && format != "pdf" && format != "png")
       badInput("format \"" + format + "\": expected \"svg\", \"pdf\" or \"png\"");
     Lock lock(*this);
-    if (!ran_) runLocked(py::none());
     const std::optional<CameraSettings> camera = cameraOf(view);
     WriteOptions wo;
-    wo.pngDpi = dpi.is_none() ? scene_.output.dpi : dpi.cast<double>();
+    wo.pngDpi = dpi.is_none() ? scene_.output.dpi : numberArg(dpi, "dpi");
     if (!(wo.pngDpi > 0.0 && wo.pngDpi <= 4800.0)) badInput("dpi: must be above 0 and at most 4800");
     wo.limits = session_.limits();
+    runOnce();
     std::string bytes;
     RgbaImage image;
     work([&] {
@@ -105,9 +109,12 @@ class PyScene {
   std::vector<std::string> write(const py::object& outDir) {
     Lock lock(*this);
     RunOptions opt = opt_;
-    if (!outDir.is_none()) opt.outDir = py::module_::import("os").attr("fspath")(outDir).cast<std::string>();
+    if (!outDir.is_none()) opt.outDir = pathArg(outDir, "out_dir");
+    if (scene_.output.files.empty())
+      badInput(name_ + ": write: the scene has no [output] files (files = [\"picture.svg\", ...]); "
+               "render() draws without them");
     checkOutputPaths(scene_, opt);
-    if (!ran_) runLocked(py::none());
+    runOnce();
     std::vector<std::string> written;
     work([&] {
       const Shown& shown = show(std::nullopt);
@@ -121,7 +128,7 @@ class PyScene {
   // name -> {field: array}; `visible` for the scene's own view.
   py::dict swarms() {
     Lock lock(*this);
-    if (!ran_) runLocked(py::none());
+    runOnce();
     work([&] { show(std::nullopt); });
     const FlyFrame frame(volumes_->frame(), FlyFrame::Axes::Patient);
     py::dict out;
@@ -133,7 +140,7 @@ class PyScene {
   py::dict visible(const py::object& view) {
     const std::optional<CameraSettings> camera = cameraOf(view);
     Lock lock(*this);
-    if (!ran_) runLocked(py::none());
+    runOnce();
     const Shown* shown = nullptr;
     work([&] { shown = &show(camera); });
     py::dict out;
@@ -145,7 +152,17 @@ class PyScene {
     std::string names;
     for (const auto& s : scene_.swarms) names += (names.empty() ? "" : ", ") + s.style.name;
     return "<volumeflies.Scene " + name_ + ": " + std::to_string(scene_.swarms.size()) + " swarm(s) (" + names +
-           ")" + (ran_ ? ", run" : "") + ">";
+           ")" + (ran_ ? ", run" : interrupted_ ? ", run interrupted" : "") + ">";
+  }
+
+  // For a notebook: None (so the text repr shows) rather than an error
+  // when there is no finished run to draw.
+  py::object reprSvg() {
+    {
+      Lock lock(*this);
+      if (!ran_ && interrupted_) return py::none();
+    }
+    return render(py::none(), py::str("svg"), py::none());
   }
 
  private:
@@ -177,8 +194,24 @@ class PyScene {
     }, progress);
   }
 
+  // render() draws on the default page without [output] files, which only
+  // write() needs; the parser insists on them, so a scene without `files`
+  // is parsed with a stand-in that is dropped again.
+  Scene parsedTable(const toml::table& table) const {
+    const toml::node* output = table.get("output");
+    if (output && (!output->is_table() || output->as_table()->contains("files")))
+      return parseSceneTable(table, name_, dir_);
+    toml::table t = table;
+    toml::table o = output ? *output->as_table() : toml::table{};
+    o.insert_or_assign("files", toml::array{"python.svg"});
+    t.insert_or_assign("output", std::move(o));
+    Scene s = parseSceneTable(t, name_, dir_);
+    s.output.files.clear();
+    return s;
+  }
+
   Scene parsed() const {
-    Scene s = parseSceneTable(table_, name_, dir_);
+    Scene s = parsedTable(table_);
     for (auto& v : s.volumes) {
       auto it = provided_.find(v.name);
       if (it != provided_.end()) v.provided = it->second;
@@ -232,7 +265,10 @@ class PyScene {
         const auto os = py::module_::import("os");
         t.insert_or_assign("file", os.attr("path").attr("abspath")(item.second).cast<std::string>());
       } else {
-        badInput("volumes[\"" + name + "\"]: expected a volumeflies.Volume or a path");
+        badInput("volumes[\"" + name + "\"]: expected a volumeflies.Volume or a path, not " + typeName(item.second) +
+                 (py::hasattr(item.second, "__array__") || py::isinstance<py::list>(item.second)
+                      ? " (Volume.from_numpy makes a Volume of an array, with its spacing)"
+                      : ""));
       }
     }
   }
@@ -247,18 +283,41 @@ class PyScene {
     if (const toml::table* c = t["camera"].as_table()) camera = *c;
     for (auto&& [k, v] : tomlFromPython(view, "view")) camera.insert_or_assign(k, v);
     t.insert_or_assign("camera", std::move(camera));
-    return parseSceneTable(t, name_, dir_).camera;
+    return parsedTable(t).camera;
   }
 
   void runLocked(const py::object& progress) {
     Scene next = parsed();
-    work([&] {
-      if (!volumes_) volumes_ = std::make_unique<SceneVolumes>(loadSceneVolumes(session_, next, opt_.threads));
-      runScripts(session_, next, *volumes_, opt_);
-    }, progress);
+    try {
+      work([&] {
+        if (!volumes_) volumes_ = std::make_unique<SceneVolumes>(loadSceneVolumes(session_, next, opt_.threads));
+        runScripts(session_, next, *volumes_, opt_);
+      }, progress);
+    } catch (const py::error_already_set&) {
+      interrupted_ = true;  // Ctrl-C, or the progress callback raised
+      throw;
+    } catch (const Error& e) {
+      interrupted_ = e.kind() == ErrorKind::Interrupted;
+      throw;
+    } catch (...) {
+      interrupted_ = false;
+      throw;
+    }
     scene_ = std::move(next);
     ran_ = true;
+    interrupted_ = false;
     shown_.reset();
+  }
+
+  // A scene never run runs now, and so does one whose run failed (to raise
+  // its error again). One whose only run was interrupted is not run again
+  // behind the caller's back: after a Ctrl-C, the next scene.swarms would
+  // start the whole run over.
+  void runOnce() {
+    if (ran_) return;
+    if (interrupted_)
+      throw std::runtime_error("the scene has no finished run: its last run() was interrupted; call run() again");
+    runLocked(py::none());
   }
 
   // The scene's own view is kept: swarms' `visible`, write and render share it.
@@ -342,6 +401,7 @@ class PyScene {
   Scene scene_;
   std::unique_ptr<SceneVolumes> volumes_;
   bool ran_ = false;
+  bool interrupted_ = false;  // the last run() stopped by Ctrl-C or its progress callback
   std::optional<Shown> shown_;
   std::optional<Shown> other_;  // the last other view asked for
 };
@@ -363,8 +423,8 @@ void bindScene(py::module_& m) {
   py::class_<PyScene>(m, "Scene",
                       "A scene: TOML text, a dict of the same tables, or a path to a scene file "
                       "(docs/scene-format.md), with volumes={name: Volume or path} for its [volume] tables.")
-      .def(py::init<const py::object&, const py::object&, const py::object&, const py::object&, const py::object&, int,
-                    const std::string&, const std::string&>(),
+      .def(py::init<const py::object&, const py::object&, const py::object&, const py::object&, const py::object&,
+                    const py::object&, const py::object&, const py::object&>(),
            py::arg("scene"), py::arg("volumes") = py::none(), py::kw_only(), py::arg("seed") = py::none(),
            py::arg("max_memory") = py::none(), py::arg("max_particles") = py::none(), py::arg("threads") = 0,
            py::arg("backend") = "auto", py::arg("device") = "")
@@ -375,20 +435,23 @@ void bindScene(py::module_& m) {
            py::arg("dpi") = py::none(),
            "Draws a view (None: the scene's [camera]; a dict of [camera] keys replaces some) as SVG text, "
            "PDF bytes or a PNG's RGBA pixels (height x width x 4 uint8, at dpi, default [output] dpi). "
-           "Runs the scene first when it has not run.")
+           "Needs no [output] table: without one, the default page. Runs the scene first when it has never "
+           "run; after a first run that was interrupted, a RuntimeError until run() is called again.")
       .def("write", &PyScene::write, py::arg("out_dir") = py::none(),
            "Writes the scene's [output] files as `volumeflies render` does (into out_dir when given); "
-           "returns their paths.")
+           "returns their paths. A ValueError for a scene without [output] files.")
       .def_property_readonly("swarms", &PyScene::swarms,
                              "{swarm name: {field: numpy array}}: positions (N x 3, patient LPS mm), normals, "
                              "random, visible (the scene's view) and every field a behaviour filled (k1 k2 d1 d2 "
-                             "as unit vectors, kappa1 kappa2 in 1/mm, rho, link).")
+                             "as unit vectors, kappa1 kappa2 in 1/mm, rho, link). Runs the scene as render() "
+                             "does; a RuntimeError when its only run was interrupted.")
       .def("visible", &PyScene::visible, py::arg("view") = py::none(),
            "{swarm name: bool array}: which flies the view sees.")
-      .def("_repr_svg_", [](PyScene& s) { return s.render(py::none(), "svg", py::none()).cast<std::string>(); })
+      .def("_repr_svg_", &PyScene::reprSvg)
       .def("__repr__", &PyScene::repr);
-  m.def("iso_scene", [](const py::object& iso, const std::string& style) { return isoSceneText(isoText(iso), style); },
-        py::arg("iso"), py::arg("style") = "stipple",
+  m.def("iso_scene", [](const py::object& iso, const py::object& style) {
+          return isoSceneText(isoText(iso), textArg(style, "style"));
+        }, py::arg("iso"), py::arg("style") = "stipple",
         "TOML text of a one-swarm scene of the iso-surface `iso` (raw units, or a text such as \"40%\") of the "
         "volume \"main\", in style \"stipple\" or \"contours\": a starting point to edit.");
   m.def("demo_scene", [] { return defaultSceneText(); }, "The text of the scene `volumeflies demo` renders.");

@@ -10,8 +10,6 @@ namespace vf::python {
 
 namespace {
 
-std::string typeName(const py::handle& v) { return py::str(py::type::handle_of(v).attr("__name__")).cast<std::string>(); }
-
 // bool before int: bool is an int in Python. Other number types convert
 // through __index__ and __float__.
 std::unique_ptr<toml::node> value(const py::handle& v, const std::string& key, const std::string& name, int depth);

@@ -1,6 +1,7 @@
 // volumeflies.Volume: a scan held in memory, from a numpy array (nibabel,
 // pydicom, SimpleITK) or from any file the CLI reads; scenes take it in
 // place of a [volume] file.
+#include <climits>
 #include <cmath>
 #include <cstring>
 
@@ -81,8 +82,42 @@ py::array_t<double> matrix(const py::object& o, const char* what, int rows, int 
   return m;
 }
 
-PyVolume fromNumpy(py::array array, const py::object& spacing, const py::object& origin, const py::object& direction,
-                   const std::string& frame, const std::string& axes, const py::object& affine, const std::string& name) {
+// Array-likes (nested lists, nibabel's img.dataobj, anything numpy.asarray
+// takes) as numpy makes them; anything else is a TypeError naming its type.
+py::array arrayOf(const py::object& o, const std::string& name) {
+  if (py::isinstance<py::array>(o)) return py::reinterpret_borrow<py::array>(o);
+  auto refuse = [&] {
+    wrongType("Volume.from_numpy", "a 3-D numpy array or an array-like (e.g. nibabel's img.dataobj)", o);
+  };
+  if (py::isinstance<py::str>(o) || py::isinstance<py::bytes>(o) || py::isinstance<py::dict>(o)) refuse();
+  py::object a;
+  try {
+    a = py::module_::import("numpy").attr("asanyarray")(o);
+  } catch (py::error_already_set& e) {
+    // Ragged nesting; a proxy's read error or a MemoryError stays as raised.
+    if (!e.matches(PyExc_ValueError) || !(py::isinstance<py::list>(o) || py::isinstance<py::tuple>(o))) throw;
+    std::string why = py::str(e.value()).cast<std::string>();
+    why = why.substr(0, why.find('\n'));
+    badInput(name + ": the " + typeName(o) + " is not a regular array (" + why + ")");
+  }
+  const py::array array = py::reinterpret_borrow<py::array>(a);
+  // A scalar, a set, a list of strings: numpy wraps them, but they hold no samples.
+  const char kind = array.dtype().kind();
+  if (array.ndim() == 0 || kind == 'O' || kind == 'U' || kind == 'S' || kind == 'V') refuse();
+  return array;
+}
+
+PyVolume fromNumpy(const py::args& args, const py::kwargs& kwargs) {
+  const std::vector<py::object> a = callArguments(
+      "Volume.from_numpy", args, kwargs,
+      {"array", "spacing", "origin", "direction", "frame", "axes", "affine", "name"}, 5, 1);
+  const py::object &spacing = a[1], &origin = a[2], &direction = a[3], &affine = a[6];
+  const std::string name = a[7].is_none() ? "numpy array" : textArg(a[7], "name");
+  const std::string axes = a[5].is_none() ? "xyz" : textArg(a[5], "axes");
+  // An affine is nibabel's img.affine, which is RAS whatever the file: the
+  // LPS default would turn the head 180 degrees about its long axis.
+  const std::string frame = !a[4].is_none() ? textArg(a[4], "frame") : affine.is_none() ? "LPS" : "RAS";
+  py::array array = arrayOf(a[0], name);
   if (array.ndim() != 3) {
     std::string shape;
     for (ssize_t i = 0; i < array.ndim(); ++i) shape += (i ? ", " : "") + std::to_string(array.shape(i));
@@ -157,13 +192,19 @@ PyVolume fromNumpy(py::array array, const py::object& spacing, const py::object&
   return PyVolume{std::make_shared<const VoxelData>(std::move(v))};
 }
 
-PyVolume load(const std::string& path, const py::object& series, const py::object& grid, const py::object& layer,
-              bool allowOutsideData, const py::object& maxMemory) {
+PyVolume load(const py::object& pathArgument, const py::object& series, const py::object& grid,
+              const py::object& layer, const py::object& allowOutsideData, const py::object& maxMemory) {
+  const std::string path = pathArg(pathArgument, "path");
   LoadOptions o;
-  if (!series.is_none()) o.series = py::str(series).cast<std::string>();
-  if (!grid.is_none()) o.grid = grid.cast<std::string>();
-  if (!layer.is_none()) o.layer = layer.cast<int>();
-  o.allowOutsideData = allowOutsideData;
+  if (isInteger(series)) o.series = std::to_string(integerArg(series, "series"));
+  else if (!series.is_none()) o.series = textArg(series, "series");
+  if (!grid.is_none()) o.grid = textArg(grid, "grid");
+  if (!layer.is_none()) {
+    const long long l = integerArg(layer, "layer");
+    if (l < INT_MIN || l > INT_MAX) badInput("layer: " + std::to_string(l) + " is not a layer index");
+    o.layer = int(l);
+  }
+  o.allowOutsideData = flagArg(allowOutsideData, "allow_outside_data");
   o.limits = limitsFrom(maxMemory, py::none());
   Session session(o.limits);
   VoxelData v;
@@ -172,7 +213,8 @@ PyVolume load(const std::string& path, const py::object& series, const py::objec
 }
 
 // A DICOM folder's series, in the order `series=` indexes them (from 1).
-py::list dicomSeries(const std::string& path, const py::object& maxMemory) {
+py::list dicomSeries(const py::object& pathArgument, const py::object& maxMemory) {
+  const std::string path = pathArg(pathArgument, "path");
   const ResourceLimits limits = limitsFrom(maxMemory, py::none());
   Session session(limits);
   DicomListing listing;
@@ -198,9 +240,9 @@ py::list dicomSeries(const std::string& path, const py::object& maxMemory) {
   return out;
 }
 
-py::array_t<float> toNumpy(const PyVolume& vol, const std::string& axes) {
+py::array_t<float> toNumpy(const PyVolume& vol, const py::object& axes) {
   const VoxelData& v = *vol.data;
-  const std::array<int, 3> at = axisOrder(axes);
+  const std::array<int, 3> at = axisOrder(textArg(axes, "axes"));
   std::vector<ssize_t> shape(3), strides(3);
   const ssize_t step[3] = {4, ssize_t(4 * v.dims[0]), ssize_t(4 * v.dims[0] * v.dims[1])};
   for (int a = 0; a < 3; ++a) {
@@ -214,25 +256,34 @@ py::array_t<float> toNumpy(const PyVolume& vol, const std::string& axes) {
 
 py::tuple triple(const openvdb::math::Vec3d& x) { return py::make_tuple(x[0], x[1], x[2]); }
 
+// from_numpy takes (*args, **kwargs), so that no call prints its array
+// (callArguments), and says its signature here.
+constexpr const char* kFromNumpyDoc =
+    "from_numpy(array, spacing=None, origin=None, direction=None, frame=None, *, axes=\"xyz\", affine=None, "
+    "name=\"numpy array\") -> Volume\n\n"
+    "A volume from a 3-D numpy array, or anything numpy.asarray takes (a nested list, nibabel's img.dataobj), "
+    "of any integer type, float32 or float64, in C or Fortran order. axes says which array index is x, y and "
+    "z: \"xyz\" (array[x, y, z], as nibabel gives) or \"zyx\" (array[z, y, x], as SimpleITK and stacked "
+    "pydicom slices give). spacing (mm per voxel along x, y, z), origin (the world position of voxel 0, 0, 0) "
+    "and direction (3x3, column i the world direction of axis i) are in the world frame `frame`: \"LPS\" "
+    "(DICOM, ITK) or \"RAS\" (NIfTI, nibabel). affine (4x4, nibabel's img.affine) replaces all three. frame "
+    "None means \"RAS\" with an affine (nibabel's is always RAS) and \"LPS\" without. Integer data normalise "
+    "over their type's range, floating data over their own, as files do. The samples are copied.";
+
 }  // namespace
 
 void bindVolume(py::module_& m) {
-  py::class_<PyVolume>(m, "Volume",
-                       "A scan in memory: samples on a grid with its spacing, origin, axis directions and world "
-                       "frame. Make one with Volume.from_numpy or volumeflies.load; pass it to Scene(volumes=...).")
-      .def_static("from_numpy", &fromNumpy, py::arg("array"), py::arg("spacing") = py::none(),
-                  py::arg("origin") = py::none(), py::arg("direction") = py::none(), py::arg("frame") = "LPS",
-                  py::kw_only(), py::arg("axes") = "xyz", py::arg("affine") = py::none(),
-                  py::arg("name") = "numpy array",
-                  "A volume from a 3-D numpy array of any integer type, float32 or float64, in C or Fortran "
-                  "order. axes says which array index is x, y and z: \"xyz\" (array[x, y, z], as nibabel "
-                  "gives) or \"zyx\" (array[z, y, x], as SimpleITK and stacked pydicom slices give). spacing "
-                  "(mm per voxel along x, y, z), origin (the world position of voxel 0, 0, 0) and direction "
-                  "(3x3, column i the world direction of axis i) are in the world frame `frame`: \"LPS\" "
-                  "(DICOM, ITK) or \"RAS\" (NIfTI, nibabel). affine (4x4, nibabel's img.affine) replaces all "
-                  "three. Integer data normalise over their type's range, floating data over their own, as "
-                  "files do. The samples are copied.")
-      .def("to_numpy", &toNumpy, py::arg("axes") = "xyz", "The samples as float32, indexed as `axes` says.")
+  py::class_<PyVolume> volume(m, "Volume",
+                              "A scan in memory: samples on a grid with its spacing, origin, axis directions and "
+                              "world frame. Make one with Volume.from_numpy or volumeflies.load; pass it to "
+                              "Scene(volumes=...).");
+  {
+    // The signature is the docstring's first line: pybind's would read (*args, **kwargs).
+    py::options signatures;
+    signatures.disable_function_signatures();
+    volume.def_static("from_numpy", &fromNumpy, kFromNumpyDoc);
+  }
+  volume.def("to_numpy", &toNumpy, py::arg("axes") = "xyz", "The samples as float32, indexed as `axes` says.")
       .def_property_readonly("shape", [](const PyVolume& v) {
         return py::make_tuple(v.data->dims[0], v.data->dims[1], v.data->dims[2]);
       }, "Samples along x, y, z.")

@@ -99,6 +99,87 @@ def test_bad_scenes_and_volumes_are_value_errors():
     assert len(vf.Scene(CURVED, volumes={'ct': vol}).swarms['ball']['positions']) > 0
 
 
+def test_render_needs_no_output_table_but_write_does(tmp_path):
+    vol = vf.Volume.from_numpy(ball(24, radius=8))
+    swarm = {'name': 'ball', 'script': [{'type': 'InitIsoBruteforce', 'iso': 127.5, 'step': 0.04}],
+             'visualiser': {'type': 'StippleScaled'}}
+    bare = vf.Scene({'swarm': [swarm]}, volumes={'main': vol})
+    listed = vf.Scene({'output': {'files': ['ball.svg']}, 'swarm': [swarm]}, volumes={'main': vol})
+    svg = bare.render()
+    assert svg.count('<circle') + svg.count('<path') > 50
+    # The default page: as a scene that lists files but sets nothing else.
+    assert svg == listed.render() and bare._repr_svg_() == svg
+    assert bare.render(format='png', dpi=20).shape[2] == 4
+    # [output] without files: its page, still no files.
+    narrow = vf.Scene({'output': {'width_mm': 50, 'height_mm': 80}, 'swarm': [swarm]}, volumes={'main': vol})
+    assert 'width="141.732pt" height="226.772pt"' in narrow.render()
+    for scene in (bare, narrow):
+        with pytest.raises(ValueError, match=r'no \[output\] files') as e:
+            scene.write(tmp_path)
+        assert '\n' not in str(e.value)
+    assert list(tmp_path.iterdir()) == []
+    assert [os.path.basename(p) for p in listed.write(tmp_path)] == ['ball.svg']
+
+
+def test_an_interrupted_first_run_is_not_run_again_behind_the_callers_back(tmp_path):
+    vol = vf.Volume.from_numpy(ball(24, radius=8))
+    scene = vf.Scene({**CURVED, 'swarm': [{**CURVED['swarm'][0], 'script': CURVED['swarm'][0]['script'][:1]}]},
+                     volumes={'main': vol})
+
+    def stop(step, fraction, summary):
+        raise KeyboardInterrupt
+    with pytest.raises(KeyboardInterrupt):
+        scene.run(progress=stop)
+    assert 'run interrupted' in repr(scene)
+    for ask in (lambda: scene.swarms, lambda: scene.visible(), lambda: scene.render(),
+                lambda: scene.write(tmp_path)):
+        with pytest.raises(RuntimeError) as e:
+            ask()
+        assert str(e.value) == 'the scene has no finished run: its last run() was interrupted; call run() again'
+    assert scene._repr_svg_() is None  # a notebook shows the repr, saying so
+    with pytest.raises(ValueError, match='progress'):
+        scene.run(progress=3)  # refused before it starts: the last run is still the interrupted one
+    with pytest.raises(RuntimeError, match='no finished run'):
+        scene.swarms
+    scene.run()
+    assert len(scene.swarms['ball']['positions']) > 100 and scene._repr_svg_().startswith('<?xml')
+    # A later interrupted run keeps the last finished run's flies.
+    before = scene.swarms['ball']['positions']
+    with pytest.raises(KeyboardInterrupt):
+        scene.run(progress=stop)
+    assert np.array_equal(scene.swarms['ball']['positions'], before)
+    # A run that failed is run again, to raise its error again.
+    small = vf.Scene(CURVED, volumes={'main': vol}, max_particles=5)
+    for _ in range(2):
+        with pytest.raises(ValueError, match='max-particles'):
+            small.swarms
+
+
+def test_wrong_argument_types_are_one_line_type_errors():
+    vol = vf.Volume.from_numpy(ball(16))
+    text = vf.iso_scene(100)
+    cases = [
+        (lambda: vf.Scene(text, volumes={'main': vol}, threads='4'), 'threads: expected an int, got str'),
+        (lambda: vf.Scene(text, volumes={'main': vol}, seed='x'), 'seed: expected an int, got str'),
+        (lambda: vf.Scene(text, volumes={'main': vol}, seed=1.5), 'seed: expected an int, got float'),
+        (lambda: vf.Scene(text, volumes={'main': vol}, backend=None), 'backend: expected a str, got NoneType'),
+        (lambda: vf.Scene(text, volumes={'main': vol}, max_memory=1.5), 'max_memory: expected a number of bytes'),
+        (lambda: vf.Scene(text, volumes={'main': vol}, max_particles='many'), 'max_particles: expected an int'),
+        (lambda: vf.Scene(text, volumes={'main': vol}).render(format=None), 'format: expected a str'),
+        (lambda: vf.Scene(text, volumes={'main': vol}).render(dpi='high'), 'dpi: expected a number, got str'),
+        (lambda: vf.Scene(text, volumes={'main': vol}).write(out_dir=3), 'out_dir: expected a path'),
+        (lambda: vf.iso_scene(100, style=2), 'style: expected a str, got int'),
+    ]
+    for make, words in cases:
+        with pytest.raises(TypeError) as e:
+            make()
+        assert words in str(e.value) and '\n' not in str(e.value) and len(str(e.value)) < 200, str(e.value)
+    # An array where a Volume belongs: a hint, not a repr.
+    with pytest.raises(ValueError, match=r'not numpy.ndarray \(Volume.from_numpy makes a Volume') as e:
+        vf.Scene(text, volumes={'main': np.zeros((61, 73, 61))})
+    assert len(str(e.value)) < 200
+
+
 def test_limits_are_keyword_arguments():
     vol = vf.Volume.from_numpy(ball(40, radius=12))
     with pytest.raises(ValueError, match='max-particles|max_particles'):
@@ -161,6 +242,11 @@ try:
     print("finished")
 except KeyboardInterrupt:
     print("interrupted %.2f" % (time.time() - start - 2.0))
+try:
+    scene.swarms
+    print("ran again")
+except RuntimeError as e:
+    print(e)
 '''
 
 
@@ -170,6 +256,7 @@ def test_ctrl_c_raises_keyboard_interrupt_promptly():
     words = r.stdout.split()
     assert words[0] == 'interrupted', r.stdout
     assert float(words[1]) < 3.0, 'KeyboardInterrupt came %s s after Ctrl-C' % words[1]
+    assert 'no finished run' in r.stdout.splitlines()[1], r.stdout
 
 
 def test_installs_into_a_prefix(tmp_path):
