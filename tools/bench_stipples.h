@@ -88,16 +88,22 @@ struct StippleBench {
 // buffer side (0: what the page gets).
 struct ViewBenchOptions : BenchOptions {
   int resolution = 0;
+  // bench view: degrees of azimuth between one run's view and the next (a
+  // drag or a turntable), so no later view repeats an earlier one.
+  double orbit = 3.0;
 };
 
 // The visibility stage for the bench set alone, filtering, at `resolution`
 // (0: what the page gets).
-inline ViewVisibility seeStipples(const Swarm& s, int resolution, BenchSetup& b, const StippleBench& sb) {
+inline ViewVisibility seeStipples(const Swarm& s, int resolution, BenchSetup& b, const View& view) {
   BufferSettings buffer;
   buffer.resolution = resolution;
   FilterSettings filter;
   filter.enabled = true;
-  return computeVisibility({&s}, {filter}, sb.view, buffer, b.ctx.threads, {&b.vol, &b.session});
+  return computeVisibility({&s}, {filter}, view, buffer, b.ctx.threads, {&b.vol, &b.session});
+}
+inline ViewVisibility seeStipples(const Swarm& s, int resolution, BenchSetup& b, const StippleBench& sb) {
+  return seeStipples(s, resolution, b, sb.view);
 }
 
 }  // namespace vf::cli

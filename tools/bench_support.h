@@ -117,9 +117,9 @@ struct BenchSetup {
 // The one view every drawing benchmark uses: from the side and a little
 // above (the default scan's tree stands on a thin plate that a view from
 // below would look through).
-inline View benchView(const Page& page, const Volume& vol) {
+inline View benchView(const Page& page, const Volume& vol, double turnDeg = 0.0) {
   CameraSettings cs;
-  cs.azimuthDeg = 180;
+  cs.azimuthDeg = 180 + turnDeg;
   cs.elevationDeg = 20;
   return makeView("bench", cs, page, vol);
 }

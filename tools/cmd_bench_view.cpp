@@ -28,14 +28,17 @@ Row measureRow(const ViewBenchOptions& a, double dx, BenchSetup& b, const Stippl
   r.particles = s.size();
   std::vector<double> tVis, tPrep, tSplat, tNear, tDraw, tSvg, tTotal;
   for (int run = 0; run < a.runs; ++run) {
+    // Each run turns the camera on by `orbit` degrees: what a drag or a
+    // turntable asks for, so nothing found for one view answers the next.
+    const View view = benchView(sb.page, b.vol, a.orbit * run);
     auto t0 = Clock::now();
-    const ViewVisibility seen = seeStipples(s, a.resolution, b, sb);
+    const ViewVisibility seen = seeStipples(s, a.resolution, b, view);
     tVis.push_back(secondsSince(t0));
     tPrep.push_back(seen.prepareSeconds);
     tSplat.push_back(seen.splatSeconds);
     tNear.push_back(seen.nearSeconds);
     auto t1 = Clock::now();
-    const Drawing d = drawStipples(b.session, *sb.vis, s, sb.style, sb.view, b.vol, seen);
+    const Drawing d = drawStipples(b.session, *sb.vis, s, sb.style, view, b.vol, seen);
     tDraw.push_back(secondsSince(t1));
     auto t2 = Clock::now();
     writeSvg(d, sb.svgFile);
@@ -70,6 +73,7 @@ void runViewBench(const ViewBenchOptions& a, const Common& common) {
   if (a.json) {
     Json j = benchJson(a, b.file, b.ctx.threads);
     j["resolution"] = a.resolution;
+    j["orbit_deg"] = a.orbit;
     printBenchJson(j, rows, [](const Row& r) {
       return Json{{"dx", r.dx}, {"particles", r.particles}, {"dots", r.dots}, {"buffer", r.buffer},
                   {"visibility_s", r.visibility}, {"prepare_s", r.prepare}, {"splat_s", r.splat},
@@ -79,9 +83,9 @@ void runViewBench(const ViewBenchOptions& a, const Common& common) {
     return;
   }
   printBenchTable(
-      formatted("volume %s, iso %s, one view (azimuth 180, elevation 20) of a 150 mm page at 200 dpi, StippleScaled, "
-                "median of %d runs, %d threads",
-                b.file.c_str(), a.iso.c_str(), a.runs, b.ctx.threads),
+      formatted("volume %s, iso %s, views from azimuth 180 on by %g degrees per run, elevation 20, of a 150 mm page at 200 dpi, "
+                "StippleScaled, median of %d runs, %d threads",
+                b.file.c_str(), a.iso.c_str(), a.orbit, a.runs, b.ctx.threads),
       {{8, "dx"}, {10, "particles"}, {9, "dots"}, {7, "buffer"}, {13, "visibility_s"}, {10, "prepare_s"}, {8, "splat_s"},
        {13, "near_field_s"}, {12, "visualise_s"},
        {8, "svg_s"}, {8, "total_s"}, {6, "fps"}, {8, "first_s"}},
@@ -105,6 +109,9 @@ void addViewBench(CLI::App* bench, Common& common) {
   addBenchOptions(c, *a, "the view");
   c->add_option("--resolution", a->resolution, "ID buffer side in pixels (0 = what the page's PNG gets, up to 4096)")
       ->check(CLI::Range(0, 16384));
+  c->add_option("--orbit", a->orbit, "azimuth degrees between one run's view and the next (0 = the same view every run)")
+      ->check(CLI::Range(0.0, 360.0))
+      ->capture_default_str();
   c->callback([a, &common] { runViewBench(*a, common); });
 }
 
