@@ -52,8 +52,8 @@ VoxelData mriLike(int n, ScalarType type, double scale, double offset = 0.0) {
 TEST(NamedIso, ParsesTheNamesAndRefusesBadOnesInOneLine) {
   IsoValue a = IsoValue::parse("otsu");
   EXPECT_EQ(a.unit, IsoValue::Unit::Otsu);
-  EXPECT_EQ(a.value, 1);
-  EXPECT_EQ(a.describe(), "otsu:1");
+  EXPECT_EQ(a.value, 0);
+  EXPECT_EQ(a.describe(), "otsu");
   IsoValue b = IsoValue::parse(" OTSU:3 ");
   EXPECT_EQ(b.unit, IsoValue::Unit::Otsu);
   EXPECT_EQ(b.value, 3);
@@ -94,8 +94,8 @@ TEST(NamedIso, AVolumeFindsTheValuesInfoPrintsInEveryStorageType) {
     EXPECT_GT(first, offset);
     EXPECT_LT(first, offset + 20 * scale);
     const std::string said = v.describeIso(IsoValue::parse("otsu"));
-    EXPECT_EQ(said.rfind("otsu:1 = ", 0), 0u) << said;
-    EXPECT_NE(said.find("Otsu: class 1 | 2 of 4"), std::string::npos) << said;
+    EXPECT_EQ(said.rfind("otsu = ", 0), 0u) << said;
+    EXPECT_NE(said.find("background | first tissue, class 1 | 2 of 4"), std::string::npos) << said;
   }
 }
 
@@ -131,12 +131,50 @@ TEST(NamedIso, OneSceneDrawsAnInt16MriWhereAPercentageFindsNothing) {
   test::RanScene ran = test::runSceneText(scene("otsu"));
   const Swarm& s = ran.scene.swarms[0].swarm;
   EXPECT_GT(s.size(), 100u);
-  EXPECT_EQ(s.isoName.rfind("otsu:1 = ", 0), 0u) << s.isoName;
+  EXPECT_EQ(s.isoName.rfind("otsu = ", 0), 0u) << s.isoName;
   // Every fly is on the scalp, the outer sphere of radius 0.42 n.
   const Vec3d centre = ran.volume().indexToWindow(Vec3d(15.5));
   const double R = ran.volume().voxelInWindow()[0] * 0.42 * 32;
   for (size_t i = 0; i < s.size(); ++i)
     ASSERT_NEAR((Vec3d(s.position[i]) - centre).length(), R, 1.5 * ran.volume().voxelInWindow()[0]) << i;
+}
+
+// A CT as scanners store it: int16, -3024 outside the field of view, then
+// air, soft tissue and bone, each a narrow mode. Four Otsu classes are one
+// too many (the fourth splits the air), and the padding would be a class of
+// its own (its boundary with the air is the field-of-view cylinder): "otsu"
+// leaves the padding out and takes three classes, so it lies between the
+// air and the soft tissue, and info says so.
+TEST(NamedIso, OtsuFindsTheSkinOfAPaddedCtWithThreeTissues) {
+  VoxelData v;
+  const int n = 40;
+  v.dims = {size_t(n), size_t(n), size_t(n)};
+  v.type = ScalarType::Int16;
+  v.source = "ct.nrrd";
+  v.values.resize(v.voxelCount());
+  const double c = 0.5 * (n - 1);
+  uint64_t state = 5;
+  for (int z = 0; z < n; ++z)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+        const double noise = (double((state >> 11) & 0xffff) / 65535.0 - 0.5) * 40.0;
+        const double rxy = std::hypot(x - c, y - c), r = std::sqrt(rxy * rxy + (z - c) * (z - c));
+        double value = rxy > 0.48 * n ? -3024 : r < 0.2 * n ? 40 + noise : r < 0.25 * n ? 1000 + noise
+                                        : r < 0.38 * n ? 40 + noise : -1000 + noise;
+        v.values[(size_t(z) * n + y) * n + x] = float(std::round(value));
+      }
+  finaliseRanges(v);
+  const Histogram h = histogramOf(v);
+  EXPECT_NEAR(paddingValue(h), -3024, 20);
+  const Volume vol(std::move(v));
+  const double otsu = vol.toRaw(vol.checkedIso(IsoValue::parse("otsu"), "t.toml:3"));
+  EXPECT_GT(otsu, -900);
+  EXPECT_LT(otsu, -100);
+  EXPECT_NE(vol.describeIso(IsoValue::parse("otsu")).find("of 3"), std::string::npos);
+  // Without the padding rule the first suggestion was the padding's
+  // boundary with the air, called the skin.
+  for (const auto& s : vol.namedIsoValues().suggested) EXPECT_GT(s.value, -1500) << s.separates;
 }
 
 }  // namespace

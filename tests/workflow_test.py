@@ -171,7 +171,7 @@ if pair:
 sheet = open(os.path.join(out, 'index.html')).read()
 check('ct8/front.png' in sheet and 'mri16/side.svg' in sheet and 'class="failed"' in sheet, 'the contact sheet shows them all')
 check('volumeflies: error' not in sheet and 'overflow-wrap:anywhere' in sheet, 'its messages lose the prefix and wrap in their cell')
-check(sheet.count('iso otsu:1 = ') == drawn and '32×32×32 int16' in sheet and '32×32×32 uint8' in sheet and '32×32×32 float32' in sheet,
+check(sheet.count('iso otsu = ') == drawn and '32×32×32 int16' in sheet and '32×32×32 uint8' in sheet and '32×32×32 float32' in sheet,
       "each scan shows its iso and dimensions")
 
 before = hashes(out)

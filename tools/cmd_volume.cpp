@@ -117,6 +117,10 @@ void runInfo(const InfoArgs& a, const Common& common) {
       j["suggested_iso"].push_back({{"name", "suggested:" + std::to_string(k + 1)}, {"raw", s.value}, {"normalised", norm(s.value)},
                                     {"percent", 100 * norm(s.value)}, {"separates", s.separates}});
     }
+    if (std::isfinite(named.padding)) j["padding"] = named.padding;
+    if (named.otsu2)
+      j["otsu2"] = {{"name", "otsu"}, {"raw", named.otsu2->value}, {"normalised", norm(named.otsu2->value)},
+                    {"separates", named.otsu2->separates}};
     j["otsu"] = nlohmann::json::array();
     for (size_t k = 0; k < named.otsu.size(); ++k)
       j["otsu"].push_back({{"name", "otsu:" + std::to_string(k + 1)}, {"raw", named.otsu[k].value},
@@ -155,11 +159,17 @@ void runInfo(const InfoArgs& a, const Common& common) {
     std::printf("  %-13s %10.4g %12.4f %7.2f%%   %s\n", ("suggested:" + std::to_string(k + 1)).c_str(), s.value,
                 norm(s.value), 100 * norm(s.value), s.separates.c_str());
   }
+  if (std::isfinite(named.padding))
+    std::printf("padding: the voxels at %g (outside the scanner's field of view) are left out of the suggestions\n",
+                named.padding);
+  if (named.otsu2)
+    std::printf("Otsu thresholds: otsu = %g (%s: the outer surface)", named.otsu2->value,
+                named.otsu2->separates.c_str());
   if (!named.otsu.empty()) {
-    std::printf("Otsu thresholds (iso = \"otsu:K\"; \"otsu\" is otsu:1, background | first tissue):");
+    std::printf("; of four classes:");
     for (size_t k = 0; k < named.otsu.size(); ++k) std::printf("%s otsu:%zu = %g", k ? "," : "", k + 1, named.otsu[k].value);
-    std::printf("\n");
   }
+  if (named.otsu2) std::printf("\n");
   if (labels.empty() && smoothing.smoothMm > 0)
     std::printf("\n%s\n", describeSmoothingSuggestion(smoothing, v.spacing).c_str());
   if (!labels.empty()) std::printf("%s", labelRowsText(labels).c_str());

@@ -5,6 +5,7 @@
 #include "volume/histogram.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -346,7 +347,31 @@ std::vector<IsoSuggestion> otsuSuggestions(const Histogram& h) {
 
 }  // namespace
 
-std::vector<IsoSuggestion> describeIsoSuggestions(const Histogram& h) {
+double paddingValue(const Histogram& h) {
+  const double none = std::numeric_limits<double>::quiet_NaN();
+  const int n = h.bins();
+  if (n < 8 || h.total() == 0) return none;
+  int first = 0;
+  while (first < n && h.counts[size_t(first)] == 0) ++first;
+  int next = first + 1;
+  while (next < n && h.counts[size_t(next)] == 0) ++next;
+  if (next >= n || double(h.counts[size_t(first)]) < 0.05 * double(h.total())) return none;
+  if (double(next - first - 1) < 0.15 * double(n)) return none;
+  return h.binCentre(first);
+}
+
+Histogram withoutPadding(const Histogram& h) {
+  Histogram out = h;
+  if (std::isfinite(paddingValue(h))) {
+    size_t first = 0;
+    while (out.counts[first] == 0) ++first;
+    out.counts[first] = 0;
+  }
+  return out;
+}
+
+std::vector<IsoSuggestion> describeIsoSuggestions(const Histogram& histogram) {
+  const Histogram h = withoutPadding(histogram);
   std::vector<IsoSuggestion> out;
   const double tolerance = 0.05 * (h.hi - h.lo);
   auto near = [&](double t) {
@@ -368,8 +393,55 @@ std::vector<IsoSuggestion> describeIsoSuggestions(const Histogram& h) {
   return out;
 }
 
+namespace {
+
+// The means of the first two classes of thresholds t (raw units).
+std::array<double, 2> firstClassMeans(const Histogram& h, const std::vector<double>& t) {
+  const double next = t.size() > 1 ? t[1] : h.hi;
+  double w[2] = {0, 0}, m[2] = {0, 0};
+  for (int b = 0; b < h.bins(); ++b) {
+    const double c = h.binCentre(b);
+    if (c >= next) continue;
+    const int side = c < t[0] ? 0 : 1;
+    w[side] += double(h.counts[size_t(b)]);
+    m[side] += double(h.counts[size_t(b)]) * c;
+  }
+  return {w[0] > 0 ? m[0] / w[0] : t[0], w[1] > 0 ? m[1] / w[1] : t[0]};
+}
+
+}  // namespace
+
 NamedIsoValues nameIsoValues(const Histogram& h) {
-  return {otsuSuggestions(h), describeIsoSuggestions(h)};
+  const Histogram u = withoutPadding(h);
+  NamedIsoValues out{std::nullopt, otsuSuggestions(u), describeIsoSuggestions(h), paddingValue(h)};
+  if (u.bins() < 2 || u.total() == 0) return out;
+  // The background | first tissue boundary: the first Otsu threshold with
+  // as many classes as the scan has. Asked for more classes than it has (a
+  // CT of air, soft tissue and bone cut into four), Otsu splits its biggest
+  // narrow mode in two, and the first two classes' means then lie within a
+  // few percent of the range; so four, three, then two classes are tried,
+  // and the first whose two lowest classes are 5% of the range apart wins
+  // (the four-class one when none is).
+  int first = 0, last = u.bins() - 1;
+  while (first < last && u.counts[size_t(first)] == 0) ++first;
+  while (last > first && u.counts[size_t(last)] == 0) --last;
+  const double span = u.binCentre(last) - u.binCentre(first);
+  const int most = std::min(4, u.bins());
+  int classes = most;
+  std::vector<double> t = otsuThresholds(u, most - 1);
+  for (int k = most; k >= 2; --k) {
+    const std::vector<double> tk = otsuThresholds(u, k - 1);
+    const auto means = firstClassMeans(u, tk);
+    if (means[1] - means[0] >= 0.05 * span) {
+      classes = k;
+      t = tk;
+      break;
+    }
+  }
+  const auto means = firstClassMeans(u, t);
+  out.otsu2 = IsoSuggestion{t[0], "Otsu: background | first tissue, class 1 | 2 of " + std::to_string(classes) + " (means " +
+                                      number(means[0]) + " | " + number(means[1]) + ")"};
+  return out;
 }
 
 std::vector<double> suggestIsoValues(const Histogram& h) {

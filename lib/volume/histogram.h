@@ -4,6 +4,7 @@
 // units (before normalisation).
 #pragma once
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -66,20 +67,38 @@ struct IsoSuggestion {
   std::string separates;
 };
 
+// Scanner padding: the lowest values of a CT's outside-the-field-of-view
+// voxels (-3024, -2048, ...): one bin holding at least 5% of the voxels,
+// then empty bins over at least 15% of the range before the next value (the
+// scanner writes it, so no partial volume joins it to the air). Its value,
+// or NaN. An MRI's zero background is no padding: the partial volume at the
+// head's edge fills the bins above it.
+double paddingValue(const Histogram& h);
+// The histogram with the padding bin emptied: the suggestions and the Otsu
+// classes below are found without it, so the first boundary is the air's
+// with the skin, not the padding's with the air (the field-of-view cylinder).
+Histogram withoutPadding(const Histogram& h);
+
 // The background threshold, the valleys and the three-level Otsu
-// thresholds, sorted; a threshold within 5% of the range of an earlier kind
+// thresholds (all without scanner padding), sorted; a threshold within 5% of the range of an earlier kind
 // (background, then valleys) is dropped in its favour: a valley sits where
 // the fewest voxels are and so gives the cleanest surface.
 std::vector<IsoSuggestion> describeIsoSuggestions(const Histogram& h);
 // Their values.
 std::vector<double> suggestIsoValues(const Histogram& h);
 
-// What a scene may name instead of a number (IsoValue's "otsu:K" and
-// "suggested:N"), in raw units: the three 4-class Otsu thresholds (none for
-// a constant volume) with what each splits, and describeIsoSuggestions().
+// What a scene may name instead of a number (IsoValue's "otsu", "otsu:K"
+// and "suggested:N"), in raw units: the two-class threshold, the three
+// 4-class Otsu thresholds (none for a constant volume) with what each
+// splits, and describeIsoSuggestions(); all without scanner padding.
 struct NamedIsoValues {
+  // The two-class threshold ("otsu"): background | everything else, the
+  // outer surface of a CT, an MRI or a specimen alike. Empty for a
+  // constant volume.
+  std::optional<IsoSuggestion> otsu2;
   std::vector<IsoSuggestion> otsu;
   std::vector<IsoSuggestion> suggested;
+  double padding = 0.0;  // paddingValue(): left out of both; NaN when none
 };
 NamedIsoValues nameIsoValues(const Histogram& h);
 

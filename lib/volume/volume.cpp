@@ -40,7 +40,7 @@ IsoValue IsoValue::parse(const std::string& text) {
     trim(rest);
     iso.unit = unit;
     if (rest.empty() && unit == Unit::Otsu) {
-      iso.value = 1;
+      iso.value = 0;  // the two-class threshold
       return iso;
     }
     int k = 0;
@@ -56,8 +56,8 @@ IsoValue IsoValue::parse(const std::string& text) {
     }
     if (used == 0 || used != rest.size() || k < 1 || k > bound)
       badInput("iso-value \"" + text + "\": " +
-               (unit == Unit::Otsu ? std::string("\"otsu\" or \"otsu:K\" names Otsu class boundary K = 1..3 (of the 4 classes "
-                                                 "`volumeflies info` finds)")
+               (unit == Unit::Otsu ? std::string("\"otsu\" is the two-class Otsu threshold and \"otsu:K\" the 4-class one's "
+                                                 "boundary K = 1..3 (as `volumeflies info` prints them)")
                                    : std::string("\"suggested:N\" names the N-th iso-value `volumeflies info` suggests, N = 1, 2, ...")));
     iso.value = k;
     return iso;
@@ -84,7 +84,7 @@ IsoValue IsoValue::parse(const std::string& text) {
 
 std::string IsoValue::describe() const {
   std::ostringstream o;
-  if (unit == Unit::Otsu) return "otsu:" + std::to_string(int(value));
+  if (unit == Unit::Otsu) return value == 0 ? std::string("otsu") : "otsu:" + std::to_string(int(value));
   if (unit == Unit::Suggested) return "suggested:" + std::to_string(int(value));
   o << value << (unit == Unit::Percent ? "%" : unit == Unit::Normalised ? " normalised" : " raw");
   return o.str();
@@ -168,8 +168,9 @@ namespace {
 // The suggestion a named iso-value picks; BadInput when the scan has none.
 const IsoSuggestion& namedSuggestion(const Volume& v, const IsoValue& iso, const std::string& where) {
   const NamedIsoValues& named = v.namedIsoValues();
-  const auto& list = iso.unit == IsoValue::Unit::Otsu ? named.otsu : named.suggested;
   const size_t k = size_t(iso.value);
+  if (iso.unit == IsoValue::Unit::Otsu && k == 0 && named.otsu2) return *named.otsu2;
+  const auto& list = iso.unit == IsoValue::Unit::Otsu ? named.otsu : named.suggested;
   if (k >= 1 && k <= list.size()) return list[k - 1];
   std::ostringstream o;
   o << (where.empty() ? "" : where + ": ") << "iso-value " << iso.describe() << ": " << v.source();
