@@ -182,6 +182,12 @@ add_test(NAME Browser.PreviewTunesAFigure COMMAND sh -c
   "command -v node >/dev/null || { echo 'SKIP: node is not installed'; exit 77; }; exec node ${CMAKE_SOURCE_DIR}/tests/browser/preview.test.mjs --binary $<TARGET_FILE:volumeflies> --scene ${CMAKE_SOURCE_DIR}/samples/phantom-stipple-scaled.toml")
 set_tests_properties(Browser.PreviewTunesAFigure PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
   ENVIRONMENT "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache")
+# Dragging the demo (47k dots): prints how soon the picture follows the hand
+# and the exact SVG comes (docs/benchmarks.md), fails only far past the goals.
+add_test(NAME Browser.PreviewDragFollowsTheHand COMMAND sh -c
+  "command -v node >/dev/null || { echo 'SKIP: node is not installed'; exit 77; }; exec node ${CMAKE_SOURCE_DIR}/tests/browser/preview.test.mjs --binary $<TARGET_FILE:volumeflies> --drag")
+set_tests_properties(Browser.PreviewDragFollowsTheHand PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
+  ENVIRONMENT "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache")
 # The cohort workflow (samples/workflow) on generated scans of three storage types; skipped
 # without snakemake.
 # Debian's interpreter when the module found it: the test writes DICOM with

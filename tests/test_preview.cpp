@@ -4,12 +4,19 @@
 // preview as it was), body limits, save and export.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <regex>
 
 #include "core/session.h"
+#include "preview/marks_binary.h"
 #include "preview/preview_http.h"
+#include "preview/tiled_svg.h"
 #include "test_support.h"
+#include "view/camera.h"
 
 namespace fs = std::filesystem;
 using namespace vf;
@@ -142,6 +149,83 @@ TEST(Preview, PerViewChangesRedrawOnlyAndScriptChangesReRunFromTheirStep) {
   EXPECT_EQ(p.handler->handle({"GET", "/api/set", "secret", ""}).status, 405);
 }
 
+// Issue §5: the preview refuses, never fails. Each endpoint's body is an
+// object of exactly its fields, each of its type; anything else is a 400
+// naming the field in one line, and changes nothing (no file written).
+TEST(Preview, EveryEndpointRefusesWrongMissingAndExtraFieldsWith400) {
+  Preview p("preview-fields");
+  const std::string shown = p.get("/api/view.svg").body;
+  auto refused = [&](const HttpReply& r, const std::string& what, const std::vector<const char*>& words) {
+    EXPECT_EQ(r.status, 400) << what << " -> " << r.body;
+    if (r.status != 400) return;
+    EXPECT_EQ(r.body.find('\n'), std::string::npos) << what;
+    const std::string msg = p.json(r).value("error", "");
+    EXPECT_FALSE(msg.empty()) << what;
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << what << " -> " << msg;
+    EXPECT_LT(msg.size(), 300u) << what << " -> " << msg;
+    for (const char* w : words) EXPECT_NE(msg.find(w), std::string::npos) << what << " -> " << msg << " (no '" << w << "')";
+  };
+  struct Case {
+    const char* path;
+    const char* body;
+    std::vector<const char*> words;
+  };
+  const std::vector<Case> cases = {
+      // The bug: value("overwrite", false) threw type_error, a 500.
+      {"/api/save", R"({"overwrite": null})", {"'overwrite'", "boolean", "null"}},
+      {"/api/save", R"({"overwrite": "yes"})", {"'overwrite'", "boolean", "a string"}},
+      {"/api/save", R"({"overwrite": 1})", {"'overwrite'", "boolean", "a number"}},
+      {"/api/save", R"({"overwrite": [true]})", {"'overwrite'", "boolean", "an array"}},
+      {"/api/save", R"({"overwrite": {}})", {"'overwrite'", "an object"}},
+      {"/api/save", R"({"overwrite": true, "force": true})", {"unknown field 'force'", "'overwrite'"}},
+      {"/api/save", "[]", {"JSON object", "an array"}},
+      {"/api/save", "null", {"JSON object", "null"}},
+      {"/api/save", R"("overwrite")", {"JSON object", "a string"}},
+      {"/api/save", R"({"overwrite": tru)", {"malformed JSON"}},
+      {"/api/export", R"({"files": ["x.svg"]})", {"unknown field 'files'", "takes none"}},
+      {"/api/export", "[1]", {"JSON object"}},
+      {"/api/export", "42", {"JSON object", "a number"}},
+      {"/api/set", "{}", {"missing field 'set'"}},
+      {"/api/set", "", {"missing field 'set'"}},
+      {"/api/set", R"({"set": null})", {"'set'", "an object", "null"}},
+      {"/api/set", R"({"set": "camera.azimuth=30"})", {"'set'", "an object", "a string"}},
+      {"/api/set", R"({"set": [["camera.azimuth", 30]]})", {"'set'", "an object", "an array"}},
+      {"/api/set", R"({"set": {}})", {"'set'"}},
+      {"/api/set", R"({"set": {"camera.azimuth": 30}, "then": "save"})", {"unknown field 'then'", "'set'"}},
+      {"/api/set", R"({"set": {"camera.azimuth": {"deg": 30}}})", {"'camera.azimuth'", "object"}},
+      {"/api/set", R"({"set": {"camera.azimuth": [null]}})", {"'camera.azimuth'", "null"}},
+      // It wrapped to -1 through get<int64_t>().
+      {"/api/set", R"({"set": {"seed": 18446744073709551615}})", {"'seed'", "18446744073709551615"}},
+      {"/api/set", R"({"set": {"output.files": [[[[["a.svg"]]]]]}})", {"'output.files'", "nest"}},
+      {"/api/set", "{\"set\": {\"camera.\\nazimuth\": 1}}", {"not a scene key"}},
+  };
+  for (const Case& c : cases) refused(p.post(c.path, c.body), std::string(c.path) + " " + c.body, c.words);
+  // A field name a page long is quoted short.
+  refused(p.post("/api/save", "{\"" + std::string(5000, 'x') + "\": true}"), "a long field", {"unknown field 'xxx"});
+  // GETs take no body; the event stream is checked like the rest.
+  for (const char* path : {"/api/state", "/api/view.svg", "/api/events", "/"})
+    refused(p.handler->handle({"GET", path, "secret", R"({"a": 1})"}), std::string("GET ") + path + " with a body",
+            {"takes no body"});
+  const HttpReply events = p.get("/api/events");
+  EXPECT_EQ(events.status, 200);
+  EXPECT_EQ(events.type, "text/event-stream");
+  EXPECT_EQ(p.post("/api/events", "{}").status, 405);
+  EXPECT_EQ(p.get("/api/events", "wrong").status, 403);
+  EXPECT_EQ(p.handler->handle({"PUT", "/api/save", "secret", "{}"}).status, 405);
+  EXPECT_EQ(p.get("/api/export").status, 405);
+
+  // Nothing was written or changed by any of them.
+  EXPECT_FALSE(fs::exists(p.dir / "s.tuned.toml"));
+  EXPECT_FALSE(fs::exists(p.dir / "s.svg"));
+  EXPECT_EQ(p.get("/api/view.svg").body, shown);
+  EXPECT_TRUE(p.json(p.get("/api/state"))["overrides"].empty());
+  // And the right shapes still work.
+  EXPECT_EQ(p.post("/api/save", R"({"overwrite": false})").status, 200);
+  EXPECT_EQ(p.post("/api/save", R"({"overwrite": false})").status, 409);
+  EXPECT_EQ(p.post("/api/save", "").status, 409);
+  EXPECT_EQ(p.post("/api/save", R"({"overwrite": true})").status, 200);
+}
+
 TEST(Preview, SavedSceneRendersTheBytesExportWrote) {
   Preview p("preview-save");
   ASSERT_EQ(p.post("/api/set", R"({"set": {"swarm.1.visualiser.threshold": 0.55, "camera.zoom": 1.3}})").status, 200);
@@ -234,4 +318,173 @@ TEST(Preview, KeptStepsStayWithinTheirBudgetAndTheirLossOnlyCostsTime) {
   none.set(nlohmann::json::parse(R"({"camera.azimuth": 25})"));
   roomy.state->set(nlohmann::json::parse(R"({"camera.azimuth": 25})"));
   EXPECT_EQ(none.svg(), roomy.state->svg());
+}
+
+namespace {
+
+// /api/marks.bin read back (the layout is preview/marks_binary.h's).
+struct Marks {
+  uint32_t m = 0, points = 0;
+  bool perspective = false;
+  double width, height, clip[4], scale, distance, pivot[3], camera[4];
+  std::vector<float> size, depth, xy;
+  std::vector<uint32_t> rgba, kindCount, first;
+};
+
+Marks readMarks(const std::string& b) {
+  Marks k;
+  auto at = [&](size_t o, auto& v) { std::memcpy(&v, b.data() + o, sizeof v); };
+  EXPECT_EQ(b.compare(0, 4, "VFMK"), 0);
+  uint32_t version = 0, flags = 0;
+  at(4, version);
+  EXPECT_EQ(version, 1u);
+  at(8, k.m);
+  at(12, k.points);
+  at(16, flags);
+  k.perspective = flags & 1;
+  EXPECT_EQ(b.size(), kMarksHeaderBytes + 16 * size_t(k.m) + 8 * size_t(k.points));
+  at(24, k.width);
+  at(32, k.height);
+  for (int i = 0; i < 4; ++i) at(40 + 8 * i, k.clip[i]);
+  at(72, k.scale);
+  at(80, k.distance);
+  for (int i = 0; i < 3; ++i) at(88 + 8 * i, k.pivot[i]);
+  for (int i = 0; i < 4; ++i) at(112 + 8 * i, k.camera[i]);
+  auto array = [&](auto& v, size_t n, size_t& o) {
+    v.resize(n);
+    std::memcpy(v.data(), b.data() + o, 4 * n);
+    o += 4 * n;
+  };
+  size_t o = kMarksHeaderBytes;
+  array(k.size, k.m, o);
+  array(k.depth, k.m, o);
+  array(k.rgba, k.m, o);
+  array(k.kindCount, k.m, o);
+  array(k.xy, 2 * size_t(k.points), o);
+  for (uint32_t i = 0, p = 0; i < k.m; p += k.kindCount[i] >> 2, ++i) k.first.push_back(p);
+  return k;
+}
+
+// The dots of `a` turned to the camera of `b` as the page turns them
+// (tools/preview/app.js), the pivot kept in place.
+std::vector<std::array<double, 2>> turnedDots(const Marks& a, const Marks& b) {
+  auto basis = [](const double* c) {
+    CameraSettings s;
+    s.azimuthDeg = c[0];
+    s.elevationDeg = c[1];
+    s.rollDeg = c[2];
+    return Camera(s, Vec3d(1, 1, 1), 100, 100);
+  };
+  const Camera from = basis(a.camera), to = basis(b.camera);
+  const double cx = a.clip[0] + a.clip[2] / 2, cy = a.clip[1] + a.clip[3] / 2;
+  const double pk = a.perspective ? a.distance / a.pivot[2] : 1;
+  const double px = (a.pivot[0] - cx) / (a.scale * pk), py = (cy - a.pivot[1]) / (a.scale * pk), pd = a.pivot[2];
+  std::vector<std::array<double, 2>> out;
+  for (uint32_t i = 0; i < a.m; ++i) {
+    if ((a.kindCount[i] & 3) != 0) continue;
+    const double k = a.perspective ? a.distance / a.depth[i] : 1;
+    const double X = (a.xy[2 * a.first[i]] - cx) / (a.scale * k) - px, Y = (cy - a.xy[2 * a.first[i] + 1]) / (a.scale * k) - py;
+    const Vec3d w = from.right() * X + from.up() * Y + from.forward() * (a.depth[i] - pd);
+    const double Z = w.dot(to.forward()) + pd, k2 = a.perspective ? a.distance / Z : 1;
+    out.push_back({cx + (w.dot(to.right()) + px) * a.scale * k2, cy - (w.dot(to.up()) + py) * a.scale * k2});
+  }
+  return out;
+}
+
+// The share of b's dots with one of `pts` within 0.01 pt.
+double matched(const std::vector<std::array<double, 2>>& pts, const Marks& b) {
+  size_t hit = 0, n = 0;
+  for (uint32_t i = 0; i < b.m; ++i) {
+    if ((b.kindCount[i] & 3) != 0) continue;
+    ++n;
+    const double x = b.xy[2 * b.first[i]], y = b.xy[2 * b.first[i] + 1];
+    for (const auto& p : pts)
+      if (std::hypot(p[0] - x, p[1] - y) < 0.01) {
+        ++hit;
+        break;
+      }
+  }
+  return n ? double(hit) / double(n) : 0.0;
+}
+
+// Each "<path d=... REST/>" of dots as its REST and sorted "M x yh0" list;
+// everything else of the SVG as text.
+struct SvgDots {
+  std::map<std::string, std::vector<std::string>> dots;
+  std::string rest;
+};
+SvgDots svgDots(const std::string& svg) {
+  SvgDots out;
+  static const std::regex path(R"re(<path d="((?:M[-0-9.e]+ [-0-9.e]+h0)+)"([^>]*)/>\n?)re");
+  static const std::regex dot(R"(M[-0-9.e]+ [-0-9.e]+h0)");
+  size_t at = 0;
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), path); it != std::sregex_iterator(); ++it) {
+    out.rest += svg.substr(at, size_t(it->position()) - at);
+    at = size_t(it->position() + it->length());
+    const std::string d = (*it)[1];
+    auto& list = out.dots[(*it)[2]];
+    for (auto m = std::sregex_iterator(d.begin(), d.end(), dot); m != std::sregex_iterator(); ++m) list.push_back(m->str());
+  }
+  out.rest += svg.substr(at);
+  for (auto& [k, v] : out.dots) std::sort(v.begin(), v.end());
+  return out;
+}
+
+}  // namespace
+
+// Issue §1: the page turns the picture's marks itself while the camera
+// moves. The marks a view sends, turned as the page turns them, land on the
+// marks the server draws from the new camera (the same flies are dotted in
+// both), and a turn redraws only the view, exactly as `render` draws it.
+TEST(Preview, MarksTurnToWhereTheServerDrawsThemAndATurnRendersAsTheCli) {
+  Preview p("preview-marks");
+  const HttpReply r0 = p.get("/api/marks.bin");
+  ASSERT_EQ(r0.status, 200);
+  EXPECT_EQ(r0.type, "application/octet-stream");
+  const Marks a = readMarks(r0.body);
+  const auto s0 = p.json(p.get("/api/state"));
+  EXPECT_EQ(a.m, s0["render"]["marks"].get<uint32_t>());
+  EXPECT_NE(p.get("/api/view.svg").body.find("viewBox=\"0 0 " + std::to_string(int(a.width))), std::string::npos);
+  EXPECT_NEAR(a.pivot[0], a.clip[0] + a.clip[2] / 2, 1e-6) << "the data's centre is the page's";
+  EXPECT_NEAR(a.pivot[1], a.clip[1] + a.clip[3] / 2, 1e-6);
+  EXPECT_EQ(a.camera[0], s0["camera"]["azimuth"].get<double>());
+
+  auto r = p.post("/api/set", R"({"set": {"camera.azimuth": 30, "camera.elevation": 20}})");
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_TRUE(p.json(r)["render"]["rerun"].empty());
+  const Marks b = readMarks(p.get("/api/marks.bin").body);
+  EXPECT_EQ(b.camera[0], 30.0);
+  std::vector<std::array<double, 2>> still;
+  for (uint32_t i = 0; i < a.m; ++i) still.push_back({a.xy[2 * a.first[i]], a.xy[2 * a.first[i] + 1]});
+  const double turned = matched(turnedDots(a, b), b), unturned = matched(still, b);
+  EXPECT_GT(turned, 0.3) << "turned dots land on the server's (unturned: " << unturned << ")";
+  EXPECT_LT(unturned, 0.05);
+
+  // The turn took the short way (no script resume): still what render draws.
+  const std::string tuned = p.json(p.post("/api/save", "{}"))["path"];
+  const auto cli = test::runCli("render " + tuned + " --quiet --out " + (p.dir / "cli").string());
+  ASSERT_EQ(cli.code, 0) << cli.err;
+  EXPECT_EQ(test::readText(p.dir / "cli" / "s.svg"), p.get("/api/view.svg").body);
+}
+
+// The SVG the page paints has the exact SVG's dots, split by place.
+TEST(Preview, TheTiledSvgHoldsTheSameDotsWithTheSameAttributes) {
+  Preview p("preview-tiled");
+  const std::string svg = p.get("/api/view.svg").body;
+  const HttpReply tiled = p.get("/api/view-tiled.svg");
+  ASSERT_EQ(tiled.status, 200);
+  EXPECT_EQ(tiled.type, "image/svg+xml");
+  const Marks m = readMarks(p.get("/api/marks.bin").body);
+  EXPECT_EQ(tiled.body, tiledSvg(svg, m.width, m.height));
+  // This scene's paths are short: split them all, finely.
+  const std::string fine = tiledSvg(svg, m.width, m.height, 4, 1);
+  const SvgDots a = svgDots(svg), b = svgDots(fine);
+  ASSERT_FALSE(a.dots.empty());
+  EXPECT_EQ(a.dots, b.dots) << "the same dots under the same attributes";
+  EXPECT_GT(std::count(fine.begin(), fine.end(), '\n'), std::count(svg.begin(), svg.end(), '\n') + 10)
+      << "split into more paths";
+  EXPECT_EQ(a.rest, b.rest) << "without the dot paths the documents are the same text";
+  // Nothing that is not a path of dots is touched.
+  const std::string other = R"(<svg><path d="M0 0L10 10" stroke-width="1" /><path d="M1 2h0M3 4h0" /></svg>)";
+  EXPECT_EQ(tiledSvg(other, 10, 10), other);
 }

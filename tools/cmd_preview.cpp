@@ -59,14 +59,13 @@ void runPreview(const PreviewArgs& a, const Common& common) {
     return req.has_param("token") ? req.get_param_value("token") : req.get_header_value("X-Token");
   };
   auto serve = [&](const httplib::Request& req, httplib::Response& res) {
-    if (req.path == "/api/events") {
-      if (!handler.authorised(tokenOf(req))) {
-        res.status = 403;
-        res.set_content(R"({"error":"this preview needs the token it printed"})", "application/json");
-        return;
-      }
+    // The handler checks every request, the event stream's too; only the
+    // stream's body is made here.
+    const HttpReply r = handler.handle({req.method, req.path, tokenOf(req), req.body});
+    res.status = r.status;
+    res.set_header("Cache-Control", "no-store");
+    if (req.path == "/api/events" && r.status == 200) {
       auto seen = std::make_shared<uint64_t>(hub.latest());
-      res.set_header("Cache-Control", "no-store");
       res.set_chunked_content_provider("text/event-stream", [&hub, seen](size_t, httplib::DataSink& sink) {
         // One event or a keep-alive comment per call; a client that went
         // away ends the stream, the server goes on.
@@ -80,13 +79,25 @@ void runPreview(const PreviewArgs& a, const Common& common) {
       });
       return;
     }
-    const HttpReply r = handler.handle({req.method, req.path, tokenOf(req), req.body});
-    res.status = r.status;
-    res.set_header("Cache-Control", "no-store");
-    res.set_content(r.body, r.type);
+    // Sent as a sized content provider, which cpp-httplib never compresses:
+    // with a browser's "Accept-Encoding: br" it brotli-compresses a body at
+    // its slowest quality, 1.5 s for the demo's 0.8 MB SVG against 9 ms to
+    // send it as it is over loopback.
+    auto body = std::make_shared<std::string>(r.body);
+    if (body->empty()) {
+      res.set_content("", r.type);
+      return;
+    }
+    res.set_content_provider(body->size(), r.type, [body](size_t offset, size_t length, httplib::DataSink& sink) {
+      return sink.write(body->data() + offset, length);
+    });
   };
+  // Every method reaches the handler, so a PUT is its 405, not httplib's 404.
   server.Get(R"(/.*)", serve);
   server.Post(R"(/.*)", serve);
+  server.Put(R"(/.*)", serve);
+  server.Patch(R"(/.*)", serve);
+  server.Delete(R"(/.*)", serve);
   server.set_error_handler([](const httplib::Request&, httplib::Response& res) {
     if (res.status == 413)
       res.set_content(R"({"error":"request: the body is too large"})", "application/json");

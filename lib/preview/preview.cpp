@@ -1,17 +1,21 @@
 #include "preview/preview.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cctype>
 #include <cmath>
 #include <cstring>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <sstream>
 
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/session.h"
 #include "output/writer.h"
+#include "preview/marks_binary.h"
+#include "preview/tiled_svg.h"
 #include "scene/scene_table.h"
 
 namespace vf {
@@ -125,8 +129,14 @@ std::string tidyFloats(const std::string& text) {
 
 }  // namespace
 
-std::string tomlValueText(const std::string& key, const nlohmann::json& v) {
+namespace {
+
+std::string tomlValueText(const std::string& key, const nlohmann::json& v, int depth) {
   if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
+  // TOML integers are 64-bit signed; get<int64_t>() of a larger unsigned
+  // one would wrap (18446744073709551615 became -1).
+  if (v.is_number_unsigned() && v.get<uint64_t>() > uint64_t(std::numeric_limits<int64_t>::max()))
+    badInput("'" + key + "': " + std::to_string(v.get<uint64_t>()) + " is past the largest integer a scene holds (2^63 - 1)");
   if (v.is_number_integer()) return std::to_string(v.get<int64_t>());
   if (v.is_number()) {
     const double d = v.get<double>();
@@ -139,17 +149,25 @@ std::string tomlValueText(const std::string& key, const nlohmann::json& v) {
     return o.str();
   }
   if (v.is_array()) {
+    // No scene key nests deeper than a list of points; a 64 KB body of
+    // brackets would otherwise recurse here and again in the TOML parser.
+    if (depth >= 4) badInput("'" + key + "': arrays nest at most 4 deep");
     std::string t = "[";
     for (size_t i = 0; i < v.size(); ++i) {
       if (!v[i].is_number() && !v[i].is_boolean() && !v[i].is_string() && !v[i].is_array())
-        badInput("'" + key + "': array entries must be numbers, booleans, strings or arrays");
-      t += (i ? ", " : "") + tomlValueText(key, v[i]);
+        badInput("'" + key + "': array entries must be numbers, booleans, strings or arrays, got " +
+                 std::string(v[i].type_name()));
+      t += (i ? ", " : "") + tomlValueText(key, v[i], depth + 1);
     }
     return t + "]";
   }
   badInput("'" + key + "': the value must be a number, a boolean, a string or an array, got " +
            std::string(v.type_name()));
 }
+
+}  // namespace
+
+std::string tomlValueText(const std::string& key, const nlohmann::json& v) { return tomlValueText(key, v, 0); }
 
 PreviewState::PreviewState(Session& session, const std::string& scenePath, const PreviewOptions& opt)
     : session_(session), path_(scenePath), dir_(directoryOf(scenePath)), opt_(opt) {
@@ -182,7 +200,8 @@ void PreviewState::set(const nlohmann::json& changes) {
   std::map<std::string, std::string> next;
   for (const auto& [key, value] : changes.items()) {
     if (key.empty() || key.size() > 200 || key.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_.") != std::string::npos)
-      badInput("request: '" + key + "' is not a scene key (KEY.PATH of lower-case names and 1-based indices)");
+      badInput("request: '" + (key.size() > 60 ? key.substr(0, 60) + "..." : key) +
+               "' is not a scene key (KEY.PATH of lower-case names and 1-based indices)");
     next[key] = tomlValueText(key, value);
   }
   const std::vector<std::string> list = overridesWith(next);
@@ -197,6 +216,29 @@ void PreviewState::set(const nlohmann::json& changes) {
   const auto savedList = overrideList_;
   for (const auto& [k, v] : next) overrides_[k] = v;
   overrideList_ = list;
+  // Turning the camera moves no fly and no length measured on the page (the
+  // framing radius is the data's bounding sphere whatever the angles), so a
+  // drag redraws the flies as they are, without the scripts' resume, which
+  // copies every fly (14 MB and a fifth of a turn's time on the demo).
+  const bool turnOnly = !changed.empty() && std::all_of(changed.begin(), changed.end(), [](const auto& kv) {
+    return kv.first == "camera.azimuth" || kv.first == "camera.elevation" || kv.first == "camera.roll";
+  });
+  if (turnOnly && !scene_.swarms.empty()) {
+    const auto start = std::chrono::steady_clock::now();
+    const CameraSettings shown = scene_.camera;
+    scene_.camera = scene.camera;
+    try {
+      draw();
+    } catch (...) {
+      scene_.camera = shown;
+      overrides_ = savedOverrides;
+      overrideList_ = savedList;
+      throw;
+    }
+    rerun_.clear();
+    seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return;
+  }
   try {
     run(std::move(scene), changed);
   } catch (...) {
@@ -298,6 +340,15 @@ void PreviewState::draw() {
     for (size_t i = 0; i < s.swarms.size(); ++i)
       if (m.layer < d.layers.size() && d.layers[m.layer].name == s.swarms[i].style.name) ++marksPerSwarm_[i];
   svg_ = svgText(d);
+  tiled_.clear();
+  width_ = d.width;
+  height_ = d.height;
+  marksBin_ = marksBinary(d, view, volumes_->frame().windowExtent() * 0.5);
+}
+
+const std::string& PreviewState::tiledSvg() const {
+  if (tiled_.empty()) tiled_ = vf::tiledSvg(svg_, width_, height_);
+  return tiled_;
 }
 
 std::string PreviewState::tunedPath() const {

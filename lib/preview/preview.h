@@ -44,6 +44,10 @@ class PreviewState {
   // What the page shows and edits (the shape is in docs/preview.md).
   nlohmann::json state() const;
   const std::string& svg() const { return svg_; }
+  // The same picture split by place for painting (preview/tiled_svg.h).
+  const std::string& tiledSvg() const;
+  // The same picture's marks for the page's canvas (preview/marks_binary.h).
+  const std::string& marksBin() const { return marksBin_; }
 
   // Applies {"KEY.PATH": value, ...} (values JSON numbers, bools, strings or
   // arrays of numbers) and redraws. On BadInput nothing changes.
@@ -77,7 +81,9 @@ class PreviewState {
   // Per swarm, its flies after each script step (index k: after step k).
   StepSnapshots snapshots_;
   nlohmann::json volumesJson_;
-  std::string svg_;
+  std::string svg_, marksBin_;
+  mutable std::string tiled_;  // made on the first request after each draw
+  double width_ = 0, height_ = 0;
   double seconds_ = 0.0;
   size_t dots_ = 0, marks_ = 0;
   std::vector<size_t> marksPerSwarm_;

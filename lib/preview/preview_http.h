@@ -5,13 +5,20 @@
 //   GET  /, /app.js, /app.css     the page, served from the binary
 //   GET  /api/state               the scene's parameters, histograms, stats
 //   GET  /api/view.svg            the current picture
+//   GET  /api/view-tiled.svg      the same, its dots split by place, for
+//                                 the page to paint (preview/tiled_svg.h)
+//   GET  /api/marks.bin           its marks, for the page's canvas while the
+//                                 camera moves (preview/marks_binary.h)
 //   POST /api/set {"set": {...}}  change settings, redraw; the new state
 //   POST /api/save {"overwrite"}  NAME.tuned.toml beside the scene
 //   POST /api/export              the scene's outputs, as `render` writes them
-//   GET  /api/events              progress (server-sent events, tools/)
+//   GET  /api/events              progress (server-sent events): checked
+//                                 here, streamed by tools/cmd_preview.cpp
 //
 // Every request needs ?token=... ; without it 403. Bad input is 400 with
-// {"error": "<the CLI's one-line message>"}.
+// {"error": "<the CLI's one-line message>"}: malformed JSON, a body that is
+// not an object, an unknown, missing or wrongly typed field (each named),
+// a body on a GET. Never a 500 for anything a client can send.
 #pragma once
 #include <condition_variable>
 #include <cstdint>

@@ -149,7 +149,10 @@ async function handle(req, res) {
     return res.end(text);
   }
   if (route === 'GET /api/state') return json(res, 200, state);
-  if (route === 'GET /api/view.svg') {
+  // The real server splits long paths of dots by place for painting; the
+  // mock's few dots need no splitting. No /api/marks.bin: the page then
+  // tilts the picture while dragging, as before it had one.
+  if (route === 'GET /api/view.svg' || route === 'GET /api/view-tiled.svg') {
     res.writeHead(200, { 'Content-Type': 'image/svg+xml', 'Cache-Control': 'no-store' });
     return res.end(svgText());
   }

@@ -138,75 +138,374 @@ function camera() {
 
 // ---------- the picture ----------
 async function loadView() {
-  const r = await fetch(`/api/view.svg${tokenQuery}&v=${renders + 1}`, { cache: 'no-store' });
+  const n = renders + 1;
+  // The picture split by place (lib/preview/tiled_svg.h): the exact SVG's
+  // marks, which Chromium paints in less than half the time.
+  const r = await fetch(`/api/view-tiled.svg${tokenQuery}&v=${n}`, { cache: 'no-store' });
   const text = await r.text();
-  if (!r.ok) throw new Error(`view.svg: HTTP ${r.status} ${text.slice(0, 120)}`);
-  const doc = new DOMParser().parseFromString(text, 'image/svg+xml');
-  const root = doc.documentElement;
-  if (root.nodeName !== 'svg' || doc.getElementsByTagName('parsererror').length) throw new Error('view.svg: not an SVG document');
-  const svg = document.importNode(root, true);
+  if (!r.ok) throw new Error(`view-tiled.svg: HTTP ${r.status} ${text.slice(0, 120)}`);
+  const exact = { camera: state && state.camera ? { ...state.camera } : null, upAt: timing.upAt };
+  // HTML's parser, a third of the time of DOMParser's XML one (10 ms
+  // against 34 for the demo's); it reads SVG's self-closing tags and camel-
+  // case names as SVG does.
+  const start = text.indexOf('<svg');
+  const tpl = document.createElement('template');
+  tpl.innerHTML = start >= 0 ? text.slice(start) : '';
+  const svg = tpl.content.firstElementChild;
+  if (!(svg instanceof SVGSVGElement)) throw new Error('view-tiled.svg: not an SVG document');
   const vb = (svg.getAttribute('viewBox') || '').split(/[\s,]+/).map(Number);
   svg.dataset.aspect = vb.length === 4 && vb[2] > 0 && vb[3] > 0 ? vb[2] / vb[3] : 1;
   svg.removeAttribute('width');
   svg.removeAttribute('height');
-  $('view').replaceChildren(svg);
+  const page = $('page');
+  for (const old of page.querySelectorAll('svg')) old.remove();
+  page.prepend(svg);
+  page.style.transform = '';
   fitView();
-  $('view').dataset.renders = String(++renders);
+  renders = n;
+  $('view').dataset.renders = String(n);
+  // The marks for the next move, read once the SVG is in (they wait for the
+  // picture, not the picture for them); during a drag they are the newest
+  // base to turn.
+  loadMarks(n).then((m) => {
+    if (!m || n !== renders) return;
+    // The first drag's first frame would run the drawing code cold (five
+    // times slower): run it once now, on the hidden canvas.
+    const cold = !fast.marks;
+    fast.marks = m;
+    if (cold && !fast.shown) drawFast(m.camera, false);
+  });
+  // The canvas goes unless the camera moved on since, or a newer camera is on
+  // its way. Chromium keeps showing the frame with the canvas until the SVG's
+  // tiles are painted, so the swap shows no blank page.
+  const held = drag && drag.sent === `${drag.dx},${drag.dy}`;  // still where this was asked
+  const after = (!drag || held) && !pending && fast.shown;
+  if (after) hideFast();
+  exact.svgAt = performance.now();
+  markPaint(page, `view-${n}`, (t) => {
+    exact.shownAt = t;
+    if (after) timing.exact.push(exact);
+  });
+}
+// When each SVG reached the screen, for the browser test: Chromium paints it
+// tile by tile after it is in the page (0.07-0.1 s for the demo's), so the
+// time it is inserted says little. A 1-pixel transparent image put in
+// beside it is painted in the same frame, and Element Timing tells that
+// frame's time.
+const paintMark = { img: null, wait: new Map() };
+function setupPaintTiming() {
+  if (typeof PerformanceObserver !== 'function' || !(PerformanceObserver.supportedEntryTypes || []).includes('element')) return;
+  new PerformanceObserver((list) => {
+    for (const e of list.getEntries()) {
+      const done = paintMark.wait.get(e.identifier);
+      paintMark.wait.delete(e.identifier);
+      if (done) done(e.renderTime || e.loadTime);
+    }
+  }).observe({ type: 'element' });
+  const c = document.createElement('canvas');
+  c.width = c.height = 1;
+  c.toBlob((b) => {
+    const img = new Image();
+    img.src = URL.createObjectURL(b);
+    img.decode().then(() => { paintMark.img = img; }, () => {});
+  });
+}
+function markPaint(page, id, done) {
+  if (!paintMark.img) return;
+  const img = paintMark.img.cloneNode();
+  img.className = 'paint-mark';
+  img.alt = '';
+  img.setAttribute('elementtiming', id);
+  paintMark.wait.set(id, done);
+  // A marker removed before its frame never reports: forget the oldest.
+  if (paintMark.wait.size > 8) paintMark.wait.delete(paintMark.wait.keys().next().value);
+  for (const old of page.querySelectorAll('.paint-mark')) old.remove();
+  page.append(img);
 }
 // Size the drawing's page to the largest box of its aspect that fits.
 function fitView() {
-  const view = $('view'), svg = view.querySelector('svg');
-  if (!svg) return;
-  const a = Number(svg.dataset.aspect) || 1, W = view.clientWidth - 24, H = view.clientHeight - 24;
+  const view = $('view'), page = $('page'), svg = page.querySelector('svg');
+  const a = Number(svg ? svg.dataset.aspect : fast.marks ? fast.marks.width / fast.marks.height : 1) || 1;
+  const W = view.clientWidth - 24, H = view.clientHeight - 24;
   const w = Math.max(10, Math.min(W, H * a));
-  svg.style.width = `${w}px`;
-  svg.style.height = `${w / a}px`;
+  page.style.width = `${w}px`;
+  page.style.height = `${w / a}px`;
 }
 function resetFeedback() {
-  const svg = $('view').querySelector('svg');
-  if (svg) svg.style.transform = '';
+  $('page').style.transform = '';
+  hideFast();
 }
 function showCamera() {
   const c = camera();
   $('readout').textContent = `azimuth ${fmt(round(c.azimuth, 1))}° · elevation ${fmt(round(c.elevation, 1))}° · zoom ${fmt(round(c.zoom, 3))}`;
 }
+const nextFrame = () => new Promise((r) => requestAnimationFrame(() => setTimeout(r, 0)));
 
-// Drag orbits (0.5°/px, one /api/set on mouseup); the wheel zooms (×1.1 a notch).
+// ---------- the picture while the camera moves ----------
+// Chromium takes a tenth or two of a second to paint the SVG of a few ten
+// thousand dots, and the server about a tenth to redraw it, so a drag drawn
+// by the server lags the hand. Instead the page keeps the picture's marks
+// (GET /api/marks.bin: positions, depths, sizes, colours and the camera;
+// lib/preview/marks_binary.h), turns them itself to the camera the pointer
+// asks for and stamps them on a canvas over the picture, each animation
+// frame, in milliseconds; the server draws the exact SVG when the motion
+// stops (the pointer let go, or held still for 150 ms) and it replaces the
+// canvas. The turned marks are the old view's: parts that come into sight
+// stay empty until then, as in ParaView's or 3D Slicer's interactive level
+// of detail.
+const fast = { marks: null, shown: false, wanted: null, frame: 0, image: null, moves: [] };
+// For the browser test: when each pointer move reached the screen, and
+// each release its exact SVG.
+const timing = { frames: [], exact: [], upAt: 0 };
+window.__vfPreview = { timing, hasMarks: () => !!fast.marks, decodeMarks: (b) => decodeMarks(b),
+  projectMarks: (m, c) => projectMarks(m, c) };
+
+function decodeMarks(buf) {
+  const dv = new DataView(buf);
+  const magic = buf.byteLength >= 176 ? String.fromCharCode(...new Uint8Array(buf, 0, 4)) : '';
+  if (magic !== 'VFMK' || dv.getUint32(4, true) !== 1) throw new Error('marks.bin: not version 1 of the format');
+  const M = dv.getUint32(8, true), P = dv.getUint32(12, true);
+  if (buf.byteLength !== 176 + 16 * M + 8 * P) throw new Error(`marks.bin: ${buf.byteLength} bytes for ${M} marks and ${P} points`);
+  const f = (o) => dv.getFloat64(o, true);
+  let o = 176;
+  const take = (T, n) => { const a = new T(buf, o, n); o += 4 * n; return a; };
+  const m = {
+    M, P, perspective: (dv.getUint32(16, true) & 1) === 1,
+    width: f(24), height: f(32), clip: { x: f(40), y: f(48), w: f(56), h: f(64) },
+    scale: f(72), distance: f(80), pivot: { x: f(88), y: f(96), depth: f(104) },
+    camera: { azimuth: f(112), elevation: f(120), roll: f(128), zoom: f(136) },
+    background: [f(144), f(152), f(160), f(168)],
+  };
+  m.size = take(Float32Array, M);
+  m.depth = take(Float32Array, M);
+  m.rgba = take(Uint32Array, M);
+  m.kindCount = take(Uint32Array, M);
+  m.xy = take(Float32Array, 2 * P);
+  // Each point once as a vector from the pivot in the patient frame (the
+  // frame the camera angles are given in), so a frame is three dot products
+  // a point. The camera model is lib/view/camera.cpp's.
+  const { r, u, f: fw } = cameraBasis(m.camera);
+  const cx = m.clip.x + m.clip.w / 2, cy = m.clip.y + m.clip.h / 2;
+  const pk = m.perspective ? m.distance / m.pivot.depth : 1;
+  m.pivotEye = [(m.pivot.x - cx) / (m.scale * pk), (cy - m.pivot.y) / (m.scale * pk), m.pivot.depth];
+  const [px, py, pd] = m.pivotEye, xy = m.xy;
+  const rel = m.rel = new Float32Array(3 * P);
+  m.k0 = new Float32Array(M);
+  m.first = new Uint32Array(M);
+  for (let i = 0, p = 0; i < M; i++) {
+    const n = m.kindCount[i] >>> 2, depth = m.depth[i], k = m.perspective ? m.distance / depth : 1, s = 1 / (m.scale * k);
+    m.k0[i] = k;
+    m.first[i] = p;
+    const Z = depth - pd;
+    for (let j = 0; j < n; j++, p++) {
+      const X = (xy[2 * p] - cx) * s - px, Y = (cy - xy[2 * p + 1]) * s - py;
+      rel[3 * p] = X * r[0] + Y * u[0] + Z * fw[0];
+      rel[3 * p + 1] = X * r[1] + Y * u[1] + Z * fw[1];
+      rel[3 * p + 2] = X * r[2] + Y * u[2] + Z * fw[2];
+    }
+  }
+  return m;
+}
+// Camera::Camera's right, up and forward, in the patient frame.
+function cameraBasis(c) {
+  const az = c.azimuth * Math.PI / 180, el = c.elevation * Math.PI / 180;
+  const f = [-Math.sin(az) * Math.cos(el), Math.cos(az) * Math.cos(el), -Math.sin(el)];
+  let up = [0, 0, 1];
+  if (Math.abs(f[2]) > 0.999) up = [0, Math.cos(az) * (el > 0 ? 1 : -1), 0];
+  const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+  let r = cross(f, up);
+  const n = Math.hypot(...r) || 1;
+  r = r.map((v) => v / n);
+  let u = cross(r, f);
+  const roll = (c.roll || 0) * Math.PI / 180;
+  if (roll) {
+    const r2 = r.map((v, i) => v * Math.cos(roll) + u[i] * Math.sin(roll));
+    u = u.map((v, i) => v * Math.cos(roll) - r[i] * Math.sin(roll));
+    r = r2;
+  }
+  return { r, u, f };
+}
+// The marks' points (drawing coordinates) and each mark's scale, seen from
+// camera `c`, the pivot kept where it is on the page.
+function projectMarks(m, c) {
+  const b = cameraBasis({ ...m.camera, ...c });
+  const zoom = (c.zoom || m.camera.zoom) / m.camera.zoom, s = m.scale * zoom;
+  const cx = m.clip.x + m.clip.w / 2, cy = m.clip.y + m.clip.h / 2;
+  const [px, py, pd] = m.pivotEye;
+  const x = new Float32Array(m.P), y = new Float32Array(m.P), k = new Float32Array(m.P);
+  const { r, u, f } = b, rel = m.rel;
+  for (let p = 0; p < m.P; p++) {
+    const a = rel[3 * p], bb = rel[3 * p + 1], g = rel[3 * p + 2];
+    const X = a * r[0] + bb * r[1] + g * r[2] + px, Y = a * u[0] + bb * u[1] + g * u[2] + py;
+    const kk = m.perspective ? m.distance / (a * f[0] + bb * f[1] + g * f[2] + pd) : 1;
+    x[p] = cx + X * s * kk;
+    y[p] = cy - Y * s * kk;
+    k[p] = kk > 0 ? kk * zoom : NaN;  // behind the eye: not drawn
+  }
+  return { x, y, k };
+}
+function drawFast(c, show = true) {
+  const m = fast.marks, canvas = $('fast');
+  const page = $('page');
+  const W = Math.max(1, Math.round(page.clientWidth * devicePixelRatio)), H = Math.max(1, Math.round(page.clientHeight * devicePixelRatio));
+  if (canvas.width !== W || canvas.height !== H) { canvas.width = W; canvas.height = H; fast.image = null; }
+  const ctx = canvas.getContext('2d');
+  if (!fast.image) fast.image = ctx.createImageData(W, H);
+  const img = fast.image, px = img.data, px32 = new Uint32Array(px.buffer);
+  const bg = m.background;
+  const paper = bg[3] > 0 ? [bg[0], bg[1], bg[2]].map((v) => Math.round(v * 255)) : [255, 255, 255];
+  px32.fill((255 << 24 | paper[2] << 16 | paper[1] << 8 | paper[0]) >>> 0);
+  const q = projectMarks(m, c);
+  const ppp = W / m.width;  // canvas pixels a point
+  const x0c = Math.max(0, Math.floor(m.clip.x * ppp)), y0c = Math.max(0, Math.floor(m.clip.y * ppp));
+  const x1c = Math.min(W, Math.ceil((m.clip.x + m.clip.w) * ppp)), y1c = Math.min(H, Math.ceil((m.clip.y + m.clip.h) * ppp));
+  const lines = [];
+  for (let i = 0; i < m.M; i++) {
+    const p = m.first[i], kind = m.kindCount[i] & 3, scale = q.k[p] / m.k0[i];
+    if (!(scale > 0)) continue;
+    if (kind !== 0) { lines.push(i); continue; }
+    const col = m.rgba[i], alpha = (col >>> 24) / 255;
+    const cr = col & 255, cg = (col >>> 8) & 255, cb = (col >>> 16) & 255;
+    const fx = q.x[p] * ppp, fy = q.y[p] * ppp, rad = m.size[i] * scale * ppp;
+    if (rad < 0.7) {
+      // Below a pixel: one pixel with the disc's area as its cover.
+      const X = Math.floor(fx), Y = Math.floor(fy);
+      if (X < x0c || Y < y0c || X >= x1c || Y >= y1c) continue;
+      const a = Math.min(1, Math.PI * rad * rad) * alpha, o = 4 * (Y * W + X);
+      px[o] += (cr - px[o]) * a; px[o + 1] += (cg - px[o + 1]) * a; px[o + 2] += (cb - px[o + 2]) * a;
+      continue;
+    }
+    const xa = Math.max(x0c, Math.floor(fx - rad - 0.5)), xb = Math.min(x1c - 1, Math.ceil(fx + rad + 0.5));
+    const ya = Math.max(y0c, Math.floor(fy - rad - 0.5)), yb = Math.min(y1c - 1, Math.ceil(fy + rad + 0.5));
+    for (let Y = ya; Y <= yb; Y++) {
+      const dy = Y + 0.5 - fy;
+      for (let X = xa; X <= xb; X++) {
+        const dx = X + 0.5 - fx;
+        let cover = rad + 0.5 - Math.sqrt(dx * dx + dy * dy);
+        if (cover <= 0) continue;
+        if (cover > 1) cover = 1;
+        const a = cover * alpha, o = 4 * (Y * W + X);
+        px[o] += (cr - px[o]) * a; px[o + 1] += (cg - px[o + 1]) * a; px[o + 2] += (cb - px[o + 2]) * a;
+      }
+    }
+  }
+  ctx.putImageData(img, 0, 0);
+  if (lines.length) {
+    ctx.save();
+    ctx.beginPath();
+    ctx.rect(x0c, y0c, x1c - x0c, y1c - y0c);
+    ctx.clip();
+    ctx.lineCap = 'round';
+    ctx.lineJoin = 'round';
+    for (const i of lines) {
+      const p = m.first[i], n = m.kindCount[i] >>> 2, kind = m.kindCount[i] & 3, col = m.rgba[i];
+      const css = `rgba(${col & 255},${(col >>> 8) & 255},${(col >>> 16) & 255},${((col >>> 24) / 255).toFixed(3)})`;
+      ctx.beginPath();
+      for (let j = 0; j < n; j++) ctx[j ? 'lineTo' : 'moveTo'](q.x[p + j] * ppp, q.y[p + j] * ppp);
+      if (kind === 2) { ctx.closePath(); ctx.fillStyle = css; ctx.fill(); } else {
+        ctx.lineWidth = m.size[i] * (q.k[p] / m.k0[i]) * ppp;
+        ctx.strokeStyle = css;
+        ctx.stroke();
+      }
+    }
+    ctx.restore();
+  }
+  if (show && !fast.shown) { canvas.hidden = false; fast.shown = true; }
+}
+// Draw camera `c` at the next animation frame (one frame however many moves).
+function wantFast(c) {
+  fast.wanted = c;
+  fast.moves.push(performance.now());
+  if (fast.frame) return;
+  fast.frame = requestAnimationFrame(() => {
+    fast.frame = 0;
+    const cam = fast.wanted, moves = fast.moves;
+    fast.moves = [];
+    const t0 = performance.now();
+    drawFast(cam);
+    const drawMs = performance.now() - t0;
+    $('view').dataset.fastCamera = JSON.stringify(cam);
+    setTimeout(() => {
+      const at = performance.now();
+      timing.frames.push({ camera: cam, at, drawMs, latencies: moves.map((t) => at - t) });
+      if (timing.frames.length > 10000) timing.frames.splice(0, 5000);
+    }, 0);
+  });
+}
+function hideFast() {
+  if (fast.frame) { cancelAnimationFrame(fast.frame); fast.frame = 0; }
+  fast.moves = [];
+  $('fast').hidden = true;
+  fast.shown = false;
+}
+// The marks of render n (null from a server without them, an older one or
+// the mock: the page then tilts or scales the picture itself).
+async function loadMarks(n) {
+  try {
+    const r = await fetch(`/api/marks.bin${tokenQuery}&v=${n}`, { cache: 'no-store' });
+    return r.ok ? decodeMarks(await r.arrayBuffer()) : null;
+  } catch (e) {
+    console.warn(`marks.bin: ${e.message}`);
+    return null;
+  }
+}
+// The feedback while the camera moves: the turned marks, or without them
+// the picture itself tilted or scaled.
+function feedback(c, css) {
+  $('page').style.transform = fast.marks ? '' : css;
+  if (fast.marks) wantFast(c);
+}
+
+// Drag orbits (0.5°/px; /api/set when let go or held still for 150 ms); the
+// wheel zooms (×1.1 a notch, /api/set 250 ms after the last notch).
 let drag = null;
 function setupOrbit() {
   const view = $('view');
+  const target = () => ({ ...drag.from,
+    azimuth: wrapDeg(drag.from.azimuth - drag.dx * 0.5),
+    elevation: round(clamp(drag.from.elevation + drag.dy * 0.5, -89, 89), 3) });
+  const send = () => {
+    const c = target();
+    // Grab-and-turn: dragging right turns the front of the object to the right.
+    queueSet({ 'camera.azimuth': c.azimuth, 'camera.elevation': c.elevation });
+    showCamera();
+  };
   view.addEventListener('mousedown', (e) => {
     if (e.button !== 0) return;
     e.preventDefault();
-    drag = { x: e.clientX, y: e.clientY, dx: 0, dy: 0 };
+    drag = { x: e.clientX, y: e.clientY, dx: 0, dy: 0, from: camera(), idle: null, sent: null };
     view.classList.add('dragging');
   });
   window.addEventListener('mousemove', (e) => {
     if (!drag) return;
     drag.dx = e.clientX - drag.x;
     drag.dy = e.clientY - drag.y;
-    const svg = view.querySelector('svg');
-    if (svg) svg.style.transform = `perspective(1500px) rotateY(${clamp(drag.dx * 0.15, -30, 30)}deg) rotateX(${clamp(-drag.dy * 0.15, -30, 30)}deg)`;
+    feedback(target(), `perspective(1500px) rotateY(${clamp(drag.dx * 0.15, -30, 30)}deg) rotateX(${clamp(-drag.dy * 0.15, -30, 30)}deg)`);
+    clearTimeout(drag.idle);
+    drag.idle = setTimeout(() => {
+      if (!drag || Math.abs(drag.dx) + Math.abs(drag.dy) < 3) return;
+      drag.sent = `${drag.dx},${drag.dy}`;
+      send();
+    }, 150);
   });
   window.addEventListener('mouseup', () => {
     if (!drag) return;
-    const { dx, dy } = drag;
-    drag = null;
+    timing.upAt = performance.now();
+    clearTimeout(drag.idle);
+    const moved = Math.abs(drag.dx) + Math.abs(drag.dy) >= 3, again = drag.sent !== `${drag.dx},${drag.dy}`;
     view.classList.remove('dragging');
-    if (Math.abs(dx) + Math.abs(dy) < 3) { resetFeedback(); return; }
-    const c = camera();
-    // Grab-and-turn: dragging right turns the front of the object to the right.
-    queueSet({ 'camera.azimuth': wrapDeg(c.azimuth - dx * 0.5),
-               'camera.elevation': round(clamp(c.elevation + dy * 0.5, -89, 89), 3) });
-    showCamera();
+    if (moved && again) send();
+    drag = null;
+    if (!moved) resetFeedback();
+    else if (!again && !pending && !inflight) resetFeedback();  // held still: its SVG is already in
   });
   let factor = 1, timer = null;
   view.addEventListener('wheel', (e) => {
     e.preventDefault();
     const notches = e.deltaMode === 1 ? e.deltaY / 3 : e.deltaMode === 2 ? e.deltaY : e.deltaY / 100;
     factor *= 1.1 ** -clamp(notches, -5, 5);
-    const svg = view.querySelector('svg');
-    if (svg) svg.style.transform = `scale(${factor})`;
+    const c = camera();
+    feedback({ ...c, zoom: c.zoom * factor }, `scale(${factor})`);
     clearTimeout(timer);
     timer = setTimeout(() => {
       const z = round(camera().zoom * factor, 4);
@@ -215,7 +514,7 @@ function setupOrbit() {
       showCamera();
     }, 250);
   }, { passive: false });
-  window.addEventListener('resize', fitView);
+  window.addEventListener('resize', () => { fitView(); if (fast.shown && fast.wanted) wantFast(fast.wanted); });
 }
 
 // ---------- light ----------
@@ -310,6 +609,8 @@ function isoNumber(v, vol) {
   // A name from the histogram (iso = "otsu", "otsu:2", "suggested:1").
   const named = /^\s*(otsu|suggested)\s*(?::\s*(\d+))?\s*$/i.exec(String(v ?? ''));
   if (named) {
+    // "otsu" alone is the background | first tissue threshold (otsu2).
+    if (named[1].toLowerCase() === 'otsu' && !named[2]) return vol.otsu2 ? vol.otsu2.value : NaN;
     const list = named[1].toLowerCase() === 'otsu' ? vol.otsu : vol.suggestions;
     const s = (list || [])[Number(named[2] || 1) - 1];
     return s ? s.value : NaN;
@@ -482,6 +783,7 @@ function startEvents() {
 }
 
 function main() {
+  setupPaintTiming();
   setupOrbit();
   setupLight();
   setupButtons();
