@@ -9,7 +9,6 @@
 #include "anatomy_support.h"
 #include "test_support.h"
 #include "view/cell_ranges.h"
-#include "view/clear_depth.h"
 #include "view/trilinear_ray.h"
 #include "view/view.h"
 #include "view/visibility.h"
@@ -122,14 +121,6 @@ TEST(FarOccluders, BlockRangesNeverChangeTheWalk) {
         const auto plain = nearFieldHidden(vol, iso, pos, all, cam, inf, 0.25, 2);
         const auto fast = nearFieldHidden(vol, iso, pos, all, cam, inf, 0.25, 2, nullptr, &ranges);
         ASSERT_EQ(plain, fast) << "azimuth " << az << (perspective ? " perspective" : "");
-        // Ending the walks where no cell in front reaches the lowest
-        // iso-value gives the same answers, and does end some early.
-        const ClearDepth clear(vol, ranges, iso, cam);
-        const auto cut = nearFieldHidden(vol, iso, pos, all, cam, inf, 0.25, 2, nullptr, &ranges, nullptr, &clear);
-        ASSERT_EQ(plain, cut) << "azimuth " << az << (perspective ? " perspective" : "") << ", clear depth";
-        size_t shorter = 0;
-        for (const auto& p : pos) shorter += clear.reach(Vec3d(p)) < 0.5 * vol.windowExtent().length();
-        EXPECT_GT(shorter, pos.size() / 10) << "azimuth " << az;
         for (uint8_t h : plain) hidden += h;
       }
     }

@@ -1,7 +1,6 @@
 #include "view/trilinear_ray.h"
 
 #include "particles/domain.h"
-#include "view/clear_depth.h"
 
 #include "core/parallel.h"
 
@@ -79,7 +78,7 @@ std::vector<uint8_t> nearFieldHidden(const Volume& vol, const std::vector<double
                                      const std::vector<Vec3f>& position, const std::vector<uint8_t>& candidate,
                                      const Camera& cam, double length, double tolerance, int threads,
                                      const FlyDomain* domain, const CellRanges* ranges,
-                                     const SurfaceAnchors* anchors, const ClearDepth* clear) {
+                                     const SurfaceAnchors* anchors) {
   std::vector<uint8_t> out(position.size(), 0);
   const TrilinearField field(vol, iso, ranges);
   if (!field.walkable() || !(length > 0.0) || iso.empty()) return out;
@@ -97,25 +96,8 @@ std::vector<uint8_t> nearFieldHidden(const Volume& vol, const std::vector<double
       const double reach =
           domain ? domain->reach(p, dir, std::min(length, field.exitDistance(p, dir) + 2.0 * step), step) : length;
       if (!(reach > 0.0)) continue;
-      int own;
-      if (anchors) {
-        s = anchors->point[i];
-        own = anchors->own[i];
-      } else {
-        own = surfacePoint(vol, field, iso, p, vol.meanVoxelInWindow(), s);
-      }
-      double walk = reach;
-      if (clear) {
-        // The bound holds while the start lies below every iso-value but its
-        // own: then the cells in front of it, all below every iso-value, are
-        // on the start's side of every surface (docs in clear_depth.h).
-        const double v = field.at(s);
-        bool below = true;
-        for (size_t k = 0; k < iso.size() && below; ++k)
-          below = int(k) == own || v < iso[k] - 1e-9 * std::max(1.0, std::abs(iso[k]));
-        if (below) walk = std::min(walk, clear->reach(s));
-      }
-      out[i] = walkFrom(field, s, own, cam, walk, tolerance, scratch.data());
+      out[i] = anchors ? walkFrom(field, anchors->point[i], anchors->own[i], cam, reach, tolerance, scratch.data())
+                       : nearFieldWalk(vol, field, iso, p, cam, reach, tolerance, scratch.data(), s);
     }
   });
   return out;

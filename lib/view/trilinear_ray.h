@@ -16,7 +16,6 @@
 
 namespace vf {
 
-class ClearDepth;  // view/clear_depth.h
 class FlyDomain;
 
 // The trilinear field of Volume::valueIndex in double precision, walked
@@ -422,13 +421,10 @@ constexpr double kOwnMaterialToleranceVoxels = 0.25;
 // flies' surface points for these iso-values, found beforehand).
 // With a `domain`, the surfaces count only as far as the domain reaches from
 // the fly towards the eye: a surface a clip or region took away hides nothing.
-// With `clear` (made for these iso-values, this camera and `ranges`), a walk
-// that starts below every other iso-value ends where no cell in front can
-// reach the lowest one: the same answer, without the walk through the air.
 std::vector<uint8_t> nearFieldHidden(const Volume& vol, const std::vector<double>& iso,
                                      const std::vector<Vec3f>& position, const std::vector<uint8_t>& candidate,
                                      const Camera& cam, double length, double tolerance, int threads,
                                      const FlyDomain* domain = nullptr, const CellRanges* ranges = nullptr,
-                                     const SurfaceAnchors* anchors = nullptr, const ClearDepth* clear = nullptr);
+                                     const SurfaceAnchors* anchors = nullptr);
 
 }  // namespace vf

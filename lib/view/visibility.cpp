@@ -14,7 +14,6 @@
 #include "particles/cell_grid.h"
 #include "particles/swarm_stats.h"
 #include "view/cell_ranges.h"
-#include "view/clear_depth.h"
 #include "view/trilinear_ray.h"
 #include "view/view_invariants.h"
 
@@ -144,13 +143,9 @@ double nearFieldCheck(const std::vector<const Swarm*>& swarms, const std::vector
         ranges = surfaces.session ? cellRanges(*surfaces.session, *w.volume, threads)
                                   : std::make_shared<const CellRanges>(*w.volume, threads);
       const auto anchors = cachedSurfaceAnchors(surfaces.session, *swarms[i], digests[i], *w.volume, w.iso, seen, threads);
-      // Where the walks through the air in front of the surfaces can stop.
-      std::unique_ptr<ClearDepth> clear;
-      if (ranges) clear = std::make_unique<ClearDepth>(*w.volume, *ranges, w.iso, view.camera);
       const std::vector<uint8_t> hidden =
           nearFieldHidden(*w.volume, w.iso, swarms[i]->position, seen, view.camera, length,
-                          kOwnMaterialToleranceVoxels * voxel, threads, w.domain, ranges.get(), anchors.get(),
-                          clear.get());
+                          kOwnMaterialToleranceVoxels * voxel, threads, w.domain, ranges.get(), anchors.get());
       for (size_t k = 0; k < labels.size(); ++k)
         if (hidden[k]) {
           labels[k] = layers >= 2 ? 2 : kOccludedDeeper;
