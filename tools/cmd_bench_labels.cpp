@@ -13,6 +13,12 @@
 // 200 against "bone"), steps chosen so both have about 700k flies. Times are
 // medians of --repeat runs, the iso and label scenes alternating so both see
 // the same load. A command, not a test: the machines are shared and noisy.
+//
+// The region row: a swarm on the scan restricted by a
+// [swarm.region] of the label map (default the label "brain", the size of
+// the cortex), located in the region's box, against the same swarm located
+// over the whole volume; its goal is location time over the whole's at
+// most 1.3 times the region box's share of the volume.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -34,6 +40,11 @@ struct LabelBenchArgs : BenchOptions {
   int size = 256;
   double isoStep = 0, labelStep = 0, smooth = 1.0;
   uint64_t seed = 1;
+  // The region row: its swarm's iso-value on the scan, step, region labels and margin.
+  std::string regionIso = "168";
+  std::vector<std::string> regionLabels{"brain"};
+  double regionStep = 0.0015, regionMargin = 0.0;
+  bool regionOnly = false;
 };
 
 // A tissue of the phantom head: its iso-value on the scan, its label, and
@@ -99,16 +110,35 @@ std::string isoSceneText(const LabelBenchArgs& a, double step) {
          swarmText("iso", "scan", a.iso, step);
 }
 
-std::string labelSceneText(const LabelBenchArgs& a, double step) {
+// Label values as TOML integers, names as strings: "[2, \"brain\"]".
+std::string labelList(const std::vector<std::string>& labels) {
   std::string select;
-  for (const auto& l : a.labels) {
+  for (const auto& l : labels) {
     char* end = nullptr;
     std::strtoll(l.c_str(), &end, 10);
     select += (select.empty() ? "" : ", ") + (!l.empty() && *end == '\0' ? l : quoted(l));
   }
+  return "[" + select + "]";
+}
+
+// The region row's scene: the scan and the label map, one swarm located on
+// the scan, with the region or (`region` false) over the whole volume.
+std::string regionSceneText(const LabelBenchArgs& a, bool region) {
+  std::string t = sceneHead(a.seed) + "[[volume]]\nname = \"scan\"\n" + sourceText(a.volume, a.size, "head") +
+                  "[[volume]]\nname = \"labels\"\nkind = \"labels\"\n" + sourceText(a.labelMap, a.size, "head-labels") +
+                  "[[swarm]]\nname = \"region\"\nvolume = \"scan\"\n";
+  if (region)
+    t += "[swarm.region]\nvolume = \"labels\"\nlabels = " + labelList(a.regionLabels) + "\nmargin_mm = " +
+         number(a.regionMargin) + "\n";
+  return t + "[[swarm.script]]\ntype = \"InitIsoBruteforce\"\niso = " + quoted(a.regionIso) +
+         "\nstep = " + number(a.regionStep) + "\n[swarm.visualiser]\ntype = \"Dots\"\n";
+}
+
+std::string labelSceneText(const LabelBenchArgs& a, double step) {
+  const std::string select = labelList(a.labels);
   return sceneHead(a.seed) + "[[volume]]\nname = \"labels\"\nkind = \"labels\"\n" +
-         sourceText(a.labelMap, a.size, "head-labels") + "[[volume]]\nname = \"surface\"\nfrom = \"labels\"\nlabels = [" +
-         select + "]\nsmooth = " + number(a.smooth) + "\nsmoothing = " + quoted(a.smoothing) + "\n" +
+         sourceText(a.labelMap, a.size, "head-labels") + "[[volume]]\nname = \"surface\"\nfrom = \"labels\"\nlabels = " +
+         select + "\nsmooth = " + number(a.smooth) + "\nsmoothing = " + quoted(a.smoothing) + "\n" +
          swarmText("label", "surface", "0.5 normalised", step);
 }
 
@@ -163,6 +193,84 @@ void runOnce(const std::string& text, const std::string& name, const SceneVolume
 
 double ratio(const Row& label, const Row& iso) { return iso.total() > 0 ? label.total() / iso.total() : 0.0; }
 
+// The region row: the location in the region's box against the whole
+// volume's, medians of --repeat alternating runs on one set of volumes.
+struct RegionRow {
+  double wholeS = 0, regionS = 0, wholeFlies = 0, regionFlies = 0, boxShare = 0;
+  double located = 0, walkedShare = 0;  // the region's location: flies before the region removed any, lattice walked
+  std::vector<double> wholeRuns, regionRuns;
+  double timeShare() const { return wholeS > 0 ? regionS / wholeS : 0.0; }
+};
+
+RegionRow runRegionRow(const LabelBenchArgs& a, Session& session, int threads) {
+  const std::string wholeText = regionSceneText(a, false), regionText = regionSceneText(a, true);
+  Scene loaded = parseBenchScene(regionText, "bench-labels-region.toml");
+  const SceneVolumes volumes = loadSceneVolumes(session, loaded, threads);
+  RegionRow r;
+  auto once = [&](const std::string& text, std::vector<double>& times, double& flies, double* share) {
+    Scene scene = parseBenchScene(text, "bench-labels-region.toml");
+    RunOptions opt;
+    opt.threads = a.threads;
+    opt.seed = a.seed;
+    opt.afterStep = [&](const SwarmSpec& spec, size_t) {
+      times.push_back(session.progress().lastSeconds());
+      flies = double(spec.swarm.size());
+      if (share) {
+        const Vec3d e = volumes.frame().windowExtent();
+        *share = spec.within ? spec.within->volume() / (e[0] * e[1] * e[2]) : 1.0;
+        // The report: "N flies at iso ...; walked W of T lattice points ...".
+        const std::string rep = spec.script[0].behaviour->report();
+        r.located = std::strtod(rep.c_str(), nullptr);
+        const auto at = rep.find("; walked ");
+        double walked = 0, points = 0;
+        if (at != std::string::npos && std::sscanf(rep.c_str() + at, "; walked %lf of %lf", &walked, &points) == 2 &&
+            points > 0)
+          r.walkedShare = walked / points;
+      }
+    };
+    runScripts(session, scene, volumes, opt);
+  };
+  for (int run = 0; run < a.runs; ++run) {
+    once(wholeText, r.wholeRuns, r.wholeFlies, nullptr);
+    once(regionText, r.regionRuns, r.regionFlies, &r.boxShare);
+  }
+  r.wholeS = median(r.wholeRuns);
+  r.regionS = median(r.regionRuns);
+  return r;
+}
+
+void addRegionJson(Json& j, const LabelBenchArgs& a, const RegionRow& region) {
+  j["region_labels"] = a.regionLabels;
+  j["region_iso"] = a.regionIso;
+  j["region_step"] = a.regionStep;
+  j["region_margin_mm"] = a.regionMargin;
+  j["region_whole_flies"] = std::llround(region.wholeFlies);
+  j["region_flies"] = std::llround(region.regionFlies);
+  j["region_whole_locate_s"] = region.wholeS;
+  j["region_locate_s"] = region.regionS;
+  j["region_whole_locate_runs_s"] = region.wholeRuns;
+  j["region_locate_runs_s"] = region.regionRuns;
+  j["region_box_share"] = region.boxShare;
+  j["region_located_flies"] = std::llround(region.located);
+  j["region_walked_share"] = region.walkedShare;
+  j["region_time_share"] = region.timeShare();
+  j["region_goal"] = 1.3 * region.boxShare;
+}
+
+void printRegion(const LabelBenchArgs& a, const std::string& map, const RegionRow& region) {
+  std::string regionName = "region";
+  for (const auto& l : a.regionLabels) regionName += " " + l;
+  std::printf("location at iso %s, step %g: over the whole volume against in the region's box (label map %s)\n",
+              a.regionIso.c_str(), a.regionStep, map.c_str());
+  std::printf("%16s %9s %9s %9s %9s\n", "located", "flies", "kept", "lattice", "locate_s");
+  std::printf("%16s %9.0f %9.0f %9.3f %9.3f\n", "whole volume", region.wholeFlies, region.wholeFlies, 1.0, region.wholeS);
+  std::printf("%16s %9.0f %9.0f %9.3f %9.3f\n", regionName.c_str(), region.located, region.regionFlies,
+              region.walkedShare, region.regionS);
+  std::printf("region_time_share = %.3f, region_box_share = %.3f: goal time share <= 1.3 x box share = %.3f (%s)\n",
+              region.timeShare(), region.boxShare, 1.3 * region.boxShare,
+              region.timeShare() <= 1.3 * region.boxShare ? "met" : "not met");
+}
+
 void runLabelBench(LabelBenchArgs a, const Common& common) {
   const Tissue& tissue = tissueOf(a.tissue);
   if (a.iso.empty()) a.iso = tissue.iso;
@@ -173,6 +281,19 @@ void runLabelBench(LabelBenchArgs a, const Common& common) {
   Progress& progress = session.progress();
   progress.setQuiet(common.quiet);
   const int threads = resolveThreads(a.threads);
+  const std::string map = a.labelMap.empty() ? "phantom:head-labels " + std::to_string(a.size) : a.labelMap;
+  if (a.regionOnly) {
+    const RegionRow region = runRegionRow(a, session, threads);
+    if (a.json) {
+      Json j = benchJson(a, a.volume.empty() ? "phantom:head " + std::to_string(a.size) : a.volume, threads);
+      j["label_map"] = map;
+      addRegionJson(j, a, region);
+      std::printf("%s\n", jsonText(j).c_str());
+    } else {
+      printRegion(a, map, region);
+    }
+    return;
+  }
   // The device first, so its start-up is in the baseline, not the volumes.
   ComputeDevice* dev = acquireDevice(session, Backend::OpenCL, a.device);
   const std::string isoText = isoSceneText(a, a.isoStep), labelText = labelSceneText(a, a.labelStep);
@@ -205,13 +326,14 @@ void runLabelBench(LabelBenchArgs a, const Common& common) {
     r->locate = median(r->locates);
     r->floaters = median(r->floaterTimes);
   }
+  // Last, so the memory figures above are those of the two scenes alone.
+  const RegionRow region = runRegionRow(a, session, threads);
   const double deriveS = median(derive), over = ratio(label, iso);
   const double firstBytes = isoVolumes[0].bytes(), secondBytes = labelVolumes[1].bytes();
   const double mapBytes = labelVolumes[0].bytes() + double(labelVolumes.entries[0].labels->data.values.size()) * 4.0;
   const double growth = afterSecond.rss - afterFirst.rss;
   const double countGap = iso.flies > 0 ? std::fabs(label.flies - iso.flies) / iso.flies : 0.0;
   const std::string scan = a.volume.empty() ? "phantom:head " + std::to_string(a.size) : a.volume;
-  const std::string map = a.labelMap.empty() ? "phantom:head-labels " + std::to_string(a.size) : a.labelMap;
   if (a.json) {
     Json j = benchJson(a, scan, threads);
     j["label_map"] = map;
@@ -240,6 +362,7 @@ void runLabelBench(LabelBenchArgs a, const Common& common) {
     j["hwm_after_second"] = afterSecond.hwm;
     j["rss_after_runs"] = afterRuns.rss;
     j["hwm_after_runs"] = afterRuns.hwm;
+    addRegionJson(j, a, region);
     printBenchJson(j, std::vector<Row>{iso, label}, [](const Row& r) {
       return Json{{"surface", r.surface}, {"step", r.step}, {"flies", std::llround(r.flies)},
                   {"locate_s", r.locate}, {"floaters25_s", r.floaters}, {"locate_runs_s", r.locates},
@@ -268,6 +391,8 @@ void runLabelBench(LabelBenchArgs a, const Common& common) {
   std::printf("after the runs            -  %6.0f  %6.0f\n", mb(afterRuns.rss), mb(afterRuns.hwm));
   std::printf("second_volume_rss_growth = %.0f MB\n", mb(growth));
   if (countGap > 0.10) std::printf("note: the fly counts differ by more than 10%%: adjust --iso-step or --label-step\n");
+  std::printf("\n");
+  printRegion(a, map, region);
 }
 
 }  // namespace
@@ -292,6 +417,11 @@ void addLabelsBench(CLI::App* bench, Common& common) {
       ->capture_default_str();
   c->add_option("--threads", a->threads, "worker threads (0 = all cores)");
   c->add_option("--seed", a->seed, "the scenes' seed")->capture_default_str();
+  c->add_option("--region-iso", a->regionIso, "the region row's iso-value on the scan")->capture_default_str();
+  c->add_option("--region-labels", a->regionLabels, "the region row's [swarm.region] labels")->capture_default_str();
+  c->add_option("--region-step", a->regionStep, "the region row's location step")->capture_default_str();
+  c->add_option("--region-margin", a->regionMargin, "the region's margin_mm")->capture_default_str();
+  c->add_flag("--region-only", a->regionOnly, "only the region row");
   c->add_option("--device", a->device, "OpenCL device spec");
   c->add_flag("--json", a->json, "machine-readable output");
   c->callback([a, &common] { runLabelBench(*a, common); });

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@
 #include "core/limits.h"
 #include "core/session.h"
 #include "core/registry.h"
+#include "particles/domain.h"
 #include "particles/swarm.h"
 
 namespace vf {
@@ -40,6 +42,15 @@ struct RunContext {
   // see this one number, never the camera, so the flies stay a function of
   // the volume and this scale.
   double pageMmPerUnit = 0.0;
+  // The window box the runner keeps this swarm's flies in: the bounds of
+  // its region and clips (FlyDomain::windowBounds), removing every fly
+  // outside after each step. Unset: the whole window. A locating behaviour
+  // may skip work that can only make flies outside it, as long as every
+  // fly inside comes out as it would without it (InitIsoBruteforce).
+  std::optional<WindowBox> within{};
+  // That region and clips (null: none). A locating behaviour may skip a fly
+  // that FlyDomain::excludesBall shows cannot end up inside.
+  const FlyDomain* domain = nullptr;
 
   // `mm` on the page in window units; `what` ("file:line: swarm ...: 'step_mm'")
   // leads the error when there is no view to measure the page by.
@@ -72,6 +83,12 @@ class Behaviour {
   // fails before the first one spends minutes. `limits` are the session's,
   // for behaviours that can tell early what they would allocate.
   virtual void prepare(const Volume&, const ResourceLimits&) {}
+  // prepare() for a swarm whose flies are kept in `within` (what
+  // RunContext::within will be), so a behaviour whose work follows that box
+  // checks its limits for the box alone. Others ignore it.
+  virtual void prepareWithin(const Volume& v, const ResourceLimits& limits, const WindowBox& within) {
+    prepare(v, limits);
+  }
   virtual void init(Swarm&, RunContext&) {}
   virtual void step(Swarm&, RunContext&) = 0;
   virtual bool done() const = 0;

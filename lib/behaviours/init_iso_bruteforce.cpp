@@ -24,9 +24,22 @@
 // gradient); some thirty samples per fly, a few percent of the typical
 // script (docs/redistribution.md). `jitter = 0` is the thesis's exact
 // lattice crossings (figure 4.3a).
+//
+// A swarm with a region or a clip (RunContext::within: the window box the
+// runner keeps its flies in) walks only the lattice points whose edges can
+// make a fly in that box, on the same global lattice: each fly's place,
+// jitter and random value come from its own edge (streams keyed by the
+// edge's global index), so the flies inside come out bit for bit as a walk
+// of the whole window would make them, and time, memory and the limits
+// follow the box (docs/scene-format.md, "Location follows the region").
+// Within the box, blocks of lattice points and single crossings that the
+// domain (RunContext::domain, FlyDomain::excludesBall) is sure to remove,
+// jitter and all, are skipped before any sample or gradient is spent.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <vector>
 
 #include "core/error.h"
@@ -46,31 +59,119 @@ namespace {
 constexpr double kSamplesPerSlab = 8.0e6;
 
 struct Lattice {
-  size_t nx = 0, ny = 0, nz = 0;
-  Vec3d idx;  // lattice step in index units per axis
+  size_t nx = 0, ny = 0, nz = 0;  // the whole window's: edge ids, and which edges exist
+  Vec3d idx;                      // lattice step in index units per axis
+  // The lattice points walked, [lo, hi) per axis; every edge starting at
+  // one is tested. All of them unless the walk is limited to a box.
+  std::array<size_t, 3> lo{0, 0, 0}, hi{0, 0, 0};
+  // Within the box, blocks of `block` points a side (from lo) that can make
+  // no fly inside the domain are not walked; block 0: every point is.
+  size_t block = 0;
+  std::array<size_t, 3> blocks{0, 0, 0};
+  std::vector<uint8_t> active;  // per block, x fastest
+  double activePoints = 0;      // the points of the active blocks
+  double points() const { return double(nx) * double(ny) * double(nz); }
+  double boxPoints() const { return double(hi[0] - lo[0]) * double(hi[1] - lo[1]) * double(hi[2] - lo[2]); }
+  double walked() const { return block ? activePoints : boxPoints(); }
+  // Block (bi, bj, bk) is walked; false beyond the blocks (either side).
+  bool activeBlock(size_t bi, size_t bj, size_t bk) const {
+    if (!block) return true;
+    if (bi >= blocks[0] || bj >= blocks[1] || bk >= blocks[2]) return false;
+    return active[(bk * blocks[1] + bj) * blocks[0] + bi] != 0;
+  }
+  // Whether a block's samples are read: it is walked, or one of its -x,
+  // -y, -z neighbours is and its edges end here. Indices past the blocks
+  // (the samples one past the box) count as blocks whose neighbour may be.
+  bool sampledBlock(size_t bi, size_t bj, size_t bk) const {
+    if (!block) return true;
+    return activeBlock(bi, bj, bk) || (bi && activeBlock(bi - 1, bj, bk)) || (bj && activeBlock(bi, bj - 1, bk)) ||
+           (bk && activeBlock(bi, bj, bk - 1));
+  }
 };
 
-Lattice latticeFor(const Volume& vol, double step) {
+// The lattice of `step` over the window; with `within`, only the points
+// within `reach` of that box walked.
+Lattice latticeFor(const Volume& vol, double step, const std::optional<WindowBox>& within = std::nullopt,
+                   double reach = 0.0) {
   const Vec3d ext = vol.windowExtent();
   Lattice l;
   l.nx = size_t(std::floor(ext[0] / step + 1e-9)) + 1;
   l.ny = size_t(std::floor(ext[1] / step + 1e-9)) + 1;
   l.nz = size_t(std::floor(ext[2] / step + 1e-9)) + 1;
   l.idx = vol.windowToIndex(Vec3d(step));
+  l.hi = {l.nx, l.ny, l.nz};
+  if (!within) return l;
+  if (within->empty()) {
+    l.hi = l.lo;
+    return l;
+  }
+  for (int a = 0; a < 3; ++a) {
+    const size_t n = l.hi[size_t(a)];
+    const double from = std::ceil((within->lo[a] - reach) / step), to = std::floor((within->hi[a] + reach) / step);
+    l.lo[size_t(a)] = from <= 0.0 ? 0 : size_t(std::min(from, double(n)));
+    l.hi[size_t(a)] = to < 0.0 ? 0 : size_t(std::min(to + 1.0, double(n)));
+    l.hi[size_t(a)] = std::max(l.hi[size_t(a)], l.lo[size_t(a)]);
+  }
   return l;
 }
 
-// Calls emit(i, j, k, axis, a, b) for every lattice edge from a plane in
-// [kb, ke) whose ends a, b (value − iso) straddle the iso-value.
+// Lattice points per block side: a block's test (FlyDomain::excludesBall
+// on the ball round it) costs about what sampling a few of its points does.
+constexpr size_t kBlock = 8;
+
+// Marks the blocks of l's box that can make a fly inside `domain`. A fly
+// from an edge starting in a block lies in the block's cube of side
+// kBlock·step (its points and one step on) moved by at most `reach`, so a
+// block whose ball round that cube the domain excludes makes none.
+void markBlocks(Lattice& l, const FlyDomain& domain, double step, double reach, int threads) {
+  l.block = kBlock;
+  for (size_t a = 0; a < 3; ++a) l.blocks[a] = (l.hi[a] - l.lo[a] + kBlock - 1) / kBlock;
+  l.active.assign(l.blocks[0] * l.blocks[1] * l.blocks[2], 0);
+  const double side = double(kBlock) * step, radius = 0.5 * std::sqrt(3.0) * side + reach;
+  std::vector<double> points(l.blocks[2], 0.0);
+  parallelFor(l.blocks[2], threads, [&](size_t b, size_t e) {
+    for (size_t bk = b; bk < e; ++bk)
+      for (size_t bj = 0; bj < l.blocks[1]; ++bj)
+        for (size_t bi = 0; bi < l.blocks[0]; ++bi) {
+          const size_t c[3] = {bi, bj, bk};
+          Vec3d centre;
+          double count = 1.0;
+          for (size_t a = 0; a < 3; ++a) {
+            const size_t first = l.lo[a] + c[a] * kBlock;
+            centre[int(a)] = (double(first) + 0.5 * double(kBlock)) * step;
+            count *= double(std::min(first + kBlock, l.hi[a]) - first);
+          }
+          if (domain.excludesBall(centre, radius)) continue;
+          l.active[(bk * l.blocks[1] + bj) * l.blocks[0] + bi] = 1;
+          points[bk] += count;
+        }
+  });
+  l.activePoints = 0;
+  for (double p : points) l.activePoints += p;
+}
+
+// Calls emit(i, j, k, axis, a, b) for every lattice edge from a walked point
+// of a plane in [kb, ke) whose ends a, b (value − iso) straddle the
+// iso-value. Each sample depends on its own lattice point alone, so a walk
+// of part of the lattice finds its edges exactly as the whole walk does.
 template <typename Emit>
 void walkPlanes(const Volume& vol, const Lattice& l, float iso, size_t kb, size_t ke, Emit&& emit) {
-  const size_t nx = l.nx, ny = l.ny;
-  std::vector<float> plane0(nx * ny), plane1(nx * ny);
+  if (kb >= ke) return;
+  const size_t i0 = l.lo[0], j0 = l.lo[1], k0 = l.lo[2], wx = l.hi[0] - i0, wy = l.hi[1] - j0;
+  // One sample past the walked points, where their edges end.
+  const size_t sx = std::min(l.hi[0] + 1, l.nx) - i0, sy = std::min(l.hi[1] + 1, l.ny) - j0;
+  const size_t bs = l.block ? l.block : std::max<size_t>(sx, 1);  // runs of points sharing a block
+  std::vector<float> plane0(sx * sy), plane1(sx * sy);
   auto fill = [&](std::vector<float>& plane, size_t k) {
-    for (size_t j = 0; j < ny; ++j)
-      for (size_t i = 0; i < nx; ++i)
-        plane[j * nx + i] =
-            float(vol.surfaceValueIndex(double(i) * l.idx[0], double(j) * l.idx[1], double(k) * l.idx[2])) - iso;
+    const size_t bk = (k - k0) / bs;
+    for (size_t j = 0; j < sy; ++j)
+      for (size_t run = 0; run < sx; run += bs) {
+        if (!l.sampledBlock(run / bs, j / bs, bk)) continue;
+        for (size_t i = run; i < std::min(run + bs, sx); ++i)
+          plane[j * sx + i] = float(vol.surfaceValueIndex(double(i0 + i) * l.idx[0], double(j0 + j) * l.idx[1],
+                                                          double(k) * l.idx[2])) -
+                              iso;
+      }
   };
   auto edge = [&](size_t i, size_t j, size_t k, int axis, float a, float b) {
     // A crossing needs one sample at or above the iso-value and one below.
@@ -80,12 +181,16 @@ void walkPlanes(const Volume& vol, const Lattice& l, float iso, size_t kb, size_
   for (size_t k = kb; k < ke; ++k) {
     const bool hasNext = k + 1 < l.nz;
     if (hasNext) fill(plane1, k + 1);
-    for (size_t j = 0; j < ny; ++j)
-      for (size_t i = 0; i < nx; ++i) {
-        const float v = plane0[j * nx + i];
-        if (i + 1 < nx) edge(i, j, k, 0, v, plane0[j * nx + i + 1]);
-        if (j + 1 < ny) edge(i, j, k, 1, v, plane0[(j + 1) * nx + i]);
-        if (hasNext) edge(i, j, k, 2, v, plane1[j * nx + i]);
+    const size_t bk = (k - k0) / bs;
+    for (size_t j = 0; j < wy; ++j)
+      for (size_t run = 0; run < wx; run += bs) {
+        if (!l.activeBlock(run / bs, j / bs, bk)) continue;
+        for (size_t i = run; i < std::min(run + bs, wx); ++i) {
+          const float v = plane0[j * sx + i];
+          if (i0 + i + 1 < l.nx) edge(i0 + i, j0 + j, k, 0, v, plane0[j * sx + i + 1]);
+          if (j0 + j + 1 < l.ny) edge(i0 + i, j0 + j, k, 1, v, plane0[(j + 1) * sx + i]);
+          if (hasNext) edge(i0 + i, j0 + j, k, 2, v, plane1[j * sx + i]);
+        }
       }
     std::swap(plane0, plane1);
   }
@@ -213,24 +318,24 @@ class InitIsoBruteforce : public Behaviour {
     stepSite_ = p.site(stepMm_ > 0 ? "step_mm" : "step");
   }
 
-  void prepare(const Volume& v, const ResourceLimits& limits) override {
-    iso_ = isoParam_.resolve(v);
-    isoName_ = isoParam_.describe(v);
-    // A page step is known only with the view (init); its limits are
-    // checked there, still before the lattice is walked.
-    if (stepMm_ == 0.0) checkLimits(v, limits);
+  void prepare(const Volume& v, const ResourceLimits& limits) override { prepareIn(v, limits, std::nullopt); }
+  void prepareWithin(const Volume& v, const ResourceLimits& limits, const WindowBox& within) override {
+    prepareIn(v, limits, within);
   }
 
   void init(Swarm& swarm, RunContext& ctx) override {
+    within_ = ctx.within;
     if (stepMm_ > 0.0) {
       step_ = ctx.windowFromPageMm(stepMm_, stepSite_ + ": 'step_mm'");
       checkLimits(ctx.volume, ctx.session.limits());
     }
-    lattice_ = latticeFor(ctx.volume, step_);
-    nextPlane_ = 0;
+    lattice_ = latticeFor(ctx.volume, step_, within_, reach());
+    if (ctx.domain) markBlocks(lattice_, *ctx.domain, step_, skipReach(), ctx.threads);
+    nextPlane_ = lattice_.lo[2];
     done_ = false;
     created_ = 0;
     stayed_ = 0;
+    skipped_ = 0;
     if (!append_) swarm.clear();
     // The estimate passed the limits in prepare(); growth past it is geometric.
     swarm.reserve(swarm.size() + size_t(estimated_ * 1.05));
@@ -239,22 +344,31 @@ class InitIsoBruteforce : public Behaviour {
   void step(Swarm& swarm, RunContext& ctx) override {
     const Volume& vol = ctx.volume;
     const Lattice& l = lattice_;
-    const size_t slab = std::max<size_t>(1, size_t(kSamplesPerSlab / double(l.nx * l.ny)));
-    const size_t kb = nextPlane_, ke = std::min(l.nz, kb + slab);
+    const double perPlane = std::max(1.0, double(l.hi[0] - l.lo[0]) * double(l.hi[1] - l.lo[1]));
+    const size_t slab = std::max<size_t>(1, size_t(kSamplesPerSlab / perPlane));
+    const size_t kb = nextPlane_, ke = std::min(l.hi[2], kb + slab);
     const float iso = float(iso_);
     const uint64_t stream = streamId("InitIsoBruteforce", ctx.swarmIndex);
     const uint64_t jitterStream = streamId("InitIsoBruteforce jitter", ctx.swarmIndex);
     const double radius = jitter_ * step_;
+    // A fly the domain is sure to remove is not worth its gradient and jitter.
+    const double reachOut = skipReach();
+    const FlyDomain* domain = ctx.domain;
 
     struct Found { Vec3f p, n; float r; bool stayed; };
     const size_t planes = ke - kb;
     const size_t chunks = std::min(planes, size_t(ctx.threads) * 4);
     std::vector<std::vector<Found>> parts(std::max<size_t>(chunks, 1));
+    std::vector<size_t> skipped(parts.size(), 0);
     parallelChunks(planes, ctx.threads, chunks, [&](size_t c, size_t b, size_t e) {
       auto& out = parts[c];
       walkPlanes(vol, l, iso, kb + b, kb + e, [&](size_t i, size_t j, size_t k, int axis, float a, float bv) {
         Vec3d w(double(i) * step_, double(j) * step_, double(k) * step_);
         w[axis] += crossingAlongEdge(vol, l, i, j, k, axis, iso, a, bv) * step_;
+        if (domain && domain->excludesBall(w, reachOut)) {
+          ++skipped[c];
+          return;
+        }
         Vec3d g = vol.surfaceGradient(w);
         double len = g.length();
         Vec3d n = len > 0.0 ? -g / len : Vec3d(0.0);
@@ -276,8 +390,9 @@ class InitIsoBruteforce : public Behaviour {
         stayed_ += f.stayed;
       }
     created_ += found;
+    for (size_t n : skipped) skipped_ += n;
     nextPlane_ = ke;
-    if (nextPlane_ >= l.nz) {
+    if (nextPlane_ >= l.hi[2]) {
       swarm.locationStep = step_;
       swarm.isoNormalised = iso_;
       swarm.isoName = isoName_;
@@ -286,10 +401,20 @@ class InitIsoBruteforce : public Behaviour {
   }
 
   bool done() const override { return done_; }
-  double fractionDone() const override { return lattice_.nz ? double(nextPlane_) / double(lattice_.nz) : 0.0; }
+  double fractionDone() const override {
+    const size_t planes = lattice_.hi[2] - lattice_.lo[2];
+    return planes ? double(nextPlane_ - lattice_.lo[2]) / double(planes) : 0.0;
+  }
   std::string report() const override {
     std::string r = std::to_string(created_) + " flies at iso " + isoName_;
     if (jitter_ > 0.0) r += ", jittered (" + std::to_string(stayed_) + " kept on their lattice edge)";
+    if (within_ || lattice_.block) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "; walked %.0f of %.0f lattice points (%.1f%%: where the region can hold flies)",
+                    lattice_.walked(), lattice_.points(), 100.0 * lattice_.walked() / std::max(1.0, lattice_.points()));
+      r += buf;
+    }
+    if (skipped_) r += "; " + std::to_string(skipped_) + " crossings too far outside the region to keep";
     return r;
   }
 
@@ -300,11 +425,44 @@ class InitIsoBruteforce : public Behaviour {
     return "'step_mm' " + shortNumber(stepMm_) + " (" + shortNumber(step_) + " window units)";
   }
 
+  void prepareIn(const Volume& v, const ResourceLimits& limits, const std::optional<WindowBox>& within) {
+    iso_ = isoParam_.resolve(v);
+    isoName_ = isoParam_.describe(v);
+    within_ = within;
+    // A page step is known only with the view (init); its limits are
+    // checked there, still before the lattice is walked.
+    if (stepMm_ == 0.0) checkLimits(v, limits);
+  }
+
+  // How far (window units) outside within_ a walked lattice point may lie
+  // and still make a fly inside: a fly sits on an edge one step long from
+  // its point, and an accepted jitter moves it at most 2·jitter·Δx from
+  // there (jitterOnSurface); one step more absorbs rounding in the box, the
+  // float positions and the domain's tests.
+  double reach() const { return (2.0 * jitter_ + 2.0) * step_; }
+  // How far a fly may end from its crossing on the edge: an accepted jitter
+  // moves it at most 2·jitter·Δx; the micro-unit covers its float position.
+  double skipReach() const { return 2.0 * jitter_ * step_ + 1e-6; }
+
   // Refuses a step whose flies or lattice would not fit, naming the step
-  // (in the form the scene gave it) that would.
+  // (in the form the scene gave it) that would. With a region only its
+  // box's lattice points and flies count: they are all that is walked.
   void checkLimits(const Volume& v, const ResourceLimits& lim) {
-    Vec3d n = v.windowExtent() / step_ + Vec3d(1.0);
-    const double points = n[0] * n[1] * n[2];
+    const std::string what = stepSite_ + ": " + stepText();
+    const double toGiven = stepMm_ > 0.0 ? stepMm_ / step_ : 1.0;
+    auto fitText = [&](double fitStep) {
+      return fitStep > 0 ? (stepMm_ > 0.0 ? "step_mm " : "step ") + shortNumber(fitStep * toGiven) + " or larger would fit"
+                         : std::string();
+    };
+    // Edge ids (the random streams' keys) number the whole window's
+    // lattice, whatever part of it is walked.
+    const Vec3d n = v.windowExtent() / step_ + Vec3d(1.0);
+    const double edges = 3.0 * n[0] * n[1] * n[2];
+    constexpr double kMaxEdges = 1.8e19;  // below 2^64
+    if (!(edges < kMaxEdges))
+      badInput(what + " would number " + shortNumber(edges) + " lattice edges (more than 64 bits hold); " +
+               fitText(step_ * std::cbrt(edges / kMaxEdges) * 1.01));
+    const double points = latticeFor(v, step_, within_, reach()).boxPoints();
     constexpr double kMaxPoints = 4.0e9;
     const double fitting = std::min(double(lim.maxParticles), double(lim.maxMemory) / kBytesPerFly);
     // Each lattice point starts at most three edges, so when that bound
@@ -315,11 +473,7 @@ class InitIsoBruteforce : public Behaviour {
     double fitStep = 0;
     if (estimated_ > fitting) fitStep = step_ * std::sqrt(estimated_ / fitting) * 1.05;
     if (points > kMaxPoints) fitStep = std::max(fitStep, step_ * std::cbrt(points / kMaxPoints) * 1.01);
-    const double toGiven = stepMm_ > 0.0 ? stepMm_ / step_ : 1.0;
-    const std::string fit =
-        fitStep > 0 ? (stepMm_ > 0.0 ? "step_mm " : "step ") + shortNumber(fitStep * toGiven) + " or larger would fit"
-                    : "";
-    const std::string what = stepSite_ + ": " + stepText();
+    const std::string fit = fitText(fitStep);
     lim.checkParticles(what, estimated_, fit);
     lim.checkMemory(what + " (about " + shortNumber(estimated_) + " flies at ~1 KiB each)", estimated_ * kBytesPerFly, fit);
     if (points > kMaxPoints)
@@ -331,12 +485,14 @@ class InitIsoBruteforce : public Behaviour {
   double estimateFlies(const Volume& v) const {
     const Vec3d vox = v.voxelInWindow();
     const double coarse = std::max(step_, 4.0 * std::max({vox[0], vox[1], vox[2]}));
-    const Lattice l = latticeFor(v, coarse);
+    const Lattice l = latticeFor(v, coarse, within_, reach());
     const int threads = resolveThreads(0);
-    const size_t chunks = std::min(l.nz, size_t(threads) * 4);
+    const size_t planes = l.hi[2] - l.lo[2];
+    const size_t chunks = std::min(planes, size_t(threads) * 4);
     std::vector<double> counts(std::max<size_t>(chunks, 1), 0.0);
-    parallelChunks(l.nz, threads, chunks, [&](size_t c, size_t b, size_t e) {
-      walkPlanes(v, l, float(iso_), b, e, [&](size_t, size_t, size_t, int, float, float) { counts[c] += 1.0; });
+    parallelChunks(planes, threads, chunks, [&](size_t c, size_t b, size_t e) {
+      walkPlanes(v, l, float(iso_), l.lo[2] + b, l.lo[2] + e,
+                 [&](size_t, size_t, size_t, int, float, float) { counts[c] += 1.0; });
     });
     double total = 0;
     for (double c : counts) total += c;
@@ -349,8 +505,9 @@ class InitIsoBruteforce : public Behaviour {
   static constexpr double kDefaultJitter = 1.0;
   double iso_ = 0.5, step_ = 0.01, stepMm_ = 0.0, estimated_ = 0, jitter_ = kDefaultJitter;
   bool append_ = false, done_ = false;
-  size_t created_ = 0, nextPlane_ = 0, stayed_ = 0;
+  size_t created_ = 0, nextPlane_ = 0, stayed_ = 0, skipped_ = 0;
   Lattice lattice_;
+  std::optional<WindowBox> within_;  // RunContext::within (prepareWithin's box before init)
 };
 
 }  // namespace

@@ -57,10 +57,15 @@ void runScripts(Session& session, Scene& scene, const SceneVolumes& volumes, con
   Progress& progress = session.progress();
   const ResourceLimits& limits = session.limits();
   progress.begin("prepare scene");
+  // The domains first: a swarm with a region checks its limits, and
+  // locates, within the region's box alone.
+  const auto domains = swarmDomains(scene, volumes, limits.resolved());
+  for (size_t i = 0; i < scene.swarms.size(); ++i) {
+    scene.swarms[i].domain = domains[i];
+    scene.swarms[i].within = swarmWindowBox(domains[i].get(), volumes.frame());
+  }
   prepareScene(scene, volumes, limits);
   applyLabelColours(scene, volumes);
-  const auto domains = swarmDomains(scene, volumes, limits.resolved());
-  for (size_t i = 0; i < scene.swarms.size(); ++i) scene.swarms[i].domain = domains[i];
   progress.end(std::to_string(scene.swarms.size()) + " swarm(s)");
   // Page lengths (step_mm, spacing_mm, sigma_mm) are measured in the view
   // framed on the first volume, before any fly exists (also with frame =
@@ -76,6 +81,8 @@ void runScripts(Session& session, Scene& scene, const SceneVolumes& volumes, con
     ctx.device = opt.device;
     ctx.pageMmPerUnit = mmPerUnit;
     ctx.swarmIndex = i;
+    ctx.within = spec.within;
+    ctx.domain = spec.domain.get();
     const size_t from = opt.resume ? std::min(opt.resume(i, spec), spec.script.size()) : 0;
     if (spec.copyOf >= 0 && from == 0) {
       // Scripts run in scene order, so the source's flies are final here.

@@ -475,7 +475,10 @@ Scene parseSceneFile(const std::string& path, const ResourceLimits& limits, cons
 void prepareScene(Scene& scene, const SceneVolumes& volumes, const ResourceLimits& limits) {
   for (auto& spec : scene.swarms) {
     const Volume& volume = volumes.of(spec);
-    for (auto& step : spec.script) step.behaviour->prepare(volume, limits);
+    for (auto& step : spec.script) {
+      if (spec.within) step.behaviour->prepareWithin(volume, limits, *spec.within);
+      else step.behaviour->prepare(volume, limits);
+    }
     spec.visualiser->prepare(volume);
   }
 }

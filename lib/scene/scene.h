@@ -8,6 +8,7 @@
 #pragma once
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -134,6 +135,9 @@ struct SwarmSpec {
   // Its region and clips in the scene frame, once the volumes are loaded
   // (runScripts); null: everywhere.
   std::shared_ptr<const FlyDomain> domain;
+  // The window box the domain lies in when it is less than the window
+  // (swarmWindowBox): the behaviours' RunContext::within.
+  std::optional<WindowBox> within;
 };
 
 // [animation]: the turntable `volumeflies turntable` renders (its flags
@@ -173,7 +177,8 @@ Scene parseSceneFile(const std::string& path, const ResourceLimits& limits,
 Scene parseSceneText(const std::string& text, const std::string& name, const std::string& dir,
                      const std::vector<std::string>& overrides = {});
 class SceneVolumes;
-// Checks every plugin against its swarm's volume (Behaviour::prepare).
+// Checks every plugin against its swarm's volume (Behaviour::prepare; with
+// SwarmSpec::within set, Behaviour::prepareWithin that box).
 void prepareScene(Scene& scene, const SceneVolumes& volumes, const ResourceLimits& limits);
 
 // The embedded default scene (the phantom head), used by `volumeflies demo`.

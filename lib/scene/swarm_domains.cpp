@@ -34,4 +34,11 @@ std::vector<std::shared_ptr<const FlyDomain>> swarmDomains(const Scene& scene, c
   return out;
 }
 
+std::optional<WindowBox> swarmWindowBox(const FlyDomain* domain, const Volume& frame) {
+  if (!domain) return std::nullopt;
+  const WindowBox box = domain->windowBounds(frame.windowExtent());
+  if (box.contains(WindowBox{Vec3d(0.0), frame.windowExtent()})) return std::nullopt;
+  return box;
+}
+
 }  // namespace vf

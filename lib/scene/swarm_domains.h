@@ -2,6 +2,7 @@
 // [[clip]] planes that cut it, in the scene frame.
 #pragma once
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "core/limits.h"
@@ -14,5 +15,9 @@ namespace vf {
 // Null for a swarm with neither region nor clip.
 std::vector<std::shared_ptr<const FlyDomain>> swarmDomains(const Scene& scene, const SceneVolumes& volumes,
                                                            const ResourceLimits& limits);
+
+// The window box `domain` lies in (FlyDomain::windowBounds on the frame's
+// window), unset when there is no domain or the box is the whole window.
+std::optional<WindowBox> swarmWindowBox(const FlyDomain* domain, const Volume& frame);
 
 }  // namespace vf

@@ -142,7 +142,53 @@ LabelDistance::LabelDistance(const VoxelData& labels, const std::vector<int64_t>
     m[r][1] = e1[r];
     m[r][2] = e2[r];
   }
+  toPatient_ = m;
   toVoxel_ = m.inverse();
+  // Neighbouring samples differ by at most twice their distance (-d inside
+  // and +d outside meet at the boundary; elsewhere a distance changes no
+  // faster than the point moves), so the trilinear field's slope along
+  // index axis a is at most c_a = 2·|e_a| per index unit, and its patient
+  // gradient, toVoxel_ᵀ·g with |g_a| <= c_a, is at most √3·|toVoxel_ᵀ·diag(c)|.
+  openvdb::math::Mat3d b = toVoxel_.transpose();
+  for (int a = 0; a < 3; ++a) {
+    const double c = 2.0 * Vec3d(m[0][a], m[1][a], m[2][a]).length();
+    for (int r = 0; r < 3; ++r) b[r][a] *= c;
+  }
+  openvdb::math::Mat3d q;
+  Vec3d eigen;
+  openvdb::math::diagonalizeSymmetricMatrix(b.transpose() * b, q, eigen);
+  lipschitz_ = std::sqrt(3.0 * std::max({eigen[0], eigen[1], eigen[2], 0.0})) * (1.0 + 1e-9);
+}
+
+std::vector<Vec3d> LabelDistance::cornersAtMost(double level) const {
+  // A trilinear value is a mix of its cell's corners, so at() <= level only
+  // in cells with a corner at most that (a micrometre more for the float
+  // rounding of the mix): the box of those voxels grown by one cell.
+  const double below = level + 1e-3 + 1e-6 * std::abs(level);
+  std::array<size_t, 3> lo = dims_, hi{0, 0, 0};
+  for (size_t k = 0; k < dims_[2]; ++k)
+    for (size_t j = 0; j < dims_[1]; ++j) {
+      const float* row = values_.data() + dims_[0] * (j + dims_[1] * k);
+      for (size_t i = 0; i < dims_[0]; ++i)
+        if (row[i] <= below) {
+          const size_t ijk[3] = {i, j, k};
+          for (size_t a = 0; a < 3; ++a) {
+            lo[a] = std::min(lo[a], ijk[a]);
+            hi[a] = std::max(hi[a], ijk[a]);
+          }
+        }
+    }
+  if (lo[0] > hi[0]) return {};
+  Vec3d qlo, qhi;
+  for (size_t a = 0; a < 3; ++a) {
+    qlo[int(a)] = lo[a] > 0 ? double(lo[a] - 1) : 0.0;
+    qhi[int(a)] = double(std::min(hi[a] + 1, dims_[a] - 1));
+  }
+  std::vector<Vec3d> corners;
+  for (int n = 0; n < 8; ++n)
+    corners.push_back(patientOrigin_ +
+                      toPatient_ * Vec3d(n & 1 ? qhi[0] : qlo[0], n & 2 ? qhi[1] : qlo[1], n & 4 ? qhi[2] : qlo[2]));
+  return corners;
 }
 
 double LabelDistance::at(const Vec3d& lps) const {
@@ -150,6 +196,46 @@ double LabelDistance::at(const Vec3d& lps) const {
   for (int a = 0; a < 3; ++a)
     if (q[a] < 0.0 || q[a] > double(dims_[size_t(a)] - 1)) return far_;
   return trilinearAt(values_.data(), dims_, q[0], q[1], q[2]);
+}
+
+bool LabelDistance::ballBeyond(const Vec3d& lps, double radiusMm, double level, bool above) const {
+  auto beyond = [&](double lo, double hi) { return above ? lo > level : hi <= level; };
+  const Vec3d q = toVoxel_ * (lps - patientOrigin_);
+  bool outsideBox = false, insideBox = true;
+  double lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) {
+    const double r = radiusMm * Vec3d(toVoxel_[a][0], toVoxel_[a][1], toVoxel_[a][2]).length();
+    const double top = double(dims_[size_t(a)] - 1);
+    lo[a] = q[a] - r;
+    hi[a] = q[a] + r;
+    if (hi[a] < 0.0 || lo[a] > top) outsideBox = true;
+    if (lo[a] < 0.0 || hi[a] > top) insideBox = false;
+  }
+  if (outsideBox) return beyond(far_, far_);
+  if (!insideBox) return false;
+  // The float samples and their mix round; a micrometre covers it.
+  const double v = at(lps), spread = lipschitz_ * radiusMm + 1e-3 + 1e-6 * std::abs(v);
+  if (beyond(v - spread, v + spread)) return true;
+  // The slope bound is loose near the boundary: a trilinear value lies
+  // between its cell's corners, so the samples of the cells the ball's
+  // index box touches bound it to within a cell.
+  size_t from[3], to[3];
+  for (int a = 0; a < 3; ++a) {
+    const size_t last = dims_[size_t(a)] - 1;
+    from[a] = std::min(size_t(lo[a]), last > 0 ? last - 1 : 0);
+    to[a] = std::min(size_t(hi[a]) + 1, last);
+  }
+  if (double(to[0] - from[0] + 1) * double(to[1] - from[1] + 1) * double(to[2] - from[2] + 1) > 4096.0) return false;
+  double mn = std::numeric_limits<double>::infinity(), mx = -mn;
+  for (size_t k = from[2]; k <= to[2]; ++k)
+    for (size_t j = from[1]; j <= to[1]; ++j)
+      for (size_t i = from[0]; i <= to[0]; ++i) {
+        const double s = values_[i + dims_[0] * (j + dims_[1] * k)];
+        mn = std::min(mn, s);
+        mx = std::max(mx, s);
+      }
+  const double slack = 1e-3 + 1e-6 * std::max(std::abs(mn), std::abs(mx));
+  return beyond(mn - slack, mx + slack);
 }
 
 }  // namespace vf

@@ -32,13 +32,22 @@ class LabelDistance {
   const std::array<size_t, 3>& boxDims() const { return dims_; }
   const std::vector<float>& boxValues() const { return values_; }
   double farValue() const { return far_; }
+  // The patient corners of a box of the label grid holding every point
+  // where at() <= level (level below farValue()); none when there is none.
+  // A region's bounds (particles/domain.h): location walks only that box.
+  std::vector<Vec3d> cornersAtMost(double level) const;
+  // With `above`, true only when at() > level everywhere within radiusMm
+  // of lps; else only when at() <= level everywhere there. False when that
+  // cannot be shown cheaply (the ball meets the computed box's edge).
+  bool ballBeyond(const Vec3d& lps, double radiusMm, double level, bool above) const;
 
  private:
   std::array<size_t, 3> lo_{}, dims_{};  // the computed box within the label grid
   Vec3d spacing_, origin_;
-  openvdb::math::Mat3d toVoxel_;  // patient offset -> scaled index
+  openvdb::math::Mat3d toVoxel_, toPatient_;  // patient offset <-> index of the box
   Vec3d patientOrigin_;
   double far_ = 0.0;
+  double lipschitz_ = 0.0;  // the most at() changes per mm (ballBeyond)
   std::vector<float> values_;
 };
 
