@@ -63,7 +63,7 @@ struct SwarmInView {
     double iso = 0.0;  // normalised
     const FlyDomain* domain = nullptr;
   };
-  std::vector<Occluder> occluders;
+  std::vector<Occluder> occluders{};
 
   // σ′ on the page, in points at the camera target's depth.
   double pageSpacing() const { return spacing * view.camera.scale(); }
