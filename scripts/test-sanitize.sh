@@ -14,7 +14,7 @@ jobs=${VF_JOBS:-$(nproc)}
 # The lean subset: loaders and the malformed corpus, the scene parser and
 # registry, the CLI, the run context (two sessions in two threads), and the
 # unit tests of the data structures between them.
-include=${VF_SANITIZE_INCLUDE:-'^(Nrrd|Nifti|Vdb|MetaImage|Desc|Vti|Volume|Limits|Parallel|ChildReader|BadCorpus|Histogram|DicomRefusal|DicomGeometry|Scene|Registry|Cli|ResourceLimits|Interrupt|Orientation|Output|Ply|Compose|Drawing|MarkList|CellGrid|BlurredVolume|InitIsoBruteforce|SwarmFields|Session|Layout|Anatomy|Label[A-Za-z]*|Components|FarOccluders|Preview|ViewInvariants|ContourTruth|EmptyDrawing|Suggestive|ClipSection)\.'}
+include=${VF_SANITIZE_INCLUDE:-'^(Nrrd|Nifti|Vdb|MetaImage|Desc|Vti|Volume|Limits|Parallel|ChildReader|BadCorpus|Histogram|DicomRefusal|DicomGeometry|Scene|Registry|Cli|ResourceLimits|Interrupt|Orientation|Output|Ply|Compose|Drawing|MarkList|CellGrid|BlurredVolume|InitIsoBruteforce|SwarmFields|Session|Layout|Anatomy|Label[A-Za-z]*|Components|FarOccluders|Preview|ViewInvariants|ContourTruth|EmptyDrawing|Suggestive|ClipSection|NamedIso|RegionLocation)\.'}
 # Within it, the real-scan sweeps, benchmarks and whole renders: minutes
 # under ASan, and no loader or parser code the rest lacks.
 exclude=${VF_SANITIZE_EXCLUDE:-'Real|Lidc|Bonsai|Aneurism|Pydicom|Timing|Bench|Cli\.(SameSceneAndSeed|Demo|Stats|CheckVisibility)'}
