@@ -34,7 +34,8 @@ uint64_t digestOf(uint64_t h, const std::vector<Vec3f>& v) {
     h = mix(h, w);
   }
   uint64_t tail = 0;
-  std::memcpy(&tail, p + i, bytes - i);
+  // An empty swarm's data() may be null, which memcpy must not see even for 0 bytes.
+  if (bytes > i) std::memcpy(&tail, p + i, bytes - i);
   return mix(mix(h, tail), v.size());
 }
 
