@@ -15,14 +15,19 @@ namespace vf::cli {
 
 namespace {
 
+// Flies of swarm i the view shows (label 1: the first surface).
+size_t seenFlies(const ViewVisibility& seen, size_t i) {
+  size_t n = 0;
+  for (uint8_t l : seen.labels[i]) n += l == 1;
+  return n;
+}
+
 // "skin 20311 of 58367 seen, bone 4410 of 30112 seen, 1181x1181 buffer" or "no filtering".
 std::string describeVisibility(const Scene& scene, const ViewVisibility& seen) {
   std::string out;
   for (size_t i = 0; i < scene.swarms.size(); ++i) {
     if (!scene.swarms[i].filter.enabled) continue;
-    size_t n = 0;
-    for (uint8_t l : seen.labels[i]) n += l == 1;
-    out += (out.empty() ? "" : ", ") + scene.swarms[i].style.name + " " + std::to_string(n) + " of " +
+    out += (out.empty() ? "" : ", ") + scene.swarms[i].style.name + " " + std::to_string(seenFlies(seen, i)) + " of " +
            std::to_string(seen.labels[i].size()) + " seen";
   }
   if (out.empty()) return "no swarm filters";
@@ -76,11 +81,7 @@ Json renderSummary(const Scene& scene, const SceneVolumes& volumes, const ViewVi
       s["iso_raw"] = volumes.of(spec).toRaw(spec.swarm.isoNormalised);
       s["iso"] = spec.swarm.isoName;
     }
-    if (spec.filter.enabled && i < seen.labels.size()) {
-      size_t n = 0;
-      for (uint8_t l : seen.labels[i]) n += l == 1;
-      s["seen"] = n;
-    }
+    if (spec.filter.enabled && i < seen.labels.size()) s["seen"] = seenFlies(seen, i);
     j["swarms"].push_back(s);
   }
   return j;

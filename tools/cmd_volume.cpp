@@ -118,9 +118,9 @@ void runInfo(const InfoArgs& a, const Common& common) {
                                     {"percent", 100 * norm(s.value)}, {"separates", s.separates}});
     }
     if (std::isfinite(named.padding)) j["padding"] = named.padding;
-    if (named.otsu2)
-      j["otsu2"] = {{"name", "otsu"}, {"raw", named.otsu2->value}, {"normalised", norm(named.otsu2->value)},
-                    {"separates", named.otsu2->separates}};
+    if (named.outer)
+      j["otsu_outer"] = {{"name", "otsu"}, {"raw", named.outer->value}, {"normalised", norm(named.outer->value)},
+                         {"separates", named.outer->separates}};
     j["otsu"] = nlohmann::json::array();
     for (size_t k = 0; k < named.otsu.size(); ++k)
       j["otsu"].push_back({{"name", "otsu:" + std::to_string(k + 1)}, {"raw", named.otsu[k].value},
@@ -162,14 +162,13 @@ void runInfo(const InfoArgs& a, const Common& common) {
   if (std::isfinite(named.padding))
     std::printf("padding: the voxels at %g (outside the scanner's field of view) are left out of the suggestions\n",
                 named.padding);
-  if (named.otsu2)
-    std::printf("Otsu thresholds: otsu = %g (%s: the outer surface)", named.otsu2->value,
-                named.otsu2->separates.c_str());
-  if (!named.otsu.empty()) {
-    std::printf("; of four classes:");
+  // Both exist or neither (a constant volume).
+  if (named.outer) {
+    std::printf("Otsu thresholds: otsu = %g (%s: the outer surface); of four classes:", named.outer->value,
+                named.outer->separates.c_str());
     for (size_t k = 0; k < named.otsu.size(); ++k) std::printf("%s otsu:%zu = %g", k ? "," : "", k + 1, named.otsu[k].value);
+    std::printf("\n");
   }
-  if (named.otsu2) std::printf("\n");
   if (labels.empty() && smoothing.smoothMm > 0)
     std::printf("\n%s\n", describeSmoothingSuggestion(smoothing, v.spacing).c_str());
   if (!labels.empty()) std::printf("%s", labelRowsText(labels).c_str());

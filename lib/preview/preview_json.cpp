@@ -117,7 +117,7 @@ nlohmann::json volumeJson(const std::string& name, const Volume& v) {
   for (size_t k = 0; k < named.size(); ++k)
     j["suggestions"].push_back({{"value", named[k].value}, {"label", named[k].separates},
                                 {"name", "suggested:" + std::to_string(k + 1)}});
-  if (const auto& o2 = v.namedIsoValues().otsu2) j["otsu2"] = {{"value", o2->value}, {"label", o2->separates}};
+  if (const auto& outer = v.namedIsoValues().outer) j["otsu_outer"] = {{"value", outer->value}, {"label", outer->separates}};
   j["otsu"] = nlohmann::json::array();
   for (const auto& o : v.namedIsoValues().otsu) j["otsu"].push_back({{"value", o.value}, {"label", o.separates}});
   return j;

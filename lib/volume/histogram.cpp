@@ -5,7 +5,6 @@
 #include "volume/histogram.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -319,14 +318,11 @@ double backgroundThreshold(const Histogram& h) {
 
 namespace {
 
-// The 4-class Otsu thresholds, each with the means of the classes it splits.
-std::vector<IsoSuggestion> otsuSuggestions(const Histogram& h) {
-  std::vector<IsoSuggestion> out;
-  if (h.bins() < 2 || h.total() == 0) return out;
-  const int count = std::min(3, h.bins() - 1);
-  const std::vector<double> otsu = otsuThresholds(h, count);
+// The mean of each class the thresholds t (raw units, ascending) cut the
+// histogram into; a class with no voxels gets the middle of its range.
+std::vector<double> classMeans(const Histogram& h, const std::vector<double>& t) {
   std::vector<double> edges{h.lo};
-  edges.insert(edges.end(), otsu.begin(), otsu.end());
+  edges.insert(edges.end(), t.begin(), t.end());
   edges.push_back(h.hi);
   std::vector<double> means;
   for (size_t c = 0; c + 1 < edges.size(); ++c) {
@@ -338,6 +334,16 @@ std::vector<IsoSuggestion> otsuSuggestions(const Histogram& h) {
       }
     means.push_back(w > 0 ? m / w : 0.5 * (edges[c] + edges[c + 1]));
   }
+  return means;
+}
+
+// The 4-class Otsu thresholds, each with the means of the classes it splits.
+std::vector<IsoSuggestion> otsuSuggestions(const Histogram& h) {
+  std::vector<IsoSuggestion> out;
+  if (h.bins() < 2 || h.total() == 0) return out;
+  const int count = std::min(3, h.bins() - 1);
+  const std::vector<double> otsu = otsuThresholds(h, count);
+  const std::vector<double> means = classMeans(h, otsu);
   for (size_t k = 0; k < otsu.size(); ++k)
     out.push_back({otsu[k], "Otsu: class " + std::to_string(k + 1) + " | " + std::to_string(k + 2) + " of " +
                                 std::to_string(count + 1) + " (means " + number(means[k]) + " | " +
@@ -393,24 +399,6 @@ std::vector<IsoSuggestion> describeIsoSuggestions(const Histogram& histogram) {
   return out;
 }
 
-namespace {
-
-// The means of the first two classes of thresholds t (raw units).
-std::array<double, 2> firstClassMeans(const Histogram& h, const std::vector<double>& t) {
-  const double next = t.size() > 1 ? t[1] : h.hi;
-  double w[2] = {0, 0}, m[2] = {0, 0};
-  for (int b = 0; b < h.bins(); ++b) {
-    const double c = h.binCentre(b);
-    if (c >= next) continue;
-    const int side = c < t[0] ? 0 : 1;
-    w[side] += double(h.counts[size_t(b)]);
-    m[side] += double(h.counts[size_t(b)]) * c;
-  }
-  return {w[0] > 0 ? m[0] / w[0] : t[0], w[1] > 0 ? m[1] / w[1] : t[0]};
-}
-
-}  // namespace
-
 NamedIsoValues nameIsoValues(const Histogram& h) {
   const Histogram u = withoutPadding(h);
   NamedIsoValues out{std::nullopt, otsuSuggestions(u), describeIsoSuggestions(h), paddingValue(h)};
@@ -428,18 +416,19 @@ NamedIsoValues nameIsoValues(const Histogram& h) {
   const double span = u.binCentre(last) - u.binCentre(first);
   const int most = std::min(4, u.bins());
   int classes = most;
-  std::vector<double> t = otsuThresholds(u, most - 1);
+  std::vector<double> t;
   for (int k = most; k >= 2; --k) {
     const std::vector<double> tk = otsuThresholds(u, k - 1);
-    const auto means = firstClassMeans(u, tk);
-    if (means[1] - means[0] >= 0.05 * span) {
-      classes = k;
+    if (k == most) t = tk;  // when no class count has its classes apart
+    const std::vector<double> mk = classMeans(u, tk);
+    if (mk[1] - mk[0] >= 0.05 * span) {
       t = tk;
+      classes = k;
       break;
     }
   }
-  const auto means = firstClassMeans(u, t);
-  out.otsu2 = IsoSuggestion{t[0], "Otsu: background | first tissue, class 1 | 2 of " + std::to_string(classes) + " (means " +
+  const std::vector<double> means = classMeans(u, t);
+  out.outer = IsoSuggestion{t[0], "Otsu: background | first tissue, class 1 | 2 of " + std::to_string(classes) + " (means " +
                                       number(means[0]) + " | " + number(means[1]) + ")"};
   return out;
 }

@@ -88,14 +88,14 @@ std::vector<IsoSuggestion> describeIsoSuggestions(const Histogram& h);
 std::vector<double> suggestIsoValues(const Histogram& h);
 
 // What a scene may name instead of a number (IsoValue's "otsu", "otsu:K"
-// and "suggested:N"), in raw units: the two-class threshold, the three
+// and "suggested:N"), in raw units: the outer surface's threshold, the three
 // 4-class Otsu thresholds (none for a constant volume) with what each
 // splits, and describeIsoSuggestions(); all without scanner padding.
 struct NamedIsoValues {
-  // The two-class threshold ("otsu"): background | everything else, the
-  // outer surface of a CT, an MRI or a specimen alike. Empty for a
-  // constant volume.
-  std::optional<IsoSuggestion> otsu2;
+  // "otsu": the background | first tissue boundary, the outer surface of a
+  // CT, an MRI or a specimen alike; the first Otsu threshold with as many
+  // classes (4, 3 or 2) as the scan has. Empty for a constant volume.
+  std::optional<IsoSuggestion> outer;
   std::vector<IsoSuggestion> otsu;
   std::vector<IsoSuggestion> suggested;
   double padding = 0.0;  // paddingValue(): left out of both; NaN when none

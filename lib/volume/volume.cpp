@@ -40,7 +40,7 @@ IsoValue IsoValue::parse(const std::string& text) {
     trim(rest);
     iso.unit = unit;
     if (rest.empty() && unit == Unit::Otsu) {
-      iso.value = 0;  // the two-class threshold
+      iso.value = 0;  // the background | first tissue boundary
       return iso;
     }
     int k = 0;
@@ -56,8 +56,8 @@ IsoValue IsoValue::parse(const std::string& text) {
     }
     if (used == 0 || used != rest.size() || k < 1 || k > bound)
       badInput("iso-value \"" + text + "\": " +
-               (unit == Unit::Otsu ? std::string("\"otsu\" is the two-class Otsu threshold and \"otsu:K\" the 4-class one's "
-                                                 "boundary K = 1..3 (as `volumeflies info` prints them)")
+               (unit == Unit::Otsu ? std::string("\"otsu\" is the background | first tissue boundary and \"otsu:K\" "
+                                                 "4-class Otsu boundary K = 1..3 (as `volumeflies info` prints them)")
                                    : std::string("\"suggested:N\" names the N-th iso-value `volumeflies info` suggests, N = 1, 2, ...")));
     iso.value = k;
     return iso;
@@ -169,7 +169,7 @@ namespace {
 const IsoSuggestion& namedSuggestion(const Volume& v, const IsoValue& iso, const std::string& where) {
   const NamedIsoValues& named = v.namedIsoValues();
   const size_t k = size_t(iso.value);
-  if (iso.unit == IsoValue::Unit::Otsu && k == 0 && named.otsu2) return *named.otsu2;
+  if (iso.unit == IsoValue::Unit::Otsu && k == 0 && named.outer) return *named.outer;
   const auto& list = iso.unit == IsoValue::Unit::Otsu ? named.otsu : named.suggested;
   if (k >= 1 && k <= list.size()) return list[k - 1];
   std::ostringstream o;

@@ -22,13 +22,14 @@ namespace vf {
 
 // An iso-value as the user wrote it: raw file units, normalised 0..1, a
 // percentage of the format's range (thesis B.1.1), or named from the scan's
-// own histogram as `info` prints it: "otsu" is the classic two-class Otsu
-// threshold (background | the tissue: the outer surface), "otsu:K" boundary
-// K of the 4-class thresholds, "suggested:N" the N-th suggested iso-value. A named one needs no per-scan
+// own histogram as `info` prints it: "otsu" is the background | first
+// tissue boundary (the outer surface; NamedIsoValues::outer), "otsu:K"
+// boundary K of the 4-class thresholds, "suggested:N" the N-th suggested
+// iso-value. A named one needs no per-scan
 // setting, so one scene serves a cohort of CT and MRI in any storage type.
 struct IsoValue {
   enum class Unit { Raw, Normalised, Percent, Otsu, Suggested } unit = Unit::Raw;
-  double value = 0.0;  // Otsu: 0 (two classes) or K; Suggested: the 1-based N
+  double value = 0.0;  // Otsu: 0 ("otsu") or K; Suggested: the 1-based N
   // Parses "50", "50 raw", "19.6%", "0.196 normalised", "otsu", "otsu:2",
   // "suggested:3". Throws BadInput.
   static IsoValue parse(const std::string& text);

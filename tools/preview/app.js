@@ -609,8 +609,8 @@ function isoNumber(v, vol) {
   // A name from the histogram (iso = "otsu", "otsu:2", "suggested:1").
   const named = /^\s*(otsu|suggested)\s*(?::\s*(\d+))?\s*$/i.exec(String(v ?? ''));
   if (named) {
-    // "otsu" alone is the background | first tissue threshold (otsu2).
-    if (named[1].toLowerCase() === 'otsu' && !named[2]) return vol.otsu2 ? vol.otsu2.value : NaN;
+    // "otsu" alone is the background | first tissue boundary (otsu_outer).
+    if (named[1].toLowerCase() === 'otsu' && !named[2]) return vol.otsu_outer ? vol.otsu_outer.value : NaN;
     const list = named[1].toLowerCase() === 'otsu' ? vol.otsu : vol.suggestions;
     const s = (list || [])[Number(named[2] || 1) - 1];
     return s ? s.value : NaN;
