@@ -4,7 +4,11 @@
 // right kind with a one-line message.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <new>
 #include <string>
 #include <vector>
@@ -22,7 +26,7 @@ constexpr uint64_t kBudget = uint64_t(256) << 20;
 
 Error errorOf(const std::function<std::string()>& read) {
   try {
-    readInChild("in.dat", "cannot read it: the reader", kBudget, read);
+    readInChild("in.dat", "cannot read it: the reader", kBudget, read, {});
   } catch (const Error& e) {
     return e;
   }
@@ -32,10 +36,10 @@ Error errorOf(const std::function<std::string()>& read) {
 }  // namespace
 
 TEST(ChildReader, ReturnsWhatTheChildReturnsWholeEvenWhenLarge) {
-  EXPECT_EQ(readInChild("in.dat", "r", kBudget, [] { return std::string("grid"); }), "grid");
+  EXPECT_EQ(readInChild("in.dat", "r", kBudget, [] { return std::string("grid"); }, {}), "grid");
   std::string big(5 << 20, '\0');
   for (size_t i = 0; i < big.size(); ++i) big[i] = char(i * 131);
-  EXPECT_EQ(readInChild("in.dat", "r", kBudget, [&] { return big; }), big);
+  EXPECT_EQ(readInChild("in.dat", "r", kBudget, [&] { return big; }, {}), big);
 }
 
 TEST(ChildReader, ErrorsComeBackWithTheirKindAndMessage) {
@@ -81,4 +85,46 @@ TEST(ChildReader, InterruptedChildIsAnInterruptNotABadFile) {
   vf::setSignalled(false);
   EXPECT_EQ(e.kind(), ErrorKind::Interrupted) << e.what();
   EXPECT_NE(std::string(e.what()).find("in.dat"), std::string::npos);
+}
+
+// A child stuck on a lock (a fork from a threaded process can leave one
+// locked forever) is killed and the read tried again; one stuck twice is a
+// one-line error, not a hang. Both ways a stop is told: asleep (no CPU time)
+// and spinning (CPU time but no end).
+TEST(ChildReader, AStuckChildIsTriedOnceMoreThenRefusedNeverAHang) {
+  const std::string marker = ::testing::TempDir() + "vf-child-stuck-once";
+  std::remove(marker.c_str());
+  vf::ChildDeadline quick;
+  quick.stallSeconds = 0.4;
+  quick.totalSeconds = 0.8;
+  const auto start = std::chrono::steady_clock::now();
+  const std::string got = readInChild("in.dat", "r", kBudget, [&] {
+    if (std::FILE* f = std::fopen(marker.c_str(), "r")) {
+      std::fclose(f);
+      return std::string("second time");
+    }
+    if (std::FILE* f = std::fopen(marker.c_str(), "w")) std::fclose(f);
+    ::pause();
+    return std::string("never");
+  }, quick);
+  EXPECT_EQ(got, "second time");
+  std::remove(marker.c_str());
+  for (bool spin : {false, true}) {
+    vf::Error e(ErrorKind::Internal, "");
+    try {
+      readInChild("in.dat", "cannot read it: the reader", kBudget, [&]() -> std::string {
+        volatile unsigned long n = 0;
+        while (true) spin ? void(n = n + 1) : void(::pause());
+      }, quick);
+      ADD_FAILURE() << "no error";
+    } catch (const Error& caught) {
+      e = caught;
+    }
+    EXPECT_EQ(e.kind(), ErrorKind::BadInput) << e.what();
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("in.dat: cannot read it: the reader stopped twice ("), std::string::npos) << msg;
+    EXPECT_NE(msg.find(spin ? "not done after 0.8 s" : "no progress for 0.4 s"), std::string::npos) << msg;
+  }
+  // Two stuck tries of each kind and one good one: a few seconds, nowhere near a hang.
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 20.0);
 }

@@ -1,11 +1,13 @@
 #include "core/child_reader.h"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
@@ -101,8 +103,50 @@ uint64_t childReadBudget(uint64_t inputBytes, uint64_t factor, uint64_t floor, c
   return std::min<uint64_t>(std::max(floor, scaled), limits.resolved().maxMemory);
 }
 
-std::string readInChild(const std::string& path, const std::string& reader, uint64_t budget,
-                        const std::function<std::string()>& read) {
+ChildDeadline ChildDeadline::forInput(uint64_t inputBytes) {
+  ChildDeadline d;
+  d.totalSeconds = 120.0 + double(inputBytes) / double(uint64_t(4) << 20);
+  return d;
+}
+
+namespace {
+
+// User plus system CPU ticks of a process and whether it waits on the disk
+// (state D, which is progress too); ticks -1 when /proc cannot tell.
+struct ProcessTime {
+  long long ticks = -1;
+  bool inIo = false;
+};
+
+ProcessTime processTime(pid_t pid) {
+  char name[64];
+  std::snprintf(name, sizeof name, "/proc/%d/stat", int(pid));
+  ProcessTime t;
+  FILE* f = std::fopen(name, "r");
+  if (!f) return t;
+  char buf[1024];
+  const size_t n = std::fread(buf, 1, sizeof buf - 1, f);
+  std::fclose(f);
+  buf[n] = '\0';
+  // The command name in parentheses may hold spaces; the fields follow the last ')'.
+  const char* p = std::strrchr(buf, ')');
+  char state = 0;
+  unsigned long long utime = 0, stime = 0;
+  if (p && std::sscanf(p + 1, " %c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u %llu %llu", &state, &utime,
+                       &stime) == 3) {
+    t.ticks = (long long)(utime + stime);
+    t.inIo = state == 'D';
+  }
+  return t;
+}
+
+struct ChildEnd {
+  std::string reply;
+  int wstatus = 0;
+  std::string stopped;  // why the parent killed it; empty when it ended by itself
+};
+
+ChildEnd runChildOnce(uint64_t budget, const std::function<std::string()>& read, const ChildDeadline& deadline) {
   int fds[2];
   if (::pipe(fds) != 0) internalError(std::string("pipe: ") + std::strerror(errno));
   std::fflush(nullptr);
@@ -113,23 +157,72 @@ std::string readInChild(const std::string& path, const std::string& reader, uint
     runChild(fds[1], budget, read);
   }
   ::close(fds[1]);
+  using Clock = std::chrono::steady_clock;
+  const auto seconds = [](Clock::duration d) { return std::chrono::duration<double>(d).count(); };
+  const Clock::time_point start = Clock::now();
+  Clock::time_point lastProgress = start;
+  long long lastTicks = -1;
+  // Often enough to see a stall within a quarter of its limit.
+  const int waitMs = int(std::clamp(deadline.stallSeconds * 250.0, 10.0, 1000.0));
+  ChildEnd end;
   // Read straight into the reply's spare capacity: a separate buffer would
   // be allocated and zeroed per call, which under ASan (a fresh mapping per
   // large block) cost more than the child's whole read of a small file.
-  std::string reply;
+  std::string& reply = end.reply;
   size_t used = 0;
   while (true) {
-    if (reply.size() - used < (size_t(1) << 16)) reply.resize(std::max<size_t>(2 * reply.size(), size_t(1) << 16));
-    const ssize_t k = ::read(fds[0], reply.data() + used, reply.size() - used);
-    if (k < 0 && errno == EINTR) continue;
-    if (k <= 0) break;
-    used += static_cast<size_t>(k);
+    pollfd ready{fds[0], POLLIN, 0};
+    const int r = ::poll(&ready, 1, waitMs);
+    // A signal meant for this process alone (a SIGTERM to the tool) does not
+    // reach the child; it is ended here so the interrupt is not held up.
+    if (signalled()) {
+      ::kill(pid, SIGKILL);
+      end.stopped = "interrupted";
+      break;
+    }
+    if (r < 0 && errno == EINTR) continue;
+    const Clock::time_point now = Clock::now();
+    if (r > 0) {
+      if (reply.size() - used < (size_t(1) << 16)) reply.resize(std::max<size_t>(2 * reply.size(), size_t(1) << 16));
+      const ssize_t k = ::read(fds[0], reply.data() + used, reply.size() - used);
+      if (k < 0 && errno == EINTR) continue;
+      if (k <= 0) break;
+      used += static_cast<size_t>(k);
+      lastProgress = now;
+      continue;
+    }
+    const ProcessTime t = processTime(pid);
+    if (t.ticks != lastTicks || t.inIo) lastProgress = now;
+    lastTicks = t.ticks;
+    char why[96] = "";
+    if (seconds(now - lastProgress) >= deadline.stallSeconds)
+      std::snprintf(why, sizeof why, "no progress for %.3g s", deadline.stallSeconds);
+    else if (seconds(now - start) >= deadline.totalSeconds)
+      std::snprintf(why, sizeof why, "not done after %.3g s", deadline.totalSeconds);
+    if (why[0]) {
+      ::kill(pid, SIGKILL);
+      end.stopped = why;
+      break;
+    }
   }
   reply.resize(used);
   ::close(fds[0]);
-  int wstatus = 0;
-  while (::waitpid(pid, &wstatus, 0) < 0 && errno == EINTR) {}
-  if (WIFSIGNALED(wstatus) && (WTERMSIG(wstatus) == SIGINT || WTERMSIG(wstatus) == SIGTERM || signalled()))
+  while (::waitpid(pid, &end.wstatus, 0) < 0 && errno == EINTR) {}
+  return end;
+}
+
+}  // namespace
+
+std::string readInChild(const std::string& path, const std::string& reader, uint64_t budget,
+                        const std::function<std::string()>& read, const ChildDeadline& deadline) {
+  ChildEnd end = runChildOnce(budget, read, deadline);
+  if (!end.stopped.empty() && !signalled()) end = runChildOnce(budget, read, deadline);
+  if (signalled()) throwIfSignalled(("reading " + path).c_str());
+  if (!end.stopped.empty())
+    badInput(path, reader + " stopped twice (" + end.stopped + "); the file is corrupt or the reader is stuck");
+  const int wstatus = end.wstatus;
+  std::string& reply = end.reply;
+  if (WIFSIGNALED(wstatus) && (WTERMSIG(wstatus) == SIGINT || WTERMSIG(wstatus) == SIGTERM))
     throwIfSignalled(("reading " + path).c_str());
   if (WIFSIGNALED(wstatus) || !WIFEXITED(wstatus) || WEXITSTATUS(wstatus) != 0 || reply.empty())
     badInput(path, reader + " failed on it (" +

@@ -28,8 +28,23 @@ uint64_t childReadBudget(uint64_t inputBytes, uint64_t factor, uint64_t floor, c
 //
 // The child must not use TBB's thread pool (its workers do not survive the
 // fork); the readers it runs are serial.
+//
+// A child that stops is killed and the read tried once more; a second stop
+// is BadInput "<path>: <reader> gave up on it twice (<why>); the file is
+// corrupt or the reader is stuck". A fork from a threaded process can leave
+// the child waiting forever on a lock another thread held at the fork (seen
+// under AddressSanitizer, whose allocator in GCC 12 has no fork handler), so
+// a stuck child is a race worth one retry, never a hang of the run.
+struct ChildDeadline {
+  double stallSeconds = 30;       // no CPU time used and no byte sent for this long
+  double totalSeconds = 600;      // in all, for a reader spinning on a lock
+  // Two minutes plus a second per 4 MiB of input: OpenVDB and GDCM read
+  // hundreds of MB/s, so only a stuck or pathological read comes near it.
+  static ChildDeadline forInput(uint64_t inputBytes);
+};
+
 std::string readInChild(const std::string& path, const std::string& reader, uint64_t budget,
-                        const std::function<std::string()>& read);
+                        const std::function<std::string()>& read, const ChildDeadline& deadline);
 
 // Called in every child right after the fork; the fuzz targets use it to
 // detach libFuzzer's crash handling, so that a crash the parent survives is

@@ -502,8 +502,9 @@ uint64_t inputBytes(const std::string& path) {
 
 std::string readDicom(const std::string& path, const ResourceLimits& limits,
                       const std::function<std::string()>& read) {
-  const uint64_t budget = childReadBudget(inputBytes(path), 32, uint64_t(256) << 20, limits);
-  return readInChild(path, "cannot read DICOM: GDCM's reader", budget, read);
+  const uint64_t bytes = inputBytes(path);
+  const uint64_t budget = childReadBudget(bytes, 32, uint64_t(256) << 20, limits);
+  return readInChild(path, "cannot read DICOM: GDCM's reader", budget, read, ChildDeadline::forInput(bytes));
 }
 
 nlohmann::json toJson(const DicomSeries& s) {

@@ -246,7 +246,7 @@ std::string readIsolated(const std::string& path, const std::vector<uint8_t>& by
       openvdb::io::Stream(os).write(openvdb::GridCPtrVec{grid});
       return os.str();
     });
-  });
+  }, ChildDeadline::forInput(bytes.size()));
 }
 
 template <typename GridT>
