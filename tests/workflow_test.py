@@ -213,6 +213,13 @@ with open(per_scan, 'w') as f:
 redo = dry_redo(out, per_scan)
 check(('ct32', 'front') in redo and ('ct32', 'side') in redo and ('ct8', 'front') in redo and ('mri16', 'front') not in redo,
       f'a per-scan setting redraws that scan: {redo}')
+# A per_scan name that is no scan is refused before anything runs, naming it.
+with open(per_scan, 'w') as f:
+    f.write('per_scan:\n  ct23: {swarm.1.script.1.iso: -300}\n')
+typo = run(out, per_scan, dry=True, expect_ok=False)
+check(typo.returncode != 0 and "per_scan names 'ct23', which is no scan" in typo.stdout + typo.stderr
+      and 'ct32' in typo.stdout + typo.stderr, 'a per_scan name that is no scan is refused, naming the scans',
+      (typo.stdout + typo.stderr)[-600:])
 with open(template, 'a') as f:
     f.write('# edited\n')
 redo = dry_redo(out)
