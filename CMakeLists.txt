@@ -155,7 +155,7 @@ add_executable(puller_bridge ${CMAKE_SOURCE_DIR}/tools/puller_bridge/puller_brid
 target_link_libraries(puller_bridge PRIVATE vfcore)
 set_target_properties(puller_bridge PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
-if(VF_FUZZ)
+if(VF_FUZZ OR VF_SANITIZE)
   add_subdirectory(fuzz)
 endif()
 

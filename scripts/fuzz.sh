@@ -5,7 +5,8 @@
 #                                       (until SECONDS, default 60, or RUNS executions)
 #   scripts/fuzz.sh --replay [-b BUILD] [TARGET...]                  run each seed and regression input once
 #
-# Builds BUILD (default build-fuzz or $VF_FUZZ_BUILD; clang, -DVF_FUZZ=ON), writes
+# Builds BUILD (default build-fuzz or $VF_FUZZ_BUILD; clang, -DVF_FUZZ=ON; for
+# --replay also an existing -DVF_SANITIZE=ON build, as CI's build-asan), writes
 # the seed corpus into BUILD/fuzz/seeds, keeps the growing corpus in
 # BUILD/fuzz/corpus and findings in BUILD/fuzz/artifacts/TARGET/. Fuzzing
 # runs one target at a time, niced, one job, with -rss_limit_mb=2048 and
@@ -24,14 +25,20 @@ while [[ $# -gt 0 ]]; do
     -n) runs="$2"; shift 2 ;;
     -b) build=$(realpath -m "$2"); shift 2 ;;
     --replay) mode=replay; shift ;;
-    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
     *) targets+=("$1"); shift ;;
   esac
 done
 [[ ${#targets[@]} -eq 0 ]] && targets=("${all[@]}")
 
-if ! command -v clang++ >/dev/null; then
+# An existing sanitizer build (-DVF_SANITIZE=ON, e.g. build-asan) has the
+# targets linked with fuzz/replay_main.cpp: enough for --replay, and no clang.
+if [[ ! -f "$build/build.ninja" ]] && ! command -v clang++ >/dev/null; then
   echo "fuzz.sh: clang++ not found (apt-get install clang libclang-rt-14-dev)" >&2
+  exit 2
+fi
+if [[ $mode == fuzz && -f "$build/CMakeCache.txt" ]] && ! grep -q '^VF_FUZZ:BOOL=ON' "$build/CMakeCache.txt"; then
+  echo "fuzz.sh: $build is not a libFuzzer build (-DVF_FUZZ=ON); it can only --replay" >&2
   exit 2
 fi
 if [[ ! -f "$build/build.ninja" ]]; then
@@ -51,6 +58,12 @@ mkdir -p "$seeds/vdb"
 # report at exit of every run; real leaks in our code still show.
 export LSAN_OPTIONS="suppressions=$root/fuzz/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+# libFuzzer refuses a single allocation over -rss_limit_mb; the replay
+# driver of a sanitizer build has no such limit, and ASan without the
+# release build's address-space cap would zero-fill the gigabytes a corrupt
+# DICOM length asks for (minutes). ASan's own limit ends that child at once,
+# which the parent reports as the one-line error the release build gives.
+export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}max_allocation_size_mb=2048"
 
 status=0
 if [[ $mode == replay ]]; then

@@ -3,8 +3,10 @@
 # the ones already present so a prepared machine costs no network access.
 set -euo pipefail
 # libboost-iostreams-dev: OpenVDB's FindOpenVDB.cmake requires it (VolumeFlies
-# itself does not use Boost). python3, clang, libclang-rt-14-dev: the
-# malformed-input corpus and the fuzz targets (docs/robustness.md).
+# itself does not use Boost). python3: the malformed-input corpus and the
+# fuzz seeds (docs/robustness.md); CI replays the fuzz targets in the GCC
+# sanitizer build, so clang is only for fuzzing itself (scripts/fuzz.sh
+# says to install clang and libclang-rt-14-dev).
 # fonts-dejavu-core: the annotations' text. librsvg2-bin, poppler-utils,
 # chromium: the viewer checks (tests/check-viewers.py; they skip without).
 # libcpp-httplib-dev: the preview's server; ffmpeg: turntable videos;
@@ -17,7 +19,7 @@ packages=(cmake ninja-build pkg-config g++ pocl-opencl-icd ocl-icd-opencl-dev
   opencl-headers libembree-dev libopenvdb-dev libboost-iostreams-dev
   libcairo2-dev libcli11-dev libgtest-dev libtomlplusplus-dev zlib1g-dev
   libpugixml-dev nlohmann-json3-dev libgdcm-dev libgdcm-tools python3-pydicom
-  python3 clang libclang-rt-14-dev fonts-dejavu-core librsvg2-bin poppler-utils chromium
+  python3 fonts-dejavu-core librsvg2-bin poppler-utils chromium
   libcpp-httplib-dev ffmpeg snakemake pybind11-dev python3-dev python3-numpy python3-pytest
   python3-nibabel libhersheyfont-dev hershey-fonts-data)
 missing=()
