@@ -192,7 +192,8 @@ ChildEnd runChildOnce(uint64_t budget, const std::function<std::string()>& read,
       continue;
     }
     const ProcessTime t = processTime(pid);
-    if (t.ticks != lastTicks || t.inIo) lastProgress = now;
+    // Without /proc only the whole time limit can tell a stuck child.
+    if (t.ticks < 0 || t.ticks != lastTicks || t.inIo) lastProgress = now;
     lastTicks = t.ticks;
     char why[96] = "";
     if (seconds(now - lastProgress) >= deadline.stallSeconds)
