@@ -28,7 +28,7 @@ bool Params::has(const std::string& key) const { return table_ && table_->contai
 const toml::node* Params::node(const std::string& key, const std::string& type,
                                const std::string& def, const std::string& help) {
   auto it = std::find_if(queried_.begin(), queried_.end(), [&](const ParamInfo& p) { return p.key == key; });
-  if (it == queried_.end()) queried_.push_back({key, type, def, help});
+  if (it == queried_.end()) queried_.push_back({key, type, def, help, ""});
   return table_ ? table_->get(key) : nullptr;
 }
 
