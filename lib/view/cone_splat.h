@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "core/geometry.h"
+#include "core/huge_pages.h"
 #include "view/camera.h"
 
 namespace vf {
@@ -64,6 +65,7 @@ class SplatScratch {
     if (n > capacity_) {
       data_.reset();
       data_.reset(new uint64_t[n]);
+      adviseHugePages(data_.get(), n * sizeof(uint64_t));
       capacity_ = n;
     }
     return data_.get();
