@@ -30,7 +30,7 @@ uint64_t childReadBudget(uint64_t inputBytes, uint64_t factor, uint64_t floor, c
 // fork); the readers it runs are serial.
 //
 // A child that stops is killed and the read tried once more; a second stop
-// is BadInput "<path>: <reader> gave up on it twice (<why>); the file is
+// is BadInput "<path>: <reader> stopped twice (<why>); the file is
 // corrupt or the reader is stuck". A fork from a threaded process can leave
 // the child waiting forever on a lock another thread held at the fork (seen
 // under AddressSanitizer, whose allocator in GCC 12 has no fork handler), so
