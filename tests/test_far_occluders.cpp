@@ -50,7 +50,6 @@ Swarm sphereFlies(const Volume& vol, size_t n) {
   return s;
 }
 
-
 }  // namespace
 
 TEST(FarOccluders, ASheetWithoutFliesHidesWhatLiesFarBehindIt) {
@@ -75,31 +74,41 @@ TEST(FarOccluders, ASheetWithoutFliesHidesWhatLiesFarBehindIt) {
   EXPECT_GT(side, 0.9) << "from the side nothing is in the way";
 }
 
-// The block ranges only skip blocks no surface crosses: the answers with and
-// without them are the same, fly for fly, on noisy data with specks, for
-// orthographic and perspective cameras and several iso-values.
-TEST(FarOccluders, BlockRangesNeverChangeTheWalk) {
+namespace {
+
+// Noisy data with specks of 2×2×2 voxels barely above the top iso-value
+// (0.7), `density` of them, on a background just under the lowest (0.3),
+// and a blob: what the ranges must not skip, and thin enough that a range
+// off by a little would. Sparse specks leave room for long leaps.
+Volume speckledBlob(const std::array<size_t, 3>& dims, double density, unsigned seed) {
   VoxelData d;
-  d.dims = {41, 37, 29};
+  d.dims = dims;
   d.spacing = {1.0, 1.2, 1.5};
   d.values.resize(d.voxelCount());
-  std::mt19937 rng(7);
+  std::mt19937 rng(seed);
   std::uniform_real_distribution<float> noise(0.0f, 1.0f);
-  // Specks of 2×2×2 voxels barely above the top iso-value, far from the
-  // blob, on a background just under the lowest: what the ranges must not
-  // skip, and thin enough that a range off by a little would.
-  std::vector<uint8_t> speck(21 * 19 * 15);
-  for (auto& x : speck) x = noise(rng) > 0.97f;
-  for (size_t k = 0; k < d.dims[2]; ++k)
-    for (size_t j = 0; j < d.dims[1]; ++j)
-      for (size_t i = 0; i < d.dims[0]; ++i) {
-        const double blob = test::sphereField(Vec3d(double(i), double(j), double(k)), Vec3d(20, 18, 14), 9.0) / 255;
-        const float other = speck[i / 2 + 21 * (j / 2 + 19 * (k / 2))] ? 0.71f : 0.28f * noise(rng);
-        d.values[i + d.dims[0] * (j + d.dims[1] * k)] = float(std::max<double>(blob, other));
+  const size_t sx = dims[0] / 2 + 1, sy = dims[1] / 2 + 1, sz = dims[2] / 2 + 1;
+  std::vector<uint8_t> speck(sx * sy * sz);
+  for (auto& x : speck) x = noise(rng) < density;
+  const Vec3d centre(double(dims[0]) / 2, double(dims[1]) / 2, double(dims[2]) / 2);
+  for (size_t k = 0; k < dims[2]; ++k)
+    for (size_t j = 0; j < dims[1]; ++j)
+      for (size_t i = 0; i < dims[0]; ++i) {
+        const double blob = test::sphereField(Vec3d(double(i), double(j), double(k)), centre, 9.0) / 255;
+        const float other = speck[i / 2 + sx * (j / 2 + sy * (k / 2))] ? 0.71f : 0.28f * noise(rng);
+        d.values[i + dims[0] * (j + dims[1] * k)] = float(std::max<double>(blob, other));
       }
   d.formatRange = {0.0, 1.0};
-  const Volume vol(std::move(d));
+  return Volume(std::move(d));
+}
+
+// Walks from random points of the volume, with and without the ranges (and
+// their leaps over clear cubes of blocks and unread cells), for
+// orthographic and perspective cameras and two sets of iso-values; returns
+// how many walks met a surface.
+size_t expectRangesKeepTheWalk(const Volume& vol, unsigned seed) {
   const CellRanges ranges(vol, 2);
+  std::mt19937 rng(seed);
   std::vector<Vec3f> pos;
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const Vec3d extent = vol.windowExtent();
@@ -120,10 +129,48 @@ TEST(FarOccluders, BlockRangesNeverChangeTheWalk) {
         const double inf = std::numeric_limits<double>::infinity();
         const auto plain = nearFieldHidden(vol, iso, pos, all, cam, inf, 0.25, 2);
         const auto fast = nearFieldHidden(vol, iso, pos, all, cam, inf, 0.25, 2, nullptr, &ranges);
-        ASSERT_EQ(plain, fast) << "azimuth " << az << (perspective ? " perspective" : "");
+        EXPECT_EQ(plain, fast) << "azimuth " << az << (perspective ? " perspective" : "");
         for (uint8_t h : plain) hidden += h;
       }
     }
-  EXPECT_GT(hidden, 4000u) << "the walks should meet surfaces often enough to mean something";
-  EXPECT_LT(hidden, 4000u * 12 - 4000u);
+  return hidden;
+}
+
+}  // namespace
+
+// The block ranges only skip what no surface crosses: the answers with and
+// without them are the same, fly for fly, on dense specks (blocks kept
+// nearly everywhere) and on sparse ones (long leaps).
+TEST(FarOccluders, BlockRangesNeverChangeTheWalk) {
+  const size_t dense = expectRangesKeepTheWalk(speckledBlob({41, 37, 29}, 0.03, 7), 7);
+  EXPECT_GT(dense, 4000u) << "the walks should meet surfaces often enough to mean something";
+  EXPECT_LT(dense, 4000u * 12 - 4000u);
+  const Volume sparse = speckledBlob({120, 97, 88}, 0.0004, 11);
+  const size_t few = expectRangesKeepTheWalk(sparse, 11);
+  EXPECT_GT(few, 500u);
+  EXPECT_LT(few, 4000u * 12 - 4000u);
+  // The sparse one must really have room to leap.
+  const CellRanges ranges(sparse, 2);
+  const auto below = ranges.below(sparse, 0.3);
+  EXPECT_GE(*std::max_element(below->clearance.begin(), below->clearance.end()), 3);
+}
+
+// The chamfer distance is the chessboard distance to the nearest obstacle.
+TEST(FarOccluders, ClearanceIsTheChessboardDistance) {
+  const std::array<size_t, 3> n{13, 9, 11};
+  std::mt19937 rng(3);
+  std::vector<uint8_t> obstacle(n[0] * n[1] * n[2]);
+  for (auto& o : obstacle) o = rng() % 97 == 0;
+  const auto d = chessboardDistance(obstacle, n);
+  for (size_t g = 0; g < d.size(); ++g) {
+    const long x = long(g % n[0]), y = long(g / n[0] % n[1]), z = long(g / (n[0] * n[1]));
+    long best = 255;
+    for (size_t h = 0; h < d.size(); ++h)
+      if (obstacle[h]) {
+        const long a = long(h % n[0]), b = long(h / n[0] % n[1]), c = long(h / (n[0] * n[1]));
+        best = std::min(best, std::max({std::abs(a - x), std::abs(b - y), std::abs(c - z)}));
+      }
+    ASSERT_EQ(long(d[g]), best) << "at " << x << "," << y << "," << z;
+  }
+  EXPECT_EQ(chessboardDistance(std::vector<uint8_t>(8, 0), {2, 2, 2}), std::vector<uint8_t>(8, 255));
 }

@@ -2,7 +2,10 @@
 
 #include "particles/domain.h"
 
+#include <memory>
+
 #include "core/parallel.h"
+#include "view/shell_depth.h"
 
 namespace vf {
 
@@ -83,6 +86,12 @@ std::vector<uint8_t> nearFieldHidden(const Volume& vol, const std::vector<double
   const TrilinearField field(vol, iso, ranges);
   if (!field.walkable() || !(length > 0.0) || iso.empty()) return out;
   if (anchors && anchors->point.size() != position.size()) anchors = nullptr;
+  // Past the shell's depth over its pixel a ray meets no surface, so each
+  // walk ends there (a little beyond, for rounding), never before its own
+  // material's tolerance.
+  std::unique_ptr<ShellDepth> shell;
+  if (ranges) shell = std::make_unique<ShellDepth>(*ranges->shell(vol, iso, threads), vol, cam, threads);
+  const double beyond = 0.1 * vol.meanVoxelInWindow();
   parallelFor(position.size(), resolveThreads(threads), [&](size_t b, size_t e) {
     std::vector<uint8_t> scratch(iso.size() + 1);
     Vec3d s;
@@ -93,11 +102,18 @@ std::vector<uint8_t> nearFieldHidden(const Volume& vol, const std::vector<double
       const Vec3d dir = cam.toEye(p);
       // The domain is marched in steps: bound an unbounded walk by the box
       // (a voxel past it, as the walk starts from the surface point).
-      const double reach =
+      double reach =
           domain ? domain->reach(p, dir, std::min(length, field.exitDistance(p, dir) + 2.0 * step), step) : length;
       if (!(reach > 0.0)) continue;
-      out[i] = anchors ? walkFrom(field, anchors->point[i], anchors->own[i], cam, reach, tolerance, scratch.data())
-                       : nearFieldWalk(vol, field, iso, p, cam, reach, tolerance, scratch.data(), s);
+      int own;
+      if (anchors) {
+        s = anchors->point[i];
+        own = anchors->own[i];
+      } else {
+        own = surfacePoint(vol, field, iso, p, vol.meanVoxelInWindow(), s);
+      }
+      if (shell) reach = std::min(reach, std::max(shell->reach(s), tolerance) + beyond);
+      out[i] = walkFrom(field, s, own, cam, reach, tolerance, scratch.data());
     }
   });
   return out;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "view/camera.h"
@@ -36,6 +37,10 @@ class TrilinearField {
     stride_[0] = 1;
     stride_[1] = n_[0];
     stride_[2] = n_[0] * n_[1];
+    if (ranges_ && !iso_.empty()) {
+      const double level = *std::min_element(iso_.begin(), iso_.end());
+      if (std::isfinite(level)) below_ = ranges_->below(v, level);
+    }
   }
   // False when an axis has a single voxel: no cells to walk.
   bool walkable() const { return walkable_; }
@@ -83,10 +88,14 @@ class TrilinearField {
   // ray enters the box. Only the part inside the box counts. `scratch` holds
   // one byte per iso-value.
   bool hidden(const Vec3d& s, const Vec3d& e, double tEnd, int own, double t0, uint8_t* scratch) const {
-    bool entered = false, hit = false;
+    bool entered = false, hit = false, below = false;
     auto enter = [&](double v0) {
       // Classes (value >= iso) the other iso-values start in.
-      for (size_t k = 0; k < iso_.size(); ++k) scratch[k] = v0 >= iso_[k];
+      below = true;
+      for (size_t k = 0; k < iso_.size(); ++k) {
+        scratch[k] = v0 >= iso_[k];
+        below = below && !scratch[k];
+      }
       entered = true;
     };
     // A block (or cell) whose corner range lies on the ray's entry side of
@@ -116,7 +125,7 @@ class TrilinearField {
       if (own < 0 || c.tb < t0) return false;
       if (c.ta < t0) cubicRange(poly, t0 - c.ta, c.tb - c.ta, mn, mx);
       return hit = mx >= iso_[size_t(own)];
-    }, skip);
+    }, skip, [&] { return below; });
     return hit;
   }
 
@@ -176,7 +185,7 @@ class TrilinearField {
         return found = true;
       }
       return false;
-    }, [&](double lo, double hi, double, double) { return startInside ? lo >= iso : hi < iso; });
+    }, [&](double lo, double hi, double, double) { return startInside ? lo >= iso : hi < iso; }, [] { return false; });
     return found;
   }
 
@@ -220,9 +229,13 @@ class TrilinearField {
   // Woo walk in index space; the parameter stays the window distance. With
   // ranges, the walk goes block by block and skip(lo, hi, ta, tb) — the
   // block's corner range and the ray's span in it — may pass a block by
-  // whole; visit then sees only the cells of the blocks it keeps.
-  template <typename Visit, typename Skip>
-  void walk(const Vec3d& s, const Vec3d& e, double tEnd, Visit&& visit, Skip&& skip) const {
+  // whole; visit then sees only the cells of the blocks it keeps. While
+  // below() says the ray lies below every iso-value, the ranges' Below for
+  // the smallest one lets the walk leave a cube of blocks no surface reaches
+  // in one step, and pass cells whose corners all lie below unread: both
+  // skip only what skip and visit would have passed.
+  template <typename Visit, typename Skip, typename Below>
+  void walk(const Vec3d& s, const Vec3d& e, double tEnd, Visit&& visit, Skip&& skip, Below&& below) const {
     double o[3], d[3];
     double tlo = 0.0, thi = tEnd;
     for (int a = 0; a < 3; ++a) {
@@ -241,34 +254,71 @@ class TrilinearField {
     if (!(tlo <= thi)) return;
     const long all[2][3] = {{0, 0, 0}, {long(n_[0]) - 2, long(n_[1]) - 2, long(n_[2]) - 2}};
     if (!ranges_) {
-      walkCells(o, d, tlo, thi, all[0], all[1], visit);
+      walkCells(o, d, tlo, thi, all[0], all[1], visit, nullptr);
       return;
     }
     const double B = double(CellRanges::kBlock);
     const auto& nb = ranges_->blocks();
     long block[3], step[3];
-    double tMax[3], tDelta[3];
-    for (int a = 0; a < 3; ++a) {
-      const double ob = o[a] / B, db = d[a] / B;
-      block[a] = std::clamp(long(std::floor(ob + db * tlo)), 0L, long(nb[a]) - 1);
-      step[a] = db > 0 ? 1 : db < 0 ? -1 : 0;
-      tMax[a] = db > 0   ? (double(block[a] + 1) - ob) / db
-                : db < 0 ? (double(block[a]) - ob) / db
+    double tMax[3], tDelta[3], ob[3], db[3];
+    auto boundary = [&](int a) {  // where the ray leaves block[a] along axis a
+      return db[a] > 0   ? (double(block[a] + 1) - ob[a]) / db[a]
+             : db[a] < 0 ? (double(block[a]) - ob[a]) / db[a]
                          : std::numeric_limits<double>::infinity();
-      tDelta[a] = db != 0 ? 1.0 / std::abs(db) : 0.0;
+    };
+    for (int a = 0; a < 3; ++a) {
+      ob[a] = o[a] / B;
+      db[a] = d[a] / B;
+      block[a] = std::clamp(long(std::floor(ob[a] + db[a] * tlo)), 0L, long(nb[a]) - 1);
+      step[a] = db[a] > 0 ? 1 : db[a] < 0 ? -1 : 0;
+      tMax[a] = boundary(a);
+      tDelta[a] = db[a] != 0 ? 1.0 / std::abs(db[a]) : 0.0;
     }
     double ta = tlo;
     for (;;) {
       const double tb = std::min({tMax[0], tMax[1], tMax[2], thi});
       if (tb > ta || (tb == ta && ta == thi)) {
         const size_t i = size_t(block[0]), j = size_t(block[1]), k = size_t(block[2]);
+        const size_t g = ranges_->index(i, j, k);
+        const bool leap = below_ && below();
+        if (leap && below_->clearance[g] >= 2) {
+          // Every block within r of this one lies below the level: go to
+          // where the ray leaves their cube, and on from the block there.
+          const long r = long(below_->clearance[g]) - 1;
+          int out = -1;
+          double tOut = thi;
+          for (int a = 0; a < 3; ++a) {
+            if (!step[a]) continue;
+            const double face = step[a] > 0 ? double(block[a] + r + 1) : double(block[a] - r);
+            const double t = (face - ob[a]) / db[a];
+            if (t < tOut) {
+              tOut = t;
+              out = a;
+            }
+          }
+          if (out < 0) return;  // the ray ends inside the cube
+          for (int a = 0; a < 3; ++a) {
+            if (a == out) {
+              block[a] += step[a] * (r + 1);
+            } else if (step[a]) {
+              block[a] = std::clamp(long(std::floor(ob[a] + db[a] * tOut)), std::max(0L, block[a] - r),
+                                    std::min(long(nb[a]) - 1, block[a] + r));
+            }
+          }
+          if (block[out] < 0 || block[out] > long(nb[out]) - 1) return;
+          for (int a = 0; a < 3; ++a) tMax[a] = boundary(a);
+          ta = std::max(ta, tOut);
+          continue;
+        }
         if (!skip(double(ranges_->lo(i, j, k)), double(ranges_->hi(i, j, k)), ta, tb)) {
           long lo[3], hi[3];
           for (int a = 0; a < 3; ++a) {
             lo[a] = block[a] * long(CellRanges::kBlock);
             hi[a] = std::min(lo[a] + long(CellRanges::kBlock) - 1, all[1][a]);
           }
-          if (walkCells(o, d, ta, tb, lo, hi, visit)) return;
+          // skip may have just entered the walk, so ask again.
+          const uint64_t* mask = below_ && below() ? below_->cells.data() + g * CellRanges::kCellWords : nullptr;
+          if (walkCells(o, d, ta, tb, lo, hi, visit, mask)) return;
         }
       }
       if (tb >= thi) return;
@@ -282,10 +332,11 @@ class TrilinearField {
 
   // The cell walk over t in [tlo, thi], cells clamped to [lo, hi] per axis
   // (the whole grid, or one block, whose span the caller gives); true when
-  // visit stopped it.
+  // visit stopped it. With `mask` (the block's Below::cells), cells whose
+  // bit is clear are passed without a visit.
   template <typename Visit>
   bool walkCells(const double o[3], const double d[3], double tlo, double thi, const long lo[3], const long hi[3],
-                 Visit&& visit) const {
+                 Visit&& visit, const uint64_t* mask) const {
     long cell[3], step[3];
     double tMax[3], tDelta[3];
     for (int a = 0; a < 3; ++a) {
@@ -302,10 +353,13 @@ class TrilinearField {
     c.du = d[0];
     c.dv = d[1];
     c.dw = d[2];
+    constexpr long K = long(CellRanges::kBlock);
     double ta = tlo;
     for (;;) {
       const double tb = std::min({tMax[0], tMax[1], tMax[2], thi});
-      if (tb > ta || (tb == ta && ta == thi)) {
+      const bool open = !mask || (mask[size_t((cell[0] - lo[0]) + K * ((cell[1] - lo[1]) + K * (cell[2] - lo[2]))) / 64] >>
+                                  (size_t((cell[0] - lo[0]) + K * ((cell[1] - lo[1]) + K * (cell[2] - lo[2]))) % 64) & 1);
+      if (open && (tb > ta || (tb == ta && ta == thi))) {
         c.p = data_ + size_t(cell[0]) + stride_[1] * size_t(cell[1]) + stride_[2] * size_t(cell[2]);
         c.ta = ta;
         c.tb = tb;
@@ -365,6 +419,7 @@ class TrilinearField {
   const std::vector<double>& iso_;
   Vec3d ipw_;
   const CellRanges* ranges_ = nullptr;
+  std::shared_ptr<const CellRanges::Below> below_;
   size_t n_[3] = {0, 0, 0};
   size_t stride_[3] = {0, 0, 0};
   bool walkable_ = true;
