@@ -39,9 +39,11 @@ int surfacePoint(const Volume& vol, const TrilinearField& f, const std::vector<d
 
 namespace {
 
+Vec3d walkDirection(const Camera& cam, const Vec3d& s) { return cam.toEye(s); }
+
 bool walkFrom(const TrilinearField& f, const Vec3d& s, int own, const Camera& cam, double length, double tolerance,
               uint8_t* scratch) {
-  const Vec3d dir = cam.toEye(s);
+  const Vec3d dir = walkDirection(cam, s);
   const double far = cam.perspective() ? (cam.eye() - s).length() : length;
   return f.hidden(s, dir, std::min(length, far), own, tolerance, scratch);
 }
@@ -91,7 +93,9 @@ std::vector<uint8_t> nearFieldHidden(const Volume& vol, const std::vector<double
   // material's tolerance.
   std::unique_ptr<ShellDepth> shell;
   if (ranges) shell = std::make_unique<ShellDepth>(*ranges->shell(vol, iso, threads), vol, cam, threads);
-  const double beyond = 0.1 * vol.meanVoxelInWindow();
+  const double voxel = vol.meanVoxelInWindow(), beyond = 0.1 * voxel;
+  constexpr int kProbes = 6;
+  constexpr double kProbeAfterVoxels = 3.0;
   parallelFor(position.size(), resolveThreads(threads), [&](size_t b, size_t e) {
     std::vector<uint8_t> scratch(iso.size() + 1);
     Vec3d s;
@@ -112,7 +116,22 @@ std::vector<uint8_t> nearFieldHidden(const Volume& vol, const std::vector<double
       } else {
         own = surfacePoint(vol, field, iso, p, vol.meanVoxelInWindow(), s);
       }
-      if (shell) reach = std::min(reach, std::max(shell->reach(s), tolerance) + beyond);
+      if (shell) {
+        const double ahead = shell->reach(s);
+        reach = std::min(reach, std::max(ahead, tolerance) + beyond);
+        // Far ahead of its own surface something else covers the fly's
+        // pixel: if the ray is inside it just behind its nearest depth,
+        // the walk would meet it.
+        if (ahead > kProbeAfterVoxels * voxel && ahead < reach) {
+          double ts[kProbes];
+          for (int j = 0; j < kProbes; ++j) ts[j] = ahead - (0.3 + 0.4 * j) * voxel;
+          const double end = cam.perspective() ? std::min(reach, (cam.eye() - s).length()) : reach;
+          if (field.surelyHidden(s, walkDirection(cam, s), end, tolerance, ts, kProbes)) {
+            out[i] = 1;
+            continue;
+          }
+        }
+      }
       out[i] = walkFrom(field, s, own, cam, reach, tolerance, scratch.data());
     }
   });

@@ -129,6 +129,41 @@ class TrilinearField {
     return hit;
   }
 
+  // True when hidden(s, e, tEnd, own, t0, ·) is sure to be true because one
+  // of the points s + t e, t in ts (those in [t0, tEnd] inside the box),
+  // lies well inside a surface (a hair above an iso-value) while the ray
+  // enters the box below every iso-value: the walk then meets that surface
+  // or one before it. False says nothing. A few point samples where a
+  // surface is expected settle most hidden flies without their walk.
+  bool surelyHidden(const Vec3d& s, const Vec3d& e, double tEnd, double t0, const double* ts, int count) const {
+    if (iso_.empty()) return false;
+    double tlo = 0.0, thi = tEnd;
+    for (int a = 0; a < 3; ++a) {
+      const double o = s[a] * ipw_[a], d = e[a] * ipw_[a], top = double(n_[a] - 1);
+      if (d == 0.0) {
+        if (o < 0.0 || o > top) return false;
+        continue;
+      }
+      double ta = -o / d, tb = (top - o) / d;
+      if (ta > tb) std::swap(ta, tb);
+      tlo = std::max(tlo, ta);
+      thi = std::min(thi, tb);
+    }
+    if (!(tlo <= thi)) return false;
+    // The walk's own entry test (skip() entering at the first block).
+    const double v0 = at(s + e * tlo);
+    for (double iso : iso_)
+      if (v0 >= iso) return false;
+    for (int j = 0; j < count; ++j) {
+      const double t = ts[j];
+      if (!(t >= t0 && t >= tlo && t <= thi)) continue;
+      const double v = at(s + e * t);
+      for (double iso : iso_)
+        if (v >= iso + 1e-6 * (std::abs(iso) + 1.0)) return true;
+    }
+    return false;
+  }
+
   // Along the ray s + t e, t in [0, tEnd], the first crossing out of the
   // class s is in for iso-value `iso` (inside: value >= iso): on success
   // tOut is a parameter just on the outside (value < iso) of it, within
