@@ -3,6 +3,7 @@
 // with the Embree truth, is the same for any thread count, and bad settings
 // are clear errors.
 #include <cstdio>
+#include <limits>
 
 #include <toml++/toml.h>
 
@@ -12,6 +13,7 @@
 #include "test_support.h"
 #include "view/agreement.h"
 #include "view/ray_truth.h"
+#include "view/visibility.h"
 
 using namespace vf;
 
@@ -197,6 +199,69 @@ TEST(Visibility, BadSettingsAreClearErrors) {
   text = headScene(true, true);
   text.replace(text.find("filter = true"), 13, "filter = true\n[swarm.visibility]\nnear_field = -1");
   test::expectBadInput([&] { parseSceneText(text, "h.toml", ""); }, {"swarm \"skin\" visibility", "'near_field'"});
+  text = headScene(true, true);
+  text.replace(text.find("filter = true"), 13, "filter = true\n[swarm.visibility]\ncones = \"never\"");
+  test::expectBadInput([&] { parseSceneText(text, "h.toml", ""); }, {"swarm \"skin\" visibility", "'cones'", "\"never\""});
+}
+
+// Issue 35 §2: with the whole line of sight walked for every fly, the cones
+// would only pre-select the walk's flies, so by default they are not drawn;
+// they still are wherever they decide something. Skipping them only ever
+// shows flies they hid (never hides one), and those are few.
+TEST(Visibility, ConesAreDrawnOnlyWhereTheyDecide) {
+  Ran r = runScene(headScene(true, true));
+  auto decide = [&](auto&& change) {
+    std::vector<const Swarm*> swarms;
+    std::vector<FilterSettings> filters;
+    for (const auto& s : r.scene.swarms) {
+      swarms.push_back(&s.swarm);
+      filters.push_back(s.filter);
+    }
+    change(filters);
+    return conesDecide(swarms, filters, &r.volume());
+  };
+  EXPECT_FALSE(decide([](auto&) {}));
+  EXPECT_TRUE(decide([](auto& f) { f[1].cones = FilterSettings::Cones::Always; }));
+  EXPECT_TRUE(decide([](auto& f) { f[0].layers = 2; }));
+  EXPECT_TRUE(decide([](auto& f) { f[0].keepDepths = true; }));
+  EXPECT_TRUE(decide([](auto& f) { f[1].nearField = 24; }));
+  EXPECT_FALSE(decide([](auto& f) { f[1].nearField = std::numeric_limits<double>::infinity(); }));
+  EXPECT_FALSE(decide([](auto& f) { f[1].enabled = false, f[1].layers = 3; })) << "a swarm that does not filter";
+  std::vector<const Swarm*> bare{&r.scene.swarms[0].swarm};
+  EXPECT_TRUE(conesDecide(bare, {r.scene.swarms[0].filter}, SwarmSurfaces{})) << "no volume to walk";
+  const std::vector<FilterSettings> original{r.scene.swarms[0].filter, r.scene.swarms[1].filter};
+
+  for (double az : {0.0, 120.0, 250.0}) {
+    CameraSettings cs = r.scene.camera;
+    cs.azimuthDeg = az;
+    const View view = makeView("v", cs, r.scene.output.page(), r.volume());
+    const ViewVisibility autoSeen = sceneVisibility(*r.session, r.scene, r.volumes, view, 2);
+    for (auto& s : r.scene.swarms) s.filter.cones = FilterSettings::Cones::Always;
+    const ViewVisibility always = sceneVisibility(*r.session, r.scene, r.volumes, view, 2);
+    for (auto& s : r.scene.swarms) s.filter.cones = FilterSettings::Cones::Auto;
+    for (size_t k = 0; k < 2; ++k) {
+      size_t more = 0, fewer = 0, front = 0;
+      for (size_t i = 0; i < always.labels[k].size(); ++i) {
+        front += always.labels[k][i] != kNotDrawn;
+        ASSERT_EQ(always.labels[k][i] == kNotDrawn, autoSeen.labels[k][i] == kNotDrawn);
+        more += autoSeen.labels[k][i] == 1 && always.labels[k][i] != 1;
+        fewer += autoSeen.labels[k][i] != 1 && always.labels[k][i] == 1;
+      }
+      std::printf("azimuth %.0f swarm %zu: %zu front-facing, %zu more seen without cones\n", az, k, front, more);
+      EXPECT_EQ(fewer, 0u) << "azimuth " << az;
+      EXPECT_LE(double(more), 0.01 * double(front)) << "azimuth " << az;
+    }
+    // Cones wide enough to hide half the skin change nothing unless drawn.
+    for (auto& s : r.scene.swarms) {
+      s.filter.radius = 20;
+      s.filter.slack = 0;
+    }
+    EXPECT_EQ(sceneVisibility(*r.session, r.scene, r.volumes, view, 2).labels, autoSeen.labels);
+    for (auto& s : r.scene.swarms) s.filter.cones = FilterSettings::Cones::Always;
+    const double wide = test::seenFraction(sceneVisibility(*r.session, r.scene, r.volumes, view, 2).labels[0]);
+    EXPECT_LT(wide, 0.8 * test::seenFraction(autoSeen.labels[0])) << "azimuth " << az;
+    for (size_t k = 0; k < 2; ++k) r.scene.swarms[k].filter = original[k];
+  }
 }
 
 TEST(Visibility, EyeInsideTheDataIsAClearError) {

@@ -33,6 +33,9 @@ struct CheckArgs {
   // Sweep: every combination overrides the filtering swarms' settings.
   std::vector<double> radii, lengths, slacks, nearFields;
   std::vector<int> resolutions;
+  // "" = the scene's own (auto unless it says always), or "auto"/"always"
+  // for every filtering swarm. A sweep of cone settings splats always.
+  std::string cones;
 };
 
 struct Row {
@@ -41,6 +44,7 @@ struct Row {
   double splatSeconds = 0, truthSeconds = 0;
   double radius = 0, length = 0, slack = 0, nearField = 0;
   int width = 0, height = 0;
+  bool splatted = false;  // the cones were drawn (conesDecide)
 };
 
 struct Setting {
@@ -169,8 +173,12 @@ void checkSetting(const ViewCheck& c, const View& view, const Setting& set,
     if (set.length > 0) f.length = set.length;
     if (set.slack >= 0) f.slack = set.slack;
     if (set.nearField >= 0) f.nearField = set.nearField;
+    const bool sweepsCones = !c.a.radii.empty() || !c.a.lengths.empty() || !c.a.slacks.empty() || !c.a.resolutions.empty();
+    if (c.a.cones == "always" || (c.a.cones.empty() && sweepsCones)) f.cones = FilterSettings::Cones::Always;
+    if (c.a.cones == "auto") f.cones = FilterSettings::Cones::Auto;
     filters.push_back(f);
   }
+  const bool splatted = conesDecide(swarms, filters, {&c.volume, &c.session});
   BufferSettings buffer = c.scene.visibility;
   if (set.resolution > 0) buffer.resolution = set.resolution;
   const ViewVisibility seen = computeVisibility(swarms, filters, view, buffer, c.threads, {&c.volume, &c.session});
@@ -183,7 +191,7 @@ void checkSetting(const ViewCheck& c, const View& view, const Setting& set,
                                         c.threads);
     Row r{spec.style.name, view.name, compareVisibility(seen.labels[i], truthVisible[i]), seen.seconds,
           std::chrono::duration<double>(Clock::now() - start).count(), filters[i].radius, filters[i].length,
-          filters[i].slack, filters[i].nearField, seen.width, seen.height};
+          filters[i].slack, filters[i].nearField, seen.width, seen.height, splatted};
     rows.push_back(r);
     if (!c.a.png.empty()) picture.push_back(agreementMarks(spec.swarm, seen.labels[i], truthVisible[i], view.camera));
   }
@@ -209,25 +217,26 @@ void printRows(const CheckArgs& a, const Scene& scene, const IsoSurfaceTruth& tr
                            {"visible_splat", r.a.visibleSplat}, {"visible_truth", r.a.visibleTruth},
                            {"agree_visible", r.a.both}, {"precision", r.a.precision()}, {"recall", r.a.recall()},
                            {"f1", r.a.f1()}, {"radius", r.radius}, {"length", r.length}, {"slack", r.slack},
-                           {"near_field", r.nearField},
+                           {"near_field", r.nearField}, {"cones", r.splatted},
                            {"buffer_width", r.width}, {"buffer_height", r.height}, {"splat_s", r.splatSeconds},
                            {"truth_rays_s", r.truthSeconds}});
     std::printf("%s\n", jsonText(j).c_str());
     return;
   }
-  std::printf("%-12s %-16s %12s %13s %13s %9s %7s %7s %6s %6s %6s %5s %9s\n", "swarm", "view", "front_facing",
+  std::printf("%-12s %-16s %12s %13s %13s %9s %7s %7s %6s %6s %6s %5s %9s %5s\n", "swarm", "view", "front_facing",
               "visible_splat", "visible_truth", "precision", "recall", "f1", "radius", "length", "slack", "near",
-              "buffer");
+              "buffer", "cones");
   for (const Row& r : rows)
-    std::printf("%-12s %-16s %12zu %13zu %13zu %9.4f %7.4f %7.4f %6g %6g %6g %5g %4dx%-4d\n", r.swarm.c_str(),
+    std::printf("%-12s %-16s %12zu %13zu %13zu %9.4f %7.4f %7.4f %6g %6g %6g %5g %4dx%-4d %5s\n", r.swarm.c_str(),
                 r.view.c_str(), r.a.frontFacing, r.a.visibleSplat, r.a.visibleTruth, r.a.precision(), r.a.recall(),
-                r.a.f1(), r.radius, r.length, r.slack, r.nearField, r.width, r.height);
+                r.a.f1(), r.radius, r.length, r.slack, r.nearField, r.width, r.height, r.splatted ? "yes" : "no");
   if (a.truth == "embree")
     std::printf("(truth: the trilinear field for %g voxels, then Embree rays on the meshed iso-surfaces;",
                 kTruthNearFieldVoxels);
   else
     std::printf("(truth: the trilinear field along the whole line of sight;");
-  std::printf(" own material ignored within %g voxels; radius, length and slack in particle spacings, near field in voxels)\n",
+  std::printf(" own material ignored within %g voxels; radius, length and slack in particle spacings, near field in voxels;"
+              " cones: whether they were splatted, or the walk alone decided)\n",
               a.toleranceVoxels);
 }
 
@@ -296,6 +305,9 @@ void addCheckVisibility(CLI::App& app, Common& common) {
   c->add_option("--slack", a->slacks, "sweep: depth slacks (particle spacings)");
   c->add_option("--near-field", a->nearFields, "sweep: near-field check lengths (voxels; inf = the whole line of sight, 0 = cones alone)");
   c->add_option("--resolution", a->resolutions, "sweep: ID-buffer sizes (pixels along the page's longer side)");
+  c->add_option("--cones", a->cones, "auto: cones only where they decide what the walk does not; always: splat them too "
+                                     "(default: the scene's, always when sweeping --radius, --length, --slack or --resolution)")
+      ->check(CLI::IsMember({"auto", "always"}));
   addComputeOptions(c, a->run, common.session);
   c->callback([a, &common] { checkVisibility(*a, common); });
 }

@@ -228,7 +228,11 @@ void parseFilter(SwarmSpec& spec, const toml::table& swarm, const std::string& f
   f.triangles = int(p.getInt("triangles", 8, 3, 64, "triangles per cone fan"));
   f.layers = int(p.getInt("layers", 1, 1, 254, "peeling passes: 2 or more also labels the surfaces behind the first"));
   f.group = p.getString("group", "", "filtering swarms of one group hide each other, not those of other groups; \"\" = the common group");
+  const std::string cones = p.getString("cones", "auto", "\"auto\": cones are splatted only where they decide something the line-of-sight walk does not (peeling, line styles, a bounded near field, a swarm without an iso-value); \"always\": also as the walk's pre-selection");
   p.checkAllUsed();
+  if (cones == "auto") f.cones = FilterSettings::Cones::Auto;
+  else if (cones == "always") f.cones = FilterSettings::Cones::Always;
+  else p.fail("cones", "'cones' must be \"auto\" or \"always\", got \"" + cones + "\"");
   if (!(f.radius > 0)) p.fail("radius", "'radius' must be positive");
   if (!(f.length >= 0)) p.fail("length", "'length' must not be negative");
   if (!(f.slack >= 0)) p.fail("slack", "'slack' must not be negative");

@@ -530,6 +530,17 @@ std::vector<std::vector<uint8_t>> splatVisibility(const std::vector<SplatSet>& s
   return out;
 }
 
+std::vector<std::vector<uint8_t>> facingFlies(const std::vector<SplatSet>& sets, const Camera& cam,
+                                              const SplatOptions& opt) {
+  validate(sets, opt);
+  const Projector P(cam, opt.width, opt.height);
+  const Prepared pr = prepare(sets, cam, P, resolveThreads(opt.threads));
+  std::vector<std::vector<uint8_t>> out(sets.size());
+  for (size_t s = 0; s < sets.size(); ++s)
+    out[s].assign(pr.drawable.begin() + long(pr.offset[s]), pr.drawable.begin() + long(pr.offset[s + 1]));
+  return out;
+}
+
 IdBuffer rasteriseCones(const std::vector<SplatSet>& sets, const std::vector<std::vector<uint8_t>>* include,
                         const Camera& cam, const SplatOptions& opt) {
   validate(sets, opt);

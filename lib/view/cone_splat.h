@@ -96,6 +96,13 @@ struct SplatOptions {
 std::vector<std::vector<uint8_t>> splatVisibility(const std::vector<SplatSet>& sets, const Camera& cam,
                                                   const SplatOptions& opt);
 
+// The candidates before any cone is drawn: 1 for every fly splatVisibility
+// would draw (front-facing, in front of the eye, apex on the buffer),
+// kNotDrawn for the others; opt.layers is ignored. Same errors as
+// splatVisibility. For a group whose walk decides (visibility.h, conesDecide).
+std::vector<std::vector<uint8_t>> facingFlies(const std::vector<SplatSet>& sets, const Camera& cam,
+                                              const SplatOptions& opt);
+
 // The k base points c(θ_j), θ_j = 2πj/k, of eq. 5.4 for one particle in
 // window coordinates (the apex is p itself); e is the unit to-eye vector.
 // For a visualiser that draws the cones.

@@ -158,6 +158,19 @@ double nearFieldCheck(const std::vector<const Swarm*>& swarms, const std::vector
 
 }  // namespace
 
+bool conesDecide(const std::vector<const Swarm*>& swarms, const std::vector<FilterSettings>& filters,
+                 const SwarmSurfaces& surfaces) {
+  for (size_t i = 0; i < swarms.size(); ++i) {
+    const FilterSettings& f = filters[i];
+    if (!f.enabled) continue;
+    if (f.cones == FilterSettings::Cones::Always || f.layers > 1 || f.keepDepths) return true;
+    if (!surfaces.of(i) || swarms[i]->isoNormalised < 0) return true;
+    // Only the whole line of sight leaves the cones nothing to settle.
+    if (!std::isinf(f.nearField >= 0 ? f.nearField : kDefaultNearFieldVoxels)) return true;
+  }
+  return false;
+}
+
 ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const std::vector<FilterSettings>& filters,
                                  const View& view, const BufferSettings& buffer, int threads,
                                  const SwarmSurfaces& surfaces) {
@@ -205,7 +218,8 @@ ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const 
     for (size_t i : setOf)
       if (filters[i].keepDepths && !depths) depths = std::make_shared<IdBuffer>();
     opt.firstPass = depths.get();
-    auto labels = splatVisibility(sets, view.camera, opt);
+    auto labels = conesDecide(swarms, filters, surfaces) ? splatVisibility(sets, view.camera, opt)
+                                                         : facingFlies(sets, view.camera, opt);
     for (size_t i : setOf)
       if (filters[i].keepDepths) out.depths[i] = depths;
     for (size_t s = 0; s < sets.size(); ++s) out.labels[setOf[s]] = std::move(labels[s]);

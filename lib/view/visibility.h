@@ -42,6 +42,11 @@ struct FilterSettings {
   // infinity = the whole line of sight, 0 = none: the thesis's pure cone
   // splatting); see nearFieldLength.
   double nearField = -1.0;
+  // Whether the cones are splatted. Auto: only where they decide something
+  // the line-of-sight walk does not (conesDecide); Always: as pre-selection
+  // of the walk's candidates too, as before issue 35.
+  enum class Cones { Auto, Always };
+  Cones cones = Cones::Auto;
   // Filtering swarms of one group share an ID buffer and hide each other;
   // swarms of different groups do not. "" is the scene's common group.
   std::string group;
@@ -129,6 +134,19 @@ struct SwarmSurfaces {
   const Volume* of(size_t i) const { return perSwarm.empty() ? all : perSwarm[i]; }
   const FlyDomain* domain(size_t i) const { return i < domains.size() ? domains[i] : nullptr; }
 };
+
+// Whether a group's cones can change any answer of its walk: with the walk
+// running the whole line of sight of every fly through the iso-surfaces of
+// every filtering swarm of the group, the cones would only pre-select the
+// flies it walks, and every fly they leave out that the walk would show is
+// one they hid wrongly (against the ray-cast truth recall rises, precision
+// stays; docs/visibility.md). They still decide for peeling (layers > 1),
+// for line styles that test against their depths (keepDepths), for a
+// bounded walk, for a swarm with no iso-value or no volume to walk, and
+// where a swarm asks for them (Cones::Always). Filters of swarms that do
+// not filter are ignored.
+bool conesDecide(const std::vector<const Swarm*>& swarms, const std::vector<FilterSettings>& filters,
+                 const SwarmSurfaces& surfaces);
 
 ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const std::vector<FilterSettings>& filters,
                                  const View& view, const BufferSettings& buffer, int threads,
