@@ -357,7 +357,7 @@ class TrilinearField {
         }
       }
       if (tb >= thi) return;
-      const int a = tMax[0] <= tMax[1] ? (tMax[0] <= tMax[2] ? 0 : 2) : (tMax[1] <= tMax[2] ? 1 : 2);
+      const int a = nextAxis(tMax);
       block[a] += step[a];
       if (block[a] < 0 || block[a] > long(nb[a]) - 1) return;
       tMax[a] += tDelta[a];
@@ -408,12 +408,20 @@ class TrilinearField {
         if (visit(static_cast<const Cell&>(c))) return true;
       }
       if (tb >= thi) return false;
-      const int a = tMax[0] <= tMax[1] ? (tMax[0] <= tMax[2] ? 0 : 2) : (tMax[1] <= tMax[2] ? 1 : 2);
+      const int a = nextAxis(tMax);
       cell[a] += step[a];
       if (cell[a] < lo[a] || cell[a] > hi[a]) return false;
       tMax[a] += tDelta[a];
       ta = std::max(ta, tb);
     }
+  }
+
+  // The axis whose boundary the ray meets first, ties to the lower axis.
+  // Written without branches: which axis comes next is a coin toss for the
+  // branch predictor, and the walk takes millions of such steps per view.
+  static int nextAxis(const double tMax[3]) {
+    const int xy = tMax[1] < tMax[0];
+    return tMax[2] < tMax[xy] ? 2 : xy;
   }
 
   // Roots of the cubic's derivative, solved stably; returns their number.
