@@ -36,6 +36,8 @@ ViewVisibility timeSplatting(const VisibilityBenchArgs& a, BenchSetup& b, const 
   buffer.resolution = a.resolution;
   FilterSettings filter;
   filter.enabled = true;
+  // Table 6.2's row times the cones, which the default walk would not draw.
+  filter.cones = FilterSettings::Cones::Always;
   std::vector<double> times, nearTimes, spacingTimes;
   ViewVisibility seen;
   for (int run = 0; run < a.runs; ++run) {
