@@ -388,19 +388,27 @@ class TrilinearField {
     c.du = d[0];
     c.dv = d[1];
     c.dw = d[2];
+    // The loop's state in scalars, stepped without branches: with arrays
+    // indexed by the axis, each step waited on the last one's store.
     constexpr long K = long(CellRanges::kBlock);
+    long c0 = cell[0], c1 = cell[1], c2 = cell[2];
+    const long s0 = step[0], s1 = step[1], s2 = step[2];
+    double t0 = tMax[0], t1 = tMax[1], t2 = tMax[2];
+    const double d0 = tDelta[0], d1 = tDelta[1], d2 = tDelta[2];
+    // The cell's bit in the block's mask: x + K y + K² z from the block's corner.
+    long bit = (c0 - lo[0]) + K * ((c1 - lo[1]) + K * (c2 - lo[2]));
+    const long b1 = s1 * K, b2 = s2 * K * K;
     double ta = tlo;
     for (;;) {
-      const double tb = std::min({tMax[0], tMax[1], tMax[2], thi});
-      const bool open = !mask || (mask[size_t((cell[0] - lo[0]) + K * ((cell[1] - lo[1]) + K * (cell[2] - lo[2]))) / 64] >>
-                                  (size_t((cell[0] - lo[0]) + K * ((cell[1] - lo[1]) + K * (cell[2] - lo[2]))) % 64) & 1);
-      if (open && (tb > ta || (tb == ta && ta == thi))) {
-        c.p = data_ + size_t(cell[0]) + stride_[1] * size_t(cell[1]) + stride_[2] * size_t(cell[2]);
+      const double tb = std::min({t0, t1, t2, thi});
+      const bool unmasked = !mask || (mask[size_t(bit) / 64] >> (size_t(bit) % 64) & 1);
+      if (unmasked && (tb > ta || (tb == ta && ta == thi))) {
+        c.p = data_ + size_t(c0) + stride_[1] * size_t(c1) + stride_[2] * size_t(c2);
         c.ta = ta;
         c.tb = tb;
-        c.u = o[0] + d[0] * ta - double(cell[0]);
-        c.v = o[1] + d[1] * ta - double(cell[1]);
-        c.w = o[2] + d[2] * ta - double(cell[2]);
+        c.u = o[0] + d[0] * ta - double(c0);
+        c.v = o[1] + d[1] * ta - double(c1);
+        c.w = o[2] + d[2] * ta - double(c2);
         const float* p = c.p;
         const size_t sy = c.sy, sz = c.sz;
         c.lo = std::min({p[0], p[1], p[sy], p[sy + 1], p[sz], p[sz + 1], p[sz + sy], p[sz + sy + 1]});
@@ -408,10 +416,18 @@ class TrilinearField {
         if (visit(static_cast<const Cell&>(c))) return true;
       }
       if (tb >= thi) return false;
-      const int a = nextAxis(tMax);
-      cell[a] += step[a];
-      if (cell[a] < lo[a] || cell[a] > hi[a]) return false;
-      tMax[a] += tDelta[a];
+      // nextAxis: ties to the lower axis.
+      const bool y = t1 < t0;
+      const bool z = t2 < (y ? t1 : t0);
+      const bool x = !y && !z, yy = y && !z;
+      c0 += x ? s0 : 0;
+      c1 += yy ? s1 : 0;
+      c2 += z ? s2 : 0;
+      if ((c0 < lo[0]) | (c0 > hi[0]) | (c1 < lo[1]) | (c1 > hi[1]) | (c2 < lo[2]) | (c2 > hi[2])) return false;
+      t0 += x ? d0 : 0.0;
+      t1 += yy ? d1 : 0.0;
+      t2 += z ? d2 : 0.0;
+      bit += x ? s0 : yy ? b1 : b2;
       ta = std::max(ta, tb);
     }
   }
