@@ -357,10 +357,19 @@ class TrilinearField {
         }
       }
       if (tb >= thi) return;
-      const int a = nextAxis(tMax);
-      block[a] += step[a];
-      if (block[a] < 0 || block[a] > long(nb[a]) - 1) return;
-      tMax[a] += tDelta[a];
+      // The next axis as in walkCells.
+      const bool y = tMax[1] < tMax[0];
+      const bool z = tMax[2] < (y ? tMax[1] : tMax[0]);
+      const bool x = !y && !z, yy = y && !z;
+      block[0] += x ? step[0] : 0;
+      block[1] += yy ? step[1] : 0;
+      block[2] += z ? step[2] : 0;
+      if ((block[0] < 0) | (block[0] > long(nb[0]) - 1) | (block[1] < 0) | (block[1] > long(nb[1]) - 1) |
+          (block[2] < 0) | (block[2] > long(nb[2]) - 1))
+        return;
+      tMax[0] += x ? tDelta[0] : 0.0;
+      tMax[1] += yy ? tDelta[1] : 0.0;
+      tMax[2] += z ? tDelta[2] : 0.0;
       ta = std::max(ta, tb);
     }
   }
@@ -416,7 +425,9 @@ class TrilinearField {
         if (visit(static_cast<const Cell&>(c))) return true;
       }
       if (tb >= thi) return false;
-      // nextAxis: ties to the lower axis.
+      // The axis whose boundary comes first, ties to the lower axis, chosen
+      // without branches: which axis is next is a coin toss for the branch
+      // predictor, and a view takes millions of these steps.
       const bool y = t1 < t0;
       const bool z = t2 < (y ? t1 : t0);
       const bool x = !y && !z, yy = y && !z;
@@ -430,14 +441,6 @@ class TrilinearField {
       bit += x ? s0 : yy ? b1 : b2;
       ta = std::max(ta, tb);
     }
-  }
-
-  // The axis whose boundary the ray meets first, ties to the lower axis.
-  // Written without branches: which axis comes next is a coin toss for the
-  // branch predictor, and the walk takes millions of such steps per view.
-  static int nextAxis(const double tMax[3]) {
-    const int xy = tMax[1] < tMax[0];
-    return tMax[2] < tMax[xy] ? 2 : xy;
   }
 
   // Roots of the cubic's derivative, solved stably; returns their number.
