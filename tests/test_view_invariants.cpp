@@ -41,4 +41,15 @@ TEST(ViewInvariants, KeptBetweenViewsTheAnswersAreTheSameAndMovedFliesAreNotMist
   flies.position.resize(flies.size() - 1);
   flies.normal.resize(flies.size());
   EXPECT_EQ(labels(40.0, &session), labels(40.0, nullptr)) << "after moving and dropping flies";
+
+  // Digested in chunks side by side: the same for any thread count, and a
+  // fly in a later chunk still counts.
+  Swarm many;
+  for (int i = 0; i < 100000; ++i)
+    many.add(Vec3f(float(i % 97), float(i % 89), float(i)), Vec3f(0, 0, 1), 0.0f);
+  const uint64_t one = fliesDigest(many, 1);
+  EXPECT_EQ(fliesDigest(many, 2), one);
+  EXPECT_EQ(fliesDigest(many, 0), one);
+  many.normal[70000] = Vec3f(0, 1, 0);
+  EXPECT_NE(fliesDigest(many, 2), one);
 }

@@ -1,9 +1,11 @@
 #include "view/view_invariants.h"
 
+#include <algorithm>
 #include <cstring>
 #include <deque>
 #include <mutex>
 
+#include "core/parallel.h"
 #include "core/session.h"
 #include "particles/swarm.h"
 #include "particles/swarm_stats.h"
@@ -24,18 +26,29 @@ uint64_t mix(uint64_t h, uint64_t w) {
   return h;
 }
 
-uint64_t digestOf(uint64_t h, const std::vector<Vec3f>& v) {
-  const size_t bytes = v.size() * sizeof(Vec3f);
+// Chunks of a fixed size, digested side by side and then in order: a view
+// at a million flies digests 26 MB, which one thread took 10 ms over.
+uint64_t digestOf(uint64_t h, const std::vector<Vec3f>& v, int threads) {
+  const size_t bytes = v.size() * sizeof(Vec3f), words = bytes / 8;
+  constexpr size_t kChunkWords = size_t(1) << 16;
+  const size_t chunks = (words + kChunkWords - 1) / kChunkWords;
   const auto* p = reinterpret_cast<const unsigned char*>(v.data());
-  size_t i = 0;
-  for (; i + 8 <= bytes; i += 8) {
-    uint64_t w;
-    std::memcpy(&w, p + i, 8);
-    h = mix(h, w);
-  }
+  std::vector<uint64_t> part(chunks);
+  parallelFor(chunks, resolveThreads(threads), [&](size_t b, size_t e) {
+    for (size_t c = b; c < e; ++c) {
+      uint64_t x = mix(0x5157u, c);
+      for (size_t i = c * kChunkWords; i < std::min(words, (c + 1) * kChunkWords); ++i) {
+        uint64_t w;
+        std::memcpy(&w, p + 8 * i, 8);
+        x = mix(x, w);
+      }
+      part[c] = x;
+    }
+  });
+  for (uint64_t x : part) h = mix(h, x);
   uint64_t tail = 0;
   // An empty swarm's data() may be null, which memcpy must not see even for 0 bytes.
-  if (bytes > i) std::memcpy(&tail, p + i, bytes - i);
+  if (bytes > 8 * words) std::memcpy(&tail, p + 8 * words, bytes - 8 * words);
   return mix(mix(h, tail), v.size());
 }
 
@@ -88,7 +101,9 @@ std::shared_ptr<SwarmInvariants> makeInvariants(const Swarm& swarm, const Volume
 
 }  // namespace
 
-uint64_t fliesDigest(const Swarm& swarm) { return digestOf(digestOf(0x5157u, swarm.position), swarm.normal); }
+uint64_t fliesDigest(const Swarm& swarm, int threads) {
+  return digestOf(digestOf(0x5157u, swarm.position, threads), swarm.normal, threads);
+}
 
 std::shared_ptr<const SwarmInvariants> swarmInvariants(Session* session, const Swarm& swarm, uint64_t digest,
                                                        const Volume* volume, int threads) {

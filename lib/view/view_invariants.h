@@ -25,7 +25,8 @@ struct SwarmInvariants {
 
 // A 64-bit digest of the flies' positions and normals: equal flies, equal
 // digest; any moved, added or removed fly changes it (barring a collision).
-uint64_t fliesDigest(const Swarm& swarm);
+// The same for any thread count (0 = all cores).
+uint64_t fliesDigest(const Swarm& swarm, int threads = 1);
 
 // Without a session, or a volume with no identity (Volume::gridHandle),
 // computed afresh each call.

@@ -189,7 +189,7 @@ ViewVisibility computeVisibility(const std::vector<const Swarm*>& swarms, const 
   for (size_t i = 0; i < swarms.size(); ++i) {
     if (!filters[i].enabled) continue;
     const Volume* volume = surfaces.of(i);
-    digests[i] = surfaces.session ? fliesDigest(*swarms[i]) : 0;
+    digests[i] = surfaces.session ? fliesDigest(*swarms[i], threads) : 0;
     kept[i] = swarmInvariants(surfaces.session, *swarms[i], digests[i], volume, threads);
     double spacing = kept[i]->spacing;
     out.spacings[i] = spacing;
