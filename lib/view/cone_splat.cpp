@@ -246,7 +246,10 @@ SetGeometry setGeometry(const ConeShape& cone, double camDist) {
 
 // Culls set s into out (drawable, rows, apex); returns the smallest global
 // id of its particles behind a perspective eye, or `total` when none is.
-size_t cullSet(const SplatSet& set, size_t s, const Projector& P, int threads, size_t total, Prepared& out) {
+// Without `geometry` only `drawable` is filled: the candidates of a walk
+// that draws no cones.
+size_t cullSet(const SplatSet& set, size_t s, const Projector& P, int threads, size_t total, Prepared& out,
+               bool geometry) {
   const auto& pos = *set.position;
   const auto& nor = *set.normal;
   const SetGeometry& g = out.geom[s];
@@ -270,6 +273,8 @@ size_t cullSet(const SplatSet& set, size_t s, const Projector& P, int threads, s
       float px, py;
       P.pixel(x, y, z, px, py);
       if (!(px >= 0.0f && px < w && py >= 0.0f && py < h)) continue;
+      out.drawable[off + i] = 1;
+      if (!geometry) continue;
       // Rows the cone can reach. Under perspective an offset o from the
       // apex moves the image row by at most s·d·|o|·(1 + |y/z|) / (z − |o|).
       float reach = g.reach * P.sy, across = g.reach * P.sx;
@@ -282,7 +287,6 @@ size_t cullSet(const SplatSet& set, size_t s, const Projector& P, int threads, s
       out.cols[off + i] = {uint16_t(std::max(0.0f, px - across - 1.0f)), uint16_t(std::min(w - 1.0f, px + across + 1.0f))};
       out.apexPixel[off + i] = uint32_t(int(py)) * uint32_t(P.width) + uint32_t(int(px));
       out.apexDepth[off + i] = z;
-      out.drawable[off + i] = 1;
     }
   });
   size_t behind = total;
@@ -311,23 +315,27 @@ size_t cullSet(const SplatSet& set, size_t s, const Projector& P, int threads, s
            ")");
 }
 
-Prepared prepare(const std::vector<SplatSet>& sets, const Camera& cam, const Projector& P, int threads) {
+Prepared prepare(const std::vector<SplatSet>& sets, const Camera& cam, const Projector& P, int threads,
+                 bool geometry = true) {
   Prepared out;
   out.offset.push_back(0);
   for (const auto& s : sets) out.offset.push_back(out.offset.back() + s.position->size());
   const size_t total = out.offset.back();
   out.drawable.assign(total, 0);
-  out.rows.resize(total);
-  out.cols.resize(total);
-  out.apexPixel.resize(total);
-  out.apexDepth.resize(total);
+  if (geometry) {
+    out.rows.resize(total);
+    out.cols.resize(total);
+    out.apexPixel.resize(total);
+    out.apexDepth.resize(total);
+  }
   const double camDist = (cam.eye() - cam.target()).length();
   for (const auto& s : sets) {
     out.geom.push_back(setGeometry(s.cone, camDist));
     out.slack.push_back(float(s.cone.slack));
   }
   size_t behind = total;  // smallest global id behind a perspective eye
-  for (size_t s = 0; s < sets.size(); ++s) behind = std::min(behind, cullSet(sets[s], s, P, threads, total, out));
+  for (size_t s = 0; s < sets.size(); ++s)
+    behind = std::min(behind, cullSet(sets[s], s, P, threads, total, out, geometry));
   if (behind < total) eyeInsideData(sets, cam, out, behind, camDist);
   return out;
 }
@@ -534,7 +542,7 @@ std::vector<std::vector<uint8_t>> facingFlies(const std::vector<SplatSet>& sets,
                                               const SplatOptions& opt) {
   validate(sets, opt);
   const Projector P(cam, opt.width, opt.height);
-  const Prepared pr = prepare(sets, cam, P, resolveThreads(opt.threads));
+  const Prepared pr = prepare(sets, cam, P, resolveThreads(opt.threads), false);
   std::vector<std::vector<uint8_t>> out(sets.size());
   for (size_t s = 0; s < sets.size(); ++s)
     out[s].assign(pr.drawable.begin() + long(pr.offset[s]), pr.drawable.begin() + long(pr.offset[s + 1]));
