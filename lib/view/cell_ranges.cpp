@@ -74,11 +74,32 @@ std::vector<uint8_t> chessboardDistance(const std::vector<uint8_t>& obstacle, co
   return d;
 }
 
+namespace {
+
+// The kept entry that matches, else a new one `make` builds, kept with the
+// last few (a scene has one or two sets of iso-values; a few more cover the
+// preview moving the iso-value back and forth). Under the caller's lock.
+template <typename T, typename Match, typename Make>
+std::shared_ptr<const T> keptOrMade(std::vector<std::shared_ptr<const T>>& kept, Match&& matches, Make&& make) {
+  for (const auto& k : kept)
+    if (matches(*k)) return k;
+  std::shared_ptr<const T> made = make();
+  kept.push_back(made);
+  if (kept.size() > 4) kept.erase(kept.begin());
+  return made;
+}
+
+}  // namespace
+
 std::shared_ptr<const CellRanges::Below> CellRanges::below(const Volume& volume, double level, int threads) const {
   std::lock_guard<std::mutex> lock(belowMutex_);
-  for (const auto& b : belows_)
-    if (b->level == level) return b;
-  if (volume.dims() != dims_) internalError("CellRanges::below: not the volume the ranges were made from");
+  return keptOrMade(belows_, [&](const Below& b) { return b.level == level; }, [&] {
+    if (volume.dims() != dims_) internalError("CellRanges::below: not the volume the ranges were made from");
+    return makeBelow(volume, level, threads);
+  });
+}
+
+std::shared_ptr<const CellRanges::Below> CellRanges::makeBelow(const Volume& volume, double level, int threads) const {
   auto out = std::make_shared<Below>();
   out->level = level;
   const size_t count = blocks_[0] * blocks_[1] * blocks_[2];
@@ -107,18 +128,20 @@ std::shared_ptr<const CellRanges::Below> CellRanges::below(const Volume& volume,
           }
     }
   });
-  // A scene has one or two levels; a few kept cover the preview moving the iso-value back and forth.
-  belows_.push_back(out);
-  if (belows_.size() > 4) belows_.erase(belows_.begin());
   return out;
 }
 
 std::shared_ptr<const CellRanges::Shell> CellRanges::shell(const Volume& volume, const std::vector<double>& iso,
                                                            int threads) const {
   std::lock_guard<std::mutex> lock(belowMutex_);
-  for (const auto& s : shells_)
-    if (s->iso == iso) return s;
-  if (volume.dims() != dims_) internalError("CellRanges::shell: not the volume the ranges were made from");
+  return keptOrMade(shells_, [&](const Shell& s) { return s.iso == iso; }, [&] {
+    if (volume.dims() != dims_) internalError("CellRanges::shell: not the volume the ranges were made from");
+    return makeShell(volume, iso, threads);
+  });
+}
+
+std::shared_ptr<const CellRanges::Shell> CellRanges::makeShell(const Volume& volume, const std::vector<double>& iso,
+                                                               int threads) const {
   auto out = std::make_shared<Shell>();
   out->iso = iso;
   const auto& n = dims_;
@@ -161,8 +184,6 @@ std::shared_ptr<const CellRanges::Shell> CellRanges::shell(const Volume& volume,
     });
     for (const auto& part : parts) out->cells.insert(out->cells.end(), part.begin(), part.end());
   }
-  shells_.push_back(out);
-  if (shells_.size() > 4) shells_.erase(shells_.begin());
   return out;
 }
 

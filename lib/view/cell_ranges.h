@@ -66,10 +66,13 @@ class CellRanges {
   std::shared_ptr<const Shell> shell(const Volume& volume, const std::vector<double>& iso, int threads = 0) const;
 
  private:
+  std::shared_ptr<const Below> makeBelow(const Volume& volume, double level, int threads) const;
+  std::shared_ptr<const Shell> makeShell(const Volume& volume, const std::vector<double>& iso, int threads) const;
+
   std::array<size_t, 3> blocks_{};
   std::vector<float> lo_, hi_;
   std::array<size_t, 3> dims_{};
-  mutable std::mutex belowMutex_;
+  mutable std::mutex belowMutex_;  // guards belows_ and shells_
   mutable std::vector<std::shared_ptr<const Below>> belows_;
   mutable std::vector<std::shared_ptr<const Shell>> shells_;
 };
