@@ -125,7 +125,9 @@ size_t expectRangesKeepTheWalk(const Volume& vol, unsigned seed) {
       cs.elevationDeg = az / 5 - 20;
       cs.perspective = perspective;
       const Camera cam(cs, extent, 200, 200);
-      for (const std::vector<double>& iso : {std::vector<double>{0.5}, std::vector<double>{0.3, 0.7}}) {
+      // {0.1}: the background's noise crosses it everywhere, a shell too big to keep.
+      for (const std::vector<double>& iso :
+           {std::vector<double>{0.5}, std::vector<double>{0.3, 0.7}, std::vector<double>{0.1}}) {
         const double inf = std::numeric_limits<double>::infinity();
         const auto plain = nearFieldHidden(vol, iso, pos, all, cam, inf, 0.25, 2);
         const auto fast = nearFieldHidden(vol, iso, pos, all, cam, inf, 0.25, 2, nullptr, &ranges);
@@ -144,15 +146,17 @@ size_t expectRangesKeepTheWalk(const Volume& vol, unsigned seed) {
 TEST(FarOccluders, BlockRangesNeverChangeTheWalk) {
   const size_t dense = expectRangesKeepTheWalk(speckledBlob({41, 37, 29}, 0.03, 7), 7);
   EXPECT_GT(dense, 4000u) << "the walks should meet surfaces often enough to mean something";
-  EXPECT_LT(dense, 4000u * 12 - 4000u);
+  EXPECT_LT(dense, 4000u * 18 - 4000u);
   const Volume sparse = speckledBlob({120, 97, 88}, 0.0004, 11);
   const size_t few = expectRangesKeepTheWalk(sparse, 11);
   EXPECT_GT(few, 500u);
-  EXPECT_LT(few, 4000u * 12 - 4000u);
+  EXPECT_LT(few, 4000u * 18 - 4000u);
   // The sparse one must really have room to leap.
   const CellRanges ranges(sparse, 2);
   const auto below = ranges.below(sparse, 0.3);
   EXPECT_GE(*std::max_element(below->clearance.begin(), below->clearance.end()), 3);
+  EXPECT_TRUE(ranges.shell(sparse, {0.3, 0.7})->complete);
+  EXPECT_FALSE(ranges.shell(sparse, {0.1})->complete) << "a shell of noise is not kept";
 }
 
 // The chamfer distance is the chessboard distance to the nearest obstacle.

@@ -1,6 +1,7 @@
 #include "view/cell_ranges.h"
 
 #include <algorithm>
+#include <atomic>
 #include <map>
 #include <mutex>
 
@@ -167,11 +168,18 @@ std::shared_ptr<const CellRanges::Shell> CellRanges::makeShell(const Volume& vol
     const int t = resolveThreads(threads);
     const size_t chunks = size_t(t) * 4;
     std::vector<std::vector<uint32_t>> parts(chunks);
+    // A shell of more than a tenth of the cells (noise at the iso-value)
+    // would cost more memory than the walks it shortens are worth: then
+    // there is none, and walks run their whole length.
+    const size_t cap = (n[0] - 1) * (n[1] - 1) * (n[2] - 1) / 10;
+    std::atomic<size_t> listed{0};
     parallelChunks(rows, t, chunks, [&](size_t c, size_t b, size_t e) {
       for (size_t row = b; row < e; ++row)
         for (size_t i = 0; i < blocks_[0]; ++i) {
+          if (listed.load(std::memory_order_relaxed) > cap) return;
           const size_t j = row % blocks_[1], k = row / blocks_[1], g = index(i, j, k);
           if (!reaches(lo_[g], hi_[g])) continue;
+          const size_t before = parts[c].size();
           for (size_t z = k * kBlock; z < std::min((k + 1) * kBlock, n[2] - 1); ++z)
             for (size_t y = j * kBlock; y < std::min((j + 1) * kBlock, n[1] - 1); ++y)
               for (size_t x = i * kBlock; x < std::min((i + 1) * kBlock, n[0] - 1); ++x) {
@@ -180,9 +188,14 @@ std::shared_ptr<const CellRanges::Shell> CellRanges::makeShell(const Volume& vol
                 const float mn = *std::min_element(c8, c8 + 8), mx = *std::max_element(c8, c8 + 8);
                 if (reaches(mn, mx)) parts[c].push_back(uint32_t(x + sy * y + sz * z));
               }
+          listed.fetch_add(parts[c].size() - before, std::memory_order_relaxed);
         }
     });
-    for (const auto& part : parts) out->cells.insert(out->cells.end(), part.begin(), part.end());
+    if (listed.load() > cap) {
+      out->complete = false;
+    } else {
+      for (const auto& part : parts) out->cells.insert(out->cells.end(), part.begin(), part.end());
+    }
   }
   return out;
 }
