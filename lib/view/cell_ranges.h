@@ -60,7 +60,10 @@ class CellRanges {
   struct Shell {
     std::vector<double> iso;
     std::vector<uint32_t> cells;  // each cell's lowest voxel, x + nx (y + ny z)
-    bool complete = true;         // false: too many voxels to name in 32 bits, no cells listed
+    // False, with no cells listed, when the voxels are too many to name in
+    // 32 bits or the shell holds more than a tenth of the cells (noise at
+    // the iso-value): then no walk is shortened.
+    bool complete = true;
   };
   // Kept like below(), per set of iso-values.
   std::shared_ptr<const Shell> shell(const Volume& volume, const std::vector<double>& iso, int threads = 0) const;
