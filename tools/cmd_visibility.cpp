@@ -166,6 +166,7 @@ void checkSetting(const ViewCheck& c, const View& view, const Setting& set,
   // stays as written.
   std::vector<const Swarm*> swarms;
   std::vector<FilterSettings> filters;
+  const bool sweepsCones = !c.a.radii.empty() || !c.a.lengths.empty() || !c.a.slacks.empty() || !c.a.resolutions.empty();
   for (const auto& spec : c.scene.swarms) {
     swarms.push_back(&spec.swarm);
     FilterSettings f = spec.filter;
@@ -173,7 +174,6 @@ void checkSetting(const ViewCheck& c, const View& view, const Setting& set,
     if (set.length > 0) f.length = set.length;
     if (set.slack >= 0) f.slack = set.slack;
     if (set.nearField >= 0) f.nearField = set.nearField;
-    const bool sweepsCones = !c.a.radii.empty() || !c.a.lengths.empty() || !c.a.slacks.empty() || !c.a.resolutions.empty();
     if (c.a.cones == "always" || (c.a.cones.empty() && sweepsCones)) f.cones = FilterSettings::Cones::Always;
     if (c.a.cones == "auto") f.cones = FilterSettings::Cones::Auto;
     filters.push_back(f);

@@ -45,7 +45,7 @@ class CellRanges {
   struct Below {
     double level = 0.0;
     std::vector<uint8_t> clearance;  // per block (index()), 0 where the block reaches the level, capped at 255
-    std::vector<uint64_t> cells;     // per block, kCellWords words: bit x + 8y + 64z, the cell's corner max >= level
+    std::vector<uint64_t> cells;     // per block, kCellWords words: bit x + kBlock (y + kBlock z), the cell's corner max >= level
   };
   static constexpr size_t kCellWords = kBlock * kBlock * kBlock / 64;
   // Made on first use per level and kept (the last few levels) with the

@@ -48,19 +48,8 @@ class TrilinearField {
   // Where the ray s + t e (t >= 0) leaves the data's box: 0 when it never
   // meets it.
   double exitDistance(const Vec3d& s, const Vec3d& e) const {
-    double tlo = 0.0, thi = std::numeric_limits<double>::infinity();
-    for (int a = 0; a < 3; ++a) {
-      const double o = s[a] * ipw_[a], d = e[a] * ipw_[a], top = double(n_[a] - 1);
-      if (d == 0.0) {
-        if (o < 0.0 || o > top) return 0.0;
-        continue;
-      }
-      double ta = -o / d, tb = (top - o) / d;
-      if (ta > tb) std::swap(ta, tb);
-      tlo = std::max(tlo, ta);
-      thi = std::min(thi, tb);
-    }
-    return tlo <= thi ? thi : 0.0;
+    double o[3], d[3], tlo, thi;
+    return boxSpan(s, e, std::numeric_limits<double>::infinity(), o, d, tlo, thi) ? thi : 0.0;
   }
 
   // Value at window point w, clamped to the box like Volume::value.
@@ -136,20 +125,8 @@ class TrilinearField {
   // or one before it. False says nothing. A few point samples where a
   // surface is expected settle most hidden flies without their walk.
   bool surelyHidden(const Vec3d& s, const Vec3d& e, double tEnd, double t0, const double* ts, int count) const {
-    if (iso_.empty()) return false;
-    double tlo = 0.0, thi = tEnd;
-    for (int a = 0; a < 3; ++a) {
-      const double o = s[a] * ipw_[a], d = e[a] * ipw_[a], top = double(n_[a] - 1);
-      if (d == 0.0) {
-        if (o < 0.0 || o > top) return false;
-        continue;
-      }
-      double ta = -o / d, tb = (top - o) / d;
-      if (ta > tb) std::swap(ta, tb);
-      tlo = std::max(tlo, ta);
-      thi = std::min(thi, tb);
-    }
-    if (!(tlo <= thi)) return false;
+    double o[3], d[3], tlo, thi;
+    if (iso_.empty() || !boxSpan(s, e, tEnd, o, d, tlo, thi)) return false;
     // The walk's own entry test (skip() entering at the first block).
     const double v0 = at(s + e * tlo);
     for (double iso : iso_)
@@ -271,22 +248,8 @@ class TrilinearField {
   // skip only what skip and visit would have passed.
   template <typename Visit, typename Skip, typename Below>
   void walk(const Vec3d& s, const Vec3d& e, double tEnd, Visit&& visit, Skip&& skip, Below&& below) const {
-    double o[3], d[3];
-    double tlo = 0.0, thi = tEnd;
-    for (int a = 0; a < 3; ++a) {
-      o[a] = s[a] * ipw_[a];
-      d[a] = e[a] * ipw_[a];
-      const double top = double(n_[a] - 1);
-      if (d[a] == 0.0) {
-        if (o[a] < 0.0 || o[a] > top) return;
-        continue;
-      }
-      double ta = (0.0 - o[a]) / d[a], tb = (top - o[a]) / d[a];
-      if (ta > tb) std::swap(ta, tb);
-      tlo = std::max(tlo, ta);
-      thi = std::min(thi, tb);
-    }
-    if (!(tlo <= thi)) return;
+    double o[3], d[3], tlo, thi;
+    if (!boxSpan(s, e, tEnd, o, d, tlo, thi)) return;
     const long all[2][3] = {{0, 0, 0}, {long(n_[0]) - 2, long(n_[1]) - 2, long(n_[2]) - 2}};
     if (!ranges_) {
       walkCells(o, d, tlo, thi, all[0], all[1], visit, nullptr);
@@ -372,6 +335,28 @@ class TrilinearField {
       tMax[2] += z ? tDelta[2] : 0.0;
       ta = std::max(ta, tb);
     }
+  }
+
+  // The ray s + t e in index space (o + t d) and its span [tlo, thi] inside
+  // the box, t in [0, tEnd]; false when it misses the box.
+  bool boxSpan(const Vec3d& s, const Vec3d& e, double tEnd, double o[3], double d[3], double& tlo,
+               double& thi) const {
+    tlo = 0.0;
+    thi = tEnd;
+    for (int a = 0; a < 3; ++a) {
+      o[a] = s[a] * ipw_[a];
+      d[a] = e[a] * ipw_[a];
+      const double top = double(n_[a] - 1);
+      if (d[a] == 0.0) {
+        if (o[a] < 0.0 || o[a] > top) return false;
+        continue;
+      }
+      double ta = (0.0 - o[a]) / d[a], tb = (top - o[a]) / d[a];
+      if (ta > tb) std::swap(ta, tb);
+      tlo = std::max(tlo, ta);
+      thi = std::min(thi, tb);
+    }
+    return tlo <= thi;
   }
 
   // The cell walk over t in [tlo, thi], cells clamped to [lo, hi] per axis
