@@ -126,7 +126,7 @@ std::vector<uint8_t> nearFieldHidden(const Volume& vol, const std::vector<double
           double ts[kProbes];
           for (int j = 0; j < kProbes; ++j) ts[j] = ahead - (0.3 + 0.4 * j) * voxel;
           const double end = cam.perspective() ? std::min(reach, (cam.eye() - s).length()) : reach;
-          if (field.surelyHidden(s, walkDirection(cam, s), end, tolerance, ts, kProbes)) {
+          if (field.surelyHidden(s, walkDirection(cam, s), end, own, tolerance, ts, kProbes)) {
             out[i] = 1;
             continue;
           }

@@ -80,10 +80,13 @@ class TrilinearField {
     bool entered = false, hit = false, below = false;
     auto enter = [&](double v0) {
       // Classes (value >= iso) the other iso-values start in.
+      // Own material only counts where value >= its iso-value, whichever
+      // side the walk starts on, so only the others' classes bar the leaps:
+      // a surface point a rounding inside its own surface still leaps.
       below = true;
       for (size_t k = 0; k < iso_.size(); ++k) {
         scratch[k] = v0 >= iso_[k];
-        below = below && !scratch[k];
+        below = below && (int(k) == own || !scratch[k]);
       }
       entered = true;
     };
@@ -124,13 +127,14 @@ class TrilinearField {
   // enters the box below every iso-value: the walk then meets that surface
   // or one before it. False says nothing. A few point samples where a
   // surface is expected settle most hidden flies without their walk.
-  bool surelyHidden(const Vec3d& s, const Vec3d& e, double tEnd, double t0, const double* ts, int count) const {
+  bool surelyHidden(const Vec3d& s, const Vec3d& e, double tEnd, int own, double t0, const double* ts,
+                    int count) const {
     double o[3], d[3], tlo, thi;
     if (iso_.empty() || !boxSpan(s, e, tEnd, o, d, tlo, thi)) return false;
     // The walk's own entry test (skip() entering at the first block).
     const double v0 = at(s + e * tlo);
-    for (double iso : iso_)
-      if (v0 >= iso) return false;
+    for (size_t k = 0; k < iso_.size(); ++k)
+      if (int(k) != own && v0 >= iso_[k]) return false;
     for (int j = 0; j < count; ++j) {
       const double t = ts[j];
       if (!(t >= t0 && t >= tlo && t <= thi)) continue;
@@ -251,8 +255,11 @@ class TrilinearField {
     double o[3], d[3], tlo, thi;
     if (!boxSpan(s, e, tEnd, o, d, tlo, thi)) return;
     const long all[2][3] = {{0, 0, 0}, {long(n_[0]) - 2, long(n_[1]) - 2, long(n_[2]) - 2}};
+    // A cell's span in t per axis, the same in every block: found once.
+    double cellDelta[3];
+    for (int a = 0; a < 3; ++a) cellDelta[a] = d[a] != 0 ? 1.0 / std::abs(d[a]) : 0.0;
     if (!ranges_) {
-      walkCells(o, d, tlo, thi, all[0], all[1], visit, nullptr);
+      walkCells(o, d, cellDelta, tlo, thi, all[0], all[1], visit, nullptr);
       return;
     }
     const double B = double(CellRanges::kBlock);
@@ -270,7 +277,7 @@ class TrilinearField {
       block[a] = std::clamp(long(std::floor(ob[a] + db[a] * tlo)), 0L, long(nb[a]) - 1);
       step[a] = db[a] > 0 ? 1 : db[a] < 0 ? -1 : 0;
       tMax[a] = boundary(a);
-      tDelta[a] = db[a] != 0 ? 1.0 / std::abs(db[a]) : 0.0;
+      tDelta[a] = cellDelta[a] * B;  // 1 / |d / B|, exactly: B is a power of two
     }
     double ta = tlo;
     for (;;) {
@@ -316,7 +323,7 @@ class TrilinearField {
           }
           // skip may have just entered the walk, so ask again.
           const uint64_t* mask = below_ && below() ? below_->cells.data() + g * CellRanges::kCellWords : nullptr;
-          if (walkCells(o, d, ta, tb, lo, hi, visit, mask)) return;
+          if (walkCells(o, d, cellDelta, ta, tb, lo, hi, visit, mask)) return;
         }
       }
       if (tb >= thi) return;
@@ -361,20 +368,20 @@ class TrilinearField {
 
   // The cell walk over t in [tlo, thi], cells clamped to [lo, hi] per axis
   // (the whole grid, or one block, whose span the caller gives); true when
-  // visit stopped it. With `mask` (the block's Below::cells), cells whose
-  // bit is clear are passed without a visit.
+  // visit stopped it. tDelta: 1 / |d| per axis (0 where d is 0). With
+  // `mask` (the block's Below::cells), cells whose bit is clear are passed
+  // without a visit.
   template <typename Visit>
-  bool walkCells(const double o[3], const double d[3], double tlo, double thi, const long lo[3], const long hi[3],
-                 Visit&& visit, const uint64_t* mask) const {
+  bool walkCells(const double o[3], const double d[3], const double tDelta[3], double tlo, double thi,
+                 const long lo[3], const long hi[3], Visit&& visit, const uint64_t* mask) const {
     long cell[3], step[3];
-    double tMax[3], tDelta[3];
+    double tMax[3];
     for (int a = 0; a < 3; ++a) {
       cell[a] = std::clamp(long(std::floor(o[a] + d[a] * tlo)), lo[a], hi[a]);
       step[a] = d[a] > 0 ? 1 : d[a] < 0 ? -1 : 0;
       tMax[a] = d[a] > 0   ? (double(cell[a] + 1) - o[a]) / d[a]
                 : d[a] < 0 ? (double(cell[a]) - o[a]) / d[a]
                            : std::numeric_limits<double>::infinity();
-      tDelta[a] = d[a] != 0 ? 1.0 / std::abs(d[a]) : 0.0;
     }
     Cell c;
     c.sy = stride_[1];
