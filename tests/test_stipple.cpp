@@ -691,3 +691,40 @@ TEST(MarkSize, ReadRefusesBadUnitsAndValuesThatAreNotPositive) {
   test::expectBadInput([&] { read("size = \"nan\""); }, {"m.toml:1", "'size'"});
   test::expectBadInput([&] { read("size = true"); }, {"m.toml:1", "'size' must be a number or a string with a unit"});
 }
+
+// The dot styles draw over chunks of the flies on all cores
+// (drawShownFlies): the marks must be those of one pass in fly order. A
+// swarm of many chunks is drawn whole and as a prefix that ends inside a
+// chunk; the prefix's marks must be the whole's first ones, point for point.
+TEST(Visualisers, DotStylesDrawInFlyOrderOverChunks) {
+  const View v = testView();
+  Swarm whole, prefix;
+  const size_t n = 100000, k = 37123;
+  uint32_t x = 12345;
+  auto next = [&] { return (x = x * 1664525u + 1013904223u) / 4294967296.0; };
+  for (size_t i = 0; i < n; ++i) {
+    const double l = next();
+    const bool front = next() < 0.8;
+    const Vec3f p(float(0.1 + 0.8 * next()), 0.5f, float(0.1 + 0.8 * next()));
+    const Vec3f nrm(float(std::sqrt(1.0 - l * l)), float(front ? -l : l), 0.0f);
+    const float r = float(next());
+    whole.add(p, nrm, r);
+    if (i < k) prefix.add(p, nrm, r);
+  }
+  for (const std::string type : {"Dots", "Stipple", "StippleScaled"}) {
+    const std::string size = type == "Dots" ? "radius = 1\n" : type == "StippleScaled" ? "max_size = 2\n" : "size = 1\n";
+    const auto vis = visualiser(type, size);
+    const MarkList all = drawOf(*vis, whole, v), first = drawOf(*vis, prefix, v);
+    ASSERT_GT(first.size(), 1000u) << type;
+    ASSERT_GT(all.size(), first.size() + 1000) << type;
+    for (size_t m = 1; m < all.size(); ++m) ASSERT_LT(all.marks[m - 1].fly, all.marks[m].fly) << type;
+    for (size_t m = 0; m < first.size(); ++m) {
+      const Mark &a = all.marks[m], &b = first.marks[m];
+      ASSERT_EQ(a.fly, b.fly) << type << " mark " << m;
+      EXPECT_EQ(a.size, b.size);
+      EXPECT_EQ(a.depth, b.depth);
+      EXPECT_EQ(all.point(a), first.point(b));
+    }
+    EXPECT_GE(all.marks[first.size()].fly, uint32_t(k)) << type;
+  }
+}

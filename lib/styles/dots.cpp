@@ -28,8 +28,8 @@ class Dots : public Visualiser {
     faint.a *= behind_;
     const float r = float(radius_);
     if (!in.filtered() || behind_ == 0.0) {
-      forEachShownFly(in, cull_, radius_, [&](const ShownFly& f) {
-        out.dot(float(f.x), float(f.y), r, in.style.colour, float(f.depth), uint32_t(f.index));
+      drawShownFlies(in, cull_, radius_, out, [&](const ShownFly& f, MarkList& part) {
+        part.dot(float(f.x), float(f.y), r, in.style.colour, float(f.depth), uint32_t(f.index));
       });
       return;
     }

@@ -44,6 +44,14 @@ void MarkList::append(const Mark& m, const MarkList& from, uint16_t layer) {
   marks.push_back(copy);
 }
 
+void MarkList::append(const MarkList& from) {
+  const uint32_t shift = uint32_t(points.size());
+  points.insert(points.end(), from.points.begin(), from.points.end());
+  const size_t at = marks.size();
+  marks.insert(marks.end(), from.marks.begin(), from.marks.end());
+  for (size_t i = at; i < marks.size(); ++i) marks[i].first += shift;
+}
+
 void MarkList::reserve(size_t m, size_t p) {
   marks.reserve(m);
   points.reserve(p);

@@ -48,6 +48,8 @@ struct MarkList {
   void fill(const std::vector<PagePoint>& pts, const Colour& c, float depth);
   // Appends m (with its points from `from`) unchanged but for its layer.
   void append(const Mark& m, const MarkList& from, uint16_t layer);
+  // Appends every mark of `from`, with its points, unchanged.
+  void append(const MarkList& from);
   void reserve(size_t marks, size_t points);
 
   size_t size() const { return marks.size(); }

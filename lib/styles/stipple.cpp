@@ -25,11 +25,11 @@ class Stipple : public Visualiser {
     const float r = float(size_.points(in));
     if (r < kMinDotRadius) return;
     const Colour paper = in.view.page.background.a > 0 ? in.view.page.background : Colour{1, 1, 1, 1};
-    forEachShownFly(in, cull_, r, [&](const ShownFly& f) {
+    drawShownFlies(in, cull_, r, out, [&](const ShownFly& f, MarkList& part) {
       const FlooredDot dot = printFloor(r, in.view.page.minDot, in.swarm.random[f.index]);
       if (!dot.keep) return;
       const double l = in.view.light.diffuse(f.normal, f.position, in.view.camera);
-      out.dot(float(f.x), float(f.y), float(dot.radius), diffuse_ ? diffuseTone(in.style.colour, l) : inkTone(in.style.colour, paper, l),
+      part.dot(float(f.x), float(f.y), float(dot.radius), diffuse_ ? diffuseTone(in.style.colour, l) : inkTone(in.style.colour, paper, l),
               float(f.depth), uint32_t(f.index));
     });
   }

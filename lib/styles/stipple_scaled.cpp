@@ -24,13 +24,13 @@ class StippleScaled : public Visualiser {
   }
   void draw(const SwarmInView& in, MarkList& out) const override {
     const double smax = max_.points(in);
-    forEachShownFly(in, tone_.cull, smax, [&](const ShownFly& f) {
+    drawShownFlies(in, tone_.cull, smax, out, [&](const ShownFly& f, MarkList& part) {
       const double l = in.view.light.diffuse(f.normal, f.position, in.view.camera);
       if (l > tone_.threshold) return;
       const double r = smax * scaledStippleFactor(l, tone_.power);
       if (r < kMinDotRadius) return;
       const FlooredDot dot = printFloor(r, in.view.page.minDot, in.swarm.random[f.index]);
-      if (dot.keep) out.dot(float(f.x), float(f.y), float(dot.radius), in.style.colour, float(f.depth), uint32_t(f.index));
+      if (dot.keep) part.dot(float(f.x), float(f.y), float(dot.radius), in.style.colour, float(f.depth), uint32_t(f.index));
     });
   }
 

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/parallel.h"
 #include "core/registry.h"
 #include "core/colour.h"
 #include "styles/drawing.h"
@@ -107,16 +108,16 @@ struct ShownFly {
   double x, y, depth;      // camera page coordinates (points) and depth
 };
 
-// Calls f(const ShownFly&) in fly order for every fly the view shows: when
-// the swarm filters, the flies the visibility stage saw; otherwise those
-// facing the eye (n·e > 0, thesis 5.1) unless cullBackFaces is false. Flies
-// behind the eye or more than `margin` points off the printable box are
-// skipped.
+// Calls f(const ShownFly&) in fly order for every fly the view shows among
+// flies [begin, end): when the swarm filters, the flies the visibility stage
+// saw; otherwise those facing the eye (n·e > 0, thesis 5.1) unless
+// cullBackFaces is false. Flies behind the eye or more than `margin` points
+// off the printable box are skipped.
 template <class F>
-void forEachShownFly(const SwarmInView& in, bool cullBackFaces, double margin, F&& f) {
+void forEachShownFly(const SwarmInView& in, bool cullBackFaces, double margin, size_t begin, size_t end, F&& f) {
   const Swarm& s = in.swarm;
   const Camera& cam = in.view.camera;
-  for (size_t i = 0; i < s.size(); ++i) {
+  for (size_t i = begin; i < end; ++i) {
     const Vec3d p(s.position[i]), n(s.normal[i]);
     if (in.filtered()) {
       if (!in.visible(i)) continue;
@@ -129,6 +130,31 @@ void forEachShownFly(const SwarmInView& in, bool cullBackFaces, double margin, F
       continue;
     f(ShownFly{i, p, n, q.x, q.y, q.depth});
   }
+}
+
+// The same over every fly.
+template <class F>
+void forEachShownFly(const SwarmInView& in, bool cullBackFaces, double margin, F&& f) {
+  forEachShownFly(in, cullBackFaces, margin, 0, in.swarm.size(), f);
+}
+
+// forEachShownFly for visualisers whose marks depend on one fly each:
+// f(const ShownFly&, MarkList&) runs on all cores over chunks of the flies,
+// each adding to its chunk's list, and the lists are appended to `out` in
+// fly order, so the marks are those of one serial pass, for any thread
+// count. f must only read shared state. A million flies' dots cost a view
+// as much as its visibility walk's last steps did in one thread.
+template <class F>
+void drawShownFlies(const SwarmInView& in, bool cullBackFaces, double margin, MarkList& out, F&& f) {
+  const size_t n = in.swarm.size();
+  constexpr size_t kFliesPerChunk = 16384;
+  const int threads = resolveThreads(0);
+  const size_t chunks = std::max<size_t>(1, std::min(size_t(threads) * 4, n / kFliesPerChunk));
+  std::vector<MarkList> parts(chunks);
+  parallelChunks(n, threads, chunks, [&](size_t c, size_t b, size_t e) {
+    forEachShownFly(in, cullBackFaces, margin, b, e, [&](const ShownFly& fly) { f(fly, parts[c]); });
+  });
+  for (const MarkList& part : parts) out.append(part);
 }
 
 using VisualiserRegistry = Registry<Visualiser>;
