@@ -36,13 +36,23 @@ uint64_t digestOf(uint64_t h, const std::vector<Vec3f>& v, int threads) {
   std::vector<uint64_t> part(chunks);
   parallelFor(chunks, resolveThreads(threads), [&](size_t b, size_t e) {
     for (size_t c = b; c < e; ++c) {
-      uint64_t x = mix(0x5157u, c);
-      for (size_t i = c * kChunkWords; i < std::min(words, (c + 1) * kChunkWords); ++i) {
+      // Four lanes over alternate words: one chain of mixes waits on each
+      // multiply, four keep the core busy.
+      uint64_t x[4] = {mix(0x5157u, c), mix(0x5158u, c), mix(0x5159u, c), mix(0x515au, c)};
+      const size_t first = c * kChunkWords, end = std::min(words, first + kChunkWords);
+      size_t i = first;
+      for (; i + 4 <= end; i += 4)
+        for (size_t l = 0; l < 4; ++l) {
+          uint64_t w;
+          std::memcpy(&w, p + 8 * (i + l), 8);
+          x[l] = mix(x[l], w);
+        }
+      for (; i < end; ++i) {
         uint64_t w;
         std::memcpy(&w, p + 8 * i, 8);
-        x = mix(x, w);
+        x[0] = mix(x[0], w);
       }
-      part[c] = x;
+      part[c] = mix(mix(mix(x[0], x[1]), x[2]), x[3]);
     }
   });
   for (uint64_t x : part) h = mix(h, x);
