@@ -178,3 +178,35 @@ TEST(FarOccluders, ClearanceIsTheChessboardDistance) {
   }
   EXPECT_EQ(chessboardDistance(std::vector<uint8_t>(8, 0), {2, 2, 2}), std::vector<uint8_t>(8, 255));
 }
+
+// The walk's cubic tools against dense sampling: cubicRange holds every
+// sample, and cubicSurelyBelow (which lets a walk skip the exact range)
+// never says "below" for a cubic that reaches the level, yet says it for
+// most cubics that stay clearly below.
+TEST(FarOccluders, CubicBoundsHoldTheCubic) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> coef(-1.0, 1.0), len(0.0, 1.8);
+  size_t clear = 0, settled = 0;
+  for (int n = 0; n < 20000; ++n) {
+    const double c[4] = {coef(rng), coef(rng), coef(rng) * (n % 3 == 0 ? 0.0 : 1.0), coef(rng) * (n % 5 == 0 ? 0.0 : 1.0)};
+    const double lo = len(rng) * 0.3, hi = lo + len(rng);
+    double mn, mx, smax = -1e300;
+    TrilinearField::cubicRange(c, lo, hi, mn, mx);
+    for (int k = 0; k <= 400; ++k) {
+      const double x = lo + (hi - lo) * k / 400.0, f = ((c[3] * x + c[2]) * x + c[1]) * x + c[0];
+      ASSERT_GE(f, mn - 1e-12);
+      ASSERT_LE(f, mx + 1e-12);
+      smax = std::max(smax, f);
+    }
+    ASSERT_LE(mx, smax + 1e-4) << "the range is the cubic's, not a loose bound";
+    for (double level : {smax + 1e-9, smax + 0.05, smax + 0.3, smax - 1e-9}) {
+      const bool below = TrilinearField::cubicSurelyBelow(c, lo, hi, level);
+      if (smax >= level) ASSERT_FALSE(below) << "a cubic reaching " << level;
+      if (level == smax + 0.3) {
+        ++clear;
+        settled += below;
+      }
+    }
+  }
+  EXPECT_GT(settled, clear / 2) << "the bound should settle most cubics that stay well below";
+}

@@ -106,17 +106,27 @@ class TrilinearField {
       if (!entered) enter(at(s + e * ta));
       return closed(lo, hi, tb);
     };
+    const bool others = iso_.size() > (own >= 0 ? 1u : 0u);
     walk(s, e, tEnd, [&](const Cell& c) {
       if (!entered) enter(c.value(0.0));
       if (closed(c.lo, c.hi, c.tb)) return false;  // the corners' range bounds the interpolant
       double poly[4], mn, mx;
       c.cubic(poly);
-      cubicRange(poly, 0.0, c.tb - c.ta, mn, mx);
-      for (size_t k = 0; k < iso_.size(); ++k)
-        if (int(k) != own && (scratch[k] ? mn < iso_[k] : mx >= iso_[k])) return hit = true;
+      const double h = c.tb - c.ta;
+      if (others) {
+        cubicRange(poly, 0.0, h, mn, mx);
+        for (size_t k = 0; k < iso_.size(); ++k)
+          if (int(k) != own && (scratch[k] ? mn < iso_[k] : mx >= iso_[k])) return hit = true;
+      }
       if (own < 0 || c.tb < t0) return false;
-      if (c.ta < t0) cubicRange(poly, t0 - c.ta, c.tb - c.ta, mn, mx);
-      return hit = mx >= iso_[size_t(own)];
+      const double level = iso_[size_t(own)], from = c.ta < t0 ? t0 - c.ta : 0.0;
+      if (!others || from > 0.0) {
+        // Most cells a ray leaves its own surface through stay well below
+        // it: a bound settles them without the cubic's critical points.
+        if (cubicSurelyBelow(poly, from, h, level - hair(level))) return false;
+        cubicRange(poly, from, h, mn, mx);
+      }
+      return hit = mx >= level;
     }, skip, [&] { return below; });
     return hit;
   }
@@ -140,7 +150,7 @@ class TrilinearField {
       if (!(t >= t0 && t >= tlo && t <= thi)) continue;
       const double v = at(s + e * t);
       for (double iso : iso_)
-        if (v >= iso + 1e-6 * (std::abs(iso) + 1.0)) return true;
+        if (v >= iso + hair(iso)) return true;
     }
     return false;
   }
@@ -203,6 +213,60 @@ class TrilinearField {
       return false;
     }, [&](double lo, double hi, double, double) { return startInside ? lo >= iso : hi < iso; }, [] { return false; });
     return found;
+  }
+
+  // The tools for one cell's cubic along a ray (public for their tests).
+
+  // How far past an iso-value a value must lie to be sure of its side: far
+  // above the rounding by which two evaluations of one cell's cubic differ.
+  static double hair(double iso) { return 1e-6 * (std::abs(iso) + 1.0); }
+
+  // True when the cubic stays below `level` all over [lo, hi], by its
+  // Bernstein coefficients there (their largest bounds it): no square root
+  // or division. False says nothing. `level` must leave room for rounding.
+  static bool cubicSurelyBelow(const double c[4], double lo, double hi, double level) {
+    const double h = hi - lo;
+    const double a0 = ((c[3] * lo + c[2]) * lo + c[1]) * lo + c[0];
+    const double a1 = h * ((3.0 * c[3] * lo + 2.0 * c[2]) * lo + c[1]);
+    const double a2 = h * h * (3.0 * c[3] * lo + c[2]);
+    const double a3 = h * h * h * c[3];
+    constexpr double third = 1.0 / 3.0;
+    const double b1 = a0 + a1 * third, b2 = a0 + (2.0 * a1 + a2) * third, b3 = a0 + a1 + a2 + a3;
+    return std::max({a0, b1, b2, b3}) < level;
+  }
+
+  // Roots of the cubic's derivative, solved stably; returns their number.
+  static int criticalPoints(const double c[4], double roots[2]) {
+    const double A = 3.0 * c[3], B = 2.0 * c[2], C = c[1];
+    int nr = 0;
+    if (A == 0.0) {
+      if (B != 0.0) roots[nr++] = -C / B;
+    } else {
+      const double disc = B * B - 4.0 * A * C;
+      if (disc >= 0.0) {
+        const double q = -0.5 * (B + std::copysign(std::sqrt(disc), B));
+        roots[nr++] = q / A;
+        if (q != 0.0) roots[nr++] = C / q;
+      }
+    }
+    return nr;
+  }
+
+  // Range of the cubic over [lo, hi]: its ends and critical points.
+  static void cubicRange(const double c[4], double lo, double hi, double& mn, double& mx) {
+    auto f = [&](double x) { return ((c[3] * x + c[2]) * x + c[1]) * x + c[0]; };
+    mn = mx = f(lo);
+    const double fh = f(hi);
+    mn = std::min(mn, fh);
+    mx = std::max(mx, fh);
+    double roots[2];
+    const int nr = criticalPoints(c, roots);
+    for (int r = 0; r < nr; ++r)
+      if (roots[r] > lo && roots[r] < hi) {
+        const double fr = f(roots[r]);
+        mn = std::min(mn, fr);
+        mx = std::max(mx, fr);
+      }
   }
 
  private:
@@ -433,40 +497,6 @@ class TrilinearField {
       bit += x ? s0 : yy ? b1 : b2;
       ta = std::max(ta, tb);
     }
-  }
-
-  // Roots of the cubic's derivative, solved stably; returns their number.
-  static int criticalPoints(const double c[4], double roots[2]) {
-    const double A = 3.0 * c[3], B = 2.0 * c[2], C = c[1];
-    int nr = 0;
-    if (A == 0.0) {
-      if (B != 0.0) roots[nr++] = -C / B;
-    } else {
-      const double disc = B * B - 4.0 * A * C;
-      if (disc >= 0.0) {
-        const double q = -0.5 * (B + std::copysign(std::sqrt(disc), B));
-        roots[nr++] = q / A;
-        if (q != 0.0) roots[nr++] = C / q;
-      }
-    }
-    return nr;
-  }
-
-  // Range of the cubic over [lo, hi]: its ends and critical points.
-  static void cubicRange(const double c[4], double lo, double hi, double& mn, double& mx) {
-    auto f = [&](double x) { return ((c[3] * x + c[2]) * x + c[1]) * x + c[0]; };
-    mn = mx = f(lo);
-    const double fh = f(hi);
-    mn = std::min(mn, fh);
-    mx = std::max(mx, fh);
-    double roots[2];
-    const int nr = criticalPoints(c, roots);
-    for (int r = 0; r < nr; ++r)
-      if (roots[r] > lo && roots[r] < hi) {
-        const double fr = f(roots[r]);
-        mn = std::min(mn, fr);
-        mx = std::max(mx, fr);
-      }
   }
 
   const float* data_;
