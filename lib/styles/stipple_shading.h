@@ -55,7 +55,8 @@ inline FlooredDot printFloor(double r, double minDot, float random) {
   const double floor = 0.5 * minDot;
   if (!(r < floor)) return {r, true};
   const double keep = (r / floor) * (r / floor);
-  const double u = std::fmod(double(random) * 4099.0, 1.0);
+  // fmod(x, 1) to the bit (x - trunc(x) is exact), without fmod's loop.
+  const double x = double(random) * 4099.0, u = x - std::trunc(x);
   return {floor, u < keep};
 }
 
