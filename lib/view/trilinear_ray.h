@@ -77,12 +77,14 @@ class TrilinearField {
   // ray enters the box. Only the part inside the box counts. `scratch` holds
   // one byte per iso-value.
   bool hidden(const Vec3d& s, const Vec3d& e, double tEnd, int own, double t0, uint8_t* scratch) const {
-    bool entered = false, hit = false, below = false;
+    // Own material only counts where value >= its iso-value, whichever side
+    // the walk starts on, so only the other iso-values' classes at the entry
+    // matter, and bar the leaps: with no others there is nothing to read
+    // there, and a surface point a rounding inside its own surface leaps.
+    const bool others = iso_.size() > (own >= 0 ? 1u : 0u);
+    bool entered = !others, hit = false, below = !others;
     auto enter = [&](double v0) {
       // Classes (value >= iso) the other iso-values start in.
-      // Own material only counts where value >= its iso-value, whichever
-      // side the walk starts on, so only the others' classes bar the leaps:
-      // a surface point a rounding inside its own surface still leaps.
       below = true;
       for (size_t k = 0; k < iso_.size(); ++k) {
         scratch[k] = v0 >= iso_[k];
@@ -106,7 +108,6 @@ class TrilinearField {
       if (!entered) enter(at(s + e * ta));
       return closed(lo, hi, tb);
     };
-    const bool others = iso_.size() > (own >= 0 ? 1u : 0u);
     walk(s, e, tEnd, [&](const Cell& c) {
       if (!entered) enter(c.value(0.0));
       if (closed(c.lo, c.hi, c.tb)) return false;  // the corners' range bounds the interpolant
@@ -142,9 +143,11 @@ class TrilinearField {
     double o[3], d[3], tlo, thi;
     if (iso_.empty() || !boxSpan(s, e, tEnd, o, d, tlo, thi)) return false;
     // The walk's own entry test (skip() entering at the first block).
-    const double v0 = at(s + e * tlo);
-    for (size_t k = 0; k < iso_.size(); ++k)
-      if (int(k) != own && v0 >= iso_[k]) return false;
+    if (iso_.size() > (own >= 0 ? 1u : 0u)) {
+      const double v0 = at(s + e * tlo);
+      for (size_t k = 0; k < iso_.size(); ++k)
+        if (int(k) != own && v0 >= iso_[k]) return false;
+    }
     for (int j = 0; j < count; ++j) {
       const double t = ts[j];
       if (!(t >= t0 && t >= tlo && t <= thi)) continue;
