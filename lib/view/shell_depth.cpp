@@ -11,6 +11,7 @@ namespace vf {
 namespace {
 
 constexpr size_t kMaxSide = 4096;
+constexpr double kPixelsPerVoxel = 3.0;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // The largest float not above v: the grid may only understate a depth.
@@ -58,17 +59,36 @@ ShellDepth::ShellDepth(const CellRanges::Shell& shell, const Volume& volume, con
     ylo = std::min(ylo, y);
     yhi = std::max(yhi, y);
   }
-  // About a voxel per pixel: a cell covers two or three pixels a side.
-  pixel_ = std::max(volume.meanVoxelInWindow(), std::max(xhi - xlo, yhi - ylo) / double(kMaxSide - 2));
+  // A third of a voxel per pixel: a ray passing a shell cell by a pixel's
+  // width still walks up to it, and at a voxel per pixel a third of the
+  // flies facing the eye did so, twice as many as at a third.
+  pixel_ = std::max(volume.meanVoxelInWindow() / kPixelsPerVoxel, std::max(xhi - xlo, yhi - ylo) / double(kMaxSide - 2));
   x0_ = xlo - pixel_;
   y0_ = ylo - pixel_;
   nx_ = size_t(std::ceil((xhi - x0_) / pixel_)) + 2;
   ny_ = size_t(std::ceil((yhi - y0_) / pixel_)) + 2;
 
   const int t = resolveThreads(threads);
-  const size_t parts = size_t(std::max(1, t));
-  std::vector<std::vector<float>> grids(parts);
-  const size_t sy = n[0], sz = n[0] * n[1];
+  // The cells are listed slice by slice, so each part's cells are a slab of
+  // slices whose image is a window of the grid: the parts' own grids cover
+  // only their windows, and the first part writes into the grid itself.
+  const size_t parts = std::max<size_t>(1, std::min(size_t(t), shell.cells.size()));
+  // A complete shell names its cells in 32 bits: 32-bit divisions take
+  // them apart at a fraction of the 64-bit ones' cost.
+  const uint32_t sy = uint32_t(n[0]), ny = uint32_t(n[1]), sz = uint32_t(n[0] * n[1]);
+  // Rounding in the projection must only ever widen a footprint.
+  const double widen = 1e-6 * pixel_, deepen = 1e-6 * volume.meanVoxelInWindow();
+  struct Window {
+    long x0 = 0, y0 = 0, x1 = -1, y1 = -1;  // pixels, inclusive
+    std::vector<float> depth;
+    float* row(long py) { return depth.data() + size_t(py - y0) * size_t(x1 - x0 + 1); }  // from x0
+  };
+  std::vector<Window> windows(parts);
+  auto pixelRange = [&](double lo, double hi, double origin, size_t count, long& p0, long& p1) {
+    p0 = std::max(0L, long(std::floor((lo - widen - origin) / pixel_)));
+    p1 = std::min(long(count) - 1, long(std::floor((hi + widen - origin) / pixel_)));
+  };
+  nearest_.assign(nx_ * ny_, std::numeric_limits<float>::infinity());
   // Orthographic: a cell's corners lie at fixed offsets from its lowest one.
   double dx[2] = {0, 0}, dy[2] = {0, 0}, dz = 0;
   for (int a = 0; a < 3; ++a) {
@@ -79,14 +99,31 @@ ShellDepth::ShellDepth(const CellRanges::Shell& shell, const Volume& volume, con
     dy[1] += std::max(0.0, ry);
     dz += std::min(0.0, rz);
   }
-  // Rounding in the projection must only ever widen a footprint.
-  const double widen = 1e-6 * pixel_, deepen = 1e-6 * volume.meanVoxelInWindow();
   parallelChunks(shell.cells.size(), t, parts, [&](size_t part, size_t b, size_t e) {
-    std::vector<float>& grid = grids[part];
-    grid.assign(nx_ * ny_, std::numeric_limits<float>::infinity());
+    Window& win = windows[part];
+    if (part == 0) {
+      win.x1 = long(nx_) - 1;
+      win.y1 = long(ny_) - 1;
+    } else {
+      // The slab of slices [first, last + 1] this part's cells lie in.
+      const double z0 = double(shell.cells[b] / sz) * w[2], z1 = double(shell.cells[e - 1] / sz + 1) * w[2];
+      double xmin = kInf, xmax = -kInf, ymin = kInf, ymax = -kInf;
+      for (int c = 0; c < 8; ++c) {
+        double x, y, z;
+        project(Vec3d(c & 1 ? top[0] : 0.0, c & 2 ? top[1] : 0.0, c & 4 ? z1 : z0), x, y, z);
+        xmin = std::min(xmin, x);
+        xmax = std::max(xmax, x);
+        ymin = std::min(ymin, y);
+        ymax = std::max(ymax, y);
+      }
+      // A pixel of room each way for the projection's rounding.
+      pixelRange(xmin - pixel_, xmax + pixel_, x0_, nx_, win.x0, win.x1);
+      pixelRange(ymin - pixel_, ymax + pixel_, y0_, ny_, win.y0, win.y1);
+      win.depth.assign(size_t(win.x1 - win.x0 + 1) * size_t(win.y1 - win.y0 + 1), std::numeric_limits<float>::infinity());
+    }
     for (size_t c = b; c < e; ++c) {
-      const size_t id = shell.cells[c];
-      const Vec3d lowest(double(id % sy) * w[0], double(id / sy % n[1]) * w[1], double(id / sz) * w[2]);
+      const uint32_t id = shell.cells[c];
+      const Vec3d lowest(double(id % sy) * w[0], double(id / sy % ny) * w[1], double(id / sz) * w[2]);
       double xmin, xmax, ymin, ymax, zmin;
       if (!perspective_) {
         double x, y, z;
@@ -110,19 +147,27 @@ ShellDepth::ShellDepth(const CellRanges::Shell& shell, const Volume& volume, con
         }
       }
       const float depth = floatBelow(zmin - deepen);
-      const long px0 = std::max(0L, long(std::floor((xmin - widen - x0_) / pixel_)));
-      const long px1 = std::min(long(nx_) - 1, long(std::floor((xmax + widen - x0_) / pixel_)));
-      const long py0 = std::max(0L, long(std::floor((ymin - widen - y0_) / pixel_)));
-      const long py1 = std::min(long(ny_) - 1, long(std::floor((ymax + widen - y0_) / pixel_)));
+      long px0, px1, py0, py1;
+      pixelRange(xmin, xmax, x0_, nx_, px0, px1);
+      pixelRange(ymin, ymax, y0_, ny_, py0, py1);
+      px0 = std::max(px0, win.x0);
+      px1 = std::min(px1, win.x1);
+      py0 = std::max(py0, win.y0);
+      py1 = std::min(py1, win.y1);
       for (long py = py0; py <= py1; ++py) {
-        float* row = grid.data() + size_t(py) * nx_;
-        for (long px = px0; px <= px1; ++px) row[px] = std::min(row[px], depth);
+        float* row = part == 0 ? nearest_.data() + size_t(py) * nx_ : win.row(py);
+        for (long px = px0 - win.x0; px <= px1 - win.x0; ++px) row[px] = std::min(row[px], depth);
       }
     }
   });
-  nearest_.assign(nx_ * ny_, std::numeric_limits<float>::infinity());
-  for (const auto& grid : grids)
-    for (size_t i = 0; i < grid.size(); ++i) nearest_[i] = std::min(nearest_[i], grid[i]);
+  for (size_t part = 1; part < parts; ++part) {
+    Window& win = windows[part];
+    for (long py = win.y0; py <= win.y1; ++py) {
+      const float* from = win.row(py);
+      float* to = nearest_.data() + size_t(py) * nx_ + win.x0;
+      for (long px = 0; px <= win.x1 - win.x0; ++px) to[px] = std::min(to[px], from[px]);
+    }
+  }
 }
 
 double ShellDepth::reach(const Vec3d& s) const {
