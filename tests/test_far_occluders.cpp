@@ -9,6 +9,7 @@
 #include "anatomy_support.h"
 #include "test_support.h"
 #include "view/cell_ranges.h"
+#include "view/shell_depth.h"
 #include "view/trilinear_ray.h"
 #include "view/view.h"
 #include "view/visibility.h"
@@ -209,4 +210,34 @@ TEST(FarOccluders, CubicBoundsHoldTheCubic) {
     }
   }
   EXPECT_GT(settled, clear / 2) << "the bound should settle most cubics that stay well below";
+}
+
+// The shell's depth grid is built in parts, each in the window its cells
+// project to: it must be the same grid for any number of parts, on a volume
+// whose surfaces cross every slab.
+TEST(FarOccluders, ShellDepthIsTheSameForAnyThreadCount) {
+  const Volume vol = speckledBlob({61, 47, 53}, 0.01, 3);
+  const CellRanges ranges(vol, 2);
+  const auto shell = ranges.shell(vol, {0.5});
+  ASSERT_TRUE(shell->complete);
+  ASSERT_GT(shell->cells.size(), 1000u);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const Vec3d extent = vol.windowExtent();
+  for (bool perspective : {false, true})
+    for (double az : {20.0, 200.0}) {
+      CameraSettings cs;
+      cs.azimuthDeg = az;
+      cs.elevationDeg = 35;
+      cs.perspective = perspective;
+      const Camera cam(cs, extent, 200, 200);
+      const ShellDepth one(*shell, vol, cam, 1);
+      for (int threads : {2, 3, 7}) {
+        const ShellDepth many(*shell, vol, cam, threads);
+        for (int i = 0; i < 3000; ++i) {
+          const Vec3d p(u(rng) * extent[0], u(rng) * extent[1], u(rng) * extent[2]);
+          ASSERT_EQ(one.reach(p), many.reach(p)) << threads << " threads, azimuth " << az;
+        }
+      }
+    }
 }

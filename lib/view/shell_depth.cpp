@@ -69,9 +69,10 @@ ShellDepth::ShellDepth(const CellRanges::Shell& shell, const Volume& volume, con
   ny_ = size_t(std::ceil((yhi - y0_) / pixel_)) + 2;
 
   const int t = resolveThreads(threads);
-  // The cells are listed slice by slice, so each part's cells are a slab of
-  // slices whose image is a window of the grid: the parts' own grids cover
-  // only their windows, and the first part writes into the grid itself.
+  // The cells are listed about slice by slice, so each part's cells lie in
+  // a slab of slices whose image is a window of the grid: the parts' own
+  // grids cover only their windows, and the first part writes into the grid
+  // itself.
   const size_t parts = std::max<size_t>(1, std::min(size_t(t), shell.cells.size()));
   // A complete shell names its cells in 32 bits: 32-bit divisions take
   // them apart at a fraction of the 64-bit ones' cost.
@@ -105,8 +106,10 @@ ShellDepth::ShellDepth(const CellRanges::Shell& shell, const Volume& volume, con
       win.x1 = long(nx_) - 1;
       win.y1 = long(ny_) - 1;
     } else {
-      // The slab of slices [first, last + 1] this part's cells lie in.
-      const double z0 = double(shell.cells[b] / sz) * w[2], z1 = double(shell.cells[e - 1] / sz + 1) * w[2];
+      // The slab of slices this part's cells lie in: the slice grows with
+      // the id, whatever order the list keeps.
+      const auto [first, last] = std::minmax_element(shell.cells.begin() + long(b), shell.cells.begin() + long(e));
+      const double z0 = double(*first / sz) * w[2], z1 = double(*last / sz + 1) * w[2];
       double xmin = kInf, xmax = -kInf, ymin = kInf, ymax = -kInf;
       for (int c = 0; c < 8; ++c) {
         double x, y, z;
