@@ -103,11 +103,13 @@ std::vector<uint8_t> nearFieldHidden(const Volume& vol, const std::vector<double
     for (size_t i = b; i < e; ++i) {
       if (!candidate[i]) continue;
       const Vec3d p(position[i]);
-      const Vec3d dir = cam.toEye(p);
       // The domain is marched in steps: bound an unbounded walk by the box
       // (a voxel past it, as the walk starts from the surface point).
-      double reach =
-          domain ? domain->reach(p, dir, std::min(length, field.exitDistance(p, dir) + 2.0 * step), step) : length;
+      double reach = length;
+      if (domain) {
+        const Vec3d dir = cam.toEye(p);
+        reach = domain->reach(p, dir, std::min(length, field.exitDistance(p, dir) + 2.0 * step), step);
+      }
       if (!(reach > 0.0)) continue;
       int own;
       if (anchors) {
