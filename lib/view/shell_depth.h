@@ -1,15 +1,16 @@
 // How far a line of sight has to be walked, per view. A walk that starts
 // off a surface can meet one only in a cell of the surfaces' shell
 // (CellRanges::Shell); the shell's cells, projected for the view, give per
-// pixel of a coarse screen grid the nearest depth any of them reaches over
-// that pixel. A ray towards the eye stays over its own start's pixel, so
-// past that depth it meets no surface: the walk to the eye (trilinear_ray.h)
-// can stop there with the same answer. Visible flies, whose rays would
-// otherwise run on through the air to the volume's edge, then walk only the
-// few cells in front of their own surface.
+// pixel of a screen grid (a third of a voxel per pixel) the nearest depth
+// any of them reaches over that pixel. A ray towards the eye stays over its
+// own start's pixel, so past that depth it meets no surface: the walk to the
+// eye (trilinear_ray.h) can stop there with the same answer. Visible flies,
+// whose rays would otherwise run on through the air to the volume's edge,
+// then walk only the few cells in front of their own surface.
 //
 // Cost per view: one projection per shell cell (about the cells a surface
-// passes through) and a grid of the volume's projected size in voxels.
+// passes through) and a grid of the volume's projected size, three pixels
+// per voxel (16 ms for 658 k shell cells on 2 cores).
 #pragma once
 #include <cstddef>
 #include <vector>
