@@ -135,8 +135,9 @@ class TrilinearField {
   // True when hidden(s, e, tEnd, own, t0, ·) is sure to be true because one
   // of the points s + t e, t in ts (those in [t0, tEnd] inside the box),
   // lies well inside a surface (a hair above an iso-value) while the ray
-  // enters the box below every iso-value: the walk then meets that surface
-  // or one before it. False says nothing. A few point samples where a
+  // enters the box below every iso-value but its own (own material counts
+  // wherever it is reached): the walk then meets that surface or one before
+  // it. False says nothing. A few point samples where a
   // surface is expected settle most hidden flies without their walk.
   bool surelyHidden(const Vec3d& s, const Vec3d& e, double tEnd, int own, double t0, const double* ts,
                     int count) const {
