@@ -39,13 +39,20 @@ int surfacePoint(const Volume& vol, const TrilinearField& f, const std::vector<d
 
 namespace {
 
-Vec3d walkDirection(const Camera& cam, const Vec3d& s) { return cam.toEye(s); }
+// The line of sight from s towards the eye, at most `length` long: under
+// perspective it also ends at the eye.
+struct Sight {
+  Vec3d dir;
+  double end;
+};
+Sight sightFrom(const Camera& cam, const Vec3d& s, double length) {
+  return {cam.toEye(s), cam.perspective() ? std::min(length, (cam.eye() - s).length()) : length};
+}
 
 bool walkFrom(const TrilinearField& f, const Vec3d& s, int own, const Camera& cam, double length, double tolerance,
               uint8_t* scratch) {
-  const Vec3d dir = walkDirection(cam, s);
-  const double far = cam.perspective() ? (cam.eye() - s).length() : length;
-  return f.hidden(s, dir, std::min(length, far), own, tolerance, scratch);
+  const Sight sight = sightFrom(cam, s, length);
+  return f.hidden(s, sight.dir, sight.end, own, tolerance, scratch);
 }
 
 }  // namespace
@@ -99,7 +106,7 @@ std::vector<uint8_t> nearFieldHidden(const Volume& vol, const std::vector<double
   parallelFor(position.size(), resolveThreads(threads), [&](size_t b, size_t e) {
     std::vector<uint8_t> scratch(iso.size() + 1);
     Vec3d s;
-    const double step = 0.5 * vol.meanVoxelInWindow();
+    const double step = 0.5 * voxel;
     for (size_t i = b; i < e; ++i) {
       if (!candidate[i]) continue;
       const Vec3d p(position[i]);
@@ -116,25 +123,23 @@ std::vector<uint8_t> nearFieldHidden(const Volume& vol, const std::vector<double
         s = anchors->point[i];
         own = anchors->own[i];
       } else {
-        own = surfacePoint(vol, field, iso, p, vol.meanVoxelInWindow(), s);
+        own = surfacePoint(vol, field, iso, p, voxel, s);
       }
-      if (shell) {
-        const double ahead = shell->reach(s);
-        reach = std::min(reach, std::max(ahead, tolerance) + beyond);
-        // Far ahead of its own surface something else covers the fly's
-        // pixel: if the ray is inside it just behind its nearest depth,
-        // the walk would meet it.
-        if (ahead > kProbeAfterVoxels * voxel && ahead < reach) {
-          double ts[kProbes];
-          for (int j = 0; j < kProbes; ++j) ts[j] = ahead - (0.3 + 0.4 * j) * voxel;
-          const double end = cam.perspective() ? std::min(reach, (cam.eye() - s).length()) : reach;
-          if (field.surelyHidden(s, walkDirection(cam, s), end, own, tolerance, ts, kProbes)) {
-            out[i] = 1;
-            continue;
-          }
+      const double ahead = shell ? shell->reach(s) : 0.0;
+      if (shell) reach = std::min(reach, std::max(ahead, tolerance) + beyond);
+      const Sight sight = sightFrom(cam, s, reach);
+      // Far ahead of its own surface something else covers the fly's pixel:
+      // if the ray is inside it just behind its nearest depth, the walk
+      // would meet it.
+      if (shell && ahead > kProbeAfterVoxels * voxel && ahead < reach) {
+        double ts[kProbes];
+        for (int j = 0; j < kProbes; ++j) ts[j] = ahead - (0.3 + 0.4 * j) * voxel;
+        if (field.surelyHidden(s, sight.dir, sight.end, own, tolerance, ts, kProbes)) {
+          out[i] = 1;
+          continue;
         }
       }
-      out[i] = walkFrom(field, s, own, cam, reach, tolerance, scratch.data());
+      out[i] = field.hidden(s, sight.dir, sight.end, own, tolerance, scratch.data());
     }
   });
   return out;

@@ -81,7 +81,7 @@ class TrilinearField {
     // the walk starts on, so only the other iso-values' classes at the entry
     // matter, and bar the leaps: with no others there is nothing to read
     // there, and a surface point a rounding inside its own surface leaps.
-    const bool others = iso_.size() > (own >= 0 ? 1u : 0u);
+    const bool others = hasOtherIso(own);
     bool entered = !others, hit = false, below = !others;
     auto enter = [&](double v0) {
       // Classes (value >= iso) the other iso-values start in.
@@ -144,7 +144,7 @@ class TrilinearField {
     double o[3], d[3], tlo, thi;
     if (iso_.empty() || !boxSpan(s, e, tEnd, o, d, tlo, thi)) return false;
     // The walk's own entry test (skip() entering at the first block).
-    if (iso_.size() > (own >= 0 ? 1u : 0u)) {
+    if (hasOtherIso(own)) {
       const double v0 = at(s + e * tlo);
       for (size_t k = 0; k < iso_.size(); ++k)
         if (int(k) != own && v0 >= iso_[k]) return false;
@@ -274,6 +274,9 @@ class TrilinearField {
   }
 
  private:
+  // Whether an iso-value other than `own` (-1: none) is walked for.
+  bool hasOtherIso(int own) const { return iso_.size() > (own >= 0 ? 1u : 0u); }
+
   // One cell of a walk: the ray's parameter range in it, its corners' value
   // range, and the interpolant along the ray.
   struct Cell {
